@@ -1,0 +1,165 @@
+"""Inputs over time: aircraft acceleration u1(t) and cable reel acceleration u2(t).
+
+A schedule is either piecewise-constant segments ``(t_start, t_end, value)`` (zero
+outside them) or a table of ``(time, value)`` points joined linearly (zero outside the
+table).  Both become exact piecewise polynomials (:class:`scipy.interpolate.PPoly`), so
+speed and deployed length are their exact integrals, and the integrator can be told where
+the inputs are not smooth (:meth:`InputProfile.breakpoints`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from scipy.interpolate import PPoly
+
+FloatArray = NDArray[np.float64]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class Segments(_Frozen):
+    """Piecewise-constant input: each ``(t_start, t_end, value)``, zero elsewhere."""
+
+    kind: Literal["segments"] = "segments"
+    segments: tuple[tuple[float, float, float], ...] = ()
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Segments:
+        previous_end = -np.inf
+        for start, end, _ in sorted(self.segments):
+            if start < 0:
+                raise ValueError(f"segment starts at t = {start} s; it must start at t >= 0")
+            if end <= start:
+                raise ValueError(
+                    f"segment [{start}, {end}] is reversed or empty; t_end must exceed t_start"
+                )
+            if start < previous_end:
+                raise ValueError(
+                    f"segment starting at t = {start} s overlaps the one ending at "
+                    f"t = {previous_end} s; segments must not overlap"
+                )
+            previous_end = end
+        return self
+
+    @property
+    def end_time(self) -> float:
+        return max((end for _, end, _ in self.segments), default=0.0)
+
+
+class Table(_Frozen):
+    """Tabulated input, linear between points and zero outside the table."""
+
+    kind: Literal["table"] = "table"
+    time: tuple[float, ...]
+    value: tuple[float, ...]
+    source: str = Field("", description="where the table came from (for messages)")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Table:
+        if len(self.time) != len(self.value):
+            raise ValueError("time and value columns differ in length")
+        if len(self.time) < 2:
+            raise ValueError("a table needs at least two rows")
+        if self.time[0] < 0:
+            raise ValueError(f"table starts at t = {self.time[0]} s; it must start at t >= 0")
+        if np.any(np.diff(self.time) <= 0):
+            raise ValueError("table times must be strictly increasing")
+        return self
+
+    @property
+    def end_time(self) -> float:
+        return self.time[-1]
+
+
+Schedule = Annotated[Segments | Table, Field(discriminator="kind")]
+
+
+class Maneuver(_Frozen):
+    """What the aircraft and the reel do, and for how long [s, m/s^2]."""
+
+    duration: float = Field(300.0, gt=0, description="simulated time [s]")
+    aircraft_acceleration: Schedule = Segments(segments=((10.0, 30.0, 0.5),))
+    reel_acceleration: Schedule = Segments()
+
+    @model_validator(mode="after")
+    def _within_duration(self) -> Maneuver:
+        for name in ("aircraft_acceleration", "reel_acceleration"):
+            schedule: Segments | Table = getattr(self, name)
+            if schedule.end_time > self.duration:
+                raise ValueError(
+                    f"{name} runs to t = {schedule.end_time} s, past duration "
+                    f"{self.duration} s; it must end within the duration"
+                )
+        return self
+
+    def profile(self, initial_speed: float, initial_length: float) -> InputProfile:
+        """The exact inputs and their integrals for a given start [m/s, m]."""
+        u1 = _as_ppoly(self.aircraft_acceleration, self.duration)
+        u2 = _as_ppoly(self.reel_acceleration, self.duration)
+        speed = _integral(u1, initial_speed)
+        reel_rate = _integral(u2, 0.0)
+        length = _integral(reel_rate, initial_length)
+        return InputProfile(self.duration, u1, speed, u2, reel_rate, length)
+
+
+@dataclass(frozen=True)
+class InputProfile:
+    """Exact piecewise-polynomial inputs: u1, speed, u2, ldot and l over [0, duration]."""
+
+    duration: float
+    aircraft_acceleration: PPoly
+    speed: PPoly
+    reel_acceleration: PPoly
+    reel_rate: PPoly
+    length: PPoly
+
+    def breakpoints(self) -> FloatArray:
+        """Times in (0, duration) where an input is not smooth [s]."""
+        t = np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x)
+        return t[(t > 0.0) & (t < self.duration)]
+
+    def minimum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
+        """Exact minimum of speed or length over [0, duration]: ``(value, time)``."""
+        poly: PPoly = getattr(self, name)
+        candidates = np.concatenate([poly.x, poly.derivative().roots(extrapolate=False)])
+        candidates = candidates[(candidates >= 0.0) & (candidates <= self.duration)]
+        values = poly(candidates)
+        k = int(np.argmin(values))
+        return float(values[k]), float(candidates[k])
+
+
+def _as_ppoly(schedule: Segments | Table, duration: float) -> PPoly:
+    """Piecewise-linear PPoly (coefficients: slope, value at left break) over [0, duration]."""
+    if isinstance(schedule, Segments):
+        ends = [0.0, duration]
+        for start, end, _ in schedule.segments:
+            ends += [start, end]
+        breaks = np.unique(np.asarray(ends, dtype=float))
+        mid = 0.5 * (breaks[:-1] + breaks[1:])
+        level = np.zeros_like(mid)
+        for start, end, value in schedule.segments:
+            level[(mid > start) & (mid < end)] = value
+        slope = np.zeros_like(mid)
+    else:
+        t = np.asarray(schedule.time, dtype=float)
+        v = np.asarray(schedule.value, dtype=float)
+        breaks = np.unique(np.concatenate([[0.0, duration], t]))
+        mid = 0.5 * (breaks[:-1] + breaks[1:])
+        inside = (mid > t[0]) & (mid < t[-1])
+        left = breaks[:-1]
+        level = np.where(inside, np.interp(left, t, v), 0.0)
+        slope = np.where(inside, np.diff(np.interp(breaks, t, v)) / np.diff(breaks), 0.0)
+    return PPoly(np.vstack([slope, level]), breaks, extrapolate=True)
+
+
+def _integral(poly: PPoly, initial: float) -> PPoly:
+    antiderivative = poly.antiderivative()
+    antiderivative.c[-1, :] += initial
+    return antiderivative

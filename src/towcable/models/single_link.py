@@ -1,0 +1,90 @@
+"""The simple single-link model, eqs. 1-8 of the paper, as pure kernels.
+
+A rigid straight cable of length ``l`` from the aircraft to a point payload that carries
+the payload mass and the whole cable mass, ``M = m_p + rho_c (pi d_c^2 / 4) l`` (the
+paper's ``(8 m_p + pi rho_c l d_c^2) / 8``, read as NOTES.md does so that eq. 7 gives
+its 11.76 deg).  State ``q = (x, xdot, theta, thetadot, l, ldot)``; inputs aircraft
+acceleration ``u1`` and reel acceleration ``u2``.  ``theta`` is measured from the downward
+vertical, positive with the payload behind the aircraft.
+
+Eq. 4 is used with the typos fixed (NOTES.md): ``-2 ldot thetadot`` for the Coriolis term
+and ``ldot`` in the air speed.  ``drag_factor`` is ``0.5 rho A C_d (1 + p1)`` [kg/m].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@njit(cache=True)
+def theta_acceleration(
+    xdot: float,
+    theta: float,
+    thetadot: float,
+    length: float,
+    ldot: float,
+    u1: float,
+    gravity: float,
+    drag_factor: float,
+    mass: float,
+) -> float:
+    """Angular acceleration thetaddot of eq. 4 [rad/s^2]; ``mass`` is M [kg]."""
+    s = math.sin(theta)
+    c = math.cos(theta)
+    vx = xdot - ldot * s - length * thetadot * c
+    vy = -ldot * c + length * thetadot * s
+    air_speed = math.sqrt(vx * vx + vy * vy)
+    return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
+        length * mass
+    ) * (length * thetadot - xdot * c) * air_speed
+
+
+@njit(cache=True)
+def rhs(
+    q: FloatArray,
+    u1: float,
+    u2: float,
+    gravity: float,
+    drag_factor: float,
+    payload_mass: float,
+    mass_per_length: float,
+) -> FloatArray:
+    """Right-hand side of eqs. 1-6, ``dq/dt``."""
+    mass = payload_mass + mass_per_length * q[4]
+    out = np.empty(6)
+    out[0] = q[1]
+    out[1] = u1
+    out[2] = q[3]
+    out[3] = theta_acceleration(q[1], q[2], q[3], q[4], q[5], u1, gravity, drag_factor, mass)
+    out[4] = q[5]
+    out[5] = u2
+    return out
+
+
+def equilibrium_angle(
+    speed: float, length: float, gravity: float, drag_factor: float,
+    payload_mass: float, mass_per_length: float,
+) -> float:
+    """Eq. 7: ``tan theta_e = 0.5 rho A C_d U^2 / (M g)`` [rad]."""
+    weight = (payload_mass + mass_per_length * length) * gravity
+    return math.atan2(drag_factor * speed**2, weight)
+
+
+def drag_factor_for_angle(
+    theta: float, speed: float, length: float, gravity: float,
+    payload_mass: float, mass_per_length: float,
+) -> float:
+    """Inverse of eq. 7: the ``0.5 rho A C_d (1 + p1)`` that holds ``theta`` at ``speed``."""
+    weight = (payload_mass + mass_per_length * length) * gravity
+    return math.tan(theta) * weight / speed**2
+
+
+def tip_position(theta: FloatArray, length: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Tip behind and below the aircraft, ``(l sin theta, l cos theta)`` [m] (eq. 8)."""
+    return length * np.sin(theta), length * np.cos(theta)

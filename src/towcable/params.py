@@ -1,0 +1,128 @@
+"""Physical parameters of an aerial towed-cable system, in SI units.
+
+Every object here is immutable and validated on construction (pydantic v2, frozen,
+unknown keys rejected, NaN and infinity rejected).  The defaults are the paper's
+Table 1 case as read in ``NOTES.md``; :func:`table1` returns them.
+
+Derived quantities (cable cross-section, weight per length, axial stiffness) are
+properties, so they can never disagree with the inputs.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _Frozen(BaseModel):
+    """Base: immutable, strict about unknown keys, no NaN or infinity."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class Payload(_Frozen):
+    """The towed body (a sphere in the paper)."""
+
+    mass: float = Field(200.0, gt=0, description="payload mass m_p [kg]")
+    drag_area: float = Field(
+        0.75, gt=0, description="payload reference area A = pi d_p^2 / 4 [m^2]"
+    )
+    drag_coefficient: float = Field(0.47, ge=0, description="payload drag coefficient C_d [-]")
+
+    @property
+    def diameter(self) -> float:
+        """Equivalent sphere diameter d_p = sqrt(4 A / pi) [m]."""
+        return math.sqrt(4.0 * self.drag_area / math.pi)
+
+
+class Cable(_Frozen):
+    """The tow cable: geometry, material and aerodynamic coefficients."""
+
+    length: float = Field(1500.0, gt=0, description="unstrained deployed length L [m]")
+    diameter: float = Field(0.002, gt=0, description="cable diameter d_c [m]")
+    density: float = Field(3000.0, ge=0, description="cable material density rho_c [kg/m^3]")
+    youngs_modulus: float = Field(1.2e11, gt=0, description="Young's modulus E [N/m^2]")
+    damping: float = Field(
+        100.0, ge=0, description="dashpot constant c_j of each element [N s/m]"
+    )
+    normal_drag_coefficient: float = Field(1.1, ge=0, description="normal drag C_n [-]")
+    tangential_drag_coefficient: float = Field(
+        0.022, ge=0, description="tangential drag C_t [-]"
+    )
+    elements: int = Field(9, ge=1, le=5000, description="number of multi-link elements n")
+
+    @property
+    def area(self) -> float:
+        """Cross-section pi d_c^2 / 4 [m^2]."""
+        return math.pi * self.diameter**2 / 4.0
+
+    @property
+    def mass_per_length(self) -> float:
+        """Linear density rho_c pi d_c^2 / 4 [kg/m]."""
+        return self.density * self.area
+
+    @property
+    def axial_stiffness(self) -> float:
+        """EA [N]."""
+        return self.youngs_modulus * self.area
+
+    @property
+    def mass(self) -> float:
+        """Mass of the deployed cable [kg]."""
+        return self.mass_per_length * self.length
+
+
+class Environment(_Frozen):
+    """Still air and uniform gravity."""
+
+    air_density: float = Field(1.225, ge=0, description="air density rho_air [kg/m^3]")
+    gravity: float = Field(9.81, ge=0, description="gravitational acceleration g [m/s^2]")
+
+
+class Tow(_Frozen):
+    """The towing aircraft's initial state (constant altitude, in +X)."""
+
+    speed: float = Field(45.0, gt=0, description="initial tow speed U_E [m/s]")
+
+
+class Matching(_Frozen):
+    """Constants of the empirical p1 predictor, eq. 21."""
+
+    k1: float = Field(29.0, description="K1 of eq. 21 [-]")
+    k2: float = Field(3.0e4, description="K2 of eq. 21 [m]")
+
+
+class MultiLinkOptions(_Frozen):
+    """Modelling choices of the multi-link cable that the paper leaves open (NOTES.md)."""
+
+    drag_evaluation: Literal["midpoint", "nodes"] = Field(
+        "midpoint",
+        description="cable drag per element at its midpoint, or lumped at nodes (MoorDyn)",
+    )
+    tangential_area: Literal["diameter", "perimeter"] = Field(
+        "diameter", description="tangential drag on d l, or on the wetted perimeter pi d l"
+    )
+    split_ratio: float = Field(
+        1.5, gt=1.0, description="reel: split the top element past this x L/n"
+    )
+    merge_ratio: float = Field(
+        0.25, gt=0.0, lt=0.5, description="reel: merge the top element below this x L/n"
+    )
+
+
+class SystemParameters(_Frozen):
+    """Everything physical about one towed-cable system."""
+
+    payload: Payload = Payload()
+    cable: Cable = Cable()
+    environment: Environment = Environment()
+    tow: Tow = Tow()
+    matching: Matching = Matching()
+    multilink: MultiLinkOptions = MultiLinkOptions()
+
+
+def table1() -> SystemParameters:
+    """The paper's Table 1 case (SI, as read in NOTES.md)."""
+    return SystemParameters()
