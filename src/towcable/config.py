@@ -171,6 +171,6 @@ def case_to_toml(case: Case) -> str:
             else:
                 text = repr(value)
                 comment = field.description or ""
-            lines.append(f"{field_name} = {text}  # {comment}" if comment else f"{field_name} = {text}")
+            lines.append(f"{field_name} = {text}" + (f"  # {comment}" if comment else ""))
         lines.append("")
     return "\n".join(lines)

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from towcable.models.multi_link import MIDPOINT, NODES
 from towcable.params import SystemParameters
 
+KernelArgs = tuple[float, float, float, float, float, float, float, float, float, float, int]
+
 
 @dataclass(frozen=True)
 class CableConstants:
@@ -43,7 +45,7 @@ class CableConstants:
             evaluation=NODES if p.multilink.drag_evaluation == "nodes" else MIDPOINT,
         )
 
-    def kernel_args(self) -> tuple[float | int, ...]:
+    def kernel_args(self) -> KernelArgs:
         """The trailing arguments of :func:`~towcable.models.multi_link.rhs`, in order."""
         return (
             self.payload_mass, self.mass_per_length, self.axial_stiffness, self.damping,

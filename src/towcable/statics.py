@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from towcable.constants import CableConstants
 from towcable.models.drag import body_drag, crossflow_drag
 from towcable.models.multi_link import MIDPOINT
-from towcable.constants import CableConstants
 
 FloatArray = NDArray[np.float64]
 
@@ -132,7 +132,8 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
 
         length = lengths[k]
         for _ in range(50):
-            def residual(b: float, length: float = length) -> float:
+            def residual(b: float, length: float = length, kx: float = kx,
+                         kz: float = kz) -> float:
                 dx, dz = own_drag(b, length)
                 return b - math.atan2(-(kx + dx), -(kz + dz))
 

@@ -1,0 +1,181 @@
+"""The ``towcable`` command: thin glue over :mod:`towcable.api`.
+
+Every failure the user can cause prints one line (``error: ...``) on stderr and exits
+non-zero: 2 for bad input, 1 for a run that failed numerically.  No traceback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+from collections.abc import Callable, Iterator
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any, NoReturn
+
+import typer
+from pydantic import ValidationError
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from towcable import api
+from towcable.case import Case, builtin_case
+from towcable.config import CaseFileError, case_to_toml, describe_error, load_case
+from towcable.result import Result, json_text, write_outputs
+from towcable.statics import StaticsError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Aerial towed-cable models: single-link, multi-link, matching and the paper's case.",
+)
+out = Console()
+err = Console(stderr=True)
+
+
+class ModelChoice(StrEnum):
+    single = "single"
+    multi = "multi"
+
+
+class RunFailed(RuntimeError):
+    """A run that did not succeed (integrator, slack cable, non-finite state)."""
+
+
+def _fail(message: str, code: int) -> NoReturn:
+    err.print(f"error: {message}", highlight=False, markup=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def _guard() -> Iterator[None]:
+    """Turn every expected failure into one line and an exit code."""
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except RunFailed as exc:
+        _fail(str(exc), 1)
+    except CaseFileError as exc:
+        _fail(str(exc), 2)
+    except ValidationError as exc:
+        _fail(describe_error(exc), 2)
+    except (StaticsError, ValueError, OSError) as exc:
+        _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, 2)
+    except KeyboardInterrupt:
+        _fail("interrupted; nothing was written", 130)
+    except Exception as exc:  # a bug: still one line, never a traceback
+        _fail(f"internal error ({type(exc).__name__}: {exc}); please report it", 3)
+
+
+def _case(path: Path | None, speed: float | None = None) -> Case:
+    case = builtin_case() if path is None else load_case(path)
+    if speed is not None:
+        try:
+            case = case.updated({"tow": {"speed": speed}})
+        except ValidationError as exc:
+            raise CaseFileError(f"--speed: {describe_error(exc)}") from None
+    return case
+
+
+CaseArg = Annotated[
+    Path | None, typer.Argument(help="TOML case file (default: the paper's Table 1 case)")
+]
+ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which model")]
+
+
+@app.command()
+def params() -> None:
+    """Print the built-in case (Table 1 and the default maneuver) as an editable TOML file."""
+    with _guard():
+        sys.stdout.write(case_to_toml(builtin_case()))
+
+
+@app.command()
+def equilibrium(
+    case_file: CaseArg = None,
+    speed: Annotated[float | None, typer.Option(help="tow speed [m/s]")] = None,
+    model: ModelOpt = ModelChoice.single,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Steady-tow equilibrium: cable angle, tip behind and below, chord length."""
+    with _guard():
+        case = _case(case_file, speed)
+        eq = api.equilibrium(case, model.value)
+        if as_json:
+            sys.stdout.write(json_text(eq.to_dict()))
+            return
+        table = Table(title=f"{model.value} equilibrium at {eq.speed:g} m/s")
+        table.add_column("quantity")
+        table.add_column("value", justify="right")
+        table.add_row(escape("theta [deg]"), f"{eq.theta_deg:.4f}")
+        table.add_row(escape("tip behind [m]"), f"{eq.tip_behind:.3f}")
+        table.add_row(escape("tip below [m]"), f"{eq.tip_below:.3f}")
+        table.add_row(escape("chord length [m]"), f"{eq.chord_length:.3f}")
+        if eq.shape is not None:
+            table.add_row(escape("top tension [N]"), f"{eq.shape.top_tension:.2f}")
+        out.print(table)
+
+
+def _run_with_progress(run: Callable[[Callable[[float], None]], Result], duration: float,
+                       label: str) -> Result:
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeRemainingColumn(),
+                  console=err, transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task(label, total=duration)
+        return run(lambda t: bar.update(task, completed=t))
+
+
+def _require_success(result: Result) -> None:
+    if not result.success:
+        raise RunFailed(f"{result.model} run failed: {result.message} (nothing was written)")
+
+
+@app.command()
+def simulate(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output/simulate"
+    ),
+    model: ModelOpt = ModelChoice.single,
+    nodes: Annotated[bool, typer.Option(help="multi-link: add every node to the CSV")] = False,
+) -> None:
+    """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
+    with _guard():
+        case = _case(case_file)
+        result = _run_with_progress(
+            lambda cb: api.run(case, model.value, progress=cb),
+            case.maneuver.duration, f"simulating {model.value}",
+        )
+        _require_success(result)
+        from towcable import plotting
+
+        summary: dict[str, Any] = {**result.summary(), "case": case.model_dump(mode="json")}
+        written = write_outputs(out_dir, {
+            "timeseries.csv": result.csv_text(nodes=nodes),
+            "summary.json": json_text(summary),
+            "tip_trajectory.png": lambda p: plotting.save(plotting.tip_trajectory([result]), p),
+        })
+        out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
+                  f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except SystemExit:
+        raise
+    except Exception as exc:  # pragma: no cover - typer itself failing
+        err.print(f"error: {exc}", markup=False)
+        raise SystemExit(3) from None
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
+
+
+__all__ = ["app", "json", "main"]

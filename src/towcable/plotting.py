@@ -1,0 +1,93 @@
+"""Figures from results; nothing here simulates.
+
+Every function takes finished :class:`~towcable.result.Result` objects (or arrays) and
+returns a matplotlib ``Figure`` on the non-interactive Agg canvas, so it works on a
+machine with no screen.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
+
+from towcable.result import Result
+
+#: The paper's colours: red simple, blue improved, green multi-link.
+MODEL_COLOURS = {"single": "red", "improved": "blue", "multi": "green", "exact": "black",
+                 "scheduled": "purple", "fitted": "orange"}
+MODEL_LABELS = {"single": "simple model", "improved": "improved single-link (eq. 21)",
+                "multi": "flexible multi-link", "exact": "exact replay (eq. 12)",
+                "scheduled": "speed-scheduled", "fitted": "fitted K1, K2"}
+
+
+def _colour(name: str) -> str:
+    return MODEL_COLOURS.get(name, "grey")
+
+
+def _label(name: str) -> str:
+    return MODEL_LABELS.get(name, name)
+
+
+def tip_trajectory(results: Sequence[Result]) -> Figure:
+    """Tip below against tip behind, with the aircraft at the origin."""
+    fig, ax = plt.subplots(figsize=(6, 5), layout="constrained")
+    for r in results:
+        ax.plot(r.tip_behind, r.tip_below, color=_colour(r.model), label=_label(r.model))
+        ax.plot(r.tip_behind[0], r.tip_below[0], "o", color=_colour(r.model))
+    ax.invert_yaxis()
+    ax.set_xlabel("tip behind aircraft [m]")
+    ax.set_ylabel("tip below aircraft [m]")
+    ax.set_title("Cable tip trajectory (o: start)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def tip_component(results: Sequence[Result], component: str) -> Figure:
+    """One tip coordinate over time (``tip_behind`` or ``tip_below``), as Figures 5-6."""
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    for r in results:
+        ax.plot(r.t, r[component], color=_colour(r.model), label=_label(r.model))
+    label = "behind" if component == "tip_behind" else "below"
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"tip {label} aircraft [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def control(result: Result) -> Figure:
+    """Aircraft acceleration and speed over time, as Figure 4."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5), layout="constrained")
+    ax1.plot(result.t, result["aircraft_acceleration"], color="black")
+    ax1.set_ylabel("aircraft acceleration [m/s$^2$]")
+    ax2.plot(result.t, result["speed"], color="black")
+    ax2.set_ylabel("speed [m/s]")
+    ax2.set_xlabel("time [s]")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def p1_history(t_exact: Sequence[float], p1_exact: Sequence[float],
+               t_pred: Sequence[float], p1_pred: Sequence[float]) -> Figure:
+    """Exact p1(t) (eq. 12) and the eq. 21 prediction, as Figure 7."""
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    ax.plot(t_exact, p1_exact, color="green", label="exact p1 (eq. 12, multi-link)")
+    ax.plot(t_pred, p1_pred, color="blue", linestyle="--", label="predicted p1 (eq. 21)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("p1 [-]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def save(fig: Figure, path: object) -> None:
+    """Write a figure as PNG and release it."""
+    fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]
+    plt.close(fig)

@@ -1,0 +1,201 @@
+"""Simulation results: labelled time series with explicit success, status and message.
+
+A :class:`Result` is immutable.  It exports itself to CSV and to a JSON-ready summary;
+:func:`write_outputs` writes a set of files into a folder whole or not at all.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from enum import IntEnum
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class Status(IntEnum):
+    """Why a run ended (0 is success)."""
+
+    SUCCESS = 0
+    INTEGRATOR_FAILED = -1
+    NON_FINITE = -2
+    SLACK = -3
+
+
+#: CSV column of each output, with its unit in the name.
+CSV_COLUMNS: dict[str, tuple[str, float]] = {
+    "tip_behind": ("tip_behind_m", 1.0),
+    "tip_below": ("tip_below_m", 1.0),
+    "theta": ("theta_deg", 180.0 / math.pi),
+    "cable_length": ("cable_length_m", 1.0),
+    "chord_length": ("chord_length_m", 1.0),
+    "speed": ("speed_m_s", 1.0),
+    "aircraft_acceleration": ("aircraft_acceleration_m_s2", 1.0),
+    "reel_acceleration": ("reel_acceleration_m_s2", 1.0),
+    "tip_behind_rate": ("tip_behind_rate_m_s", 1.0),
+    "tip_below_rate": ("tip_below_rate_m_s", 1.0),
+    "p1": ("p1", 1.0),
+    "top_tension": ("top_tension_N", 1.0),
+    "elements": ("elements", 1.0),
+}
+
+
+@dataclass(frozen=True)
+class Result:
+    """One model's run through one maneuver.
+
+    Attributes
+    ----------
+    model : str
+        Which model ran (``single``, ``multi``, ``improved``, ``exact``...).
+    t : (n_t,) array
+        Sample times [s].
+    outputs : mapping of str to (n_t,) arrays
+        Named outputs in SI (see :data:`towcable.systems.COMMON_OUTPUTS`).
+    success, status, message
+        As in :func:`scipy.integrate.solve_ivp`; a slack cable or a non-finite state is a
+        failure, with the samples up to it kept for inspection.
+    nodes_behind, nodes_below : (n_t, n_nodes) arrays or None
+        Multi-link node positions, aircraft first, NaN-padded when the reel re-meshes.
+    """
+
+    model: str
+    t: FloatArray
+    outputs: Mapping[str, FloatArray]
+    success: bool
+    status: Status
+    message: str
+    nfev: int = 0
+    wall_time: float = 0.0
+    nodes_behind: FloatArray | None = None
+    nodes_below: FloatArray | None = None
+    final_state: FloatArray | None = field(default=None, repr=False)
+
+    def __getitem__(self, name: str) -> FloatArray:
+        return self.outputs[name]
+
+    @property
+    def tip_behind(self) -> FloatArray:
+        """Tip position behind the aircraft [m]."""
+        return self.outputs["tip_behind"]
+
+    @property
+    def tip_below(self) -> FloatArray:
+        """Tip position below the aircraft [m]."""
+        return self.outputs["tip_below"]
+
+    def csv_text(self, nodes: bool = False) -> str:
+        """The time series as CSV, one column per output, units in the names."""
+        columns: list[tuple[str, FloatArray]] = [("t_s", self.t)]
+        for key, (name, scale) in CSV_COLUMNS.items():
+            if key in self.outputs:
+                columns.append((name, np.asarray(self.outputs[key]) * scale))
+        if nodes and self.nodes_behind is not None and self.nodes_below is not None:
+            for j in range(self.nodes_behind.shape[1]):
+                columns.append((f"node{j}_behind_m", self.nodes_behind[:, j]))
+                columns.append((f"node{j}_below_m", self.nodes_below[:, j]))
+        return table_csv(columns)
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready summary: status, initial and final tip, extremes."""
+        behind, below = self.tip_behind, self.tip_below
+        out: dict[str, Any] = {
+            "model": self.model,
+            "success": self.success,
+            "status": int(self.status),
+            "message": self.message,
+            "duration_s": float(self.t[-1] - self.t[0]) if self.t.size else 0.0,
+            "samples": int(self.t.size),
+            "rhs_evaluations": self.nfev,
+            "wall_time_s": self.wall_time,
+        }
+        if self.t.size:
+            out.update({
+                "initial_tip_behind_m": float(behind[0]),
+                "initial_tip_below_m": float(below[0]),
+                "final_tip_behind_m": float(behind[-1]),
+                "final_tip_below_m": float(below[-1]),
+                "max_tip_behind_m": float(np.max(behind)),
+                "min_tip_below_m": float(np.min(below)),
+            })
+            if "top_tension" in self.outputs:
+                out["max_top_tension_N"] = float(np.max(self.outputs["top_tension"]))
+        return out
+
+
+def table_csv(columns: list[tuple[str, FloatArray]]) -> str:
+    """Columns of equal length as CSV text with a header row (full float precision)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow([name for name, _ in columns])
+    data = np.column_stack([np.asarray(values, dtype=float) for _, values in columns])
+    for row in data:
+        writer.writerow([repr(float(v)) for v in row])
+    return buffer.getvalue()
+
+
+def json_text(data: Mapping[str, Any]) -> str:
+    """JSON with NaN and infinity written as null (strict JSON)."""
+    return json.dumps(_finite(data), indent=2) + "\n"
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+Writer = Callable[[Path], None]
+
+
+def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer]) -> list[Path]:
+    """Write files into ``folder`` whole or not at all.
+
+    Everything is first written into a fresh temporary folder beside ``folder``; only when
+    all files are complete are they moved in (a new folder is renamed into place in one
+    step; into an existing folder each file replaces its old version atomically).  On any
+    error the temporary folder is removed and ``folder`` is as it was.
+
+    ``files`` maps file names to text, bytes, or a callable that writes the file at the
+    path it is given (e.g. a matplotlib ``savefig``).
+    """
+    folder = Path(folder)
+    parent = folder.parent if str(folder.parent) else Path(".")
+    parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=parent))
+    try:
+        for name, content in files.items():
+            target = staging / name
+            if isinstance(content, str):
+                target.write_text(content, encoding="utf-8")
+            elif isinstance(content, bytes):
+                target.write_bytes(content)
+            else:
+                content(target)
+        if not folder.exists():
+            os.replace(staging, folder)
+            return [folder / name for name in files]
+        if not folder.is_dir():
+            raise NotADirectoryError(f"{folder} exists and is not a folder")
+        for name in files:
+            os.replace(staging / name, folder / name)
+        return [folder / name for name in files]
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)

@@ -1,0 +1,185 @@
+"""The one place that integrates: any :class:`~towcable.systems.System` through its case.
+
+The run is cut at every time an input is not smooth (segment ends, table points) and at
+every time the system must be rebuilt (multi-link re-meshing), and the integrator is
+restarted there, so no step straddles a discontinuity.  Samples are taken on a uniform
+grid (``output_interval``) plus the final time; outputs are computed from the state and
+the right-hand side at each sample (tip velocities and accelerations are exact, not
+finite differences).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+from scipy.integrate import solve_ivp
+
+from towcable.result import Result, Status
+from towcable.systems import System
+
+FloatArray = NDArray[np.float64]
+Method = Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"]
+
+ProgressCallback = Callable[[float], None]
+
+
+class SimulationOptions(BaseModel):
+    """How to integrate; ``None`` means the model's own default."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    method: Method | None = Field(None, description="solve_ivp method (None: model default)")
+    rtol: float = Field(1e-8, gt=0, lt=1, description="relative tolerance")
+    atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
+    output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
+    max_step: float | None = Field(None, gt=0, description="largest step [s] (None: model's)")
+
+
+def simulate(
+    system: System,
+    duration: float | None = None,
+    options: SimulationOptions | None = None,
+    progress: ProgressCallback | None = None,
+) -> Result:
+    """Integrate ``system`` from its initial state.
+
+    Parameters
+    ----------
+    system : System
+        A single-link or multi-link system (see :mod:`towcable.systems`).
+    duration : float, optional
+        Simulated time [s]; default: the case's maneuver duration.
+    options : SimulationOptions, optional
+        Method and tolerances.
+    progress : callable, optional
+        Called with the simulated time reached after each piece of the run.
+
+    Returns
+    -------
+    Result
+        With ``success`` False (and the samples so far) when the integrator gives up, the
+        state turns non-finite or a cable element goes slack.
+    """
+    opts = options or SimulationOptions()
+    case = getattr(system, "case", None)
+    end = duration if duration is not None else float(case.maneuver.duration) if case else 0.0
+    if not end > 0:
+        raise ValueError(f"duration = {end}: must be > 0")
+    method = opts.method or system.default_method
+    max_step = opts.max_step if opts.max_step is not None else system.max_step()
+    grid = np.arange(0.0, end, opts.output_interval)
+    grid = np.append(grid, end)
+    cuts = _cuts(system, end)
+
+    started = time.perf_counter()
+    y = system.initial_state()
+    t0 = 0.0
+    times: list[FloatArray] = []
+    chunks: list[dict[str, FloatArray]] = []
+    nodes: list[tuple[FloatArray, FloatArray]] = []
+    nfev = 0
+    status, message = Status.SUCCESS, "The run reached the end of the maneuver."
+
+    def record(sys: System, t: FloatArray, states: FloatArray) -> str:
+        times.append(t)
+        chunks.append(sys.outputs(t, states))
+        positions = getattr(sys, "node_positions", None)
+        if positions is not None:
+            nodes.append(positions(states))
+        return sys.check(t, states)
+
+    problem = record(system, np.array([0.0]), y[:, None])
+    if problem:
+        status, message = Status.SLACK, problem
+    while status == Status.SUCCESS and t0 < end:
+        t1 = min(end, system.next_rebuild(t0), _next_cut(cuts, t0))
+        inside = grid[(grid > t0) & (grid <= t1)]
+        sol = solve_ivp(
+            system.rhs, (t0, t1), y, method=method, t_eval=inside if inside.size else None,
+            rtol=opts.rtol, atol=opts.atol, max_step=max_step,
+            **_jacobian_options(system, method),
+        )
+        nfev += int(sol.nfev)
+        if not sol.success:
+            status = Status.INTEGRATOR_FAILED
+            message = f"integrator {method} failed at t = {sol.t[-1]:.6g} s: {sol.message}"
+            break
+        y = sol.y[:, -1]
+        if not np.all(np.isfinite(sol.y)):
+            status = Status.NON_FINITE
+            message = f"the state became non-finite before t = {t1:.6g} s"
+            break
+        if inside.size:
+            problem = record(system, sol.t, sol.y)
+            if problem:
+                status, message = Status.SLACK, problem
+                break
+        t0 = t1
+        if t0 < end and system.next_rebuild(t0 - 1e-9) <= t0 + 1e-9:
+            system, y = system.rebuild(t0, y)
+        if progress is not None:
+            progress(t0)
+    wall = time.perf_counter() - started
+    return _assemble(system.name, times, chunks, nodes, status, message, nfev, wall, y)
+
+
+def _cuts(system: System, end: float) -> FloatArray:
+    profile = getattr(system, "profile", None)
+    if profile is None:
+        return np.array([end])
+    cuts = profile.breakpoints()
+    return np.append(cuts[cuts < end], end)
+
+
+def _next_cut(cuts: FloatArray, t: float) -> float:
+    later = cuts[cuts > t + 1e-12]
+    return float(later[0]) if later.size else math.inf
+
+
+def _jacobian_options(system: System, method: str) -> dict[str, object]:
+    if method == "LSODA":
+        band = system.banded()
+        return {"lband": band[0], "uband": band[1]} if band else {}
+    if method in ("BDF", "Radau"):
+        sparsity = system.jacobian_sparsity()
+        return {"jac_sparsity": sparsity} if sparsity is not None else {}
+    return {}
+
+
+def _assemble(
+    model: str,
+    times: list[FloatArray],
+    chunks: list[dict[str, FloatArray]],
+    nodes: list[tuple[FloatArray, FloatArray]],
+    status: Status,
+    message: str,
+    nfev: int,
+    wall: float,
+    final_state: FloatArray,
+) -> Result:
+    t = np.concatenate(times)
+    keys = [k for k in chunks[0] if all(k in c for c in chunks)]
+    outputs = {k: np.concatenate([np.atleast_1d(c[k]) for c in chunks]) for k in keys}
+    behind = below = None
+    if nodes:
+        width = max(b.shape[0] for b, _ in nodes)
+        behind = np.concatenate([_pad(b, width) for b, _ in nodes])
+        below = np.concatenate([_pad(z, width) for _, z in nodes])
+    return Result(
+        model=model, t=t, outputs=outputs, success=status == Status.SUCCESS, status=status,
+        message=message, nfev=nfev, wall_time=wall, nodes_behind=behind, nodes_below=below,
+        final_state=final_state,
+    )
+
+
+def _pad(block: FloatArray, width: int) -> FloatArray:
+    """(n_nodes, n_t) -> (n_t, width), NaN beyond the nodes this block has."""
+    out = np.full((block.shape[1], width), np.nan)
+    out[:, : block.shape[0]] = block.T
+    return out

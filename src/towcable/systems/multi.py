@@ -1,0 +1,189 @@
+"""The flexible multi-link cable of a case, driven by the case's maneuver.
+
+The reel changes the unstrained length of the element at the aircraft,
+``L_0(t) = l(t) - sum(L_1..L_{n-1})`` with ``l(t)`` the deployed length (as MoorDyn and
+KiteModels do).  When ``L_0`` grows past ``split_ratio * L/n`` the top element splits (a
+new node on its chord, at ``L/n`` above the old top node), and when it shrinks below
+``merge_ratio * L/n`` it merges with the element below.  Node masses follow the unstrained
+lengths, so the airborne cable mass is always ``w l(t)``: cable on the reel is not in the
+air.  The split and merge times are roots of the exact deployed length, so the integrator
+stops on them exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix, diags
+
+from towcable.case import Case
+from towcable.constants import CableConstants, KernelArgs
+from towcable.maneuver import InputProfile
+from towcable.models import multi_link as ml
+from towcable.statics import StaticShape, static_shape
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MultiLinkSystem:
+    """The lumped-mass cable of one case; ``below_top`` are the unstrained lengths of
+    elements 1..n-1 (element 0, at the aircraft, takes what the reel has paid out)."""
+
+    case: Case
+    below_top: FloatArray
+    name: str = "multi"
+    default_method: str = "LSODA"
+
+    constants: CableConstants = field(init=False, repr=False, compare=False)
+    profile: InputProfile = field(init=False, repr=False, compare=False)
+    _args: KernelArgs = field(init=False, repr=False, compare=False)
+    _lengths: FloatArray = field(init=False, repr=False, compare=False)
+    _sum_below: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        constants = CableConstants.from_params(self.case)
+        object.__setattr__(self, "constants", constants)
+        object.__setattr__(self, "profile", self.case.profile())
+        object.__setattr__(self, "_args", constants.kernel_args())
+        lengths = np.concatenate([[0.0], np.asarray(self.below_top, dtype=float)])
+        object.__setattr__(self, "_lengths", lengths)
+        object.__setattr__(self, "_sum_below", float(lengths[1:].sum()))
+
+    @classmethod
+    def from_case(cls, case: Case) -> MultiLinkSystem:
+        """Equal elements of ``L / n`` (the case's ``cable.elements``)."""
+        n = case.cable.elements
+        return cls(case, np.full(n - 1, case.cable.length / n))
+
+    @property
+    def elements(self) -> int:
+        return self._lengths.shape[0]
+
+    @property
+    def nominal_element(self) -> float:
+        return self.case.cable.length / self.case.cable.elements
+
+    def unstrained(self, t: float) -> FloatArray:
+        """Unstrained element lengths at time ``t`` [m], element 0 at the aircraft."""
+        lengths = self._lengths.copy()
+        lengths[0] = float(self.profile.length(t)) - self._sum_below
+        return lengths
+
+    def static_shape(self, t: float = 0.0, speed: float | None = None) -> StaticShape:
+        """Exact static shape at the speed (default: the maneuver's speed at ``t``)."""
+        u = float(self.profile.speed(t)) if speed is None else speed
+        return static_shape(self.constants, self.unstrained(t), u)
+
+    def initial_state(self) -> FloatArray:
+        return self.static_shape(0.0).state()
+
+    def max_step(self) -> float:
+        return math.inf  # implicit default methods: no stability limit
+
+    def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        p = self.profile
+        return ml.rhs(
+            y, self.unstrained(t), float(p.reel_rate(t)), float(p.speed(t)),
+            float(p.aircraft_acceleration(t)), *self._args,
+        )
+
+    def banded(self) -> tuple[int, int]:
+        return ml.LOWER_BANDWIDTH, ml.UPPER_BANDWIDTH
+
+    def jacobian_sparsity(self) -> csr_matrix:
+        size = 4 * self.elements
+        lo, up = self.banded()
+        offsets = list(range(-lo, up + 1))
+        return diags([np.ones(size - abs(k)) for k in offsets], offsets, format="csr")
+
+    def node_positions(self, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Nodes behind and below the aircraft [m], shape ``(n + 1, n_t)``, aircraft first."""
+        zeros = np.zeros((1, *y.shape[1:]))
+        return np.vstack([zeros, -y[0::4]]), np.vstack([zeros, -y[1::4]])
+
+    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        n = self.elements
+        k = 4 * (n - 1)
+        acc = np.empty((2, t.shape[0]))
+        top = np.empty(t.shape[0])
+        min_strain = np.empty(t.shape[0])
+        cable_length = np.empty(t.shape[0])
+        for i, ti in enumerate(t):
+            tf = float(ti)
+            dy = self.rhs(tf, y[:, i])
+            acc[:, i] = dy[k + 2], dy[k + 3]
+            lengths = self.unstrained(tf)
+            tens, strain = ml.element_tensions(
+                y[:, i], lengths, float(self.profile.reel_rate(tf)),
+                self.constants.axial_stiffness, self.constants.damping,
+            )
+            top[i] = tens[0]
+            min_strain[i] = strain.min()
+            cable_length[i] = lengths.sum()
+        behind, below = -y[k], -y[k + 1]
+        return {
+            "tip_behind": behind,
+            "tip_below": below,
+            "tip_behind_rate": -y[k + 2],
+            "tip_below_rate": -y[k + 3],
+            "tip_behind_acceleration": -acc[0],
+            "tip_below_acceleration": -acc[1],
+            "theta": np.arctan2(behind, below),
+            "chord_length": np.hypot(behind, below),
+            "cable_length": cable_length,
+            "speed": self.profile.speed(t),
+            "aircraft_acceleration": self.profile.aircraft_acceleration(t),
+            "reel_acceleration": self.profile.reel_acceleration(t),
+            "top_tension": top,
+            "min_strain": min_strain,
+            "elements": np.full(t.shape[0], float(n)),
+        }
+
+    def _thresholds(self) -> tuple[float, float | None]:
+        nominal = self.nominal_element
+        split = self._sum_below + self.case.multilink.split_ratio * nominal
+        merge = self._sum_below + self.case.multilink.merge_ratio * nominal
+        return split, (merge if self.elements > 1 else None)
+
+    def next_rebuild(self, t: float) -> float:
+        candidates = [math.inf]
+        for level in self._thresholds():
+            if level is not None:
+                roots = self.profile.length.solve(level, extrapolate=False)
+                later = roots[roots > t + 1e-9]
+                if later.size:
+                    candidates.append(float(later.min()))
+        return min(candidates)
+
+    def rebuild(self, t: float, y: FloatArray) -> tuple[MultiLinkSystem, FloatArray]:
+        """Split or merge the top element at a threshold time."""
+        top = float(self.profile.length(t)) - self._sum_below
+        nominal = self.nominal_element
+        tol = 1e-6 * nominal
+        if top >= self.case.multilink.split_ratio * nominal - tol:
+            fraction = (top - nominal) / top
+            new_node = fraction * y[0:4]  # on the chord from the aircraft (at rest here)
+            below = np.concatenate([[nominal], self._lengths[1:]])
+            return MultiLinkSystem(self.case, below), np.concatenate([new_node, y])
+        if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
+            return MultiLinkSystem(self.case, self._lengths[2:].copy()), y[4:].copy()
+        return self, y
+
+    def check(self, t: FloatArray, y: FloatArray) -> str:
+        for i, ti in enumerate(t):
+            tf = float(ti)
+            _tens, strain = ml.element_tensions(
+                y[:, i], self.unstrained(tf), float(self.profile.reel_rate(tf)),
+                self.constants.axial_stiffness, self.constants.damping,
+            )
+            k = int(np.argmin(strain))
+            if strain[k] < 0.0:
+                return (
+                    f"element {k} went slack (strain {strain[k]:.3g}) at t = {tf:.4g} s; "
+                    "a slack cable is outside this model"
+                )
+        return ""

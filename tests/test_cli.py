@@ -1,0 +1,159 @@
+"""The command line: end to end on the built-in case and a case file; every bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+from towcable.cli import app
+from towcable.result import write_outputs
+
+runner = CliRunner()
+
+
+def invoke(*args: str):
+    return runner.invoke(app, list(args))
+
+
+def test_params_round_trips(tmp_path):
+    result = invoke("params")
+    assert result.exit_code == 0
+    path = tmp_path / "case.toml"
+    path.write_text(result.stdout)
+    again = invoke("equilibrium", str(path), "--json")
+    assert again.exit_code == 0, again.stderr
+    data = json.loads(again.stdout)
+    assert set(data) == {"model", "speed_m_s", "theta_deg", "tip_behind_m", "tip_below_m",
+                         "chord_length_m"}
+    assert data["theta_deg"] == pytest.approx(11.757, abs=1e-3)
+
+
+def test_equilibrium_speed_option():
+    data = json.loads(invoke("equilibrium", "--speed", "60", "--json").stdout)
+    assert data["speed_m_s"] == 60.0
+    assert data["theta_deg"] > 11.76  # faster tow, more drag, larger angle
+
+
+def test_simulate_writes_files(tmp_path):
+    out = tmp_path / "run"
+    result = invoke("simulate", "--out", str(out))
+    assert result.exit_code == 0, result.stderr
+    assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json",
+                                              "tip_trajectory.png"}
+    with (out / "timeseries.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    required = {"t_s", "tip_behind_m", "tip_below_m", "theta_deg", "cable_length_m",
+                "speed_m_s", "aircraft_acceleration_m_s2", "reel_acceleration_m_s2"}
+    assert required <= set(rows[0])
+    assert float(rows[-1]["t_s"]) == 300.0
+    assert float(rows[-1]["speed_m_s"]) == pytest.approx(55.0)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] is True
+    assert summary["final_tip_behind_m"] == pytest.approx(float(rows[-1]["tip_behind_m"]))
+
+
+def test_simulate_case_file(tmp_path):
+    case = tmp_path / "short.toml"
+    case.write_text("[tow]\nspeed = 50.0\n[maneuver]\nduration = 40.0\n"
+                    "aircraft_acceleration = [[5.0, 10.0, -1.0]]\n"
+                    "reel_acceleration = [[0.0, 4.0, 0.5], [4.0, 8.0, -0.5]]\n")
+    out = tmp_path / "out"
+    result = invoke("simulate", str(case), "--out", str(out))
+    assert result.exit_code == 0, result.stderr
+    with (out / "timeseries.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert float(rows[-1]["speed_m_s"]) == pytest.approx(45.0)
+    assert float(rows[-1]["cable_length_m"]) == pytest.approx(1508.0)
+
+
+BAD_CASES = [
+    ("", "[payload]\nmass = 0\n", "payload.mass"),
+    ("", "[payload]\nmass = -200.0\n", "payload.mass"),
+    ("", "[cable]\nlength = 0.0\n", "cable.length"),
+    ("", "[cable]\nelements = 0\n", "cable.elements"),
+    ("", "[cable]\ndensity = -1.0\n", "cable.density"),
+    ("", "[cable]\nnormal_drag_coefficient = -0.1\n", "cable.normal_drag_coefficient"),
+    ("", "[payload]\ndrag_coefficient = -0.47\n", "payload.drag_coefficient"),
+    ("", "[tow]\nspeed = 0.0\n", "tow.speed"),
+    ("", "[tow]\nspeed = -45.0\n", "tow.speed"),
+    ("", "[payload]\nmass = nan\n", "payload.mass"),
+    ("", "[cable]\nlength = inf\n", "cable.length"),
+    ("", "[payload]\nmass = \"heavy\"\n", "payload.mass"),
+    ("", "[cable]\nelements = 9.5\n", "cable.elements"),
+    ("", "[payload]\nmass = true\n", "payload.mass"),
+    ("", "[payloads]\nmass = 1.0\n", "payloads"),
+    ("", "[payload]\nmas = 1.0\n", "payload.mas"),
+    ("", "[payload\nmass = 1.0\n", "invalid TOML"),
+    ("", "[maneuver]\naircraft_acceleration = [[30.0, 10.0, 0.5]]\n", "reversed"),
+    ("", "[maneuver]\naircraft_acceleration = [[0.0, 20.0, 0.5], [10.0, 30.0, 0.1]]\n",
+     "overlap"),
+    ("", "[maneuver]\naircraft_acceleration = [[0.0, 100.0, -1.0]]\n", "speed"),
+    ("", "[maneuver]\nreel_acceleration = [[0.0, 60.0, -1.0]]\n", "cable length"),
+    ("", "[maneuver]\naircraft_acceleration = 0.5\n", "maneuver.aircraft_acceleration"),
+    ("", "[maneuver]\naircraft_acceleration = [[0.0, 400.0, 0.1]]\n", "duration"),
+]
+
+
+@pytest.mark.parametrize("prefix, text, key", BAD_CASES)
+def test_bad_case_file(tmp_path, prefix, text, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(prefix + text)
+    out = tmp_path / "out"
+    for command in (["equilibrium", str(path)], ["simulate", str(path), "--out", str(out)]):
+        result = invoke(*command)
+        assert result.exit_code == 2
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1, result.stderr
+        assert lines[0].startswith("error: ")
+        assert key in lines[0]
+        assert "Traceback" not in result.output
+    assert not out.exists()
+
+
+def test_missing_and_unreadable_files(tmp_path):
+    result = invoke("equilibrium", str(tmp_path / "nope.toml"))
+    assert result.exit_code == 2 and "not found" in result.stderr
+    result = invoke("equilibrium", str(tmp_path))  # a folder is not a readable file
+    assert result.exit_code == 2 and "cannot read" in result.stderr
+    result = invoke("equilibrium", "--speed", "-3")
+    assert result.exit_code == 2 and "tow.speed" in result.stderr
+
+
+def test_missing_csv(tmp_path):
+    path = tmp_path / "case.toml"
+    path.write_text('[maneuver]\naircraft_acceleration = "missing.csv"\n')
+    result = invoke("simulate", str(path), "--out", str(tmp_path / "o"))
+    assert result.exit_code == 2 and "missing.csv" in result.stderr
+
+
+def test_output_folder_never_half_written(tmp_path):
+    target = tmp_path / "out"
+    target.mkdir()
+    (target / "keep.txt").write_text("old")
+
+    def broken(path):
+        raise OSError("disk full")
+
+    with pytest.raises(OSError):
+        write_outputs(target, {"a.csv": "new", "b.png": broken})
+    assert sorted(p.name for p in target.iterdir()) == ["keep.txt"]
+    assert not any(p.name.startswith(".out.") for p in tmp_path.iterdir())
+    fresh = tmp_path / "fresh"
+    with pytest.raises(OSError):
+        write_outputs(fresh, {"a.csv": "new", "b.png": broken})
+    assert not fresh.exists()
+
+
+def test_real_entry_point_has_no_traceback(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[cable]\nelements = -2\n")
+    proc = subprocess.run([sys.executable, "-m", "towcable.cli", "equilibrium", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "cable.elements" in proc.stderr
+    assert "Traceback" not in proc.stderr
