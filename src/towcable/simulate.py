@@ -98,7 +98,8 @@ def simulate(
     if problem:
         status, message = Status.SLACK, problem
     while status == Status.SUCCESS and t0 < end:
-        t1 = min(end, system.next_rebuild(t0), _next_cut(cuts, t0))
+        rebuild_at = system.next_rebuild(t0)
+        t1 = min(end, rebuild_at, _next_cut(cuts, t0))
         inside = grid[(grid > t0) & (grid <= t1)]
         sol = solve_ivp(
             system.rhs, (t0, t1), y, method=method, t_eval=inside if inside.size else None,
@@ -108,7 +109,8 @@ def simulate(
         nfev += int(sol.nfev)
         if not sol.success:
             status = Status.INTEGRATOR_FAILED
-            message = f"integrator {method} failed at t = {sol.t[-1]:.6g} s: {sol.message}"
+            reached = float(sol.t[-1]) if len(sol.t) else t0
+            message = f"integrator {method} failed at t = {reached:.6g} s: {sol.message}"
             break
         y = sol.y[:, -1]
         if not np.all(np.isfinite(sol.y)):
@@ -121,7 +123,7 @@ def simulate(
                 status, message = Status.SLACK, problem
                 break
         t0 = t1
-        if t0 < end and system.next_rebuild(t0 - 1e-9) <= t0 + 1e-9:
+        if t0 < end and t1 == rebuild_at:
             system, y = system.rebuild(t0, y)
         if progress is not None:
             progress(t0)
@@ -145,7 +147,10 @@ def _next_cut(cuts: FloatArray, t: float) -> float:
 def _jacobian_options(system: System, method: str) -> dict[str, object]:
     if method == "LSODA":
         band = system.banded()
-        return {"lband": band[0], "uband": band[1]} if band else {}
+        if band is None:
+            return {}
+        size = system.initial_state().shape[0]
+        return {"lband": min(band[0], size - 1), "uband": min(band[1], size - 1)}
     if method in ("BDF", "Radau"):
         sparsity = system.jacobian_sparsity()
         return {"jac_sparsity": sparsity} if sparsity is not None else {}
