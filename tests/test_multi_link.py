@@ -160,7 +160,8 @@ def test_reel_conserves_airborne_mass_and_remeshes():
 def test_slack_is_reported_not_returned():
     """Paying out far faster than the cable can follow: slack, reported as a failure."""
     reel = {"kind": "segments", "segments": [[1.0, 3.0, 30.0], [3.0, 5.0, -30.0]]}
-    case = case_with(maneuver={"duration": 10.0, "reel_acceleration": reel})
+    case = case_with(maneuver={"duration": 10.0, "reel_acceleration": reel,
+                               "aircraft_acceleration": STEADY})
     result = simulate(MultiLinkSystem.from_case(case))
     assert not result.success
     assert "slack" in result.message
