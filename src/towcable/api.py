@@ -2,12 +2,21 @@
 
 The CLI calls only this module (and the result/plotting helpers); this module calls the
 systems, statics, matching and simulation modules; those call the pure kernels.
+
+Models:
+
+* ``single``: the paper's simple model, unadjusted (eqs. 1-8);
+* ``multi``: the flexible lumped-mass cable (the "truth");
+* ``improved``: the simple model with ``l = l_E`` (eq. 11) and p1 from eq. 21;
+* ``exact``: the simple model replaying ``l_E(t)`` and p1(t) of eq. 12 from a multi-link
+  run of the same case (an identity check of the matching equations).
 """
 
 from __future__ import annotations
 
 from typing import Literal, get_args
 
+from towcable import matching
 from towcable.case import Case
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.result import Result
@@ -16,29 +25,51 @@ from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 
-ModelName = Literal["single", "multi"]
+ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
 
 
-def make_system(case: Case, model: ModelName = "single") -> System:
-    """The ODE system of ``model`` for ``case``."""
+def _unknown(model: str) -> ValueError:
+    return ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
+
+
+def make_system(case: Case, model: ModelName = "single", reference: Result | None = None
+                ) -> System:
+    """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``."""
     if model == "single":
         return SingleLinkSystem(case)
     if model == "multi":
         return MultiLinkSystem.from_case(case)
-    raise ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
+    if model == "improved":
+        return matching.improved_system(case)
+    if model == "exact":
+        if reference is None:
+            raise ValueError("model 'exact' replays a multi-link run: pass reference=")
+        return matching.exact_system(case, reference)
+    raise _unknown(model)
 
 
-def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None) -> Equilibrium:
+def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None
+                ) -> Equilibrium:
     """Steady tow of ``model`` at ``speed`` (default: the case's tow speed)."""
     if model == "single":
         return single_link_equilibrium(case, speed)
     if model == "multi":
         return multi_link_equilibrium(case, speed)
-    raise ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
+    if model in ("improved", "exact"):
+        # Matched at this speed, so the tip coincides with the multi-link one (eqs. 11, 19).
+        point = matching.match_equilibrium(case, speed)
+        return single_link_equilibrium(case, point.speed, p1=point.p1e, p2=point.p2,
+                                       model=model)
+    raise _unknown(model)
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
         progress: ProgressCallback | None = None) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium."""
+    if model == "exact":
+        reference = simulate(make_system(case, "multi"), options=options, progress=progress)
+        if not reference.success:
+            return reference
+        return simulate(make_system(case, "exact", reference), options=options)
     return simulate(make_system(case, model), options=options, progress=progress)

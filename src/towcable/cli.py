@@ -40,6 +40,8 @@ err = Console(stderr=True)
 class ModelChoice(StrEnum):
     single = "single"
     multi = "multi"
+    improved = "improved"
+    exact = "exact"
 
 
 class RunFailed(RuntimeError):
@@ -161,6 +163,63 @@ def simulate(
         })
         out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
                   f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
+
+
+@app.command()
+def reproduce(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output"
+    ),
+    duration: Annotated[float | None, typer.Option(
+        help="override the maneuver duration [s] (a short run for a quick look)")] = None,
+    with_sensitivity: Annotated[bool, typer.Option(
+        "--sensitivity/--no-sensitivity", help="also vary drag law and maneuver size")] = True,
+) -> None:
+    """The paper's case study: Figures 4-7, timeseries.csv, summary.json and report.md."""
+    with _guard():
+        from towcable import report
+        from towcable.reproduce import CaseStudyFailed, run_case_study, sensitivity
+
+        case = _case(case_file)
+        if duration is not None:
+            try:
+                case = case.updated({"maneuver": {"duration": duration}})
+            except ValidationError as exc:
+                raise CaseFileError(f"--duration: {describe_error(exc)}") from None
+        with err.status("running the case study...") as status:
+            def say(message: str) -> None:
+                status.update(message)
+
+            try:
+                study = run_case_study(case, progress=say)
+                rows = sensitivity(case, progress=say) if with_sensitivity else []
+            except CaseStudyFailed as exc:
+                raise RunFailed(f"{exc} (nothing was written)") from None
+        report.write_case_study(study, out_dir, rows)
+        _print_study(study.summary(), out_dir)
+
+
+def _print_study(summary: dict[str, Any], out_dir: Path) -> None:
+    table = Table(title="Case study: towcable against the paper")
+    for name in ("quantity", "towcable", "paper"):
+        table.add_column(name, justify="left" if name == "quantity" else "right")
+    paper = summary["paper"]
+    table.add_row("p2", f"{summary['p2']:.4f}", f"{paper['p2']:.4f}")
+    table.add_row("p1E", f"{summary['p1E']:.3f}", "-")
+    table.add_row(escape("theta_E [deg]"), f"{summary['theta_E_deg']:.2f}", "-")
+    for axis in ("x", "y"):
+        for label, key in (("simple", "simple"), ("improved", "improved"), ("exact", "exact")):
+            m = summary["max_error_m"][key][axis]
+            pc = summary["max_error_percent_of_length"][key][axis]
+            ref = "-"
+            if key == "improved":
+                ref = (f"{paper['max_error_m']['improved'][axis]:.2f} m "
+                       f"({paper['max_error_percent_of_length']['improved'][axis]:.2f} %)")
+            table.add_row(f"{label}: max tip error {axis}", f"{m:.3g} m ({pc:.2f} %)", ref)
+    out.print(table)
+    out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
+              f"in {summary['wall_time_s']:.1f} s")
 
 
 def main() -> None:

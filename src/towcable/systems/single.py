@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.interpolate import CubicHermiteSpline
 from scipy.sparse import csr_matrix
 
 from towcable.case import Case
@@ -66,6 +67,26 @@ class TabulatedP1:
 
 
 @dataclass(frozen=True)
+class PrescribedLength:
+    """A cable length imposed over time (the exact replay's ``l_E(t)``), as a C1 cubic
+    Hermite spline through samples of ``l`` and ``ldot`` [s, m, m/s]."""
+
+    t: FloatArray
+    length: FloatArray
+    length_rate: FloatArray
+    spline: CubicHermiteSpline = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "spline", CubicHermiteSpline(self.t, self.length,
+                                                              self.length_rate))
+
+    def __call__(self, t: float | FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(l, ldot, lddot)`` at ``t``."""
+        s = self.spline
+        return s(t), s(t, 1), s(t, 2)
+
+
+@dataclass(frozen=True)
 class SingleLinkSystem:
     """The paper's simple model for one case."""
 
@@ -74,6 +95,7 @@ class SingleLinkSystem:
     p2: float = 0.0
     name: str = "single"
     default_method: str = "DOP853"
+    prescribed_length: PrescribedLength | None = None  # overrides L (1 + p2) and the reel
     theta0: float | None = None  # start here instead of at the equilibrium [rad]
     thetadot0: float = 0.0  # [rad/s]
 
@@ -95,6 +117,8 @@ class SingleLinkSystem:
         c = self.case
         length = c.cable.length * self.length_scale
         q = np.array([0.0, c.tow.speed, 0.0, 0.0, length, 0.0])
+        if self.prescribed_length is not None:
+            q[4], q[5], _ = (float(v) for v in self.prescribed_length(0.0))
         q[3] = self.thetadot0
         if self.theta0 is not None:
             q[2] = self.theta0
@@ -118,7 +142,12 @@ class SingleLinkSystem:
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         c = self.case
         u1 = float(self.profile.aircraft_acceleration(t))
-        u2 = float(self.profile.reel_acceleration(t)) * self.length_scale
+        if self.prescribed_length is None:
+            u2 = float(self.profile.reel_acceleration(t)) * self.length_scale
+        else:
+            length, rate, accel = self.prescribed_length(t)
+            y = y.copy()
+            y[4], y[5], u2 = float(length), float(rate), float(accel)
         drag = self._base_drag * (1.0 + self.p1(t, y))
         return sl.rhs(y, u1, u2, c.environment.gravity, drag, c.payload.mass,
                       c.cable.mass_per_length)
@@ -130,6 +159,9 @@ class SingleLinkSystem:
         return None
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        if self.prescribed_length is not None:
+            y = y.copy()
+            y[4], y[5], _ = self.prescribed_length(t)
         theta, thetadot, length, ldot = y[2], y[3], y[4], y[5]
         dy = np.column_stack([self.rhs(float(ti), y[:, i]) for i, ti in enumerate(t)])
         thetadd, lddot = dy[3], dy[5]

@@ -1,0 +1,143 @@
+"""Files of the case study: Figures 4-7, timeseries.csv, summary.json and report.md.
+
+Nothing here simulates; it turns a :class:`~towcable.reproduce.CaseStudy` (and optional
+sensitivity rows) into files, written whole or not at all.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from towcable import plotting
+from towcable.reproduce import PAPER, CaseStudy, SensitivityRow
+from towcable.result import json_text, table_csv, write_outputs
+
+FIGURES = ("fig4_control.png", "fig5_tip_x.png", "fig6_tip_y.png", "fig7_p1.png")
+
+
+def timeseries_csv(study: CaseStudy) -> str:
+    """Every model's tip on the common time grid, plus the inputs and p1."""
+    r = study.results
+    multi = r["multi"]
+    columns = [("t_s", multi.t), ("speed_m_s", multi["speed"]),
+               ("aircraft_acceleration_m_s2", multi["aircraft_acceleration"])]
+    for name in ("multi", "single", "improved", "exact"):
+        columns.append((f"{name}_tip_behind_m", r[name].tip_behind))
+        columns.append((f"{name}_tip_below_m", r[name].tip_below))
+    columns += [("multi_top_tension_N", multi["top_tension"]),
+                ("p1_exact", study.p1_exact), ("p1_improved", study.p1_improved),
+                ("p2_instantaneous", study.p2_history)]
+    return table_csv(columns)
+
+
+def _fmt(value: float, digits: int = 2) -> str:
+    return f"{value:.{digits}f}"
+
+
+def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow]) -> str:
+    """One page: the figures, ours against the paper, and where they differ and why."""
+    s = study.summary()
+    err_m, err_p = s["max_error_m"], s["max_error_percent_of_length"]
+    paper_m = PAPER["max_error_m"]["improved"]
+    paper_p = PAPER["max_error_percent_of_length"]["improved"]
+    lo, hi = s["p2_instantaneous_range"]
+    segments = study.case.maneuver.aircraft_acceleration
+    lines = [
+        "# The paper's case study, reproduced by towcable",
+        "",
+        f"Table 1 case, {study.case.cable.elements} elements, maneuver: aircraft "
+        f"acceleration {segments.model_dump(mode='json')} over "
+        f"{study.case.maneuver.duration:g} s (Figure 4 is given only as a picture). "
+        f"Computed in {study.wall_time:.1f} s.",
+        "",
+        "| quantity | towcable | paper |",
+        "|---|---:|---:|",
+        f"| p2 (eq. 11) | {s['p2']:.4f} | {PAPER['p2']:.4f} |",
+        f"| p1E (eq. 19) | {s['p1E']:.3f} | not given |",
+        f"| theta_E [deg] | {s['theta_E_deg']:.2f} | not given |",
+        f"| l_E [m] | {s['l_E_m']:.1f} | {1500 * (1 + PAPER['p2']):.1f} (from its p2) |",
+        f"| improved model, max tip error x [m] (% of L) | {_fmt(err_m['improved']['x'])} "
+        f"({_fmt(err_p['improved']['x'])} %) | {paper_m['x']} ({paper_p['x']} %) |",
+        f"| improved model, max tip error y [m] (% of L) | {_fmt(err_m['improved']['y'])} "
+        f"({_fmt(err_p['improved']['y'])} %) | {paper_m['y']} ({paper_p['y']} %) |",
+        f"| simple model, max tip error x / y [% of L] | {_fmt(err_p['simple']['x'], 1)} / "
+        f"{_fmt(err_p['simple']['y'], 1)} | \"large\" |",
+        f"| exact replay (eq. 12), max tip error x / y [m] | "
+        f"{err_m['exact']['x']:.2e} / {err_m['exact']['y']:.2e} | (identity) |",
+        "",
+        "![Figure 4: control](fig4_control.png)",
+        "![Figure 5: tip x](fig5_tip_x.png)",
+        "![Figure 6: tip y](fig6_tip_y.png)",
+        "![Figure 7: p1](fig7_p1.png)",
+        "",
+        "## Where we differ from the paper, and why",
+        "",
+        f"* **p2**: ours is {s['p2']:.4f}, the paper's {PAPER['p2']}. p2 measures how much "
+        "shorter the aircraft-to-tip chord is than the cable: curvature from cable drag "
+        "against stretch. The paper does not state its multi-link drag law; under the four "
+        "laws tried below p2 stays within "
+        f"{min(r.p2 for r in rows) if rows else s['p2']:.4f} .. "
+        f"{max(r.p2 for r in rows) if rows else s['p2']:.4f}, so the paper's truth model "
+        "must curve the cable more than any of these (a larger cable drag, e.g. a drag "
+        "coefficient applied to the full velocity, or a different reading of Table 1).",
+        "* **Improved-model errors** are of the paper's size (a few % of L): the y error "
+        f"({_fmt(err_p['improved']['y'])} %) is close to the paper's {paper_p['y']} %, the x "
+        f"error ({_fmt(err_p['improved']['x'])} %) somewhat smaller than its {paper_p['x']} %. "
+        "Both depend on the unknown Figure 4 amplitude (table below).",
+        f"* **p2 is constant** in the improved model, as in the paper (no reel). The "
+        f"instantaneous eq. 11 value of the multi-link chord moves from {lo:.4f} to {hi:.4f} "
+        "as the speed rises: the constant p2 is an approximation worth "
+        f"{1500 * (hi - lo):.1f} m of chord here, which the speed-scheduled model removes.",
+        "* **The exact replay** is an identity (eq. 12 inverts eq. 4): its residual is "
+        "interpolation of the sampled p1(t) and integration error only.",
+        "",
+    ]
+    if rows:
+        lines += [
+            "## Sensitivity to what the paper leaves open",
+            "",
+            "| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
+            "simple max error x / y [% L] |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+        for r in rows:
+            lines.append(
+                f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
+                f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
+                f"{r.simple_percent[0]:.1f} / {r.simple_percent[1]:.1f} |")
+        improved_max = max(max(r.improved_percent) for r in rows)
+        simple_min = min(min(r.simple_percent) for r in rows)
+        lines += [
+            "",
+            "Robust: in every variant the improved model stays within "
+            f"{improved_max:.1f} % of L while the unadjusted model is off by at least "
+            f"{simple_min:.1f} %. Not robust: the value of p2 (it depends on the drag law), "
+            "and the size of the improved model's error, which grows with the maneuver.",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def write_case_study(study: CaseStudy, out_dir: str | Path,
+                     rows: Sequence[SensitivityRow] = ()) -> list[Path]:
+    """Write every file of the case study into ``out_dir``, whole or not at all."""
+    r = study.results
+    models = [r["single"], r["improved"], r["multi"]]
+    summary: dict[str, Any] = study.summary()
+    if rows:
+        summary["sensitivity"] = [row.__dict__ for row in rows]
+    files = {
+        "fig4_control.png": lambda p: plotting.save(plotting.control(r["multi"]), p),
+        "fig5_tip_x.png": lambda p: plotting.save(plotting.tip_component(models, "tip_behind"),
+                                                  p),
+        "fig6_tip_y.png": lambda p: plotting.save(plotting.tip_component(models, "tip_below"),
+                                                  p),
+        "fig7_p1.png": lambda p: plotting.save(plotting.p1_history(
+            r["multi"].t, study.p1_exact, r["improved"].t, study.p1_improved), p),
+        "timeseries.csv": timeseries_csv(study),
+        "summary.json": json_text(summary),
+        "report.md": report_markdown(study, rows),
+    }
+    return write_outputs(out_dir, files)
