@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -92,7 +93,7 @@ def test_maneuver_converges_second_order():
                      options=SimulationOptions(rtol=1e-9, atol=1e-9, output_interval=1.0))
         assert r.success
         runs.append(np.concatenate([r.tip_behind, r.tip_below]))
-    diffs = [np.max(np.abs(a - b)) for a, b in zip(runs[:-1], runs[1:], strict=True)]
+    diffs = [np.max(np.abs(a - b)) for a, b in itertools.pairwise(runs)]
     order = np.log2(np.array(diffs[:-1]) / np.array(diffs[1:]))
     assert np.all((order > 1.6) & (order < 2.4)), order  # observed: 1.95, 1.99
 

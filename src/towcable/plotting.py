@@ -74,8 +74,8 @@ def control(result: Result) -> Figure:
     return fig
 
 
-def p1_history(t_exact: Sequence[float], p1_exact: Sequence[float],
-               t_pred: Sequence[float], p1_pred: Sequence[float]) -> Figure:
+def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
+               t_pred: ArrayLike, p1_pred: ArrayLike) -> Figure:
     """Exact p1(t) (eq. 12) and the eq. 21 prediction, as Figure 7."""
     fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     ax.plot(t_exact, p1_exact, color="green", label="exact p1 (eq. 12, multi-link)")

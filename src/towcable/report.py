@@ -12,7 +12,7 @@ from typing import Any
 
 from towcable import plotting
 from towcable.reproduce import PAPER, CaseStudy, SensitivityRow
-from towcable.result import json_text, table_csv, write_outputs
+from towcable.result import Writer, json_text, table_csv, write_outputs
 
 FIGURES = ("fig4_control.png", "fig5_tip_x.png", "fig6_tip_y.png", "fig7_p1.png")
 
@@ -128,7 +128,7 @@ def write_case_study(study: CaseStudy, out_dir: str | Path,
     summary: dict[str, Any] = study.summary()
     if rows:
         summary["sensitivity"] = [row.__dict__ for row in rows]
-    files = {
+    files: dict[str, str | bytes | Writer] = {
         "fig4_control.png": lambda p: plotting.save(plotting.control(r["multi"]), p),
         "fig5_tip_x.png": lambda p: plotting.save(plotting.tip_component(models, "tip_behind"),
                                                   p),

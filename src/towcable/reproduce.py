@@ -32,7 +32,7 @@ from towcable.systems.single import SingleLinkSystem
 FloatArray = NDArray[np.float64]
 
 #: What the paper reports for its case study (section 4).
-PAPER = {
+PAPER: dict[str, Any] = {
     "p2": -0.0451,
     "max_error_m": {"improved": {"x": 39.77, "y": 41.03}},
     "max_error_percent_of_length": {"improved": {"x": 2.65, "y": 2.74}},
