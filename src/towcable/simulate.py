@@ -24,7 +24,7 @@ from towcable.result import Result, Status
 from towcable.systems import System
 
 FloatArray = NDArray[np.float64]
-Method = Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"]
+Method = Literal["TRBDF2", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
 
 ProgressCallback = Callable[[float], None]
 
@@ -34,7 +34,9 @@ class SimulationOptions(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    method: Method | None = Field(None, description="solve_ivp method (None: model default)")
+    method: Method | None = Field(
+        None, description="TRBDF2 (compiled, multi-link only) or a solve_ivp method; "
+        "None: the model's default")
     rtol: float = Field(1e-8, gt=0, lt=1, description="relative tolerance")
     atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
     output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
@@ -84,6 +86,7 @@ def simulate(
     chunks: list[dict[str, FloatArray]] = []
     nodes: list[tuple[FloatArray, FloatArray]] = []
     nfev = 0
+    h_next = 1e-2
     status, message = Status.SUCCESS, "The run reached the end of the maneuver."
 
     def record(sys: System, t: FloatArray, states: FloatArray) -> str:
@@ -101,24 +104,38 @@ def simulate(
         rebuild_at = system.next_rebuild(t0)
         t1 = min(end, rebuild_at, _next_cut(cuts, t0))
         inside = grid[(grid > t0) & (grid <= t1)]
-        sol = solve_ivp(
-            system.rhs, (t0, t1), y, method=method, t_eval=inside if inside.size else None,
-            rtol=opts.rtol, atol=opts.atol, max_step=max_step,
-            **_jacobian_options(system, method),
-        )
-        nfev += int(sol.nfev)
-        if not sol.success:
-            status = Status.INTEGRATOR_FAILED
-            reached = float(sol.t[-1]) if len(sol.t) else t0
-            message = f"integrator {method} failed at t = {reached:.6g} s: {sol.message}"
-            break
-        y = sol.y[:, -1]
-        if not np.all(np.isfinite(sol.y)):
+        if method == "TRBDF2":
+            compiled = getattr(system, "integrate_compiled", None)
+            if compiled is None:
+                raise ValueError(f"method TRBDF2 is for the multi-link model, not {system.name}")
+            piece = compiled(t0, t1, y, inside, opts.rtol, opts.atol, max_step, h_next)
+            nfev += piece.nfev
+            h_next = piece.h_next
+            if not piece.success:
+                status = Status.INTEGRATOR_FAILED
+                message = (f"integrator TRBDF2 failed at t = {piece.t_reached:.6g} s: "
+                           f"{piece.message}")
+                break
+            sol_t, sol_y, y = piece.t, piece.y, piece.y_end
+        else:
+            sol = solve_ivp(
+                system.rhs, (t0, t1), y, method=method, t_eval=inside if inside.size else None,
+                rtol=opts.rtol, atol=opts.atol, max_step=max_step,
+                **_jacobian_options(system, method),
+            )
+            nfev += int(sol.nfev)
+            if not sol.success:
+                reached = float(sol.t[-1]) if len(sol.t) else t0
+                status = Status.INTEGRATOR_FAILED
+                message = f"integrator {method} failed at t = {reached:.6g} s: {sol.message}"
+                break
+            sol_t, sol_y, y = sol.t, sol.y, sol.y[:, -1]
+        if not np.all(np.isfinite(sol_y)):
             status = Status.NON_FINITE
             message = f"the state became non-finite before t = {t1:.6g} s"
             break
         if inside.size:
-            problem = record(system, sol.t, sol.y)
+            problem = record(system, sol_t, sol_y)
             if problem:
                 status, message = Status.SLACK, problem
                 break

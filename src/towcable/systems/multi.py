@@ -23,9 +23,38 @@ from towcable.case import Case
 from towcable.constants import CableConstants, KernelArgs
 from towcable.maneuver import InputProfile
 from towcable.models import multi_link as ml
+from towcable.models import multi_link_solver as solver
 from towcable.statics import StaticShape, static_shape
 
 FloatArray = NDArray[np.float64]
+
+
+SOLVER_MESSAGES = {
+    solver.SUCCESS: "ok",
+    solver.STEP_TOO_SMALL: "the step size fell below round-off (stiffness or a singularity)",
+    solver.NON_FINITE: "the state became non-finite",
+    solver.SINGULAR: "the Newton matrix became singular",
+}
+
+
+@dataclass(frozen=True)
+class CompiledSolution:
+    """One piece of a compiled run: samples, final state, counters."""
+
+    t: FloatArray
+    y: FloatArray  # (n_state, n_samples)
+    y_end: FloatArray
+    status: int
+    message: str
+    nfev: int
+    steps: int
+    rejected: int
+    h_next: float
+    t_reached: float
+
+    @property
+    def success(self) -> bool:
+        return self.status == solver.SUCCESS
 
 
 @dataclass(frozen=True)
@@ -36,7 +65,7 @@ class MultiLinkSystem:
     case: Case
     below_top: FloatArray
     name: str = "multi"
-    default_method: str = "LSODA"
+    default_method: str = "TRBDF2"
 
     constants: CableConstants = field(init=False, repr=False, compare=False)
     profile: InputProfile = field(init=False, repr=False, compare=False)
@@ -82,7 +111,7 @@ class MultiLinkSystem:
         return self.static_shape(0.0).state()
 
     def max_step(self) -> float:
-        return math.inf  # implicit default methods: no stability limit
+        return math.inf  # L-stable default method: no stability limit
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         p = self.profile
@@ -90,6 +119,32 @@ class MultiLinkSystem:
             y, self.unstrained(t), float(p.reel_rate(t)), float(p.speed(t)),
             float(p.aircraft_acceleration(t)), *self._args,
         )
+
+    def chunk_inputs(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
+        """Polynomial pieces of speed, u1, deployed length, reel speed valid on [t0, t1]."""
+        p = self.profile
+        mid = 0.5 * (t0 + t1)
+        coef = np.zeros((4, 4))
+        lefts = np.zeros(4)
+        for row, poly in enumerate((p.speed, p.aircraft_acceleration, p.length, p.reel_rate)):
+            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
+            deg = poly.c.shape[0]
+            coef[row, 4 - deg:] = poly.c[:, k]
+            lefts[row] = poly.x[k]
+        return coef, lefts
+
+    def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
+                           rtol: float, atol: float, max_step: float, h0: float
+                           ) -> CompiledSolution:
+        """TR-BDF2 from ``t0`` to ``t1`` (no input breakpoint inside), all in numba."""
+        coef, lefts = self.chunk_inputs(t0, t1)
+        lengths = self._lengths.copy()
+        y, samples, h_next, status, nfev, steps, rejected, reached = solver.integrate(
+            y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef, lefts, lengths,
+            self._sum_below, self._args)
+        return CompiledSolution(t_eval[: samples.shape[0]], samples.T, y, status,
+                                SOLVER_MESSAGES.get(status, "unknown status"),
+                                nfev, steps, rejected, h_next, reached)
 
     def banded(self) -> tuple[int, int]:
         return ml.LOWER_BANDWIDTH, ml.UPPER_BANDWIDTH

@@ -1,0 +1,229 @@
+"""A compiled L-stable integrator for the lumped-mass cable: TR-BDF2 with error control.
+
+Why not an off-the-shelf method: the cable has stiff, heavily damped axial modes
+(eigenvalues to about -220 1/s for Table 1) *and* lightly damped transverse string modes
+close to the imaginary axis (about -0.12 +- 5.5i).  BDF of order 3-5 (LSODA, BDF) is not
+stable near the imaginary axis, so those codes keep cutting the step; explicit codes pay
+for the axial modes.  TR-BDF2 (Bank et al. 1985; Hosea and Shampine, *Appl. Numer.
+Math.* 20, 1996) is L-stable and second order, and both of its implicit stages use the
+same Newton matrix ``I - (gamma / 2) h J``:
+
+* stage 1, trapezoidal rule to ``t + gamma h``, ``gamma = 2 - sqrt(2)``;
+* stage 2, BDF2 through ``t``, ``t + gamma h``, ``t + h``;
+* error estimate: the stages' quadrature ``h (a f_n + b f_gamma + c f_{n+1})`` (exact for
+  quadratics, so third order) minus the step, filtered through ``(I - (gamma/2) h J)^-1``
+  as Shampine recommends for stiff problems.
+
+The Jacobian is block-tridiagonal, computed by coloured finite differences (12 right-hand
+side evaluations whatever n) and factored by block LU, so a step costs O(n).  Within one
+call the inputs (speed, aircraft acceleration, deployed length, reel speed) are single
+polynomial pieces, evaluated in the kernel; everything runs without returning to Python.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from towcable.models import block_tridiagonal as bt
+from towcable.models.multi_link import rhs as cable_rhs
+
+FloatArray = NDArray[np.float64]
+
+GAMMA = 2.0 - math.sqrt(2.0)
+D = GAMMA / 2.0  # = (1 - gamma) / (2 - gamma)
+W_B = 1.0 / (6.0 * GAMMA * (1.0 - GAMMA))
+W_C = (2.0 - 3.0 * GAMMA) / (6.0 * (1.0 - GAMMA))
+W_A = 1.0 - W_B - W_C
+BDF_Z = 1.0 / (GAMMA * (2.0 - GAMMA))
+BDF_Y = (1.0 - GAMMA) ** 2 / (GAMMA * (2.0 - GAMMA))
+
+SUCCESS = 0
+STEP_TOO_SMALL = -1
+NON_FINITE = -2
+SINGULAR = -3
+
+
+@njit(cache=True)
+def _poly(coef: FloatArray, x: float) -> float:
+    acc = 0.0
+    for c in coef:
+        acc = acc * x + c
+    return acc
+
+
+@njit(cache=True)
+def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
+             lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:  # type: ignore[type-arg]
+    """The cable right-hand side at ``t`` with inputs from polynomial pieces.
+
+    ``inputs`` rows: speed, aircraft acceleration, deployed length, reel speed, each the
+    coefficients (highest power first) of a polynomial in ``t - lefts[row]``.
+    """
+    speed = _poly(inputs[0], t - lefts[0])
+    u1 = _poly(inputs[1], t - lefts[1])
+    lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
+    rate = _poly(inputs[3], t - lefts[3])
+    return cable_rhs(y, lengths, rate, speed, u1, *args)
+
+
+@njit(cache=True)
+def fd_jacobian(t: float, y: FloatArray, f0: FloatArray, inputs: FloatArray,
+                lefts: FloatArray, lengths: FloatArray, sum_below: float, args: tuple,  # type: ignore[type-arg]
+                lower: FloatArray, diag: FloatArray, upper: FloatArray) -> int:
+    """Block-tridiagonal Jacobian by coloured forward differences; returns evaluations."""
+    nb = diag.shape[0]
+    b = 4
+    eps = math.sqrt(np.finfo(np.float64).eps)
+    yp = y.copy()
+    step = np.empty(nb)
+    count = 0
+    for colour in range(3):
+        for comp in range(b):
+            for i in range(colour, nb, 3):
+                k = i * b + comp
+                step[i] = eps * max(abs(y[k]), 1.0)
+                yp[k] = y[k] + step[i]
+            fp = evaluate(t, yp, inputs, lefts, lengths, sum_below, args)
+            count += 1
+            for i in range(colour, nb, 3):
+                k = i * b + comp
+                yp[k] = y[k]
+                inv = 1.0 / step[i]
+                for r in range(b):
+                    diag[i, r, comp] = (fp[i * b + r] - f0[i * b + r]) * inv
+                    if i > 0:
+                        upper[i - 1, r, comp] = (fp[(i - 1) * b + r] - f0[(i - 1) * b + r]) * inv
+                    if i < nb - 1:
+                        lower[i + 1, r, comp] = (fp[(i + 1) * b + r] - f0[(i + 1) * b + r]) * inv
+    return count
+
+
+@njit(cache=True)
+def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: float) -> float:
+    acc = 0.0
+    for k in range(v.shape[0]):
+        sc = atol + rtol * max(abs(y0[k]), abs(y1[k]))
+        acc += (v[k] / sc) ** 2
+    return math.sqrt(acc / v.shape[0])
+
+
+@njit(cache=True)
+def integrate(
+    y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float,
+    rtol: float, atol: float, max_step: float,
+    inputs: FloatArray, lefts: FloatArray, lengths: FloatArray, sum_below: float,
+    args: tuple,  # type: ignore[type-arg]
+) -> tuple[FloatArray, FloatArray, float, int, int, int, int, float]:
+    """Integrate the cable from ``t0`` to ``t1``; sample at ``t_out`` (cubic Hermite).
+
+    Returns ``(y_end, samples, h_next, status, n_rhs, n_steps, n_rejected, t_reached)``.
+    """
+    n = y0.shape[0]
+    nb = n // 4
+    lower = np.zeros((nb, 4, 4))
+    diag = np.zeros((nb, 4, 4))
+    upper = np.zeros((nb, 4, 4))
+    lu = np.zeros((nb, 4, 4))
+    piv = np.zeros((nb, 4), dtype=np.int64)
+    gain = np.zeros((nb, 4, 4))
+    samples = np.empty((t_out.shape[0], n))
+    n_out = 0
+    y = y0.copy()
+    t = t0
+    f0 = evaluate(t, y, inputs, lefts, lengths, sum_below, args)
+    nfev = 1
+    steps = 0
+    rejected = 0
+    h = min(h0, t1 - t0, max_step)
+    newton_tol = 0.03
+    while n_out < t_out.shape[0] and t_out[n_out] <= t0:
+        samples[n_out] = y
+        n_out += 1
+    jac_fresh = False
+    while t < t1:
+        if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
+            h = t1 - t
+        if h < 1e-12 * max(1.0, abs(t)):
+            return y, samples[:n_out], h, STEP_TOO_SMALL, nfev, steps, rejected, t
+        if not jac_fresh:
+            nfev += fd_jacobian(t, y, f0, inputs, lefts, lengths, sum_below, args,
+                                lower, diag, upper)
+            jac_fresh = True
+        scale = D * h
+        if not bt.factor(lower, diag, upper, scale, lu, piv, gain):
+            return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
+        ok = True
+        # Stage 1: trapezoidal rule to t + gamma h.
+        tg = t + GAMMA * h
+        base = y + scale * f0
+        z = y + GAMMA * h * f0
+        fz = f0
+        for it in range(8):
+            fz = evaluate(tg, z, inputs, lefts, lengths, sum_below, args)
+            nfev += 1
+            delta = base + scale * fz - z
+            bt.solve(lower, scale, lu, piv, gain, delta)
+            z += delta
+            norm = _wrms(delta, y, z, rtol, atol)
+            if not math.isfinite(norm) or (it >= 5 and norm > newton_tol):
+                ok = False
+                break
+            if norm <= newton_tol:
+                break
+        if ok:
+            fz = evaluate(tg, z, inputs, lefts, lengths, sum_below, args)
+            nfev += 1
+            # Stage 2: BDF2 through t, t + gamma h, t + h.
+            tn = t + h
+            base2 = BDF_Z * z - BDF_Y * y
+            y1 = z + (1.0 - GAMMA) / GAMMA * (z - y)
+            for it in range(8):
+                f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
+                nfev += 1
+                delta = base2 + scale * f1 - y1
+                bt.solve(lower, scale, lu, piv, gain, delta)
+                y1 += delta
+                norm = _wrms(delta, y, y1, rtol, atol)
+                if not math.isfinite(norm) or (it >= 5 and norm > newton_tol):
+                    ok = False
+                    break
+                if norm <= newton_tol:
+                    break
+        if not ok:
+            h *= 0.25
+            rejected += 1
+            jac_fresh = False
+            continue
+        f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
+        nfev += 1
+        est = h * (W_A * f0 + W_B * fz + W_C * f1) - (y1 - y)
+        bt.solve(lower, scale, lu, piv, gain, est)
+        err = _wrms(est, y, y1, rtol, atol)
+        if not math.isfinite(err):
+            return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
+        factor = 0.9 * err ** (-1.0 / 3.0) if err > 0 else 5.0
+        factor = min(5.0, max(0.2, factor))
+        if err <= 1.0:
+            # Accept; dense output by cubic Hermite on (y, f0) -> (y1, f1).
+            while n_out < t_out.shape[0] and t_out[n_out] <= tn + 1e-12:
+                s = (t_out[n_out] - t) / h
+                h00 = (1 + 2 * s) * (1 - s) ** 2
+                h10 = s * (1 - s) ** 2
+                h01 = s * s * (3 - 2 * s)
+                h11 = s * s * (s - 1)
+                samples[n_out] = h00 * y + h10 * h * f0 + h01 * y1 + h11 * h * f1
+                n_out += 1
+            t = tn
+            y = y1
+            f0 = f1
+            steps += 1
+            jac_fresh = False
+            h = min(h * factor, max_step)
+        else:
+            rejected += 1
+            h *= factor
+    return y, samples[:n_out], h, SUCCESS, nfev, steps, rejected, t
