@@ -57,7 +57,7 @@ def _poly(coef: FloatArray, x: float) -> float:
 
 @njit(cache=True)
 def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
-             lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:  # type: ignore[type-arg]
+             lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:
     """The cable right-hand side at ``t`` with inputs from polynomial pieces.
 
     ``inputs`` rows: speed, aircraft acceleration, deployed length, reel speed, each the
@@ -72,7 +72,7 @@ def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
 
 @njit(cache=True)
 def fd_jacobian(t: float, y: FloatArray, f0: FloatArray, inputs: FloatArray,
-                lefts: FloatArray, lengths: FloatArray, sum_below: float, args: tuple,  # type: ignore[type-arg]
+                lefts: FloatArray, lengths: FloatArray, sum_below: float, args: tuple,
                 lower: FloatArray, diag: FloatArray, upper: FloatArray) -> int:
     """Block-tridiagonal Jacobian by coloured forward differences; returns evaluations."""
     nb = diag.shape[0]
@@ -116,7 +116,7 @@ def integrate(
     y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float,
     rtol: float, atol: float, max_step: float,
     inputs: FloatArray, lefts: FloatArray, lengths: FloatArray, sum_below: float,
-    args: tuple,  # type: ignore[type-arg]
+    args: tuple,
 ) -> tuple[FloatArray, FloatArray, float, int, int, int, int, float]:
     """Integrate the cable from ``t0`` to ``t1``; sample at ``t_out`` (cubic Hermite).
 
