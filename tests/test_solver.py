@@ -1,0 +1,121 @@
+"""The compiled multi-link integrator: block LU, coloured Jacobian, accuracy per method."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from towcable.models import block_tridiagonal as bt
+from towcable.models import multi_link_solver as solver
+from towcable.simulate import SimulationOptions, simulate
+from towcable.systems.multi import MultiLinkSystem
+
+from .conftest import case_with
+
+
+def _dense(lower, diag, upper):
+    nb, b = diag.shape[0], diag.shape[1]
+    full = np.zeros((nb * b, nb * b))
+    for i in range(nb):
+        full[i * b:(i + 1) * b, i * b:(i + 1) * b] = diag[i]
+        if i > 0:
+            full[i * b:(i + 1) * b, (i - 1) * b:i * b] = lower[i]
+        if i < nb - 1:
+            full[i * b:(i + 1) * b, (i + 1) * b:(i + 2) * b] = upper[i]
+    return full
+
+
+@pytest.mark.parametrize("nb", [1, 2, 7, 40])
+def test_block_lu_solves_like_dense(nb):
+    rng = np.random.default_rng(nb)
+    lower, diag, upper = (rng.normal(size=(nb, 4, 4)) for _ in range(3))
+    scale = 0.7
+    lu = np.zeros((nb, 4, 4))
+    piv = np.zeros((nb, 4), dtype=np.int64)
+    gain = np.zeros((nb, 4, 4))
+    assert bt.factor(lower, diag, upper, scale, lu, piv, gain)
+    rhs = rng.normal(size=4 * nb)
+    x = rhs.copy()
+    bt.solve(lower, scale, lu, piv, gain, x)
+    matrix = np.eye(4 * nb) - scale * _dense(lower, diag, upper)
+    np.testing.assert_allclose(matrix @ x, rhs, atol=1e-9)
+    np.testing.assert_allclose(bt.matvec(lower, diag, upper, x),
+                               _dense(lower, diag, upper) @ x, atol=1e-12)
+
+
+@pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
+def test_coloured_jacobian_equals_dense_finite_differences(evaluation):
+    """On random states near the static shape: the compiled block Jacobian matches a dense
+    central-difference Jacobian within 1e-6 relative, and nothing lies outside the band."""
+    case = case_with(cable={"elements": 8}, multilink={"drag_evaluation": evaluation},
+                     maneuver={"reel_acceleration": {"kind": "segments",
+                                                     "segments": [[0.0, 20.0, 0.2]]}})
+    system = MultiLinkSystem.from_case(case)
+    rng = np.random.default_rng(1)
+    base = system.initial_state()
+    for trial in range(3):
+        y = base + rng.normal(scale=[0.5, 0.5, 2.0, 2.0] * system.elements)
+        t = 5.0 + trial
+        coef, lefts = system.chunk_inputs(0.0, 20.0)
+        lengths = system.unstrained(t)
+        args = system.constants.kernel_args()
+        f0 = solver.evaluate(t, y, coef, lefts, lengths, system._sum_below, args)
+        np.testing.assert_allclose(f0, system.rhs(t, y), rtol=1e-12, atol=1e-12)
+        nb = system.elements
+        lower, diag, upper = (np.zeros((nb, 4, 4)) for _ in range(3))
+        solver.fd_jacobian(t, y, f0, coef, lefts, lengths, system._sum_below, args,
+                           lower, diag, upper)
+        dense = np.zeros((y.size, y.size))
+        for j in range(y.size):
+            h = 1e-6 * max(1.0, abs(y[j]))
+            yp, ym = y.copy(), y.copy()
+            yp[j] += h
+            ym[j] -= h
+            dense[:, j] = (system.rhs(t, yp) - system.rhs(t, ym)) / (2 * h)
+        blocks = _dense(lower, diag, upper)
+        assert np.linalg.norm(blocks - dense) < 1e-6 * np.linalg.norm(dense)
+        outside = np.abs(dense[blocks == 0.0])
+        assert outside.max(initial=0.0) < 1e-9 * np.abs(dense).max()
+
+
+@pytest.fixture(scope="module")
+def reference():
+    case = case_with(maneuver={"duration": 60.0})
+    opts = SimulationOptions(method="LSODA", rtol=1e-11, atol=1e-11, output_interval=1.0)
+    return case, simulate(MultiLinkSystem.from_case(case), options=opts)
+
+
+# Stated accuracy on the case study (tip, against the converged reference), from
+# benchmarks/integrators.py: TRBDF2 ~ 3e2 * tol m; the scipy codes are tighter per tol
+# but far slower.
+METHODS = [("TRBDF2", 1e-5, 1e-2), ("TRBDF2", 1e-8, 1e-4), ("LSODA", 1e-8, 1e-4),
+           ("BDF", 1e-6, 1e-2), ("Radau", 1e-6, 1e-2)]
+
+
+@pytest.mark.parametrize("method, tol, stated", METHODS)
+def test_every_method_meets_its_stated_error(reference, method, tol, stated):
+    case, ref = reference
+    opts = SimulationOptions(method=method, rtol=tol, atol=tol, output_interval=1.0)
+    run = simulate(MultiLinkSystem.from_case(case), options=opts)
+    assert run.success, run.message
+    error = max(np.max(np.abs(run.tip_behind - ref.tip_behind)),
+                np.max(np.abs(run.tip_below - ref.tip_below)))
+    assert error < stated
+
+
+def test_trbdf2_error_falls_with_tolerance(reference):
+    case, ref = reference
+    errors = []
+    for tol in (1e-4, 1e-6, 1e-8):
+        run = simulate(MultiLinkSystem.from_case(case),
+                       options=SimulationOptions(rtol=tol, atol=tol, output_interval=1.0))
+        errors.append(max(np.max(np.abs(run.tip_behind - ref.tip_behind)),
+                          np.max(np.abs(run.tip_below - ref.tip_below))))
+    assert errors[0] > 10 * errors[1] > 100 * errors[2]  # about tol^(2/3) per decade
+
+
+def test_trbdf2_refuses_single_link():
+    from towcable.systems.single import SingleLinkSystem
+
+    with pytest.raises(ValueError, match="TRBDF2"):
+        simulate(SingleLinkSystem(case_with()), options=SimulationOptions(method="TRBDF2"))
