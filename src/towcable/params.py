@@ -99,7 +99,8 @@ class MultiLinkOptions(_Frozen):
 
     drag_evaluation: Literal["midpoint", "nodes"] = Field(
         "midpoint",
-        description="cable drag per element at its midpoint, or lumped at nodes (MoorDyn)",
+        description="cable drag per element at its midpoint, or lumped at nodes on half "
+        "the unstrained lengths (MoorDyn's convention)",
     )
     tangential_area: Literal["diameter", "perimeter"] = Field(
         "diameter", description="tangential drag on d l, or on the wetted perimeter pi d l"

@@ -120,14 +120,15 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
                 dx, dz = crossflow_drag(speed, 0.0, tx, tz, length, c.air_density,
                                         c.diameter, c.cn, c.ct)
                 return 0.5 * dx, 0.5 * dz
-            if j < n:  # node tangent through both neighbours, half of each length
+            # Node tangent through both neighbours; half of each unstrained length.
+            if j < n:
                 bx, bz = tangent(beta[j])
                 sx, sz = length * tx + stretched[j] * bx, length * tz + stretched[j] * bz
                 norm = math.hypot(sx, sz)
                 return crossflow_drag(speed, 0.0, sx / norm, sz / norm,
-                                      0.5 * (length + stretched[j]), c.air_density,
+                                      0.5 * (lengths[j - 1] + lengths[j]), c.air_density,
                                       c.diameter, c.cn, c.ct)
-            return crossflow_drag(speed, 0.0, tx, tz, 0.5 * length, c.air_density,
+            return crossflow_drag(speed, 0.0, tx, tz, 0.5 * lengths[n - 1], c.air_density,
                                   c.diameter, c.cn, c.ct)
 
         length = lengths[k]

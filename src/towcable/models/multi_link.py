@@ -19,7 +19,7 @@ Drag evaluation (see :mod:`towcable.models.drag`):
 * ``MIDPOINT`` (default): per element, with the mean of its end velocities and its own
   tangent, half to each end node (half of the top element's goes into the aircraft);
 * ``NODES``: lumped at each node with the node's own velocity, the tangent through its
-  neighbours and half the adjacent lengths (as MoorDyn does).
+  neighbours and half the adjacent *unstrained* lengths (exactly MoorDyn's convention).
 """
 
 from __future__ import annotations
@@ -175,10 +175,10 @@ def rhs(
                 sz = len_el[j - 1] * tz_el[j - 1] + len_el[j] * tz_el[j]
                 norm = math.sqrt(sx * sx + sz * sz)
                 tx, tz = sx / norm, sz / norm
-                length = 0.5 * (len_el[j - 1] + len_el[j])
+                length = 0.5 * (unstrained[j - 1] + unstrained[j])
             else:
                 tx, tz = tx_el[n - 1], tz_el[n - 1]
-                length = 0.5 * len_el[n - 1]
+                length = 0.5 * unstrained[n - 1]
             dragx, dragz = crossflow_drag(
                 xdot + y[i + 2], y[i + 3], tx, tz, length, air_density, diameter, cn, ct
             )

@@ -1,0 +1,185 @@
+"""Cross-check against MoorDyn (optional dependency ``moordyn``): the same cable in air.
+
+MoorDyn (Hall; MoorDyn-C v2) is an independent lumped-mass line code written for
+moorings in water.  Run "in air" it is the multi-link cable of this package with
+towcable's ``nodes`` drag law on the wetted perimeter (``tangential_area = "perimeter"``),
+which is MoorDyn's Morison-drag convention.  The translation:
+
+* fluid density ``rho`` = air density; all nodes below the "surface" z = 0 and far above
+  a seabed that is never reached;
+* MoorDyn subtracts buoyancy ``rho A g`` per length, so the line's mass per length is
+  raised by ``rho A`` to give towcable's (buoyancy-free) weight; no added mass
+  (``Can = Cat = 0``);
+* MoorDyn's internal damping ``BA`` is per unit strain rate, so ``BA = c L/n``;
+* the aircraft is a coupled point moved at ``x(t)``, the payload a free point with mass
+  ``m_p`` and ``CdA = A C_d`` (no volume).
+
+MoorDyn starts from a hanging cable, so the run first spins the tow up (speed ramped from
+zero, then held until the tip has settled) and only then flies the case's maneuver.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+
+FloatArray = NDArray[np.float64]
+
+AIRCRAFT_DEPTH = 10.0  # the aircraft flies 10 m below MoorDyn's "surface" [m]
+
+
+def moordyn_available() -> bool:
+    try:
+        import moordyn  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def moordyn_input(case: Case, time_step: float) -> str:
+    """A MoorDyn v2 input file for the case's cable, payload and air."""
+    c, p, env = case.cable, case.payload, case.environment
+    n = c.elements
+    mass_per_length = c.mass_per_length + env.air_density * c.area  # cancels buoyancy
+    internal_damping = c.damping * c.length / n
+    depth = 10 * c.length + 1000.0
+    return "\n".join([
+        "towcable cross-check: a towed cable in air",
+        "---------------------- LINE TYPES ----------------------",
+        "TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx",
+        "(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)",
+        f"cable {c.diameter!r} {mass_per_length!r} {c.axial_stiffness!r} "
+        f"{internal_damping!r} 0.0 {c.normal_drag_coefficient!r} 0.0 "
+        f"{c.tangential_drag_coefficient!r} 0.0",
+        "---------------------- POINTS --------------------------",
+        "ID Attachment X Y Z Mass Volume CdA Ca",
+        "(#) (-) (m) (m) (m) (kg) (m^3) (m^2) (-)",
+        f"1 Coupled 0.0 0.0 {-AIRCRAFT_DEPTH!r} 0.0 0.0 0.0 0.0",
+        f"2 Free 0.0 0.0 {-AIRCRAFT_DEPTH - c.length!r} {p.mass!r} 0.0 "
+        f"{p.drag_area * p.drag_coefficient!r} 0.0",
+        "---------------------- LINES ---------------------------",
+        "ID LineType AttachA AttachB UnstrLen NumSegs Outputs",
+        "(#) (name) (#) (#) (m) (-) (-)",
+        f"1 cable 2 1 {c.length!r} {n} -",
+        "---------------------- OPTIONS -------------------------",
+        "0 writeLog",
+        f"{time_step!r} dtM",
+        "RK2 tScheme",
+        f"{env.gravity!r} g",
+        f"{env.air_density!r} rho",
+        f"{depth!r} WtrDpth",
+        "1 disableOutput",
+        "1 disableOutTime",
+        "---------------------- OUTPUTS -------------------------",
+        "------------------------- need this line --------------",
+        "",
+    ])
+
+
+@dataclass(frozen=True)
+class MoorDynRun:
+    """Tip of the MoorDyn cable relative to the aircraft, from the end of the spin-up."""
+
+    t: FloatArray
+    tip_behind: FloatArray
+    tip_below: FloatArray
+    wall_time: float
+    settle_drift: float  # tip movement over the last 50 s of the spin-up [m]
+    time_step: float
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence MoorDyn's console output (it writes to the C-level stdout)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
+def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.5,
+                coupling_interval: float = 0.05, ramp: float = 60.0, hold: float = 540.0
+                ) -> MoorDynRun:
+    """Fly the case's maneuver in MoorDyn after a spin-up; sample the tip.
+
+    The speed is ramped linearly from zero to the tow speed over ``ramp`` seconds and held
+    for ``hold`` seconds; time zero of the returned samples is the start of the maneuver.
+    MoorDyn moves a coupled point with the velocity it is given from the position it is
+    given at the start of each coupling step, so each step gets the aircraft's position at
+    its start and its mean velocity over the step (exact positions at every step end).
+    """
+    import moordyn
+
+    profile = case.profile()
+    u0 = case.tow.speed
+    spin = ramp + hold
+
+    def aircraft(t: float) -> tuple[float, float]:
+        """Aircraft x and speed at MoorDyn time t (spin-up first)."""
+        if t < ramp:
+            return 0.5 * u0 / ramp * t * t, u0 * t / ramp
+        x_spin = 0.5 * u0 * ramp + u0 * (min(t, spin) - ramp)
+        if t <= spin:
+            return x_spin, u0
+        tm = t - spin
+        distance = float(profile.speed.antiderivative()(tm))
+        return x_spin + distance, float(profile.speed(tm))
+
+    per_output = max(1, int(round(output_interval / coupling_interval)))
+    dt = output_interval / per_output
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "lines.txt"
+        path.write_text(moordyn_input(case, time_step))
+        with _quiet():
+            system = moordyn.Create(str(path))
+            moordyn.Init(system, [0.0, 0.0, -AIRCRAFT_DEPTH], [0.0, 0.0, 0.0])
+        try:
+            payload = moordyn.GetPoint(system, 2)
+            started = time.perf_counter()
+            times, behind, below = [], [], []
+            history: list[tuple[float, float, float]] = []
+            end = spin + case.maneuver.duration
+            steps = int(round(end / dt))
+            x_now, _ = aircraft(0.0)
+            for k in range(steps):
+                t, t_next = k * dt, (k + 1) * dt
+                x_next, _ = aircraft(t_next)
+                with _quiet():
+                    moordyn.Step(system, [x_now, 0.0, -AIRCRAFT_DEPTH],
+                                 [(x_next - x_now) / dt, 0.0, 0.0], t, dt)
+                x_now = x_next
+                if (k + 1) % per_output:
+                    continue
+                px, _, pz = moordyn.GetPointPos(payload)
+                tip = (x_now - px, -AIRCRAFT_DEPTH - pz)
+                if t_next >= spin - 50.0 - 1e-9:
+                    history.append((t_next, *tip))
+                if t_next >= spin - 1e-9:
+                    times.append(t_next - spin)
+                    behind.append(tip[0])
+                    below.append(tip[1])
+            wall = time.perf_counter() - started
+        finally:
+            with _quiet():
+                moordyn.Close(system)
+    settle = np.array([h[1:] for h in history if h[0] <= spin + 1e-9])
+    drift = float(np.max(np.linalg.norm(settle - settle[-1], axis=1)))
+    return MoorDynRun(np.array(times), np.array(behind), np.array(below), wall, drift,
+                      time_step)

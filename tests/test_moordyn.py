@@ -1,0 +1,58 @@
+"""Cross-check against MoorDyn (the optional ``moordyn`` package): same cable in air."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from towcable.crosscheck import moordyn_available, moordyn_input, run_moordyn
+from towcable.simulate import SimulationOptions, simulate
+from towcable.systems.multi import MultiLinkSystem
+
+from .conftest import case_with
+
+pytestmark = pytest.mark.skipif(
+    not moordyn_available(),
+    reason="moordyn is not installed (pip install 'towcable[crosscheck]')",
+)
+
+MOORDYN_LAW = {"drag_evaluation": "nodes", "tangential_area": "perimeter"}
+
+
+@pytest.fixture(scope="module")
+def runs():
+    case = case_with(multilink=MOORDYN_LAW)
+    ours = simulate(MultiLinkSystem.from_case(case),
+                    options=SimulationOptions(rtol=1e-9, atol=1e-9, output_interval=0.5))
+    theirs = run_moordyn(case, time_step=2e-3, output_interval=0.5)
+    return case, ours, theirs
+
+
+def test_towed_equilibrium_matches_moordyn(runs):
+    """After MoorDyn's spin-up (settled to < 1e-6 m) the tip sits on our exact statics."""
+    case, ours, theirs = runs
+    assert theirs.settle_drift < 1e-6
+    dx = abs(theirs.tip_behind[0] - ours.tip_behind[0])
+    dy = abs(theirs.tip_below[0] - ours.tip_below[0])
+    assert max(dx, dy) < 2e-3 * case.cable.length
+    assert max(dx, dy) < 1e-3  # observed ~1e-7 m
+
+
+def test_case_study_maneuver_matches_moordyn(runs):
+    case, ours, theirs = runs
+    np.testing.assert_allclose(theirs.t, ours.t, atol=1e-9)
+    dx = np.max(np.abs(theirs.tip_behind - ours.tip_behind))
+    dy = np.max(np.abs(theirs.tip_below - ours.tip_below))
+    print(f"MoorDyn vs towcable, case-study maneuver: max tip difference x {dx:.2e} m, "
+          f"y {dy:.2e} m")
+    assert max(dx, dy) < 2e-3 * case.cable.length
+    assert max(dx, dy) < 0.01  # observed ~1e-4 m
+    assert np.ptp(ours.tip_behind) > 100  # the maneuver really moved the tip
+
+
+def test_input_file_translation():
+    text = moordyn_input(case_with(), 1e-3)
+    assert "cable 0.002" in text
+    assert "2 Free" in text and "1 Coupled" in text
+    # BA = c L / n = 100 * 1500 / 9
+    assert repr(100.0 * 1500.0 / 9) in text
