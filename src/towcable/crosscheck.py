@@ -142,7 +142,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
         distance = float(profile.speed.antiderivative()(tm))
         return x_spin + distance, float(profile.speed(tm))
 
-    per_output = max(1, int(round(output_interval / coupling_interval)))
+    per_output = max(1, round(output_interval / coupling_interval))
     dt = output_interval / per_output
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "lines.txt"
@@ -156,7 +156,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
             times, behind, below = [], [], []
             history: list[tuple[float, float, float]] = []
             end = spin + case.maneuver.duration
-            steps = int(round(end / dt))
+            steps = round(end / dt)
             x_now, _ = aircraft(0.0)
             for k in range(steps):
                 t, t_next = k * dt, (k + 1) * dt
