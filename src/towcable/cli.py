@@ -25,6 +25,7 @@ from towcable import api
 from towcable.case import Case, builtin_case
 from towcable.config import CaseFileError, case_to_toml, describe_error, load_case
 from towcable.result import Result, json_text, write_outputs
+from towcable.simulate import SimulationOptions
 from towcable.statics import StaticsError
 
 app = typer.Typer(
@@ -149,7 +150,8 @@ def simulate(
     with _guard():
         case = _case(case_file)
         result = _run_with_progress(
-            lambda cb: api.run(case, model.value, progress=cb),
+            lambda cb: api.run(case, model.value, progress=cb,
+                               options=SimulationOptions(store_nodes=nodes)),
             case.maneuver.duration, f"simulating {model.value}",
         )
         _require_success(result)

@@ -28,6 +28,9 @@ Method = Literal["TRBDF2", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
 
 ProgressCallback = Callable[[float], None]
 
+#: Samples integrated and reduced per piece of a long run (bounds memory).
+PIECE_SAMPLES = 2000
+
 
 class SimulationOptions(BaseModel):
     """How to integrate; ``None`` means the model's own default."""
@@ -41,6 +44,7 @@ class SimulationOptions(BaseModel):
     atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
     output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
     max_step: float | None = Field(None, gt=0, description="largest step [s] (None: model's)")
+    store_nodes: bool = Field(False, description="keep every node's position (multi-link)")
 
 
 def simulate(
@@ -74,78 +78,83 @@ def simulate(
     if not end > 0:
         raise ValueError(f"duration = {end}: must be > 0")
     method = opts.method or system.default_method
+    if method == "TRBDF2" and getattr(system, "integrate_compiled", None) is None:
+        raise ValueError(f"method TRBDF2 is for the multi-link model, not {system.name}")
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
-    grid = np.arange(0.0, end, opts.output_interval)
-    grid = np.append(grid, end)
+    grid = np.append(np.arange(0.0, end, opts.output_interval), end)
     cuts = _cuts(system, end)
 
     started = time.perf_counter()
     y = system.initial_state()
-    t0 = 0.0
     times: list[FloatArray] = []
     chunks: list[dict[str, FloatArray]] = []
     nodes: list[tuple[FloatArray, FloatArray]] = []
-    nfev = 0
+    counters = {"nfev": 0}
     h_next = 1e-2
-    status, message = Status.SUCCESS, "The run reached the end of the maneuver."
 
     def record(sys: System, t: FloatArray, states: FloatArray) -> str:
+        outputs = sys.outputs(t, states)
         times.append(t)
-        chunks.append(sys.outputs(t, states))
+        chunks.append(outputs)
         positions = getattr(sys, "node_positions", None)
-        if positions is not None:
+        if opts.store_nodes and positions is not None:
             nodes.append(positions(states))
-        return sys.check(t, states)
+        return sys.check(t, outputs)
+
+    def finish(status: Status, message: str) -> Result:
+        wall = time.perf_counter() - started
+        return _assemble(system.name, times, chunks, nodes, status, message,
+                         counters["nfev"], wall, y)
 
     problem = record(system, np.array([0.0]), y[:, None])
     if problem:
-        status, message = Status.SLACK, problem
-    while status == Status.SUCCESS and t0 < end:
+        return finish(Status.SLACK, problem)
+    t0 = 0.0
+    while t0 < end:
         rebuild_at = system.next_rebuild(t0)
-        t1 = min(end, rebuild_at, _next_cut(cuts, t0))
-        inside = grid[(grid > t0) & (grid <= t1)]
-        if method == "TRBDF2":
-            compiled = getattr(system, "integrate_compiled", None)
-            if compiled is None:
-                raise ValueError(f"method TRBDF2 is for the multi-link model, not {system.name}")
-            piece = compiled(t0, t1, y, inside, opts.rtol, opts.atol, max_step, h_next)
-            nfev += piece.nfev
-            h_next = piece.h_next
-            if not piece.success:
-                status = Status.INTEGRATOR_FAILED
-                message = (f"integrator TRBDF2 failed at t = {piece.t_reached:.6g} s: "
-                           f"{piece.message}")
-                break
-            sol_t, sol_y, y = piece.t, piece.y, piece.y_end
-        else:
-            sol = solve_ivp(
-                system.rhs, (t0, t1), y, method=method, t_eval=inside if inside.size else None,
-                rtol=opts.rtol, atol=opts.atol, max_step=max_step,
-                **_jacobian_options(system, method),
-            )
-            nfev += int(sol.nfev)
-            if not sol.success:
-                reached = float(sol.t[-1]) if len(sol.t) else t0
-                status = Status.INTEGRATOR_FAILED
-                message = f"integrator {method} failed at t = {reached:.6g} s: {sol.message}"
-                break
-            sol_t, sol_y, y = sol.t, sol.y, sol.y[:, -1]
-        if not np.all(np.isfinite(sol_y)):
-            status = Status.NON_FINITE
-            message = f"the state became non-finite before t = {t1:.6g} s"
-            break
-        if inside.size:
-            problem = record(system, sol_t, sol_y)
-            if problem:
-                status, message = Status.SLACK, problem
-                break
-        t0 = t1
-        if t0 < end and t1 == rebuild_at:
+        t_cut = min(end, rebuild_at, _next_cut(cuts, t0))
+        # Long stretches go in pieces of at most PIECE_SAMPLES samples, so that memory
+        # stays bounded whatever the duration (outputs are reduced piece by piece).
+        inside = grid[(grid > t0) & (grid <= t_cut)]
+        pieces = [inside[i:i + PIECE_SAMPLES] for i in range(0, inside.size, PIECE_SAMPLES)]
+        for k, samples in enumerate(pieces or [inside]):
+            t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
+            if method == "TRBDF2":
+                piece = system.integrate_compiled(  # type: ignore[attr-defined]
+                    t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next)
+                counters["nfev"] += piece.nfev
+                h_next = piece.h_next
+                if not piece.success:
+                    return finish(Status.INTEGRATOR_FAILED,
+                                  f"integrator TRBDF2 failed at t = {piece.t_reached:.6g} s: "
+                                  f"{piece.message}")
+                sol_t, sol_y, y = piece.t, piece.y, piece.y_end
+            else:
+                sol = solve_ivp(
+                    system.rhs, (t0, t1), y, method=method,
+                    t_eval=samples if samples.size else None, rtol=opts.rtol, atol=opts.atol,
+                    max_step=max_step, **_jacobian_options(system, method),
+                )
+                counters["nfev"] += int(sol.nfev)
+                if not sol.success:
+                    reached = float(sol.t[-1]) if len(sol.t) else t0
+                    return finish(Status.INTEGRATOR_FAILED,
+                                  f"integrator {method} failed at t = {reached:.6g} s: "
+                                  f"{sol.message}")
+                sol_t, sol_y, y = sol.t, sol.y, sol.y[:, -1]
+            if not (np.all(np.isfinite(sol_y)) and np.all(np.isfinite(y))):
+                return finish(Status.NON_FINITE,
+                              f"the state became non-finite before t = {t1:.6g} s")
+            if samples.size:
+                problem = record(system, sol_t, sol_y)
+                if problem:
+                    return finish(Status.SLACK, problem)
+            t0 = t1
+        if t0 < end and t_cut == rebuild_at:
             system, y = system.rebuild(t0, y)
         if progress is not None:
             progress(t0)
-    wall = time.perf_counter() - started
-    return _assemble(system.name, times, chunks, nodes, status, message, nfev, wall, y)
+    return finish(Status.SUCCESS, "The run reached the end of the maneuver.")
 
 
 def _cuts(system: System, end: float) -> FloatArray:

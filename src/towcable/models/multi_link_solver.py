@@ -29,6 +29,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from towcable.models import block_tridiagonal as bt
+from towcable.models.multi_link import element_tensions
 from towcable.models.multi_link import rhs as cable_rhs
 
 FloatArray = NDArray[np.float64]
@@ -227,3 +228,25 @@ def integrate(
             rejected += 1
             h *= factor
     return y, samples[:n_out], h, SUCCESS, nfev, steps, rejected, t
+
+
+@njit(cache=True)
+def sample_outputs(t: FloatArray, samples: FloatArray, inputs: FloatArray, lefts: FloatArray,
+                   lengths: FloatArray, sum_below: float, args: tuple,
+                   axial_stiffness: float, damping: float) -> FloatArray:
+    """Per sample (rows of ``samples``): tip acceleration x, z, top tension, min strain.
+
+    Returns an array of shape ``(4, n_samples)``.
+    """
+    k = samples.shape[1] - 4
+    out = np.empty((4, t.shape[0]))
+    for i in range(t.shape[0]):
+        y = samples[i]
+        dy = evaluate(t[i], y, inputs, lefts, lengths, sum_below, args)
+        out[0, i] = dy[k + 2]
+        out[1, i] = dy[k + 3]
+        rate = _poly(inputs[3], t[i] - lefts[3])
+        tens, strain = element_tensions(y, lengths, rate, axial_stiffness, damping)
+        out[2, i] = tens[0]
+        out[3, i] = strain.min()
+    return out

@@ -66,6 +66,6 @@ class System(Protocol):
 
     def rebuild(self, t: float, y: FloatArray) -> tuple[System, FloatArray]: ...
 
-    def check(self, t: FloatArray, y: FloatArray) -> str:
-        """A failure found in the samples (e.g. a slack element), or ``""``."""
+    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        """A failure found in a batch of outputs (e.g. a slack element), or ``""``."""
         ...

@@ -13,6 +13,7 @@ stops on them exactly.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -163,38 +164,29 @@ class MultiLinkSystem:
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
         n = self.elements
         k = 4 * (n - 1)
-        acc = np.empty((2, t.shape[0]))
-        top = np.empty(t.shape[0])
-        min_strain = np.empty(t.shape[0])
-        cable_length = np.empty(t.shape[0])
-        for i, ti in enumerate(t):
-            tf = float(ti)
-            dy = self.rhs(tf, y[:, i])
-            acc[:, i] = dy[k + 2], dy[k + 3]
-            lengths = self.unstrained(tf)
-            tens, strain = ml.element_tensions(
-                y[:, i], lengths, float(self.profile.reel_rate(tf)),
-                self.constants.axial_stiffness, self.constants.damping,
-            )
-            top[i] = tens[0]
-            min_strain[i] = strain.min()
-            cable_length[i] = lengths.sum()
+        coef, lefts = self.chunk_inputs(float(t[0]), float(t[-1]))
+        extra = solver.sample_outputs(
+            np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(y.T), coef, lefts,
+            self._lengths.copy(), self._sum_below, self._args,
+            self.constants.axial_stiffness, self.constants.damping)
         behind, below = -y[k], -y[k + 1]
         return {
             "tip_behind": behind,
             "tip_below": below,
             "tip_behind_rate": -y[k + 2],
             "tip_below_rate": -y[k + 3],
-            "tip_behind_acceleration": -acc[0],
-            "tip_below_acceleration": -acc[1],
+            "tip_behind_acceleration": -extra[0],
+            "tip_below_acceleration": -extra[1],
             "theta": np.arctan2(behind, below),
             "chord_length": np.hypot(behind, below),
-            "cable_length": cable_length,
-            "speed": self.profile.speed(t),
-            "aircraft_acceleration": self.profile.aircraft_acceleration(t),
-            "reel_acceleration": self.profile.reel_acceleration(t),
-            "top_tension": top,
-            "min_strain": min_strain,
+            # Inputs from the same polynomial pieces the state was integrated with, so a
+            # sample on a breakpoint is the consistent one-sided limit.
+            "speed": np.polyval(coef[0], t - lefts[0]),
+            "aircraft_acceleration": np.polyval(coef[1], t - lefts[1]),
+            "cable_length": np.polyval(coef[2], t - lefts[2]),
+            "reel_acceleration": np.polyval(np.polyder(coef[3]), t - lefts[3]),
+            "top_tension": extra[2],
+            "min_strain": extra[3],
             "elements": np.full(t.shape[0], float(n)),
         }
 
@@ -228,17 +220,10 @@ class MultiLinkSystem:
             return MultiLinkSystem(self.case, self._lengths[2:].copy()), y[4:].copy()
         return self, y
 
-    def check(self, t: FloatArray, y: FloatArray) -> str:
-        for i, ti in enumerate(t):
-            tf = float(ti)
-            _tens, strain = ml.element_tensions(
-                y[:, i], self.unstrained(tf), float(self.profile.reel_rate(tf)),
-                self.constants.axial_stiffness, self.constants.damping,
-            )
-            k = int(np.argmin(strain))
-            if strain[k] < 0.0:
-                return (
-                    f"element {k} went slack (strain {strain[k]:.3g}) at t = {tf:.4g} s; "
-                    "a slack cable is outside this model"
-                )
+    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        strain = outputs["min_strain"]
+        i = int(np.argmin(strain))
+        if strain[i] < 0.0:
+            return (f"an element went slack (strain {strain[i]:.3g}) at t = {t[i]:.4g} s; "
+                    "a slack cable is outside this model")
         return ""

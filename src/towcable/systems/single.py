@@ -9,6 +9,7 @@ model at the initial speed.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -193,5 +194,5 @@ class SingleLinkSystem:
     def rebuild(self, t: float, y: FloatArray) -> tuple[SingleLinkSystem, FloatArray]:
         return self, y
 
-    def check(self, t: FloatArray, y: FloatArray) -> str:
+    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
         return ""
