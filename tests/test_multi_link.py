@@ -174,3 +174,21 @@ def test_kernel_constants_follow_drag_options():
     assert wetted.ct == pytest.approx(math.pi * base.ct)
     assert CableConstants.from_params(
         case_with(multilink={"drag_evaluation": "nodes"})).evaluation == ml.NODES
+
+
+@pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
+def test_compiled_kernel_equals_numpy_reference(evaluation):
+    """The numba kernel and the independent vectorised numpy version agree to round-off."""
+    from towcable.models import multi_link_numpy
+
+    case = case_with(cable={"elements": 12}, multilink={"drag_evaluation": evaluation,
+                                                        "tangential_area": "perimeter"})
+    system = MultiLinkSystem.from_case(case)
+    constants = CableConstants.from_params(case)
+    rng = np.random.default_rng(7)
+    lengths = system.unstrained(0.0) * (1 + 0.1 * rng.random(12))
+    for _ in range(5):
+        y = system.initial_state() + rng.normal(scale=[1.0, 1.0, 3.0, 3.0] * 12)
+        compiled = ml.rhs(y, lengths, 1.3, 47.0, 0.4, *constants.kernel_args())
+        reference = multi_link_numpy.rhs(y, lengths, 1.3, 47.0, 0.4, constants)
+        np.testing.assert_allclose(compiled, reference, rtol=1e-10, atol=1e-9)

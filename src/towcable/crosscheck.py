@@ -21,6 +21,7 @@ zero, then held until the tip has settled) and only then flies the case's maneuv
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 import tempfile
@@ -94,24 +95,28 @@ class MoorDynRun:
     t: FloatArray
     tip_behind: FloatArray
     tip_below: FloatArray
-    wall_time: float
+    wall_time: float  # of the maneuver only, spin-up excluded [s]
     settle_drift: float  # tip movement over the last 50 s of the spin-up [m]
     time_step: float
 
 
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
-    """Silence MoorDyn's console output (it writes to the C-level stdout)."""
+    """Silence MoorDyn's console output (it writes to the C-level stdout and stderr);
+    its errors still reach Python as exceptions."""
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
         yield
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
 
 
 def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.5,
@@ -152,7 +157,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
             moordyn.Init(system, [0.0, 0.0, -AIRCRAFT_DEPTH], [0.0, 0.0, 0.0])
         try:
             payload = moordyn.GetPoint(system, 2)
-            started = time.perf_counter()
+            started = math.inf
             times, behind, below = [], [], []
             history: list[tuple[float, float, float]] = []
             end = spin + case.maneuver.duration
@@ -160,6 +165,8 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
             x_now, _ = aircraft(0.0)
             for k in range(steps):
                 t, t_next = k * dt, (k + 1) * dt
+                if t >= spin - 1e-9 and started == math.inf:
+                    started = time.perf_counter()  # time the maneuver, not the spin-up
                 x_next, _ = aircraft(t_next)
                 with _quiet():
                     moordyn.Step(system, [x_now, 0.0, -AIRCRAFT_DEPTH],

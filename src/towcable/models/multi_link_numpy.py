@@ -1,0 +1,63 @@
+"""A plain-numpy version of the lumped-mass right-hand side.
+
+Written independently of :mod:`towcable.models.multi_link` (vectorised over elements
+rather than looped), it serves twice: the tests check the compiled kernel against it, and
+the benchmarks use it with :func:`scipy.integrate.solve_ivp` as the plain baseline.
+Same frame, state layout and physics; see that module's docstring.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.constants import CableConstants
+from towcable.models.multi_link import NODES
+
+FloatArray = NDArray[np.float64]
+
+
+def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, c: CableConstants
+               ) -> FloatArray:
+    """Cross-flow drag on pieces with velocities ``v`` and tangents ``t`` (rows)."""
+    vt = np.sum(v * t, axis=1, keepdims=True) * t
+    vn = v - vt
+    q = 0.5 * c.air_density * c.diameter * length[:, None]
+    return -q * (c.cn * np.linalg.norm(vn, axis=1, keepdims=True) * vn
+                 + c.ct * np.linalg.norm(vt, axis=1, keepdims=True) * vt)
+
+
+def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
+        c: CableConstants) -> FloatArray:
+    """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``)."""
+    n = unstrained.shape[0]
+    nodes = y.reshape(n, 4)
+    r = np.vstack([np.zeros(2), nodes[:, :2]])  # aircraft first
+    v = np.vstack([np.zeros(2), nodes[:, 2:]])
+    d = np.diff(r, axis=0)
+    length = np.linalg.norm(d, axis=1)
+    t = d / length[:, None]
+    rate = np.sum(t * np.diff(v, axis=0), axis=1)
+    rate[0] -= top_rate
+    tension = c.axial_stiffness * (length - unstrained) / unstrained + c.damping * rate
+    tension = np.where(length > unstrained, np.maximum(tension, 0.0), 0.0)
+    force = np.zeros((n + 1, 2))
+    pull = tension[:, None] * t
+    force[:-1] += pull
+    force[1:] -= pull
+    air = v + np.array([xdot, 0.0])
+    if c.evaluation == NODES:
+        s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
+        tangent = s / np.linalg.norm(s, axis=1, keepdims=True)
+        half = 0.5 * np.append(unstrained[:-1] + unstrained[1:], unstrained[-1])
+        force[1:] += _crossflow(air[1:], tangent, half, c)
+    else:
+        drag = _crossflow(0.5 * (air[:-1] + air[1:]), t, length, c)
+        force[:-1] += 0.5 * drag
+        force[1:] += 0.5 * drag
+    tip = air[-1]
+    force[-1] -= c.payload_drag * np.linalg.norm(tip) * tip
+    mass = 0.5 * c.mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
+    mass[-1] += c.payload_mass
+    accel = force[1:] / mass[:, None] - np.array([u1, c.gravity])
+    return np.hstack([nodes[:, 2:], accel]).ravel()
