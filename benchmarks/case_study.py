@@ -13,6 +13,8 @@ same tip accuracy. Figures go to benchmarks/results/case_study.json.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from _common import median_time, peak_rss_mb, reference_run, row, tip_error, write_json
 from scipy.integrate import solve_ivp
@@ -42,7 +44,7 @@ def numpy_baseline(case, rtol: float) -> _Tip:
                                     float(p.speed(t)), float(p.aircraft_acceleration(t)),
                                     system.constants)
 
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+    for a, b in itertools.pairwise(cuts):
         grid = np.arange(np.floor(a) + 1.0, b + 1e-9, 1.0)
         sol = solve_ivp(f, (a, b), y, method="LSODA", t_eval=grid, rtol=rtol, atol=rtol,
                         lband=7, uband=5)

@@ -9,6 +9,7 @@ the inputs are not smooth (:meth:`InputProfile.breakpoints`).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Annotated, Literal
 
@@ -124,6 +125,39 @@ class InputProfile:
         """Times in (0, duration) where an input is not smooth [s]."""
         t = np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x)
         return t[(t > 0.0) & (t < self.duration)]
+
+    def segments(self) -> list[tuple[float, float]]:
+        """The intervals between consecutive breakpoints, covering [0, duration]."""
+        edges = np.concatenate([[0.0], self.breakpoints(), [self.duration]])
+        return [(float(a), float(b)) for a, b in itertools.pairwise(edges)]
+
+    def pieces(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
+        """The single polynomial pieces valid on a segment [t0, t1] (no breakpoint inside).
+
+        Returns ``(coef, lefts)``: rows speed, aircraft acceleration, deployed length, reel
+        speed; coefficients highest power first (padded to cubics), each in
+        ``t - lefts[row]``.  Evaluating them at a segment end gives the one-sided limit
+        from inside the segment.
+        """
+        mid = 0.5 * (t0 + t1)
+        coef = np.zeros((4, 4))
+        lefts = np.zeros(4)
+        polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate)
+        for row, poly in enumerate(polys):
+            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
+            coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
+            lefts[row] = poly.x[k]
+        return coef, lefts
+
+    def one_sided(self, t: FloatArray, t0: float, t1: float) -> dict[str, FloatArray]:
+        """Speed, u1 and its slope, length and its two rates on [t0, t1], from inside."""
+        coef, lefts = self.pieces(t0, t1)
+
+        def ev(row: int, nu: int = 0) -> FloatArray:
+            return np.polyval(np.polyder(coef[row], nu) if nu else coef[row], t - lefts[row])
+
+        return {"speed": ev(0), "u1": ev(1), "jerk": ev(1, 1), "length": ev(2),
+                "reel_rate": ev(3), "reel_acceleration": ev(3, 1)}
 
     def minimum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
         """Exact minimum of speed or length over [0, duration]: ``(value, time)``."""

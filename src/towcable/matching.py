@@ -142,7 +142,7 @@ def exact_system(case: Case, multi: Result) -> SingleLinkSystem:
     length = PrescribedLength(multi.t, rates.length, rates.length_rate)
     p2 = p2_from_equilibrium(float(rates.length[0]), case.cable.length)
     return SingleLinkSystem(case, p1=TabulatedP1(multi.t, p1), p2=p2, name="exact",
-                            prescribed_length=length)
+                            length_law=length)
 
 
 def max_errors(model: Result, reference: Result, cable_length: float) -> dict[str, dict[str,

@@ -24,7 +24,9 @@ from towcable.result import Result, Status
 from towcable.systems import System
 
 FloatArray = NDArray[np.float64]
-Method = Literal["TRBDF2", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
+Method = Literal["TRBDF2", "DOPRI5", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
+#: towcable's own compiled integrators, and the model each serves.
+COMPILED_METHODS = {"TRBDF2": "multi-link", "DOPRI5": "single-link"}
 
 ProgressCallback = Callable[[float], None]
 
@@ -38,8 +40,8 @@ class SimulationOptions(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     method: Method | None = Field(
-        None, description="TRBDF2 (compiled, multi-link only) or a solve_ivp method; "
-        "None: the model's default")
+        None, description="TRBDF2 (compiled, multi-link), DOPRI5 (compiled, single-link) "
+        "or a solve_ivp method; None: the model's default")
     rtol: float = Field(1e-8, gt=0, lt=1, description="relative tolerance")
     atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
     output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
@@ -78,8 +80,9 @@ def simulate(
     if not end > 0:
         raise ValueError(f"duration = {end}: must be > 0")
     method = opts.method or system.default_method
-    if method == "TRBDF2" and getattr(system, "integrate_compiled", None) is None:
-        raise ValueError(f"method TRBDF2 is for the multi-link model, not {system.name}")
+    if method in COMPILED_METHODS and method != system.default_method:
+        raise ValueError(f"method {method} is towcable's compiled integrator for the "
+                         f"{COMPILED_METHODS[method]} model, not for {system.name}")
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
     grid = np.append(np.arange(0.0, end, opts.output_interval), end)
     cuts = _cuts(system, end)
@@ -119,15 +122,15 @@ def simulate(
         pieces = [inside[i:i + PIECE_SAMPLES] for i in range(0, inside.size, PIECE_SAMPLES)]
         for k, samples in enumerate(pieces or [inside]):
             t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
-            if method == "TRBDF2":
+            if method in COMPILED_METHODS:
                 piece = system.integrate_compiled(  # type: ignore[attr-defined]
                     t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next)
                 counters["nfev"] += piece.nfev
                 h_next = piece.h_next
                 if not piece.success:
                     return finish(Status.INTEGRATOR_FAILED,
-                                  f"integrator TRBDF2 failed at t = {piece.t_reached:.6g} s: "
-                                  f"{piece.message}")
+                                  f"integrator {method} failed at t = {piece.t_reached:.6g} "
+                                  f"s: {piece.message}")
                 sol_t, sol_y, y = piece.t, piece.y, piece.y_end
             else:
                 sol = solve_ivp(

@@ -123,16 +123,7 @@ class MultiLinkSystem:
 
     def chunk_inputs(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
         """Polynomial pieces of speed, u1, deployed length, reel speed valid on [t0, t1]."""
-        p = self.profile
-        mid = 0.5 * (t0 + t1)
-        coef = np.zeros((4, 4))
-        lefts = np.zeros(4)
-        for row, poly in enumerate((p.speed, p.aircraft_acceleration, p.length, p.reel_rate)):
-            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
-            deg = poly.c.shape[0]
-            coef[row, 4 - deg:] = poly.c[:, k]
-            lefts[row] = poly.x[k]
-        return coef, lefts
+        return self.profile.pieces(t0, t1)
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float

@@ -9,28 +9,77 @@ model at the initial speed.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicHermiteSpline
+from scipy.interpolate import CubicHermiteSpline, PPoly
 from scipy.sparse import csr_matrix
 
 from towcable.case import Case
 from towcable.maneuver import InputProfile
 from towcable.models import single_link as sl
+from towcable.models import single_link_solver as solver
+from towcable.systems.multi import CompiledSolution
 
 FloatArray = NDArray[np.float64]
 
 STATE_NAMES = ("x", "xdot", "theta", "thetadot", "l", "ldot")
+SOLVER_MESSAGES = {
+    solver.SUCCESS: "ok",
+    solver.STEP_TOO_SMALL: "the step size fell below round-off",
+    solver.NON_FINITE: "the state became non-finite",
+}
+
+
+#: Knot spacing of the time polynomials built for scheduled laws [s].
+TIME_POLY_SPACING = 0.25
+
+
+@dataclass(frozen=True)
+class TimeForm:
+    """A p1 law for the compiled kernel: ``p1_base(t) + gain_on * l/(K1 + K2/l) thetadot``."""
+
+    base: PPoly
+    gain_on: bool = False
+    k1: float = 1.0
+    k2: float = 0.0
 
 
 class P1Law(Protocol):
     """The payload drag adjustment p1 (eq. 9) as a function of time and state."""
 
     def __call__(self, t: float, q: FloatArray) -> float: ...
+
+    def time_form(self, profile: InputProfile) -> TimeForm:
+        """The same law as piecewise polynomials in time (for the compiled kernel)."""
+        ...
+
+
+def constant_ppoly(value: float, duration: float) -> PPoly:
+    return PPoly(np.array([[value]]), np.array([0.0, duration]))
+
+
+def hermite_in_time(profile: InputProfile,
+                    values: Callable[[dict[str, FloatArray]], tuple[FloatArray, FloatArray]],
+                    spacing: float = TIME_POLY_SPACING) -> PPoly:
+    """A C1 piecewise-cubic PPoly in time, built segment by segment from one-sided inputs.
+
+    ``values(inputs)`` returns ``(f, df/dt)`` at the times ``inputs["t"]``; each segment
+    between breakpoints gets its own Hermite spline, so derivative jumps at a breakpoint
+    are kept.
+    """
+    xs, cs = [], []
+    for a, b in profile.segments():
+        grid = np.linspace(a, b, max(2, int(np.ceil((b - a) / spacing)) + 1))
+        inputs = {"t": grid, **profile.one_sided(grid, a, b)}
+        f, df = values(inputs)
+        spline = CubicHermiteSpline(grid, f, df)
+        xs.append(spline.x[:-1])
+        cs.append(spline.c)
+    return PPoly(np.hstack(cs), np.append(np.concatenate(xs), profile.duration))
 
 
 @dataclass(frozen=True)
@@ -41,6 +90,9 @@ class ConstantP1:
 
     def __call__(self, t: float, q: FloatArray) -> float:
         return self.value
+
+    def time_form(self, profile: InputProfile) -> TimeForm:
+        return TimeForm(constant_ppoly(self.value, profile.duration))
 
 
 @dataclass(frozen=True)
@@ -55,6 +107,9 @@ class EmpiricalP1:
         length = q[4]
         return self.p1e + length / (self.k1 + self.k2 / length) * q[3]
 
+    def time_form(self, profile: InputProfile) -> TimeForm:
+        return TimeForm(constant_ppoly(self.p1e, profile.duration), True, self.k1, self.k2)
+
 
 @dataclass(frozen=True)
 class TabulatedP1:
@@ -65,6 +120,22 @@ class TabulatedP1:
 
     def __call__(self, t: float, q: FloatArray) -> float:
         return float(np.interp(t, self.t, self.p1))
+
+    def time_form(self, profile: InputProfile) -> TimeForm:
+        slope = np.diff(self.p1) / np.diff(self.t)
+        return TimeForm(PPoly(np.vstack([slope, self.p1[:-1]]), self.t, extrapolate=True))
+
+
+class LengthLaw(Protocol):
+    """A cable length imposed on the model instead of ``L (1 + p2)`` driven by the reel."""
+
+    def __call__(self, t: Any, speed: Any) -> tuple[Any, Any, Any]:
+        """``(l, ldot, lddot)`` at time(s) ``t`` and aircraft speed(s) ``speed``."""
+        ...
+
+    def time_form(self, profile: InputProfile) -> PPoly:
+        """``l(t)`` as a PPoly (its derivatives give ldot, lddot) for the compiled kernel."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -81,10 +152,13 @@ class PrescribedLength:
         object.__setattr__(self, "spline", CubicHermiteSpline(self.t, self.length,
                                                               self.length_rate))
 
-    def __call__(self, t: float | FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(l, ldot, lddot)`` at ``t``."""
+    def __call__(self, t: Any, speed: Any = None) -> tuple[Any, Any, Any]:
+        """``(l, ldot, lddot)`` at ``t`` (the speed plays no part)."""
         s = self.spline
         return s(t), s(t, 1), s(t, 2)
+
+    def time_form(self, profile: InputProfile) -> PPoly:
+        return self.spline
 
 
 @dataclass(frozen=True)
@@ -95,8 +169,8 @@ class SingleLinkSystem:
     p1: P1Law = field(default_factory=ConstantP1)
     p2: float = 0.0
     name: str = "single"
-    default_method: str = "DOP853"
-    prescribed_length: PrescribedLength | None = None  # overrides L (1 + p2) and the reel
+    default_method: str = "DOPRI5"
+    length_law: LengthLaw | None = None  # overrides L (1 + p2) and the reel
     theta0: float | None = None  # start here instead of at the equilibrium [rad]
     thetadot0: float = 0.0  # [rad/s]
 
@@ -118,8 +192,8 @@ class SingleLinkSystem:
         c = self.case
         length = c.cable.length * self.length_scale
         q = np.array([0.0, c.tow.speed, 0.0, 0.0, length, 0.0])
-        if self.prescribed_length is not None:
-            q[4], q[5], _ = (float(v) for v in self.prescribed_length(0.0))
+        if self.length_law is not None:
+            q[4], q[5], _ = (float(v) for v in self.length_law(0.0, c.tow.speed))
         q[3] = self.thetadot0
         if self.theta0 is not None:
             q[2] = self.theta0
@@ -143,10 +217,10 @@ class SingleLinkSystem:
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         c = self.case
         u1 = float(self.profile.aircraft_acceleration(t))
-        if self.prescribed_length is None:
+        if self.length_law is None:
             u2 = float(self.profile.reel_acceleration(t)) * self.length_scale
         else:
-            length, rate, accel = self.prescribed_length(t)
+            length, rate, accel = self.length_law(t, y[1])
             y = y.copy()
             y[4], y[5], u2 = float(length), float(rate), float(accel)
         drag = self._base_drag * (1.0 + self.p1(t, y))
@@ -159,16 +233,44 @@ class SingleLinkSystem:
     def banded(self) -> tuple[int, int] | None:
         return None
 
+    def compiled_inputs(self) -> tuple[tuple[FloatArray, ...], tuple[float | int, ...]]:
+        """The laws as time polynomials and constants for the compiled kernel (cached)."""
+        cached = self.__dict__.get("_compiled")
+        if cached is not None:
+            return cached
+        c, p = self.case, self.profile
+        form = self.p1.time_form(p)
+        length = (self.length_law.time_form(p) if self.length_law is not None
+                  else constant_ppoly(0.0, p.duration))
+        polys = tuple(np.ascontiguousarray(a, dtype=float) for a in (
+            p.aircraft_acceleration.x, p.aircraft_acceleration.c,
+            p.reel_acceleration.x, p.reel_acceleration.c,
+            form.base.x, form.base.c, length.x, length.c))
+        consts = (c.environment.gravity, self._base_drag, c.payload.mass,
+                  c.cable.mass_per_length, form.gain_on, form.k1, form.k2,
+                  0 if self.length_law is None else 1, self.length_scale)
+        object.__setattr__(self, "_compiled", (polys, consts))
+        return polys, consts
+
+    def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
+                           rtol: float, atol: float, max_step: float, h0: float
+                           ) -> CompiledSolution:
+        """Dormand-Prince 5(4) from ``t0`` to ``t1`` (no input breakpoint inside), in numba."""
+        polys, consts = self.compiled_inputs()
+        y, samples, h_next, status, nfev, reached = solver.integrate(
+            y0, t0, t1, t_eval, h0, rtol, atol, max_step, polys, consts)
+        return CompiledSolution(t_eval[: samples.shape[0]], samples.T, y, status,
+                                SOLVER_MESSAGES.get(status, "unknown status"), nfev, 0, 0,
+                                h_next, reached)
+
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
-        if self.prescribed_length is not None:
-            y = y.copy()
-            y[4], y[5], _ = self.prescribed_length(t)
-        theta, thetadot, length, ldot = y[2], y[3], y[4], y[5]
-        dy = np.column_stack([self.rhs(float(ti), y[:, i]) for i, ti in enumerate(t)])
-        thetadd, lddot = dy[3], dy[5]
+        polys, consts = self.compiled_inputs()
+        extra = solver.sample_outputs(np.ascontiguousarray(t, dtype=float),
+                                      np.ascontiguousarray(y.T), float(t[-1]), polys, consts)
+        length, ldot, thetadd, lddot, p1, u1, u2 = extra
+        theta, thetadot = y[2], y[3]
         s, c = np.sin(theta), np.cos(theta)
         behind, below = sl.tip_position(theta, length)
-        p1 = np.array([self.p1(float(ti), y[:, i]) for i, ti in enumerate(t)])
         return {
             "tip_behind": behind,
             "tip_below": below,
@@ -183,8 +285,8 @@ class SingleLinkSystem:
             "chord_length": length,
             "cable_length": length,
             "speed": y[1],
-            "aircraft_acceleration": self.profile.aircraft_acceleration(t),
-            "reel_acceleration": self.profile.reel_acceleration(t),
+            "aircraft_acceleration": u1,
+            "reel_acceleration": u2,
             "p1": p1,
         }
 

@@ -1,0 +1,187 @@
+"""A compiled Dormand-Prince 5(4) integrator for the single-link model (eqs. 1-6).
+
+The simple models differ only in how p1 and the cable length are given, and for a
+prescribed maneuver both are known functions of time.  So every variant reaches this
+kernel as piecewise polynomials in time (scipy ``PPoly`` arrays ``x``, ``c``):
+
+* ``p1(t, q) = p1_base(t) + gain_on * l / (K1 + K2 / l) * thetadot`` (eq. 21 when
+  ``gain_on``; the exact replay's p1(t) or a constant otherwise);
+* the length either follows the reel (``length_mode = 0``: ``lddot = (1 + p2) u2(t)``,
+  a state) or is imposed (``length_mode = 1``: ``l(t)`` with its derivatives).
+
+Dormand and Prince (1980) coefficients, as in scipy's RK45; error control on the embedded
+4th-order solution; samples by cubic Hermite interpolation between steps (FSAL gives
+both end slopes).  A lookup at the end of the integration interval takes the left
+polynomial piece, so a maneuver breakpoint is approached from the side the step lives on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from towcable.models.single_link import theta_acceleration
+
+FloatArray = NDArray[np.float64]
+
+SUCCESS = 0
+STEP_TOO_SMALL = -1
+NON_FINITE = -2
+
+C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+])
+B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0])
+E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+
+
+@njit(cache=True)
+def ppoly(x: FloatArray, c: FloatArray, t: float, t_end: float, nu: int) -> float:
+    """Value (``nu = 0``) or derivative of a PPoly at ``t``; left piece at ``t_end``."""
+    i = int(np.searchsorted(x, t, side="right")) - 1
+    if i > 0 and t >= t_end and x[i] >= t_end:
+        i -= 1
+    i = min(max(i, 0), c.shape[1] - 1)
+    s = t - x[i]
+    k = c.shape[0]
+    acc = 0.0
+    for m in range(k):
+        p = k - 1 - m
+        if p < nu:
+            continue
+        coef = c[m, i]
+        for j in range(nu):
+            coef *= p - j
+        acc += coef * s ** (p - nu)
+    return acc
+
+
+@njit(cache=True)
+def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
+             ) -> tuple[FloatArray, float]:
+    """``(dq/dt, p1)`` at ``t``; ``polys`` and ``consts`` as :func:`integrate` packs them."""
+    u1x, u1c, u2x, u2c, p1x, p1c, lx, lc = polys
+    (gravity, base_drag, payload_mass, mass_per_length, gain_on, k1, k2, length_mode,
+     length_scale) = consts
+    u1 = ppoly(u1x, u1c, t, t_end, 0)
+    y = q.copy()
+    if length_mode == 1:
+        y[4] = ppoly(lx, lc, t, t_end, 0)
+        y[5] = ppoly(lx, lc, t, t_end, 1)
+        u2 = ppoly(lx, lc, t, t_end, 2)
+    else:
+        u2 = length_scale * ppoly(u2x, u2c, t, t_end, 0)
+    p1 = ppoly(p1x, p1c, t, t_end, 0)
+    if gain_on:
+        p1 += y[4] / (k1 + k2 / y[4]) * y[3]
+    mass = payload_mass + mass_per_length * y[4]
+    out = np.empty(6)
+    out[0] = y[1]
+    out[1] = u1
+    out[2] = y[3]
+    out[3] = theta_acceleration(y[1], y[2], y[3], y[4], y[5], u1, gravity,
+                                base_drag * (1.0 + p1), mass)
+    out[4] = y[5]
+    out[5] = u2
+    return out, p1
+
+
+@njit(cache=True)
+def integrate(y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float,
+              rtol: float, atol: float, max_step: float, polys: tuple, consts: tuple
+              ) -> tuple[FloatArray, FloatArray, float, int, int, float]:
+    """Dormand-Prince 5(4) from ``t0`` to ``t1``, sampled at ``t_out``.
+
+    Returns ``(y_end, samples (n_out, 6), h_next, status, n_rhs, t_reached)``.
+    """
+    samples = np.empty((t_out.shape[0], 6))
+    n_out = 0
+    while n_out < t_out.shape[0] and t_out[n_out] <= t0:
+        samples[n_out] = y0
+        n_out += 1
+    y = y0.copy()
+    t = t0
+    k = np.empty((7, 6))
+    f0, _ = evaluate(t, y, t1, polys, consts)
+    nfev = 1
+    h = min(h0, t1 - t0, max_step)
+    while t < t1:
+        if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
+            h = t1 - t
+        if h < 1e-13 * max(1.0, abs(t)):
+            return y, samples[:n_out], h, STEP_TOO_SMALL, nfev, t
+        k[0] = f0
+        for s in range(1, 7):
+            ys = y.copy()
+            for j in range(s):
+                if A[s, j] != 0.0:
+                    ys += h * A[s, j] * k[j]
+            k[s], _ = evaluate(t + C[s] * h, ys, t1, polys, consts)
+        nfev += 6
+        y1 = y.copy()
+        for s in range(7):
+            if B[s] != 0.0:
+                y1 += h * B[s] * k[s]
+        acc = 0.0
+        for i in range(6):
+            e = 0.0
+            for s in range(7):
+                e += E[s] * k[s, i]
+            sc = atol + rtol * max(abs(y[i]), abs(y1[i]))
+            acc += (h * e / sc) ** 2
+        err = math.sqrt(acc / 6.0)
+        if not math.isfinite(err):
+            return y, samples[:n_out], h, NON_FINITE, nfev, t
+        if err <= 1.0:
+            f1 = k[6]
+            tn = t + h
+            while n_out < t_out.shape[0] and t_out[n_out] <= tn + 1e-12:
+                u = (t_out[n_out] - t) / h
+                h00 = (1 + 2 * u) * (1 - u) ** 2
+                h10 = u * (1 - u) ** 2
+                h01 = u * u * (3 - 2 * u)
+                h11 = u * u * (u - 1)
+                samples[n_out] = h00 * y + h10 * h * f0 + h01 * y1 + h11 * h * f1
+                n_out += 1
+            t = tn
+            y = y1
+            f0 = f1.copy()
+            factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.2)
+            h = min(h * factor, max_step)
+        else:
+            h *= max(0.2, 0.9 * err ** -0.2)
+    return y, samples[:n_out], h, SUCCESS, nfev, t
+
+
+@njit(cache=True)
+def sample_outputs(t: FloatArray, samples: FloatArray, t_end: float, polys: tuple,
+                   consts: tuple) -> FloatArray:
+    """Per sample: ``l, ldot, thetaddot, lddot, p1, u1, u2`` (rows of the result; ``u2``
+    is the reel's own acceleration, before any ``1 + p2`` scaling)."""
+    out = np.empty((7, t.shape[0]))
+    for i in range(t.shape[0]):
+        dq, p1 = evaluate(t[i], samples[i], t_end, polys, consts)
+        y = samples[i]
+        if consts[7] == 1:
+            lx, lc = polys[6], polys[7]
+            out[0, i] = ppoly(lx, lc, t[i], t_end, 0)
+            out[1, i] = ppoly(lx, lc, t[i], t_end, 1)
+        else:
+            out[0, i] = y[4]
+            out[1, i] = y[5]
+        out[2, i] = dq[3]
+        out[3, i] = dq[5]
+        out[4, i] = p1
+        out[5, i] = dq[1]
+        out[6, i] = ppoly(polys[2], polys[3], t[i], t_end, 0)
+    return out
