@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import Literal, get_args
 
 from towcable import matching
+from towcable.calibration import Calibration
 from towcable.case import Case
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.result import Result
@@ -33,14 +34,17 @@ def _unknown(model: str) -> ValueError:
     return ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
 
 
-def make_system(case: Case, model: ModelName = "single", reference: Result | None = None
-                ) -> System:
-    """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``."""
+def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,
+                calibration: Calibration | None = None) -> System:
+    """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``;
+    ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains."""
     if model == "single":
         return SingleLinkSystem(case)
     if model == "multi":
         return MultiLinkSystem.from_case(case)
     if model == "improved":
+        if calibration is not None:
+            return calibration.system(case)
         return matching.improved_system(case)
     if model == "exact":
         if reference is None:
@@ -65,11 +69,13 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
-        progress: ProgressCallback | None = None) -> Result:
+        progress: ProgressCallback | None = None, calibration: Calibration | None = None
+        ) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium."""
     if model == "exact":
         reference = simulate(make_system(case, "multi"), options=options, progress=progress)
         if not reference.success:
             return reference
         return simulate(make_system(case, "exact", reference), options=options)
-    return simulate(make_system(case, model), options=options, progress=progress)
+    return simulate(make_system(case, model, calibration=calibration), options=options,
+                    progress=progress)

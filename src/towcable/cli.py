@@ -22,9 +22,11 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from towcable import api
+from towcable.calibration import CalibrationError, load_calibration
+from towcable.calibration import calibrate as api_calibrate
 from towcable.case import Case, builtin_case
 from towcable.config import CaseFileError, case_to_toml, describe_error, load_case
-from towcable.result import Result, json_text, write_outputs
+from towcable.result import Result, json_text, write_file, write_outputs
 from towcable.simulate import SimulationOptions
 from towcable.statics import StaticsError
 
@@ -63,7 +65,7 @@ def _guard() -> Iterator[None]:
         raise
     except RunFailed as exc:
         _fail(str(exc), 1)
-    except CaseFileError as exc:
+    except (CaseFileError, CalibrationError) as exc:
         _fail(str(exc), 2)
     except ValidationError as exc:
         _fail(describe_error(exc), 2)
@@ -145,12 +147,20 @@ def simulate(
     ),
     model: ModelOpt = ModelChoice.single,
     nodes: Annotated[bool, typer.Option(help="multi-link: add every node to the CSV")] = False,
+    calibration: Annotated[Path | None, typer.Option(
+        help="improved model: use this calibration (speed-scheduled, fitted K1, K2)")] = None,
 ) -> None:
     """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
     with _guard():
         case = _case(case_file)
+        if calibration is not None and model is not ModelChoice.improved:
+            raise CaseFileError(f"--calibration applies to --model improved, not "
+                                f"--model {model.value}")
+        cal = load_calibration(calibration) if calibration is not None else None
+        if cal is not None:
+            cal.check(case)
         result = _run_with_progress(
-            lambda cb: api.run(case, model.value, progress=cb,
+            lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
                                options=SimulationOptions(store_nodes=nodes)),
             case.maneuver.duration, f"simulating {model.value}",
         )
@@ -222,6 +232,41 @@ def _print_study(summary: dict[str, Any], out_dir: Path) -> None:
     out.print(table)
     out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
               f"in {summary['wall_time_s']:.1f} s")
+
+
+@app.command()
+def calibrate(
+    case_file: CaseArg = None,
+    out_file: Annotated[Path, typer.Option("--out", "-o", help="calibration file (JSON)")] = Path(
+        "towcable-output/calibration.json"),
+    report: Annotated[bool, typer.Option(
+        "--report", help="print the held-out validation table")] = False,
+) -> None:
+    """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file."""
+    with _guard():
+        case = _case(case_file)
+        with err.status("calibrating...") as status:
+            result = api_calibrate(case, progress=lambda m: status.update(m))
+        write_file(out_file, result.to_json())
+        fit = result.fit
+        out.print(f"{fit.message}", highlight=False)
+        out.print(f"paper: K1 = {fit.paper[0]:g}, K2 = {fit.paper[1]:g}; fit rms tip residual "
+                  f"{fit.rms_m:.3g} m over {fit.residuals} residuals", highlight=False)
+        if report:
+            _print_validation(result.validation)
+        out.print(f"wrote {out_file}")
+
+
+def _print_validation(rows: Any) -> None:
+    table = Table(title="Held-out maneuvers: max tip error, m (% of L)")
+    table.add_column("maneuver")
+    for name in ("unadjusted", "paper", "fitted", "scheduled"):
+        table.add_column(name, justify="right")
+    for row in rows:
+        cells = [f"{row[m]['max_error_m']:.2f} ({row[m]['max_error_percent']:.2f}%)"
+                 for m in ("unadjusted", "paper", "fitted", "scheduled")]
+        table.add_row(row["maneuver"], *cells)
+    out.print(table)
 
 
 def main() -> None:

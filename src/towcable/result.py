@@ -164,6 +164,22 @@ def _finite(value: Any) -> Any:
 Writer = Callable[[Path], None]
 
 
+def write_file(path: str | Path, text: str) -> Path:
+    """Write one text file whole or not at all (a temporary file renamed into place)."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+    return path
+
+
 def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer]) -> list[Path]:
     """Write files into ``folder`` whole or not at all.
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline, PPoly, RectBivariateSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly, RectBivariateSpline
 
 from towcable.case import Case
 from towcable.maneuver import InputProfile
@@ -99,6 +99,48 @@ def tabulate(case: Case, speeds: tuple[float, ...] = DEFAULT_SPEEDS,
 
 
 @dataclass(frozen=True)
+class LaggedSpeed:
+    """The airspeed seen through a first-order lag, ``dU_f/dt = (U - U_f) / lag``.
+
+    The drag on the cable answers a speed change at once (in its current shape, which is
+    what a constant p1E describes), while the shape itself, and with it the equilibrium
+    p1E(U) and p2(U), follows over the swing's time scale; ``lag = 0`` reads the
+    schedule at the current speed.  Stored as a C1 piecewise cubic in time.
+    """
+
+    profile: InputProfile
+    lag: float
+    poly: PPoly = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        p, tau = self.profile, self.lag
+        if tau <= 0.0:
+            object.__setattr__(self, "poly", p.speed)
+            return
+        xs, cs = [], []
+        u_f = float(p.speed(0.0))
+        for a, b in p.segments():
+            grid = np.linspace(a, b, max(2, int(np.ceil((b - a) / 0.25)) + 1))
+            coef, lefts = p.pieces(a, b)
+            speed = np.polyval(coef[0], grid - lefts[0])
+            # Exact for a speed linear in time (constant u1 within the segment).
+            slope = np.polyval(coef[1], a - lefts[1])
+            s_a = float(np.polyval(coef[0], a - lefts[0]))
+            tt = grid - a
+            values = s_a + slope * tt - slope * tau + (u_f - s_a + slope * tau) * np.exp(-tt / tau)
+            rates = (speed - values) / tau
+            spline = CubicHermiteSpline(grid, values, rates)
+            xs.append(spline.x[:-1])
+            cs.append(spline.c)
+            u_f = float(values[-1])
+        object.__setattr__(self, "poly", PPoly(np.hstack(cs),
+                                               np.append(np.concatenate(xs), p.duration)))
+
+    def __call__(self, t: Any, nu: int = 0) -> Any:
+        return self.poly(t, nu)
+
+
+@dataclass(frozen=True)
 class ScheduledP1:
     """Eq. 21 with p1E read from the schedule at the model's airspeed ``q[1]``."""
 
@@ -106,18 +148,20 @@ class ScheduledP1:
     profile: InputProfile
     k1: float
     k2: float
+    speed: LaggedSpeed
 
     def __call__(self, t: float, q: FloatArray) -> float:
         length = q[4]
-        base = float(self.schedule.p1e_at(q[1], float(self.profile.length(t))))
+        base = float(self.schedule.p1e_at(self.speed(t), float(self.profile.length(t))))
         return base + length / (self.k1 + self.k2 / length) * q[3]
 
     def time_form(self, profile: InputProfile) -> TimeForm:
         s = self.schedule
 
         def values(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
-            u, big_l = x["speed"], x["length"]
-            rate = s.p1e_at(u, big_l, du=1) * x["u1"] + s.p1e_at(u, big_l, dl=1) * x["reel_rate"]
+            u, big_l = self.speed(x["t"]), x["length"]
+            u_rate = self.speed(x["t"], 1) if self.speed.lag > 0 else x["u1"]
+            rate = s.p1e_at(u, big_l, du=1) * u_rate + s.p1e_at(u, big_l, dl=1) * x["reel_rate"]
             return s.p1e_at(u, big_l), rate
 
         return TimeForm(hermite_in_time(profile, values), True, self.k1, self.k2)
@@ -129,16 +173,21 @@ class ScheduledLength:
 
     schedule: EquilibriumSchedule
     profile: InputProfile
+    speed: LaggedSpeed
 
     def __call__(self, t: Any, speed: Any) -> tuple[Any, Any, Any]:
-        p = self.profile
+        p, u = self.profile, self.speed
+        if u.lag > 0:
+            return self.from_inputs(u(t), p.length(t), p.reel_rate(t), p.reel_acceleration(t),
+                                    u(t, 1), u(t, 2))
         return self.from_inputs(speed, p.length(t), p.reel_rate(t), p.reel_acceleration(t),
                                 p.aircraft_acceleration(t),
                                 p.aircraft_acceleration.derivative()(t))
 
     def from_inputs(self, speed: Any, big_l: Any, big_ld: Any, big_ldd: Any, u1: Any,
                     jerk: Any) -> tuple[Any, Any, Any]:
-        """``(l, ldot, lddot)`` from the airspeed, deployed length and their rates."""
+        """``(l, ldot, lddot)`` from the (lagged) airspeed, its two rates (``u1``,
+        ``jerk``), the deployed length and its two rates."""
         s = self.schedule
         p2 = s.p2_at(speed, big_l)
         p2u, p2l = s.p2_at(speed, big_l, du=1), s.p2_at(speed, big_l, dl=1)
@@ -154,18 +203,32 @@ class ScheduledLength:
 
     def time_form(self, profile: InputProfile) -> PPoly:
         def values(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
-            length, rate, _ = self.from_inputs(x["speed"], x["length"], x["reel_rate"],
-                                               x["reel_acceleration"], x["u1"], x["jerk"])
+            u = self.speed
+            speed, u1, jerk = ((u(x["t"]), u(x["t"], 1), u(x["t"], 2)) if u.lag > 0
+                               else (x["speed"], x["u1"], x["jerk"]))
+            length, rate, _ = self.from_inputs(speed, x["length"], x["reel_rate"],
+                                               x["reel_acceleration"], u1, jerk)
             return length, rate
 
         return hermite_in_time(profile, values)
 
 
 def scheduled_system(case: Case, schedule: EquilibriumSchedule, k1: float | None = None,
-                     k2: float | None = None) -> SingleLinkSystem:
-    """The speed-scheduled improved simple model of ``case``."""
+                     k2: float | None = None, lag: float = 0.0) -> SingleLinkSystem:
+    """The speed-scheduled improved simple model of ``case`` (``lag`` in seconds).
+
+    Raises ``ValueError`` if the maneuver's speeds or deployed lengths leave the table
+    (a spline is not extrapolated silently).
+    """
     profile = case.profile()
+    times = np.linspace(0.0, case.maneuver.duration, 2001)
+    speeds, lengths = profile.speed(times), profile.length(times)
+    problem = schedule.covers((float(speeds.min()), float(speeds.max())),
+                              (float(lengths.min()), float(lengths.max())))
+    if problem:
+        raise ValueError(f"the maneuver's {problem}; tabulate a wider range")
+    speed = LaggedSpeed(profile, lag)
     law = ScheduledP1(schedule, profile, case.matching.k1 if k1 is None else k1,
-                      case.matching.k2 if k2 is None else k2)
+                      case.matching.k2 if k2 is None else k2, speed)
     return SingleLinkSystem(case, p1=law, name="scheduled",
-                            length_law=ScheduledLength(schedule, profile))
+                            length_law=ScheduledLength(schedule, profile, speed))
