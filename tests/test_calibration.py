@@ -119,9 +119,9 @@ def test_calibration_file_round_trip_and_refusals(calibration, tmp_path):
     a = simulate(calibration.system(case))
     b = simulate(loaded.system(case))
     np.testing.assert_allclose(a.tip_behind, b.tip_behind, atol=1e-9)
-    with pytest.raises(cb.CalibrationError, match="payload.mass"):
+    with pytest.raises(cb.CalibrationError, match=r"payload\.mass"):
         loaded.check(case_with(payload={"mass": 150.0}))
-    with pytest.raises(cb.CalibrationError, match="cable.diameter"):
+    with pytest.raises(cb.CalibrationError, match=r"cable\.diameter"):
         loaded.check(case_with(cable={"diameter": 0.003}))
     with pytest.raises(cb.CalibrationError, match="outside"):
         loaded.check(case_with(cable={"length": 3000.0}))
