@@ -77,13 +77,18 @@ def _guard() -> Iterator[None]:
         _fail(f"internal error ({type(exc).__name__}: {exc}); please report it", 3)
 
 
-def _case(path: Path | None, speed: float | None = None) -> Case:
+def _case(path: Path | None, speed: float | None = None, duration: float | None = None
+          ) -> Case:
+    """The built-in or file case, with command-line overrides validated like the file."""
     case = builtin_case() if path is None else load_case(path)
-    if speed is not None:
-        try:
-            case = case.updated({"tow": {"speed": speed}})
-        except ValidationError as exc:
-            raise CaseFileError(f"--speed: {describe_error(exc)}") from None
+    overrides = (("--speed", "tow", "speed", speed),
+                 ("--duration", "maneuver", "duration", duration))
+    for option, section, key, value in overrides:
+        if value is not None:
+            try:
+                case = case.updated({section: {key: value}})
+            except ValidationError as exc:
+                raise CaseFileError(f"{option}: {describe_error(exc)}") from None
     return case
 
 
@@ -193,12 +198,7 @@ def reproduce(
         from towcable import report
         from towcable.reproduce import CaseStudyFailed, run_case_study, sensitivity
 
-        case = _case(case_file)
-        if duration is not None:
-            try:
-                case = case.updated({"maneuver": {"duration": duration}})
-            except ValidationError as exc:
-                raise CaseFileError(f"--duration: {describe_error(exc)}") from None
+        case = _case(case_file, duration=duration)
         with err.status("running the case study...") as status:
             def say(message: str) -> None:
                 status.update(message)

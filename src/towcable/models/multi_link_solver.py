@@ -29,6 +29,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from towcable.models import block_tridiagonal as bt
+from towcable.models.dense_output import hermite_fill
 from towcable.models.multi_link import element_tensions
 from towcable.models.multi_link import rhs as cable_rhs
 
@@ -41,6 +42,8 @@ W_C = (2.0 - 3.0 * GAMMA) / (6.0 * (1.0 - GAMMA))
 W_A = 1.0 - W_B - W_C
 BDF_Z = 1.0 / (GAMMA * (2.0 - GAMMA))
 BDF_Y = (1.0 - GAMMA) ** 2 / (GAMMA * (2.0 - GAMMA))
+
+NEWTON_TOL = 0.03  # Newton increment, in units of the error tolerance
 
 SUCCESS = 0
 STEP_TOO_SMALL = -1
@@ -113,6 +116,27 @@ def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: floa
 
 
 @njit(cache=True)
+def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, y_ref: FloatArray,
+           rtol: float, atol: float, inputs: FloatArray, lefts: FloatArray,
+           lengths: FloatArray, sum_below: float, args: tuple, lower: FloatArray,
+           lu: FloatArray, piv: NDArray[np.int64], gain: FloatArray
+           ) -> tuple[FloatArray, bool, int]:
+    """Simplified Newton for ``z = base + scale * f(t, z)``: ``(z, converged, n_rhs)``."""
+    z = guess.copy()
+    for it in range(8):
+        fz = evaluate(t, z, inputs, lefts, lengths, sum_below, args)
+        delta = base + scale * fz - z
+        bt.solve(lower, scale, lu, piv, gain, delta)
+        z += delta
+        norm = _wrms(delta, y_ref, z, rtol, atol)
+        if not math.isfinite(norm) or (it >= 5 and norm > NEWTON_TOL):
+            return z, False, it + 1
+        if norm <= NEWTON_TOL:
+            return z, True, it + 1
+    return z, False, 8
+
+
+@njit(cache=True)
 def integrate(
     y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float,
     rtol: float, atol: float, max_step: float,
@@ -140,7 +164,6 @@ def integrate(
     steps = 0
     rejected = 0
     h = min(h0, t1 - t0, max_step)
-    newton_tol = 0.03
     while n_out < t_out.shape[0] and t_out[n_out] <= t0:
         samples[n_out] = y
         n_out += 1
@@ -157,43 +180,22 @@ def integrate(
         scale = D * h
         if not bt.factor(lower, diag, upper, scale, lu, piv, gain):
             return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
-        ok = True
-        # Stage 1: trapezoidal rule to t + gamma h.
+        # Stage 1: trapezoidal rule to t + gamma h; stage 2: BDF2 through t, t + gamma h,
+        # t + h.  Both solve z = base + scale * f(t_stage, z) with the same matrix.
         tg = t + GAMMA * h
-        base = y + scale * f0
-        z = y + GAMMA * h * f0
+        tn = t + h
+        z, ok, count = _stage(tg, y + GAMMA * h * f0, y + scale * f0, scale, y, rtol, atol,
+                              inputs, lefts, lengths, sum_below, args, lower, lu, piv, gain)
+        nfev += count
+        y1 = z
         fz = f0
-        for it in range(8):
-            fz = evaluate(tg, z, inputs, lefts, lengths, sum_below, args)
-            nfev += 1
-            delta = base + scale * fz - z
-            bt.solve(lower, scale, lu, piv, gain, delta)
-            z += delta
-            norm = _wrms(delta, y, z, rtol, atol)
-            if not math.isfinite(norm) or (it >= 5 and norm > newton_tol):
-                ok = False
-                break
-            if norm <= newton_tol:
-                break
         if ok:
             fz = evaluate(tg, z, inputs, lefts, lengths, sum_below, args)
             nfev += 1
-            # Stage 2: BDF2 through t, t + gamma h, t + h.
-            tn = t + h
-            base2 = BDF_Z * z - BDF_Y * y
-            y1 = z + (1.0 - GAMMA) / GAMMA * (z - y)
-            for it in range(8):
-                f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
-                nfev += 1
-                delta = base2 + scale * f1 - y1
-                bt.solve(lower, scale, lu, piv, gain, delta)
-                y1 += delta
-                norm = _wrms(delta, y, y1, rtol, atol)
-                if not math.isfinite(norm) or (it >= 5 and norm > newton_tol):
-                    ok = False
-                    break
-                if norm <= newton_tol:
-                    break
+            y1, ok, count = _stage(tn, z + (1.0 - GAMMA) / GAMMA * (z - y),
+                                   BDF_Z * z - BDF_Y * y, scale, y, rtol, atol, inputs, lefts,
+                                   lengths, sum_below, args, lower, lu, piv, gain)
+            nfev += count
         if not ok:
             h *= 0.25
             rejected += 1
@@ -209,15 +211,7 @@ def integrate(
         factor = 0.9 * err ** (-1.0 / 3.0) if err > 0 else 5.0
         factor = min(5.0, max(0.2, factor))
         if err <= 1.0:
-            # Accept; dense output by cubic Hermite on (y, f0) -> (y1, f1).
-            while n_out < t_out.shape[0] and t_out[n_out] <= tn + 1e-12:
-                s = (t_out[n_out] - t) / h
-                h00 = (1 + 2 * s) * (1 - s) ** 2
-                h10 = s * (1 - s) ** 2
-                h01 = s * s * (3 - 2 * s)
-                h11 = s * s * (s - 1)
-                samples[n_out] = h00 * y + h10 * h * f0 + h01 * y1 + h11 * h * f1
-                n_out += 1
+            n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, y1, f1)
             t = tn
             y = y1
             f0 = f1

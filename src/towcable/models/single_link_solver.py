@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from towcable.models.dense_output import hermite_fill
 from towcable.models.single_link import theta_acceleration
 
 FloatArray = NDArray[np.float64]
@@ -145,14 +146,7 @@ def integrate(y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float
         if err <= 1.0:
             f1 = k[6]
             tn = t + h
-            while n_out < t_out.shape[0] and t_out[n_out] <= tn + 1e-12:
-                u = (t_out[n_out] - t) / h
-                h00 = (1 + 2 * u) * (1 - u) ** 2
-                h10 = u * (1 - u) ** 2
-                h01 = u * u * (3 - 2 * u)
-                h11 = u * u * (u - 1)
-                samples[n_out] = h00 * y + h10 * h * f0 + h01 * y1 + h11 * h * f1
-                n_out += 1
+            n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, y1, f1)
             t = tn
             y = y1
             f0 = f1.copy()

@@ -1,0 +1,46 @@
+"""towcable: aerial towed-cable models, matching and calibration.
+
+The public API, re-exported::
+
+    import towcable as tc
+    case = tc.builtin_case().updated({"tow": {"speed": 50.0}})
+    eq = tc.equilibrium(case, "multi")           # exact static shape
+    run = tc.run(case, "improved")               # Result: t, tip_behind, tip_below, ...
+    study = tc.run_case_study(tc.builtin_case()) # the paper's case study
+
+See the README for the command line and docs/ for validation and calibration.
+"""
+
+from towcable.api import MODEL_NAMES, equilibrium, make_system, run
+from towcable.calibration import Calibration, calibrate, load_calibration
+from towcable.case import Case, builtin_case
+from towcable.config import CaseFileError, case_to_toml, load_case, parse_case
+from towcable.equilibrium import Equilibrium
+from towcable.maneuver import Maneuver, Segments, Table
+from towcable.matching import match_equilibrium
+from towcable.params import (
+    Cable,
+    Environment,
+    Matching,
+    MultiLinkOptions,
+    Payload,
+    SystemParameters,
+    Tow,
+    table1,
+)
+from towcable.reproduce import run_case_study
+from towcable.result import Result, Status
+from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
+from towcable.simulate import SimulationOptions, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "MODEL_NAMES", "Cable", "Calibration", "Case", "CaseFileError", "Environment",
+    "Equilibrium", "EquilibriumSchedule", "Maneuver", "Matching", "MultiLinkOptions",
+    "Payload", "Result", "Segments", "SimulationOptions", "Status", "SystemParameters",
+    "Table", "Tow", "__version__", "builtin_case", "calibrate", "case_to_toml",
+    "equilibrium", "load_calibration", "load_case", "make_system", "match_equilibrium",
+    "parse_case", "run", "run_case_study", "scheduled_system", "simulate", "table1",
+    "tabulate",
+]
