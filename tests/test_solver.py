@@ -119,3 +119,22 @@ def test_trbdf2_refuses_single_link():
 
     with pytest.raises(ValueError, match="TRBDF2"):
         simulate(SingleLinkSystem(case_with()), options=SimulationOptions(method="TRBDF2"))
+
+
+@pytest.mark.parametrize("method, tol, stated", [
+    ("DOPRI5", 1e-6, 0.05), ("DOPRI5", 1e-8, 2e-3), ("DOP853", 1e-8, 2e-3),
+    ("RK45", 1e-8, 2e-3), ("LSODA", 1e-8, 2e-2),
+])
+def test_simple_model_methods_meet_their_stated_error(method, tol, stated):
+    """Every integrator of the improved model against DOP853 at 1e-12 over the case study
+    (stated errors from benchmarks/simple_models.py: DOPRI5 ~0.15 mm at 1e-8)."""
+    from towcable import matching
+
+    system = matching.improved_system(case_with())
+    reference = simulate(system, options=SimulationOptions(method="DOP853", rtol=1e-12,
+                                                           atol=1e-12))
+    run = simulate(system, options=SimulationOptions(method=method, rtol=tol, atol=tol))
+    assert run.success
+    error = np.max(np.hypot(run.tip_behind - reference.tip_behind,
+                            run.tip_below - reference.tip_below))
+    assert error < stated
