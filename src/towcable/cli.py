@@ -195,8 +195,17 @@ def reproduce(
 ) -> None:
     """The paper's case study: Figures 4-7, timeseries.csv, summary.json and report.md."""
     with _guard():
+        import time
+
         from towcable import report
-        from towcable.reproduce import CaseStudyFailed, run_case_study, sensitivity
+        from towcable.reproduce import (
+            CaseStudyFailed,
+            alternative_readings,
+            run_case_study,
+            sensitivity,
+        )
+
+        started = time.perf_counter()
 
         case = _case(case_file, duration=duration)
         with err.status("running the case study...") as status:
@@ -206,13 +215,14 @@ def reproduce(
             try:
                 study = run_case_study(case, progress=say)
                 rows = sensitivity(case, progress=say) if with_sensitivity else []
+                readings = alternative_readings(case) if with_sensitivity else []
             except CaseStudyFailed as exc:
                 raise RunFailed(f"{exc} (nothing was written)") from None
-        report.write_case_study(study, out_dir, rows)
-        _print_study(study.summary(), out_dir)
+        report.write_case_study(study, out_dir, rows, readings)
+        _print_study(study.summary(), out_dir, time.perf_counter() - started)
 
 
-def _print_study(summary: dict[str, Any], out_dir: Path) -> None:
+def _print_study(summary: dict[str, Any], out_dir: Path, wall: float) -> None:
     table = Table(title="Case study: towcable against the paper")
     for name in ("quantity", "towcable", "paper"):
         table.add_column(name, justify="left" if name == "quantity" else "right")
@@ -231,7 +241,7 @@ def _print_study(summary: dict[str, Any], out_dir: Path) -> None:
             table.add_row(f"{label}: max tip error {axis}", f"{m:.3g} m ({pc:.2f} %)", ref)
     out.print(table)
     out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
-              f"in {summary['wall_time_s']:.1f} s")
+              f"in {wall:.1f} s")
 
 
 @app.command()

@@ -91,6 +91,9 @@ def exact_p1(case: Case, rates: ChordRates, speed: FloatArray,
 
 def p1_equilibrium(case: Case, theta: float, chord_length: float, speed: float) -> float:
     """Eq. 19: ``p1E = tan(theta_E) g M(l_E) / (0.5 rho A C_d U^2) - 1``."""
+    if _drag_factor(case) <= 0.0:
+        raise ValueError("p1E (eq. 19) is undefined without payload drag: payload."
+                         "drag_coefficient and environment.air_density must be > 0 to match")
     mass = case.payload.mass + case.cable.mass_per_length * chord_length
     return float(np.tan(theta) * case.environment.gravity * mass
                  / (_drag_factor(case) * speed**2) - 1.0)

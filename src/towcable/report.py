@@ -36,7 +36,8 @@ def _fmt(value: float, digits: int = 2) -> str:
     return f"{value:.{digits}f}"
 
 
-def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow]) -> str:
+def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
+                    readings: Sequence[tuple[str, float, float]] = ()) -> str:
     """One page: the figures, ours against the paper, and where they differ and why."""
     s = study.summary()
     err_m, err_p = s["max_error_m"], s["max_error_percent_of_length"]
@@ -117,17 +118,41 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow]) -> str:
             "and the size of the improved model's error, which grows with the maneuver.",
             "",
         ]
+    if readings:
+        lines += [
+            "## Other readings of Table 1, against the paper's p2 = -0.0451",
+            "",
+            "| reading | p2 | theta_E [deg] |",
+            "|---|---:|---:|",
+            *(f"| {label} | {p2:.4f} | {theta:.1f} |" for label, p2, theta in readings),
+            "",
+            "None of them alone reaches -0.0451; the paper's truth model evidently differs "
+            "in more than one detail it does not report.",
+            "",
+        ]
+    lines += [
+        "## Beyond the paper",
+        "",
+        "`towcable calibrate --report` fits K1, K2 by least squares across cable lengths and "
+        "schedules p1E and p2 over speed and length; the scheduled model removes the steady "
+        "offset this table shows after the speed change (docs/calibration.md).",
+        "",
+    ]
     return "\n".join(lines)
 
 
 def write_case_study(study: CaseStudy, out_dir: str | Path,
-                     rows: Sequence[SensitivityRow] = ()) -> list[Path]:
+                     rows: Sequence[SensitivityRow] = (),
+                     readings: Sequence[tuple[str, float, float]] = ()) -> list[Path]:
     """Write every file of the case study into ``out_dir``, whole or not at all."""
     r = study.results
     models = [r["single"], r["improved"], r["multi"]]
     summary: dict[str, Any] = study.summary()
     if rows:
         summary["sensitivity"] = [row.__dict__ for row in rows]
+    if readings:
+        summary["alternative_readings"] = [{"reading": r[0], "p2": r[1], "theta_E_deg": r[2]}
+                                           for r in readings]
     files: dict[str, str | bytes | Writer] = {
         "fig4_control.png": lambda p: plotting.save(plotting.control(r["multi"]), p),
         "fig5_tip_x.png": lambda p: plotting.save(plotting.tip_component(models, "tip_behind"),
@@ -138,6 +163,6 @@ def write_case_study(study: CaseStudy, out_dir: str | Path,
             r["multi"].t, study.p1_exact, r["improved"].t, study.p1_improved), p),
         "timeseries.csv": timeseries_csv(study),
         "summary.json": json_text(summary),
-        "report.md": report_markdown(study, rows),
+        "report.md": report_markdown(study, rows, readings),
     }
     return write_outputs(out_dir, files)

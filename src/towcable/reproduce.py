@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from towcable import matching
 from towcable.case import Case
+from towcable.equilibrium import multi_link_equilibrium
 from towcable.result import Result
 from towcable.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
@@ -169,4 +170,27 @@ def sensitivity(case: Case, options: SimulationOptions | None = None,
             variant = case.updated({"maneuver": {"aircraft_acceleration": {
                 "kind": "segments", "segments": scaled}}})
             rows.append(_variant(variant, label, opts))
+    return rows
+
+
+#: Other readings of Table 1 (and modelling choices) tried against the paper's p2.
+ALTERNATIVE_READINGS: dict[str, dict[str, dict[str, float]]] = {
+    "payload 0.75 read as a diameter [m]": {"payload": {"drag_area": 0.25 * 3.141592653589793
+                                                        * 0.75**2}},
+    "cable 100x stiffer (no stretch)": {"cable": {"youngs_modulus": 1.2e13}},
+    "cable diameter 3 mm": {"cable": {"diameter": 0.003}},
+    "normal drag coefficient doubled": {"cable": {"normal_drag_coefficient": 2.2}},
+    "no payload drag": {"payload": {"drag_coefficient": 0.0}},
+}
+
+
+def alternative_readings(case: Case) -> list[tuple[str, float, float]]:
+    """``(label, p2, theta_E [deg])`` of the static match under other readings."""
+    rows = []
+    for label, change in ALTERNATIVE_READINGS.items():
+        variant = case.updated(change)
+        eq = multi_link_equilibrium(variant)  # p2 needs only the statics (eq. 11)
+        rows.append((label, matching.p2_from_equilibrium(eq.chord_length,
+                                                         variant.cable.length),
+                     float(np.degrees(eq.theta))))
     return rows
