@@ -42,7 +42,7 @@ def numpy_baseline(case, rtol: float) -> _Tip:
     def f(t, y):
         return multi_link_numpy.rhs(y, system.unstrained(t), float(p.reel_rate(t)),
                                     float(p.speed(t)), float(p.aircraft_acceleration(t)),
-                                    system.constants)
+                                    *system.constants.kernel_args())
 
     for a, b in itertools.pairwise(cuts):
         grid = np.arange(np.floor(a) + 1.0, b + 1e-9, 1.0)
@@ -118,6 +118,7 @@ def main() -> None:
     for entry in rows:
         if "wall_s" in entry and entry is not default:
             print(f"  {entry['method']:<40} {entry['wall_s'] / default['wall_s']:8.1f} x")
+    print(f"peak resident memory of this benchmark process: {peak_rss_mb():.0f} MB")
     path = write_json("case_study", {"rows": rows, "peak_rss_mb": peak_rss_mb()})
     print(f"\nwrote {path}")
 

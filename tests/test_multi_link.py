@@ -190,5 +190,5 @@ def test_compiled_kernel_equals_numpy_reference(evaluation):
     for _ in range(5):
         y = system.initial_state() + rng.normal(scale=[1.0, 1.0, 3.0, 3.0] * 12)
         compiled = ml.rhs(y, lengths, 1.3, 47.0, 0.4, *constants.kernel_args())
-        reference = multi_link_numpy.rhs(y, lengths, 1.3, 47.0, 0.4, constants)
+        reference = multi_link_numpy.rhs(y, lengths, 1.3, 47.0, 0.4, *constants.kernel_args())
         np.testing.assert_allclose(compiled, reference, rtol=1e-10, atol=1e-9)

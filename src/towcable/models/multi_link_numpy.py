@@ -11,25 +11,27 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.constants import CableConstants
 from towcable.models.multi_link import NODES
 
 FloatArray = NDArray[np.float64]
 
 
-def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, c: CableConstants
-               ) -> FloatArray:
+def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, rho: float, diameter: float,
+               cn: float, ct: float) -> FloatArray:
     """Cross-flow drag on pieces with velocities ``v`` and tangents ``t`` (rows)."""
     vt = np.sum(v * t, axis=1, keepdims=True) * t
     vn = v - vt
-    q = 0.5 * c.air_density * c.diameter * length[:, None]
-    return -q * (c.cn * np.linalg.norm(vn, axis=1, keepdims=True) * vn
-                 + c.ct * np.linalg.norm(vt, axis=1, keepdims=True) * vt)
+    q = 0.5 * rho * diameter * length[:, None]
+    return -q * (cn * np.linalg.norm(vn, axis=1, keepdims=True) * vn
+                 + ct * np.linalg.norm(vt, axis=1, keepdims=True) * vt)
 
 
 def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
-        c: CableConstants) -> FloatArray:
-    """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``)."""
+        payload_mass: float, mass_per_length: float, axial_stiffness: float, damping: float,
+        air_density: float, diameter: float, cn: float, ct: float, payload_drag: float,
+        gravity: float, evaluation: int) -> FloatArray:
+    """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``); the arguments
+    are those of :func:`towcable.models.multi_link.rhs`."""
     n = unstrained.shape[0]
     nodes = y.reshape(n, 4)
     r = np.vstack([np.zeros(2), nodes[:, :2]])  # aircraft first
@@ -39,25 +41,26 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
     t = d / length[:, None]
     rate = np.sum(t * np.diff(v, axis=0), axis=1)
     rate[0] -= top_rate
-    tension = c.axial_stiffness * (length - unstrained) / unstrained + c.damping * rate
+    tension = axial_stiffness * (length - unstrained) / unstrained + damping * rate
     tension = np.where(length > unstrained, np.maximum(tension, 0.0), 0.0)
     force = np.zeros((n + 1, 2))
     pull = tension[:, None] * t
     force[:-1] += pull
     force[1:] -= pull
     air = v + np.array([xdot, 0.0])
-    if c.evaluation == NODES:
+    air_args = (air_density, diameter, cn, ct)
+    if evaluation == NODES:
         s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
         tangent = s / np.linalg.norm(s, axis=1, keepdims=True)
         half = 0.5 * np.append(unstrained[:-1] + unstrained[1:], unstrained[-1])
-        force[1:] += _crossflow(air[1:], tangent, half, c)
+        force[1:] += _crossflow(air[1:], tangent, half, *air_args)
     else:
-        drag = _crossflow(0.5 * (air[:-1] + air[1:]), t, length, c)
+        drag = _crossflow(0.5 * (air[:-1] + air[1:]), t, length, *air_args)
         force[:-1] += 0.5 * drag
         force[1:] += 0.5 * drag
     tip = air[-1]
-    force[-1] -= c.payload_drag * np.linalg.norm(tip) * tip
-    mass = 0.5 * c.mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
-    mass[-1] += c.payload_mass
-    accel = force[1:] / mass[:, None] - np.array([u1, c.gravity])
+    force[-1] -= payload_drag * np.linalg.norm(tip) * tip
+    mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
+    mass[-1] += payload_mass
+    accel = force[1:] / mass[:, None] - np.array([u1, gravity])
     return np.hstack([nodes[:, 2:], accel]).ravel()

@@ -1,0 +1,54 @@
+"""The layering the design promises: imports point one way, cli -> api -> models."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import towcable
+
+PACKAGE = Path(towcable.__file__).parent
+
+
+def _imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def _modules(folder: str = "") -> list[Path]:
+    return sorted((PACKAGE / folder).glob("*.py"))
+
+
+@pytest.mark.parametrize("path", _modules("models"), ids=lambda p: p.name)
+def test_kernels_import_only_kernels(path):
+    """Physics kernels are pure functions on floats and arrays: no object layer above."""
+    ours = {m for m in _imports(path) if m.startswith("towcable")}
+    assert all(m.startswith("towcable.models") for m in ours), ours
+
+
+@pytest.mark.parametrize("path", _modules() + _modules("models") + _modules("systems"),
+                         ids=lambda p: p.name)
+def test_nothing_imports_the_cli_and_only_the_cli_imports_typer(path):
+    imports = _imports(path)
+    if path.name != "cli.py":
+        assert "towcable.cli" not in imports
+        assert "typer" not in imports and not any(m.startswith("rich") for m in imports)
+
+
+def test_plotting_never_simulates():
+    imports = _imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
+    assert not imports & {"towcable.simulate", "towcable.systems", "towcable.api",
+                          "scipy.integrate"}
+
+
+def test_modules_stay_small():
+    for path in _modules() + _modules("models") + _modules("systems"):
+        assert len(path.read_text().splitlines()) < 600, path
