@@ -1,18 +1,14 @@
 """Figures from results; nothing here simulates.
 
 Every function takes finished :class:`~towcable.result.Result` objects (or arrays) and
-returns a matplotlib ``Figure`` on the non-interactive Agg canvas, so it works on a
-machine with no screen.
+returns a matplotlib ``Figure`` built with the object API (no pyplot, no global state,
+no display needed: PNGs are rendered by Agg).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
@@ -36,7 +32,8 @@ def _label(name: str) -> str:
 
 def tip_trajectory(results: Sequence[Result]) -> Figure:
     """Tip below against tip behind, with the aircraft at the origin."""
-    fig, ax = plt.subplots(figsize=(6, 5), layout="constrained")
+    fig = Figure(figsize=(6, 5), layout="constrained")
+    ax = fig.subplots()
     for r in results:
         ax.plot(r.tip_behind, r.tip_below, color=_colour(r.model), label=_label(r.model))
         ax.plot(r.tip_behind[0], r.tip_below[0], "o", color=_colour(r.model))
@@ -51,7 +48,8 @@ def tip_trajectory(results: Sequence[Result]) -> Figure:
 
 def tip_component(results: Sequence[Result], component: str) -> Figure:
     """One tip coordinate over time (``tip_behind`` or ``tip_below``), as Figures 5-6."""
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
     for r in results:
         ax.plot(r.t, r[component], color=_colour(r.model), label=_label(r.model))
     label = "behind" if component == "tip_behind" else "below"
@@ -64,7 +62,8 @@ def tip_component(results: Sequence[Result], component: str) -> Figure:
 
 def control(result: Result) -> Figure:
     """Aircraft acceleration and speed over time, as Figure 4."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5), layout="constrained")
+    fig = Figure(figsize=(7, 5), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     ax1.plot(result.t, result["aircraft_acceleration"], color="black")
     ax1.set_ylabel("aircraft acceleration [m/s$^2$]")
     ax2.plot(result.t, result["speed"], color="black")
@@ -78,7 +77,8 @@ def control(result: Result) -> Figure:
 def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
                t_pred: ArrayLike, p1_pred: ArrayLike) -> Figure:
     """Exact p1(t) (eq. 12) and the eq. 21 prediction, as Figure 7."""
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
     ax.plot(t_exact, p1_exact, color="green", label="exact p1 (eq. 12, multi-link)")
     ax.plot(t_pred, p1_pred, color="blue", linestyle="--", label="predicted p1 (eq. 21)")
     ax.set_xlabel("time [s]")
@@ -89,6 +89,5 @@ def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
 
 
 def save(fig: Figure, path: object) -> None:
-    """Write a figure as PNG and release it."""
+    """Write a figure as PNG."""
     fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]
-    plt.close(fig)

@@ -18,7 +18,6 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
-from scipy.integrate import solve_ivp
 
 from towcable.result import Result, Status
 from towcable.systems import System
@@ -133,6 +132,8 @@ def simulate(
                                   f"s: {piece.message}")
                 sol_t, sol_y, y = piece.t, piece.y, piece.y_end
             else:
+                from scipy.integrate import solve_ivp  # only for the scipy methods
+
                 sol = solve_ivp(
                     system.rhs, (t0, t1), y, method=method,
                     t_eval=samples if samples.size else None, rtol=opts.rtol, atol=opts.atol,

@@ -15,12 +15,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import csr_matrix, diags
 
 from towcable.case import Case
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_matrix
 from towcable.constants import CableConstants, KernelArgs
 from towcable.maneuver import InputProfile
 from towcable.models import multi_link as ml
@@ -142,6 +145,8 @@ class MultiLinkSystem:
         return ml.LOWER_BANDWIDTH, ml.UPPER_BANDWIDTH
 
     def jacobian_sparsity(self) -> csr_matrix:
+        from scipy.sparse import diags  # only for scipy's BDF and Radau
+
         size = 4 * self.elements
         lo, up = self.banded()
         offsets = list(range(-lo, up + 1))

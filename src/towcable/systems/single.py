@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_matrix
 from scipy.interpolate import CubicHermiteSpline, PPoly
-from scipy.sparse import csr_matrix
 
 from towcable.case import Case
 from towcable.maneuver import InputProfile
