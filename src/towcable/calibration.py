@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -309,9 +309,7 @@ def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTO
     calibration = Calibration(schedule, fit.k1, fit.k2, fit.lag, fit, fingerprint(case),
                               training)
     say("validating on held-out maneuvers")
-    rows = validate(calibration, case)
-    return Calibration(schedule, fit.k1, fit.k2, fit.lag, fit, fingerprint(case), training,
-                       tuple(rows))
+    return replace(calibration, validation=tuple(validate(calibration, case)))
 
 
 def validate(calibration: Calibration, case: Case,

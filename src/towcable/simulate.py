@@ -137,7 +137,7 @@ def simulate(
                 sol = solve_ivp(
                     system.rhs, (t0, t1), y, method=method,
                     t_eval=samples if samples.size else None, rtol=opts.rtol, atol=opts.atol,
-                    max_step=max_step, **_jacobian_options(system, method),
+                    max_step=max_step, **_jacobian_options(system, method, y.size),
                 )
                 counters["nfev"] += int(sol.nfev)
                 if not sol.success:
@@ -174,12 +174,11 @@ def _next_cut(cuts: FloatArray, t: float) -> float:
     return float(later[0]) if later.size else math.inf
 
 
-def _jacobian_options(system: System, method: str) -> dict[str, object]:
+def _jacobian_options(system: System, method: str, size: int) -> dict[str, object]:
     if method == "LSODA":
         band = system.banded()
         if band is None:
             return {}
-        size = system.initial_state().shape[0]
         return {"lband": min(band[0], size - 1), "uband": min(band[1], size - 1)}
     if method in ("BDF", "Radau"):
         sparsity = system.jacobian_sparsity()
