@@ -12,7 +12,7 @@ benchmarks/results/scaling.json.
 from __future__ import annotations
 
 import numpy as np
-from _common import median_time, row, write_json
+from _common import median_time, peak_rss_mb, row, tip_error, write_json
 
 from towcable.case import builtin_case
 from towcable.simulate import SimulationOptions, simulate
@@ -26,18 +26,22 @@ def main() -> None:
     duration = case.maneuver.duration
     opts = SimulationOptions(rtol=1e-6, atol=1e-6, output_interval=1.0)
     print(f"case-study maneuver, {duration:g} s simulated, TRBDF2 tol 1e-6")
-    print(row("elements", "wall [s]", "s per sim s", "RHS", "final tip x", "",
-              widths=(10, 12, 12, 10, 14, 2)))
+    widths = (10, 12, 12, 10, 14, 14)
+    print(row("elements", "wall [s]", "s per sim s", "RHS", "tip err [m]", "final tip x",
+              widths=widths))
     rows = []
+    tight = SimulationOptions(rtol=1e-10, atol=1e-10, output_interval=1.0)
     for n in ELEMENTS:
         system = MultiLinkSystem.from_case(case.updated({"cable": {"elements": n}}))
         wall, run = median_time(lambda s=system: simulate(s, options=opts),
                                 3 if n < 500 else 1)
+        error = tip_error(run, simulate(system, options=tight))  # same n, converged in time
         rows.append({"elements": n, "wall_s": wall, "wall_per_simulated_s": wall / duration,
-                     "rhs_evaluations": run.nfev, "final_tip_behind_m": float(run.tip_behind[-1]),
+                     "rhs_evaluations": run.nfev, "tip_error_m": error,
+                     "final_tip_behind_m": float(run.tip_behind[-1]),
                      "final_tip_below_m": float(run.tip_below[-1])})
-        print(row(n, wall, wall / duration, run.nfev, float(run.tip_behind[-1]), "",
-                  widths=(10, 12, 12, 10, 14, 2)))
+        print(row(n, wall, wall / duration, run.nfev, error, float(run.tip_behind[-1]),
+                  widths=widths))
     n = np.array([r["elements"] for r in rows], dtype=float)
     cost = np.array([r["wall_s"] for r in rows])
     exponent = float(np.polyfit(np.log(n), np.log(cost), 1)[0])
@@ -45,8 +49,10 @@ def main() -> None:
     print(f"fitted cost exponent (cost ~ n^k), n = {ELEMENTS[0]}..{ELEMENTS[-1]}: "
           f"k = {exponent:.2f}; between successive n: "
           + ", ".join(f"{k:.2f}" for k in pairwise))
+    print(f"peak resident memory of this benchmark process: {peak_rss_mb():.0f} MB")
     path = write_json("scaling", {"rows": rows, "exponent": exponent,
-                                  "pairwise_exponents": pairwise.tolist()})
+                                  "pairwise_exponents": pairwise.tolist(),
+                                  "peak_rss_mb": peak_rss_mb()})
     print(f"wrote {path}")
 
 

@@ -10,7 +10,7 @@ against a DOP853 run at 1e-12. Figures to benchmarks/results/simple_models.json.
 
 from __future__ import annotations
 
-from _common import median_time, row, tip_error, write_json
+from _common import median_time, peak_rss_mb, row, tip_error, write_json
 
 from towcable import matching
 from towcable.case import builtin_case
@@ -51,7 +51,9 @@ def main() -> None:
                   scipy_wall / run_wall, error))
     worst = max(r["run_ms"] for r in rows)
     print(f"slowest compiled run: {worst:.2f} ms (target < 5 ms)")
-    path = write_json("simple_models", {"rows": rows, "target_ms": 5.0})
+    print(f"peak resident memory of this benchmark process: {peak_rss_mb():.0f} MB")
+    path = write_json("simple_models", {"rows": rows, "target_ms": 5.0,
+                                        "peak_rss_mb": peak_rss_mb()})
     print(f"wrote {path}")
 
 

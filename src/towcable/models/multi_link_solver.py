@@ -15,7 +15,9 @@ same Newton matrix ``I - (gamma / 2) h J``:
   as Shampine recommends for stiff problems.
 
 The Jacobian is block-tridiagonal, computed by coloured finite differences (12 right-hand
-side evaluations whatever n) and factored by block LU, so a step costs O(n).  Within one
+side evaluations whatever n) and factored by block LU, so a step costs O(n); it is kept
+across steps while Newton converges in three iterations or fewer, and the factorisation
+while the step size stays within 20 % of its own.  Within one
 call the inputs (speed, aircraft acceleration, deployed length, reel speed) are single
 polynomial pieces, evaluated in the kernel; everything runs without returning to Python.
 """
@@ -116,17 +118,18 @@ def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: floa
 
 
 @njit(cache=True)
-def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, y_ref: FloatArray,
-           rtol: float, atol: float, inputs: FloatArray, lefts: FloatArray,
+def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, lu_scale: float,
+           y_ref: FloatArray, rtol: float, atol: float, inputs: FloatArray, lefts: FloatArray,
            lengths: FloatArray, sum_below: float, args: tuple, lower: FloatArray,
            lu: FloatArray, piv: NDArray[np.int64], gain: FloatArray
            ) -> tuple[FloatArray, bool, int]:
-    """Simplified Newton for ``z = base + scale * f(t, z)``: ``(z, converged, n_rhs)``."""
+    """Simplified Newton for ``z = base + scale * f(t, z)`` with the matrix factored at
+    ``lu_scale`` (possibly an earlier step's): ``(z, converged, n_rhs)``."""
     z = guess.copy()
     for it in range(8):
         fz = evaluate(t, z, inputs, lefts, lengths, sum_below, args)
         delta = base + scale * fz - z
-        bt.solve(lower, scale, lu, piv, gain, delta)
+        bt.solve(lower, lu_scale, lu, piv, gain, delta)
         z += delta
         norm = _wrms(delta, y_ref, z, rtol, atol)
         if not math.isfinite(norm) or (it >= 5 and norm > NEWTON_TOL):
@@ -167,44 +170,55 @@ def integrate(
     while n_out < t_out.shape[0] and t_out[n_out] <= t0:
         samples[n_out] = y
         n_out += 1
-    jac_fresh = False
+    # The Jacobian is kept while Newton converges quickly; the factorisation while the
+    # step size stays within 20 % of the one it was made for (as Radau5 and ode15s do).
+    need_jac = True
+    lu_scale = -1.0
     while t < t1:
         if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
             h = t1 - t
         if h < 1e-12 * max(1.0, abs(t)):
             return y, samples[:n_out], h, STEP_TOO_SMALL, nfev, steps, rejected, t
-        if not jac_fresh:
+        scale = D * h
+        if need_jac:
             nfev += fd_jacobian(t, y, f0, inputs, lefts, lengths, sum_below, args,
                                 lower, diag, upper)
-            jac_fresh = True
-        scale = D * h
-        if not bt.factor(lower, diag, upper, scale, lu, piv, gain):
-            return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
+            need_jac = False
+            lu_scale = -1.0
+        if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
+            if not bt.factor(lower, diag, upper, scale, lu, piv, gain):
+                return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
+            lu_scale = scale
         # Stage 1: trapezoidal rule to t + gamma h; stage 2: BDF2 through t, t + gamma h,
         # t + h.  Both solve z = base + scale * f(t_stage, z) with the same matrix.
         tg = t + GAMMA * h
         tn = t + h
-        z, ok, count = _stage(tg, y + GAMMA * h * f0, y + scale * f0, scale, y, rtol, atol,
-                              inputs, lefts, lengths, sum_below, args, lower, lu, piv, gain)
-        nfev += count
+        z, ok, count1 = _stage(tg, y + GAMMA * h * f0, y + scale * f0, scale, lu_scale, y,
+                               rtol, atol, inputs, lefts, lengths, sum_below, args, lower, lu,
+                               piv, gain)
+        nfev += count1
         y1 = z
         fz = f0
+        count2 = 0
         if ok:
             fz = evaluate(tg, z, inputs, lefts, lengths, sum_below, args)
             nfev += 1
-            y1, ok, count = _stage(tn, z + (1.0 - GAMMA) / GAMMA * (z - y),
-                                   BDF_Z * z - BDF_Y * y, scale, y, rtol, atol, inputs, lefts,
-                                   lengths, sum_below, args, lower, lu, piv, gain)
-            nfev += count
+            y1, ok, count2 = _stage(tn, z + (1.0 - GAMMA) / GAMMA * (z - y),
+                                    BDF_Z * z - BDF_Y * y, scale, lu_scale, y, rtol, atol,
+                                    inputs, lefts, lengths, sum_below, args, lower, lu, piv,
+                                    gain)
+            nfev += count2
         if not ok:
             h *= 0.25
             rejected += 1
-            jac_fresh = False
+            need_jac = True
             continue
+        if max(count1, count2) > 3:
+            need_jac = True  # slow convergence: the Jacobian has aged
         f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
         nfev += 1
         est = h * (W_A * f0 + W_B * fz + W_C * f1) - (y1 - y)
-        bt.solve(lower, scale, lu, piv, gain, est)
+        bt.solve(lower, lu_scale, lu, piv, gain, est)
         err = _wrms(est, y, y1, rtol, atol)
         if not math.isfinite(err):
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
@@ -216,7 +230,8 @@ def integrate(
             y = y1
             f0 = f1
             steps += 1
-            jac_fresh = False
+            if 1.0 <= factor <= 1.2:
+                factor = 1.0  # keep h, and with it the factorisation
             h = min(h * factor, max_step)
         else:
             rejected += 1
