@@ -30,7 +30,7 @@ def main() -> None:
     print(row("elements", "wall [s]", "s per sim s", "RHS", "tip err [m]", "final tip x",
               widths=widths))
     rows = []
-    tight = SimulationOptions(rtol=1e-10, atol=1e-10, output_interval=1.0)
+    tight = SimulationOptions(rtol=1e-8, atol=1e-8, output_interval=1.0)  # ~2e-5 m
     for n in ELEMENTS:
         system = MultiLinkSystem.from_case(case.updated({"cable": {"elements": n}}))
         wall, run = median_time(lambda s=system: simulate(s, options=opts),
