@@ -136,7 +136,6 @@ def test_calibration_file_round_trip_and_refusals(calibration, tmp_path):
 
 def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
     monkeypatch.setattr(cb, "calibrate", lambda case, progress=None: calibration)
-    monkeypatch.setattr("towcable.cli.api_calibrate", lambda case, progress=None: calibration)
     runner = CliRunner()
     path = tmp_path / "cal.json"
     result = runner.invoke(app, ["calibrate", "--out", str(path), "--report"])

@@ -11,27 +11,69 @@ The public API, re-exported::
 See the README for the command line and docs/ for validation and calibration.
 """
 
-from towcable.api import MODEL_NAMES, equilibrium, make_system, run
-from towcable.calibration import Calibration, calibrate, load_calibration
-from towcable.case import Case, builtin_case
-from towcable.config import CaseFileError, case_to_toml, load_case, parse_case
-from towcable.equilibrium import Equilibrium
-from towcable.maneuver import Maneuver, Segments, Table
-from towcable.matching import match_equilibrium
-from towcable.params import (
-    Cable,
-    Environment,
-    Matching,
-    MultiLinkOptions,
-    Payload,
-    SystemParameters,
-    Tow,
-    table1,
-)
-from towcable.reproduce import run_case_study
-from towcable.result import Result, Status
-from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
-from towcable.simulate import SimulationOptions, simulate
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+#: Public name -> the module that defines it.  Loaded on first use (PEP 562), so that
+#: ``import towcable.cli`` pays only for what a command needs.
+_EXPORTS = {
+    "MODEL_NAMES": "api", "equilibrium": "api", "make_system": "api", "run": "api",
+    "Calibration": "calibration", "calibrate": "calibration",
+    "load_calibration": "calibration",
+    "Case": "case", "builtin_case": "case",
+    "CaseFileError": "config", "case_to_toml": "config", "load_case": "config",
+    "parse_case": "config",
+    "Equilibrium": "equilibrium",
+    "Maneuver": "maneuver", "Segments": "maneuver", "Table": "maneuver",
+    "match_equilibrium": "matching",
+    "Cable": "params", "Environment": "params", "Matching": "params",
+    "MultiLinkOptions": "params", "Payload": "params", "SystemParameters": "params",
+    "Tow": "params", "table1": "params",
+    "run_case_study": "reproduce",
+    "Result": "result", "Status": "result",
+    "EquilibriumSchedule": "schedule", "scheduled_system": "schedule",
+    "tabulate": "schedule",
+    "SimulationOptions": "simulate", "simulate": "simulate",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'towcable' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"towcable.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
+
+if TYPE_CHECKING:
+    from towcable.api import MODEL_NAMES, equilibrium, make_system, run
+    from towcable.calibration import Calibration, calibrate, load_calibration
+    from towcable.case import Case, builtin_case
+    from towcable.config import CaseFileError, case_to_toml, load_case, parse_case
+    from towcable.equilibrium import Equilibrium
+    from towcable.maneuver import Maneuver, Segments, Table
+    from towcable.matching import match_equilibrium
+    from towcable.params import (
+        Cable,
+        Environment,
+        Matching,
+        MultiLinkOptions,
+        Payload,
+        SystemParameters,
+        Tow,
+        table1,
+    )
+    from towcable.reproduce import run_case_study
+    from towcable.result import Result, Status
+    from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
+    from towcable.simulate import SimulationOptions, simulate
 
 __version__ = "0.1.0"
 

@@ -14,10 +14,9 @@ Models:
 
 from __future__ import annotations
 
-from typing import Literal, get_args
+from typing import TYPE_CHECKING, Literal, get_args
 
 from towcable import matching
-from towcable.calibration import Calibration
 from towcable.case import Case
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.result import Result
@@ -25,6 +24,9 @@ from towcable.simulate import ProgressCallback, SimulationOptions, simulate
 from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
+
+if TYPE_CHECKING:
+    from towcable.calibration import Calibration
 
 ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)

@@ -26,6 +26,7 @@ from scipy.optimize import least_squares
 
 from towcable import matching
 from towcable.case import Case
+from towcable.errors import CalibrationError
 from towcable.maneuver import Maneuver, Segments
 from towcable.result import Result, json_text
 from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
@@ -170,10 +171,6 @@ FINGERPRINT_KEYS = {
 def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
     return {section: {key: getattr(getattr(case, section), key) for key in keys}
             for section, keys in FINGERPRINT_KEYS.items()}
-
-
-class CalibrationError(ValueError):
-    """A calibration file that cannot be used for this case; one line for the user."""
 
 
 class _CalibrationFile(BaseModel):

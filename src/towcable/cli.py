@@ -22,10 +22,9 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from towcable import api
-from towcable.calibration import CalibrationError, load_calibration
-from towcable.calibration import calibrate as api_calibrate
 from towcable.case import Case, builtin_case
 from towcable.config import CaseFileError, case_to_toml, describe_error, load_case
+from towcable.errors import CalibrationError
 from towcable.result import Result, json_text, write_file, write_outputs
 from towcable.simulate import SimulationOptions
 from towcable.statics import StaticsError
@@ -161,7 +160,11 @@ def simulate(
         if calibration is not None and model is not ModelChoice.improved:
             raise CaseFileError(f"--calibration applies to --model improved, not "
                                 f"--model {model.value}")
-        cal = load_calibration(calibration) if calibration is not None else None
+        cal = None
+        if calibration is not None:
+            from towcable.calibration import load_calibration
+
+            cal = load_calibration(calibration)
         if cal is not None:
             cal.check(case)
         result = _run_with_progress(
@@ -254,9 +257,11 @@ def calibrate(
 ) -> None:
     """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file."""
     with _guard():
+        from towcable import calibration as calib
+
         case = _case(case_file)
         with err.status("calibrating...") as status:
-            result = api_calibrate(case, progress=lambda m: status.update(m))
+            result = calib.calibrate(case, progress=lambda m: status.update(m))
         write_file(out_file, result.to_json())
         fit = result.fit
         out.print(f"{fit.message}", highlight=False)

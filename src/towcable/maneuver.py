@@ -2,7 +2,7 @@
 
 A schedule is either piecewise-constant segments ``(t_start, t_end, value)`` (zero
 outside them) or a table of ``(time, value)`` points joined linearly (zero outside the
-table).  Both become exact piecewise polynomials (:class:`scipy.interpolate.PPoly`), so
+table).  Both become exact piecewise polynomials (:class:`towcable.piecewise.Piecewise`), so
 speed and deployed length are their exact integrals, and the integrator can be told where
 the inputs are not smooth (:meth:`InputProfile.breakpoints`).
 """
@@ -16,7 +16,8 @@ from typing import Annotated, Literal
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, model_validator
-from scipy.interpolate import PPoly
+
+from towcable.piecewise import Piecewise
 
 FloatArray = NDArray[np.float64]
 
@@ -115,11 +116,11 @@ class InputProfile:
     """Exact piecewise-polynomial inputs: u1, speed, u2, ldot and l over [0, duration]."""
 
     duration: float
-    aircraft_acceleration: PPoly
-    speed: PPoly
-    reel_acceleration: PPoly
-    reel_rate: PPoly
-    length: PPoly
+    aircraft_acceleration: Piecewise
+    speed: Piecewise
+    reel_acceleration: Piecewise
+    reel_rate: Piecewise
+    length: Piecewise
 
     def breakpoints(self) -> FloatArray:
         """Times in (0, duration) where an input is not smooth [s]."""
@@ -161,7 +162,7 @@ class InputProfile:
 
     def minimum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
         """Exact minimum of speed or length over [0, duration]: ``(value, time)``."""
-        poly: PPoly = getattr(self, name)
+        poly: Piecewise = getattr(self, name)
         candidates = np.concatenate([poly.x, poly.derivative().roots(extrapolate=False)])
         candidates = candidates[(candidates >= 0.0) & (candidates <= self.duration)]
         values = poly(candidates)
@@ -169,8 +170,8 @@ class InputProfile:
         return float(values[k]), float(candidates[k])
 
 
-def _as_ppoly(schedule: Segments | Table, duration: float) -> PPoly:
-    """Piecewise-linear PPoly (coefficients: slope, value at left break) over [0, duration]."""
+def _as_ppoly(schedule: Segments | Table, duration: float) -> Piecewise:
+    """Piecewise-linear polynomial (slope, value at left break) over [0, duration]."""
     if isinstance(schedule, Segments):
         ends = [0.0, duration]
         for start, end, _ in schedule.segments:
@@ -190,10 +191,8 @@ def _as_ppoly(schedule: Segments | Table, duration: float) -> PPoly:
         left = breaks[:-1]
         level = np.where(inside, np.interp(left, t, v), 0.0)
         slope = np.where(inside, np.diff(np.interp(breaks, t, v)) / np.diff(breaks), 0.0)
-    return PPoly(np.vstack([slope, level]), breaks, extrapolate=True)
+    return Piecewise(np.vstack([slope, level]), breaks)
 
 
-def _integral(poly: PPoly, initial: float) -> PPoly:
-    antiderivative = poly.antiderivative()
-    antiderivative.c[-1, :] += initial
-    return antiderivative
+def _integral(poly: Piecewise, initial: float) -> Piecewise:
+    return poly.antiderivative().shifted(initial)

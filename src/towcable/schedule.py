@@ -20,11 +20,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly, RectBivariateSpline
+from scipy.interpolate import CubicSpline, RectBivariateSpline
 
 from towcable.case import Case
 from towcable.maneuver import InputProfile
 from towcable.matching import match_equilibrium
+from towcable.piecewise import Piecewise, concatenate, hermite
 from towcable.systems.single import SingleLinkSystem, TimeForm, hermite_in_time
 
 FloatArray = NDArray[np.float64]
@@ -110,14 +111,14 @@ class LaggedSpeed:
 
     profile: InputProfile
     lag: float
-    poly: PPoly = field(init=False, repr=False, compare=False)
+    poly: Piecewise = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         p, tau = self.profile, self.lag
         if tau <= 0.0:
             object.__setattr__(self, "poly", p.speed)
             return
-        xs, cs = [], []
+        pieces = []
         u_f = float(p.speed(0.0))
         for a, b in p.segments():
             grid = np.linspace(a, b, max(2, int(np.ceil((b - a) / 0.25)) + 1))
@@ -128,13 +129,9 @@ class LaggedSpeed:
             s_a = float(np.polyval(coef[0], a - lefts[0]))
             tt = grid - a
             values = s_a + slope * tt - slope * tau + (u_f - s_a + slope * tau) * np.exp(-tt / tau)
-            rates = (speed - values) / tau
-            spline = CubicHermiteSpline(grid, values, rates)
-            xs.append(spline.x[:-1])
-            cs.append(spline.c)
+            pieces.append(hermite(grid, values, (speed - values) / tau))
             u_f = float(values[-1])
-        object.__setattr__(self, "poly", PPoly(np.hstack(cs),
-                                               np.append(np.concatenate(xs), p.duration)))
+        object.__setattr__(self, "poly", concatenate(pieces))
 
     def __call__(self, t: Any, nu: int = 0) -> Any:
         return self.poly(t, nu)
@@ -201,7 +198,7 @@ class ScheduledLength:
         accel = big_ldd * (1 + p2) + 2 * big_ld * p2dot + big_l * p2ddot
         return length, rate, accel
 
-    def time_form(self, profile: InputProfile) -> PPoly:
+    def time_form(self, profile: InputProfile) -> Piecewise:
         def values(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
             u = self.speed
             speed, u1, jerk = ((u(x["t"]), u(x["t"], 1), u(x["t"], 2)) if u.lag > 0

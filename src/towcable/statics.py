@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from towcable.constants import CableConstants
 from towcable.models.drag import body_drag, crossflow_drag
 from towcable.models.multi_link import MIDPOINT
+from towcable.roots import brent
 
 FloatArray = NDArray[np.float64]
 
@@ -144,7 +144,7 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
                     f"no static shape for element {k} at {speed} m/s: the load below it "
                     "does not hang from the aircraft"
                 )
-            b = brentq(residual, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+            b = brent(residual, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
             dx, dz = own_drag(b, length)
             t = math.hypot(kx + dx, kz + dz)
             new_length = lengths[k] * (1.0 + t / c.axial_stiffness)

@@ -2,7 +2,8 @@
 
 The simple models differ only in how p1 and the cable length are given, and for a
 prescribed maneuver both are known functions of time.  So every variant reaches this
-kernel as piecewise polynomials in time (scipy ``PPoly`` arrays ``x``, ``c``):
+kernel as piecewise polynomials in time (arrays ``x``, ``c`` laid out as in
+:class:`towcable.piecewise.Piecewise`):
 
 * ``p1(t, q) = p1_base(t) + gain_on * l / (K1 + K2 / l) * thetadot`` (eq. 21 when
   ``gain_on``; the exact replay's p1(t) or a constant otherwise);
@@ -48,7 +49,8 @@ E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525
 
 @njit(cache=True)
 def ppoly(x: FloatArray, c: FloatArray, t: float, t_end: float, nu: int) -> float:
-    """Value (``nu = 0``) or derivative of a PPoly at ``t``; left piece at ``t_end``."""
+    """Value (``nu = 0``) or derivative of a piecewise polynomial at ``t``; the left piece
+    at ``t_end``."""
     i = int(np.searchsorted(x, t, side="right")) - 1
     if i > 0 and t >= t_end and x[i] >= t_end:
         i -= 1

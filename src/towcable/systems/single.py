@@ -18,12 +18,12 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
-from scipy.interpolate import CubicHermiteSpline, PPoly
 
 from towcable.case import Case
 from towcable.maneuver import InputProfile
 from towcable.models import single_link as sl
 from towcable.models import single_link_solver as solver
+from towcable.piecewise import Piecewise, concatenate, hermite, linear_through
 from towcable.systems.multi import CompiledSolution
 
 FloatArray = NDArray[np.float64]
@@ -44,7 +44,7 @@ TIME_POLY_SPACING = 0.25
 class TimeForm:
     """A p1 law for the compiled kernel: ``p1_base(t) + gain_on * l/(K1 + K2/l) thetadot``."""
 
-    base: PPoly
+    base: Piecewise
     gain_on: bool = False
     k1: float = 1.0
     k2: float = 0.0
@@ -60,28 +60,25 @@ class P1Law(Protocol):
         ...
 
 
-def constant_ppoly(value: float, duration: float) -> PPoly:
-    return PPoly(np.array([[value]]), np.array([0.0, duration]))
+def constant_ppoly(value: float, duration: float) -> Piecewise:
+    return Piecewise(np.array([[value]]), np.array([0.0, duration]))
 
 
 def hermite_in_time(profile: InputProfile,
                     values: Callable[[dict[str, FloatArray]], tuple[FloatArray, FloatArray]],
-                    spacing: float = TIME_POLY_SPACING) -> PPoly:
-    """A C1 piecewise-cubic PPoly in time, built segment by segment from one-sided inputs.
+                    spacing: float = TIME_POLY_SPACING) -> Piecewise:
+    """A C1 piecewise cubic in time, built segment by segment from one-sided inputs.
 
     ``values(inputs)`` returns ``(f, df/dt)`` at the times ``inputs["t"]``; each segment
     between breakpoints gets its own Hermite spline, so derivative jumps at a breakpoint
     are kept.
     """
-    xs, cs = [], []
+    pieces = []
     for a, b in profile.segments():
         grid = np.linspace(a, b, max(2, int(np.ceil((b - a) / spacing)) + 1))
         inputs = {"t": grid, **profile.one_sided(grid, a, b)}
-        f, df = values(inputs)
-        spline = CubicHermiteSpline(grid, f, df)
-        xs.append(spline.x[:-1])
-        cs.append(spline.c)
-    return PPoly(np.hstack(cs), np.append(np.concatenate(xs), profile.duration))
+        pieces.append(hermite(grid, *values(inputs)))
+    return concatenate(pieces)
 
 
 @dataclass(frozen=True)
@@ -124,8 +121,7 @@ class TabulatedP1:
         return float(np.interp(t, self.t, self.p1))
 
     def time_form(self, profile: InputProfile) -> TimeForm:
-        slope = np.diff(self.p1) / np.diff(self.t)
-        return TimeForm(PPoly(np.vstack([slope, self.p1[:-1]]), self.t, extrapolate=True))
+        return TimeForm(linear_through(self.t, self.p1))
 
 
 class LengthLaw(Protocol):
@@ -135,8 +131,8 @@ class LengthLaw(Protocol):
         """``(l, ldot, lddot)`` at time(s) ``t`` and aircraft speed(s) ``speed``."""
         ...
 
-    def time_form(self, profile: InputProfile) -> PPoly:
-        """``l(t)`` as a PPoly (its derivatives give ldot, lddot) for the compiled kernel."""
+    def time_form(self, profile: InputProfile) -> Piecewise:
+        """``l(t)`` piecewise in time (its derivatives give ldot, lddot), for the kernel."""
         ...
 
 
@@ -148,18 +144,17 @@ class PrescribedLength:
     t: FloatArray
     length: FloatArray
     length_rate: FloatArray
-    spline: CubicHermiteSpline = field(init=False, repr=False, compare=False)
+    spline: Piecewise = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "spline", CubicHermiteSpline(self.t, self.length,
-                                                              self.length_rate))
+        object.__setattr__(self, "spline", hermite(self.t, self.length, self.length_rate))
 
     def __call__(self, t: Any, speed: Any = None) -> tuple[Any, Any, Any]:
         """``(l, ldot, lddot)`` at ``t`` (the speed plays no part)."""
         s = self.spline
         return s(t), s(t, 1), s(t, 2)
 
-    def time_form(self, profile: InputProfile) -> PPoly:
+    def time_form(self, profile: InputProfile) -> Piecewise:
         return self.spline
 
 
