@@ -153,3 +153,12 @@ def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
     assert result.exit_code == 2 and "payload.mass" in result.stderr
     result = runner.invoke(app, ["simulate", "--model", "multi", "--calibration", str(path)])
     assert result.exit_code == 2 and "--model improved" in result.stderr
+
+
+def test_scheduled_model_starts_on_the_multi_link_equilibrium():
+    case = case_with()
+    start = simulate(scheduled_system(case, tabulate(case)),
+                     options=SimulationOptions(output_interval=1.0))
+    eq = matching.match_equilibrium(case).equilibrium
+    assert abs(start.tip_behind[0] - eq.tip_behind) < 1e-6
+    assert abs(start.tip_below[0] - eq.tip_below) < 1e-6

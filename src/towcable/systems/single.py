@@ -23,7 +23,7 @@ from towcable.case import Case
 from towcable.maneuver import InputProfile
 from towcable.models import single_link as sl
 from towcable.models import single_link_solver as solver
-from towcable.piecewise import Piecewise, concatenate, hermite, linear_through
+from towcable.piecewise import Piecewise, concatenate, constant, hermite, linear_through
 from towcable.systems.multi import CompiledSolution
 
 FloatArray = NDArray[np.float64]
@@ -60,10 +60,6 @@ class P1Law(Protocol):
         ...
 
 
-def constant_ppoly(value: float, duration: float) -> Piecewise:
-    return Piecewise(np.array([[value]]), np.array([0.0, duration]))
-
-
 def hermite_in_time(profile: InputProfile,
                     values: Callable[[dict[str, FloatArray]], tuple[FloatArray, FloatArray]],
                     spacing: float = TIME_POLY_SPACING) -> Piecewise:
@@ -91,7 +87,7 @@ class ConstantP1:
         return self.value
 
     def time_form(self, profile: InputProfile) -> TimeForm:
-        return TimeForm(constant_ppoly(self.value, profile.duration))
+        return TimeForm(constant(self.value, 0.0, profile.duration))
 
 
 @dataclass(frozen=True)
@@ -107,7 +103,7 @@ class EmpiricalP1:
         return self.p1e + length / (self.k1 + self.k2 / length) * q[3]
 
     def time_form(self, profile: InputProfile) -> TimeForm:
-        return TimeForm(constant_ppoly(self.p1e, profile.duration), True, self.k1, self.k2)
+        return TimeForm(constant(self.p1e, 0.0, profile.duration), True, self.k1, self.k2)
 
 
 @dataclass(frozen=True)
@@ -196,8 +192,8 @@ class SingleLinkSystem:
             q[2] = self.theta0
             return q
         p1 = self.p1(0.0, q)
-        q[2] = sl.equilibrium_angle(
-            c.tow.speed, length, c.environment.gravity, self._base_drag * (1.0 + p1),
+        q[2] = sl.equilibrium_angle(  # at the model's own length (a length law may set it)
+            c.tow.speed, q[4], c.environment.gravity, self._base_drag * (1.0 + p1),
             c.payload.mass, c.cable.mass_per_length,
         )
         return q
@@ -238,7 +234,7 @@ class SingleLinkSystem:
         c, p = self.case, self.profile
         form = self.p1.time_form(p)
         length = (self.length_law.time_form(p) if self.length_law is not None
-                  else constant_ppoly(0.0, p.duration))
+                  else constant(0.0, 0.0, p.duration))
         polys = tuple(np.ascontiguousarray(a, dtype=float) for a in (
             p.aircraft_acceleration.x, p.aircraft_acceleration.c,
             p.reel_acceleration.x, p.reel_acceleration.c,
