@@ -7,7 +7,6 @@ non-zero: 2 for bad input, 1 for a run that failed numerically.  No traceback.
 from __future__ import annotations
 
 import contextlib
-import json
 import sys
 from collections.abc import Callable, Iterator
 from enum import StrEnum
@@ -298,5 +297,3 @@ def main() -> None:
 if __name__ == "__main__":  # pragma: no cover
     main()
 
-
-__all__ = ["app", "json", "main"]

@@ -28,7 +28,6 @@ from towcable.systems.multi import CompiledSolution
 
 FloatArray = NDArray[np.float64]
 
-STATE_NAMES = ("x", "xdot", "theta", "thetadot", "l", "ldot")
 SOLVER_MESSAGES = {
     solver.SUCCESS: "ok",
     solver.STEP_TOO_SMALL: "the step size fell below round-off",
