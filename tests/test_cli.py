@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 
@@ -30,13 +31,26 @@ def test_params_round_trips(tmp_path):
     data = json.loads(again.stdout)
     assert set(data) == {"model", "speed_m_s", "theta_deg", "tip_behind_m", "tip_below_m",
                          "chord_length_m"}
-    assert data["theta_deg"] == pytest.approx(11.757, abs=1e-3)
+    assert data["theta_deg"] == pytest.approx(12.147, abs=1e-3)
 
 
 def test_equilibrium_speed_option():
     data = json.loads(invoke("equilibrium", "--speed", "60", "--json").stdout)
     assert data["speed_m_s"] == 60.0
-    assert data["theta_deg"] > 11.76  # faster tow, more drag, larger angle
+    assert data["theta_deg"] > 12.15  # faster tow, more drag, larger angle
+
+
+@pytest.mark.parametrize("speed", [20.0, 45.0, 60.0, 85.0])
+def test_equilibrium_json_is_eq7_as_printed(speed):
+    """``towcable equilibrium --model single --json`` against eq. 7 as printed, 1e-9."""
+    from .test_single_link import eq7_as_printed
+
+    data = json.loads(invoke("equilibrium", "--model", "single", "--speed", str(speed),
+                             "--json").stdout)
+    theta = eq7_as_printed(speed)
+    assert math.radians(data["theta_deg"]) == pytest.approx(theta, rel=1e-9)
+    assert data["tip_behind_m"] == pytest.approx(1500.0 * math.sin(theta), rel=1e-9)
+    assert data["tip_below_m"] == pytest.approx(1500.0 * math.cos(theta), rel=1e-9)
 
 
 def test_simulate_writes_files(tmp_path):

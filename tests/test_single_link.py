@@ -16,12 +16,41 @@ from .conftest import case_with
 TIGHT = SimulationOptions(method="DOP853", rtol=1e-11, atol=1e-12, output_interval=0.05)
 
 
-def test_equilibrium_matches_notes():
-    """NOTES.md: theta_e = 11.76 deg at 45 m/s, tip about 306 m behind, 1469 m below."""
+PAYLOAD_DIAMETER = math.sqrt(4 * 0.75 / math.pi)  # Table 1's area 0.75 m^2 = pi d_p^2 / 4
+
+
+def eq7_as_printed(speed: float, rho=1.225, d_p=PAYLOAD_DIAMETER, c_d=0.47,
+                   m_p=200.0, rho_c=3000.0, l_e=1500.0, d_c=0.002, g=9.81) -> float:
+    """Eq. 7 exactly as printed, written out here independently of the package [rad]."""
+    return math.atan(math.pi * rho * speed**2 * c_d * d_p**2
+                     / (g * (8 * m_p + math.pi * rho_c * l_e * d_c**2)))
+
+
+@pytest.mark.parametrize("speed", [20.0, 45.0, 60.0, 85.0])
+def test_equilibrium_is_eq7_as_printed(speed):
+    """Eq. 7 as printed (half the cable mass at the payload) to 1e-9 relative."""
+    eq = single_link_equilibrium(case_with(tow={"speed": speed}))
+    theta = eq7_as_printed(speed)
+    assert eq.theta == pytest.approx(theta, rel=1e-9)
+    assert eq.tip_behind == pytest.approx(1500.0 * math.sin(theta), rel=1e-9)
+    assert eq.tip_below == pytest.approx(1500.0 * math.cos(theta), rel=1e-9)
+
+
+def test_equilibrium_at_45_m_s():
+    """Table 1 at 45 m/s: theta_e = 12.147 deg, tip 315.62 m behind, 1466.42 m below."""
     eq = single_link_equilibrium(case_with())
+    assert eq.theta_deg == pytest.approx(12.147, abs=5e-4)
+    assert eq.tip_behind == pytest.approx(315.62, abs=0.01)
+    assert eq.tip_below == pytest.approx(1466.42, abs=0.01)
+
+
+def test_whole_cable_mass_option():
+    """``singlelink.cable_mass = "whole"`` lumps all of w l: 11.757 deg at 45 m/s."""
+    eq = single_link_equilibrium(case_with(singlelink={"cable_mass": "whole"}))
     assert eq.theta_deg == pytest.approx(11.757, abs=5e-4)
-    assert eq.tip_behind == pytest.approx(305.64, abs=0.01)
-    assert eq.tip_below == pytest.approx(1468.53, abs=0.01)
+    w = 3000.0 * math.pi * 0.002**2 / 4
+    expected = math.atan(0.5 * 1.225 * 0.75 * 0.47 * 45.0**2 / ((200.0 + w * 1500.0) * 9.81))
+    assert eq.theta == pytest.approx(expected, rel=1e-12)
 
 
 def test_small_angle_period_and_energy():

@@ -164,8 +164,13 @@ FINGERPRINT_KEYS = {
     "cable": ("diameter", "density", "youngs_modulus", "damping", "normal_drag_coefficient",
               "tangential_drag_coefficient", "elements"),
     "environment": ("air_density", "gravity"),
-    "multilink": ("drag_evaluation", "tangential_area"),
+    "singlelink": ("cable_mass",),
+    "multilink": ("drag_evaluation", "tangential_area", "drag_magnitude"),
 }
+#: Version 2: the simple model lumps half the cable mass (eq. 4 as printed) and the
+#: fingerprint names the simple model's mass and the drag magnitude law.  Version 1 files
+#: were made with the whole cable mass and are refused.
+CALIBRATION_VERSION = 2
 
 
 def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
@@ -227,7 +232,7 @@ class Calibration:
     def to_json(self) -> str:
         s = self.schedule
         return json_text({
-            "format": "towcable-calibration", "version": 1,
+            "format": "towcable-calibration", "version": CALIBRATION_VERSION,
             "fingerprint": self.fingerprint,
             "schedule": {"speeds_m_s": list(s.speeds), "lengths_m": list(s.lengths),
                          "p1E": [list(r) for r in s.p1e], "p2": [list(r) for r in s.p2]},
@@ -250,9 +255,10 @@ def load_calibration(path: str | Path) -> Calibration:
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
         raise CalibrationError(f"{path}: {key}: {err['msg']}") from None
-    if data.format != "towcable-calibration" or data.version != 1:
-        raise CalibrationError(f"{path}: format {data.format!r} version {data.version} is not "
-                               "a towcable calibration (version 1)")
+    if data.format != "towcable-calibration" or data.version != CALIBRATION_VERSION:
+        raise CalibrationError(
+            f"{path}: format {data.format!r} version {data.version} is not a towcable "
+            f"calibration of version {CALIBRATION_VERSION}; recalibrate (towcable calibrate)")
     try:
         sched = data.schedule
         schedule = EquilibriumSchedule(

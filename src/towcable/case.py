@@ -6,11 +6,15 @@ to nothing) live here, so every way of building a case runs them.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, model_validator
+import numpy as np
+from pydantic import BaseModel, ValidationError, model_validator
 
+from towcable.errors import CaseFileError, describe_error
 from towcable.maneuver import InputProfile, Maneuver
 from towcable.params import SystemParameters
 
@@ -47,8 +51,43 @@ class Case(SystemParameters):
         return self.maneuver.profile(self.tow.speed, self.cable.length)
 
     def updated(self, changes: Mapping[str, Any]) -> Case:
-        """A new, validated case with nested ``changes``, e.g. ``{"tow": {"speed": 50.0}}``."""
-        return Case.model_validate(_merge(self.model_dump(), changes))
+        """A new, validated case with nested ``changes``, in the shape of a case file:
+        ``{"tow": {"speed": 50.0}, "maneuver": {"aircraft_acceleration": [[10, 30, 0.5]]}}``
+        (a schedule may also be a CSV path or a ``Segments``/``Table`` object).
+
+        Raises :class:`~towcable.errors.CaseFileError` naming the key, as the CLI does.
+        """
+        return validate_case(_merge(self.model_dump(), changes))
+
+
+def validate_case(data: Mapping[str, Any], name: str | None = None,
+                  base: Path | None = None) -> Case:
+    """Validate nested plain data (from TOML, JSON or Python) strictly as a case.
+
+    Strict: a string is not a number and ``true`` is not a mass.  ``name`` prefixes the
+    error (the file); ``base`` is where relative CSV schedules are read from.
+    """
+    try:
+        # Through JSON: strict mode then accepts arrays for tuples and coerces nothing else.
+        text = json.dumps(data, allow_nan=True, default=_plain)
+        context = {"base": base} if base is not None else None
+        return Case.model_validate_json(text, strict=True, context=context)
+    except ValidationError as exc:
+        message = describe_error(exc, Case)
+        raise CaseFileError(f"{name}: {message}" if name else message) from None
+    except TypeError as exc:  # json could not write a value
+        raise CaseFileError(f"{name + ': ' if name else ''}{exc}") from None
+
+
+def _plain(value: Any) -> Any:
+    """JSON form of the values Python users pass: numpy scalars and arrays, paths, models."""
+    if isinstance(value, np.ndarray | np.generic):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, BaseModel):
+        return value.model_dump(mode="json")
+    raise TypeError(f"value {value!r} of type {type(value).__name__} is not case data")
 
 
 def _merge(base: dict[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:

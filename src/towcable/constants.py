@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from towcable.models.drag import CROSSFLOW, FULL_SPEED
 from towcable.models.multi_link import MIDPOINT, NODES
 from towcable.params import SystemParameters
 
-KernelArgs = tuple[float, float, float, float, float, float, float, float, float, float, int]
+KernelArgs = tuple[float, float, float, float, float, float, float, float, float, float, int,
+                   int]
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,7 @@ class CableConstants:
     payload_drag: float  # 0.5 rho A C_d [kg/m]
     gravity: float
     evaluation: int  # MIDPOINT or NODES
+    magnitude: int  # CROSSFLOW or FULL_SPEED
 
     @classmethod
     def from_params(cls, p: SystemParameters) -> CableConstants:
@@ -43,6 +46,7 @@ class CableConstants:
             * p.payload.drag_coefficient,
             gravity=p.environment.gravity,
             evaluation=NODES if p.multilink.drag_evaluation == "nodes" else MIDPOINT,
+            magnitude=FULL_SPEED if p.multilink.drag_magnitude == "full" else CROSSFLOW,
         )
 
     def kernel_args(self) -> KernelArgs:
@@ -50,5 +54,5 @@ class CableConstants:
         return (
             self.payload_mass, self.mass_per_length, self.axial_stiffness, self.damping,
             self.air_density, self.diameter, self.cn, self.ct, self.payload_drag,
-            self.gravity, self.evaluation,
+            self.gravity, self.evaluation, self.magnitude,
         )

@@ -66,7 +66,7 @@ def single_link_equilibrium(case: Case, speed: float | None = None, p1: float = 
     drag = 0.5 * case.environment.air_density * case.payload.drag_area \
         * case.payload.drag_coefficient * (1.0 + p1)
     theta = sl.equilibrium_angle(u, length, case.environment.gravity, drag, case.payload.mass,
-                                 case.cable.mass_per_length)
+                                 case.lumped_mass_per_length)
     return Equilibrium(model, u, theta, length * math.sin(theta), length * math.cos(theta),
                        length)
 

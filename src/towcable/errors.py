@@ -1,7 +1,56 @@
-"""Error types shared across layers (kept light: the CLI imports them up front)."""
+"""Error types shared across layers, and the one-line wording of validation errors.
+
+Kept light (the CLI imports it up front): pydantic only.
+"""
 
 from __future__ import annotations
+
+from pydantic import BaseModel, ValidationError
+
+#: Schedule keys: pydantic puts a discriminator tag after them in error locations.
+SCHEDULE_KEYS = ("aircraft_acceleration", "reel_acceleration")
+
+
+class CaseFileError(ValueError):
+    """A case (file or Python data) that cannot be used; the message is one line naming
+    the key, the value and what is allowed."""
 
 
 class CalibrationError(ValueError):
     """A calibration file that cannot be used for this case; one line for the user."""
+
+
+def describe_error(exc: ValidationError, root: type[BaseModel] | None = None) -> str:
+    """One line for the first error of ``exc``: key, value, what is allowed.
+
+    ``root`` is the model validated (to list the allowed keys of an unknown one).
+    """
+    err = exc.errors()[0]
+    loc = [str(p) for p in err["loc"]]
+    for i, part in enumerate(loc[:-1]):
+        if part in SCHEDULE_KEYS and loc[i + 1] in ("segments", "table"):
+            del loc[i + 1]
+            break
+    key = ".".join(loc)
+    message = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        allowed = _allowed_keys(root, loc[:-1]) if root is not None else "(see towcable params)"
+        return f"unknown key '{key}'; allowed keys here: {allowed}"
+    if err["type"] in ("finite_number",):
+        return f"{key} = {err['input']}: must be a finite number"
+    if not key:
+        return message
+    if isinstance(err.get("input"), dict | list | tuple):
+        return f"{key}: {message}"
+    return f"{key} = {err.get('input')!r}: {message}"
+
+
+def _allowed_keys(model: type[BaseModel], loc: list[str]) -> str:
+    for part in loc:
+        field = model.model_fields.get(part)
+        annotation = field.annotation if field is not None else None
+        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            model = annotation
+        else:
+            return "(see towcable params)"
+    return ", ".join(model.model_fields)

@@ -2,20 +2,35 @@
 
 A schedule is either piecewise-constant segments ``(t_start, t_end, value)`` (zero
 outside them) or a table of ``(time, value)`` points joined linearly (zero outside the
-table).  Both become exact piecewise polynomials (:class:`towcable.piecewise.Piecewise`), so
-speed and deployed length are their exact integrals, and the integrator can be told where
-the inputs are not smooth (:meth:`InputProfile.breakpoints`).
+table).  Files and code write a schedule the same ways (:func:`coerce_schedule`): a list
+of ``[t_start, t_end, value]`` segments, the path of a two-column CSV file (time [s],
+value [m/s^2]; relative to the case file, or to the working directory from code), or a
+:class:`Segments` / :class:`Table` object.  Both become exact piecewise polynomials
+(:class:`towcable.piecewise.Piecewise`), so speed and deployed length are their exact
+integrals, and the integrator can be told where the inputs are not smooth
+(:meth:`InputProfile.breakpoints`).
 """
 
 from __future__ import annotations
 
+import csv
 import itertools
+import math
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from pathlib import Path
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    model_validator,
+)
 
 from towcable.piecewise import Piecewise
 
@@ -80,7 +95,76 @@ class Table(_Frozen):
         return self.time[-1]
 
 
-Schedule = Annotated[Segments | Table, Field(discriminator="kind")]
+def read_schedule_csv(path: Path) -> Table:
+    """Read a two-column CSV (time [s], value [m/s^2]; ``#`` comments and one header row
+    allowed) into a :class:`Table`; ``ValueError`` with a one-line message otherwise."""
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            rows = [r for r in csv.reader(handle) if r and not r[0].lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read CSV '{path}' ({exc})") from None
+    if rows and not _is_number(rows[0][0]):
+        rows = rows[1:]  # header
+    times: list[float] = []
+    values: list[float] = []
+    for number, row in enumerate(rows, start=1):
+        if len(row) < 2 or not (_is_number(row[0]) and _is_number(row[1])):
+            raise ValueError(f"CSV '{path}' data row {number} = {row!r}; each row must be "
+                             "two finite numbers: time [s], acceleration [m/s^2]")
+        times.append(float(row[0]))
+        values.append(float(row[1]))
+    try:
+        return Table(time=tuple(times), value=tuple(values), source=str(path))
+    except ValidationError as exc:
+        message = exc.errors()[0]["msg"].removeprefix("Value error, ")
+        raise ValueError(f"CSV '{path}': {message}") from None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+def _tuples(value: Any) -> Any:
+    """Lists (and arrays) as tuples, recursively: strict validation wants tuples."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, list | tuple):
+        return tuple(_tuples(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _tuples(v) for k, v in value.items()}
+    return value
+
+
+def coerce_schedule(value: Any, info: ValidationInfo) -> Any:
+    """Every way of writing a schedule, as the data of :class:`Segments` or :class:`Table`.
+
+    A list of ``[t_start, t_end, value]`` is segments; a string or path is a CSV file,
+    read relative to ``info.context["base"]`` (the case file's folder) when given.
+    """
+    if isinstance(value, Segments | Table):
+        return value
+    if isinstance(value, str | Path):
+        base = (info.context or {}).get("base") if info.context else None
+        path = Path(value)
+        if base is not None and not path.is_absolute():
+            path = Path(base) / path
+        return read_schedule_csv(path)
+    if isinstance(value, list | tuple | np.ndarray):
+        return {"kind": "segments", "segments": _tuples(value)}
+    if isinstance(value, dict):
+        data = _tuples(value)
+        if "kind" not in data:
+            data["kind"] = "table" if "time" in data else "segments"
+        return data
+    raise ValueError("must be a list of [t_start, t_end, value] segments, the path of a CSV "
+                     "file, or a Segments or Table object")
+
+
+Schedule = Annotated[Segments | Table, BeforeValidator(coerce_schedule),
+                     Field(discriminator="kind")]
 
 
 class Maneuver(_Frozen):

@@ -6,14 +6,15 @@ and its cable length, ``l (1 + p2)`` (eq. 10).  Here:
 * :func:`chord` — ``theta_E`` and ``l_E`` of the multi-link tip (eqs. 14-15);
 * :func:`p2_from_equilibrium` — eq. 11;
 * :func:`chord_rates` — ``thetadot_E``, ``thetaddot_E`` and ``ldot_E`` (eqs. 16-18, with
-  ``thetadot_E`` in eq. 17 as NOTES.md corrects);
+  ``thetadot_E`` in eq. 17, a typo in the print);
 * :func:`exact_p1` — eqs. 12-13 from tip positions, velocities and accelerations taken
   from a multi-link run's state and right-hand side (no finite differences);
 * :func:`p1_equilibrium` — eq. 19;
 * :class:`~towcable.systems.single.EmpiricalP1` — eq. 21 (the improved model).
 
-The simple model's mass is ``M(l) = m_p + w l`` (see :mod:`towcable.models.single_link`),
-used consistently in eqs. 12, 13 and 19.
+The simple model's mass is ``M(l) = m_p + mu l`` with ``mu = w / 2`` as printed
+(:attr:`~towcable.params.SystemParameters.lumped_mass_per_length`), used consistently in
+eqs. 12, 13 and 19.
 """
 
 from __future__ import annotations
@@ -82,7 +83,7 @@ def exact_p1(case: Case, rates: ChordRates, speed: FloatArray,
     th, thd, thdd = rates.theta, rates.theta_rate, rates.theta_acceleration
     length, ldot = rates.length, rates.length_rate
     g = case.environment.gravity
-    mass = case.payload.mass + case.cable.mass_per_length * length
+    mass = case.payload.mass + case.lumped_mass_per_length * length
     s, c = np.sin(th), np.cos(th)
     air_speed = np.hypot(speed - ldot * s - length * thd * c, -ldot * c + length * thd * s)
     a = _drag_factor(case) / (length * mass) * (length * thd - speed * c) * air_speed  # eq. 13
@@ -94,7 +95,7 @@ def p1_equilibrium(case: Case, theta: float, chord_length: float, speed: float) 
     if _drag_factor(case) <= 0.0:
         raise ValueError("p1E (eq. 19) is undefined without payload drag: payload."
                          "drag_coefficient and environment.air_density must be > 0 to match")
-    mass = case.payload.mass + case.cable.mass_per_length * chord_length
+    mass = case.payload.mass + case.lumped_mass_per_length * chord_length
     return float(np.tan(theta) * case.environment.gravity * mass
                  / (_drag_factor(case) * speed**2) - 1.0)
 

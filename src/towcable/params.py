@@ -2,7 +2,7 @@
 
 Every object here is immutable and validated on construction (pydantic v2, frozen,
 unknown keys rejected, NaN and infinity rejected).  The defaults are the paper's
-Table 1 case as read in ``NOTES.md``; :func:`table1` returns them.
+Table 1 case as read in docs/equations.md; :func:`table1` returns them.
 
 Derived quantities (cable cross-section, weight per length, axial stiffness) are
 properties, so they can never disagree with the inputs.
@@ -95,7 +95,8 @@ class Matching(_Frozen):
 
 
 class MultiLinkOptions(_Frozen):
-    """Modelling choices of the multi-link cable that the paper leaves open (NOTES.md)."""
+    """Modelling choices of the multi-link cable that the paper leaves open
+    (docs/equations.md)."""
 
     drag_evaluation: Literal["midpoint", "nodes"] = Field(
         "midpoint",
@@ -105,12 +106,33 @@ class MultiLinkOptions(_Frozen):
     tangential_area: Literal["diameter", "perimeter"] = Field(
         "diameter", description="tangential drag on d l, or on the wetted perimeter pi d l"
     )
+    drag_magnitude: Literal["normal", "full"] = Field(
+        "normal",
+        description="cross-flow drag |v_n| v_n, |v_t| v_t (normal), or both components "
+        "scaled by the full speed |v| (full: reproduces the paper's p2, over-predicts "
+        "the drag of an inclined cable)",
+    )
     split_ratio: float = Field(
         1.5, gt=1.0, description="reel: split the top element past this x L/n"
     )
     merge_ratio: float = Field(
         0.25, gt=0.0, lt=0.5, description="reel: merge the top element below this x L/n"
     )
+
+
+class SingleLinkOptions(_Frozen):
+    """How the simple model lumps the cable (docs/equations.md, eqs. 4 and 7)."""
+
+    cable_mass: Literal["half", "whole"] = Field(
+        "half",
+        description="cable mass lumped at the payload: half (eq. 4 as printed, "
+        "8 m_p + pi rho_c l d_c^2 = 8 (m_p + w l / 2)) or the whole cable",
+    )
+
+    @property
+    def cable_mass_fraction(self) -> float:
+        """Fraction of the cable mass carried by the simple model's payload [-]."""
+        return 0.5 if self.cable_mass == "half" else 1.0
 
 
 class SystemParameters(_Frozen):
@@ -121,9 +143,16 @@ class SystemParameters(_Frozen):
     environment: Environment = Environment()
     tow: Tow = Tow()
     matching: Matching = Matching()
+    singlelink: SingleLinkOptions = SingleLinkOptions()
     multilink: MultiLinkOptions = MultiLinkOptions()
+
+    @property
+    def lumped_mass_per_length(self) -> float:
+        """Cable mass per length the simple model adds to the payload [kg/m]: its mass is
+        ``M(l) = m_p + lumped_mass_per_length * l`` (eqs. 4, 7, 12-13, 19)."""
+        return self.singlelink.cable_mass_fraction * self.cable.mass_per_length
 
 
 def table1() -> SystemParameters:
-    """The paper's Table 1 case (SI, as read in NOTES.md)."""
+    """The paper's Table 1 case (SI, as read in docs/equations.md)."""
     return SystemParameters()

@@ -106,7 +106,7 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
             kz += tens[j] * tz
             if c.evaluation == MIDPOINT:
                 dx, dz = crossflow_drag(speed, 0.0, tx, tz, stretched[j], c.air_density,
-                                        c.diameter, c.cn, c.ct)
+                                        c.diameter, c.cn, c.ct, c.magnitude)
                 kx += 0.5 * dx
                 kz += 0.5 * dz
         else:
@@ -118,7 +118,7 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
             tx, tz = tangent(b)
             if c.evaluation == MIDPOINT:
                 dx, dz = crossflow_drag(speed, 0.0, tx, tz, length, c.air_density,
-                                        c.diameter, c.cn, c.ct)
+                                        c.diameter, c.cn, c.ct, c.magnitude)
                 return 0.5 * dx, 0.5 * dz
             # Node tangent through both neighbours; half of each unstrained length.
             if j < n:
@@ -127,9 +127,9 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
                 norm = math.hypot(sx, sz)
                 return crossflow_drag(speed, 0.0, sx / norm, sz / norm,
                                       0.5 * (lengths[j - 1] + lengths[j]), c.air_density,
-                                      c.diameter, c.cn, c.ct)
+                                      c.diameter, c.cn, c.ct, c.magnitude)
             return crossflow_drag(speed, 0.0, tx, tz, 0.5 * lengths[n - 1], c.air_density,
-                                  c.diameter, c.cn, c.ct)
+                                  c.diameter, c.cn, c.ct, c.magnitude)
 
         length = lengths[k]
         for _ in range(50):

@@ -3,17 +3,25 @@
 All functions are numba kernels on floats.  Velocities are those of the body relative to
 the (still) air, so the force opposes them.
 
-Cable elements use the cross-flow (independence) principle: the velocity is split into
-its components along the element tangent ``t`` and normal to it, each with its own
-quadratic drag (Hoerner, *Fluid-Dynamic Drag*, 1965, ch. 3; the usual lumped-mass cable
-practice, e.g. Williams, Sgarioto and Trivailo 2005; Hall's MoorDyn).
+Cable elements split the velocity ``v`` into its components along the element tangent
+``t`` (``v_t``) and normal to it (``v_n``), each with its own quadratic drag.  Two laws for
+the magnitude (``magnitude``):
 
-* normal: ``-0.5 rho d l C_n |v_n| v_n`` on the projected area ``d l``;
-* tangential: ``-0.5 rho a l C_t |v_t| v_t`` with ``a = d`` (projected, the default, as in
-  NOTES.md) or ``a = pi d`` (wetted perimeter, as MoorDyn and most marine codes use).
+* ``CROSSFLOW`` (default): the cross-flow (independence) principle, each component's
+  drag quadratic in that component alone (Hoerner, *Fluid-Dynamic Drag*, 1965, ch. 3; the
+  usual lumped-mass cable practice; Hall's MoorDyn):
+  normal ``-0.5 rho d l C_n |v_n| v_n``, tangential ``-0.5 rho a l C_t |v_t| v_t``;
+* ``FULL_SPEED``: both components scaled by the full relative speed,
+  ``-0.5 rho d l C_n |v| v_n`` and ``-0.5 rho a l C_t |v| v_t``, a form found in
+  lumped-mass towed-cable codes of the paper's period.  On an element inclined at
+  ``phi`` to the flow it multiplies the normal drag by ``1 / sin(phi)`` against the
+  cross-flow principle, i.e. it over-predicts the drag of an inclined cable; towcable
+  offers it because it reproduces the paper's p2 = -0.0451 (p2 = -0.0441 at n = 9), not
+  as better physics.
 
-The tangential reference is folded into the coefficient passed as ``ct`` (``C_t`` or
-``pi C_t``) by the caller, so the kernel is the same for both.
+The tangential area is ``a = d`` (projected, the default) or ``a = pi d`` (wetted
+perimeter, as MoorDyn and most marine codes use); the ratio is folded into the
+coefficient passed as ``ct`` (``C_t`` or ``pi C_t``) by the caller.
 """
 
 from __future__ import annotations
@@ -22,13 +30,16 @@ import math
 
 from numba import njit
 
+CROSSFLOW = 0
+FULL_SPEED = 1
+
 
 @njit(cache=True)
 def crossflow_drag(
     vx: float, vz: float, tx: float, tz: float, length: float,
-    rho: float, diameter: float, cn: float, ct: float,
+    rho: float, diameter: float, cn: float, ct: float, magnitude: int,
 ) -> tuple[float, float]:
-    """Cross-flow drag on a straight piece of cable [N].
+    """Drag on a straight piece of cable [N] (see the module docstring for the laws).
 
     Parameters
     ----------
@@ -43,17 +54,25 @@ def crossflow_drag(
     cn, ct : float
         Normal coefficient and tangential coefficient times its reference ratio
         (1 for the diameter, pi for the wetted perimeter).
+    magnitude : int
+        ``CROSSFLOW`` (``|v_n| v_n``, ``|v_t| v_t``) or ``FULL_SPEED`` (``|v| v_n``,
+        ``|v| v_t``).
     """
     vt = vx * tx + vz * tz
     vtx = vt * tx
     vtz = vt * tz
     vnx = vx - vtx
     vnz = vz - vtz
-    vn = math.sqrt(vnx * vnx + vnz * vnz)
+    if magnitude == FULL_SPEED:
+        vn = math.sqrt(vx * vx + vz * vz)
+        at = vn
+    else:
+        vn = math.sqrt(vnx * vnx + vnz * vnz)
+        at = abs(vt)
     q = 0.5 * rho * diameter * length
     return (
-        -q * (cn * vn * vnx + ct * abs(vt) * vtx),
-        -q * (cn * vn * vnz + ct * abs(vt) * vtz),
+        -q * (cn * vn * vnx + ct * at * vtx),
+        -q * (cn * vn * vnz + ct * at * vtz),
     )
 
 

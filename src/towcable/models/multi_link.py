@@ -14,7 +14,8 @@ to each end node; the payload node also carries ``m_p`` and the payload drag.  T
 acceleration ``u1`` enters as the frame's inertial force ``-m u1 e_x``; air velocity
 relative to a node is ``xdot e_x + v``.
 
-Drag evaluation (see :mod:`towcable.models.drag`):
+Drag evaluation (the law itself, cross-flow or full-speed, is in
+:mod:`towcable.models.drag`):
 
 * ``MIDPOINT`` (default): per element, with the mean of its end velocities and its own
   tangent, half to each end node (half of the top element's goes into the aircraft);
@@ -115,6 +116,7 @@ def rhs(
     payload_drag: float,
     gravity: float,
     evaluation: int,
+    magnitude: int,
 ) -> FloatArray:
     """``dy/dt`` of the lumped-mass cable.
 
@@ -134,6 +136,8 @@ def rhs(
         Tangential coefficient times its reference ratio (1 or pi).
     evaluation : int
         ``MIDPOINT`` or ``NODES``.
+    magnitude : int
+        Drag law, :data:`~towcable.models.drag.CROSSFLOW` or ``FULL_SPEED``.
     """
     n = unstrained.shape[0]
     fx = np.zeros(n + 1)  # index 0 is the aircraft node (discarded)
@@ -162,7 +166,8 @@ def rhs(
             if k > 0:
                 vx += 0.5 * y[i - 2]
                 vz += 0.5 * y[i - 1]
-            dragx, dragz = crossflow_drag(vx, vz, tx, tz, length, air_density, diameter, cn, ct)
+            dragx, dragz = crossflow_drag(vx, vz, tx, tz, length, air_density, diameter, cn, ct,
+                                          magnitude)
             fx[k] += 0.5 * dragx
             fz[k] += 0.5 * dragz
             fx[k + 1] += 0.5 * dragx
@@ -180,7 +185,8 @@ def rhs(
                 tx, tz = tx_el[n - 1], tz_el[n - 1]
                 length = 0.5 * unstrained[n - 1]
             dragx, dragz = crossflow_drag(
-                xdot + y[i + 2], y[i + 3], tx, tz, length, air_density, diameter, cn, ct
+                xdot + y[i + 2], y[i + 3], tx, tz, length, air_density, diameter, cn, ct,
+                magnitude,
             )
             fx[j] += dragx
             fz[j] += dragz

@@ -11,17 +11,22 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.models.drag import FULL_SPEED
 from towcable.models.multi_link import NODES
 
 FloatArray = NDArray[np.float64]
 
 
 def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, rho: float, diameter: float,
-               cn: float, ct: float) -> FloatArray:
-    """Cross-flow drag on pieces with velocities ``v`` and tangents ``t`` (rows)."""
+               cn: float, ct: float, magnitude: int) -> FloatArray:
+    """Drag on pieces with velocities ``v`` and tangents ``t`` (rows); ``magnitude``
+    ``FULL_SPEED`` scales both components by ``|v|`` instead of their own sizes."""
     vt = np.sum(v * t, axis=1, keepdims=True) * t
     vn = v - vt
     q = 0.5 * rho * diameter * length[:, None]
+    if magnitude == FULL_SPEED:
+        speed = np.linalg.norm(v, axis=1, keepdims=True)
+        return -q * speed * (cn * vn + ct * vt)
     return -q * (cn * np.linalg.norm(vn, axis=1, keepdims=True) * vn
                  + ct * np.linalg.norm(vt, axis=1, keepdims=True) * vt)
 
@@ -29,7 +34,7 @@ def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, rho: float, dia
 def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
         payload_mass: float, mass_per_length: float, axial_stiffness: float, damping: float,
         air_density: float, diameter: float, cn: float, ct: float, payload_drag: float,
-        gravity: float, evaluation: int) -> FloatArray:
+        gravity: float, evaluation: int, magnitude: int) -> FloatArray:
     """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``); the arguments
     are those of :func:`towcable.models.multi_link.rhs`."""
     n = unstrained.shape[0]
@@ -48,7 +53,7 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
     force[:-1] += pull
     force[1:] -= pull
     air = v + np.array([xdot, 0.0])
-    air_args = (air_density, diameter, cn, ct)
+    air_args = (air_density, diameter, cn, ct, magnitude)
     if evaluation == NODES:
         s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
         tangent = s / np.linalg.norm(s, axis=1, keepdims=True)

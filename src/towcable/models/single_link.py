@@ -1,14 +1,16 @@
 """The simple single-link model, eqs. 1-8 of the paper, as pure kernels.
 
-A rigid straight cable of length ``l`` from the aircraft to a point payload that carries
-the payload mass and the whole cable mass, ``M = m_p + rho_c (pi d_c^2 / 4) l`` (the
-paper's ``(8 m_p + pi rho_c l d_c^2) / 8``, read as NOTES.md does so that eq. 7 gives
-its 11.76 deg).  State ``q = (x, xdot, theta, thetadot, l, ldot)``; inputs aircraft
-acceleration ``u1`` and reel acceleration ``u2``.  ``theta`` is measured from the downward
-vertical, positive with the payload behind the aircraft.
+A rigid straight cable of length ``l`` from the aircraft to a point payload of mass
+``M(l) = m_p + mu l``, where ``mu`` (``lumped_mass_per_length``) is half the cable's mass
+per length as printed (the paper's ``(8 m_p + pi rho_c l d_c^2) / 8 = m_p + w l / 2``; the
+other half rides with the aircraft) or, as an option, all of it.  State
+``q = (x, xdot, theta, thetadot, l, ldot)``; inputs aircraft acceleration ``u1`` and reel
+acceleration ``u2``.  ``theta`` is measured from the downward vertical, positive with the
+payload behind the aircraft.
 
-Eq. 4 is used with the typos fixed (NOTES.md): ``-2 ldot thetadot`` for the Coriolis term
-and ``ldot`` in the air speed.  ``drag_factor`` is ``0.5 rho A C_d (1 + p1)`` [kg/m].
+Eq. 4 is used with the printed typos fixed (docs/equations.md derives it by Lagrange):
+``-2 ldot thetadot`` for the Coriolis term and ``ldot`` in the air speed.  ``drag_factor``
+is ``0.5 rho A C_d (1 + p1)`` [kg/m].
 """
 
 from __future__ import annotations
@@ -53,10 +55,10 @@ def rhs(
     gravity: float,
     drag_factor: float,
     payload_mass: float,
-    mass_per_length: float,
+    lumped_mass_per_length: float,
 ) -> FloatArray:
-    """Right-hand side of eqs. 1-6, ``dq/dt``."""
-    mass = payload_mass + mass_per_length * q[4]
+    """Right-hand side of eqs. 1-6, ``dq/dt``; the mass is ``m_p + mu l`` [kg]."""
+    mass = payload_mass + lumped_mass_per_length * q[4]
     out = np.empty(6)
     out[0] = q[1]
     out[1] = u1
@@ -69,19 +71,19 @@ def rhs(
 
 def equilibrium_angle(
     speed: float, length: float, gravity: float, drag_factor: float,
-    payload_mass: float, mass_per_length: float,
+    payload_mass: float, lumped_mass_per_length: float,
 ) -> float:
-    """Eq. 7: ``tan theta_e = 0.5 rho A C_d U^2 / (M g)`` [rad]."""
-    weight = (payload_mass + mass_per_length * length) * gravity
+    """Eq. 7: ``tan theta_e = 0.5 rho A C_d U^2 / (M g)``, ``M = m_p + mu l`` [rad]."""
+    weight = (payload_mass + lumped_mass_per_length * length) * gravity
     return math.atan2(drag_factor * speed**2, weight)
 
 
 def drag_factor_for_angle(
     theta: float, speed: float, length: float, gravity: float,
-    payload_mass: float, mass_per_length: float,
+    payload_mass: float, lumped_mass_per_length: float,
 ) -> float:
     """Inverse of eq. 7: the ``0.5 rho A C_d (1 + p1)`` that holds ``theta`` at ``speed``."""
-    weight = (payload_mass + mass_per_length * length) * gravity
+    weight = (payload_mass + lumped_mass_per_length * length) * gravity
     return math.tan(theta) * weight / speed**2
 
 

@@ -74,7 +74,7 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
              ) -> tuple[FloatArray, float]:
     """``(dq/dt, p1)`` at ``t``; ``polys`` and ``consts`` as :func:`integrate` packs them."""
     u1x, u1c, u2x, u2c, p1x, p1c, lx, lc = polys
-    (gravity, base_drag, payload_mass, mass_per_length, gain_on, k1, k2, length_mode,
+    (gravity, base_drag, payload_mass, lumped_mass_per_length, gain_on, k1, k2, length_mode,
      length_scale) = consts
     u1 = ppoly(u1x, u1c, t, t_end, 0)
     y = q.copy()
@@ -87,7 +87,7 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
     p1 = ppoly(p1x, p1c, t, t_end, 0)
     if gain_on:
         p1 += y[4] / (k1 + k2 / y[4]) * y[3]
-    mass = payload_mass + mass_per_length * y[4]
+    mass = payload_mass + lumped_mass_per_length * y[4]
     out = np.empty(6)
     out[0] = y[1]
     out[1] = u1

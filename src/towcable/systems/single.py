@@ -193,7 +193,7 @@ class SingleLinkSystem:
         p1 = self.p1(0.0, q)
         q[2] = sl.equilibrium_angle(  # at the model's own length (a length law may set it)
             c.tow.speed, q[4], c.environment.gravity, self._base_drag * (1.0 + p1),
-            c.payload.mass, c.cable.mass_per_length,
+            c.payload.mass, c.lumped_mass_per_length,
         )
         return q
 
@@ -217,7 +217,7 @@ class SingleLinkSystem:
             y[4], y[5], u2 = float(length), float(rate), float(accel)
         drag = self._base_drag * (1.0 + self.p1(t, y))
         return sl.rhs(y, u1, u2, c.environment.gravity, drag, c.payload.mass,
-                      c.cable.mass_per_length)
+                      c.lumped_mass_per_length)
 
     def jacobian_sparsity(self) -> csr_matrix | None:
         return None
@@ -239,7 +239,7 @@ class SingleLinkSystem:
             p.reel_acceleration.x, p.reel_acceleration.c,
             form.base.x, form.base.c, length.x, length.c))
         consts = (c.environment.gravity, self._base_drag, c.payload.mass,
-                  c.cable.mass_per_length, form.gain_on, form.k1, form.k2,
+                  c.lumped_mass_per_length, form.gain_on, form.k1, form.k2,
                   0 if self.length_law is None else 1, self.length_scale)
         object.__setattr__(self, "_compiled", (polys, consts))
         return polys, consts

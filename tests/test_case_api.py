@@ -1,0 +1,53 @@
+"""One input language: what a case file accepts, ``Case.updated`` accepts in the same shape."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import towcable as tc
+from towcable.config import parse_case
+from towcable.maneuver import Segments, Table
+
+
+def test_schedule_as_list_matches_toml():
+    from_code = tc.builtin_case().updated(
+        {"maneuver": {"aircraft_acceleration": [[10, 30, 0.5]], "duration": 200}})
+    from_file = parse_case("[maneuver]\naircraft_acceleration = [[10.0, 30.0, 0.5]]\n"
+                           "duration = 200.0\n")
+    assert from_code == from_file
+
+
+def test_schedule_as_objects_arrays_and_csv(tmp_path):
+    seg = Segments(segments=((10.0, 30.0, 0.5),))
+    a = tc.builtin_case().updated({"maneuver": {"aircraft_acceleration": seg}})
+    b = tc.builtin_case().updated({"maneuver": {"aircraft_acceleration":
+                                                np.array([[10.0, 30.0, 0.5]])}})
+    assert a == b
+    path = tmp_path / "u1.csv"
+    path.write_text("t,a\n0,0\n10,0.5\n20,0\n")
+    c = tc.builtin_case().updated({"maneuver": {"aircraft_acceleration": path}})
+    assert isinstance(c.maneuver.aircraft_acceleration, Table)
+    assert c.maneuver.aircraft_acceleration.value == (0.0, 0.5, 0.0)
+    d = tc.builtin_case().updated({"maneuver": {"aircraft_acceleration": str(path)}})
+    assert d == c
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"maneuver": {"aircraft_acceleration": [[30, 10, 0.5]]}}, "maneuver.aircraft_acceleration"),
+    ({"maneuver": {"aircraft_acceleration": [[0, 20, 0.5], [10, 30, 0.1]]}}, "overlap"),
+    ({"maneuver": {"aircraft_acceleration": "nope.csv"}}, "nope.csv"),
+    ({"maneuver": {"aircraft_acceleration": 0.5}}, "maneuver.aircraft_acceleration"),
+    ({"tow": {"speed": "45"}}, "tow.speed"),
+    ({"tow": {"speed": float("nan")}}, "tow.speed"),
+    ({"payload": {"mas": 1.0}}, "payload.mas"),
+    ({"cable": {"elements": 9.5}}, "cable.elements"),
+    ({"payload": {"mass": True}}, "payload.mass"),
+    ({"payload": {"mass": object()}}, "not case data"),
+])
+def test_api_errors_name_the_key(changes, key):
+    with pytest.raises(tc.CaseFileError) as info:
+        tc.builtin_case().updated(changes)
+    message = str(info.value)
+    assert key in message
+    assert "\n" not in message
