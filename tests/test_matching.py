@@ -111,6 +111,14 @@ def test_reproduce_cli_writes_every_file(tmp_path):
     assert summary["paper"]["max_error_percent_of_length"]["improved"] == {"x": 2.65,
                                                                           "y": 2.74}
     assert "| p2 (eq. 11) |" in (out / "report.md").read_text()
+    laws = summary["drag_laws"]
+    assert set(laws) == {"normal", "full"}
+    for block in laws.values():
+        assert {"p2", "p1E", "theta_E_deg", "improved_max_error_m",
+                "simple_max_error_percent"} <= set(block)
+    assert laws["full"]["p2"] == pytest.approx(-0.0441, abs=1e-4)
+    assert laws["normal"]["p2"] == pytest.approx(summary["p2"])
+    assert "## The case study under both drag laws" in (out / "report.md").read_text()
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for model in ("single", "improved", "exact", "multi"):
         assert f"{model}_tip_behind_m" in header

@@ -22,9 +22,11 @@ STEADY = {"kind": "segments", "segments": []}
 
 @pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
 @pytest.mark.parametrize("tangential", ["diameter", "perimeter"])
-def test_statics_satisfy_dynamic_equations(evaluation, tangential):
+@pytest.mark.parametrize("magnitude", ["normal", "full"])
+def test_statics_satisfy_dynamic_equations(evaluation, tangential, magnitude):
     """The marched shape zeroes the dynamic right-hand side to round-off."""
-    case = case_with(multilink={"drag_evaluation": evaluation, "tangential_area": tangential})
+    case = case_with(multilink={"drag_evaluation": evaluation, "tangential_area": tangential,
+                                "drag_magnitude": magnitude})
     system = MultiLinkSystem.from_case(case)
     y = system.initial_state()
     accel = system.rhs(0.0, y)
@@ -177,12 +179,14 @@ def test_kernel_constants_follow_drag_options():
 
 
 @pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
-def test_compiled_kernel_equals_numpy_reference(evaluation):
+@pytest.mark.parametrize("magnitude", ["normal", "full"])
+def test_compiled_kernel_equals_numpy_reference(evaluation, magnitude):
     """The numba kernel and the independent vectorised numpy version agree to round-off."""
     from towcable.models import multi_link_numpy
 
     case = case_with(cable={"elements": 12}, multilink={"drag_evaluation": evaluation,
-                                                        "tangential_area": "perimeter"})
+                                                        "tangential_area": "perimeter",
+                                                        "drag_magnitude": magnitude})
     system = MultiLinkSystem.from_case(case)
     constants = CableConstants.from_params(case)
     rng = np.random.default_rng(7)

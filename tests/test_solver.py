@@ -44,10 +44,12 @@ def test_block_lu_solves_like_dense(nb):
 
 
 @pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
-def test_coloured_jacobian_equals_dense_finite_differences(evaluation):
+@pytest.mark.parametrize("magnitude", ["normal", "full"])
+def test_coloured_jacobian_equals_dense_finite_differences(evaluation, magnitude):
     """On random states near the static shape: the compiled block Jacobian matches a dense
     central-difference Jacobian within 1e-6 relative, and nothing lies outside the band."""
-    case = case_with(cable={"elements": 8}, multilink={"drag_evaluation": evaluation},
+    case = case_with(cable={"elements": 8}, multilink={"drag_evaluation": evaluation,
+                                                       "drag_magnitude": magnitude},
                      maneuver={"reel_acceleration": {"kind": "segments",
                                                      "segments": [[0.0, 20.0, 0.2]]}})
     system = MultiLinkSystem.from_case(case)

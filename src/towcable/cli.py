@@ -203,6 +203,7 @@ def reproduce(
         from towcable.reproduce import (
             CaseStudyFailed,
             alternative_readings,
+            other_drag_law,
             run_case_study,
             sensitivity,
         )
@@ -216,31 +217,38 @@ def reproduce(
 
             try:
                 study = run_case_study(case, progress=say)
+                say("the case study under the other drag law")
+                other = run_case_study(other_drag_law(case), progress=say)
                 rows = sensitivity(case, progress=say) if with_sensitivity else []
                 readings = alternative_readings(case) if with_sensitivity else []
             except CaseStudyFailed as exc:
                 raise RunFailed(f"{exc} (nothing was written)") from None
-        report.write_case_study(study, out_dir, rows, readings)
-        _print_study(study.summary(), out_dir, time.perf_counter() - started)
+        report.write_case_study(study, out_dir, rows, readings, other)
+        _print_study([study.summary(), other.summary()], out_dir,
+                     time.perf_counter() - started)
 
 
-def _print_study(summary: dict[str, Any], out_dir: Path, wall: float) -> None:
-    table = Table(title="Case study: towcable against the paper")
-    for name in ("quantity", "towcable", "paper"):
-        table.add_column(name, justify="left" if name == "quantity" else "right")
-    paper = summary["paper"]
-    table.add_row("p2", f"{summary['p2']:.4f}", f"{paper['p2']:.4f}")
-    table.add_row("p1E", f"{summary['p1E']:.3f}", "-")
-    table.add_row(escape("theta_E [deg]"), f"{summary['theta_E_deg']:.2f}", "-")
+def _print_study(summaries: list[dict[str, Any]], out_dir: Path, wall: float) -> None:
+    table = Table(title="Case study: towcable under each drag law, against the paper")
+    table.add_column("quantity")
+    for s in summaries:
+        table.add_column(escape(f"drag: {s['multilink']['drag_magnitude']}"), justify="right")
+    table.add_column("paper", justify="right")
+    paper = summaries[0]["paper"]
+    table.add_row("p2", *(f"{s['p2']:.4f}" for s in summaries), f"{paper['p2']:.4f}")
+    table.add_row("p1E", *(f"{s['p1E']:.3f}" for s in summaries), "-")
+    table.add_row(escape("theta_E [deg]"), *(f"{s['theta_E_deg']:.2f}" for s in summaries),
+                  "-")
     for axis in ("x", "y"):
         for label, key in (("simple", "simple"), ("improved", "improved"), ("exact", "exact")):
-            m = summary["max_error_m"][key][axis]
-            pc = summary["max_error_percent_of_length"][key][axis]
+            cells = [f"{s['max_error_m'][key][axis]:.3g} m "
+                     f"({s['max_error_percent_of_length'][key][axis]:.2f} %)"
+                     for s in summaries]
             ref = "-"
             if key == "improved":
                 ref = (f"{paper['max_error_m']['improved'][axis]:.2f} m "
                        f"({paper['max_error_percent_of_length']['improved'][axis]:.2f} %)")
-            table.add_row(f"{label}: max tip error {axis}", f"{m:.3g} m ({pc:.2f} %)", ref)
+            table.add_row(f"{label}: max tip error {axis}", *cells, ref)
     out.print(table)
     out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
               f"in {wall:.1f} s")

@@ -89,6 +89,32 @@ class CaseStudy:
         }
 
 
+    def law_block(self) -> dict[str, Any]:
+        """The case study's figures under this study's drag law, for a per-law table."""
+        return {
+            "drag_magnitude": self.case.multilink.drag_magnitude,
+            "label": DRAG_LAW_LABELS[self.case.multilink.drag_magnitude],
+            "p2": self.point.p2,
+            "p1E": self.point.p1e,
+            "theta_E_deg": float(np.degrees(self.point.theta)),
+            "l_E_m": self.point.chord_length,
+            "improved_max_error_m": self.errors["improved"]["m"],
+            "improved_max_error_percent": self.errors["improved"]["percent"],
+            "simple_max_error_m": self.errors["single"]["m"],
+            "simple_max_error_percent": self.errors["single"]["percent"],
+        }
+
+
+#: The multi-link drag laws the case study is shown under (``multilink.drag_magnitude``).
+DRAG_LAW_LABELS = {"normal": "cross-flow (default)", "full": "full-speed (paper-matching)"}
+
+
+def other_drag_law(case: Case) -> Case:
+    """The same case under the other drag magnitude law."""
+    other = "full" if case.multilink.drag_magnitude == "normal" else "normal"
+    return case.updated({"multilink": {"drag_magnitude": other}})
+
+
 class CaseStudyFailed(RuntimeError):
     """One of the runs failed; the message says which and why."""
 
