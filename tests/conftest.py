@@ -17,3 +17,16 @@ def case_with(**sections: dict[str, Any]) -> Case:
 @pytest.fixture
 def table1() -> Case:
     return builtin_case()
+
+
+# Property-based tests: a small example count by default (CI), more with
+# TOWCABLE_HYPOTHESIS=thorough.
+import os  # noqa: E402
+
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+settings.register_profile("ci", max_examples=20, deadline=None, derandomize=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("thorough", max_examples=400, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))

@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Literal, get_args
 from towcable import matching
 from towcable.case import Case
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
-from towcable.result import Result
+from towcable.errors import OperatingPointError
+from towcable.result import Result, Status
 from towcable.simulate import ProgressCallback, SimulationOptions, simulate
 from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
@@ -73,11 +74,23 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
         progress: ProgressCallback | None = None, calibration: Calibration | None = None
         ) -> Result:
-    """Simulate ``model`` through the case's maneuver from its equilibrium."""
-    if model == "exact":
-        reference = simulate(make_system(case, "multi"), options=options, progress=progress)
-        if not reference.success:
-            return reference
-        return simulate(make_system(case, "exact", reference), options=options)
-    return simulate(make_system(case, model, calibration=calibration), options=options,
-                    progress=progress)
+    """Simulate ``model`` through the case's maneuver from its equilibrium.
+
+    Never raises for the physics: a case with no operating point for ``model`` (no static
+    shape, no payload drag to match) gives a failed :class:`Result` with status
+    ``NO_OPERATING_POINT`` and the reason; integrator failures, non-finite states and
+    slack cables are failed results too.
+    """
+    if model not in MODEL_NAMES:
+        raise _unknown(model)
+    try:
+        if model == "exact":
+            reference = simulate(make_system(case, "multi"), options=options,
+                                 progress=progress)
+            if not reference.success:
+                return reference
+            return simulate(make_system(case, "exact", reference), options=options)
+        return simulate(make_system(case, model, calibration=calibration), options=options,
+                        progress=progress)
+    except OperatingPointError as exc:
+        return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))

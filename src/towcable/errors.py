@@ -16,6 +16,11 @@ class CaseFileError(ValueError):
     the key, the value and what is allowed."""
 
 
+class OperatingPointError(ValueError):
+    """A model with no operating point for this case (no static shape, or a matching that
+    is undefined); one line for the user."""
+
+
 class CalibrationError(ValueError):
     """A calibration file that cannot be used for this case; one line for the user."""
 

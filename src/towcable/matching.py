@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from towcable.case import Case
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium
+from towcable.errors import OperatingPointError
 from towcable.result import Result
 from towcable.systems.single import (
     EmpiricalP1,
@@ -93,11 +94,17 @@ def exact_p1(case: Case, rates: ChordRates, speed: FloatArray,
 def p1_equilibrium(case: Case, theta: float, chord_length: float, speed: float) -> float:
     """Eq. 19: ``p1E = tan(theta_E) g M(l_E) / (0.5 rho A C_d U^2) - 1``."""
     if _drag_factor(case) <= 0.0:
-        raise ValueError("p1E (eq. 19) is undefined without payload drag: payload."
+        raise OperatingPointError("p1E (eq. 19) is undefined without payload drag: payload."
                          "drag_coefficient and environment.air_density must be > 0 to match")
     mass = case.payload.mass + case.lumped_mass_per_length * chord_length
-    return float(np.tan(theta) * case.environment.gravity * mass
-                 / (_drag_factor(case) * speed**2) - 1.0)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        p1e = float(np.tan(theta) * case.environment.gravity * mass
+                    / (_drag_factor(case) * speed**2) - 1.0)
+    if not np.isfinite(p1e):
+        raise OperatingPointError(
+            f"p1E (eq. 19) = {p1e} is not finite: the payload drag 0.5 rho A C_d = "
+            f"{_drag_factor(case):.3g} kg/m is too small to match")
+    return p1e
 
 
 @dataclass(frozen=True)
@@ -141,8 +148,18 @@ def exact_p1_history(case: Case, multi: Result) -> tuple[FloatArray, ChordRates]
 
 
 def exact_system(case: Case, multi: Result) -> SingleLinkSystem:
-    """The exact replay: ``l(t) = l_E(t)`` and ``C_d (1 + p1(t))`` from a multi-link run."""
-    p1, rates = exact_p1_history(case, multi)
+    """The exact replay: ``l(t) = l_E(t)`` and ``C_d (1 + p1(t))`` from a multi-link run.
+
+    Raises :class:`~towcable.errors.OperatingPointError` where eq. 12 is undefined (its
+    drag term A, eq. 13, vanishes: no payload drag, or a chord at rest in still air).
+    """
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        p1, rates = exact_p1_history(case, multi)
+    bad = np.flatnonzero(~np.isfinite(p1))
+    if bad.size:
+        raise OperatingPointError(
+            f"eq. 12 is undefined at t = {multi.t[bad[0]]:.4g} s (its drag term A, eq. 13, "
+            "vanishes); the exact replay needs payload drag")
     length = PrescribedLength(multi.t, rates.length, rates.length_rate)
     p2 = p2_from_equilibrium(float(rates.length[0]), case.cable.length)
     return SingleLinkSystem(case, p1=TabulatedP1(multi.t, p1), p2=p2, name="exact",

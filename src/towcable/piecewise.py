@@ -81,10 +81,16 @@ class Piecewise:
         for i in range(self.c.shape[1]):
             coef = self.c[:, i].copy()
             coef[-1] -= y
-            nonzero = np.flatnonzero(np.abs(coef) > 0.0)
+            width = self.x[i + 1] - self.x[i]
+            # Each term's size over the piece; leading terms far below round-off of the
+            # others are zero for root finding (and would overflow np.roots).
+            powers = np.arange(coef.size - 1, -1, -1)
+            size = np.abs(coef) * max(width, 1e-300) ** powers
+            if not size.max() > 0:
+                continue  # identically y
+            nonzero = np.flatnonzero(size > 1e-14 * size.max())
             if nonzero.size == 0 or nonzero[0] == coef.size - 1:
                 continue  # identically y, or a nonzero constant: no isolated root
-            width = self.x[i + 1] - self.x[i]
             for r in np.roots(coef[nonzero[0]:]):
                 if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real)):
                     s = r.real

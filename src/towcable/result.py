@@ -32,6 +32,7 @@ class Status(IntEnum):
     INTEGRATOR_FAILED = -1
     NON_FINITE = -2
     SLACK = -3
+    NO_OPERATING_POINT = -4
 
 
 #: CSV column of each output, with its unit in the name.
@@ -82,6 +83,12 @@ class Result:
     nodes_behind: FloatArray | None = None
     nodes_below: FloatArray | None = None
     final_state: FloatArray | None = field(default=None, repr=False)
+
+    @classmethod
+    def failure(cls, model: str, status: Status, message: str) -> Result:
+        """A run that could not start (no samples), e.g. no operating point."""
+        return cls(model=model, t=np.zeros(0), outputs={}, success=False, status=status,
+                   message=message)
 
     def __getitem__(self, name: str) -> FloatArray:
         return self.outputs[name]

@@ -3,7 +3,8 @@
 No time-stepping: the shape is marched from the payload up to the aircraft.  At node
 ``j`` every force except the tension of the element above is known once the elements
 below are solved, so that element's direction ``beta`` (from the downward vertical,
-positive behind) is the 1-D root of ``beta = atan2(-G_x(beta), -G_z(beta))``, where
+positive behind; sought below the aircraft's altitude first, then on the whole circle)
+is the 1-D root of ``beta = atan2(-G_x(beta), -G_z(beta))``, where
 ``G`` is the sum of those forces and the drag the element itself adds to node ``j``; its
 tension is ``|G|`` and its stretched length ``L_k (1 + T / EA)``.  The drag depends on the
 stretched length, so the root is repeated with the updated length until that length is
@@ -14,12 +15,14 @@ fixed to round-off.  The result satisfies the same discrete equations as
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from towcable.constants import CableConstants
+from towcable.errors import OperatingPointError
 from towcable.models.drag import body_drag, crossflow_drag
 from towcable.models.multi_link import MIDPOINT
 from towcable.roots import brent
@@ -27,7 +30,7 @@ from towcable.roots import brent
 FloatArray = NDArray[np.float64]
 
 
-class StaticsError(RuntimeError):
+class StaticsError(OperatingPointError):
     """No static shape: the forces below an element do not hang it from the aircraft."""
 
 
@@ -138,13 +141,12 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
                 dx, dz = own_drag(b, length)
                 return b - math.atan2(-(kx + dx), -(kz + dz))
 
-            lo, hi = -0.5 * math.pi + 1e-12, 0.5 * math.pi - 1e-12
-            if residual(lo) * residual(hi) > 0:
+            b = _element_angle(residual)
+            if b is None:
                 raise StaticsError(
                     f"no static shape for element {k} at {speed} m/s: the load below it "
                     "does not hang from the aircraft"
                 )
-            b = brent(residual, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
             dx, dz = own_drag(b, length)
             t = math.hypot(kx + dx, kz + dz)
             new_length = lengths[k] * (1.0 + t / c.axial_stiffness)
@@ -161,3 +163,19 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
         node_x[k + 1] = node_x[k] + stretched[k] * tx
         node_z[k + 1] = node_z[k] + stretched[k] * tz
     return StaticShape(speed, node_x, node_z, tens, lengths.copy())
+
+
+def _element_angle(residual: Callable[[float], float]) -> float | None:
+    """The root of ``b - atan2(load)``: first below the aircraft's altitude, (-90, 90) deg;
+    failing that on the whole circle, where ``b - atan2`` always changes sign (a light,
+    drag-dominated cable whose load points upward).  ``None`` if no true root exists
+    (brent converging onto a jump of atan2 or of the node tangent)."""
+    eps = 4 * np.finfo(float).eps
+    for half_width in (0.5 * math.pi, math.pi):
+        lo, hi = -half_width + 1e-12, half_width - 1e-12
+        if residual(lo) * residual(hi) > 0:
+            continue
+        b = brent(residual, lo, hi, xtol=1e-15, rtol=eps)
+        if abs(residual(b)) < 1e-9:
+            return b
+    return None
