@@ -128,10 +128,36 @@ def test_calibration_file_round_trip_and_refusals(calibration, tmp_path):
     with pytest.raises(cb.CalibrationError, match="outside"):
         loaded.check(case_with(maneuver={"aircraft_acceleration": {
             "kind": "segments", "segments": [[10.0, 100.0, 0.6]]}}))
+    with pytest.raises(cb.CalibrationError, match=r"multilink\.drag_magnitude"):
+        loaded.check(case_with(multilink={"drag_magnitude": "full"}))
+    with pytest.raises(cb.CalibrationError, match=r"singlelink\.cable_mass"):
+        loaded.check(case_with(singlelink={"cable_mass": "whole"}))
     broken = tmp_path / "broken.json"
     broken.write_text("{not json")
     with pytest.raises(cb.CalibrationError, match="not a readable"):
         cb.load_calibration(broken)
+    old = json.loads(path.read_text())
+    old["version"] = 1  # made with the whole-cable mass
+    stale = tmp_path / "v1.json"
+    stale.write_text(json.dumps(old))
+    with pytest.raises(cb.CalibrationError, match="recalibrate"):
+        cb.load_calibration(stale)
+
+
+def test_calibration_under_the_full_speed_drag_law():
+    """The paper-matching drag law calibrates too, and its file holds only for that law."""
+    case = case_with(multilink={"drag_magnitude": "full"})
+    with pytest.raises(ValueError, match="at least 4"):
+        tabulate(case, lengths=(1250.0, 1500.0, 1750.0))
+    full = cb.calibrate(case, length_factors=(2 / 3, 5 / 6, 1.0, 7 / 6),
+                        training_lengths=(1000.0, 1750.0),
+                        maneuvers={"step +10 m/s": cb.TRAINING_MANEUVERS["step +10 m/s"]})
+    assert full.fingerprint["multilink"]["drag_magnitude"] == "full"
+    assert full.fit.identifiable
+    for row in full.validation:
+        assert row["scheduled"]["max_error_m"] < row["paper"]["max_error_m"]
+    with pytest.raises(cb.CalibrationError, match=r"multilink\.drag_magnitude"):
+        full.check(case_with())
 
 
 def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):

@@ -46,13 +46,18 @@ class EquilibriumSchedule:
     def __post_init__(self) -> None:
         u = np.asarray(self.speeds)
         p1e, p2 = np.asarray(self.p1e), np.asarray(self.p2)
+        if len(self.speeds) < 4 or len(self.lengths) in (2, 3):
+            # The scheduled length needs second derivatives in both directions, which a
+            # spline has only when cubic (fitpack: derivative order < degree).
+            raise ValueError(
+                f"a schedule needs at least 4 speeds and 1 or at least 4 lengths (cubic "
+                f"splines); got {len(self.speeds)} speeds and {len(self.lengths)} lengths")
         if len(self.lengths) == 1:
             splines: tuple[Any, Any] = (CubicSpline(u, p1e[:, 0]), CubicSpline(u, p2[:, 0]))
         else:
-            k = min(3, len(self.lengths) - 1)
             ll = np.asarray(self.lengths)
-            splines = (RectBivariateSpline(u, ll, p1e, kx=3, ky=k),
-                       RectBivariateSpline(u, ll, p2, kx=3, ky=k))
+            splines = (RectBivariateSpline(u, ll, p1e, kx=3, ky=3),
+                       RectBivariateSpline(u, ll, p2, kx=3, ky=3))
         object.__setattr__(self, "_splines", splines)
 
     def _eval(self, which: int, speed: Any, length: Any, du: int = 0, dl: int = 0) -> Any:
