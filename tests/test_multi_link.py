@@ -136,7 +136,8 @@ def test_reel_conserves_airborne_mass_and_remeshes():
     reel = {"kind": "segments", "segments": [[10.0, 40.0, 0.1], [40.0, 70.0, -0.1],
                                              [80.0, 130.0, -0.1], [130.0, 180.0, 0.1]]}
     case = case_with(maneuver={"duration": 200.0, "reel_acceleration": reel,
-                               "aircraft_acceleration": STEADY})
+                               "aircraft_acceleration": STEADY},
+                     multilink={"split_ratio": 1.5})  # 90 m out splits a 167 m element
     system = MultiLinkSystem.from_case(case)
     result = simulate(system, options=SimulationOptions(output_interval=1.0))
     assert result.success, result.message

@@ -113,7 +113,8 @@ class MultiLinkOptions(_Frozen):
         "the drag of an inclined cable)",
     )
     split_ratio: float = Field(
-        1.5, gt=1.0, description="reel: split the top element past this x L/n"
+        2.0, gt=1.0, description="reel: split the top element past this x L/n (2: into two "
+        "of L/n, so paying out never leaves a short top element)"
     )
     merge_ratio: float = Field(
         0.25, gt=0.0, lt=0.5, description="reel: merge the top element below this x L/n"

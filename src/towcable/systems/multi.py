@@ -203,17 +203,36 @@ class MultiLinkSystem:
         return min(candidates)
 
     def rebuild(self, t: float, y: FloatArray) -> tuple[MultiLinkSystem, FloatArray]:
-        """Split or merge the top element at a threshold time."""
+        """Split or merge the top element at a threshold time.
+
+        A re-mesh must not kick the cable: its highest transverse modes are damped only by
+        the air (damping ratio ~1e-4 for Table 1) and, once rung, hold the integrator to
+        steps of a fraction of a millisecond for minutes.  Re-lumping mass and drag onto
+        a new (or one fewer) node changes the forces on the nodes around it, so after the
+        re-mesh every node is moved (by millimetres) until its acceleration is what it was
+        before, and the new node's is the cable material's there (:func:`_settle`).  The
+        new node's velocity is the material's too: cable leaves the aircraft at the reel
+        speed along the top element and moves with the node below at its end.
+        """
         top = float(self.profile.length(t)) - self._sum_below
         nominal = self.nominal_element
         tol = 1e-6 * nominal
+        before = self.rhs(t, y)
+        reel_speed = float(self.profile.reel_rate(t))
+        reel_accel = float(self.profile.reel_acceleration(t))
+        chord = y[0:2] / math.hypot(y[0], y[1])
         if top >= self.case.multilink.split_ratio * nominal - tol:
             fraction = (top - nominal) / top
-            new_node = fraction * y[0:4]  # on the chord from the aircraft (at rest here)
-            below = np.concatenate([[nominal], self._lengths[1:]])
-            return MultiLinkSystem(self.case, below), np.concatenate([new_node, y])
+            new_node = np.empty(4)
+            new_node[0:2] = fraction * y[0:2]  # on the chord, then settled
+            new_node[2:4] = (1.0 - fraction) * reel_speed * chord + fraction * y[2:4]
+            targets = np.vstack([(1.0 - fraction) * reel_accel * chord + fraction * before[2:4],
+                                 before.reshape(-1, 4)[:, 2:]])
+            system = MultiLinkSystem(self.case, np.concatenate([[nominal], self._lengths[1:]]))
+            return system, _settle(system, t, np.concatenate([new_node, y]), targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
-            return MultiLinkSystem(self.case, self._lengths[2:].copy()), y[4:].copy()
+            system = MultiLinkSystem(self.case, self._lengths[2:].copy())
+            return system, _settle(system, t, y[4:].copy(), before.reshape(-1, 4)[1:, 2:])
         return self, y
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
@@ -223,3 +242,56 @@ class MultiLinkSystem:
             return (f"an element went slack (strain {strain[i]:.3g}) at t = {t[i]:.4g} s; "
                     "a slack cable is outside this model")
         return ""
+
+
+def _settle(system: MultiLinkSystem, t: float, y: FloatArray, targets: FloatArray,
+            iterations: int = 8) -> FloatArray:
+    """Move every node so that its acceleration is ``targets[j]`` [m/s^2], velocities kept.
+
+    Newton on the positions: the accelerations depend on the positions of a node and its
+    two neighbours only, so the Jacobian (2 x 2 blocks, block-tridiagonal) takes six
+    coloured finite-difference right-hand sides and a banded solve, O(n) per iteration.
+    The moves are the sags the re-distributed weight and drag call for (millimetres to
+    centimetres for Table 1).  Returns the iterate with the smallest residual (the state
+    as given if none improves on it).
+    """
+    from scipy.linalg import solve_banded  # only when the reel re-meshes
+
+    nodes = y.size // 4
+    pos = np.concatenate([[4 * j, 4 * j + 1] for j in range(nodes)])
+    goal = targets.ravel()
+    h = 1e-8 * max(1.0, float(np.max(np.abs(y[pos]))))
+    state = y.copy()
+
+    def residual(z: FloatArray) -> FloatArray:
+        return system.rhs(t, z)[pos + 2] - goal
+
+    r = residual(state)
+    best, best_norm = y.copy(), float(np.max(np.abs(r)))
+    for _ in range(iterations):
+        band = np.zeros((7, 2 * nodes))  # solve_banded layout, 3 sub- and 3 super-diagonals
+        for colour in range(3):
+            for comp in range(2):
+                perturbed = state.copy()
+                columns = [2 * j + comp for j in range(colour, nodes, 3)]
+                perturbed[pos[columns]] += h
+                dr = (residual(perturbed) - r) / h
+                for col in columns:
+                    j = col // 2
+                    for row in range(max(0, 2 * j - 2), min(2 * nodes, 2 * j + 4)):
+                        band[3 + row - col, col] = dr[row]
+        try:
+            step = solve_banded((3, 3), band, -r)
+        except (np.linalg.LinAlgError, ValueError):
+            break
+        if not np.all(np.isfinite(step)):
+            break
+        state[pos] += step
+        r = residual(state)
+        norm = float(np.max(np.abs(r)))
+        if not np.isfinite(norm) or norm >= best_norm:
+            break  # no longer improving: round-off or finite-difference floor
+        best, best_norm = state.copy(), norm
+        if norm <= 1e-9 * (1.0 + float(np.max(np.abs(goal)))):
+            break
+    return best
