@@ -152,7 +152,10 @@ def test_reel_conserves_airborne_mass_and_remeshes():
         sys_t, t_now = system, 0.0
         while sys_t.next_rebuild(t_now) < t:
             t_now = sys_t.next_rebuild(t_now)
-            sys_t, _ = sys_t.rebuild(t_now, np.ones(4 * sys_t.elements))
+            line = np.zeros((sys_t.elements, 4))  # any straight, taut cable will do
+            line[:, 0] = -np.cumsum(sys_t.unstrained(t_now)) * 0.6
+            line[:, 1] = -np.cumsum(sys_t.unstrained(t_now)) * 0.8
+            sys_t, _ = sys_t.rebuild(t_now, line.ravel())
         lengths = sys_t.unstrained(t)
         masses = ml.node_masses(lengths, w, case.payload.mass)
         total = masses.sum() + 0.5 * w * lengths[0]
