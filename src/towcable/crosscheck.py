@@ -48,7 +48,13 @@ def moordyn_available() -> bool:
     return True
 
 
-def moordyn_input(case: Case, time_step: float) -> str:
+#: MoorDyn's time schemes (MoorDyn-C v2, ``tScheme``): explicit Euler, Heun, Runge-Kutta
+#: 2 and 4, Adams-Bashforth 2-4, and implicit Euler / midpoint with fixed-point iterations.
+MOORDYN_SCHEMES = ("Euler", "Heun", "RK2", "RK4", "AB2", "AB3", "AB4", "BEuler5",
+                   "Midpoint5")
+
+
+def moordyn_input(case: Case, time_step: float, time_scheme: str = "RK2") -> str:
     """A MoorDyn v2 input file for the case's cable, payload and air."""
     c, p, env = case.cable, case.payload, case.environment
     n = c.elements
@@ -76,7 +82,7 @@ def moordyn_input(case: Case, time_step: float) -> str:
         "---------------------- OPTIONS -------------------------",
         "0 writeLog",
         f"{time_step!r} dtM",
-        "RK2 tScheme",
+        f"{time_scheme} tScheme",
         f"{env.gravity!r} g",
         f"{env.air_density!r} rho",
         f"{depth!r} WtrDpth",
@@ -120,8 +126,8 @@ def _quiet() -> Iterator[None]:
 
 
 def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.5,
-                coupling_interval: float = 0.05, ramp: float = 60.0, hold: float = 540.0
-                ) -> MoorDynRun:
+                coupling_interval: float = 0.05, ramp: float = 60.0, hold: float = 540.0,
+                time_scheme: str = "RK2") -> MoorDynRun:
     """Fly the case's maneuver in MoorDyn after a spin-up; sample the tip.
 
     The speed is ramped linearly from zero to the tow speed over ``ramp`` seconds and held
@@ -151,7 +157,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     dt = output_interval / per_output
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "lines.txt"
-        path.write_text(moordyn_input(case, time_step))
+        path.write_text(moordyn_input(case, time_step, time_scheme))
         with _quiet():
             system = moordyn.Create(str(path))
             moordyn.Init(system, [0.0, 0.0, -AIRCRAFT_DEPTH], [0.0, 0.0, 0.0])

@@ -1,9 +1,12 @@
 """A plain-numpy version of the lumped-mass right-hand side.
 
 Written independently of :mod:`towcable.models.multi_link` (vectorised over elements
-rather than looped), it serves twice: the tests check the compiled kernel against it, and
-the benchmarks use it with :func:`scipy.integrate.solve_ivp` as the plain baseline.
-Same frame, state layout and physics; see that module's docstring.
+rather than looped), it serves three times: the tests check the compiled kernel against
+it, the benchmarks use it with :func:`scipy.integrate.solve_ivp` as the plain baseline,
+and the linearisation differentiates it by complex step.  So it is written to be
+complex-safe: norms as ``sqrt(sum(x * x))`` (analytic, no conjugate) and every branch
+(slack, zero tension) decided on real parts.  Same frame, state layout and physics; see
+that module's docstring.
 """
 
 from __future__ import annotations
@@ -25,10 +28,13 @@ def _crossflow(v: FloatArray, t: FloatArray, length: FloatArray, rho: float, dia
     vn = v - vt
     q = 0.5 * rho * diameter * length[:, None]
     if magnitude == FULL_SPEED:
-        speed = np.linalg.norm(v, axis=1, keepdims=True)
-        return -q * speed * (cn * vn + ct * vt)
-    return -q * (cn * np.linalg.norm(vn, axis=1, keepdims=True) * vn
-                 + ct * np.linalg.norm(vt, axis=1, keepdims=True) * vt)
+        return -q * _norm(v) * (cn * vn + ct * vt)
+    return -q * (cn * _norm(vn) * vn + ct * _norm(vt) * vt)
+
+
+def _norm(v: FloatArray) -> FloatArray:
+    """Row norms, analytic in complex arguments (for complex-step derivatives)."""
+    return np.sqrt(np.sum(v * v, axis=1, keepdims=True))
 
 
 def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
@@ -39,24 +45,25 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
     are those of :func:`towcable.models.multi_link.rhs`."""
     n = unstrained.shape[0]
     nodes = y.reshape(n, 4)
-    r = np.vstack([np.zeros(2), nodes[:, :2]])  # aircraft first
-    v = np.vstack([np.zeros(2), nodes[:, 2:]])
+    r = np.vstack([np.zeros((1, 2), dtype=y.dtype), nodes[:, :2]])  # aircraft first
+    v = np.vstack([np.zeros((1, 2), dtype=y.dtype), nodes[:, 2:]])
     d = np.diff(r, axis=0)
-    length = np.linalg.norm(d, axis=1)
+    length = _norm(d)[:, 0]
     t = d / length[:, None]
     rate = np.sum(t * np.diff(v, axis=0), axis=1)
-    rate[0] -= top_rate
+    rate[0] = rate[0] - top_rate
     tension = axial_stiffness * (length - unstrained) / unstrained + damping * rate
-    tension = np.where(length > unstrained, np.maximum(tension, 0.0), 0.0)
-    force = np.zeros((n + 1, 2))
+    taut = (np.real(length) > np.real(unstrained)) & (np.real(tension) > 0.0)
+    tension = np.where(taut, tension, 0.0)
+    force = np.zeros((n + 1, 2), dtype=np.result_type(y, unstrained, top_rate, xdot, u1))
     pull = tension[:, None] * t
     force[:-1] += pull
     force[1:] -= pull
-    air = v + np.array([xdot, 0.0])
+    air = v + np.array([xdot, 0.0 * xdot])
     air_args = (air_density, diameter, cn, ct, magnitude)
     if evaluation == NODES:
         s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
-        tangent = s / np.linalg.norm(s, axis=1, keepdims=True)
+        tangent = s / _norm(s)
         half = 0.5 * np.append(unstrained[:-1] + unstrained[1:], unstrained[-1])
         force[1:] += _crossflow(air[1:], tangent, half, *air_args)
     else:
@@ -64,8 +71,8 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
         force[:-1] += 0.5 * drag
         force[1:] += 0.5 * drag
     tip = air[-1]
-    force[-1] -= payload_drag * np.linalg.norm(tip) * tip
+    force[-1] -= payload_drag * np.sqrt(np.sum(tip * tip)) * tip
     mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
     mass[-1] += payload_mass
-    accel = force[1:] / mass[:, None] - np.array([u1, gravity])
+    accel = force[1:] / mass[:, None] - np.array([u1, gravity + 0.0 * u1])
     return np.hstack([nodes[:, 2:], accel]).ravel()
