@@ -16,6 +16,7 @@ is ``0.5 rho A C_d (1 + p1)`` [kg/m].
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -90,3 +91,19 @@ def drag_factor_for_angle(
 def tip_position(theta: FloatArray, length: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Tip behind and below the aircraft, ``(l sin theta, l cos theta)`` [m] (eq. 8)."""
     return length * np.sin(theta), length * np.cos(theta)
+
+
+def theta_acceleration_any(xdot: Any, theta: Any, thetadot: Any, length: Any, ldot: Any,
+                           u1: Any, gravity: float, drag_factor: Any, mass: Any) -> Any:
+    """Eq. 4 as :func:`theta_acceleration`, for numpy arrays and complex numbers.
+
+    The same formula in numpy functions, so that complex-step differentiation (the
+    linearisation) gets exact derivatives; a test holds it to the compiled kernel.
+    """
+    s = np.sin(theta)
+    c = np.cos(theta)
+    vx = xdot - ldot * s - length * thetadot * c
+    vy = -ldot * c + length * thetadot * s
+    air_speed = np.sqrt(vx * vx + vy * vy)
+    return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
+        length * mass) * (length * thetadot - xdot * c) * air_speed

@@ -1,0 +1,113 @@
+"""Modes of the multi-link cable at a steady tow, and the matching diagnostic.
+
+The eigenvalues of the cable block of the linear model (:func:`linearize`, nodes only: the
+speed, deployed length and reel rate held) are the cable's modes.  Each is reported with
+
+* ``frequency_hz`` — the damped frequency ``|Im lambda| / 2 pi`` (0 for a real mode),
+  ``period_s`` its inverse (None for a real mode);
+* ``damping_ratio`` — ``-Re lambda / |lambda|`` (1 for a real, overdamped mode);
+* ``kind`` — ``axial`` when most of the mode's displacement lies along the static cable,
+  else ``transverse``; the transverse mode of lowest ``|lambda|`` is the ``swing``;
+* ``shape`` — node displacements ``[behind, below]`` (aircraft first, a zero), scaled to
+  a largest displacement of 1, phase-aligned so the largest component is real.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+from towcable.control.linearize import LinearModel, linearize
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigenmode of the cable (see the module docstring)."""
+
+    eigenvalue: complex  # [1/s]
+    frequency_hz: float
+    damping_ratio: float
+    kind: str  # "swing", "transverse" or "axial"
+    shape: FloatArray  # (n + 1, 2): behind, below displacement per node, aircraft first
+    axial_fraction: float
+
+    @property
+    def period_s(self) -> float | None:
+        return 1.0 / self.frequency_hz if self.frequency_hz > 0 else None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"frequency_hz": self.frequency_hz, "period_s": self.period_s,
+                "damping_ratio": self.damping_ratio, "kind": self.kind,
+                "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+                "axial_fraction": self.axial_fraction,
+                "shape": [[float(a), float(b)] for a, b in self.shape]}
+
+
+def describe(eigenvalue: complex) -> tuple[float, float]:
+    """``(frequency_hz, damping_ratio)`` of an eigenvalue [Hz, -]."""
+    magnitude = abs(eigenvalue)
+    frequency = abs(eigenvalue.imag) / (2 * math.pi)
+    ratio = -eigenvalue.real / magnitude if magnitude > 0 else 0.0
+    return frequency, ratio
+
+
+def cable_modes(case: Case, speed: float | None = None,
+                linear: LinearModel | None = None) -> tuple[list[Mode], LinearModel]:
+    """Every mode of the multi-link cable at the steady tow (one per conjugate pair),
+    sorted by ``|lambda|``; also returns the linear model they come from."""
+    lm = linear if linear is not None else linearize(case, "multi", speed=speed)
+    n = case.cable.elements
+    values, vectors = np.linalg.eig(lm.A[: 4 * n, : 4 * n])
+    x0 = lm.operating_point.state[: 4 * n]
+    nodes = np.vstack([[0.0, 0.0], x0.reshape(n, 4)[:, :2]])
+    seg = np.diff(nodes, axis=0)
+    tangent = seg / np.linalg.norm(seg, axis=1)[:, None]
+    # Node tangents: mean of the adjacent elements' (the payload: its element's).
+    node_t = np.vstack([tangent[:-1] + tangent[1:], tangent[-1:]])
+    node_t /= np.linalg.norm(node_t, axis=1)[:, None]
+    modes: list[Mode] = []
+    for k in np.argsort(np.abs(values), kind="stable"):
+        lam = complex(values[k])
+        if lam.imag < -1e-12 * max(abs(lam), 1.0):
+            continue  # the conjugate of one kept
+        disp = vectors[:, k].reshape(n, 4)[:, :2]
+        big = np.argmax(np.abs(disp))
+        disp = disp * np.exp(-1j * np.angle(disp.flat[big]))
+        shape = np.real(disp)
+        along = np.sum(np.abs(np.sum(disp * node_t, axis=1)) ** 2)
+        total = np.sum(np.abs(disp) ** 2)
+        fraction = float(along / total) if total > 0 else 0.0
+        scale = float(np.max(np.abs(shape))) or 1.0
+        frequency, ratio = describe(lam)
+        # aircraft-relative x forward, z up -> behind, below
+        shape_out = np.vstack([[0.0, 0.0], -shape / scale])
+        modes.append(Mode(lam, frequency, ratio, "axial" if fraction > 0.5 else "transverse",
+                          shape_out, fraction))
+    transverse = [m for m in modes if m.kind == "transverse"]
+    if transverse:
+        swing = min(transverse, key=lambda m: abs(m.eigenvalue))
+        modes = [Mode(m.eigenvalue, m.frequency_hz, m.damping_ratio, "swing", m.shape,
+                      m.axial_fraction) if m is swing else m for m in modes]
+    return modes, lm
+
+
+def simple_swing(linear: LinearModel) -> dict[str, Any]:
+    """The swing mode of a single-link linear model: its eigenvalues with theta in them."""
+    values, vectors = np.linalg.eig(linear.A)
+    theta = linear.states.index("theta")
+    weight = np.abs(vectors[theta]) / np.maximum(np.linalg.norm(vectors, axis=0), 1e-300)
+    candidates = [k for k in range(values.size) if abs(values[k]) > 1e-9 and weight[k] > 0.05]
+    if not candidates:
+        return {"eigenvalues": [], "frequency_hz": 0.0, "damping_ratio": 1.0}
+    chosen = sorted(candidates, key=lambda k: abs(values[k]))
+    lam = complex(values[chosen[0]])
+    frequency, ratio = describe(lam)
+    return {"eigenvalues": [[float(values[k].real), float(values[k].imag)] for k in chosen],
+            "frequency_hz": frequency, "damping_ratio": ratio}

@@ -1,0 +1,69 @@
+"""Cable modes against closed forms: the discrete hanging chain in still air, and a heavy
+payload on a light cable (pendulum and taut string)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from towcable.control.modes import cable_modes
+
+from .conftest import case_with
+
+
+def hanging_chain_frequencies(n, length, w, m_p, g, ea):
+    """Transverse small oscillations of the vertical lumped chain, written out here:
+    m_j x_j'' = T_{j-1} (x_{j-1} - x_j) / l_{j-1} - T_j (x_j - x_{j+1}) / l_j [rad/s]."""
+    element = length / n
+    mass = np.full(n, w * element)
+    mass[-1] = 0.5 * w * element + m_p
+    tension = np.array([g * mass[k:].sum() for k in range(n)])  # element k: nodes k+1..n
+    stretched = element * (1 + tension / ea)
+    stiffness = np.zeros((n, n))
+    for k in range(n):  # element k joins node k (aircraft for k = 0) and node k + 1
+        s = tension[k] / stretched[k]
+        lower = k  # index of node k + 1
+        stiffness[lower, lower] += s
+        if k > 0:
+            stiffness[k - 1, k - 1] += s
+            stiffness[k - 1, lower] -= s
+            stiffness[lower, k - 1] -= s
+    omega2 = np.linalg.eigvals(np.diag(1 / mass) @ stiffness)
+    return np.sort(np.sqrt(np.real(omega2)))
+
+
+def test_still_air_transverse_modes_are_the_hanging_chain_exactly():
+    n = 12
+    case = case_with(environment={"air_density": 0.0}, cable={"elements": n},
+                     maneuver={"aircraft_acceleration": []})
+    modes, _ = cable_modes(case)
+    c = case.cable
+    expected = hanging_chain_frequencies(n, c.length, c.mass_per_length, case.payload.mass,
+                                         case.environment.gravity, c.axial_stiffness)
+    transverse = sorted(2 * math.pi * m.frequency_hz for m in modes
+                        if m.kind in ("swing", "transverse"))
+    assert len(transverse) == n
+    np.testing.assert_allclose(transverse, expected, rtol=1e-6)
+    assert all(m.damping_ratio < 1e-9 for m in modes if m.kind != "axial")  # no air
+    assert all(m.axial_fraction < 1e-9 for m in modes if m.kind != "axial")
+    assert modes[0].kind == "swing"
+
+
+def test_heavy_payload_light_cable_pendulum_and_string():
+    n, m_p = 200, 1.0e5  # the cable weighs 14 kg: m_p / (w L) = 7000
+    case = case_with(environment={"air_density": 0.0}, payload={"mass": m_p},
+                     cable={"elements": n, "youngs_modulus": 1.2e14},  # strain 0.26 %
+                     maneuver={"aircraft_acceleration": []})
+    modes, lm = cable_modes(case)
+    g, w = case.environment.gravity, case.cable.mass_per_length
+    length = lm.operating_point.tip_below  # stretched
+    tension = m_p * g
+    w = w * case.cable.length / length  # mass per stretched length
+    swing = next(m for m in modes if m.kind == "swing")
+    assert 2 * math.pi * swing.frequency_hz == pytest.approx(math.sqrt(g / length), rel=1e-3)
+    strings = sorted(2 * math.pi * m.frequency_hz for m in modes if m.kind == "transverse")
+    for k in (1, 2, 3):
+        assert strings[k - 1] == pytest.approx(k * math.pi * math.sqrt(tension / w) / length,
+                                               rel=1e-3)
