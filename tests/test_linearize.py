@@ -134,3 +134,38 @@ def test_to_control_names_signals_and_bad_operating_points():
         linearize(case_with(payload={"drag_coefficient": 0.0}), "improved")
     lm = linearize(case_with(cable={"elements": 20}), "multi")
     assert lm.sparse().nnz < 0.2 * lm.A.size
+
+
+def test_cli_linearize_and_modes(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    runner = CliRunner()
+    result = runner.invoke(app, ["linearize", "--model", "multi", "--json",
+                                 "--out", str(tmp_path / "lm.mat")])
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert set(data) == {"model", "speed_m_s", "cable_length_m", "states", "inputs",
+                         "outputs", "A", "B", "C", "D", "eigenvalues"}
+    assert len(data["states"]) == 4 * 9 + 3 and all(len(e) == 2 for e in data["eigenvalues"])
+    from scipy.io import loadmat
+
+    assert loadmat(tmp_path / "lm.mat")["A"].shape == (39, 39)
+    result = runner.invoke(app, ["modes", "--json", "--png", str(tmp_path / "m.png")])
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert {"frequency_hz", "period_s", "damping_ratio", "kind", "shape"} <= set(data["modes"][0])
+    assert data["modes"][0]["kind"] == "swing"
+    assert {m["kind"] for m in data["modes"]} <= {"swing", "transverse", "axial"}
+    assert set(data["swing_comparison"]) == {"multi", "single", "improved"}
+    assert (tmp_path / "m.png").stat().st_size > 1000
+    bad = runner.invoke(app, ["linearize", "--model", "improved", "--speed", "0"])
+    assert bad.exit_code == 2 and "tow.speed" in bad.stderr
+    nodrag = tmp_path / "nodrag.toml"
+    nodrag.write_text("[payload]\ndrag_coefficient = 0.0\n")
+    bad = runner.invoke(app, ["linearize", str(nodrag), "--model", "improved"])
+    assert bad.exit_code == 2 and "payload drag" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1

@@ -88,6 +88,31 @@ def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
     return fig
 
 
+def mode_shapes(static_behind: ArrayLike, static_below: ArrayLike,
+                shapes: Sequence[tuple[str, ArrayLike]], scale: float) -> Figure:
+    """Mode shapes drawn on the static cable: ``shapes`` are ``(label, (n + 1, 2)
+    displacements behind/below)``, scaled by ``scale`` metres."""
+    import numpy as np
+
+    fig = Figure(figsize=(6, 6), layout="constrained")
+    ax = fig.subplots()
+    x0, z0 = np.asarray(static_behind), np.asarray(static_below)
+    ax.plot(x0, z0, color="black", linewidth=2, label="static shape")
+    styles = ["-", "--", "-.", ":"]
+    for k, (label, shape) in enumerate(shapes):
+        d = np.asarray(shape)
+        ax.plot(x0 + scale * d[:, 0], z0 + scale * d[:, 1], linestyle=styles[k % 4],
+                label=label)
+    ax.invert_yaxis()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("behind aircraft [m]")
+    ax.set_ylabel("below aircraft [m]")
+    ax.set_title(f"Cable modes (displacements x {scale:g} m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return fig
+
+
 def save(fig: Figure, path: object) -> None:
     """Write a figure as PNG."""
     fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]

@@ -171,15 +171,20 @@ def _finite(value: Any) -> Any:
 Writer = Callable[[Path], None]
 
 
-def write_file(path: str | Path, text: str) -> Path:
-    """Write one text file whole or not at all (a temporary file renamed into place)."""
+def write_file(path: str | Path, text: str | bytes) -> Path:
+    """Write one file (text or bytes) whole or not at all (a temporary file renamed into
+    place)."""
     path = Path(path)
     parent = path.parent if str(path.parent) else Path(".")
     parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
+        if isinstance(text, bytes):
+            with os.fdopen(handle, "wb") as binary:
+                binary.write(text)
+        else:
+            with os.fdopen(handle, "w", encoding="utf-8") as stream:
+                stream.write(text)
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):

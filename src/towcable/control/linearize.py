@@ -84,7 +84,7 @@ class LinearModel:
 
     def eigenvalues(self) -> NDArray[np.complex128]:
         """Eigenvalues of A [1/s], sorted by magnitude."""
-        ev = np.linalg.eigvals(self.A)
+        ev = np.linalg.eigvals(self.A).astype(np.complex128)
         return ev[np.argsort(np.abs(ev), kind="stable")]
 
     def sparse(self) -> Any:
@@ -270,8 +270,8 @@ def _scheduled(case: Case, speed: float, calibration: Calibration
     theta = sl.equilibrium_angle(speed, length, g,
                                  drag * (1.0 + float(sched.p1e_at(speed, big_l))), mp, mu)
     x0 = np.array([speed, theta, 0.0, big_l, 0.0] + ([speed] if lag > 0 else []))
-    names = ("speed", "theta", "theta_rate", "cable_length", "reel_rate") + (
-        ("lagged_speed",) if lag > 0 else ())
+    names = ("speed", "theta", "theta_rate", "cable_length", "reel_rate",
+             *(("lagged_speed",) if lag > 0 else ()))
     point = OperatingPoint(speed, big_l, x0, theta, length * math.sin(theta),
                            length * math.cos(theta))
     return f, y, x0, point, names
@@ -298,8 +298,8 @@ def _multi(case: Case, speed: float) -> tuple[VectorField, Any, FloatArray, Oper
         return np.array([-x[4 * n - 4], -x[4 * n - 3], x[4 * n + 1]])
 
     x0 = np.concatenate([shape.state(), [speed, case.cable.length, 0.0]])
-    names = tuple(f"node{j}_{c}" for j in range(1, n + 1) for c in ("x", "z", "vx", "vz")) \
-        + ("speed", "cable_length", "reel_rate")
+    nodes = (f"node{j}_{c}" for j in range(1, n + 1) for c in ("x", "z", "vx", "vz"))
+    names = (*nodes, "speed", "cable_length", "reel_rate")
     point = OperatingPoint(speed, case.cable.length, x0, shape.theta, shape.tip_behind,
                            shape.tip_below, shape.top_tension)
     return f, y_out, x0, point, names
