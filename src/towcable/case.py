@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ValidationError, model_validator
 
+from towcable.control.settings import ControlSettings
 from towcable.errors import CaseFileError, describe_error
 from towcable.maneuver import InputProfile, Maneuver
 from towcable.params import SystemParameters
@@ -26,6 +27,7 @@ class Case(SystemParameters):
     """System parameters (Table 1 by default) and a maneuver (the default case study)."""
 
     maneuver: Maneuver = Maneuver()
+    control: ControlSettings = ControlSettings()
 
     @model_validator(mode="after")
     def _maneuver_is_physical(self) -> Case:

@@ -28,7 +28,7 @@ __all__ = ["CASE_SECTIONS", "SCHEDULE_KEYS", "CaseFileError", "case_to_toml",
 
 #: The sections of a case file, in the order ``towcable params`` writes them.
 CASE_SECTIONS = ("payload", "cable", "environment", "tow", "matching", "singlelink",
-                 "multilink", "maneuver")
+                 "multilink", "maneuver", "control")
 
 
 def describe_error(exc: ValidationError) -> str:
@@ -70,22 +70,29 @@ def case_to_toml(case: Case) -> str:
     """The case as an editable TOML file, one key per line, units in comments."""
     lines = ["# towcable case file (SI units). Every key is optional; Table 1 is the default.", ""]
     for section in CASE_SECTIONS:
-        model: BaseModel = getattr(case, section)
-        lines.append(f"[{section}]")
-        for field_name, field in type(model).model_fields.items():
-            value = getattr(model, field_name)
-            if isinstance(value, Segments):
-                text = schedule_text(value)
-                comment = "[[t_start s, t_end s, m/s^2], ...] or a CSV path"
-            elif isinstance(value, Table):
-                text = schedule_text(value)
-                comment = "CSV of time [s], acceleration [m/s^2]"
-            elif isinstance(value, str):
-                text = json.dumps(value)
-                comment = field.description or ""
-            else:
-                text = repr(value)
-                comment = field.description or ""
-            lines.append(f"{field_name} = {text}" + (f"  # {comment}" if comment else ""))
-        lines.append("")
+        _table(lines, section, getattr(case, section))
     return "\n".join(lines)
+
+
+def _table(lines: list[str], name: str, model: BaseModel) -> None:
+    """One TOML table (and its sub-tables after it)."""
+    lines.append(f"[{name}]")
+    nested: list[tuple[str, BaseModel]] = []
+    for field_name, field in type(model).model_fields.items():
+        value = getattr(model, field_name)
+        comment = field.description or ""
+        if isinstance(value, Segments | Table):
+            text = schedule_text(value)
+            comment = ("[[t_start s, t_end s, m/s^2], ...] or a CSV path"
+                       if isinstance(value, Segments) else "CSV of time [s], acceleration [m/s^2]")
+        elif isinstance(value, BaseModel):
+            nested.append((f"{name}.{field_name}", value))
+            continue
+        elif isinstance(value, str | tuple | list):
+            text = json.dumps(value)
+        else:
+            text = repr(value)
+        lines.append(f"{field_name} = {text}" + (f"  # {comment}" if comment else ""))
+    lines.append("")
+    for sub, value in nested:
+        _table(lines, sub, value)

@@ -33,6 +33,7 @@ class Status(IntEnum):
     NON_FINITE = -2
     SLACK = -3
     NO_OPERATING_POINT = -4
+    CONTROLLER_FAILED = -5
 
 
 #: CSV column of each output, with its unit in the name.
@@ -45,6 +46,7 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
     "speed": ("speed_m_s", 1.0),
     "aircraft_acceleration": ("aircraft_acceleration_m_s2", 1.0),
     "reel_acceleration": ("reel_acceleration_m_s2", 1.0),
+    "reel_rate": ("reel_rate_m_s", 1.0),
     "tip_behind_rate": ("tip_behind_rate_m_s", 1.0),
     "tip_below_rate": ("tip_below_rate_m_s", 1.0),
     "p1": ("p1", 1.0),

@@ -12,6 +12,7 @@ stops on them exactly.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -141,6 +142,12 @@ class MultiLinkSystem:
                                 SOLVER_MESSAGES.get(status, "unknown status"),
                                 nfev, steps, rejected, h_next, reached)
 
+    def driven(self, profile: InputProfile) -> MultiLinkSystem:
+        """The same cable and mesh with its inputs from ``profile`` (closed loop)."""
+        twin = copy.copy(self)
+        object.__setattr__(twin, "profile", profile)
+        return twin
+
     def banded(self) -> tuple[int, int]:
         return ml.LOWER_BANDWIDTH, ml.UPPER_BANDWIDTH
 
@@ -229,9 +236,10 @@ class MultiLinkSystem:
             targets = np.vstack([(1.0 - fraction) * reel_accel * chord + fraction * before[2:4],
                                  before.reshape(-1, 4)[:, 2:]])
             system = MultiLinkSystem(self.case, np.concatenate([[nominal], self._lengths[1:]]))
+            system = system.driven(self.profile)
             return system, _settle(system, t, np.concatenate([new_node, y]), targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
-            system = MultiLinkSystem(self.case, self._lengths[2:].copy())
+            system = MultiLinkSystem(self.case, self._lengths[2:].copy()).driven(self.profile)
             return system, _settle(system, t, y[4:].copy(), before.reshape(-1, 4)[1:, 2:])
         return self, y
 

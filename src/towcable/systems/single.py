@@ -8,6 +8,7 @@ model at the initial speed.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -281,6 +282,17 @@ class SingleLinkSystem:
             "reel_acceleration": u2,
             "p1": p1,
         }
+
+    def driven(self, profile: InputProfile) -> SingleLinkSystem:
+        """The same model with its inputs from ``profile`` (closed loop: one sample's
+        inputs); its length must follow the reel, not a prescribed law."""
+        if self.length_law is not None:
+            raise ValueError(f"the {self.name} model prescribes its cable length; a "
+                             "controller cannot drive it")
+        twin = copy.copy(self)
+        object.__setattr__(twin, "profile", profile)
+        twin.__dict__.pop("_compiled", None)
+        return twin
 
     def next_rebuild(self, t: float) -> float:
         return math.inf

@@ -1,0 +1,174 @@
+"""Any model flown under a sampled controller: zero-order hold, saturations, exact cuts.
+
+A :class:`Controller` is anything callable with a :class:`Measurement` that returns
+``(u1, u2)``, the aircraft and reel accelerations [m/s^2].  :func:`simulate_closed_loop`
+calls it every ``sample_time`` seconds, applies :class:`Limits` as saturations, holds the
+result until the next sample and integrates the model over the interval with its own
+compiled integrator, cut at every sample (no step straddles one) and at every re-mesh of
+the multi-link cable.  The inputs over an interval are exact polynomials (constant
+accelerations), exactly as for a scheduled maneuver.
+
+The measurement is what a real system offers: time, the tip behind and below the aircraft
+and their rates, the deployed cable length and reel speed, the airspeed.  For a simple
+model with ``p2`` (the improved model) the deployed length is ``l / (1 + p2)``.
+
+A controller that raises or returns a non-finite command ends the run as a failed
+:class:`~towcable.result.Result` naming the cause; so does the integrator giving up or a
+slack cable.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.control.settings import Limits
+from towcable.maneuver import InputProfile
+from towcable.piecewise import Piecewise
+from towcable.result import Result, Status
+from towcable.simulate import SimulationOptions, _assemble
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the controller sees at a sample [s, m, m/s]."""
+
+    t: float
+    tip_behind: float
+    tip_below: float
+    tip_behind_rate: float
+    tip_below_rate: float
+    cable_length: float
+    reel_rate: float
+    speed: float
+
+
+class Controller(Protocol):
+    """A sampled controller: measurement in, ``(aircraft_acceleration, reel_acceleration)``
+    out [m/s^2]."""
+
+    def __call__(self, measurement: Measurement) -> tuple[float, float]: ...
+
+
+def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rate: float,
+                     u1: float, u2: float) -> InputProfile:
+    """Constant accelerations held over ``[t0, t1]``, with their exact integrals."""
+    x = np.array([t0, t1])
+    return InputProfile(
+        duration=t1,
+        aircraft_acceleration=Piecewise(np.array([[u1]]), x),
+        speed=Piecewise(np.array([[u1], [speed]]), x),
+        reel_acceleration=Piecewise(np.array([[u2]]), x),
+        reel_rate=Piecewise(np.array([[u2], [reel_rate]]), x),
+        length=Piecewise(np.array([[0.5 * u2], [reel_rate], [length]]), x),
+    )
+
+
+def _measure(t: float, outputs: dict[str, FloatArray], speed: float, length: float,
+             reel_rate: float) -> Measurement:
+    def last(name: str) -> float:
+        return float(outputs[name][-1])
+
+    return Measurement(t, last("tip_behind"), last("tip_below"), last("tip_behind_rate"),
+                       last("tip_below_rate"), length, reel_rate, speed)
+
+
+def _record(outputs: dict[str, FloatArray], u1: float, u2: float, reel_rate: float
+            ) -> dict[str, FloatArray]:
+    sample = {key: np.array(values[-1:], dtype=float) for key, values in outputs.items()}
+    sample["aircraft_acceleration"] = np.array([u1])
+    sample["reel_acceleration"] = np.array([u2])
+    sample["reel_rate"] = np.array([reel_rate])
+    return sample
+
+
+def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any],
+                         duration: float, sample_time: float = 0.1,
+                         limits: Limits | None = None,
+                         options: SimulationOptions | None = None) -> Result:
+    """Fly ``system`` (a single-link or multi-link system) under ``controller``.
+
+    Starts from the system's equilibrium; every ``sample_time`` [s] the controller gets a
+    :class:`Measurement` and its saturated command is held until the next sample.  The
+    result's samples are the sample instants; ``aircraft_acceleration`` and
+    ``reel_acceleration`` are the commands applied.
+    """
+    if not (sample_time > 0 and math.isfinite(sample_time)):
+        raise ValueError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"duration = {duration}: must be a finite number > 0 [s]")
+    opts = options or SimulationOptions()
+    lim = limits or Limits()
+    started = time.perf_counter()
+    y = system.initial_state()
+    base = system.profile
+    speed, length, reel_rate = float(base.speed(0.0)), float(base.length(0.0)), 0.0
+    current = system.driven(interval_profile(0.0, sample_time, speed, length, 0.0, 0.0, 0.0))
+    times: list[FloatArray] = []
+    chunks: list[dict[str, FloatArray]] = []
+    counters = {"nfev": 0}
+    h_next = 1e-2
+    steps = max(1, round(duration / sample_time))
+    max_step = opts.max_step if opts.max_step is not None else system.max_step()
+
+    def finish(status: Status, message: str) -> Result:
+        if not times:
+            return Result.failure(system.name, status, message)
+        return _assemble(system.name, times, chunks, [], status, message, counters["nfev"],
+                         time.perf_counter() - started, y)
+
+    outputs = current.outputs(np.array([0.0]), y[:, None])
+    for k in range(steps):
+        t0, t1 = k * sample_time, min((k + 1) * sample_time, duration)
+        measurement = _measure(t0, outputs, speed, length, reel_rate)
+        try:
+            command = controller(measurement)
+            u1, u2 = (float(command[0]), float(command[1]))
+        except Exception as exc:  # a user's controller: report, never crash the run
+            return finish(Status.CONTROLLER_FAILED,
+                          f"the controller raised {type(exc).__name__} at t = {t0:.4g} s: "
+                          f"{exc}".splitlines()[0])
+        if not (math.isfinite(u1) and math.isfinite(u2)):
+            return finish(Status.CONTROLLER_FAILED,
+                          f"the controller returned ({u1}, {u2}) at t = {t0:.4g} s; "
+                          "commands must be finite")
+        u1, u2 = lim.saturate(u1, u2, speed, reel_rate, t1 - t0)
+        times.append(np.array([t0]))
+        chunks.append(_record(outputs, u1, u2, reel_rate))
+        profile = interval_profile(t0, t1, speed, length, reel_rate, u1, u2)
+        current = current.driven(profile)
+        t = t0
+        while t < t1 - 1e-12:
+            cut = min(t1, current.next_rebuild(t))
+            piece = current.integrate_compiled(t, cut, y, np.array([cut]), opts.rtol,
+                                               opts.atol, max_step, h_next)
+            counters["nfev"] += piece.nfev
+            h_next = piece.h_next
+            if not piece.success:
+                return finish(Status.INTEGRATOR_FAILED, f"integrator failed at t = "
+                              f"{piece.t_reached:.6g} s: {piece.message}")
+            y = piece.y_end
+            if not np.all(np.isfinite(y)):
+                return finish(Status.NON_FINITE, f"the state became non-finite before "
+                              f"t = {cut:.6g} s")
+            t = cut
+            if cut < t1 - 1e-12:
+                current, y = current.rebuild(cut, y)
+        speed = float(profile.speed(t1))
+        length = float(profile.length(t1))
+        reel_rate = float(profile.reel_rate(t1))
+        outputs = current.outputs(np.array([t1]), y[:, None])
+        problem = current.check(np.array([t1]), outputs)
+        if problem:
+            return finish(Status.SLACK, problem)
+    times.append(np.array([min(steps * sample_time, duration)]))
+    chunks.append(_record(outputs, 0.0, 0.0, reel_rate))
+    return finish(Status.SUCCESS, "The closed-loop run reached its end.")
