@@ -402,6 +402,46 @@ def modes(
         out.print(table)
 
 
+@app.command()
+def control(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output/control"),
+) -> None:
+    """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
+    the multi-link model: closed_loop.csv, PNGs, summary.json."""
+    with _guard():
+        from towcable.control import files
+        from towcable.control.lqr import run_study
+
+        case = _case(case_file)
+        with err.status("designing and flying the LQR..."):
+            study = run_study(case)
+        failed = [f"{name} {kind}: {r.message}" for name, runs in study.runs.items()
+                  for kind, r in runs.items() if not r.success]
+        if failed:
+            raise RunFailed("closed-loop run failed: " + "; ".join(failed)
+                            + " (nothing was written)")
+        files.write_control_study(study, out_dir)
+        summary = study.summary()["designs"]
+        table = Table(title=f"tip_below step {case.control.tip_below_step:g} m at "
+                            f"{case.control.step_time:g} s: prediction against truth")
+        for name in ("design", "flown on", "final error [m]", "overshoot [m]",
+                     "settling [s]", "top tension [N]"):
+            table.add_column(escape(name), justify="right")
+        for name, block in summary.items():
+            for kind in ("predicted", "truth"):
+                m = block[kind]
+                settle = "-" if m["settling_time_s"] is None else f"{m['settling_time_s']:.1f}"
+                tension = (f"{m['min_top_tension_N']:.0f}..{m['max_top_tension_N']:.0f}"
+                           if "max_top_tension_N" in m else "-")
+                table.add_row(name, "itself" if kind == "predicted" else "multi-link",
+                              f"{m['final_error_m']:.2f}", f"{m['max_overshoot_m']:.1f}",
+                              settle, tension)
+        out.print(table)
+        out.print(f"wrote closed_loop.csv, summary.json and figures to {out_dir}")
+
+
 def main() -> None:
     """Console-script entry point."""
     try:

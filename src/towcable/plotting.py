@@ -113,6 +113,38 @@ def mode_shapes(static_behind: ArrayLike, static_below: ArrayLike,
     return fig
 
 
+def closed_loop(t_ref: ArrayLike, reference: ArrayLike,
+                runs: Sequence[tuple[str, Result]], quantity: str, ylabel: str,
+                step_time: float | None = None) -> Figure:
+    """One closed-loop quantity over time for several (label, run) pairs; for
+    ``tip_below``, the change from each run's start beside the commanded step; the step
+    time marked."""
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
+    styles = ["-", "--", "-.", ":"]
+    colours = ["#0072B2", "#0072B2", "#D55E00", "#D55E00"]  # colour-blind safe pairs
+    import numpy as np
+
+    relative = quantity == "tip_below"  # each run from its own steady tow
+    if relative:
+        ref = np.asarray(reference)
+        ax.plot(t_ref, ref - ref[0], color="black", linewidth=1, label="command")
+    for k, (label, run) in enumerate(runs):
+        if quantity in run.outputs:
+            values = run[quantity] - (run[quantity][0] if relative else 0.0)
+            ax.plot(run.t, values, linestyle=styles[k % 4], color=colours[k % 4],
+                    label=label)
+    if step_time is not None:
+        ax.axvline(step_time, color="grey", linewidth=0.8, linestyle=":")
+    if quantity == "tip_below":
+        ax.invert_yaxis()
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return fig
+
+
 def save(fig: Figure, path: object) -> None:
     """Write a figure as PNG."""
     fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]

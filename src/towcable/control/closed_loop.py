@@ -147,7 +147,8 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         current = current.driven(profile)
         t = t0
         while t < t1 - 1e-12:
-            cut = min(t1, current.next_rebuild(t))
+            due = current.next_rebuild(t)
+            cut = min(t1, due)
             piece = current.integrate_compiled(t, cut, y, np.array([cut]), opts.rtol,
                                                opts.atol, max_step, h_next)
             counters["nfev"] += piece.nfev
@@ -160,7 +161,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
                 return finish(Status.NON_FINITE, f"the state became non-finite before "
                               f"t = {cut:.6g} s")
             t = cut
-            if cut < t1 - 1e-12:
+            if due <= t1 + 1e-12:  # a re-mesh falls here (possibly on the sample itself)
                 current, y = current.rebuild(cut, y)
         speed = float(profile.speed(t1))
         length = float(profile.length(t1))

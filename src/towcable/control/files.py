@@ -1,0 +1,50 @@
+"""Files of ``towcable control``: closed_loop.csv, summary.json and figures (nothing here
+simulates)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from towcable import plotting
+from towcable.control.lqr import ControlStudy
+from towcable.result import Writer, json_text, table_csv, write_outputs
+
+
+def closed_loop_csv(study: ControlStudy) -> str:
+    """Every run on its own time grid (all share the sample instants)."""
+    first = study.runs["improved"]["truth"]
+    columns = [("t_s", first.t), ("reference_tip_below_m", study.references["improved"]["truth"])]
+    for name, runs in study.runs.items():
+        for kind, run in runs.items():
+            prefix = f"{name}_design_{kind}"
+            columns += [(f"{prefix}_tip_below_m", run.tip_below),
+                        (f"{prefix}_tip_behind_m", run.tip_behind),
+                        (f"{prefix}_reel_rate_m_s", run["reel_rate"]),
+                        (f"{prefix}_reel_acceleration_m_s2", run["reel_acceleration"]),
+                        (f"{prefix}_aircraft_acceleration_m_s2", run["aircraft_acceleration"])]
+            if "top_tension" in run.outputs:
+                columns.append((f"{prefix}_top_tension_N", run["top_tension"]))
+    return table_csv(columns)
+
+
+def write_control_study(study: ControlStudy, out_dir: str | Path) -> list[Path]:
+    """Write the study whole or not at all."""
+    runs = [(f"{name} design, {'predicted' if kind == 'predicted' else 'multi-link truth'}",
+             run) for name, pair in study.runs.items() for kind, run in pair.items()]
+    truth = study.runs["improved"]["truth"]
+    reference = study.references["improved"]["truth"]
+    step = study.case.control.step_time
+
+    def figure(quantity: str, label: str, chosen: list[tuple[str, object]]) -> Writer:
+        return lambda path: plotting.save(plotting.closed_loop(
+            truth.t, reference, chosen, quantity, label, step), path)  # type: ignore[arg-type]
+
+    truths = [r for r in runs if "truth" in r[0]]
+    files: dict[str, str | bytes | Writer] = {
+        "closed_loop.csv": closed_loop_csv(study),
+        "summary.json": json_text(study.summary()),
+        "tip_height.png": figure("tip_below", "change of tip below aircraft [m]", runs),
+        "reel_rate.png": figure("reel_rate", "reel speed [m/s]", runs),
+        "tension.png": figure("top_tension", "top tension (multi-link) [N]", truths),
+    }
+    return write_outputs(out_dir, files)

@@ -1,0 +1,242 @@
+"""A tip-height LQR designed on a simple model and flown on the multi-link "truth".
+
+Design (:func:`design`): the design model (``improved`` or ``single``, optionally the
+calibrated one) is linearised at the case's steady tow; the states the chosen inputs
+cannot move are dropped (with the reel alone, the speed); an integrator of the
+tip_below error is appended; the plant is discretised with a zero-order hold at the
+sample time, the integrator by the rectangle rule; and the gain comes from python-control's
+``dlqr`` with Bryson-style weights: ``Q = C_y^T C_y / e^2`` on the tip error, ``1 / s^2`` on
+the error integral, ``1 / r_max^2`` on the reel rate and ``1 / u_max^2`` on each input
+(``e`` = ``error_scale``, ``s`` = ``integral_scale``, limits from ``[control.limits]``).
+
+The controller (:class:`TipHeightLQR`) works in deviations from the steady tow it starts
+in: its state estimate comes from the measurement (chord angle and rate from the tip,
+the model's length ``(1 + p2) L`` from the deployed length), and its set point moves by
+the design model's linear steady state for the commanded step, so the same controller
+can fly any model, its own (the prediction) or the multi-link one (the truth).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+from towcable.control.closed_loop import Measurement, simulate_closed_loop
+from towcable.control.linearize import LinearModel, linearize
+from towcable.control.settings import Limits
+from towcable.result import Result
+
+if TYPE_CHECKING:
+    from towcable.calibration import Calibration
+
+FloatArray = NDArray[np.float64]
+SETTLE_BAND = 2.0  # m
+
+
+class DesignError(ValueError):
+    """An LQR design that cannot be used (not stabilisable, unstable loop)."""
+
+
+@dataclass(frozen=True)
+class Design:
+    """A discrete LQR with integral action on the tip_below error."""
+
+    model: str
+    linear: LinearModel
+    keep: tuple[int, ...]  # indices of the linear model's states kept
+    inputs: tuple[int, ...]  # indices of the inputs used
+    gain: FloatArray  # (n_inputs, n_kept + 1)
+    sample_time: float
+    set_point_shift: FloatArray  # state change per metre of tip_below step
+    length_scale: float  # 1 + p2 of the design model
+    closed_loop_poles: NDArray[np.complex128]
+
+    def gains(self) -> dict[str, Any]:
+        names = [self.linear.states[i] for i in self.keep] + ["tip_below_error_integral"]
+        return {self.linear.inputs[j]: dict(zip(names, map(float, self.gain[r]), strict=True))
+                for r, j in enumerate(self.inputs)}
+
+
+def design(case: Case, model: str | None = None,
+           calibration: Calibration | None = None) -> Design:
+    """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``)."""
+    import control
+
+    settings = case.control
+    name = model or settings.design_model
+    lm = linearize(case, name, calibration=calibration)
+    used = tuple(sorted(lm.inputs.index(i) for i in settings.inputs))
+    keep = tuple(i for i, s in enumerate(lm.states)
+                 if not (s == "speed" and lm.inputs.index("aircraft_acceleration") not in used))
+    a = lm.A[np.ix_(keep, keep)]
+    b = lm.B[np.ix_(keep, used)]
+    c_y = lm.C[1, list(keep)]
+    ts = settings.sample_time
+    plant = control.sample_system(control.ss(a, b, c_y[None, :], np.zeros((1, len(used)))),
+                                  ts, method="zoh")
+    n = len(keep)
+    ad = np.block([[np.asarray(plant.A), np.zeros((n, 1))], [ts * c_y[None, :], np.eye(1)]])
+    bd = np.vstack([np.asarray(plant.B), np.zeros((1, len(used)))])
+    lim = settings.limits
+    q = np.zeros((n + 1, n + 1))
+    q[:n, :n] = np.outer(c_y, c_y) / settings.error_scale**2
+    q[n, n] = 1.0 / settings.integral_scale**2
+    for i, k in enumerate(keep):
+        if lm.states[k] in ("model_length_rate", "reel_rate"):
+            q[i, i] += 1.0 / lim.reel_rate**2
+        if lm.states[k] == "speed":
+            q[i, i] += 1.0 / 2.0**2  # hold the tow speed to a couple of m/s
+    r = np.diag([1.0 / (lim.aircraft_acceleration if j == 0 else lim.reel_acceleration) ** 2
+                 for j in used])
+    try:
+        gain, _, poles = control.dlqr(ad, bd, q, r)
+    except Exception as exc:  # python-control: not stabilisable / no Riccati solution
+        raise DesignError(f"LQR design on {name} failed: {exc}".splitlines()[0]) from None
+    poles = np.asarray(poles, dtype=complex)
+    if not np.all(np.abs(poles) < 1.0):
+        raise DesignError(f"LQR design on {name} is unstable: closed-loop pole at "
+                          f"|z| = {np.abs(poles).max():.4g}")
+    shift = _set_point_shift(a, c_y, [lm.states[k] for k in keep])
+    scale = lm.operating_point.state[3] / case.cable.length if name != "multi" else 1.0
+    if calibration is not None:
+        scale = 1.0  # the scheduled model's length state is the deployed length
+    return Design(lm.model, lm, keep, used, np.asarray(gain), ts, shift, scale, poles)
+
+
+def _set_point_shift(a: FloatArray, c_y: FloatArray, names: list[str]) -> FloatArray:
+    """The design model's steady state per metre of tip_below: ``A x = 0``, ``C_y x = 1``,
+    speed unchanged."""
+    rows = [a, c_y[None, :]]
+    rhs = [np.zeros(a.shape[0]), np.ones(1)]
+    if "speed" in names:
+        e = np.zeros(len(names))
+        e[names.index("speed")] = 1.0
+        rows.append(e[None, :])
+        rhs.append(np.zeros(1))
+    solution, *_ = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)
+    return solution
+
+
+@dataclass
+class TipHeightLQR:
+    """The controller of a :class:`Design`: call it with a :class:`Measurement`."""
+
+    design: Design
+    step: float  # [m]
+    step_time: float  # [s]
+    limits: Limits = field(default_factory=Limits)
+    _start: FloatArray | None = field(default=None, init=False)
+    _start_below: float = field(default=0.0, init=False)
+    _integral: float = field(default=0.0, init=False)
+
+    def estimate(self, m: Measurement) -> FloatArray:
+        """The design model's state from a measurement."""
+        behind, below = m.tip_behind, m.tip_below
+        r2 = behind**2 + below**2
+        theta = math.atan2(behind, below)
+        theta_rate = (m.tip_behind_rate * below - behind * m.tip_below_rate) / r2
+        s = self.design.length_scale
+        values = {"speed": m.speed, "theta": theta, "theta_rate": theta_rate,
+                  "model_length": s * m.cable_length, "model_length_rate": s * m.reel_rate,
+                  "cable_length": m.cable_length, "reel_rate": m.reel_rate,
+                  "lagged_speed": m.speed}
+        states = self.design.linear.states
+        return np.array([values[states[k]] for k in self.design.keep])
+
+    def reference(self, t: float) -> float:
+        """The commanded tip_below at ``t`` [m] (after the first call)."""
+        return self._start_below + (self.step if t >= self.step_time else 0.0)
+
+    def __call__(self, m: Measurement) -> tuple[float, float]:
+        x = self.estimate(m)
+        if self._start is None:
+            self._start, self._start_below = x, m.tip_below
+        target = self.step if m.t >= self.step_time else 0.0
+        dx = x - self._start - target * self.design.set_point_shift
+        command = -self.design.gain @ np.append(dx, self._integral)
+        u = [0.0, 0.0]
+        for r, j in enumerate(self.design.inputs):
+            u[j] = float(command[r])
+        # Anti-windup by conditional integration: the error is integrated only while the
+        # command the loop will apply is the command the LQR asked for.
+        applied = self.limits.saturate(u[0], u[1], m.speed, m.reel_rate,
+                                       self.design.sample_time)
+        if np.allclose(applied, u, rtol=1e-9, atol=1e-12):
+            self._integral += self.design.sample_time * (m.tip_below - self.reference(m.t))
+        return u[0], u[1]
+
+
+def metrics(result: Result, reference: FloatArray, step: float, step_time: float,
+            truth: bool) -> dict[str, Any]:
+    """Final error, overshoot past the target, settling time (|error| < 2 m from then on),
+    and for the truth the top tension range."""
+    error = result.tip_below - reference
+    after = result.t >= step_time
+    beyond = np.sign(step) * error[after] if step else np.abs(error[after])
+    outside = np.flatnonzero(np.abs(error) >= SETTLE_BAND)
+    settled: float | None
+    if outside.size == 0:
+        settled = 0.0
+    elif outside[-1] == error.size - 1:
+        settled = None  # still outside the band at the end
+    else:
+        settled = float(result.t[outside[-1] + 1] - step_time)
+    out: dict[str, Any] = {
+        "success": result.success, "message": result.message,
+        "final_error_m": float(abs(error[-1])),
+        "max_overshoot_m": float(max(0.0, beyond.max(initial=0.0))),
+        "settling_time_s": settled,
+        "max_reel_rate_m_s": float(np.max(np.abs(result["reel_rate"]))),
+    }
+    if truth and "top_tension" in result.outputs:
+        out["max_top_tension_N"] = float(np.max(result["top_tension"]))
+        out["min_top_tension_N"] = float(np.min(result["top_tension"]))
+    return out
+
+
+@dataclass(frozen=True)
+class ControlStudy:
+    """Each design flown on its own model (prediction) and on the multi-link model."""
+
+    case: Case
+    designs: dict[str, Design]
+    runs: dict[str, dict[str, Result]]  # design -> "predicted" / "truth" -> result
+    references: dict[str, dict[str, FloatArray]]
+
+    def summary(self) -> dict[str, Any]:
+        c = self.case.control
+        out: dict[str, Any] = {"task": c.model_dump(mode="json"), "designs": {}}
+        for name, design_ in self.designs.items():
+            block: dict[str, Any] = {"gains": design_.gains(),
+                                     "closed_loop_poles_abs_max": float(
+                                         np.abs(design_.closed_loop_poles).max())}
+            for kind in ("predicted", "truth"):
+                block[kind] = metrics(self.runs[name][kind], self.references[name][kind],
+                                      c.tip_below_step, c.step_time, kind == "truth")
+            out["designs"][name] = block
+        return out
+
+
+def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
+    """Design on ``improved`` and on ``single``; fly each on itself and on the truth."""
+    from towcable.api import make_system
+
+    c = case.control
+    designs, runs, references = {}, {}, {}
+    for name in ("improved", "single"):
+        design_ = design(case, name, calibration if name == "improved" else None)
+        designs[name] = design_
+        runs[name], references[name] = {}, {}
+        own = make_system(case, name, calibration=calibration if name == "improved" else None)
+        for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
+            controller = TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
+            result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
+                                          c.limits)
+            runs[name][kind] = result
+            references[name][kind] = np.array([controller.reference(t) for t in result.t])
+    return ControlStudy(case, designs, runs, references)
