@@ -34,8 +34,10 @@ def test_kernels_import_only_kernels(path):
     assert all(m.startswith("towcable.models") for m in ours), ours
 
 
-@pytest.mark.parametrize("path", _modules() + _modules("models") + _modules("systems"),
-                         ids=lambda p: p.name)
+ALL = _modules() + _modules("models") + _modules("systems") + _modules("control")
+
+
+@pytest.mark.parametrize("path", ALL, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_nothing_imports_the_cli_and_only_the_cli_imports_typer(path):
     imports = _imports(path)
     if path.name != "cli.py":
@@ -43,12 +45,22 @@ def test_nothing_imports_the_cli_and_only_the_cli_imports_typer(path):
         assert "typer" not in imports and not any(m.startswith("rich") for m in imports)
 
 
+@pytest.mark.parametrize("path", _modules("control"), ids=lambda p: p.name)
+def test_control_sits_above_the_models(path):
+    """control/ builds on systems, simulation and matching; nothing below imports it
+    except the case's settings (plain validated data)."""
+    for below in _modules("models") + _modules("systems"):
+        assert not any(m.startswith("towcable.control") for m in _imports(below)), below
+    assert "towcable.cli" not in _imports(path)
+
+
 def test_plotting_never_simulates():
-    imports = _imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
+    imports = (_imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
+               | _imports(PACKAGE / "control" / "files.py"))
     assert not imports & {"towcable.simulate", "towcable.systems", "towcable.api",
                           "scipy.integrate"}
 
 
 def test_modules_stay_small():
-    for path in _modules() + _modules("models") + _modules("systems"):
+    for path in ALL:
         assert len(path.read_text().splitlines()) < 600, path

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from towcable import plotting
 from towcable.control.lqr import ControlStudy
-from towcable.result import Writer, json_text, table_csv, write_outputs
+from towcable.result import Result, Writer, json_text, table_csv, write_outputs
 
 
 def closed_loop_csv(study: ControlStudy) -> str:
@@ -35,9 +35,9 @@ def write_control_study(study: ControlStudy, out_dir: str | Path) -> list[Path]:
     reference = study.references["improved"]["truth"]
     step = study.case.control.step_time
 
-    def figure(quantity: str, label: str, chosen: list[tuple[str, object]]) -> Writer:
+    def figure(quantity: str, label: str, chosen: list[tuple[str, Result]]) -> Writer:
         return lambda path: plotting.save(plotting.closed_loop(
-            truth.t, reference, chosen, quantity, label, step), path)  # type: ignore[arg-type]
+            truth.t, reference, chosen, quantity, label, step), path)
 
     truths = [r for r in runs if "truth" in r[0]]
     files: dict[str, str | bytes | Writer] = {

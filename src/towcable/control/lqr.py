@@ -227,7 +227,9 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
     from towcable.api import make_system
 
     c = case.control
-    designs, runs, references = {}, {}, {}
+    designs: dict[str, Design] = {}
+    runs: dict[str, dict[str, Result]] = {}
+    references: dict[str, dict[str, FloatArray]] = {}
     for name in ("improved", "single"):
         design_ = design(case, name, calibration if name == "improved" else None)
         designs[name] = design_

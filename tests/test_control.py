@@ -1,0 +1,145 @@
+"""Closed loop and the LQR task: a known answer (the linear loop in python-control),
+saturations at every sample, failures reported, the command's files."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import towcable as tc
+from towcable.control.closed_loop import Limits, simulate_closed_loop
+from towcable.control.lqr import DesignError, TipHeightLQR, design, run_study
+
+from .conftest import case_with
+
+STEADY = {"aircraft_acceleration": []}
+
+
+def _linear_loop(d, step, step_time, times):
+    """The same sampled loop on the design's discretised linear model, in python-control."""
+    import control
+
+    ts, k = d.sample_time, d.gain
+    lm = d.linear
+    keep, used = list(d.keep), list(d.inputs)
+    a, b = lm.A[np.ix_(keep, keep)], lm.B[np.ix_(keep, used)]
+    c_y = lm.C[1, keep]
+    plant = control.sample_system(control.ss(a, b, c_y[None, :], 0), ts, method="zoh")
+    n = len(keep)
+    ad = np.block([[np.asarray(plant.A), np.zeros((n, 1))], [ts * c_y[None, :], np.eye(1)]])
+    bd = np.vstack([np.asarray(plant.B), np.zeros((1, len(used)))])
+    kx = k[:, :n]
+    b_ref = np.vstack([np.asarray(plant.B) @ kx @ d.set_point_shift[:, None], [[-ts]]])
+    loop = control.ss(ad - bd @ k, b_ref, np.append(c_y, 0.0)[None, :], 0, ts)
+    reference = np.where(times >= step_time, step, 0.0)
+    return np.asarray(control.forced_response(loop, times, reference).outputs).ravel()
+
+
+@pytest.mark.parametrize("model", ["single", "improved"])
+def test_small_step_follows_python_controls_linear_loop(model):
+    errors = []
+    for step in (-0.5, -1.0):
+        case = case_with(maneuver=STEADY, control={"tip_below_step": step, "duration": 80.0})
+        d = design(case, model)
+        controller = TipHeightLQR(d, step, case.control.step_time, case.control.limits)
+        run = simulate_closed_loop(tc.make_system(case, model), controller, 80.0, 0.1)
+        assert run.success, run.message
+        linear = _linear_loop(d, step, case.control.step_time, run.t)
+        deviation = run.tip_below - run.tip_below[0]
+        assert np.max(np.abs(deviation)) == pytest.approx(abs(step), rel=0.5)
+        errors.append(np.max(np.abs(deviation - linear)))
+    assert errors[0] < 1e-2 * 0.5  # O(step^2) against a 0.5 m response
+    assert 3.0 < errors[1] / errors[0] < 5.0  # quadratic in the step size
+
+
+def test_saturations_hold_at_every_sample():
+    case = case_with(maneuver=STEADY, cable={"elements": 6}, control={
+        "tip_below_step": -200.0, "duration": 90.0,
+        "inputs": ["reel_acceleration", "aircraft_acceleration"],
+        "limits": {"reel_acceleration": 0.3, "reel_rate": 6.0, "aircraft_acceleration": 0.2,
+                   "speed": [40.0, 50.0]}})
+    lim = case.control.limits
+    d = design(case, "improved")
+    for model in ("improved", "multi"):
+        controller = TipHeightLQR(d, -200.0, 10.0, lim)
+        run = simulate_closed_loop(tc.make_system(case, model), controller, 90.0, 0.1, lim)
+        assert run.success, run.message
+        assert np.max(np.abs(run["reel_acceleration"])) <= lim.reel_acceleration + 1e-12
+        assert np.max(np.abs(run["aircraft_acceleration"])) <= lim.aircraft_acceleration + 1e-12
+        assert np.max(np.abs(run["reel_rate"])) <= lim.reel_rate + 1e-9
+        assert run["speed"].min() >= 40.0 - 1e-9 and run["speed"].max() <= 50.0 + 1e-9
+        assert np.max(np.abs(run["reel_rate"])) > 0.9 * lim.reel_rate  # the limit was hit
+
+
+def test_a_users_controller_and_its_failures():
+    case = case_with(maneuver=STEADY)
+
+    def proportional(m):  # reel in when the tip is low, a user's own law
+        return 0.0, float(np.clip(-0.01 * (m.tip_below - 1000.0) - 0.2 * m.reel_rate,
+                                  -0.5, 0.5))
+
+    run = simulate_closed_loop(tc.make_system(case, "multi"), proportional, 60.0, 0.2)
+    assert run.success and abs(run.tip_below[-1] - 1000.0) < abs(run.tip_below[0] - 1000.0)
+    run = simulate_closed_loop(tc.make_system(case, "single"),
+                               lambda m: (0.0, float("nan")), 10.0)
+    assert not run.success and run.status == tc.Status.CONTROLLER_FAILED
+    assert "nan" in run.message
+
+    def broken(m):
+        if m.t >= 2.0:
+            raise KeyError("sensor")
+        return 0.0, 0.0
+
+    run = simulate_closed_loop(tc.make_system(case, "multi"), broken, 10.0)
+    assert not run.success and "KeyError" in run.message and "t = 2" in run.message
+    with pytest.raises(ValueError, match="sample_time"):
+        simulate_closed_loop(tc.make_system(case, "single"), broken, 10.0, sample_time=0.0)
+    with pytest.raises(tc.CaseFileError, match="step_time"):
+        case_with(control={"step_time": 500.0})
+    with pytest.raises(tc.CaseFileError, match=r"control\.limits\.reel_rate"):
+        case_with(control={"limits": {"reel_rate": -1.0}})
+
+
+def test_a_design_that_cannot_stabilise_is_refused():
+    """No reel and no air: the length cannot be moved and nothing damps it."""
+    case = case_with(environment={"air_density": 0.0}, maneuver=STEADY,
+                     control={"inputs": ["aircraft_acceleration"], "design_model": "single"})
+    with pytest.raises(DesignError, match="single"):
+        design(case)
+    assert Limits().saturate(5.0, -5.0, 45.0, 9.99, 0.1) == (1.0, -0.5)
+
+
+def test_control_command_writes_the_study(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    path = tmp_path / "case.toml"
+    path.write_text("[control]\nduration = 60.0\n[cable]\nelements = 6\n")
+    out = tmp_path / "ctl"
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.stderr
+    assert {p.name for p in out.iterdir()} == {"closed_loop.csv", "summary.json",
+                                               "tip_height.png", "reel_rate.png",
+                                               "tension.png"}
+    summary = json.loads((out / "summary.json").read_text())
+    for name in ("improved", "single"):
+        block = summary["designs"][name]
+        assert {"gains", "predicted", "truth"} <= set(block)
+        for kind in ("predicted", "truth"):
+            assert {"final_error_m", "max_overshoot_m", "settling_time_s"} <= set(block[kind])
+        assert {"max_top_tension_N", "min_top_tension_N"} <= set(block["truth"])
+
+
+@pytest.mark.slow
+def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
+    """The case study of docs/control.md: the improved model's prediction of the settling
+    time is within 20 % of its truth; the unadjusted model's is off by more than 2x."""
+    summary = run_study(tc.builtin_case()).summary()["designs"]
+    imp, single = summary["improved"], summary["single"]
+    assert imp["truth"]["final_error_m"] < 0.5 and imp["truth"]["min_top_tension_N"] > 1000
+    ratio = imp["truth"]["settling_time_s"] / imp["predicted"]["settling_time_s"]
+    assert 0.8 < ratio < 1.2
+    assert single["truth"]["settling_time_s"] > 2 * single["predicted"]["settling_time_s"]
