@@ -143,3 +143,45 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
     ratio = imp["truth"]["settling_time_s"] / imp["predicted"]["settling_time_s"]
     assert 0.8 < ratio < 1.2
     assert single["truth"]["settling_time_s"] > 2 * single["predicted"]["settling_time_s"]
+
+
+def test_scheduled_model_flies_in_closed_loop_as_it_runs_open_loop():
+    """The calibrated model's vector field, driven by a replay of a schedule, follows the
+    scheduled SingleLinkSystem through the same schedule."""
+    from towcable import calibration as cb
+    from towcable.control.state_space import scheduled_state_space
+
+    case = case_with(maneuver={"duration": 60.0, "aircraft_acceleration": [[5.0, 15.0, 0.3]]})
+    cal = cb.calibrate(tc.builtin_case(), training_lengths=(1000.0, 2000.0),
+                       maneuvers={"step": cb.TRAINING_MANEUVERS["step +10 m/s"]})
+    scheduled = tc.run(case, "improved", calibration=cal,
+                       options=tc.SimulationOptions(output_interval=0.5))
+    replay = case.profile()
+    system = scheduled_state_space(case, cal)
+    flown = simulate_closed_loop(
+        system, lambda m: (float(replay.aircraft_acceleration(m.t + 0.25)), 0.0), 60.0, 0.5,
+        Limits(speed=(1.0, 200.0)),
+        options=tc.SimulationOptions(rtol=1e-10, atol=1e-10))
+    assert flown.success, flown.message
+    np.testing.assert_allclose(flown.t, scheduled.t, atol=1e-9)
+    assert np.max(np.abs(flown.tip_below - scheduled.tip_below)) < 0.05  # m
+    assert np.max(np.abs(flown.tip_behind - scheduled.tip_behind)) < 0.05
+
+
+def test_run_and_simulate_take_a_controller(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = case_with(maneuver={"duration": 40.0}, cable={"elements": 6})
+    hold = tc.run(case, "multi", controller=lambda m: (0.0, 0.0))
+    assert hold.success and np.ptp(hold.tip_below) < 1e-3  # no command, no motion
+    with pytest.raises(ValueError, match="exact"):
+        tc.run(case, "exact", controller=lambda m: (0.0, 0.0))
+    path = tmp_path / "case.toml"
+    path.write_text("[maneuver]\nduration = 40.0\n[cable]\nelements = 6\n")
+    result = CliRunner().invoke(app, ["simulate", str(path), "--model", "multi",
+                                      "--controller", "lqr", "--out", str(tmp_path / "o")])
+    assert result.exit_code == 0, result.stderr
+    rows = (tmp_path / "o" / "timeseries.csv").read_text().splitlines()
+    assert len(rows) == 1 + 401 and "reel_rate_m_s" in rows[0]

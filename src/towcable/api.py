@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Literal, get_args
 
 from towcable import matching
 from towcable.case import Case
+from towcable.control.closed_loop import Controller, simulate_closed_loop
 from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.errors import OperatingPointError
 from towcable.result import Result, Status
@@ -72,17 +73,24 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
-        progress: ProgressCallback | None = None, calibration: Calibration | None = None
-        ) -> Result:
+        progress: ProgressCallback | None = None, calibration: Calibration | None = None,
+        controller: Controller | None = None) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium.
+
+    With a ``controller`` (see :mod:`towcable.control.closed_loop`) the loop is closed
+    instead: the controller commands both inputs every ``case.control.sample_time``
+    seconds within ``case.control.limits``, for ``case.maneuver.duration`` seconds (the
+    maneuver's schedules are not used).
 
     Never raises for the physics: a case with no operating point for ``model`` (no static
     shape, no payload drag to match) gives a failed :class:`Result` with status
-    ``NO_OPERATING_POINT`` and the reason; integrator failures, non-finite states and
-    slack cables are failed results too.
+    ``NO_OPERATING_POINT`` and the reason; integrator failures, non-finite states, slack
+    cables and failing controllers are failed results too.
     """
     if model not in MODEL_NAMES:
         raise _unknown(model)
+    if controller is not None:
+        return _closed_loop(case, model, controller, options, calibration)
     try:
         if model == "exact":
             reference = simulate(make_system(case, "multi"), options=options,
@@ -92,5 +100,24 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
             return simulate(make_system(case, "exact", reference), options=options)
         return simulate(make_system(case, model, calibration=calibration), options=options,
                         progress=progress)
+    except OperatingPointError as exc:
+        return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))
+
+
+def _closed_loop(case: Case, model: str, controller: Controller,
+                 options: SimulationOptions | None, calibration: Calibration | None
+                 ) -> Result:
+    if model == "exact":
+        raise ValueError("model 'exact' replays a recorded multi-link run; it cannot be "
+                         "flown by a controller")
+    try:
+        if model == "improved" and calibration is not None:
+            from towcable.control.state_space import scheduled_state_space
+
+            system: System | object = scheduled_state_space(case, calibration)
+        else:
+            system = make_system(case, model)
+        return simulate_closed_loop(system, controller, case.maneuver.duration,
+                                    case.control.sample_time, case.control.limits, options)
     except OperatingPointError as exc:
         return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))

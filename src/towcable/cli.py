@@ -45,6 +45,11 @@ class ModelChoice(StrEnum):
     exact = "exact"
 
 
+class ControllerChoice(StrEnum):
+    none = "none"
+    lqr = "lqr"
+
+
 class RunFailed(RuntimeError):
     """A run that did not succeed (integrator, slack cable, non-finite state)."""
 
@@ -152,6 +157,10 @@ def simulate(
     nodes: Annotated[bool, typer.Option(help="multi-link: add every node to the CSV")] = False,
     calibration: Annotated[Path | None, typer.Option(
         help="improved model: use this calibration (speed-scheduled, fitted K1, K2)")] = None,
+    controller: Annotated[ControllerChoice, typer.Option(
+        help="close the loop: 'lqr' is the [control] section's tip-height LQR (designed on "
+             "its design_model), flown on --model for the maneuver's duration")
+    ] = ControllerChoice.none,
 ) -> None:
     """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
     with _guard():
@@ -159,16 +168,19 @@ def simulate(
         if calibration is not None and model is not ModelChoice.improved:
             raise CaseFileError(f"--calibration applies to --model improved, not "
                                 f"--model {model.value}")
-        cal = None
-        if calibration is not None:
-            from towcable.calibration import load_calibration
-
-            cal = load_calibration(calibration)
-        if cal is not None:
+        cal = _calibration(calibration)
+        if cal is not None and controller is ControllerChoice.none:
             cal.check(case)
+        law = None
+        if controller is ControllerChoice.lqr:
+            from towcable.control.lqr import TipHeightLQR, design
+
+            c = case.control
+            law = TipHeightLQR(design(case, calibration=cal), c.tip_below_step, c.step_time,
+                               c.limits)
         result = _run_with_progress(
             lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
-                               options=SimulationOptions(store_nodes=nodes)),
+                               options=SimulationOptions(store_nodes=nodes), controller=law),
             case.maneuver.duration, f"simulating {model.value}",
         )
         _require_success(result)
@@ -407,6 +419,8 @@ def control(
     case_file: CaseArg = None,
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
         "towcable-output/control"),
+    calibration: Annotated[Path | None, typer.Option(
+        help="design the improved LQR on this calibration's scheduled model")] = None,
 ) -> None:
     """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
     the multi-link model: closed_loop.csv, PNGs, summary.json."""
@@ -415,8 +429,9 @@ def control(
         from towcable.control.lqr import run_study
 
         case = _case(case_file)
+        cal = _calibration(calibration)
         with err.status("designing and flying the LQR..."):
-            study = run_study(case)
+            study = run_study(case, calibration=cal)
         failed = [f"{name} {kind}: {r.message}" for name, runs in study.runs.items()
                   for kind, r in runs.items() if not r.success]
         if failed:

@@ -223,8 +223,10 @@ class ControlStudy:
 
 
 def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
-    """Design on ``improved`` and on ``single``; fly each on itself and on the truth."""
+    """Design on ``improved`` (the calibrated, scheduled model when ``calibration`` is
+    given) and on ``single``; fly each on itself and on the truth."""
     from towcable.api import make_system
+    from towcable.control.state_space import scheduled_state_space
 
     c = case.control
     designs: dict[str, Design] = {}
@@ -234,7 +236,9 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
         design_ = design(case, name, calibration if name == "improved" else None)
         designs[name] = design_
         runs[name], references[name] = {}, {}
-        own = make_system(case, name, calibration=calibration if name == "improved" else None)
+        own: Any = (scheduled_state_space(case, calibration)
+                    if name == "improved" and calibration is not None
+                    else make_system(case, name))
         for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
             controller = TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
             result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
