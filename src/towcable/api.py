@@ -104,7 +104,7 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
         return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))
 
 
-def _closed_loop(case: Case, model: str, controller: Controller,
+def _closed_loop(case: Case, model: ModelName, controller: Controller,
                  options: SimulationOptions | None, calibration: Calibration | None
                  ) -> Result:
     if model == "exact":

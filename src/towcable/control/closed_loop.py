@@ -55,7 +55,7 @@ class Controller(Protocol):
     """A sampled controller: measurement in, ``(aircraft_acceleration, reel_acceleration)``
     out [m/s^2]."""
 
-    def __call__(self, measurement: Measurement) -> tuple[float, float]: ...
+    def __call__(self, measurement: Measurement, /) -> tuple[float, float]: ...
 
 
 def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rate: float,
