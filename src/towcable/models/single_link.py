@@ -37,12 +37,17 @@ def theta_acceleration(
     drag_factor: float,
     mass: float,
 ) -> float:
-    """Angular acceleration thetaddot of eq. 4 [rad/s^2]; ``mass`` is M [kg]."""
-    s = math.sin(theta)
-    c = math.cos(theta)
+    """Angular acceleration thetaddot of eq. 4 [rad/s^2]; ``mass`` is M [kg].
+
+    Written with numpy functions so that the same formula, uncompiled
+    (:func:`theta_acceleration_any`), also takes arrays and complex numbers (complex-step
+    derivatives in the linearisation).
+    """
+    s = np.sin(theta)
+    c = np.cos(theta)
     vx = xdot - ldot * s - length * thetadot * c
     vy = -ldot * c + length * thetadot * s
-    air_speed = math.sqrt(vx * vx + vy * vy)
+    air_speed = np.sqrt(vx * vx + vy * vy)
     return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
         length * mass
     ) * (length * thetadot - xdot * c) * air_speed
@@ -93,17 +98,5 @@ def tip_position(theta: FloatArray, length: FloatArray) -> tuple[FloatArray, Flo
     return length * np.sin(theta), length * np.cos(theta)
 
 
-def theta_acceleration_any(xdot: Any, theta: Any, thetadot: Any, length: Any, ldot: Any,
-                           u1: Any, gravity: float, drag_factor: Any, mass: Any) -> Any:
-    """Eq. 4 as :func:`theta_acceleration`, for numpy arrays and complex numbers.
-
-    The same formula in numpy functions, so that complex-step differentiation (the
-    linearisation) gets exact derivatives; a test holds it to the compiled kernel.
-    """
-    s = np.sin(theta)
-    c = np.cos(theta)
-    vx = xdot - ldot * s - length * thetadot * c
-    vy = -ldot * c + length * thetadot * s
-    air_speed = np.sqrt(vx * vx + vy * vy)
-    return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
-        length * mass) * (length * thetadot - xdot * c) * air_speed
+#: Eq. 4 uncompiled (the kernel's own Python function): numpy arrays and complex numbers.
+theta_acceleration_any: Any = theta_acceleration.py_func
