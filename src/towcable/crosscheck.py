@@ -127,11 +127,12 @@ def _quiet() -> Iterator[None]:
 
 def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.5,
                 coupling_interval: float = 0.05, ramp: float = 60.0, hold: float = 540.0,
-                time_scheme: str = "RK2") -> MoorDynRun:
+                time_scheme: str = "RK2", input_text: str | None = None) -> MoorDynRun:
     """Fly the case's maneuver in MoorDyn after a spin-up; sample the tip.
 
     The speed is ramped linearly from zero to the tow speed over ``ramp`` seconds and held
     for ``hold`` seconds; time zero of the returned samples is the start of the maneuver.
+    ``input_text`` replaces the generated input file (e.g. an exported one).
     MoorDyn moves a coupled point with the velocity it is given from the position it is
     given at the start of each coupling step, so each step gets the aircraft's position at
     its start and its mean velocity over the step (exact positions at every step end).
@@ -157,7 +158,8 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     dt = output_interval / per_output
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "lines.txt"
-        path.write_text(moordyn_input(case, time_step, time_scheme))
+        path.write_text(input_text if input_text is not None
+                        else moordyn_input(case, time_step, time_scheme))
         with _quiet():
             system = moordyn.Create(str(path))
             moordyn.Init(system, [0.0, 0.0, -AIRCRAFT_DEPTH], [0.0, 0.0, 0.0])

@@ -56,6 +56,19 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
 
 
 @dataclass(frozen=True)
+class NodeHistory:
+    """Every node of a multi-link run, aircraft first, NaN-padded when the reel re-meshes
+    (SI: m, m/s, N).  Arrays are ``(n_t, n_nodes)``; ``tension`` is ``(n_t, n_elements)``,
+    element 0 at the aircraft."""
+
+    behind: FloatArray
+    below: FloatArray
+    behind_rate: FloatArray
+    below_rate: FloatArray
+    tension: FloatArray
+
+
+@dataclass(frozen=True)
 class Result:
     """One model's run through one maneuver.
 
@@ -70,8 +83,8 @@ class Result:
     success, status, message
         As in :func:`scipy.integrate.solve_ivp`; a slack cable or a non-finite state is a
         failure, with the samples up to it kept for inspection.
-    nodes_behind, nodes_below : (n_t, n_nodes) arrays or None
-        Multi-link node positions, aircraft first, NaN-padded when the reel re-meshes.
+    nodes : NodeHistory or None
+        Multi-link node positions, velocities and element tensions (``store_nodes``).
     """
 
     model: str
@@ -82,8 +95,7 @@ class Result:
     message: str
     nfev: int = 0
     wall_time: float = 0.0
-    nodes_behind: FloatArray | None = None
-    nodes_below: FloatArray | None = None
+    nodes: NodeHistory | None = None
     final_state: FloatArray | None = field(default=None, repr=False)
 
     @classmethod
@@ -111,10 +123,10 @@ class Result:
         for key, (name, scale) in CSV_COLUMNS.items():
             if key in self.outputs:
                 columns.append((name, np.asarray(self.outputs[key]) * scale))
-        if nodes and self.nodes_behind is not None and self.nodes_below is not None:
-            for j in range(self.nodes_behind.shape[1]):
-                columns.append((f"node{j}_behind_m", self.nodes_behind[:, j]))
-                columns.append((f"node{j}_below_m", self.nodes_below[:, j]))
+        if nodes and self.nodes is not None:
+            for j in range(self.nodes.behind.shape[1]):
+                columns.append((f"node{j}_behind_m", self.nodes.behind[:, j]))
+                columns.append((f"node{j}_below_m", self.nodes.below[:, j]))
         return table_csv(columns)
 
     def summary(self) -> dict[str, Any]:

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
-from towcable.result import Result, Status
+from towcable.result import NodeHistory, Result, Status
 from towcable.systems import System
 
 FloatArray = NDArray[np.float64]
@@ -45,7 +45,8 @@ class SimulationOptions(BaseModel):
     atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
     output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
     max_step: float | None = Field(None, gt=0, description="largest step [s] (None: model's)")
-    store_nodes: bool = Field(False, description="keep every node's position (multi-link)")
+    store_nodes: bool = Field(False, description="keep every node's position, velocity and "
+                              "element tension (multi-link)")
 
 
 def simulate(
@@ -90,7 +91,7 @@ def simulate(
     y = system.initial_state()
     times: list[FloatArray] = []
     chunks: list[dict[str, FloatArray]] = []
-    nodes: list[tuple[FloatArray, FloatArray]] = []
+    nodes: list[dict[str, FloatArray]] = []
     counters = {"nfev": 0}
     h_next = 1e-2
 
@@ -98,9 +99,9 @@ def simulate(
         outputs = sys.outputs(t, states)
         times.append(t)
         chunks.append(outputs)
-        positions = getattr(sys, "node_positions", None)
-        if opts.store_nodes and positions is not None:
-            nodes.append(positions(states))
+        node_states = getattr(sys, "node_states", None)
+        if opts.store_nodes and node_states is not None:
+            nodes.append(node_states(t, states))
         return sys.check(t, outputs)
 
     def finish(status: Status, message: str) -> Result:
@@ -190,7 +191,7 @@ def _assemble(
     model: str,
     times: list[FloatArray],
     chunks: list[dict[str, FloatArray]],
-    nodes: list[tuple[FloatArray, FloatArray]],
+    nodes: list[dict[str, FloatArray]],
     status: Status,
     message: str,
     nfev: int,
@@ -200,14 +201,15 @@ def _assemble(
     t = np.concatenate(times)
     keys = [k for k in chunks[0] if all(k in c for c in chunks)]
     outputs = {k: np.concatenate([np.atleast_1d(c[k]) for c in chunks]) for k in keys}
-    behind = below = None
+    history = None
     if nodes:
-        width = max(b.shape[0] for b, _ in nodes)
-        behind = np.concatenate([_pad(b, width) for b, _ in nodes])
-        below = np.concatenate([_pad(z, width) for _, z in nodes])
+        width = max(block["behind"].shape[0] for block in nodes)
+        history = NodeHistory(**{
+            key: np.concatenate([_pad(block[key], width - (key == "tension")) for block in nodes])
+            for key in nodes[0]})
     return Result(
         model=model, t=t, outputs=outputs, success=status == Status.SUCCESS, status=status,
-        message=message, nfev=nfev, wall_time=wall, nodes_behind=behind, nodes_below=below,
+        message=message, nfev=nfev, wall_time=wall, nodes=history,
         final_state=final_state,
     )
 

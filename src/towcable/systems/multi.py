@@ -159,10 +159,20 @@ class MultiLinkSystem:
         offsets = list(range(-lo, up + 1))
         return diags([np.ones(size - abs(k)) for k in offsets], offsets, format="csr")
 
-    def node_positions(self, y: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Nodes behind and below the aircraft [m], shape ``(n + 1, n_t)``, aircraft first."""
+    def node_states(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        """Every node behind and below the aircraft and their rates [m, m/s], shape
+        ``(n + 1, n_t)`` aircraft first, and every element's tension [N], ``(n, n_t)``."""
         zeros = np.zeros((1, *y.shape[1:]))
-        return np.vstack([zeros, -y[0::4]]), np.vstack([zeros, -y[1::4]])
+        tension = np.empty((self.elements, y.shape[1]))
+        for k in range(y.shape[1]):
+            lengths = self.unstrained(float(t[k]))
+            rate = float(self.profile.reel_rate(float(t[k])))
+            tension[:, k], _ = ml.element_tensions(np.ascontiguousarray(y[:, k]), lengths,
+                                                   rate, self.constants.axial_stiffness,
+                                                   self.constants.damping)
+        return {"behind": np.vstack([zeros, -y[0::4]]), "below": np.vstack([zeros, -y[1::4]]),
+                "behind_rate": np.vstack([zeros, -y[2::4]]),
+                "below_rate": np.vstack([zeros, -y[3::4]]), "tension": tension}
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
         n = self.elements
