@@ -34,13 +34,14 @@ def test_kernels_import_only_kernels(path):
     assert all(m.startswith("towcable.models") for m in ours), ours
 
 
-ALL = _modules() + _modules("models") + _modules("systems") + _modules("control")
+ALL = (_modules() + _modules("models") + _modules("systems") + _modules("control")
+       + _modules("cli"))
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_nothing_imports_the_cli_and_only_the_cli_imports_typer(path):
     imports = _imports(path)
-    if path.name != "cli.py":
+    if path.parent.name != "cli":
         assert "towcable.cli" not in imports
         assert "typer" not in imports and not any(m.startswith("rich") for m in imports)
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.animation import FFMpegWriter, FuncAnimation, writers
+from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
@@ -27,13 +28,13 @@ LINK_STYLES = {"single": ("#D55E00", "--"), "improved": ("#0072B2", "-.")}
 
 
 def frame_indices(samples: int, every: int | None = None, max_frames: int = MAX_FRAMES
-                  ) -> FloatArray:
+                  ) -> NDArray[np.int64]:
     """Sample indices drawn: every ``every``-th (default: as many as fit ``max_frames``),
     never more than ``max_frames``, always ending on the last sample."""
     step = every if every is not None else max(1, math.ceil(samples / max_frames))
-    index = np.arange(0, samples, step)
+    index = np.arange(0, samples, step, dtype=np.int64)
     if index.size > max_frames:
-        index = np.linspace(0, samples - 1, max_frames).round().astype(int)
+        index = np.linspace(0, samples - 1, max_frames).round().astype(np.int64)
     if index[-1] != samples - 1:
         index = np.append(index[: max_frames - 1], samples - 1)
     return index
@@ -92,7 +93,7 @@ def cable_animation(t: ArrayLike, behind: ArrayLike, below: ArrayLike, speed: Ar
     stamp = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=9, family="monospace")
     ax.legend(loc="upper right", fontsize="small")
 
-    def draw(k: int) -> list[object]:
+    def draw(k: int) -> list[Artist]:
         i = int(frames[k])
         cable.set_data(x[i], z[i])
         for name, line in drawn.items():
@@ -120,7 +121,7 @@ def cable_animation(t: ArrayLike, behind: ArrayLike, below: ArrayLike, speed: Ar
         for k in range(len(frames)):
             canvas.restore_region(background)
             for artist in draw(k):
-                fig.draw_artist(artist)  # type: ignore[arg-type]
+                fig.draw_artist(artist)
             rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
             if palette is None:  # one palette for the whole film: the colours are fixed
                 palette = rgb.quantize(colors=64)

@@ -22,7 +22,7 @@ import numpy as np
 
 from towcable.case import Case
 from towcable.crosscheck import moordyn_input
-from towcable.result import Result, write_outputs
+from towcable.result import Result, Writer, write_outputs
 
 NODE_VARIABLES = {
     "behind": ("m", "node position behind the aircraft (aircraft frame)"),
@@ -68,13 +68,17 @@ def node_dataset(result: Result, case: Case) -> Any:
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def write_netcdf(result: Result, case: Case, path: str | Path) -> Path:
-    """Write :func:`node_dataset` compressed to ``path``, whole or not at all."""
+def netcdf_writer(result: Result, case: Case) -> Writer:
+    """A writer of :func:`node_dataset`, compressed (zlib), for :func:`write_outputs`."""
     dataset = node_dataset(result, case)
     encoding = {name: {"zlib": True, "complevel": 4} for name in dataset.data_vars}
+    return lambda path: dataset.to_netcdf(path, engine="netcdf4", encoding=encoding)
+
+
+def write_netcdf(result: Result, case: Case, path: str | Path) -> Path:
+    """Write :func:`node_dataset` compressed to ``path``, whole or not at all."""
     target = Path(path)
-    write_outputs(target.parent, {target.name: lambda p: dataset.to_netcdf(
-        p, engine="netcdf4", encoding=encoding)})
+    write_outputs(target.parent, {target.name: netcdf_writer(result, case)})
     return target
 
 

@@ -1,0 +1,5 @@
+"""``python -m towcable.cli``: the same as the ``towcable`` command."""
+
+from towcable.cli import main
+
+main()

@@ -1,0 +1,102 @@
+"""Shared glue of the command line: the app, the consoles, one-line errors, case
+loading."""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any, NoReturn
+
+import typer
+from pydantic import ValidationError
+from rich.console import Console
+
+from towcable.case import Case, builtin_case
+from towcable.config import CaseFileError, describe_error, load_case
+from towcable.errors import CalibrationError
+from towcable.statics import StaticsError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Aerial towed-cable models: single-link, multi-link, matching and the paper's case.",
+)
+out = Console()
+err = Console(stderr=True)
+
+
+class ModelChoice(StrEnum):
+    single = "single"
+    multi = "multi"
+    improved = "improved"
+    exact = "exact"
+
+
+class ControllerChoice(StrEnum):
+    none = "none"
+    lqr = "lqr"
+
+
+class RunFailed(RuntimeError):
+    """A run that did not succeed (integrator, slack cable, non-finite state)."""
+
+
+def _fail(message: str, code: int) -> NoReturn:
+    err.print(f"error: {message}", highlight=False, markup=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def _guard() -> Iterator[None]:
+    """Turn every expected failure into one line and an exit code."""
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except RunFailed as exc:
+        _fail(str(exc), 1)
+    except (CaseFileError, CalibrationError) as exc:
+        _fail(str(exc), 2)
+    except ValidationError as exc:
+        _fail(describe_error(exc), 2)
+    except (StaticsError, ValueError, OSError) as exc:
+        _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, 2)
+    except KeyboardInterrupt:
+        _fail("interrupted; nothing was written", 130)
+    except Exception as exc:  # a bug: still one line, never a traceback
+        _fail(f"internal error ({type(exc).__name__}: {exc}); please report it", 3)
+
+
+def _case(path: Path | None, speed: float | None = None, duration: float | None = None
+          ) -> Case:
+    """The built-in or file case, with command-line overrides validated like the file."""
+    case = builtin_case() if path is None else load_case(path)
+    overrides = (("--speed", "tow", "speed", speed),
+                 ("--duration", "maneuver", "duration", duration))
+    for option, section, key, value in overrides:
+        if value is not None:
+            try:
+                case = case.updated({section: {key: value}})
+            except ValidationError as exc:
+                raise CaseFileError(f"{option}: {describe_error(exc)}") from None
+    return case
+
+
+CaseArg = Annotated[
+    Path | None, typer.Argument(help="TOML case file (default: the paper's Table 1 case)")
+]
+ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which model")]
+
+
+
+def _calibration(path: Path | None) -> Any:
+    if path is None:
+        return None
+    from towcable.calibration import load_calibration
+
+    return load_calibration(path)
+
+

@@ -1,0 +1,173 @@
+"""Control-design commands: linearize, modes, control."""
+
+from __future__ import annotations
+
+import sys
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from towcable.cli._app import (
+    CaseArg,
+    CaseFileError,
+    RunFailed,
+    _calibration,
+    _case,
+    _guard,
+    app,
+    out,
+)
+from towcable.cli.run import err
+from towcable.result import json_text, write_file, write_outputs
+
+
+class LinearModelChoice(StrEnum):
+    single = "single"
+    multi = "multi"
+    improved = "improved"
+
+
+@app.command()
+def linearize(
+    case_file: CaseArg = None,
+    model: Annotated[LinearModelChoice, typer.Option("--model", "-m", help="which model")
+                     ] = LinearModelChoice.improved,
+    speed: Annotated[float | None, typer.Option(help="steady tow speed [m/s]")] = None,
+    cable_length: Annotated[float | None, typer.Option(help="deployed length [m]")] = None,
+    calibration: Annotated[Path | None, typer.Option(
+        help="improved model: the speed-scheduled model of this calibration")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    mat_file: Annotated[Path | None, typer.Option("--out", help="also write a MATLAB .mat")
+                        ] = None,
+) -> None:
+    """State-space model (A, B, C, D) at a steady tow; exact derivatives."""
+    with _guard():
+        from towcable.control.linearize import linearize as linear_model
+
+        case = _case(case_file, speed)
+        if mat_file is not None and mat_file.suffix != ".mat":
+            raise CaseFileError(f"--out {mat_file}: must name a .mat file")
+        lm = linear_model(case, model.value, cable_length=cable_length,
+                          calibration=_calibration(calibration))
+        if mat_file is not None:
+            import io
+
+            from scipy.io import savemat
+
+            buffer = io.BytesIO()
+            savemat(buffer, lm.mat_dict())
+            write_file(mat_file, buffer.getvalue())
+        if as_json:
+            sys.stdout.write(json_text(lm.to_dict()))
+            return
+        table = Table(title=f"{lm.model} linearised at {lm.operating_point.speed:g} m/s, "
+                            f"{lm.operating_point.cable_length:g} m: {len(lm.states)} states")
+        for name in ("eigenvalue [1/s]", "frequency [Hz]", "damping ratio"):
+            table.add_column(escape(name), justify="right")
+        from towcable.control.modes import describe
+
+        for e in lm.eigenvalues()[:12]:
+            if e.imag < 0:
+                continue
+            frequency, ratio = describe(complex(e))
+            table.add_row(f"{e.real:.4g} {e.imag:+.4g}i", f"{frequency:.4g}", f"{ratio:.3f}")
+        out.print(table)
+
+
+@app.command()
+def modes(
+    case_file: CaseArg = None,
+    speed: Annotated[float | None, typer.Option(help="steady tow speed [m/s]")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    png: Annotated[Path | None, typer.Option(help="mode-shape figure (PNG)")] = Path(
+        "towcable-output/modes.png"),
+    count: Annotated[int, typer.Option(min=1, max=10000, help="modes listed")] = 12,
+) -> None:
+    """The multi-link cable's modes at a steady tow, and the simple models' swing."""
+    with _guard():
+        from towcable.control.linearize import linearize as linear_model
+        from towcable.control.modes import cable_modes, simple_swing
+
+        case = _case(case_file, speed)
+        found, lm = cable_modes(case)
+        comparison: dict[str, Any] = {
+            "multi": next(({"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio,
+                            "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag]}
+                           for m in found if m.kind == "swing"), None)}
+        for name in ("single", "improved"):
+            try:
+                comparison[name] = simple_swing(linear_model(case, name))
+            except ValueError as exc:  # e.g. no payload drag to match
+                comparison[name] = {"error": str(exc)}
+        data = {"model": "multi", "speed_m_s": lm.operating_point.speed,
+                "modes": [m.to_dict() for m in found[:count]], "swing_comparison": comparison}
+        if png is not None:
+            from towcable import plotting
+
+            shown = [m for m in found if m.kind != "axial"][:4]
+            x0 = lm.operating_point.state[: 4 * case.cable.elements].reshape(-1, 4)
+            behind = [0.0, *(-x0[:, 0])]
+            below = [0.0, *(-x0[:, 1])]
+            figure = plotting.mode_shapes(behind, below, [
+                (f"{m.kind} {m.frequency_hz:.3g} Hz, zeta {m.damping_ratio:.2f}", m.shape)
+                for m in shown], scale=0.1 * case.cable.length)
+            write_outputs(png.parent, {png.name: lambda p: plotting.save(figure, p)})
+        if as_json:
+            sys.stdout.write(json_text(data))
+            return
+        table = Table(title=f"multi-link modes at {lm.operating_point.speed:g} m/s")
+        for name in ("kind", "frequency [Hz]", "period [s]", "damping ratio"):
+            table.add_column(escape(name), justify="right")
+        for m in found[:count]:
+            period = f"{m.period_s:.4g}" if m.period_s else "-"
+            table.add_row(m.kind, f"{m.frequency_hz:.4g}", period, f"{m.damping_ratio:.3f}")
+        out.print(table)
+
+
+@app.command()
+def control(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output/control"),
+    calibration: Annotated[Path | None, typer.Option(
+        help="design the improved LQR on this calibration's scheduled model")] = None,
+) -> None:
+    """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
+    the multi-link model: closed_loop.csv, PNGs, summary.json."""
+    with _guard():
+        from towcable.control import files
+        from towcable.control.lqr import run_study
+
+        case = _case(case_file)
+        cal = _calibration(calibration)
+        with err.status("designing and flying the LQR..."):
+            study = run_study(case, calibration=cal)
+        failed = [f"{name} {kind}: {r.message}" for name, runs in study.runs.items()
+                  for kind, r in runs.items() if not r.success]
+        if failed:
+            raise RunFailed("closed-loop run failed: " + "; ".join(failed)
+                            + " (nothing was written)")
+        files.write_control_study(study, out_dir)
+        summary = study.summary()["designs"]
+        table = Table(title=f"tip_below step {case.control.tip_below_step:g} m at "
+                            f"{case.control.step_time:g} s: prediction against truth")
+        for name in ("design", "flown on", "final error [m]", "overshoot [m]",
+                     "settling [s]", "top tension [N]"):
+            table.add_column(escape(name), justify="right")
+        for name, block in summary.items():
+            for kind in ("predicted", "truth"):
+                m = block[kind]
+                settle = "-" if m["settling_time_s"] is None else f"{m['settling_time_s']:.1f}"
+                tension = (f"{m['min_top_tension_N']:.0f}..{m['max_top_tension_N']:.0f}"
+                           if "max_top_tension_N" in m else "-")
+                table.add_row(name, "itself" if kind == "predicted" else "multi-link",
+                              f"{m['final_error_m']:.2f}", f"{m['max_overshoot_m']:.1f}",
+                              settle, tension)
+        out.print(table)
+        out.print(f"wrote closed_loop.csv, summary.json and figures to {out_dir}")
+
+

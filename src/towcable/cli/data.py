@@ -1,0 +1,116 @@
+"""Commands that hand results on: animate, export."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from towcable import api
+from towcable.case import Case, validate_case
+from towcable.cli._app import CaseArg, CaseFileError, RunFailed, _case, _guard, app, err, out
+from towcable.result import write_file
+from towcable.simulate import SimulationOptions
+
+export_app = typer.Typer(no_args_is_help=True, help="Write a case or a run for other tools.")
+app.add_typer(export_app, name="export")
+
+
+def _run_folder(folder: Path) -> tuple[Case, Any]:
+    """The case and node histories of a folder written by ``simulate --nodes``."""
+    summary_path = folder / "summary.json"
+    netcdf = folder / "nodes.nc"
+    csv_path = folder / "timeseries.csv"
+    if not summary_path.exists():
+        raise CaseFileError(f"{folder}: not a run folder (no summary.json); write one with "
+                            "towcable simulate --model multi --nodes --out DIR")
+    summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    case = validate_case(summary["case"], str(summary_path))
+    if netcdf.exists():
+        import xarray as xr
+
+        with xr.open_dataset(netcdf) as data:
+            return case, {k: data[k].values for k in
+                          ("time", "behind", "below", "speed", "cable_length")}
+    import numpy as np
+
+    header = csv_path.read_text(encoding="utf-8").splitlines()[0].split(",")
+    nodes = sorted({int(h[4:].split("_")[0]) for h in header if h.startswith("node")})
+    if not nodes:
+        raise CaseFileError(f"{folder}: the run kept no node histories; rerun it with "
+                            "towcable simulate --model multi --nodes")
+    table = np.genfromtxt(csv_path, delimiter=",", names=True)
+    return case, {"time": table["t_s"], "speed": table["speed_m_s"],
+                  "cable_length": table["cable_length_m"],
+                  "behind": np.column_stack([table[f"node{j}_behind_m"] for j in nodes]),
+                  "below": np.column_stack([table[f"node{j}_below_m"] for j in nodes])}
+
+
+@app.command()
+def animate(
+    source: Annotated[Path | None, typer.Argument(
+        help="a case file (simulated now) or a run folder from simulate --nodes")] = None,
+    out_file: Annotated[Path, typer.Option("--out", "-o", help="animation (.gif or .mp4)")
+                        ] = Path("towcable-output/cable.gif"),
+    fps: Annotated[int, typer.Option(min=1, max=60, help="frames per second")] = 20,
+    every: Annotated[int | None, typer.Option(min=1, help="draw every N-th sample")] = None,
+    simple: Annotated[bool, typer.Option(
+        "--simple/--no-simple", help="draw the single and improved models' links")] = True,
+) -> None:
+    """Animate the multi-link cable in the aircraft's frame (side view)."""
+    with _guard():
+        from towcable.animate import cable_animation, check_target
+
+        check_target(out_file)
+        sampling = SimulationOptions(output_interval=0.5, store_nodes=True)
+        if source is not None and source.is_dir():
+            case, data = _run_folder(source)
+        else:
+            case = _case(source)
+            run = api.run(case, "multi", options=sampling)
+            if not run.success:
+                raise RunFailed(f"multi run failed: {run.message} (nothing was written)")
+            assert run.nodes is not None
+            data = {"time": run.t, "behind": run.nodes.behind, "below": run.nodes.below,
+                    "speed": run["speed"], "cable_length": run["cable_length"]}
+        links = {}
+        if simple:
+            import numpy as np
+
+            for name in ("single", "improved"):
+                r = api.run(case, name, options=sampling)
+                if r.success:
+                    links[name] = (np.interp(data["time"], r.t, r.tip_behind),
+                                   np.interp(data["time"], r.t, r.tip_below))
+        frames = cable_animation(data["time"], data["behind"], data["below"], data["speed"],
+                                 data["cable_length"], out_file, links=links, fps=fps,
+                                 every=every)
+        out.print(f"wrote {out_file}: {frames} frames at {fps} fps")
+
+
+@export_app.command("moordyn")
+def export_moordyn(
+    case_file: CaseArg = None,
+    out_file: Annotated[Path, typer.Option("--out", "-o", help="MoorDyn input file")] = Path(
+        "towcable-output/moordyn.txt"),
+    time_step: Annotated[float, typer.Option(min=1e-6, help="MoorDyn dtM [s]")] = 2e-3,
+    scheme: Annotated[str, typer.Option(help="MoorDyn tScheme")] = "RK2",
+) -> None:
+    """The case's cable in air as a MoorDyn v2 input file (aircraft a coupled point)."""
+    with _guard():
+        from towcable.crosscheck import MOORDYN_SCHEMES
+        from towcable.export import moordyn_file
+
+        if scheme.lower() not in {s.lower() for s in MOORDYN_SCHEMES}:
+            raise CaseFileError(f"--scheme {scheme!r}: must be one of "
+                                f"{', '.join(MOORDYN_SCHEMES)}")
+        case = _case(case_file)
+        write_file(out_file, moordyn_file(case, time_step, scheme))
+        law = case.multilink
+        if (law.drag_evaluation, law.tangential_area, law.drag_magnitude) != (
+                "nodes", "perimeter", "normal"):
+            err.print("note: MoorDyn lumps drag at nodes on pi d; this case's drag law "
+                      "differs (see the file's header)", highlight=False)
+        out.print(f"wrote {out_file}")

@@ -1,0 +1,254 @@
+"""Commands that run the models: params, equilibrium, simulate, reproduce, calibrate."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from towcable import api
+from towcable.case import builtin_case
+from towcable.cli._app import (
+    CaseArg,
+    CaseFileError,
+    ControllerChoice,
+    ModelChoice,
+    ModelOpt,
+    RunFailed,
+    _calibration,
+    _case,
+    _guard,
+    app,
+    err,
+    out,
+)
+from towcable.config import case_to_toml
+from towcable.result import Result, json_text, write_file, write_outputs
+from towcable.simulate import SimulationOptions
+
+
+@app.command()
+def params() -> None:
+    """Print the built-in case (Table 1 and the default maneuver) as an editable TOML file."""
+    with _guard():
+        sys.stdout.write(case_to_toml(builtin_case()))
+
+
+@app.command()
+def equilibrium(
+    case_file: CaseArg = None,
+    speed: Annotated[float | None, typer.Option(help="tow speed [m/s]")] = None,
+    model: ModelOpt = ModelChoice.single,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Steady-tow equilibrium: cable angle, tip behind and below, chord length."""
+    with _guard():
+        case = _case(case_file, speed)
+        eq = api.equilibrium(case, model.value)
+        if as_json:
+            sys.stdout.write(json_text(eq.to_dict()))
+            return
+        table = Table(title=f"{model.value} equilibrium at {eq.speed:g} m/s")
+        table.add_column("quantity")
+        table.add_column("value", justify="right")
+        table.add_row(escape("theta [deg]"), f"{eq.theta_deg:.4f}")
+        table.add_row(escape("tip behind [m]"), f"{eq.tip_behind:.3f}")
+        table.add_row(escape("tip below [m]"), f"{eq.tip_below:.3f}")
+        table.add_row(escape("chord length [m]"), f"{eq.chord_length:.3f}")
+        if eq.shape is not None:
+            table.add_row(escape("top tension [N]"), f"{eq.shape.top_tension:.2f}")
+        out.print(table)
+
+
+def _run_with_progress(run: Callable[[Callable[[float], None]], Result], duration: float,
+                       label: str) -> Result:
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeRemainingColumn(),
+                  console=err, transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task(label, total=duration)
+        return run(lambda t: bar.update(task, completed=t))
+
+
+def _require_success(result: Result) -> None:
+    if not result.success:
+        raise RunFailed(f"{result.model} run failed: {result.message} (nothing was written)")
+
+
+@app.command()
+def simulate(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output/simulate"
+    ),
+    model: ModelOpt = ModelChoice.single,
+    nodes: Annotated[bool, typer.Option(help="multi-link: keep every node (CSV columns, or "
+                                        "nodes.nc with --format netcdf)")] = False,
+    data_format: Annotated[str, typer.Option(
+        "--format", help="node histories as csv (columns of timeseries.csv) or netcdf "
+                         "(nodes.nc)")] = "csv",
+    calibration: Annotated[Path | None, typer.Option(
+        help="improved model: use this calibration (speed-scheduled, fitted K1, K2)")] = None,
+    controller: Annotated[ControllerChoice, typer.Option(
+        help="close the loop: 'lqr' is the [control] section's tip-height LQR (designed on "
+             "its design_model), flown on --model for the maneuver's duration")
+    ] = ControllerChoice.none,
+) -> None:
+    """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
+    with _guard():
+        if data_format not in ("csv", "netcdf"):
+            raise CaseFileError(f"--format {data_format!r}: must be csv or netcdf")
+        if data_format == "netcdf" and not nodes:
+            raise CaseFileError("--format netcdf writes node histories: add --nodes "
+                                "(and --model multi)")
+        case = _case(case_file)
+        if calibration is not None and model is not ModelChoice.improved:
+            raise CaseFileError(f"--calibration applies to --model improved, not "
+                                f"--model {model.value}")
+        cal = _calibration(calibration)
+        if cal is not None and controller is ControllerChoice.none:
+            cal.check(case)
+        law = None
+        if controller is ControllerChoice.lqr:
+            from towcable.control.lqr import TipHeightLQR, design
+
+            c = case.control
+            law = TipHeightLQR(design(case, calibration=cal), c.tip_below_step, c.step_time,
+                               c.limits)
+        result = _run_with_progress(
+            lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
+                               options=SimulationOptions(store_nodes=nodes), controller=law),
+            case.maneuver.duration, f"simulating {model.value}",
+        )
+        _require_success(result)
+        from towcable import plotting
+
+        summary: dict[str, Any] = {**result.summary(), "case": case.model_dump(mode="json")}
+        files: dict[str, Any] = {
+            "timeseries.csv": result.csv_text(nodes=nodes and data_format == "csv"),
+            "summary.json": json_text(summary),
+            "tip_trajectory.png": lambda p: plotting.save(plotting.tip_trajectory([result]), p),
+        }
+        if nodes and data_format == "netcdf":
+            if result.nodes is None:
+                raise CaseFileError(f"--nodes: the {model.value} model has no nodes; use "
+                                    "--model multi")
+            from towcable.export import netcdf_writer
+
+            files["nodes.nc"] = netcdf_writer(result, case)
+        written = write_outputs(out_dir, files)
+        out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
+                  f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
+
+
+@app.command()
+def reproduce(
+    case_file: CaseArg = None,
+    out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
+        "towcable-output"
+    ),
+    duration: Annotated[float | None, typer.Option(
+        help="override the maneuver duration [s] (a short run for a quick look)")] = None,
+    with_sensitivity: Annotated[bool, typer.Option(
+        "--sensitivity/--no-sensitivity", help="also vary drag law and maneuver size")] = True,
+) -> None:
+    """The paper's case study: Figures 4-7, timeseries.csv, summary.json and report.md."""
+    with _guard():
+        import time
+
+        from towcable import report
+        from towcable.reproduce import (
+            CaseStudyFailed,
+            alternative_readings,
+            other_drag_law,
+            run_case_study,
+            sensitivity,
+        )
+
+        started = time.perf_counter()
+
+        case = _case(case_file, duration=duration)
+        with err.status("running the case study...") as status:
+            def say(message: str) -> None:
+                status.update(message)
+
+            try:
+                study = run_case_study(case, progress=say)
+                say("the case study under the other drag law")
+                other = run_case_study(other_drag_law(case), progress=say)
+                rows = sensitivity(case, progress=say) if with_sensitivity else []
+                readings = alternative_readings(case) if with_sensitivity else []
+            except CaseStudyFailed as exc:
+                raise RunFailed(f"{exc} (nothing was written)") from None
+        report.write_case_study(study, out_dir, rows, readings, other)
+        _print_study([study.summary(), other.summary()], out_dir,
+                     time.perf_counter() - started)
+
+
+def _print_study(summaries: list[dict[str, Any]], out_dir: Path, wall: float) -> None:
+    table = Table(title="Case study: towcable under each drag law, against the paper")
+    table.add_column("quantity")
+    for s in summaries:
+        table.add_column(escape(f"drag: {s['multilink']['drag_magnitude']}"), justify="right")
+    table.add_column("paper", justify="right")
+    paper = summaries[0]["paper"]
+    table.add_row("p2", *(f"{s['p2']:.4f}" for s in summaries), f"{paper['p2']:.4f}")
+    table.add_row("p1E", *(f"{s['p1E']:.3f}" for s in summaries), "-")
+    table.add_row(escape("theta_E [deg]"), *(f"{s['theta_E_deg']:.2f}" for s in summaries),
+                  "-")
+    for axis in ("x", "y"):
+        for label, key in (("simple", "simple"), ("improved", "improved"), ("exact", "exact")):
+            cells = [f"{s['max_error_m'][key][axis]:.3g} m "
+                     f"({s['max_error_percent_of_length'][key][axis]:.2f} %)"
+                     for s in summaries]
+            ref = "-"
+            if key == "improved":
+                ref = (f"{paper['max_error_m']['improved'][axis]:.2f} m "
+                       f"({paper['max_error_percent_of_length']['improved'][axis]:.2f} %)")
+            table.add_row(f"{label}: max tip error {axis}", *cells, ref)
+    out.print(table)
+    out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
+              f"in {wall:.1f} s")
+
+
+@app.command()
+def calibrate(
+    case_file: CaseArg = None,
+    out_file: Annotated[Path, typer.Option("--out", "-o", help="calibration file (JSON)")] = Path(
+        "towcable-output/calibration.json"),
+    report: Annotated[bool, typer.Option(
+        "--report", help="print the held-out validation table")] = False,
+) -> None:
+    """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file."""
+    with _guard():
+        from towcable import calibration as calib
+
+        case = _case(case_file)
+        with err.status("calibrating...") as status:
+            result = calib.calibrate(case, progress=lambda m: status.update(m))
+        write_file(out_file, result.to_json())
+        fit = result.fit
+        out.print(f"{fit.message}", highlight=False)
+        out.print(f"paper: K1 = {fit.paper[0]:g}, K2 = {fit.paper[1]:g}; fit rms tip residual "
+                  f"{fit.rms_m:.3g} m over {fit.residuals} residuals", highlight=False)
+        if report:
+            _print_validation(result.validation)
+        out.print(f"wrote {out_file}")
+
+
+def _print_validation(rows: Any) -> None:
+    table = Table(title="Held-out maneuvers: max tip error, m (% of L)")
+    table.add_column("maneuver")
+    for name in ("unadjusted", "paper", "fitted", "scheduled"):
+        table.add_column(name, justify="right")
+    for row in rows:
+        cells = [f"{row[m]['max_error_m']:.2f} ({row[m]['max_error_percent']:.2f}%)"
+                 for m in ("unadjusted", "paper", "fitted", "scheduled")]
+        table.add_row(row["maneuver"], *cells)
+    out.print(table)
+
+
