@@ -15,7 +15,7 @@ import numpy as np
 
 from towcable.case import Case
 from towcable.result import Result
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 HERE = Path(__file__).parent

@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from towcable.case import builtin_case
 from towcable.crosscheck import moordyn_available, run_moordyn
 from towcable.models import multi_link_numpy
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 

@@ -22,7 +22,7 @@ from _common import write_json
 LONG_RUN = """
 import json, resource, time
 from towcable.case import builtin_case
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 case = builtin_case().updated({"cable": {"elements": 500}, "maneuver": {"duration": 3600.0}})
 started = time.perf_counter()

@@ -22,7 +22,7 @@ from _common import median_time, row, tip_error, write_json
 
 from towcable.case import builtin_case
 from towcable.crosscheck import MOORDYN_SCHEMES, moordyn_available, run_moordyn
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 DOUBLET = [[10.0, 20.0, 0.5], [20.0, 40.0, -0.5], [40.0, 50.0, 0.5]]

@@ -15,7 +15,7 @@ from _common import median_time, peak_rss_mb, row, tip_error, write_json
 from towcable import matching
 from towcable.case import builtin_case
 from towcable.schedule import scheduled_system, tabulate
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 

@@ -58,7 +58,7 @@ def test_control_sits_above_the_models(path):
 def test_plotting_never_simulates():
     imports = (_imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
                | _imports(PACKAGE / "control" / "files.py"))
-    assert not imports & {"towcable.simulate", "towcable.systems", "towcable.api",
+    assert not imports & {"towcable.simulation", "towcable.systems", "towcable.api",
                           "scipy.integrate"}
 
 

@@ -12,7 +12,7 @@ from towcable import calibration as cb
 from towcable import matching
 from towcable.cli import app
 from towcable.schedule import scheduled_system, tabulate
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

@@ -51,3 +51,22 @@ def test_api_errors_name_the_key(changes, key):
     message = str(info.value)
     assert key in message
     assert "\n" not in message
+
+
+def test_public_functions_are_not_shadowed_by_modules():
+    """Importing any submodule first must not turn tc.equilibrium or tc.simulate into a
+    module (no submodule shares a public function's name)."""
+    import subprocess
+    import sys
+
+    script = ("import towcable.equilibria, towcable.simulation, towcable.api\n"
+              "import towcable as tc\n"
+              "assert callable(tc.equilibrium) and callable(tc.simulate), "
+              "(tc.equilibrium, tc.simulate)\n"
+              "assert callable(tc.run) and callable(tc.calibrate)\n")
+    subprocess.run([sys.executable, "-c", script], check=True)
+    import towcable
+
+    exported = set(towcable._EXPORTS)
+    modules = {p.stem for p in __import__("pathlib").Path(towcable.__file__).parent.iterdir()}
+    assert not exported & modules, exported & modules

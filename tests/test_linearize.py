@@ -10,7 +10,7 @@ import towcable as tc
 from towcable.control.linearize import linearize
 from towcable.errors import OperatingPointError
 from towcable.models import single_link as sl
-from towcable.simulate import SimulationOptions
+from towcable.simulation import SimulationOptions
 
 from .conftest import case_with
 

@@ -11,9 +11,9 @@ from typer.testing import CliRunner
 
 from towcable import matching
 from towcable.cli import app
-from towcable.equilibrium import multi_link_equilibrium, single_link_equilibrium
+from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
 from towcable.reproduce import run_case_study
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.single import ConstantP1, SingleLinkSystem
 
 from .conftest import case_with

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from towcable.crosscheck import moordyn_available, moordyn_input, run_moordyn
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

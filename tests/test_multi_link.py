@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from towcable.constants import CableConstants
-from towcable.equilibrium import multi_link_equilibrium
+from towcable.equilibria import multi_link_equilibrium
 from towcable.models import multi_link as ml
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 

@@ -18,10 +18,10 @@ from hypothesis import strategies as st
 import towcable as tc
 from towcable.config import case_to_toml, parse_case
 from towcable.constants import CableConstants
-from towcable.equilibrium import multi_link_equilibrium, single_link_equilibrium
+from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
 from towcable.models import multi_link as ml
 from towcable.models import single_link as sl
-from towcable.simulate import SimulationOptions
+from towcable.simulation import SimulationOptions
 
 RUN = SimulationOptions(rtol=1e-6, atol=1e-6, output_interval=2.0)
 DURATION = 120.0

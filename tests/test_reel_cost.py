@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

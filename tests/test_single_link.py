@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from towcable.equilibrium import single_link_equilibrium
-from towcable.simulate import SimulationOptions, simulate
+from towcable.equilibria import single_link_equilibrium
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.single import SingleLinkSystem
 
 from .conftest import case_with

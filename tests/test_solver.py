@@ -7,7 +7,7 @@ import pytest
 
 from towcable.models import block_tridiagonal as bt
 from towcable.models import multi_link_solver as solver
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

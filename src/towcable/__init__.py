@@ -25,7 +25,7 @@ _EXPORTS = {
     "Case": "case", "builtin_case": "case",
     "CaseFileError": "config", "case_to_toml": "config", "load_case": "config",
     "parse_case": "config",
-    "Equilibrium": "equilibrium",
+    "Equilibrium": "equilibria",
     "Maneuver": "maneuver", "Segments": "maneuver", "Table": "maneuver",
     "match_equilibrium": "matching",
     "Cable": "params", "Environment": "params", "Matching": "params",
@@ -35,7 +35,7 @@ _EXPORTS = {
     "Result": "result", "Status": "result",
     "EquilibriumSchedule": "schedule", "scheduled_system": "schedule",
     "tabulate": "schedule",
-    "SimulationOptions": "simulate", "simulate": "simulate",
+    "SimulationOptions": "simulation", "simulate": "simulation",
 }
 
 
@@ -57,7 +57,7 @@ if TYPE_CHECKING:
     from towcable.calibration import Calibration, calibrate, load_calibration
     from towcable.case import Case, builtin_case
     from towcable.config import CaseFileError, case_to_toml, load_case, parse_case
-    from towcable.equilibrium import Equilibrium
+    from towcable.equilibria import Equilibrium
     from towcable.maneuver import Maneuver, Segments, Table
     from towcable.matching import match_equilibrium
     from towcable.params import (
@@ -73,7 +73,7 @@ if TYPE_CHECKING:
     from towcable.reproduce import run_case_study
     from towcable.result import Result, Status
     from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
-    from towcable.simulate import SimulationOptions, simulate
+    from towcable.simulation import SimulationOptions, simulate
 
 __version__ = "0.1.0"
 

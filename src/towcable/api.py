@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, Literal, get_args
 from towcable import matching
 from towcable.case import Case
 from towcable.control.closed_loop import Controller, simulate_closed_loop
-from towcable.equilibrium import Equilibrium, multi_link_equilibrium, single_link_equilibrium
+from towcable.equilibria import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.errors import OperatingPointError
 from towcable.result import Result, Status
-from towcable.simulate import ProgressCallback, SimulationOptions, simulate
+from towcable.simulation import ProgressCallback, SimulationOptions, simulate
 from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem

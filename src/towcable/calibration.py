@@ -30,7 +30,7 @@ from towcable.errors import CalibrationError
 from towcable.maneuver import Maneuver, Segments
 from towcable.result import Result, json_text
 from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case import Case
-from towcable.equilibrium import Equilibrium, multi_link_equilibrium
+from towcable.equilibria import Equilibrium, multi_link_equilibrium
 from towcable.errors import OperatingPointError
 from towcable.result import Result
 from towcable.systems.single import (

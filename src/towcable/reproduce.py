@@ -24,9 +24,9 @@ from numpy.typing import NDArray
 
 from towcable import matching
 from towcable.case import Case
-from towcable.equilibrium import multi_link_equilibrium
+from towcable.equilibria import multi_link_equilibrium
 from towcable.result import Result
-from towcable.simulate import SimulationOptions, simulate
+from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 

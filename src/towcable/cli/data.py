@@ -12,7 +12,7 @@ from towcable import api
 from towcable.case import Case, validate_case
 from towcable.cli._app import CaseArg, CaseFileError, RunFailed, _case, _guard, app, err, out
 from towcable.result import write_file
-from towcable.simulate import SimulationOptions
+from towcable.simulation import SimulationOptions
 
 export_app = typer.Typer(no_args_is_help=True, help="Write a case or a run for other tools.")
 app.add_typer(export_app, name="export")

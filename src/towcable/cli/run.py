@@ -30,7 +30,7 @@ from towcable.cli._app import (
 )
 from towcable.config import case_to_toml
 from towcable.result import Result, json_text, write_file, write_outputs
-from towcable.simulate import SimulationOptions
+from towcable.simulation import SimulationOptions
 
 
 @app.command()

@@ -32,7 +32,7 @@ from towcable.control.settings import Limits
 from towcable.maneuver import InputProfile
 from towcable.piecewise import Piecewise
 from towcable.result import Result, Status
-from towcable.simulate import SimulationOptions, _assemble
+from towcable.simulation import SimulationOptions, _assemble
 
 FloatArray = NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-"""ODE systems built from a case: what :func:`towcable.simulate.simulate` integrates.
+"""ODE systems built from a case: what :func:`towcable.simulation.simulate` integrates.
 
 A system is immutable.  It knows its initial state, its right-hand side, how the
 integrator should treat it (default method, Jacobian sparsity), the named outputs of a
