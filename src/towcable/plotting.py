@@ -14,9 +14,12 @@ from numpy.typing import ArrayLike
 
 from towcable.result import Result
 
-#: The paper's colours: red simple, blue improved, green multi-link.
-MODEL_COLOURS = {"single": "red", "improved": "blue", "multi": "green", "exact": "black",
-                 "scheduled": "purple", "fitted": "orange"}
+#: Okabe-Ito colours (colour-blind safe), each with its own line style so that the models
+#: stay apart in greyscale print: vermilion simple, blue improved, green multi-link.
+MODEL_COLOURS = {"single": "#D55E00", "improved": "#0072B2", "multi": "#009E73",
+                 "exact": "#000000", "scheduled": "#CC79A7", "fitted": "#E69F00"}
+MODEL_STYLES = {"single": "--", "improved": "-.", "multi": "-", "exact": ":",
+                "scheduled": (0, (5, 1, 1, 1)), "fitted": (0, (1, 1))}
 MODEL_LABELS = {"single": "simple model", "improved": "improved single-link (eq. 21)",
                 "multi": "flexible multi-link", "exact": "exact replay (eq. 12)",
                 "scheduled": "speed-scheduled", "fitted": "fitted K1, K2"}
@@ -30,12 +33,44 @@ def _label(name: str) -> str:
     return MODEL_LABELS.get(name, name)
 
 
+def _style(name: str) -> object:
+    return MODEL_STYLES.get(name, "-")
+
+
+def maneuver_spans(result: Result) -> list[tuple[float, float]]:
+    """Time spans [s] where an input (aircraft or reel acceleration) is not zero."""
+    import numpy as np
+
+    active = np.zeros(result.t.size, dtype=bool)
+    for name in ("aircraft_acceleration", "reel_acceleration"):
+        if name in result.outputs:
+            active |= np.abs(np.asarray(result[name])) > 0
+    spans: list[tuple[float, float]] = []
+    start = None
+    for k, on in enumerate(active):
+        if on and start is None:
+            start = float(result.t[max(k - 1, 0)])
+        if not on and start is not None:
+            spans.append((start, float(result.t[k])))
+            start = None
+    if start is not None:
+        spans.append((start, float(result.t[-1])))
+    return spans
+
+
+def _mark_maneuver(ax: object, result: Result) -> None:
+    for k, (a, b) in enumerate(maneuver_spans(result)):
+        ax.axvspan(a, b, color="0.85", zorder=0,  # type: ignore[attr-defined]
+                   label="maneuver (inputs on)" if k == 0 else None)
+
+
 def tip_trajectory(results: Sequence[Result]) -> Figure:
     """Tip below against tip behind, with the aircraft at the origin."""
     fig = Figure(figsize=(6, 5), layout="constrained")
     ax = fig.subplots()
     for r in results:
-        ax.plot(r.tip_behind, r.tip_below, color=_colour(r.model), label=_label(r.model))
+        ax.plot(r.tip_behind, r.tip_below, color=_colour(r.model), linestyle=_style(r.model),
+                label=_label(r.model))
         ax.plot(r.tip_behind[0], r.tip_below[0], "o", color=_colour(r.model))
     ax.invert_yaxis()
     ax.set_xlabel("tip behind aircraft [m]")
@@ -50,8 +85,11 @@ def tip_component(results: Sequence[Result], component: str) -> Figure:
     """One tip coordinate over time (``tip_behind`` or ``tip_below``), as Figures 5-6."""
     fig = Figure(figsize=(7, 4), layout="constrained")
     ax = fig.subplots()
+    if results:
+        _mark_maneuver(ax, results[0])
     for r in results:
-        ax.plot(r.t, r[component], color=_colour(r.model), label=_label(r.model))
+        ax.plot(r.t, r[component], color=_colour(r.model), linestyle=_style(r.model),
+                label=_label(r.model))
     label = "behind" if component == "tip_behind" else "below"
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"tip {label} aircraft [m]")
@@ -64,6 +102,8 @@ def control(result: Result) -> Figure:
     """Aircraft acceleration and speed over time, as Figure 4."""
     fig = Figure(figsize=(7, 5), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for ax in (ax1, ax2):
+        _mark_maneuver(ax, result)
     ax1.plot(result.t, result["aircraft_acceleration"], color="black")
     ax1.set_ylabel("aircraft acceleration [m/s$^2$]")
     ax2.plot(result.t, result["speed"], color="black")
@@ -79,8 +119,10 @@ def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
     """Exact p1(t) (eq. 12) and the eq. 21 prediction, as Figure 7."""
     fig = Figure(figsize=(7, 4), layout="constrained")
     ax = fig.subplots()
-    ax.plot(t_exact, p1_exact, color="green", label="exact p1 (eq. 12, multi-link)")
-    ax.plot(t_pred, p1_pred, color="blue", linestyle="--", label="predicted p1 (eq. 21)")
+    ax.plot(t_exact, p1_exact, color=MODEL_COLOURS["multi"], label="exact p1 (eq. 12, "
+            "multi-link)")
+    ax.plot(t_pred, p1_pred, color=MODEL_COLOURS["improved"], linestyle="-.",
+            label="predicted p1 (eq. 21)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("p1 [-]")
     ax.grid(True, alpha=0.3)
