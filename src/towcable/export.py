@@ -41,7 +41,7 @@ TIP_VARIABLES = {
 
 def node_dataset(result: Result, case: Case) -> Any:
     """The run as an ``xarray.Dataset`` (needs a run with ``store_nodes``)."""
-    import xarray as xr
+    xr = _xarray()
 
     if result.nodes is None:
         raise ValueError("this run kept no node histories; run it with store_nodes=True "
@@ -66,6 +66,16 @@ def node_dataset(result: Result, case: Case) -> Any:
              "success": int(result.success), "message": result.message,
              "case": json.dumps(case.model_dump(mode="json"))}
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _xarray() -> Any:
+    try:
+        import netCDF4  # noqa: F401  (the engine)
+        import xarray
+    except ImportError:
+        raise ValueError("NetCDF output needs the 'netcdf' extra: "
+                         "pip install 'towcable[netcdf]'") from None
+    return xarray
 
 
 def netcdf_writer(result: Result, case: Case) -> Writer:
