@@ -18,6 +18,7 @@ from towcable.control.settings import ControlSettings
 from towcable.errors import CaseFileError, describe_error
 from towcable.maneuver import InputProfile, Maneuver
 from towcable.params import SystemParameters
+from towcable.planning.settings import PlanSettings
 
 #: The shortest deployed length a reel maneuver may leave, as a fraction of L.
 MIN_LENGTH_FRACTION = 0.01
@@ -28,6 +29,7 @@ class Case(SystemParameters):
 
     maneuver: Maneuver = Maneuver()
     control: ControlSettings = ControlSettings()
+    plan: PlanSettings = PlanSettings()
 
     @model_validator(mode="after")
     def _maneuver_is_physical(self) -> Case:

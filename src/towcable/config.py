@@ -28,7 +28,7 @@ __all__ = ["CASE_SECTIONS", "SCHEDULE_KEYS", "CaseFileError", "case_to_toml",
 
 #: The sections of a case file, in the order ``towcable params`` writes them.
 CASE_SECTIONS = ("payload", "cable", "environment", "tow", "matching", "singlelink",
-                 "multilink", "maneuver", "control")
+                 "multilink", "maneuver", "control", "plan")
 
 
 def describe_error(exc: ValidationError) -> str:
@@ -88,6 +88,11 @@ def _table(lines: list[str], name: str, model: BaseModel) -> None:
         elif isinstance(value, BaseModel):
             nested.append((f"{name}.{field_name}", value))
             continue
+        elif value is None:  # TOML has no null: leave the key out, shown as a comment
+            lines.append(f"# {field_name} = (not set)" + (f"  # {comment}" if comment else ""))
+            continue
+        elif isinstance(value, bool):
+            text = "true" if value else "false"
         elif isinstance(value, str | tuple | list):
             text = json.dumps(value)
         else:

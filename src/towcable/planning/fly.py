@@ -1,0 +1,157 @@
+"""A plan flown on the models: replayed open loop, and tracked by a time-varying LQR.
+
+The plan's controls are constant over its intervals, so flying it with the closed-loop
+simulator at the plan's step replays it exactly (zero-order hold on the same grid).  The
+tracking controller linearises the design model along the plan (CasADi Jacobians,
+zero-order-hold discretisation), runs the Riccati recursion backwards from the infinite
+horizon gain at the target, and commands ``u_plan(t) - K_k (x - x_plan(t))`` with the
+state estimated from the measurement as the tip-height LQR does; after the plan it holds
+the target with the final gain.  Weights: 3 m on the tip (through the tip's Jacobian),
+and a light hold, 0.1 of Bryson's (1 m/s of speed, 0.01 rad and 0.01 rad/s of angle and
+rate, 5 m of length, 1 m/s of reel speed), on the states; the input limits.  (Chosen
+over a small grid: weighting the plan's angle instead lets the cable's tip, which the
+simple model only approximates, drift from the plan.)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import expm, solve_discrete_are
+
+from towcable.case import Case
+from towcable.control.closed_loop import Measurement, simulate_closed_loop
+from towcable.control.settings import Limits
+from towcable.planning.ocp import Plan
+from towcable.result import Result
+
+FloatArray = NDArray[np.float64]
+STATE_SCALES = (1.0, 0.01, 0.01, 5.0, 1.0, 1.0)  # speed, theta, rate, L, L rate, U_f
+TIP_SCALE = 3.0  # m
+
+
+def limits_of(case: Case) -> Limits:
+    b = case.plan.bounds
+    return Limits(aircraft_acceleration=max(abs(v) for v in b.aircraft_acceleration),
+                  reel_acceleration=max(abs(v) for v in b.reel_acceleration),
+                  reel_rate=max(abs(v) for v in b.reel_rate), speed=b.speed)
+
+
+def tracking_gains(plan: Plan, limits: Limits) -> FloatArray:
+    """Gains ``K_k`` (N + 1, 2, nx) of the time-varying LQR along ``plan``."""
+    model = plan.model
+    x = ca.MX.sym("x", model.nx)
+    u = ca.MX.sym("u", 2)
+    rates = model.f(x, u)
+    jac = ca.Function("plan_jacobians", [x, u], [ca.jacobian(rates, x), ca.jacobian(rates, u),
+                                                  ca.jacobian(model.tip(x), x)])
+    base = np.diag(1.0 / np.array(STATE_SCALES[: model.nx]) ** 2)
+    r = np.diag([1.0 / limits.aircraft_acceleration**2, 1.0 / limits.reel_acceleration**2])
+    h, nx = plan.step, model.nx
+    weights: list[FloatArray] = []
+
+    def discrete(k: int) -> tuple[FloatArray, FloatArray]:
+        uk = plan.controls[:, min(k, plan.intervals - 1)] if k < plan.intervals else np.zeros(2)
+        a, b, c = (np.array(m) for m in jac(plan.states[:, k], uk))
+        # The tip, not the model's angle, is what must follow the plan: TIP_SCALE on the
+        # tip, and a light hold (0.1 of the Bryson scales) on the states themselves.
+        weights.append(c.T @ c / TIP_SCALE**2 + 0.1 * base)
+        block = np.zeros((nx + 2, nx + 2))
+        block[:nx, :nx], block[:nx, nx:] = a, b
+        e = expm(block * h)
+        return e[:nx, :nx], e[:nx, nx:]
+
+    a_end, b_end = discrete(plan.intervals)
+    q = weights[-1]
+    p = solve_discrete_are(a_end, b_end, q, r)
+    gains = np.empty((plan.intervals + 1, 2, nx))
+    gains[-1] = np.linalg.solve(r + b_end.T @ p @ b_end, b_end.T @ p @ a_end)
+    for k in range(plan.intervals - 1, -1, -1):
+        a, b = discrete(k)
+        gains[k] = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
+        p = weights[-1] + a.T @ p @ (a - b @ gains[k])
+        p = 0.5 * (p + p.T)
+    return gains
+
+
+def estimate(m: Measurement, lagged: float | None) -> FloatArray:
+    """The plan model's state from a measurement (``lagged``: the filter's U_f)."""
+    r2 = m.tip_behind**2 + m.tip_below**2
+    theta = math.atan2(m.tip_behind, m.tip_below)
+    rate = (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
+    state = [m.speed, theta, rate, m.cable_length, m.reel_rate]
+    if lagged is not None:
+        state.append(lagged)
+    return np.array(state)
+
+
+@dataclass
+class OpenLoop:
+    """The plan's controls, replayed."""
+
+    plan: Plan
+
+    def __call__(self, m: Measurement) -> tuple[float, float]:
+        return self.plan.control_at(m.t)
+
+
+@dataclass
+class TrackingLQR:
+    """``u_plan(t) - K_k (x - x_plan(t))`` along the plan, then the final gain."""
+
+    plan: Plan
+    gains: FloatArray
+    _lagged: float | None = field(default=None, init=False)
+
+    def __call__(self, m: Measurement) -> tuple[float, float]:
+        lag = self.plan.model.lag
+        if lag > 0:
+            if self._lagged is None:
+                self._lagged = m.speed
+        x = estimate(m, self._lagged if lag > 0 else None)
+        k = min(int(math.floor(m.t / self.plan.step + 1e-9)), self.plan.intervals)
+        feedforward = np.array(self.plan.control_at(m.t))
+        command = feedforward - self.gains[k] @ (x - self.plan.states[:, k])
+        if lag > 0 and self._lagged is not None:  # the schedule's lag filter, exactly
+            self._lagged = m.speed + (self._lagged - m.speed) * math.exp(
+                -self.plan.step / lag)
+        return float(command[0]), float(command[1])
+
+
+def fly(plan: Plan, system: Any, controller: Any, case: Case) -> Result:
+    """Fly ``system`` under ``controller`` for the plan and ``case.plan.settle`` after."""
+    return simulate_closed_loop(system, controller, plan.duration + case.plan.settle,
+                                plan.step, limits_of(case))
+
+
+def target_tip(case: Case) -> FloatArray:
+    """Where the tip must end: the given point, or the multi-link cable's steady tip at the
+    target speed and length (the truth's, not the design model's)."""
+    from towcable.equilibria import multi_link_equilibrium
+
+    t = case.plan.target
+    if t.tip_behind is not None and t.tip_below is not None:
+        return np.array([t.tip_behind, t.tip_below])
+    speed = t.speed if t.speed is not None else case.tow.speed
+    length = t.cable_length if t.cable_length is not None else case.cable.length
+    eq = multi_link_equilibrium(case.updated({"cable": {"length": length}}), speed)
+    return np.array([eq.tip_behind, eq.tip_below])
+
+
+def tip_errors(result: Result, target: FloatArray) -> FloatArray:
+    return np.hypot(result.tip_behind - target[0], result.tip_below - target[1])
+
+
+def settle_time(result: Result, target: FloatArray, band: float = 1.0) -> float | None:
+    """The time after which the tip stays within ``band`` metres of the target."""
+    outside = np.flatnonzero(tip_errors(result, target) >= band)
+    if outside.size == 0:
+        return 0.0
+    if outside[-1] == result.t.size - 1:
+        return None
+    return float(result.t[outside[-1] + 1])

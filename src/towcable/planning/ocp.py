@@ -1,0 +1,237 @@
+"""Optimal maneuvers on a simple model: direct collocation with CasADi and IPOPT.
+
+Radau collocation of degree ``d`` on ``N`` intervals of equal length ``h = T / N``, with
+the controls (aircraft and reel acceleration) constant per interval.  One interval is a
+CasADi function (collocation defects, end state) *mapped* over the grid, so building the
+NLP costs the same whatever ``N``.  Objectives: minimum time ``T`` (``T <= horizon``), or
+minimum effort ``sum h ((u1 / u1_max)^2 + (u2 / u2_max)^2)`` over ``T = horizon``.  The
+plan starts at rest in the case's steady tow; it ends at rest in the target's steady tow
+(or, with ``at_rest = false``, with only the named quantities reached and the reel at
+rest), or with the tip at rest at a point.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+from towcable.planning.dynamics import PlanModel
+
+FloatArray = NDArray[np.float64]
+
+
+class PlanningError(RuntimeError):
+    """The optimiser found no plan (infeasible bounds or target, or it gave up)."""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A solved optimal maneuver on the design model."""
+
+    model: PlanModel
+    duration: float  # T [s]
+    states: FloatArray  # (nx, N + 1) at the interval ends
+    controls: FloatArray  # (2, N), constant over each interval
+    objective_value: float
+    iterations: int
+    build_time: float  # [s]
+    solve_time: float  # [s]
+    status: str  # IPOPT's return status
+    solution: FloatArray  # the whole NLP solution (for warm starts)
+    multipliers: tuple[FloatArray, FloatArray]  # bounds' and constraints' (warm starts)
+
+    @property
+    def intervals(self) -> int:
+        return self.controls.shape[1]
+
+    @property
+    def step(self) -> float:
+        return self.duration / self.intervals
+
+    @property
+    def times(self) -> FloatArray:
+        return np.linspace(0.0, self.duration, self.intervals + 1)
+
+    def control_at(self, t: float) -> tuple[float, float]:
+        """The planned controls at ``t`` (zero after the plan ends)."""
+        k = int(np.floor(t / self.step + 1e-9))
+        if k >= self.intervals or t < 0:
+            return 0.0, 0.0
+        return float(self.controls[0, k]), float(self.controls[1, k])
+
+    def tip(self) -> FloatArray:
+        """Predicted tip ``(behind, below)`` at the interval ends, shape ``(2, N + 1)``."""
+        return np.hstack([np.array(self.model.tip(self.states[:, k]))
+                          for k in range(self.states.shape[1])])
+
+
+def _collocation(degree: int) -> tuple[FloatArray, FloatArray]:
+    """Radau points' derivative matrix ``C`` (d+1 x d+1) and end weights ``D``."""
+    tau = np.append(0.0, ca.collocation_points(degree, "radau"))
+    c = np.zeros((degree + 1, degree + 1))
+    d = np.zeros(degree + 1)
+    for j in range(degree + 1):
+        basis = np.poly1d([1.0])
+        for r in range(degree + 1):
+            if r != j:
+                basis *= np.poly1d([1.0, -tau[r]]) / (tau[j] - tau[r])
+        d[j] = basis(1.0)
+        derivative = np.polyder(basis)
+        for r in range(degree + 1):
+            c[j, r] = derivative(tau[r])
+    return c, d
+
+
+def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
+               max_iterations: int = 3000) -> Plan:
+    """Solve ``case.plan`` on ``model`` (see the module docstring); ``warm_start`` is a
+    plan of the same size (primal and dual values start IPOPT there)."""
+    settings = case.plan
+    bounds, target = settings.bounds, settings.target
+    n, degree, nx = settings.intervals, settings.degree, model.nx
+    started = time.perf_counter()
+    c_mat, d_vec = _collocation(degree)
+    sym = ca.MX
+    x0 = sym.sym("x0", nx)
+    xc = sym.sym("xc", nx, degree)
+    u = sym.sym("u", 2)
+    h = sym.sym("h")
+    defects = []
+    for j in range(1, degree + 1):
+        slope = c_mat[0, j] * x0
+        for r in range(degree):
+            slope = slope + c_mat[r + 1, j] * xc[:, r]
+        defects.append(h * model.f(xc[:, j - 1], u) - slope)
+    x_end = d_vec[0] * x0
+    for r in range(degree):
+        x_end = x_end + d_vec[r + 1] * xc[:, r]
+    interval = ca.Function("interval", [x0, xc, u, h], [ca.vertcat(*defects), x_end])
+    grid = interval.map(n, "serial")
+
+    X = sym.sym("X", nx, n + 1)
+    XC = sym.sym("XC", nx, n * degree)
+    U = sym.sym("U", 2, n)
+    T = sym.sym("T") if settings.objective == "time" else None
+    duration = T if T is not None else settings.horizon
+    step = duration / n
+    coll_defects, ends = grid(X[:, :n], XC, U, ca.repmat(step, 1, n))
+    start = model.steady_state(case.tow.speed, case.cable.length)
+    final, final_lo, final_hi, final_state = _final_conditions(case, model, X[:, n])
+    g = ca.vertcat(ca.vec(coll_defects), ca.vec(X[:, 1:] - ends), X[:, 0] - start, final)
+    lbg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_lo])
+    ubg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_hi])
+    u_scale = np.array([max(abs(v) for v in bounds.aircraft_acceleration),
+                        max(abs(v) for v in bounds.reel_acceleration)])
+    effort = ca.sum2(ca.sum1((U / u_scale) ** 2)) * step
+    objective = T if T is not None else effort
+    w = ca.vertcat(ca.vec(X), ca.vec(XC), ca.vec(U), *([T] if T is not None else []))
+    lo_x, hi_x = _state_bounds(model, bounds)
+    lbw = np.concatenate([np.tile(lo_x, n + 1), np.tile(lo_x, n * degree),
+                          np.tile([bounds.aircraft_acceleration[0],
+                                   bounds.reel_acceleration[0]], n),
+                          [1e-3 * settings.horizon] if T is not None else []])
+    ubw = np.concatenate([np.tile(hi_x, n + 1), np.tile(hi_x, n * degree),
+                          np.tile([bounds.aircraft_acceleration[1],
+                                   bounds.reel_acceleration[1]], n),
+                          [settings.horizon] if T is not None else []])
+    options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+               "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8}
+    extra: dict[str, Any] = {}
+    if warm_start is not None and warm_start.solution.size == w.numel() \
+            and warm_start.multipliers[1].size == g.numel():
+        guess = warm_start.solution
+        extra = {"lam_x0": warm_start.multipliers[0], "lam_g0": warm_start.multipliers[1]}
+        options.update({"ipopt.warm_start_init_point": "yes",
+                        "ipopt.warm_start_bound_push": 1e-9,
+                        "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6})
+    else:
+        guess = _initial_guess(start, final_state, n, degree, 0.5 * settings.horizon,
+                               T is not None)
+    solver = ca.nlpsol("plan", "ipopt", {"x": w, "f": objective, "g": g}, options)
+    build = time.perf_counter() - started
+    started = time.perf_counter()
+    solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, **extra)
+    solve = time.perf_counter() - started
+    stats = solver.stats()
+    status = str(stats["return_status"])
+    if not stats["success"]:
+        raise PlanningError(_explain(status, np.array(solution["x"]).ravel(), lbw, ubw))
+    sol = np.array(solution["x"]).ravel()
+    states = sol[: nx * (n + 1)].reshape(n + 1, nx).T
+    offset = nx * (n + 1) + nx * n * degree
+    controls = sol[offset: offset + 2 * n].reshape(n, 2).T
+    total = float(sol[-1]) if T is not None else settings.horizon
+    multipliers = (np.array(solution["lam_x"]).ravel(), np.array(solution["lam_g"]).ravel())
+    return Plan(model, total, states, controls, float(solution["f"]),
+                int(stats["iter_count"]), build, solve, status, sol, multipliers)
+
+
+def _state_bounds(model: PlanModel, bounds: Any) -> tuple[FloatArray, FloatArray]:
+    lo = [bounds.speed[0], -1.5, -1.0, bounds.cable_length[0], bounds.reel_rate[0]]
+    hi = [bounds.speed[1], 1.5, 1.0, bounds.cable_length[1], bounds.reel_rate[1]]
+    if model.nx == 6:
+        lo.append(bounds.speed[0])
+        hi.append(bounds.speed[1])
+    return np.array(lo), np.array(hi)
+
+
+def _final_conditions(case: Case, model: PlanModel, x_end: Any
+                      ) -> tuple[Any, FloatArray, FloatArray, FloatArray]:
+    """Constraints on the final state, their bounds, and a guess of that state."""
+    target = case.plan.target
+    if target.tip_behind is not None and target.tip_below is not None:
+        tip = np.array([target.tip_behind, target.tip_below])
+        chord = float(np.hypot(*tip))
+        guess = model.steady_state(case.tow.speed, min(max(chord, case.plan.bounds
+                                                           .cable_length[0]),
+                                                       case.plan.bounds.cable_length[1]))
+        rest = [x_end[2], x_end[4], model.f(x_end, ca.DM.zeros(2))[2]]
+        if model.nx == 6:
+            rest.append(x_end[5] - x_end[0])
+        expr = ca.vertcat(model.tip(x_end) - tip, *rest)
+        zeros = np.zeros(expr.numel())
+        return expr, zeros, zeros, guess
+    speed = target.speed if target.speed is not None else case.tow.speed
+    length = target.cable_length if target.cable_length is not None else case.cable.length
+    goal = model.steady_state(speed, length)
+    if target.at_rest:
+        expr = x_end - goal
+    else:
+        parts = []
+        if target.speed is not None:
+            parts.append(x_end[0] - speed)
+        if target.cable_length is not None:
+            parts += [x_end[3] - length, x_end[4]]
+        expr = ca.vertcat(*parts)
+    zeros = np.zeros(expr.numel())
+    return expr, zeros, zeros, goal
+
+
+def _initial_guess(start: FloatArray, goal: FloatArray, n: int, degree: int,
+                   duration: float, free_time: bool) -> FloatArray:
+    """States on the straight line from start to goal, zero controls."""
+    s = np.linspace(0.0, 1.0, n + 1)
+    nodes = start[None, :] + s[:, None] * (goal - start)[None, :]
+    colloc = np.repeat(0.5 * (nodes[:-1] + nodes[1:]), degree, axis=0)
+    parts = [nodes.ravel(), colloc.ravel(), np.zeros(2 * n)]
+    if free_time:
+        parts.append([duration])
+    return np.concatenate(parts)
+
+
+def _explain(status: str, x: FloatArray, lower: FloatArray, upper: FloatArray) -> str:
+    """A one-line reason, with the bounds the last iterate presses against."""
+    span = np.maximum(upper - lower, 1e-9)
+    active = int(np.sum((np.abs(x - lower) < 1e-6 * span) | (np.abs(upper - x) < 1e-6 * span)))
+    reason = {"Infeasible_Problem_Detected": "the target cannot be reached within the "
+              "bounds (IPOPT: infeasible problem)",
+              "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit",
+              "Restoration_Failed": "IPOPT could not restore feasibility: the target is "
+              "probably out of reach within the bounds"}.get(status, f"IPOPT: {status}")
+    return f"no plan: {reason}; {active} variables sit on a bound"
