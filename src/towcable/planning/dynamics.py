@@ -86,9 +86,10 @@ def plan_model(case: Case, design_model: str = "improved",
     drag = 0.5 * case.environment.air_density * case.payload.drag_area \
         * case.payload.drag_coefficient
     # The B-spline node of the schedule exists for MX only; SX is faster otherwise.
-    sym = ca.SX if calibration is None else ca.MX
-    x = sym.sym("x", 5 if calibration is None or calibration.lag <= 0 else 6)
-    u = sym.sym("u", 2)
+    # (CasADi symbols are typed Any: its stubs do not mix SX and MX.)
+    sym: Any = ca.SX if calibration is None else ca.MX
+    x: Any = sym.sym("x", 5 if calibration is None or calibration.lag <= 0 else 6)
+    u: Any = sym.sym("u", 2)
     speed, theta, rate, big_l, big_ld = (x[i] for i in range(5))
     if calibration is not None:
         sched = calibration.schedule
@@ -98,7 +99,7 @@ def plan_model(case: Case, design_model: str = "improved",
         lag = calibration.lag
         uf = x[5] if lag > 0 else speed
         uf_rate = (speed - uf) / lag if lag > 0 else u[0]
-        at = ca.MX.sym("at", 2)
+        at: Any = ca.MX.sym("at", 2)
         p2_grad = ca.Function("p2_grad", [at], [ca.jacobian(p2_fn(at), at)])
         p2 = p2_fn(ca.vertcat(uf, big_l))
         p2_dot = p2_grad(ca.vertcat(uf, big_l)) @ ca.vertcat(uf_rate, big_ld)

@@ -114,7 +114,7 @@ class TrackingLQR:
             if self._lagged is None:
                 self._lagged = m.speed
         x = estimate(m, self._lagged if lag > 0 else None)
-        k = min(int(math.floor(m.t / self.plan.step + 1e-9)), self.plan.intervals)
+        k = min(math.floor(m.t / self.plan.step + 1e-9), self.plan.intervals)
         feedforward = np.array(self.plan.control_at(m.t))
         command = feedforward - self.gains[k] @ (x - self.plan.states[:, k])
         if lag > 0 and self._lagged is not None:  # the schedule's lag filter, exactly

@@ -93,11 +93,11 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     """Solve ``case.plan`` on ``model`` (see the module docstring); ``warm_start`` is a
     plan of the same size (primal and dual values start IPOPT there)."""
     settings = case.plan
-    bounds, target = settings.bounds, settings.target
+    bounds = settings.bounds
     n, degree, nx = settings.intervals, settings.degree, model.nx
     started = time.perf_counter()
     c_mat, d_vec = _collocation(degree)
-    sym = ca.MX
+    sym: Any = ca.MX  # (CasADi symbols are typed Any: its stubs are too strict here)
     x0 = sym.sym("x0", nx)
     xc = sym.sym("xc", nx, degree)
     u = sym.sym("u", 2)
@@ -140,7 +140,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                           np.tile([bounds.aircraft_acceleration[1],
                                    bounds.reel_acceleration[1]], n),
                           [settings.horizon] if T is not None else []])
-    options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+    options: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8}
     extra: dict[str, Any] = {}
     if warm_start is not None and warm_start.solution.size == w.numel() \
@@ -153,7 +153,8 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     else:
         guess = _initial_guess(start, final_state, n, degree, 0.5 * settings.horizon,
                                T is not None)
-    solver = ca.nlpsol("plan", "ipopt", {"x": w, "f": objective, "g": g}, options)
+    problem: Any = {"x": w, "f": objective, "g": g}
+    solver = ca.nlpsol("plan", "ipopt", problem, options)
     build = time.perf_counter() - started
     started = time.perf_counter()
     solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, **extra)
@@ -221,7 +222,7 @@ def _initial_guess(start: FloatArray, goal: FloatArray, n: int, degree: int,
     colloc = np.repeat(0.5 * (nodes[:-1] + nodes[1:]), degree, axis=0)
     parts = [nodes.ravel(), colloc.ravel(), np.zeros(2 * n)]
     if free_time:
-        parts.append([duration])
+        parts.append(np.array([duration]))
     return np.concatenate(parts)
 
 
