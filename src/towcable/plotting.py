@@ -187,6 +187,45 @@ def closed_loop(t_ref: ArrayLike, reference: ArrayLike,
     return fig
 
 
+def plan_controls(t: ArrayLike, controls: ArrayLike, flown: Result) -> Figure:
+    """Planned accelerations (steps) and those the tracking LQR applied on the cable."""
+    import numpy as np
+
+    fig = Figure(figsize=(7, 5), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    c = np.asarray(controls)
+    for ax, row, name, label in ((axes[0], 0, "aircraft_acceleration", "aircraft"),
+                                 (axes[1], 1, "reel_acceleration", "reel")):
+        ax.step(t, c[row], where="post", color="black", label="plan")
+        ax.step(flown.t, flown[name], where="post", color=MODEL_COLOURS["multi"],
+                linestyle="--", label="applied on the cable (tracking LQR)")
+        ax.set_ylabel(f"{label} acceleration [m/s$^2$]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize="small")
+    axes[1].set_xlabel("time [s]")
+    return fig
+
+
+def tip_paths(runs: Sequence[tuple[str, Result]], target: ArrayLike) -> Figure:
+    """Tip paths (below against behind) of several runs, and the target."""
+    import numpy as np
+
+    fig = Figure(figsize=(6, 5), layout="constrained")
+    ax = fig.subplots()
+    styles = [("#0072B2", "-."), ("#D55E00", ":"), ("#009E73", "-")]
+    for (label, run), (colour, style) in zip(runs, styles, strict=False):
+        ax.plot(run.tip_behind, run.tip_below, color=colour, linestyle=style, label=label)
+    goal = np.asarray(target)
+    ax.plot(goal[0], goal[1], marker="x", color="black", markersize=10, linestyle="none",
+            label="target")
+    ax.invert_yaxis()
+    ax.set_xlabel("tip behind aircraft [m]")
+    ax.set_ylabel("tip below aircraft [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return fig
+
+
 def save(fig: Figure, path: object) -> None:
     """Write a figure as PNG."""
     fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]
