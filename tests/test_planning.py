@@ -117,7 +117,7 @@ def test_infeasible_bounds_are_reported(tmp_path):
     result = CliRunner().invoke(app, ["plan", str(path), "--out", str(tmp_path / "o")])
     assert result.exit_code == 1 and "no plan" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
-    with pytest.raises(tc.CaseFileError, match="plan.target"):
+    with pytest.raises(tc.CaseFileError, match=r"plan\.target"):
         case_with(plan={"target": {"tip_behind": 900.0}})
     with pytest.raises(tc.CaseFileError, match=r"plan\.bounds"):
         case_with(plan={"bounds": {"speed": [60.0, 40.0]}})
