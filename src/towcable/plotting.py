@@ -226,6 +226,41 @@ def tip_paths(runs: Sequence[tuple[str, Result]], target: ArrayLike) -> Figure:
     return fig
 
 
+def sweep_figure(rows: Sequence[dict[str, object]], keys: Sequence[str],
+                 figures: Sequence[str]) -> Figure:
+    """A sweep at a glance: each figure against each swept key (a grid of scatter plots)
+    and, beside it, each key's Spearman rank correlation with each figure (the
+    sensitivity ranking of a Monte Carlo)."""
+    import numpy as np
+    from scipy.stats import spearmanr
+
+    good = [r for r in rows if r.get("success")]
+    shown = [f for f in figures if any(np.isfinite(float(r[f])) for r in good)][:6]
+    fig = Figure(figsize=(3.0 * len(keys) + 3.5, 2.4 * max(len(shown), 1)),
+                 layout="constrained")
+    axes = fig.subplots(max(len(shown), 1), len(keys) + 1, squeeze=False)
+    for i, name in enumerate(shown):
+        y = np.array([float(r[name]) for r in good])
+        rho = []
+        for j, key in enumerate(keys):
+            x = np.array([float(r[key]) for r in good])  # type: ignore[arg-type]
+            ax = axes[i, j]
+            ax.plot(x, y, "o", markersize=3, color="#0072B2", alpha=0.7)
+            ax.grid(True, alpha=0.3)
+            if i == len(shown) - 1:
+                ax.set_xlabel(key)
+            if j == 0:
+                ax.set_ylabel(name)
+            rho.append(float(spearmanr(x, y).statistic) if np.ptp(x) > 0 else 0.0)
+        order = np.argsort(np.abs(rho))
+        bars = axes[i, -1]
+        bars.barh([keys[k] for k in order], [rho[k] for k in order], color="#D55E00")
+        bars.set_xlim(-1, 1)
+        bars.axvline(0, color="black", linewidth=0.8)
+        bars.set_title("rank correlation" if i == 0 else "", fontsize="small")
+    return fig
+
+
 def save(fig: Figure, path: object) -> None:
     """Write a figure as PNG."""
     fig.savefig(path, dpi=120, format="png")  # type: ignore[arg-type]

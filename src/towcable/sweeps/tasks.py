@@ -1,0 +1,76 @@
+"""What a worker does with one sample: build its case, run it, return one row.
+
+Rows are plain dicts of floats, strings and booleans (they cross process boundaries and
+go into Parquet).  A sample that fails (no equilibrium, a slack cable, an integrator that
+gives up, any error) is a row with ``success = false`` and the message, never an
+exception that stops the sweep.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from typing import Any
+
+FIGURES = {
+    "equilibrium": ("tip_behind_m", "tip_below_m", "theta_deg", "top_tension_N"),
+    "simulate": ("final_tip_behind_m", "final_tip_below_m", "initial_tip_behind_m",
+                 "initial_tip_below_m", "max_tip_behind_m", "min_tip_below_m",
+                 "max_top_tension_N", "wall_time_s"),
+    "match": ("p2", "p1E", "improved_max_error_x_percent", "improved_max_error_y_percent",
+              "single_max_error_x_percent", "single_max_error_y_percent"),
+}
+
+
+def _figures(case: Any, run: str, model: str) -> dict[str, float]:
+    from towcable import api
+
+    if run == "equilibrium":
+        eq = api.equilibrium(case, model)
+        out = {"tip_behind_m": eq.tip_behind, "tip_below_m": eq.tip_below,
+               "theta_deg": eq.theta_deg, "top_tension_N": math.nan}
+        if eq.shape is not None:
+            out["top_tension_N"] = eq.shape.top_tension
+        return out
+    if run == "simulate":
+        result = api.run(case, model)
+        if not result.success:
+            raise RuntimeError(result.message)
+        summary = result.summary()
+        return {k: float(summary.get(k, math.nan)) for k in FIGURES["simulate"]}
+    from towcable.reproduce import run_case_study
+
+    study = run_case_study(case)
+    s = study.summary()
+    pct = s["max_error_percent_of_length"]
+    return {"p2": s["p2"], "p1E": s["p1E"],
+            "improved_max_error_x_percent": pct["improved"]["x"],
+            "improved_max_error_y_percent": pct["improved"]["y"],
+            "single_max_error_x_percent": pct["simple"]["x"],
+            "single_max_error_y_percent": pct["simple"]["y"]}
+
+
+def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str
+               ) -> dict[str, Any]:
+    """One row: ``sample_id``, the figures of ``run``, ``success``, ``message``."""
+    from towcable.case import validate_case
+
+    started = time.perf_counter()
+    row: dict[str, Any] = {"sample_id": sample_id}
+    try:
+        case = validate_case(case_data)
+        row.update(_figures(case, run, model))
+        row.update(success=True, message="")
+    except Exception as exc:  # recorded, the sweep goes on
+        row.update({k: math.nan for k in FIGURES[run]})
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        row.update(success=False, message=f"{type(exc).__name__}: {text}")
+    row["task_time_s"] = time.perf_counter() - started
+    return row
+
+
+def run_batch(batch: Sequence[tuple[int, dict[str, Any]]], run: str, model: str
+              ) -> list[dict[str, Any]]:
+    """Several samples in one task (keeps the scheduler's overhead per sample small)."""
+    return [run_sample(sample_id, data, run, model) for sample_id, data in batch]
