@@ -8,6 +8,7 @@ no display needed: PNGs are rendered by Agg).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
@@ -226,7 +227,7 @@ def tip_paths(runs: Sequence[tuple[str, Result]], target: ArrayLike) -> Figure:
     return fig
 
 
-def sweep_figure(rows: Sequence[dict[str, object]], keys: Sequence[str],
+def sweep_figure(rows: Sequence[dict[str, Any]], keys: Sequence[str],
                  figures: Sequence[str]) -> Figure:
     """A sweep at a glance: each figure against each swept key (a grid of scatter plots)
     and, beside it, each key's Spearman rank correlation with each figure (the
@@ -243,7 +244,7 @@ def sweep_figure(rows: Sequence[dict[str, object]], keys: Sequence[str],
         y = np.array([float(r[name]) for r in good])
         rho = []
         for j, key in enumerate(keys):
-            x = np.array([float(r[key]) for r in good])  # type: ignore[arg-type]
+            x = np.array([float(r[key]) for r in good])
             ax = axes[i, j]
             ax.plot(x, y, "o", markersize=3, color="#0072B2", alpha=0.7)
             ax.grid(True, alpha=0.3)

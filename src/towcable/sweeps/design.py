@@ -78,7 +78,8 @@ class RandomDesign(BaseModel):
                 raise ValueError(f"'{key}' must be a table such as {{ distribution = "
                                  "\"normal\", mean = ..., std = ... }")
             kind = value.get("distribution")
-            model = {"normal": Normal, "uniform": Uniform}.get(str(kind))
+            model: type[Normal] | type[Uniform] | None = {
+                "normal": Normal, "uniform": Uniform}.get(str(kind))
             if model is None:
                 raise ValueError(f"'{key}'.distribution = {kind!r}: must be normal or uniform")
             try:

@@ -23,7 +23,7 @@ FIGURES = {
 }
 
 
-def _figures(case: Any, run: str, model: str) -> dict[str, float]:
+def _figures(case: Any, run: str, model: Any) -> dict[str, float]:
     from towcable import api
 
     if run == "equilibrium":
