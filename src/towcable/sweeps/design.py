@@ -78,12 +78,11 @@ class RandomDesign(BaseModel):
                 raise ValueError(f"'{key}' must be a table such as {{ distribution = "
                                  "\"normal\", mean = ..., std = ... }")
             kind = value.get("distribution")
-            model: type[Normal] | type[Uniform] | None = {
-                "normal": Normal, "uniform": Uniform}.get(str(kind))
-            if model is None:
+            if kind not in ("normal", "uniform"):
                 raise ValueError(f"'{key}'.distribution = {kind!r}: must be normal or uniform")
             try:
-                out[key] = model.model_validate(value, strict=True)
+                out[key] = (Normal.model_validate(value, strict=True) if kind == "normal"
+                            else Uniform.model_validate(value, strict=True))
             except ValidationError as exc:
                 raise ValueError(f"'{key}': {describe_error(exc)}") from None
         if not out:
