@@ -35,7 +35,7 @@ def test_kernels_import_only_kernels(path):
 
 
 ALL = (_modules() + _modules("models") + _modules("systems") + _modules("control")
-       + _modules("cli"))
+       + _modules("planning") + _modules("sweeps") + _modules("cli"))
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: f"{p.parent.name}/{p.name}")

@@ -92,11 +92,17 @@ def _client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
         except (OSError, TimeoutError, ValueError) as exc:
             raise CaseFileError(f"--scheduler {scheduler}: cannot reach a Dask scheduler "
                                 f"there ({type(exc).__name__})") from None
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=None, host="127.0.0.1",
-                           silence_logs=50,
-                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
-                                "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
+    try:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                               threads_per_worker=1, processes=True, dashboard_address=None,
+                               host="127.0.0.1", silence_logs=50,
+                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+                                    "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
+    except RuntimeError as exc:
+        raise RuntimeError(
+            "could not start local Dask workers; a Python script that runs a sweep must "
+            "do it under `if __name__ == \"__main__\":` (the workers import the script), "
+            f"or use workers=1 ({exc})") from None
     return Client(cluster), cluster
 
 
@@ -110,13 +116,14 @@ def _require(module: str) -> None:
 
 def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
               scheduler: str | None = None, progress: Progress | None = None,
-              stop_after: int | None = None) -> SweepOutcome:
+              stop_after: int | None = None, client: Any | None = None) -> SweepOutcome:
     """Run (or resume) the sweep of file ``path`` into ``out_dir``.
 
+    ``client`` is an existing ``distributed.Client`` to use (and leave open);
     ``stop_after`` stops after that many new batches (tests of resumption).
     """
     _require("pyarrow")
-    if not (workers == 1 and scheduler is None):
+    if not (workers == 1 and scheduler is None and client is None):
         _require("distributed")
     base, settings, _ = load_sweep(path)
     design = samples(settings)
@@ -145,7 +152,7 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
     if progress is not None:
         progress(finished, total)
     computed = 0
-    if batches and workers == 1 and scheduler is None:
+    if batches and workers == 1 and scheduler is None and client is None:
         for n, batch in enumerate(batches):
             if stop_after is not None and n >= stop_after:
                 break
@@ -158,7 +165,9 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
     elif batches:
         from distributed import as_completed
 
-        client, cluster = _client(workers, scheduler)
+        own = client is None
+        if own:
+            client, cluster = _client(workers, scheduler)
         try:
             futures = client.map(run_batch, batches, run=settings.run, model=settings.model,
                                  retries=RETRIES, pure=False)
@@ -178,9 +187,10 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
                 if progress is not None:
                     progress(len(done), total)
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
     rows = [{"sample_id": i, **design[i], **_figures_only(done[i], settings.run)}
             for i in sorted(done)]
     if len(done) == total:
