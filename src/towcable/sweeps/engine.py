@@ -166,10 +166,12 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
         from distributed import as_completed
 
         own = client is None
-        if own:
+        cluster = None
+        if client is None:
             client, cluster = _client(workers, scheduler)
+        active: Any = client
         try:
-            futures = client.map(run_batch, batches, run=settings.run, model=settings.model,
+            futures = active.map(run_batch, batches, run=settings.run, model=settings.model,
                                  retries=RETRIES, pure=False)
             owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
             for n, future in enumerate(as_completed(futures)):
@@ -188,7 +190,7 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
                     progress(len(done), total)
         finally:
             if own:
-                client.close()
+                active.close()
                 if cluster is not None:
                     cluster.close()
     rows = [{"sample_id": i, **design[i], **_figures_only(done[i], settings.run)}
