@@ -181,3 +181,57 @@ def sample_outputs(t: FloatArray, samples: FloatArray, t_end: float, polys: tupl
         out[5, i] = dq[1]
         out[6, i] = ppoly(polys[2], polys[3], t[i], t_end, 0)
     return out
+
+
+@njit(cache=True)
+def integrate_grid(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float,
+                   rtol: float, atol: float, max_step: float, polys: tuple, consts: tuple
+                   ) -> tuple[FloatArray, int, int]:
+    """Every segment ``[edges[i], edges[i + 1]]`` in turn (no input breakpoint inside
+    one), the step size handed on as :func:`towcable.simulation.simulate` does; samples
+    on ``grid`` (``grid[0] = edges[0]``).  Returns ``(samples (n_t, 6), status, n_rhs)``."""
+    samples = np.full((grid.shape[0], 6), np.nan)
+    samples[0] = y0
+    y = y0.copy()
+    h = h0
+    nfev = 0
+    k = 1
+    for i in range(edges.shape[0] - 1):
+        a, b = edges[i], edges[i + 1]
+        j = k
+        while j < grid.shape[0] and grid[j] <= b:
+            j += 1
+        y, part, h, status, n, _ = integrate(y, a, b, grid[k:j], h, rtol, atol, max_step,
+                                             polys, consts)
+        nfev += n
+        samples[k:k + part.shape[0]] = part
+        if status != SUCCESS:
+            return samples, status, nfev
+        k = j
+    return samples, SUCCESS, nfev
+
+
+@njit(cache=True)
+def integrate_parameter_sets(y0: FloatArray, parameters: FloatArray, p1e: FloatArray,
+                             gain_on: bool, edges: FloatArray, grid: FloatArray, h0: float,
+                             rtol: float, atol: float, max_step: float, u1x: FloatArray,
+                             u1c: FloatArray, u2x: FloatArray, u2c: FloatArray,
+                             p1x: FloatArray, lx: FloatArray, lc: FloatArray
+                             ) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.int64]]:
+    """Many runs of one maneuver, one row of ``parameters`` each: gravity, base drag
+    factor, payload mass, lumped mass per length, K1, K2, length scale ``1 + p2`` and the
+    largest step; ``p1e`` the constant part of p1 per run (``max_step`` unused: kept
+    for the signature's shape).  Returns samples ``(runs, n_t, 6)``,
+    statuses and RHS counts."""
+    runs = y0.shape[0]
+    out = np.empty((runs, grid.shape[0], 6))
+    status = np.empty(runs, dtype=np.int64)
+    nfev = np.empty(runs, dtype=np.int64)
+    for r in range(runs):
+        p1c = np.full((1, 1), p1e[r])
+        polys = (u1x, u1c, u2x, u2c, p1x, p1c, lx, lc)
+        q = parameters[r]
+        consts = (q[0], q[1], q[2], q[3], gain_on, q[4], q[5], 0, q[6])
+        out[r], status[r], nfev[r] = integrate_grid(y0[r], edges, grid, h0, rtol, atol,
+                                                    q[7], polys, consts)
+    return out, status, nfev

@@ -1,0 +1,73 @@
+"""Benchmark: the simple models in optimisation loops.
+
+Per run, Table 1 case study (300 s): the bare compiled kernel called segment by segment
+(the floor), ``towcable.run`` through the API, and ``towcable.batch.run_batch`` over 200
+parameter sets (one compiled loop) and over 50 input histories (one compiled call each).
+Overhead is the time per run above the bare kernel's, as a share of it.
+
+    python benchmarks/batch.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+from _common import write_json
+
+import towcable as tc
+from towcable.batch import run_batch
+from towcable.models import single_link_solver as solver
+
+
+def timed(run, repeats=7):
+    run()
+    samples = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        run()
+        samples.append(time.perf_counter() - started)
+    return statistics.median(samples)
+
+
+def main() -> None:
+    case = tc.builtin_case()
+    results = {}
+    for model in ("single", "improved"):
+        system = tc.make_system(case, model)
+        polys, consts = system.compiled_inputs()
+        grid = np.append(np.arange(0.0, 300.0, 0.5), 300.0)
+        edges = np.concatenate([[0.0], system.profile.breakpoints(), [300.0]])
+        y0, max_step = system.initial_state(), system.max_step()
+        kernel = timed(lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
+                       solver.integrate_grid(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
+        api = timed(lambda model=model: tc.run(case, model))
+        values = np.linspace(20.0, 40.0, 200)
+        key = "k1" if model == "improved" else "payload.mass"
+        if model == "single":
+            values = np.linspace(150.0, 250.0, 200)
+        batch = timed(lambda model=model, key=key, values=values: run_batch(
+            case, model, parameters={key: values}), 3) / 200
+        maneuvers = [{"aircraft_acceleration": [[10.0, 30.0, a]]}
+                     for a in np.linspace(0.2, 0.8, 50)]
+        histories = timed(lambda model=model, m=maneuvers: run_batch(
+            case, model, maneuvers=m), 3) / 50
+        row = {"kernel_ms": 1e3 * kernel, "api_ms": 1e3 * api,
+               "batch_parameters_ms_per_run": 1e3 * batch,
+               "batch_maneuvers_ms_per_run": 1e3 * histories,
+               "api_overhead_percent": 100 * (api - kernel) / kernel,
+               "batch_parameters_overhead_percent": 100 * (batch - kernel) / kernel,
+               "batch_maneuvers_overhead_percent": 100 * (histories - kernel) / kernel}
+        results[model] = row
+        print(f"{model:>9}: kernel {row['kernel_ms']:.3f} ms; tc.run {row['api_ms']:.3f} ms "
+              f"(+{row['api_overhead_percent']:.0f} %); batch of parameter sets "
+              f"{row['batch_parameters_ms_per_run']:.3f} ms/run "
+              f"({row['batch_parameters_overhead_percent']:+.0f} %); batch of maneuvers "
+              f"{row['batch_maneuvers_ms_per_run']:.3f} ms/run "
+              f"({row['batch_maneuvers_overhead_percent']:+.0f} %)")
+    print(f"wrote {write_json('batch', results)}")
+
+
+if __name__ == "__main__":
+    main()
