@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
@@ -36,16 +37,26 @@ def describe_error(exc: ValidationError) -> str:
     return _describe(exc, Case)
 
 
-def load_case(path: str | Path) -> Case:
-    """Read and validate a TOML case file; missing keys take the Table 1 values."""
+def read_toml(path: str | Path, what: str = "case file") -> tuple[str, dict[str, Any]]:
+    """The text and data of a TOML file; every failure is one ``CaseFileError`` line."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise CaseFileError(f"{path}: case file not found") from None
+        raise CaseFileError(f"{path}: {what} not found") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise CaseFileError(f"{path}: cannot read case file ({exc})") from None
-    return parse_case(text, source=path)
+        raise CaseFileError(f"{path}: cannot read {what} ({exc})") from None
+    try:
+        return text, tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseFileError(f"{path}: invalid TOML: {exc}") from None
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a TOML case file; missing keys take the Table 1 values."""
+    path = Path(path)
+    _, data = read_toml(path)
+    return validate_case(data, str(path), path.parent)
 
 
 def parse_case(text: str, source: Path | None = None) -> Case:

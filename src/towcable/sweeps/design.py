@@ -26,7 +26,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -156,17 +155,10 @@ def sample_case(base: Case, sample: Mapping[str, Any], sample_id: int) -> Case:
 
 def load_sweep(path: str | Path) -> tuple[Case, SweepSettings, str]:
     """The base case, the sweep and its text (for the fingerprint) of a sweep file."""
+    from towcable.config import read_toml
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CaseFileError(f"{path}: sweep file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CaseFileError(f"{path}: cannot read the sweep file ({exc})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseFileError(f"{path}: invalid TOML: {exc}") from None
+    text, data = read_toml(path, "sweep file")
     sweep = data.pop("sweep", None)
     if sweep is None:
         raise CaseFileError(f"{path}: no [sweep] section")
