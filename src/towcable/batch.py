@@ -135,7 +135,7 @@ def run_batch(case: Case, model: Literal["single", "improved"] = "single",
     grid, edges = _grid(case, opts)
     u1x, u1c, u2x, u2c, p1x, _, lx, lc = polys
     samples, status, nfev = solver.integrate_parameter_sets(
-        y0, params, p1e, gain_on, edges, grid, 1e-2, opts.rtol, opts.atol, 0.0,
+        y0, params, p1e, gain_on, edges, grid, 1e-2, opts.rtol, opts.atol,
         u1x, u1c, u2x, u2c, p1x, lx, lc)
     return _result(grid, samples, status, nfev)
 

@@ -214,14 +214,13 @@ def integrate_grid(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: floa
 @njit(cache=True)
 def integrate_parameter_sets(y0: FloatArray, parameters: FloatArray, p1e: FloatArray,
                              gain_on: bool, edges: FloatArray, grid: FloatArray, h0: float,
-                             rtol: float, atol: float, max_step: float, u1x: FloatArray,
+                             rtol: float, atol: float, u1x: FloatArray,
                              u1c: FloatArray, u2x: FloatArray, u2c: FloatArray,
                              p1x: FloatArray, lx: FloatArray, lc: FloatArray
                              ) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.int64]]:
     """Many runs of one maneuver, one row of ``parameters`` each: gravity, base drag
     factor, payload mass, lumped mass per length, K1, K2, length scale ``1 + p2`` and the
-    largest step; ``p1e`` the constant part of p1 per run (``max_step`` unused: kept
-    for the signature's shape).  Returns samples ``(runs, n_t, 6)``,
+    largest step; ``p1e`` the constant part of p1 per run.  Returns samples ``(runs, n_t, 6)``,
     statuses and RHS counts."""
     runs = y0.shape[0]
     out = np.empty((runs, grid.shape[0], 6))
