@@ -127,13 +127,20 @@ def warm_start_json(plan: Plan) -> str:
 
 def read_warm_start(path: Path, model_name: str) -> Plan:
     """A previous plan.json as a warm start (only its solution and multipliers are used)."""
-    data = json.loads(path.read_text(encoding="utf-8"))
-    if data.get("format") != "towcable-plan" or data.get("model") != model_name:
-        raise ValueError(f"{path}: not a towcable plan of the {model_name} model")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.get("format") != "towcable-plan" or data.get("model") != model_name:
+            raise ValueError
+        solution = np.array(data["solution"], dtype=float)
+        multipliers = (np.array(data["multipliers_x"], dtype=float),
+                       np.array(data["multipliers_g"], dtype=float))
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError,
+            AttributeError):
+        raise ValueError(f"--warm-start {path}: not a plan.json of a plan on the "
+                         f"{model_name} model (towcable plan writes one)") from None
     empty = np.zeros((0, 0))
     return Plan(None, 0.0, empty, empty, 0.0, 0, 0.0, 0.0, "",  # type: ignore[arg-type]
-                np.array(data["solution"]), (np.array(data["multipliers_x"]),
-                                             np.array(data["multipliers_g"])))
+                solution, multipliers)
 
 
 def write_plan_study(study: PlanStudy, out_dir: str | Path) -> list[Path]:
