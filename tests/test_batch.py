@@ -24,9 +24,11 @@ def test_parameter_sets_equal_individual_runs_exactly(model):
                                                 "payload.drag_coefficient"][r]},
                                 "matching": {"k1": sets["k1"][r]}})
         ref = tc.run(changed, model)
-        np.testing.assert_array_equal(batch.tip_below[r], ref.tip_below)
-        np.testing.assert_array_equal(batch.tip_behind[r], ref.tip_behind)
+        # The same steps (same counts); the tip to round-off (numpy's sin takes another
+        # SIMD path on the batch's strided arrays, a last-bit difference).
         assert batch.nfev[r] == ref.nfev
+        np.testing.assert_allclose(batch.tip_below[r], ref.tip_below, rtol=1e-14, atol=0)
+        np.testing.assert_allclose(batch.tip_behind[r], ref.tip_behind, rtol=1e-14, atol=0)
 
 
 def test_maneuvers_equal_individual_runs_exactly():
@@ -37,7 +39,8 @@ def test_maneuvers_equal_individual_runs_exactly():
     batch = run_batch(case, "improved", maneuvers=histories)
     for r, m in enumerate(histories):
         ref = tc.run(case.updated({"maneuver": m}), "improved")
-        np.testing.assert_array_equal(batch.tip_below[r], ref.tip_below)
+        assert batch.nfev[r] == ref.nfev
+        np.testing.assert_allclose(batch.tip_below[r], ref.tip_below, rtol=1e-14, atol=0)
 
 
 def test_bad_batches_are_refused():
@@ -52,3 +55,4 @@ def test_bad_batches_are_refused():
         run_batch(case, maneuvers=[{"aircraft_acceleration": [[0.0, 100.0, -1.0]]}])
     with pytest.raises(ValueError, match="model"):
         run_batch(case, "multi", parameters={"k1": [1.0]})  # type: ignore[arg-type]
+

@@ -14,6 +14,7 @@ fixed to round-off.  The result satisfies the same discrete equations as
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -78,6 +79,9 @@ class StaticShape:
 def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float) -> StaticShape:
     """March the static shape from the payload up (see the module docstring).
 
+    Memoised on its (immutable) inputs: matching, scheduling and repeated runs of one
+    case ask for the same shape again; the arrays returned are read-only.
+
     Parameters
     ----------
     constants : CableConstants
@@ -87,6 +91,13 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
     speed : float
         Constant tow speed [m/s].
     """
+    return _static_shape(constants, tuple(float(v) for v in np.asarray(unstrained).ravel()),
+                         float(speed))
+
+
+@functools.lru_cache(maxsize=128)
+def _static_shape(constants: CableConstants, unstrained: tuple[float, ...], speed: float
+                  ) -> StaticShape:
     c = constants
     lengths = np.asarray(unstrained, dtype=float)
     n = lengths.shape[0]
@@ -162,7 +173,10 @@ def static_shape(constants: CableConstants, unstrained: FloatArray, speed: float
         tx, tz = tangent(beta[k])
         node_x[k + 1] = node_x[k] + stretched[k] * tx
         node_z[k + 1] = node_z[k] + stretched[k] * tz
-    return StaticShape(speed, node_x, node_z, tens, lengths.copy())
+    arrays = (node_x, node_z, tens, lengths.copy())
+    for array in arrays:
+        array.setflags(write=False)
+    return StaticShape(speed, *arrays)
 
 
 def _element_angle(residual: Callable[[float], float]) -> float | None:
