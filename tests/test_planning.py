@@ -107,8 +107,9 @@ def test_infeasible_bounds_are_reported(tmp_path):
     case = case_with(plan={"target": {"speed": 58.0},
                            "bounds": {"aircraft_acceleration": [-0.01, 0.01]},
                            "horizon": 60.0})
-    with pytest.raises(PlanningError, match="no plan"):
+    with pytest.raises(PlanningError, match="no plan") as info:
         solve_plan(case, plan_model(case))
+    assert "binding: aircraft_acceleration at its upper bound" in str(info.value)
     path = tmp_path / "case.toml"
     path.write_text("[plan]\nhorizon = 60.0\n[plan.target]\nspeed = 58.0\n"
                     "[plan.bounds]\naircraft_acceleration = [-0.01, 0.01]\n")

@@ -167,7 +167,18 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     stats = solver.stats()
     status = str(stats["return_status"])
     if not stats["success"]:
-        raise PlanningError(_explain(status, np.array(solution["x"]).ravel(), lbw, ubw))
+        names = ([s for _ in range(n + 1) for s in model.states]
+                 + [s for _ in range(n * degree) for s in model.states]
+                 + [c for _ in range(n) for c in ("aircraft_acceleration", "reel_acceleration")]
+                 + (["duration"] if T is not None else []))
+        # A bound the start itself sits on (e.g. the deployed length at its maximum)
+        # is no explanation: leave those out.
+        at_start = {name for name, value, lo, hi in zip(model.states, start, lo_x, hi_x,
+                                                        strict=True)
+                    if abs(value - lo) < 1e-9 * max(1.0, abs(lo))
+                    or abs(value - hi) < 1e-9 * max(1.0, abs(hi))}
+        raise PlanningError(_explain(status, np.array(solution["x"]).ravel(), lbw, ubw,
+                                     [("" if n in at_start else n) for n in names]))
     sol = np.array(solution["x"]).ravel()
     states = sol[: nx * (n + 1)].reshape(n + 1, nx).T
     offset = nx * (n + 1) + nx * n * degree
@@ -231,13 +242,23 @@ def _initial_guess(start: FloatArray, goal: FloatArray, n: int, degree: int,
     return np.concatenate(parts)
 
 
-def _explain(status: str, x: FloatArray, lower: FloatArray, upper: FloatArray) -> str:
+def _explain(status: str, x: FloatArray, lower: FloatArray, upper: FloatArray,
+             names: list[str]) -> str:
     """A one-line reason, with the bounds the last iterate presses against."""
     span = np.maximum(upper - lower, 1e-9)
-    active = int(np.sum((np.abs(x - lower) < 1e-6 * span) | (np.abs(upper - x) < 1e-6 * span)))
+    at_low = np.abs(x - lower) < 1e-6 * span
+    at_high = np.abs(upper - x) < 1e-6 * span
+    counts: dict[str, int] = {}
+    for k in np.flatnonzero(at_low | at_high):
+        if not names[k]:
+            continue
+        key = f"{names[k]} at its {'lower' if at_low[k] else 'upper'} bound"
+        counts[key] = counts.get(key, 0) + 1
+    binding = ", ".join(f"{key} ({count} points)" for key, count in
+                        sorted(counts.items(), key=lambda kv: -kv[1])[:2])
     reason = {"Infeasible_Problem_Detected": "the target cannot be reached within the "
               "bounds (IPOPT: infeasible problem)",
               "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit",
               "Restoration_Failed": "IPOPT could not restore feasibility: the target is "
               "probably out of reach within the bounds"}.get(status, f"IPOPT: {status}")
-    return f"no plan: {reason}; {active} variables sit on a bound"
+    return f"no plan: {reason}" + (f"; binding: {binding}" if binding else "")
