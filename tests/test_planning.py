@@ -118,6 +118,9 @@ def test_infeasible_bounds_are_reported(tmp_path):
     result = CliRunner().invoke(app, ["plan", str(path), "--out", str(tmp_path / "o")])
     assert result.exit_code == 1 and "no plan" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+    outside = case_with(cable={"length": 3000.0})
+    with pytest.raises(PlanningError, match=r"plan\.bounds\.cable_length"):
+        solve_plan(outside, plan_model(outside))
     with pytest.raises(tc.CaseFileError, match=r"plan\.target"):
         case_with(plan={"target": {"tip_behind": 900.0}})
     with pytest.raises(tc.CaseFileError, match=r"plan\.bounds"):

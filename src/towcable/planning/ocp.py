@@ -137,6 +137,12 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     objective = T if T is not None else effort
     w = ca.vertcat(ca.vec(X), ca.vec(XC), ca.vec(U), *([T] if T is not None else []))
     lo_x, hi_x = _state_bounds(model, bounds)
+    for name, key, value in (("speed", "speed", start[0]),
+                             ("cable length", "cable_length", start[3])):
+        low, high = getattr(bounds, key)
+        if not low <= value <= high:
+            raise PlanningError(f"no plan: the start's {name} {value:g} lies outside "
+                                f"plan.bounds.{key} = [{low:g}, {high:g}]")
     lbw = np.concatenate([np.tile(lo_x, n + 1), np.tile(lo_x, n * degree),
                           np.tile([bounds.aircraft_acceleration[0],
                                    bounds.reel_acceleration[0]], n),
