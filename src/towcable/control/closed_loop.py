@@ -51,6 +51,14 @@ class Measurement:
     speed: float
 
 
+def chord_angle(m: Measurement) -> tuple[float, float]:
+    """The chord's angle from the downward vertical and its rate, from the measured tip
+    (eqs. 14, 16) [rad, rad/s]: the simple models' theta, seen on any model."""
+    r2 = m.tip_behind**2 + m.tip_below**2
+    theta = math.atan2(m.tip_behind, m.tip_below)
+    return theta, (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
+
+
 class Controller(Protocol):
     """A sampled controller: measurement in, ``(aircraft_acceleration, reel_acceleration)``
     out [m/s^2]."""

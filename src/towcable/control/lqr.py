@@ -18,7 +18,6 @@ can fly any model, its own (the prediction) or the multi-link one (the truth).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -26,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case import Case
-from towcable.control.closed_loop import Measurement, simulate_closed_loop
+from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
 from towcable.control.linearize import LinearModel, linearize
 from towcable.control.settings import Limits
 from towcable.result import Result
@@ -102,9 +101,9 @@ def design(case: Case, model: str | None = None,
         raise DesignError(f"LQR design on {name} is unstable: closed-loop pole at "
                           f"|z| = {np.abs(poles).max():.4g}")
     shift = _set_point_shift(a, c_y, [lm.states[k] for k in keep])
-    scale = lm.operating_point.state[3] / case.cable.length if name != "multi" else 1.0
-    if calibration is not None:
-        scale = 1.0  # the scheduled model's length state is the deployed length
+    # The model's own length l = L (1 + p2) over the deployed L; the scheduled model's
+    # length state is the deployed length itself.
+    scale = 1.0 if calibration is not None else lm.operating_point.state[3] / case.cable.length
     return Design(lm.model, lm, keep, used, np.asarray(gain), ts, shift, scale, poles)
 
 
@@ -136,10 +135,7 @@ class TipHeightLQR:
 
     def estimate(self, m: Measurement) -> FloatArray:
         """The design model's state from a measurement."""
-        behind, below = m.tip_behind, m.tip_below
-        r2 = behind**2 + below**2
-        theta = math.atan2(behind, below)
-        theta_rate = (m.tip_behind_rate * below - behind * m.tip_below_rate) / r2
+        theta, theta_rate = chord_angle(m)
         s = self.design.length_scale
         values = {"speed": m.speed, "theta": theta, "theta_rate": theta_rate,
                   "model_length": s * m.cable_length, "model_length_rate": s * m.reel_rate,

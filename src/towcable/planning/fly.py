@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from scipy.linalg import expm, solve_discrete_are
 
 from towcable.case import Case
-from towcable.control.closed_loop import Measurement, simulate_closed_loop
+from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
 from towcable.control.settings import Limits
 from towcable.planning.ocp import Plan
 from towcable.result import Result
@@ -81,9 +81,7 @@ def tracking_gains(plan: Plan, limits: Limits) -> FloatArray:
 
 def estimate(m: Measurement, lagged: float | None) -> FloatArray:
     """The plan model's state from a measurement (``lagged``: the filter's U_f)."""
-    r2 = m.tip_behind**2 + m.tip_below**2
-    theta = math.atan2(m.tip_behind, m.tip_below)
-    rate = (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
+    theta, rate = chord_angle(m)
     state = [m.speed, theta, rate, m.cable_length, m.reel_rate]
     if lagged is not None:
         state.append(lagged)
