@@ -33,6 +33,10 @@ class Case(SystemParameters):
 
     @model_validator(mode="after")
     def _maneuver_is_physical(self) -> Case:
+        if self.tow.circling and self.maneuver.turns:
+            raise ValueError("maneuver.turn_rate with tow.path = \"circle\": the circle "
+                             "sets the turn rate (speed / turn_radius); use path = "
+                             "\"straight\" to schedule turns")
         profile = self.profile()
         v_min, t_v = profile.minimum("speed")
         if v_min <= 0.0:
@@ -53,6 +57,13 @@ class Case(SystemParameters):
     def profile(self) -> InputProfile:
         """Exact inputs, speed and deployed length of this case over time."""
         return self.maneuver.profile(self.tow.speed, self.cable.length)
+
+    @property
+    def spatial(self) -> bool:
+        """True if the case leaves the vertical plane or the still air: a circle, a
+        scheduled turn or any wind.  Such cases run on the 3-D models
+        (:mod:`towcable.spatial`)."""
+        return self.tow.circling or self.maneuver.turns or self.environment.has_wind
 
     def updated(self, changes: Mapping[str, Any]) -> Case:
         """A new, validated case with nested ``changes``, in the shape of a case file:

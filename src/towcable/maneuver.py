@@ -173,10 +173,13 @@ class Maneuver(_Frozen):
     duration: float = Field(300.0, gt=0, description="simulated time [s]")
     aircraft_acceleration: Schedule = Segments(segments=((10.0, 30.0, 0.5),))
     reel_acceleration: Schedule = Segments()
+    turn_rate: Schedule = Field(
+        Segments(), description="aircraft turn rate [deg/s], positive left "
+        "(counter-clockwise), same forms as the accelerations; turns the straight path")
 
     @model_validator(mode="after")
     def _within_duration(self) -> Maneuver:
-        for name in ("aircraft_acceleration", "reel_acceleration"):
+        for name in ("aircraft_acceleration", "reel_acceleration", "turn_rate"):
             schedule: Segments | Table = getattr(self, name)
             if schedule.end_time > self.duration:
                 raise ValueError(
@@ -184,6 +187,14 @@ class Maneuver(_Frozen):
                     f"{self.duration} s; it must end within the duration"
                 )
         return self
+
+    @property
+    def turns(self) -> bool:
+        """True if ``turn_rate`` is anywhere non-zero."""
+        schedule = self.turn_rate
+        if isinstance(schedule, Segments):
+            return any(v != 0.0 for _, _, v in schedule.segments)
+        return any(v != 0.0 for v in schedule.value)
 
     def profile(self, initial_speed: float, initial_length: float) -> InputProfile:
         """The exact inputs and their integrals for a given start [m/s, m]."""

@@ -11,9 +11,11 @@ properties, so they can never disagree with the inputs.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+from towcable.wind import WindTable, coerce_wind
 
 
 class _Frozen(BaseModel):
@@ -74,17 +76,59 @@ class Cable(_Frozen):
         return self.mass_per_length * self.length
 
 
+Wind = Annotated[tuple[float, float, float] | WindTable, BeforeValidator(coerce_wind)]
+
+
 class Environment(_Frozen):
-    """Still air and uniform gravity."""
+    """Uniform air (still by default) and uniform gravity."""
 
     air_density: float = Field(1.225, ge=0, description="air density rho_air [kg/m^3]")
     gravity: float = Field(9.81, ge=0, description="gravitational acceleration g [m/s^2]")
+    wind: Wind = Field(
+        (0.0, 0.0, 0.0),
+        description="uniform wind [east, north, up] m/s, steady; or a table {time, east, "
+        "north, up} (or a 4-column CSV path), linear between points, held outside",
+    )
+
+    @property
+    def has_wind(self) -> bool:
+        """True unless the air is still at all times."""
+        if isinstance(self.wind, WindTable):
+            return any(any(v != 0.0 for v in c) for c in (self.wind.east, self.wind.north,
+                                                          self.wind.up))
+        return any(v != 0.0 for v in self.wind)
 
 
 class Tow(_Frozen):
-    """The towing aircraft's initial state (constant altitude, in +X)."""
+    """The towing aircraft: initial airspeed and its path (constant altitude).
 
-    speed: float = Field(45.0, gt=0, description="initial tow speed U_E [m/s]")
+    The aircraft starts heading east (+X of the plane model).  ``path = "circle"`` flies
+    a circle of ``turn_radius`` relative to the air mass (positive: a left,
+    counter-clockwise turn); ``"straight"`` flies straight unless ``[maneuver] turn_rate``
+    turns it.
+    """
+
+    speed: float = Field(45.0, gt=0, description="initial airspeed U_E [m/s]")
+    path: Literal["straight", "circle"] = Field(
+        "straight", description="straight (turns only by maneuver.turn_rate) or circle")
+    turn_radius: float | None = Field(
+        None, description="circle radius in the air mass [m], positive for a left "
+        "(counter-clockwise) turn; only with path = circle")
+
+    @model_validator(mode="after")
+    def _radius_with_circle(self) -> Tow:
+        if self.path == "circle":
+            if self.turn_radius is None or self.turn_radius == 0.0:
+                raise ValueError(f"turn_radius = {self.turn_radius}: path = circle needs a "
+                                 "non-zero turn radius [m] (positive: left turn)")
+        elif self.turn_radius is not None:
+            raise ValueError(f"turn_radius = {self.turn_radius}: only with path = "
+                             "\"circle\" (path is \"straight\")")
+        return self
+
+    @property
+    def circling(self) -> bool:
+        return self.path == "circle"
 
 
 class Matching(_Frozen):

@@ -35,17 +35,17 @@ FULL_SPEED = 1
 
 
 @njit(cache=True)
-def crossflow_drag(
-    vx: float, vz: float, tx: float, tz: float, length: float,
+def cable_drag(
+    vx: float, vy: float, vz: float, tx: float, ty: float, tz: float, length: float,
     rho: float, diameter: float, cn: float, ct: float, magnitude: int,
-) -> tuple[float, float]:
-    """Drag on a straight piece of cable [N] (see the module docstring for the laws).
+) -> tuple[float, float, float]:
+    """Drag on a straight piece of cable in three dimensions [N] (module docstring).
 
     Parameters
     ----------
-    vx, vz : float
+    vx, vy, vz : float
         Velocity of the cable piece relative to the air [m/s].
-    tx, tz : float
+    tx, ty, tz : float
         Unit tangent of the piece (either sense: the formula is even in ``t``).
     length : float
         Length of the piece [m].
@@ -58,29 +58,54 @@ def crossflow_drag(
         ``CROSSFLOW`` (``|v_n| v_n``, ``|v_t| v_t``) or ``FULL_SPEED`` (``|v| v_n``,
         ``|v| v_t``).
     """
-    vt = vx * tx + vz * tz
+    vt = vx * tx + vy * ty + vz * tz
     vtx = vt * tx
+    vty = vt * ty
     vtz = vt * tz
     vnx = vx - vtx
+    vny = vy - vty
     vnz = vz - vtz
     if magnitude == FULL_SPEED:
-        vn = math.sqrt(vx * vx + vz * vz)
+        vn = math.sqrt(vx * vx + vy * vy + vz * vz)
         at = vn
     else:
-        vn = math.sqrt(vnx * vnx + vnz * vnz)
+        vn = math.sqrt(vnx * vnx + vny * vny + vnz * vnz)
         at = abs(vt)
     q = 0.5 * rho * diameter * length
     return (
         -q * (cn * vn * vnx + ct * at * vtx),
+        -q * (cn * vn * vny + ct * at * vty),
         -q * (cn * vn * vnz + ct * at * vtz),
     )
 
 
 @njit(cache=True)
-def body_drag(vx: float, vz: float, drag_factor: float) -> tuple[float, float]:
-    """Quadratic drag ``-0.5 rho A C_d |V| V`` on a bluff body [N].
+def crossflow_drag(
+    vx: float, vz: float, tx: float, tz: float, length: float,
+    rho: float, diameter: float, cn: float, ct: float, magnitude: int,
+) -> tuple[float, float]:
+    """:func:`cable_drag` in the vertical plane (``vy = ty = 0``) [N]: ``(f_x, f_z)``.
+
+    Adding the zero lateral terms is exact in floating point, so the plane and the 3-D
+    models compute the same numbers on a plane state.
+    """
+    fx, _, fz = cable_drag(vx, 0.0, vz, tx, 0.0, tz, length, rho, diameter, cn, ct, magnitude)
+    return fx, fz
+
+
+@njit(cache=True)
+def body_drag_3d(vx: float, vy: float, vz: float, drag_factor: float
+                 ) -> tuple[float, float, float]:
+    """Quadratic drag ``-0.5 rho A C_d |V| V`` on a bluff body in 3-D [N].
 
     ``drag_factor`` is ``0.5 rho A C_d`` [kg/m].
     """
-    speed = math.sqrt(vx * vx + vz * vz)
-    return -drag_factor * speed * vx, -drag_factor * speed * vz
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    return -drag_factor * speed * vx, -drag_factor * speed * vy, -drag_factor * speed * vz
+
+
+@njit(cache=True)
+def body_drag(vx: float, vz: float, drag_factor: float) -> tuple[float, float]:
+    """:func:`body_drag_3d` in the vertical plane [N]: ``(f_x, f_z)``."""
+    fx, _, fz = body_drag_3d(vx, 0.0, vz, drag_factor)
+    return fx, fz

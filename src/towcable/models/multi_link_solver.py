@@ -14,8 +14,8 @@ same Newton matrix ``I - (gamma / 2) h J``:
   quadratics, so third order) minus the step, filtered through ``(I - (gamma/2) h J)^-1``
   as Shampine recommends for stiff problems.
 
-The Jacobian is block-tridiagonal, computed by coloured finite differences (12 right-hand
-side evaluations whatever n) and factored by block LU, so a step costs O(n); it is kept
+The Jacobian is block-tridiagonal, computed by coloured finite differences (3 b right-hand
+side evaluations whatever n, b = 4 in the plane and 6 in 3-D) and factored by block LU, so a step costs O(n); it is kept
 across steps while Newton converges in three iterations or fewer, and the factorisation
 while the step size stays within 20 % of its own.  Within one
 call the inputs (speed, aircraft acceleration, deployed length, reel speed) are single
@@ -34,6 +34,7 @@ from towcable.models import block_tridiagonal as bt
 from towcable.models.dense_output import hermite_fill
 from towcable.models.multi_link import element_tensions
 from towcable.models.multi_link import rhs as cable_rhs
+from towcable.models.multi_link_3d import element_tensions_3d, rhs_3d
 
 FloatArray = NDArray[np.float64]
 
@@ -62,18 +63,41 @@ def _poly(coef: FloatArray, x: float) -> float:
 
 
 @njit(cache=True)
+def _poly_rate(coef: FloatArray, x: float) -> float:
+    """Derivative of :func:`_poly`'s polynomial at ``x``."""
+    acc = 0.0
+    m = coef.shape[0]
+    for k in range(m - 1):
+        acc = acc * x + (m - 1 - k) * coef[k]
+    return acc
+
+
+@njit(cache=True)
 def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
              lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:
     """The cable right-hand side at ``t`` with inputs from polynomial pieces.
 
     ``inputs`` rows: speed, aircraft acceleration, deployed length, reel speed, each the
-    coefficients (highest power first) of a polynomial in ``t - lefts[row]``.
+    coefficients (highest power first) of a polynomial in ``t - lefts[row]``.  Nine rows
+    select the 3-D cable (:func:`towcable.models.multi_link_3d.rhs_3d`), the extra rows
+    being turn rate [rad/s], heading [rad, from east, counter-clockwise], the air
+    mass's acceleration east and north [m/s^2] and the vertical wind [m/s].
     """
     speed = _poly(inputs[0], t - lefts[0])
     u1 = _poly(inputs[1], t - lefts[1])
     lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
     rate = _poly(inputs[3], t - lefts[3])
-    return cable_rhs(y, lengths, rate, speed, u1, *args)
+    if inputs.shape[0] == 4:
+        return cable_rhs(y, lengths, rate, speed, u1, *args)
+    omega = _poly(inputs[4], t - lefts[4])
+    omega_rate = _poly_rate(inputs[4], t - lefts[4])
+    heading = _poly(inputs[5], t - lefts[5])
+    we = _poly(inputs[6], t - lefts[6])
+    wn = _poly(inputs[7], t - lefts[7])
+    wu = _poly(inputs[8], t - lefts[8])
+    c, s = math.cos(heading), math.sin(heading)
+    return rhs_3d(y, lengths, rate, speed, u1, omega, omega_rate, c * we + s * wn,
+                  -s * we + c * wn, wu, *args)
 
 
 @njit(cache=True)
@@ -82,7 +106,7 @@ def fd_jacobian(t: float, y: FloatArray, f0: FloatArray, inputs: FloatArray,
                 lower: FloatArray, diag: FloatArray, upper: FloatArray) -> int:
     """Block-tridiagonal Jacobian by coloured forward differences; returns evaluations."""
     nb = diag.shape[0]
-    b = 4
+    b = diag.shape[1]
     eps = math.sqrt(np.finfo(np.float64).eps)
     yp = y.copy()
     step = np.empty(nb)
@@ -151,13 +175,14 @@ def integrate(
     Returns ``(y_end, samples, h_next, status, n_rhs, n_steps, n_rejected, t_reached)``.
     """
     n = y0.shape[0]
-    nb = n // 4
-    lower = np.zeros((nb, 4, 4))
-    diag = np.zeros((nb, 4, 4))
-    upper = np.zeros((nb, 4, 4))
-    lu = np.zeros((nb, 4, 4))
-    piv = np.zeros((nb, 4), dtype=np.int64)
-    gain = np.zeros((nb, 4, 4))
+    nb = lengths.shape[0]
+    b = n // nb  # 4 in the plane, 6 in 3-D
+    lower = np.zeros((nb, b, b))
+    diag = np.zeros((nb, b, b))
+    upper = np.zeros((nb, b, b))
+    lu = np.zeros((nb, b, b))
+    piv = np.zeros((nb, b), dtype=np.int64)
+    gain = np.zeros((nb, b, b))
     samples = np.empty((t_out.shape[0], n))
     n_out = 0
     y = y0.copy()
@@ -243,19 +268,25 @@ def integrate(
 def sample_outputs(t: FloatArray, samples: FloatArray, inputs: FloatArray, lefts: FloatArray,
                    lengths: FloatArray, sum_below: float, args: tuple,
                    axial_stiffness: float, damping: float) -> FloatArray:
-    """Per sample (rows of ``samples``): tip acceleration x, z, top tension, min strain.
+    """Per sample (rows of ``samples``): the tip's acceleration (x, z in the plane; x, y,
+    z in 3-D), the top tension and the smallest strain.
 
-    Returns an array of shape ``(4, n_samples)``.
+    Returns an array of shape ``(d + 2, n_samples)``, ``d`` = 2 or 3 dimensions.
     """
-    k = samples.shape[1] - 4
-    out = np.empty((4, t.shape[0]))
+    b = samples.shape[1] // lengths.shape[0]
+    d = b // 2
+    k = samples.shape[1] - b
+    out = np.empty((d + 2, t.shape[0]))
     for i in range(t.shape[0]):
         y = samples[i]
         dy = evaluate(t[i], y, inputs, lefts, lengths, sum_below, args)
-        out[0, i] = dy[k + 2]
-        out[1, i] = dy[k + 3]
+        for c in range(d):
+            out[c, i] = dy[k + d + c]
         rate = _poly(inputs[3], t[i] - lefts[3])
-        tens, strain = element_tensions(y, lengths, rate, axial_stiffness, damping)
-        out[2, i] = tens[0]
-        out[3, i] = strain.min()
+        if d == 2:
+            tens, strain = element_tensions(y, lengths, rate, axial_stiffness, damping)
+        else:
+            tens, strain = element_tensions_3d(y, lengths, rate, axial_stiffness, damping)
+        out[d, i] = tens[0]
+        out[d + 1, i] = strain.min()
     return out

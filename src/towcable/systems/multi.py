@@ -16,7 +16,7 @@ import copy
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -71,6 +71,8 @@ class MultiLinkSystem:
     below_top: FloatArray
     name: str = "multi"
     default_method: str = "TRBDF2"
+    #: positions per node (the 3-D cable, :mod:`towcable.spatial.multi`, has 3)
+    dims: ClassVar[int] = 2
 
     constants: CableConstants = field(init=False, repr=False, compare=False)
     profile: InputProfile = field(init=False, repr=False, compare=False)
@@ -234,23 +236,26 @@ class MultiLinkSystem:
         top = float(self.profile.length(t)) - self._sum_below
         nominal = self.nominal_element
         tol = 1e-6 * nominal
+        d = self.dims
         before = self.rhs(t, y)
         reel_speed = float(self.profile.reel_rate(t))
         reel_accel = float(self.profile.reel_acceleration(t))
-        chord = y[0:2] / math.hypot(y[0], y[1])
+        chord = y[0:d] / float(np.linalg.norm(y[0:d]))
         if top >= self.case.multilink.split_ratio * nominal - tol:
             fraction = (top - nominal) / top
-            new_node = np.empty(4)
-            new_node[0:2] = fraction * y[0:2]  # on the chord, then settled
-            new_node[2:4] = (1.0 - fraction) * reel_speed * chord + fraction * y[2:4]
-            targets = np.vstack([(1.0 - fraction) * reel_accel * chord + fraction * before[2:4],
-                                 before.reshape(-1, 4)[:, 2:]])
-            system = MultiLinkSystem(self.case, np.concatenate([[nominal], self._lengths[1:]]))
+            new_node = np.empty(2 * d)
+            new_node[0:d] = fraction * y[0:d]  # on the chord, then settled
+            new_node[d:] = (1.0 - fraction) * reel_speed * chord + fraction * y[d:2 * d]
+            targets = np.vstack([(1.0 - fraction) * reel_accel * chord
+                                 + fraction * before[d:2 * d],
+                                 before.reshape(-1, 2 * d)[:, d:]])
+            system = type(self)(self.case, np.concatenate([[nominal], self._lengths[1:]]))
             system = system.driven(self.profile)
             return system, _settle(system, t, np.concatenate([new_node, y]), targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
-            system = MultiLinkSystem(self.case, self._lengths[2:].copy()).driven(self.profile)
-            return system, _settle(system, t, y[4:].copy(), before.reshape(-1, 4)[1:, 2:])
+            system = type(self)(self.case, self._lengths[2:].copy()).driven(self.profile)
+            return system, _settle(system, t, y[2 * d:].copy(),
+                                   before.reshape(-1, 2 * d)[1:, d:])
         return self, y
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
@@ -267,39 +272,41 @@ def _settle(system: MultiLinkSystem, t: float, y: FloatArray, targets: FloatArra
     """Move every node so that its acceleration is ``targets[j]`` [m/s^2], velocities kept.
 
     Newton on the positions: the accelerations depend on the positions of a node and its
-    two neighbours only, so the Jacobian (2 x 2 blocks, block-tridiagonal) takes six
-    coloured finite-difference right-hand sides and a banded solve, O(n) per iteration.
+    two neighbours only, so the Jacobian (d x d blocks, block-tridiagonal, d = 2 or 3
+    positions per node) takes 3 d coloured finite-difference right-hand sides and a banded solve, O(n) per iteration.
     The moves are the sags the re-distributed weight and drag call for (millimetres to
     centimetres for Table 1).  Returns the iterate with the smallest residual (the state
     as given if none improves on it).
     """
     from scipy.linalg import solve_banded  # only when the reel re-meshes
 
-    nodes = y.size // 4
-    pos = np.concatenate([[4 * j, 4 * j + 1] for j in range(nodes)])
+    d = system.dims
+    nodes = y.size // (2 * d)
+    pos = np.concatenate([[2 * d * j + c for c in range(d)] for j in range(nodes)])
     goal = targets.ravel()
     h = 1e-8 * max(1.0, float(np.max(np.abs(y[pos]))))
     state = y.copy()
+    width = 2 * d - 1  # sub- and super-diagonals of d x d block-tridiagonal
 
     def residual(z: FloatArray) -> FloatArray:
-        return system.rhs(t, z)[pos + 2] - goal
+        return system.rhs(t, z)[pos + d] - goal
 
     r = residual(state)
     best, best_norm = y.copy(), float(np.max(np.abs(r)))
     for _ in range(iterations):
-        band = np.zeros((7, 2 * nodes))  # solve_banded layout, 3 sub- and 3 super-diagonals
+        band = np.zeros((2 * width + 1, d * nodes))  # solve_banded layout
         for colour in range(3):
-            for comp in range(2):
+            for comp in range(d):
                 perturbed = state.copy()
-                columns = [2 * j + comp for j in range(colour, nodes, 3)]
+                columns = [d * j + comp for j in range(colour, nodes, 3)]
                 perturbed[pos[columns]] += h
                 dr = (residual(perturbed) - r) / h
                 for col in columns:
-                    j = col // 2
-                    for row in range(max(0, 2 * j - 2), min(2 * nodes, 2 * j + 4)):
-                        band[3 + row - col, col] = dr[row]
+                    j = col // d
+                    for row in range(max(0, d * j - d), min(d * nodes, d * j + 2 * d)):
+                        band[width + row - col, col] = dr[row]
         try:
-            step = solve_banded((3, 3), band, -r)
+            step = solve_banded((width, width), band, -r)
         except (np.linalg.LinAlgError, ValueError):
             break
         if not np.all(np.isfinite(step)):

@@ -1,0 +1,164 @@
+"""The 3-D lumped-mass cable of a case, flown along the case's path through its wind.
+
+The same compiled TR-BDF2 integrator as the plane cable
+(:mod:`towcable.models.multi_link_solver`, 6 x 6 blocks), the same reel re-meshing
+(:class:`towcable.systems.multi.MultiLinkSystem`, in three dimensions) and the same
+breakpoint handling; the right-hand side is
+:func:`towcable.models.multi_link_3d.rhs_3d` in the heading frame.  A run starts at the
+case's steady state: the exact steady orbit on a circle
+(:mod:`towcable.spatial.orbit`), else the plane statics at the initial airspeed, laid in
+the heading frame.
+
+Outputs add, to the plane model's, ``tip_lateral`` (positive to the right of the flight
+direction) and its rates, the turn rate and heading, and ground-frame positions: the
+aircraft's (``aircraft_east``, ``aircraft_north``; altitude 0) and the payload's
+(``payload_east``, ``payload_north``, ``payload_up``), which include the drift of the air
+mass.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.models import multi_link_3d as ml3
+from towcable.models import multi_link_solver as solver
+from towcable.spatial.orbit import orbit_equilibrium
+from towcable.spatial.path import SpatialProfile, flight_profile
+from towcable.systems.multi import MultiLinkSystem
+
+FloatArray = NDArray[np.float64]
+
+#: Outputs a 3-D run adds to :data:`towcable.systems.COMMON_OUTPUTS`, with units.
+SPATIAL_OUTPUTS = {
+    "tip_lateral": "m",
+    "tip_lateral_rate": "m/s",
+    "tip_lateral_acceleration": "m/s^2",
+    "turn_rate": "rad/s",
+    "heading": "rad",
+    "aircraft_east": "m",
+    "aircraft_north": "m",
+    "payload_east": "m",
+    "payload_north": "m",
+    "payload_up": "m",
+}
+
+
+@dataclass(frozen=True)
+class SpatialMultiLinkSystem(MultiLinkSystem):
+    """The lumped-mass cable in 3-D; see the module docstring."""
+
+    dims: ClassVar[int] = 3
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "profile", flight_profile(self.case))
+
+    @property
+    def spatial_profile(self) -> SpatialProfile:
+        assert isinstance(self.profile, SpatialProfile)
+        return self.profile
+
+    def initial_state(self) -> FloatArray:
+        if self.case.tow.circling:
+            if self.elements != self.case.cable.elements or self.profile.reel_rate(0.0) != 0:
+                raise ValueError("a circle starts from its steady orbit: the mesh must be "
+                                 "the case's")
+            return orbit_equilibrium(self.case).state()
+        plane = self.static_shape(0.0)
+        y = np.zeros(6 * self.elements)
+        y[0::6] = plane.node_x[1:]
+        y[2::6] = plane.node_z[1:]
+        return y
+
+    def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        coef, lefts = self.chunk_inputs(t, t)
+        lengths = self._lengths.copy()
+        return solver.evaluate(t, np.ascontiguousarray(y, dtype=float), coef, lefts,
+                               lengths, self._sum_below, self._args)
+
+    def banded(self) -> tuple[int, int]:
+        return 11, 8
+
+    def jacobian_sparsity(self):  # type: ignore[no-untyped-def]
+        from scipy.sparse import diags
+
+        size = 6 * self.elements
+        lo, up = self.banded()
+        offsets = list(range(-lo, up + 1))
+        return diags([np.ones(size - abs(k)) for k in offsets], offsets, format="csr")
+
+    def node_states(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        """Every node (aircraft first) behind, to the right of and below the aircraft, and
+        their rates [m, m/s], ``(n + 1, n_t)``; element tensions [N], ``(n, n_t)``."""
+        zeros = np.zeros((1, *y.shape[1:]))
+        tension = np.empty((self.elements, y.shape[1]))
+        for k in range(y.shape[1]):
+            lengths = self.unstrained(float(t[k]))
+            rate = float(self.profile.reel_rate(float(t[k])))
+            tension[:, k], _ = ml3.element_tensions_3d(
+                np.ascontiguousarray(y[:, k]), lengths, rate, self.constants.axial_stiffness,
+                self.constants.damping)
+
+        def rows(i: int) -> FloatArray:
+            return np.vstack([zeros, -y[i::6]])
+
+        return {"behind": rows(0), "right": rows(1), "below": rows(2),
+                "behind_rate": rows(3), "right_rate": rows(4), "below_rate": rows(5),
+                "tension": tension}
+
+    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        n = self.elements
+        k = 6 * (n - 1)
+        coef, lefts = self.chunk_inputs(float(t[0]), float(t[-1]))
+        extra = solver.sample_outputs(
+            np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(y.T), coef, lefts,
+            self._lengths.copy(), self._sum_below, self._args,
+            self.constants.axial_stiffness, self.constants.damping)
+        behind, right, below = -y[k], -y[k + 1], -y[k + 2]
+
+        def ev(row: int, nu: int = 0) -> FloatArray:
+            c = np.polyder(coef[row], nu) if nu else coef[row]
+            return np.polyval(c, t - lefts[row])
+
+        profile = self.spatial_profile
+        heading = ev(5)
+        east, north = profile.air_track(t)
+        drift_e, drift_n = profile.drift(t)
+        east, north = east + drift_e, north + drift_n
+        cos, sin = np.cos(heading), np.sin(heading)
+        fwd, left = y[k], y[k + 1]
+        return {
+            "tip_behind": behind,
+            "tip_below": below,
+            "tip_lateral": right,
+            "tip_behind_rate": -y[k + 3],
+            "tip_lateral_rate": -y[k + 4],
+            "tip_below_rate": -y[k + 5],
+            "tip_behind_acceleration": -extra[0],
+            "tip_lateral_acceleration": -extra[1],
+            "tip_below_acceleration": -extra[2],
+            "theta": np.arctan2(behind, below),
+            "chord_length": np.sqrt(behind**2 + right**2 + below**2),
+            "speed": ev(0),
+            "aircraft_acceleration": ev(1),
+            "cable_length": ev(2),
+            "reel_acceleration": ev(3, 1),
+            "turn_rate": ev(4),
+            "heading": heading,
+            "aircraft_east": east,
+            "aircraft_north": north,
+            "payload_east": east + cos * fwd - sin * left,
+            "payload_north": north + sin * fwd + cos * left,
+            "payload_up": y[k + 2],
+            "top_tension": extra[3],
+            "min_strain": extra[4],
+            "elements": np.full(t.shape[0], float(n)),
+        }
+
+    def max_step(self) -> float:
+        return math.inf

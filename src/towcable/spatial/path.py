@@ -1,0 +1,112 @@
+"""The aircraft's horizontal path and the wind, as exact inputs over time.
+
+The aircraft flies at constant altitude with airspeed ``V(t)`` (``tow.speed`` and
+``maneuver.aircraft_acceleration``) along its heading ``psi(t)`` (radians from east,
+counter-clockwise; ``psi(0) = 0``) *relative to the air mass*, turning at
+
+* ``omega = V / R`` on a circle of radius ``R`` (``tow.path = "circle"``), or
+* ``omega(t)`` from ``maneuver.turn_rate`` (deg/s) on a straight path;
+
+``psi`` is the integral of ``omega``.  The air mass moves with the uniform wind ``W(t)``,
+so over the ground the aircraft is at ``integral(V (cos psi, sin psi) + W_h) dt``.
+All of these except the ground track are exact piecewise polynomials, cut at the same
+breakpoints as the other inputs so that the integrator never steps across a kink.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+from towcable.maneuver import InputProfile, _as_ppoly
+from towcable.piecewise import Piecewise
+from towcable.wind import wind_pieces
+
+FloatArray = NDArray[np.float64]
+
+#: Rows of the compiled kernel's inputs (see ``multi_link_solver.evaluate``).
+ROWS = 9
+#: Gauss-Legendre nodes per sub-interval of the ground-track quadrature.
+_GAUSS = np.polynomial.legendre.leggauss(6)
+
+
+@dataclass(frozen=True)
+class SpatialProfile(InputProfile):
+    """:class:`~towcable.maneuver.InputProfile` plus turn rate [rad/s], heading [rad] and
+    the wind east, north, up [m/s]."""
+
+    turn_rate: Piecewise = None  # type: ignore[assignment]
+    heading: Piecewise = None  # type: ignore[assignment]
+    wind_east: Piecewise = None  # type: ignore[assignment]
+    wind_north: Piecewise = None  # type: ignore[assignment]
+    wind_up: Piecewise = None  # type: ignore[assignment]
+
+    def breakpoints(self) -> FloatArray:
+        t = self.aircraft_acceleration.x
+        for poly in (self.reel_acceleration, self.turn_rate, self.wind_east,
+                     self.wind_north, self.wind_up):
+            t = np.union1d(t, poly.x)
+        return t[(t > 0.0) & (t < self.duration)]
+
+    def pieces(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
+        """The plane's four rows, then turn rate, heading, wind acceleration east and
+        north and the vertical wind, each one polynomial piece valid on ``[t0, t1]``."""
+        mid = 0.5 * (t0 + t1)
+        coef = np.zeros((ROWS, 4))
+        lefts = np.zeros(ROWS)
+        polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate,
+                 self.turn_rate, self.heading, self.wind_east.derivative(),
+                 self.wind_north.derivative(), self.wind_up)
+        for row, poly in enumerate(polys):
+            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
+            coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
+            lefts[row] = poly.x[k]
+        return coef, lefts
+
+    def air_track(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The aircraft's position in the air mass, east and north [m], from the origin
+        at ``t = 0`` (Gauss-Legendre on sub-intervals of at most 1 s, within round-off
+        of exact for these smooth pieces)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        edges = np.union1d(np.concatenate([[0.0], t]), self.breakpoints())
+        edges = edges[edges <= t.max()]
+        fine = [edges[:1]]
+        for a, b in zip(edges[:-1], edges[1:], strict=False):
+            count = max(1, math.ceil(b - a))
+            fine.append(np.linspace(a, b, count + 1)[1:])
+        grid = np.concatenate(fine)
+        east = np.zeros(grid.size)
+        north = np.zeros(grid.size)
+        x, w = _GAUSS
+        for i in range(1, grid.size):
+            a, b = grid[i - 1], grid[i]
+            s = 0.5 * (b - a) * x + 0.5 * (a + b)
+            v = self.speed(s)
+            psi = self.heading(s)
+            east[i] = east[i - 1] + 0.5 * (b - a) * np.dot(w, v * np.cos(psi))
+            north[i] = north[i - 1] + 0.5 * (b - a) * np.dot(w, v * np.sin(psi))
+        return np.interp(t, grid, east), np.interp(t, grid, north)
+
+    def drift(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """How far the air mass has moved east and north since ``t = 0`` [m] (exact)."""
+        return (self.wind_east.antiderivative()(t), self.wind_north.antiderivative()(t))
+
+
+def flight_profile(case: Case) -> SpatialProfile:
+    """The case's inputs with its path and wind (:class:`SpatialProfile`)."""
+    base = case.profile()
+    if case.tow.circling:
+        radius = float(case.tow.turn_radius)  # type: ignore[arg-type]
+        turn_rate = Piecewise(base.speed.c / radius, base.speed.x)
+    else:
+        degrees = _as_ppoly(case.maneuver.turn_rate, case.maneuver.duration)
+        turn_rate = Piecewise(degrees.c * (math.pi / 180.0), degrees.x)
+    heading = turn_rate.antiderivative()
+    east, north, up = wind_pieces(case.environment.wind, case.maneuver.duration)
+    return SpatialProfile(base.duration, base.aircraft_acceleration, base.speed,
+                          base.reel_acceleration, base.reel_rate, base.length,
+                          turn_rate, heading, east, north, up)
