@@ -6,8 +6,8 @@ aircraft's turn rate ``omega = dpsi/dt`` about ``z`` (positive counter-clockwise
 turn).  The aircraft flies at airspeed ``V`` along ``x`` relative to an air mass that
 moves with the uniform wind ``W(t)``, so its inertial acceleration, in this frame, is
 ``a_A = (Vdot, V omega, 0) + Wdot_h`` (altitude held over the ground, so only the
-horizontal wind's acceleration ``Wdot_h`` enters).  Node ``j`` at ``r`` (velocity ``v`` relative to the
-frame) obeys
+horizontal wind's acceleration ``Wdot_h`` enters).  Node ``j`` at ``r`` (velocity ``v``
+relative to the frame) obeys
 
     r'' = F / m - a_A - 2 Omega x v - Omegadot x r - Omega x (Omega x r) - g e_z,
 

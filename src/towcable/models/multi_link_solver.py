@@ -15,7 +15,8 @@ same Newton matrix ``I - (gamma / 2) h J``:
   as Shampine recommends for stiff problems.
 
 The Jacobian is block-tridiagonal, computed by coloured finite differences (3 b right-hand
-side evaluations whatever n, b = 4 in the plane and 6 in 3-D) and factored by block LU, so a step costs O(n); it is kept
+side evaluations whatever n, b = 4 in the plane and 6 in 3-D) and factored by block LU,
+so a step costs O(n); it is kept
 across steps while Newton converges in three iterations or fewer, and the factorisation
 while the step size stays within 20 % of its own.  Within one
 call the inputs (speed, aircraft acceleration, deployed length, reel speed) are single

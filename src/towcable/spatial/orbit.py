@@ -326,7 +326,8 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
     solutions = _trace(problem, x0, target, branch)
     if branch >= len(solutions):
         raise OrbitError(f"branch = {branch}: {len(solutions)} steady orbit(s) found along "
-                         f"the continuation from the straight tow (branches 0..{len(solutions) - 1})")
+                         "the continuation from the straight tow "
+                         f"(branches 0..{len(solutions) - 1})")
     radii = tuple(_polar(s[0].reshape(-1, 3)[-1] * case.cable.length * np.array([1, side, 1]),
                          radius)[0] for s in solutions)
     x, norm = solutions[branch]

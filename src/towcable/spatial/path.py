@@ -15,6 +15,7 @@ breakpoints as the other inputs so that the integrator never steps across a kink
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -75,7 +76,7 @@ class SpatialProfile(InputProfile):
         edges = np.union1d(np.concatenate([[0.0], t]), self.breakpoints())
         edges = edges[edges <= t.max()]
         fine = [edges[:1]]
-        for a, b in zip(edges[:-1], edges[1:], strict=False):
+        for a, b in itertools.pairwise(edges):
             count = max(1, math.ceil(b - a))
             fine.append(np.linspace(a, b, count + 1)[1:])
         grid = np.concatenate(fine)

@@ -273,7 +273,8 @@ def _settle(system: MultiLinkSystem, t: float, y: FloatArray, targets: FloatArra
 
     Newton on the positions: the accelerations depend on the positions of a node and its
     two neighbours only, so the Jacobian (d x d blocks, block-tridiagonal, d = 2 or 3
-    positions per node) takes 3 d coloured finite-difference right-hand sides and a banded solve, O(n) per iteration.
+    positions per node) takes 3 d coloured finite-difference right-hand sides and a
+    banded solve, O(n) per iteration.
     The moves are the sags the re-distributed weight and drag call for (millimetres to
     centimetres for Table 1).  Returns the iterate with the smallest residual (the state
     as given if none improves on it).
