@@ -29,6 +29,7 @@ from towcable.systems.single import SingleLinkSystem
 
 if TYPE_CHECKING:
     from towcable.calibration import Calibration
+    from towcable.spatial.orbit import OrbitEquilibrium
 
 ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
@@ -41,7 +42,14 @@ def _unknown(model: str) -> ValueError:
 def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,
                 calibration: Calibration | None = None) -> System:
     """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``;
-    ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains."""
+    ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains.
+
+    A 3-D case (:attr:`Case.spatial`: a circle, a scheduled turn or wind) gets the 3-D
+    models of :mod:`towcable.spatial`: the 3-D cable, the spherical pendulum, and the
+    pendulum matched to the steady orbit (circle) or the straight tow (otherwise).
+    """
+    if case.spatial:
+        return _spatial_system(case, model, reference, calibration)
     if model == "single":
         return SingleLinkSystem(case)
     if model == "multi":
@@ -57,9 +65,48 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     raise _unknown(model)
 
 
-def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None
-                ) -> Equilibrium:
-    """Steady tow of ``model`` at ``speed`` (default: the case's tow speed)."""
+def _spatial_system(case: Case, model: ModelName, reference: Result | None,
+                    calibration: Calibration | None) -> System:
+    from towcable.spatial import matching as spatial_matching
+    from towcable.spatial.multi import SpatialMultiLinkSystem
+    from towcable.spatial.pendulum import SphericalPendulumSystem
+
+    if model in ("exact",) or calibration is not None:
+        what = "model 'exact'" if model == "exact" else "a calibration"
+        raise ValueError(f"{what} is plane-only; this case leaves the plane (tow.path, "
+                         "maneuver.turn_rate or environment.wind)")
+    if model == "multi":
+        return SpatialMultiLinkSystem.from_case(case)
+    if model == "single":
+        return SphericalPendulumSystem(case)
+    if model == "improved":
+        if case.tow.circling:
+            params = spatial_matching.orbit_match(case).parameters
+        else:
+            params = spatial_matching.straight_match(case)
+        return SphericalPendulumSystem(case, params, name="improved")
+    raise _unknown(model)
+
+
+def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None,
+                branch: int = 0) -> Equilibrium | OrbitEquilibrium:
+    """Steady tow of ``model`` at ``speed`` (default: the case's tow speed).
+
+    On a circle (``tow.path = "circle"``) the steady orbit instead
+    (:class:`~towcable.spatial.orbit.OrbitEquilibrium`); ``branch`` picks one of several
+    cable orbits (:func:`towcable.spatial.orbit.orbit_equilibrium`).
+    """
+    if case.tow.circling:
+        from towcable.spatial.orbit import orbit_equilibrium
+        from towcable.spatial.pendulum import pendulum_orbit
+
+        if model == "multi":
+            return orbit_equilibrium(case, speed=speed, branch=branch)
+        if model in ("single", "improved"):
+            system = make_system(case, model)
+            return pendulum_orbit(system, speed)  # type: ignore[arg-type]
+        raise ValueError(f"model {model!r} has no steady orbit; use single, improved or "
+                         "multi")
     if model == "single":
         return single_link_equilibrium(case, speed)
     if model == "multi":

@@ -52,6 +52,17 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
     "p1": ("p1", 1.0),
     "top_tension": ("top_tension_N", 1.0),
     "elements": ("elements", 1.0),
+    # 3-D runs (towcable.spatial): lateral offset, path and ground-frame tracks
+    "tip_lateral": ("tip_lateral_m", 1.0),
+    "tip_lateral_rate": ("tip_lateral_rate_m_s", 1.0),
+    "phi": ("phi_deg", 180.0 / math.pi),
+    "turn_rate": ("turn_rate_deg_s", 180.0 / math.pi),
+    "heading": ("heading_deg", 180.0 / math.pi),
+    "aircraft_east": ("aircraft_east_m", 1.0),
+    "aircraft_north": ("aircraft_north_m", 1.0),
+    "payload_east": ("payload_east_m", 1.0),
+    "payload_north": ("payload_north_m", 1.0),
+    "payload_up": ("payload_up_m", 1.0),
 }
 
 
@@ -66,6 +77,8 @@ class NodeHistory:
     behind_rate: FloatArray
     below_rate: FloatArray
     tension: FloatArray
+    right: FloatArray | None = None  # 3-D runs: to the right of the flight direction
+    right_rate: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -126,6 +139,8 @@ class Result:
         if nodes and self.nodes is not None:
             for j in range(self.nodes.behind.shape[1]):
                 columns.append((f"node{j}_behind_m", self.nodes.behind[:, j]))
+                if self.nodes.right is not None:
+                    columns.append((f"node{j}_right_m", self.nodes.right[:, j]))
                 columns.append((f"node{j}_below_m", self.nodes.below[:, j]))
         return table_csv(columns)
 

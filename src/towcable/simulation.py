@@ -135,8 +135,11 @@ def simulate(
             else:
                 from scipy.integrate import solve_ivp  # only for the scipy methods
 
+                # Inputs from inside this segment, also at its ends (one-sided limits).
+                chunk_rhs = getattr(system, "chunk_rhs", None)
+                fun = chunk_rhs(t0, t1) if chunk_rhs is not None else system.rhs
                 sol = solve_ivp(
-                    system.rhs, (t0, t1), y, method=method,
+                    fun, (t0, t1), y, method=method,
                     t_eval=samples if samples.size else None, rtol=opts.rtol, atol=opts.atol,
                     max_step=max_step, **_jacobian_options(system, method, y.size),
                 )

@@ -29,6 +29,7 @@ from towcable.cli._app import (
     out,
 )
 from towcable.config import case_to_toml
+from towcable.equilibria import Equilibrium
 from towcable.result import Result, json_text, write_file, write_outputs
 from towcable.simulation import SimulationOptions
 
@@ -46,13 +47,29 @@ def equilibrium(
     speed: Annotated[float | None, typer.Option(help="tow speed [m/s]")] = None,
     model: ModelOpt = ModelChoice.single,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    branch: Annotated[int, typer.Option(
+        min=0, help="circle, multi-link: which steady orbit, counted along the continuation "
+                    "from the straight tow (0: the first)")] = 0,
 ) -> None:
-    """Steady-tow equilibrium: cable angle, tip behind and below, chord length."""
+    """Steady-tow equilibrium: cable angle, tip behind and below, chord length (on a
+    circle: the steady orbit, payload radius, phase, depth and top tension)."""
     with _guard():
         case = _case(case_file, speed)
-        eq = api.equilibrium(case, model.value)
+        eq = api.equilibrium(case, model.value, branch=branch)
         if as_json:
             sys.stdout.write(json_text(eq.to_dict()))
+            return
+        if not isinstance(eq, Equilibrium):
+            orbit = Table(title=f"{model.value} steady orbit, R = {eq.turn_radius:g} m at "
+                          f"{eq.speed:g} m/s")
+            orbit.add_column("quantity")
+            orbit.add_column("value", justify="right")
+            data = eq.to_dict()
+            for key in ("payload_radius_m", "payload_phase_deg", "payload_depth_m",
+                        "top_tension_N", "tip_behind_m", "tip_lateral_m", "branch",
+                        "residual_m_s2"):
+                orbit.add_row(escape(key), f"{data[key]:.6g}")
+            out.print(orbit)
             return
         table = Table(title=f"{model.value} equilibrium at {eq.speed:g} m/s")
         table.add_column("quantity")
@@ -133,6 +150,12 @@ def simulate(
             "summary.json": json_text(summary),
             "tip_trajectory.png": lambda p: plotting.save(plotting.tip_trajectory([result]), p),
         }
+        if "payload_east" in result.outputs:
+            from towcable import plotting_spatial
+
+            files["top_view.png"] = lambda p: plotting.save(plotting_spatial.top_view([result]),
+                                                            p)
+            files["view_3d.png"] = lambda p: plotting.save(plotting_spatial.view_3d([result]), p)
         if nodes and data_format == "netcdf":
             if result.nodes is None:
                 raise CaseFileError(f"--nodes: the {model.value} model has no nodes; use "

@@ -64,6 +64,7 @@ class OrbitEquilibrium:
     residual: float  # largest node acceleration [m/s^2]
     branch: int
     branches: tuple[float, ...] = field(default=())  # payload radius of each branch found
+    model: str = "multi"
 
     @property
     def turn_rate(self) -> float:
@@ -120,7 +121,7 @@ class OrbitEquilibrium:
     def to_dict(self) -> dict[str, Any]:
         """The CLI's JSON keys."""
         return {
-            "model": "multi",
+            "model": self.model,
             "speed_m_s": self.speed,
             "turn_radius_m": self.turn_radius,
             "turn_rate_deg_s": math.degrees(self.turn_rate),

@@ -1,0 +1,122 @@
+"""The simple model in three dimensions: a spherical pendulum of prescribed length.
+
+The paper's single link (eqs. 1-6) with the link free to swing sideways.  In the heading
+frame of :mod:`towcable.models.multi_link_3d` (x forward, y left, z up, turning at
+``omega``) the tip sits at ``p = l u(theta, phi)``,
+
+    u = (-sin(theta) cos(phi), sin(phi), -cos(theta) cos(phi)),
+
+``theta`` the in-plane angle from the downward vertical (positive behind, as eq. 4) and
+``phi`` the lateral angle (positive to the left).  With ``A`` the tip's specific force
+in the turning frame (drag ``F / M``, gravity, frame terms
+``-a_A - 2 Omega x pdot - Omegadot x p - Omega x (Omega x p)``), projecting Newton's law on
+the sphere's tangents gives
+
+    thetaddot = u_theta . A / (l cos^2 phi) - 2 ldot thetadot / l + 2 tan(phi) thetadot phidot
+    phiddot   = u_phi . A / l - 2 ldot phidot / l - sin(phi) cos(phi) thetadot^2
+
+which for ``phi = 0``, ``omega = 0`` is eq. 4 term by term.  The drag is
+``-D (1 + p1) |w| w`` with the tip's air velocity ``w = V e_x + pdot + s Omega x p -
+W_up e_z``; ``s = 1`` is the rigid link's physics and the turn matching may adjust it
+(:mod:`towcable.spatial.matching`), because the drag the simple model lumps at its tip is
+mostly the cable's, spread along a chord whose turn-induced air velocity grows from zero
+at the aircraft.  ``M = m_p + mu l`` as in eq. 4; ``p1 = p1E + gain * thetadot`` (eq. 21
+with ``gain = l_E / (K1 + K2 / l_E)``, zero for the unadjusted model).
+
+Inputs come as the cable kernel's polynomial rows (``multi_link_solver.evaluate``):
+airspeed, its rate, deployed length ``L``, reel speed, turn rate, heading, wind
+acceleration east and north, vertical wind; the link is ``l = (1 + p2) L``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from towcable.models.drag import body_drag_3d
+from towcable.models.multi_link_solver import _poly, _poly_rate
+
+FloatArray = NDArray[np.float64]
+
+
+@njit(cache=True)
+def direction(theta: float, phi: float) -> tuple[float, float, float]:
+    """Unit vector from the aircraft to the tip, heading frame."""
+    return (-math.sin(theta) * math.cos(phi), math.sin(phi), -math.cos(theta) * math.cos(phi))
+
+
+@njit(cache=True)
+def specific_force(q: FloatArray, length: float, length_rate: float, airspeed: float,
+                   u1: float, omega: float, omega_rate: float, wind_ax: float,
+                   wind_ay: float, wind_up: float, mass: float, drag: float,
+                   turn_drag_fraction: float, gravity: float
+                   ) -> tuple[float, float, float, float, float, float]:
+    """``A`` of the module docstring and the tip velocity ``pdot`` relative to the frame."""
+    th, thd, ph, phd = q[0], q[1], q[2], q[3]
+    ux, uy, uz = direction(th, ph)
+    st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
+    # pdot = ldot u + l (u_theta thetadot + u_phi phidot)
+    vx = length_rate * ux + length * (-ct * cp * thd + st * sp * phd)
+    vy = length_rate * uy + length * (cp * phd)
+    vz = length_rate * uz + length * (st * cp * thd + ct * sp * phd)
+    px, py, pz = length * ux, length * uy, length * uz
+    s = turn_drag_fraction
+    fx, fy, fz = body_drag_3d(airspeed + vx - s * omega * py, vy + s * omega * px,
+                              vz - wind_up, drag)
+    ax = fx / mass - (u1 + wind_ax) + 2.0 * omega * vy + omega_rate * py + omega * omega * px
+    ay = fy / mass - (airspeed * omega + wind_ay) - 2.0 * omega * vx - omega_rate * px \
+        + omega * omega * py
+    az = fz / mass - gravity
+    return ax, ay, az, vx, vy, vz
+
+
+@njit(cache=True)
+def angular_acceleration(q: FloatArray, length: float, length_rate: float, ax: float,
+                         ay: float, az: float) -> tuple[float, float]:
+    """``(thetaddot, phiddot)`` from the specific force ``A`` (module docstring)."""
+    th, thd, ph, phd = q[0], q[1], q[2], q[3]
+    st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
+    a_theta = -ct * cp * ax + st * cp * az
+    a_phi = st * sp * ax + cp * ay + ct * sp * az
+    thdd = a_theta / (length * cp * cp) - 2.0 * length_rate * thd / length \
+        + 2.0 * (sp / cp) * thd * phd
+    phdd = a_phi / length - 2.0 * length_rate * phd / length - sp * cp * thd * thd
+    return thdd, phdd
+
+
+@njit(cache=True)
+def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
+                 payload_mass: float, lumped_mass_per_length: float, drag_factor: float,
+                 gravity: float, p1: float, p1_gain: float, p2: float,
+                 turn_drag_fraction: float) -> FloatArray:
+    """``dq/dt`` of ``q = (theta, thetadot, phi, phidot)``.
+
+    ``drag_factor`` is the unadjusted ``D = 0.5 rho A C_d`` [kg/m]; the model uses
+    ``D (1 + p1 + p1_gain thetadot)`` and the link ``l = (1 + p2) L``.
+    """
+    airspeed = _poly(inputs[0], t - lefts[0])
+    u1 = _poly(inputs[1], t - lefts[1])
+    length = (1.0 + p2) * _poly(inputs[2], t - lefts[2])
+    length_rate = (1.0 + p2) * _poly(inputs[3], t - lefts[3])
+    omega = _poly(inputs[4], t - lefts[4])
+    omega_rate = _poly_rate(inputs[4], t - lefts[4])
+    heading = _poly(inputs[5], t - lefts[5])
+    we = _poly(inputs[6], t - lefts[6])
+    wn = _poly(inputs[7], t - lefts[7])
+    wind_up = _poly(inputs[8], t - lefts[8])
+    c, s = math.cos(heading), math.sin(heading)
+    mass = payload_mass + lumped_mass_per_length * length
+    drag = drag_factor * (1.0 + p1 + p1_gain * q[1])
+    ax, ay, az, _, _, _ = specific_force(q, length, length_rate, airspeed, u1, omega,
+                                         omega_rate, c * we + s * wn, -s * we + c * wn,
+                                         wind_up, mass, drag, turn_drag_fraction, gravity)
+    thdd, phdd = angular_acceleration(q, length, length_rate, ax, ay, az)
+    out = np.empty(4)
+    out[0] = q[1]
+    out[1] = thdd
+    out[2] = q[3]
+    out[3] = phdd
+    return out

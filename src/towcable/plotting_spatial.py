@@ -1,0 +1,58 @@
+"""Figures of 3-D runs (:mod:`towcable.spatial`): ground tracks from above and in 3-D.
+
+Like :mod:`towcable.plotting`, these only draw results; they never simulate.  Tracks are
+ground-frame: east and north from the aircraft's start, altitude relative to the
+aircraft's (constant) altitude.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from matplotlib.figure import Figure
+
+from towcable.plotting import _colour, _label, _style
+from towcable.result import Result
+
+AIRCRAFT = "#000000"
+
+
+def top_view(results: Sequence[Result]) -> Figure:
+    """Aircraft and payload ground tracks seen from above (east right, north up)."""
+    fig = Figure(figsize=(6.5, 6), layout="constrained")
+    ax = fig.subplots()
+    if results:
+        r0 = results[0]
+        ax.plot(r0["aircraft_east"], r0["aircraft_north"], color=AIRCRAFT, linewidth=1.0,
+                label="aircraft")
+        ax.plot(r0["aircraft_east"][0], r0["aircraft_north"][0], "o", color=AIRCRAFT)
+    for r in results:
+        ax.plot(r["payload_east"], r["payload_north"], color=_colour(r.model),
+                linestyle=_style(r.model), label=f"payload, {_label(r.model)}")
+        ax.plot(r["payload_east"][0], r["payload_north"][0], "o", color=_colour(r.model))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_title("Ground tracks, top view (o: start)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def view_3d(results: Sequence[Result]) -> Figure:
+    """Aircraft and payload tracks in 3-D (east, north, altitude below the aircraft's)."""
+    fig = Figure(figsize=(7, 6), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    if results:
+        r0 = results[0]
+        ax.plot(r0["aircraft_east"], r0["aircraft_north"], 0.0 * r0.t, color=AIRCRAFT,
+                linewidth=1.0, label="aircraft")
+    for r in results:
+        ax.plot(r["payload_east"], r["payload_north"], r["payload_up"], color=_colour(r.model),
+                linestyle=_style(r.model), label=f"payload, {_label(r.model)}")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_zlabel("height rel. aircraft [m]")
+    ax.set_title("Tracks in 3-D")
+    ax.legend()
+    return fig

@@ -1,0 +1,203 @@
+"""The simple model of a 3-D case: the spherical pendulum of
+:mod:`towcable.models.spherical_pendulum`, with the paper's adjustments.
+
+``p1`` scales the payload drag (eq. 9, with eq. 21's ``gain * thetadot``), ``p2`` the
+length (eq. 10), and ``turn_drag_fraction`` (``s``) how much of the turn's air velocity
+``Omega x p`` the lumped drag sees (1: a rigid link; matched in
+:mod:`towcable.spatial.matching`).  The state is ``(theta, thetadot, phi, phidot)``;
+integrated by scipy's DOP853 segment by segment, inputs from inside each segment.  A run
+starts at the model's own steady state at ``t = 0`` (:func:`steady_angles`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case import Case
+from towcable.errors import OperatingPointError
+from towcable.models import spherical_pendulum as sp
+from towcable.spatial.path import SpatialProfile, flight_profile
+
+if TYPE_CHECKING:
+    from towcable.spatial.orbit import OrbitEquilibrium
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PendulumParameters:
+    """The simple model's adjustments: eq. 9 (``p1``, ``p1_gain``), eq. 10 (``p2``) and
+    the turn-drag fraction ``s``."""
+
+    p1: float = 0.0
+    p1_gain: float = 0.0
+    p2: float = 0.0
+    turn_drag_fraction: float = 1.0
+
+
+@dataclass(frozen=True)
+class SphericalPendulumSystem:
+    """The 3-D simple model of one case (see the module docstring)."""
+
+    case: Case
+    parameters: PendulumParameters = PendulumParameters()
+    name: str = "single"
+    default_method: str = "DOP853"
+    profile: SpatialProfile = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "profile", flight_profile(self.case))
+
+    def _constants(self) -> tuple[float, ...]:
+        c = self.case
+        drag = 0.5 * c.environment.air_density * c.payload.drag_area \
+            * c.payload.drag_coefficient
+        p = self.parameters
+        return (c.payload.mass, c.lumped_mass_per_length, drag, c.environment.gravity,
+                p.p1, p.p1_gain, p.p2, p.turn_drag_fraction)
+
+    def initial_state(self) -> FloatArray:
+        theta, phi = steady_angles(self, 0.0)
+        return np.array([theta, 0.0, phi, 0.0])
+
+    def max_step(self) -> float:
+        return math.inf
+
+    def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        coef, lefts = self.profile.pieces(t, t)
+        return sp.pendulum_rhs(t, np.asarray(y, dtype=float), coef, lefts, *self._constants())
+
+    def chunk_rhs(self, t0: float, t1: float) -> Callable[[float, FloatArray], FloatArray]:
+        """The right-hand side with the inputs of the segment ``[t0, t1]``."""
+        coef, lefts = self.profile.pieces(t0, t1)
+        constants = self._constants()
+
+        def fun(t: float, y: FloatArray) -> FloatArray:
+            return sp.pendulum_rhs(t, y, coef, lefts, *constants)
+
+        return fun
+
+    def jacobian_sparsity(self) -> None:
+        return None
+
+    def banded(self) -> None:
+        return None
+
+    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        coef, lefts = self.profile.pieces(float(t[0]), float(t[-1]))
+
+        def ev(row: int, nu: int = 0) -> FloatArray:
+            c = np.polyder(coef[row], nu) if nu else coef[row]
+            return np.polyval(c, t - lefts[row])
+
+        scale = 1.0 + self.parameters.p2
+        length, length_rate = scale * ev(2), scale * ev(3)
+        theta, thd, phi, phd = y
+        st, ct, s_, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+        fwd, left, up = -st * cp * length, s_ * length, -ct * cp * length
+        v_fwd = -st * cp * length_rate + length * (-ct * cp * thd + st * s_ * phd)
+        v_left = s_ * length_rate + length * cp * phd
+        v_up = -ct * cp * length_rate + length * (st * cp * thd + ct * s_ * phd)
+        heading = ev(5)
+        east, north = self.profile.air_track(t)
+        drift_e, drift_n = self.profile.drift(t)
+        east, north = east + drift_e, north + drift_n
+        cos, sin = np.cos(heading), np.sin(heading)
+        return {
+            "tip_behind": -fwd, "tip_below": -up, "tip_lateral": -left,
+            "tip_behind_rate": -v_fwd, "tip_below_rate": -v_up, "tip_lateral_rate": -v_left,
+            "theta": theta, "phi": phi, "chord_length": length,
+            "speed": ev(0), "aircraft_acceleration": ev(1), "cable_length": ev(2),
+            "reel_acceleration": ev(3, 1), "turn_rate": ev(4), "heading": heading,
+            "aircraft_east": east, "aircraft_north": north,
+            "payload_east": east + cos * fwd - sin * left,
+            "payload_north": north + sin * fwd + cos * left,
+            "payload_up": up,
+        }
+
+    def next_rebuild(self, t: float) -> float:
+        return math.inf
+
+    def rebuild(self, t: float, y: FloatArray) -> tuple[SphericalPendulumSystem, FloatArray]:
+        return self, y
+
+    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        phi = outputs["phi"]
+        if np.any(np.abs(phi) > 0.49 * math.pi):
+            return ("the link swung out to the horizontal (|phi| near 90 deg), where its "
+                    "angles are singular")
+        return ""
+
+
+def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, float]:
+    """``(theta, phi)`` at rest in the frame turning with the inputs at ``t`` [rad].
+
+    A 2-D root: from eq. 7's angle at the straight tow, continued in ten steps of turn
+    rate to the one at ``t`` (one steady state is continued from the straight tow, as for
+    the cable's branch 0).
+    """
+    from scipy.optimize import fsolve
+
+    coef, lefts = system.profile.pieces(t, t)
+    constants = system._constants()
+    omega = float(np.polyval(coef[4], t - lefts[4]))
+    guess = np.array([0.0, 0.0])
+    q = np.zeros(4)
+    for k in range(11):
+        # steady inputs: the values at t, held (no accelerations, no reel, no gusts)
+        scaled = np.zeros_like(coef)
+        for row in (0, 2, 8):
+            scaled[row, -1] = np.polyval(coef[row], t - lefts[row])
+        scaled[4, -1] = omega * k / 10.0
+
+        def residual(a: FloatArray, c: FloatArray = scaled) -> FloatArray:
+            q[0], q[2] = a[0], a[1]
+            f = sp.pendulum_rhs(t, q, c, lefts, *constants)
+            return np.array([f[1], f[3]])
+
+        root, info, ok, _ = fsolve(residual, guess, full_output=True, xtol=1e-13)
+        if ok != 1 or not np.all(np.isfinite(root)):
+            raise OperatingPointError(
+                f"no steady state of the simple model at turn rate {omega:.4g} rad/s "
+                f"(continuation stalled at {omega * k / 10:.4g} rad/s)")
+        guess = root
+    if abs(guess[1]) >= 0.49 * math.pi:
+        raise OperatingPointError("the simple model's steady state has the link horizontal")
+    return float(guess[0]), float(guess[1])
+
+
+def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
+                   ) -> OrbitEquilibrium:
+    """The pendulum's steady orbit on the case's circle, in the cable's terms
+    (:class:`~towcable.spatial.orbit.OrbitEquilibrium`, one element)."""
+    from towcable.spatial.orbit import OrbitEquilibrium
+
+    case = system.case
+    if speed is not None and speed != case.tow.speed:
+        system = SphericalPendulumSystem(case.updated({"tow": {"speed": speed}}),
+                                         system.parameters, name=system.name)
+        case = system.case
+    theta, phi = steady_angles(system, 0.0)
+    length = (1.0 + system.parameters.p2) * case.cable.length
+    q = np.array([theta, 0.0, phi, 0.0])
+    ux, uy, uz = sp.direction(theta, phi)
+    payload, mu, drag, gravity, p1, _, _, s = system._constants()
+    mass = payload + mu * length
+    v = case.tow.speed
+    omega = v / float(case.tow.turn_radius)  # type: ignore[arg-type]
+    wind = case.environment.wind
+    wind_up = float(wind[2]) if isinstance(wind, tuple) else 0.0
+    ax, ay, az, _, _, _ = sp.specific_force(q, length, 0.0, v, 0.0, omega, 0.0, 0.0, 0.0,
+                                            wind_up, mass, drag * (1.0 + p1), s, gravity)
+    thdd, phdd = sp.angular_acceleration(q, length, 0.0, ax, ay, az)
+    tension = mass * (ux * ax + uy * ay + uz * az)
+    positions = np.array([[0.0, 0.0, 0.0], [length * ux, length * uy, length * uz]])
+    return OrbitEquilibrium(v, float(case.tow.turn_radius),  # type: ignore[arg-type]
+                            positions, np.array([tension]), np.array([length]),
+                            length * max(abs(thdd), abs(phdd)), 0, (), system.name)
