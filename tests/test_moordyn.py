@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -56,3 +58,24 @@ def test_input_file_translation():
     assert "2 Free" in text and "1 Coupled" in text
     # BA = c L / n = 100 * 1500 / 9
     assert repr(100.0 * 1500.0 / 9) in text
+
+
+def test_turn_matches_moordyn():
+    """Into a 2000 m turn: MoorDyn's coupled point flies the circle in its inertial
+    frame; towcable's 3-D cable flies it in the turning heading frame."""
+    from towcable.spatial.multi import SpatialMultiLinkSystem
+
+    rate = math.degrees(45.0 / 2000.0)
+    case = case_with(multilink=MOORDYN_LAW).updated({"maneuver": {
+        "duration": 120.0, "aircraft_acceleration": [], "turn_rate": [[10.0, 120.0, rate]]}})
+    ours = simulate(SpatialMultiLinkSystem.from_case(case),
+                    options=SimulationOptions(rtol=1e-9, atol=1e-9, output_interval=0.5))
+    theirs = run_moordyn(case, time_step=2e-3, output_interval=0.5, hold=300.0)
+    assert theirs.tip_lateral is not None
+    np.testing.assert_allclose(theirs.t, ours.t, atol=1e-9)
+    diff = max(float(np.max(np.abs(theirs.tip_behind - ours["tip_behind"]))),
+               float(np.max(np.abs(theirs.tip_below - ours["tip_below"]))),
+               float(np.max(np.abs(theirs.tip_lateral - ours["tip_lateral"]))))
+    print(f"MoorDyn vs towcable, turn: max tip difference {diff:.2e} m")
+    assert np.ptp(ours["tip_lateral"]) > 100  # the turn really swung the tip sideways
+    assert diff < 0.05  # observed ~1e-3 m; MoorDyn's spin-up leaves ~1e-4 m

@@ -104,6 +104,7 @@ class MoorDynRun:
     wall_time: float  # of the maneuver only, spin-up excluded [s]
     settle_drift: float  # tip movement over the last 50 s of the spin-up [m]
     time_step: float
+    tip_lateral: FloatArray | None = None  # to the right of the flight direction [m]
 
 
 @contextlib.contextmanager
@@ -139,23 +140,16 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     """
     import moordyn
 
-    profile = case.profile()
+    if case.environment.has_wind:
+        raise ValueError("the MoorDyn cross-check runs in still air: environment.wind must "
+                         "be [0, 0, 0]")
     u0 = case.tow.speed
     spin = ramp + hold
-
-    def aircraft(t: float) -> tuple[float, float]:
-        """Aircraft x and speed at MoorDyn time t (spin-up first)."""
-        if t < ramp:
-            return 0.5 * u0 / ramp * t * t, u0 * t / ramp
-        x_spin = 0.5 * u0 * ramp + u0 * (min(t, spin) - ramp)
-        if t <= spin:
-            return x_spin, u0
-        tm = t - spin
-        distance = float(profile.speed.antiderivative()(tm))
-        return x_spin + distance, float(profile.speed(tm))
-
     per_output = max(1, round(output_interval / coupling_interval))
     dt = output_interval / per_output
+    end = spin + case.maneuver.duration
+    steps = round(end / dt)
+    east, north, heading = _aircraft_track(case, np.arange(steps + 1) * dt, ramp, spin)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "lines.txt"
         path.write_text(input_text if input_text is not None
@@ -166,30 +160,30 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
         try:
             payload = moordyn.GetPoint(system, 2)
             started = math.inf
-            times, behind, below = [], [], []
+            times, behind, below, right = [], [], [], []
             history: list[tuple[float, float, float]] = []
-            end = spin + case.maneuver.duration
-            steps = round(end / dt)
-            x_now, _ = aircraft(0.0)
             for k in range(steps):
                 t, t_next = k * dt, (k + 1) * dt
                 if t >= spin - 1e-9 and started == math.inf:
                     started = time.perf_counter()  # time the maneuver, not the spin-up
-                x_next, _ = aircraft(t_next)
                 with _quiet():
-                    moordyn.Step(system, [x_now, 0.0, -AIRCRAFT_DEPTH],
-                                 [(x_next - x_now) / dt, 0.0, 0.0], t, dt)
-                x_now = x_next
+                    moordyn.Step(system, [east[k], north[k], -AIRCRAFT_DEPTH],
+                                 [(east[k + 1] - east[k]) / dt,
+                                  (north[k + 1] - north[k]) / dt, 0.0], t, dt)
                 if (k + 1) % per_output:
                     continue
-                px, _, pz = moordyn.GetPointPos(payload)
-                tip = (x_now - px, -AIRCRAFT_DEPTH - pz)
+                px, py, pz = moordyn.GetPointPos(payload)
+                # the tip in the aircraft's heading frame: behind, to the right, below
+                c, s = math.cos(heading[k + 1]), math.sin(heading[k + 1])
+                dx, dy = east[k + 1] - px, north[k + 1] - py
+                tip = (c * dx + s * dy, -AIRCRAFT_DEPTH - pz, c * dy - s * dx)
                 if t_next >= spin - 50.0 - 1e-9:
-                    history.append((t_next, *tip))
+                    history.append((t_next, tip[0], tip[1]))
                 if t_next >= spin - 1e-9:
                     times.append(t_next - spin)
                     behind.append(tip[0])
                     below.append(tip[1])
+                    right.append(tip[2])
             wall = time.perf_counter() - started
         finally:
             with _quiet():
@@ -197,4 +191,29 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     settle = np.array([h[1:] for h in history if h[0] <= spin + 1e-9])
     drift = float(np.max(np.linalg.norm(settle - settle[-1], axis=1)))
     return MoorDynRun(np.array(times), np.array(behind), np.array(below), wall, drift,
-                      time_step)
+                      time_step, np.array(right))
+
+
+def _aircraft_track(case: Case, t: FloatArray, ramp: float, spin: float
+                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """East, north [m] and heading [rad] of the aircraft at MoorDyn times ``t``: a
+    straight spin-up (speed ramped from zero over ``ramp``, held to ``spin``), then the
+    case's maneuver and path."""
+    u0 = case.tow.speed
+    before = t <= spin
+    east = np.where(t < ramp, 0.5 * u0 / ramp * t * t,
+                    0.5 * u0 * ramp + u0 * (np.minimum(t, spin) - ramp))
+    north = np.zeros_like(t)
+    heading = np.zeros_like(t)
+    tm = t[~before] - spin
+    if case.spatial:
+        from towcable.spatial.path import flight_profile
+
+        profile = flight_profile(case)
+        e, n = profile.air_track(tm)
+        east[~before] += e
+        north[~before] = n
+        heading[~before] = profile.heading(tm)
+    else:
+        east[~before] += case.profile().speed.antiderivative()(tm)
+    return east, north, heading

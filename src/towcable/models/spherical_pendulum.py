@@ -62,7 +62,7 @@ def specific_force(q: FloatArray, length: float, length_rate: float, airspeed: f
     vx = length_rate * ux + length * (-ct * cp * thd + st * sp * phd)
     vy = length_rate * uy + length * (cp * phd)
     vz = length_rate * uz + length * (st * cp * thd + ct * sp * phd)
-    px, py, pz = length * ux, length * uy, length * uz
+    px, py, _pz = length * ux, length * uy, length * uz
     s = turn_drag_fraction
     fx, fy, fz = body_drag_3d(airspeed + vx - s * omega * py, vy + s * omega * px,
                               vz - wind_up, drag)

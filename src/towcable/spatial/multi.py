@@ -162,3 +162,22 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
 
     def max_step(self) -> float:
         return math.inf
+
+    def next_rebuild(self, t: float) -> float:
+        """The next re-mesh, or the next jump of the turn rate (:meth:`rebuild`)."""
+        times, _ = self.spatial_profile.turn_rate_jumps()
+        later = times[times > t + 1e-9]
+        return min(super().next_rebuild(t), float(later[0]) if later.size else math.inf)
+
+    def rebuild(self, t: float, y: FloatArray) -> tuple[MultiLinkSystem, FloatArray]:
+        """At a jump of the turn rate, velocities relative to the heading frame jump by
+        ``-(delta omega) e_z x r`` (the cable's inertial velocities are continuous); at a
+        re-mesh time, the plane model's split or merge in 3-D."""
+        times, jumps = self.spatial_profile.turn_rate_jumps()
+        hit = np.flatnonzero(np.abs(times - t) <= 1e-9 * max(1.0, t))
+        if hit.size:
+            y = y.copy()
+            jump = float(jumps[hit[0]])
+            y[3::6] += jump * y[1::6]
+            y[4::6] -= jump * y[0::6]
+        return super().rebuild(t, y)

@@ -68,6 +68,24 @@ class SpatialProfile(InputProfile):
             lefts[row] = poly.x[k]
         return coef, lefts
 
+    def turn_rate_jumps(self) -> tuple[FloatArray, FloatArray]:
+        """Times in ``(0, duration)`` where the turn rate jumps, and the jumps [s, rad/s].
+
+        The heading frame's rotation then changes at once, so velocities relative to it
+        jump by ``-(delta omega) e_z x r`` (inertial velocities are continuous)."""
+        times = self.turn_rate.x[1:-1]
+        times = times[(times > 0.0) & (times < self.duration)]
+        if times.size == 0:
+            return times, times
+        right = self.turn_rate(times)
+        # left limits exactly: the piece on the left evaluated at its right end
+        k = np.searchsorted(self.turn_rate.x, times) - 1
+        left = np.array([np.polyval(self.turn_rate.c[:, i], t - self.turn_rate.x[i])
+                         for i, t in zip(k, times, strict=True)])
+        jumps = right - left
+        keep = jumps != 0.0
+        return times[keep], jumps[keep]
+
     def air_track(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The aircraft's position in the air mass, east and north [m], from the origin
         at ``t = 0`` (Gauss-Legendre on sub-intervals of at most 1 s, within round-off

@@ -122,10 +122,28 @@ class SphericalPendulumSystem:
         }
 
     def next_rebuild(self, t: float) -> float:
-        return math.inf
+        """The next jump of the turn rate (see :meth:`rebuild`)."""
+        times, _ = self.profile.turn_rate_jumps()
+        later = times[times > t + 1e-9]
+        return float(later[0]) if later.size else math.inf
 
     def rebuild(self, t: float, y: FloatArray) -> tuple[SphericalPendulumSystem, FloatArray]:
-        return self, y
+        """At a jump ``delta omega`` of the turn rate the tip's velocity relative to the
+        heading frame jumps by ``-(delta omega) e_z x p``; its angle rates follow."""
+        times, jumps = self.profile.turn_rate_jumps()
+        hit = np.flatnonzero(np.abs(times - t) <= 1e-9 * max(1.0, t))
+        if not hit.size:
+            return self, y
+        jump = float(jumps[hit[0]])
+        theta, phi = float(y[0]), float(y[2])
+        length = (1.0 + self.parameters.p2) * float(self.profile.length(t))
+        ux, uy, _ = sp.direction(theta, phi)
+        dvx, dvy = jump * length * uy, -jump * length * ux
+        st, ct, s_, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
+        out = np.array(y, dtype=float)
+        out[1] += (-ct * cp * dvx) / (length * cp * cp)
+        out[3] += (st * s_ * dvx + cp * dvy) / length
+        return self, out
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
         phi = outputs["phi"]
@@ -161,7 +179,7 @@ def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, flo
             f = sp.pendulum_rhs(t, q, c, lefts, *constants)
             return np.array([f[1], f[3]])
 
-        root, info, ok, _ = fsolve(residual, guess, full_output=True, xtol=1e-13)
+        root, _info, ok, _ = fsolve(residual, guess, full_output=True, xtol=1e-13)
         if ok != 1 or not np.all(np.isfinite(root)):
             raise OperatingPointError(
                 f"no steady state of the simple model at turn rate {omega:.4g} rad/s "
