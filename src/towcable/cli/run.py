@@ -67,7 +67,7 @@ def equilibrium(
             data = eq.to_dict()
             for key in ("payload_radius_m", "payload_phase_deg", "payload_depth_m",
                         "top_tension_N", "tip_behind_m", "tip_lateral_m", "branch",
-                        "residual_m_s2"):
+                        "residual_N"):
                 orbit.add_row(escape(key), f"{data[key]:.6g}")
             out.print(orbit)
             return

@@ -7,7 +7,7 @@ accelerations of the 3-D right-hand side at zero velocity.  No time-stepping:
 
 * ``G`` is block-tridiagonal in 3 x 3 blocks; Newton uses a coloured finite-difference
   Jacobian (nine right-hand sides whatever ``n``) and a banded solve, and iterates to
-  round-off (the residual reported is the largest node acceleration, m/s^2);
+  round-off (the residual reported is the largest net force on a node, N);
 * the solution is followed from the straight tow (``omega = 0``, the plane statics of
   :mod:`towcable.statics`) by pseudo-arclength continuation in the dimensionless turn
   rate ``mu = omega L / V = L / R``, which passes folds.
@@ -33,14 +33,18 @@ from numpy.typing import NDArray
 from towcable.case import Case
 from towcable.constants import CableConstants
 from towcable.errors import OperatingPointError
+from towcable.models.multi_link import node_masses
 from towcable.models.multi_link_3d import element_tensions_3d, rhs_3d
 from towcable.statics import static_shape
 from towcable.wind import WindTable
 
 FloatArray = NDArray[np.float64]
 
-#: Newton stops when the largest node acceleration is below this, relative to g.
-RESIDUAL_TOL = 1e-11
+#: Newton stops when the largest force imbalance on a node is below this, relative to
+#: the weight of payload and cable.
+RESIDUAL_TOL = 1e-13
+#: An orbit is accepted when Newton ends below this (round-off of very stiff cables).
+ACCEPT_TOL = 1e-8
 MAX_CONTINUATION_STEPS = 600
 
 
@@ -61,7 +65,7 @@ class OrbitEquilibrium:
     positions: FloatArray  # (n + 1, 3), the aircraft first
     tensions: FloatArray  # (n,), element 0 at the aircraft
     unstrained: FloatArray
-    residual: float  # largest node acceleration [m/s^2]
+    residual: float  # largest force imbalance on a node [N]
     branch: int
     branches: tuple[float, ...] = field(default=())  # payload radius of each branch found
     model: str = "multi"
@@ -135,7 +139,7 @@ class OrbitEquilibrium:
             "chord_length_m": self.chord_length,
             "branch": self.branch,
             "branches_payload_radius_m": list(self.branches),
-            "residual_m_s2": self.residual,
+            "residual_N": self.residual,
             "nodes_forward_m": [float(v) + 0.0 for v in self.positions[:, 0]],
             "nodes_left_m": [float(v) + 0.0 for v in self.positions[:, 1]],
             "nodes_up_m": [float(v) + 0.0 for v in self.positions[:, 2]],
@@ -159,14 +163,16 @@ def _polar(point: FloatArray, radius: float) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class _Problem:
-    """``G(X, mu)``, the node accelerations of a cable at rest, scaled by ``g``."""
+    """``G(X, mu)``: the net force on each node of a cable at rest, scaled by the weight
+    of payload and cable (so tiny node masses do not swamp the scale)."""
 
     unstrained: FloatArray
     speed: float
     length_scale: float
     wind_up: float
     args: tuple[Any, ...]
-    gravity: float
+    masses: FloatArray  # per node, repeated for x, y, z
+    weight: float
 
     def residual(self, x: FloatArray, mu: float) -> FloatArray:
         n = self.unstrained.shape[0]
@@ -180,7 +186,7 @@ class _Problem:
         acc = np.empty(3 * n)
         for c in range(3):
             acc[c::3] = f[3 + c::6]
-        return acc / self.gravity
+        return acc * self.masses / self.weight
 
     def jacobian(self, x: FloatArray, mu: float, g0: FloatArray) -> FloatArray:
         """Banded (5, 5) Jacobian in :func:`scipy.linalg.solve_banded` layout."""
@@ -209,25 +215,33 @@ def _solve(band: FloatArray, rhs: FloatArray) -> FloatArray:
 
 def _newton(problem: _Problem, x: FloatArray, mu: float, iterations: int = 30
             ) -> tuple[FloatArray, float]:
-    """Newton at fixed ``mu``: ``(x, largest scaled residual)``; raises on failure."""
+    """Newton at fixed ``mu``: ``(best x, its largest scaled residual)``.
+
+    Full steps: on a stiff cable a good step can raise the residual for an iterate or two
+    (a sideways move stretches the elements to second order), so no line search on the
+    residual; the best iterate is kept, and Newton stops when it is at round-off or no
+    longer improving for three iterations.
+    """
     g = problem.residual(x, mu)
-    norm = float(np.max(np.abs(g)))
+    best, best_norm = x, float(np.max(np.abs(g)))
+    stale = 0
     for _ in range(iterations):
-        if norm <= RESIDUAL_TOL:
+        if best_norm <= RESIDUAL_TOL or stale >= 3:
             break
-        step = _solve(problem.jacobian(x, mu, g), -g)
-        trial, t = x + step, 1.0
-        while True:  # backtrack on the residual
-            g_trial = problem.residual(trial, mu)
-            n_trial = float(np.max(np.abs(g_trial)))
-            if math.isfinite(n_trial) and (n_trial < norm or t < 1e-3):
-                break
-            t *= 0.5
-            trial = x + t * step
-        if not (math.isfinite(n_trial) and n_trial < norm):
+        try:
+            step = _solve(problem.jacobian(x, mu, g), -g)
+        except (np.linalg.LinAlgError, ValueError):
             break
-        x, g, norm = trial, g_trial, n_trial
-    return x, norm
+        x = x + step
+        g = problem.residual(x, mu)
+        norm = float(np.max(np.abs(g)))
+        if not math.isfinite(norm):
+            break
+        if norm < best_norm:
+            best, best_norm, stale = x, norm, 0
+        else:
+            stale += 1
+    return best, best_norm
 
 
 def _tangent(problem: _Problem, x: FloatArray, mu: float, previous: FloatArray | None
@@ -275,8 +289,10 @@ def _problem(case: Case, speed: float) -> tuple[_Problem, FloatArray]:
     unstrained = np.full(n, case.cable.length / n)
     wind = case.environment.wind
     wind_up = float(wind.up[0]) if isinstance(wind, WindTable) else float(wind[2])
+    masses = node_masses(unstrained, constants.mass_per_length, constants.payload_mass)
+    weight = float(masses.sum()) * max(case.environment.gravity, 1e-3)
     problem = _Problem(unstrained, speed, case.cable.length, wind_up,
-                       constants.kernel_args(), case.environment.gravity)
+                       constants.kernel_args(), np.repeat(masses, 3), weight)
     plane = static_shape(constants, unstrained, speed)
     x0 = np.zeros(3 * n)
     x0[0::3] = plane.node_x[1:] / case.cable.length
@@ -320,9 +336,9 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
         pos = np.asarray(guess, dtype=float).reshape(n, 6)[:, :3] / case.cable.length
         pos[:, 1] *= side
         x, norm = _newton(problem, pos.ravel(), target)
-        if norm > RESIDUAL_TOL * 1e3:
+        if norm > ACCEPT_TOL:
             raise OrbitError(f"no steady orbit near the given guess (residual "
-                             f"{norm * case.environment.gravity:.3g} m/s^2)")
+                             f"{norm * problem.weight:.3g} N)")
         return _result(case, problem, x, target, v, radius, branch, (), norm)
     solutions = _trace(problem, x0, target, branch)
     if branch >= len(solutions):
@@ -339,7 +355,7 @@ def _trace(problem: _Problem, x0: FloatArray, target: float, wanted: int
            ) -> list[tuple[FloatArray, float]]:
     """Continue from ``mu = 0`` past ``target``; every crossing solved exactly."""
     x, norm = _newton(problem, x0, 0.0)
-    if norm > 1e-8:
+    if norm > ACCEPT_TOL:
         raise OrbitError("the straight-tow statics do not solve the 3-D equations "
                          f"(residual {norm:.3g} g)")
     if target == 0.0:
@@ -359,10 +375,9 @@ def _trace(problem: _Problem, x0: FloatArray, target: float, wanted: int
             continue
         mu0, mu1 = float(z[-1]), float(trial[-1])
         if (mu0 - target) * (mu1 - target) <= 0.0 and mu1 != mu0:
-            w = (target - mu0) / (mu1 - mu0)
-            x_cross, norm = _newton(problem, (1 - w) * z[:-1] + w * trial[:-1], target)
-            if norm <= RESIDUAL_TOL * 1e3:
-                found.append((x_cross, norm))
+            crossing = _solve_at(problem, z, tangent, target)
+            if crossing is not None:
+                found.append(crossing)
             if len(found) > wanted and mu1 > target:
                 return found
         z = trial
@@ -372,6 +387,24 @@ def _trace(problem: _Problem, x0: FloatArray, target: float, wanted: int
         ds = min(ds * (1.6 if iterations <= 3 else 1.0 if iterations <= 6 else 0.6),
                  0.25 * max(target, 0.2))
     return found
+
+
+def _solve_at(problem: _Problem, z: FloatArray, tangent: FloatArray, target: float
+              ) -> tuple[FloatArray, float] | None:
+    """The curve's point at ``mu = target`` from the point ``z`` before it: a step along
+    the tangent (which keeps element lengths to first order, unlike a chord between two
+    points of the curve, which shortens and slackens a swinging cable), then Newton."""
+    if tangent[-1] == 0.0:
+        return None
+    guess = z + (target - float(z[-1])) / float(tangent[-1]) * tangent
+    along_mu = np.zeros_like(z)
+    along_mu[-1] = 1.0
+    base = guess.copy()
+    base[-1] = target
+    corrected, ok, _ = _corrector(problem, guess, along_mu, base, 0.0)
+    start = corrected[:-1] if ok else guess[:-1]
+    x, norm = _newton(problem, start, target)
+    return (x, norm) if norm <= ACCEPT_TOL else None
 
 
 def _result(case: Case, problem: _Problem, x: FloatArray, target: float, speed: float,
@@ -389,4 +422,4 @@ def _result(case: Case, problem: _Problem, x: FloatArray, target: float, speed: 
     tensions, _ = element_tensions_3d(y, problem.unstrained, 0.0, constants.axial_stiffness,
                                       constants.damping)
     return OrbitEquilibrium(speed, radius, positions, tensions, problem.unstrained.copy(),
-                            norm * case.environment.gravity, branch, radii)
+                            norm * problem.weight, branch, radii)

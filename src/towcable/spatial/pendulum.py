@@ -179,8 +179,10 @@ def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, flo
             f = sp.pendulum_rhs(t, q, c, lefts, *constants)
             return np.array([f[1], f[3]])
 
-        root, _info, ok, _ = fsolve(residual, guess, full_output=True, xtol=1e-13)
-        if ok != 1 or not np.all(np.isfinite(root)):
+        root, _info, _ok, _ = fsolve(residual, guess, full_output=True, xtol=1e-13)
+        # judged by the residual: xtol = 1e-13 may be below what fsolve can certify
+        size = float(np.max(np.abs(residual(root)))) if np.all(np.isfinite(root)) else math.inf
+        if not size < 1e-10 * constants[3] / float(scaled[2, -1]):
             raise OperatingPointError(
                 f"no steady state of the simple model at turn rate {omega:.4g} rad/s "
                 f"(continuation stalled at {omega * k / 10:.4g} rad/s)")
@@ -218,4 +220,4 @@ def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
     positions = np.array([[0.0, 0.0, 0.0], [length * ux, length * uy, length * uz]])
     return OrbitEquilibrium(v, float(case.tow.turn_radius),  # type: ignore[arg-type]
                             positions, np.array([tension]), np.array([length]),
-                            length * max(abs(thdd), abs(phdd)), 0, (), system.name)
+                            mass * length * max(abs(thdd), abs(phdd)), 0, (), system.name)

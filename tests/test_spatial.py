@@ -1,0 +1,258 @@
+"""Three dimensions (towcable.spatial): plane limits, exact orbits, closed forms, wind."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import towcable as tc
+from towcable.errors import CaseFileError, OperatingPointError
+from towcable.models import multi_link as ml
+from towcable.models import multi_link_3d as ml3
+from towcable.simulation import SimulationOptions, simulate
+from towcable.spatial.matching import orbit_match, straight_match
+from towcable.spatial.multi import SpatialMultiLinkSystem
+from towcable.spatial.orbit import orbit_equilibrium
+from towcable.spatial.pendulum import SphericalPendulumSystem, pendulum_orbit
+from towcable.systems.multi import MultiLinkSystem
+
+from .conftest import case_with
+
+TIGHT = SimulationOptions(rtol=1e-11, atol=1e-11)
+
+
+def _circle(radius: float = 2000.0, **sections) -> tc.Case:
+    sections.setdefault("maneuver", {})
+    sections["maneuver"] = {"aircraft_acceleration": [], **sections["maneuver"]}
+    tow = {"path": "circle", "turn_radius": radius, **sections.pop("tow", {})}
+    return case_with(tow=tow, **sections)
+
+
+@pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
+@pytest.mark.parametrize("magnitude", ["normal", "full"])
+def test_3d_rhs_on_a_plane_state_is_the_plane_rhs_bit_for_bit(evaluation, magnitude):
+    case = case_with(multilink={"drag_evaluation": evaluation, "drag_magnitude": magnitude})
+    plane = MultiLinkSystem.from_case(case)
+    y = plane.initial_state() + 0.3 * np.random.default_rng(1).standard_normal(36)
+    f = ml.rhs(y, plane.unstrained(0.0), 0.7, 45.0, 0.2, *plane._args)
+    y3 = np.zeros(54)
+    for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
+        y3[c3::6] = y[c2::4]
+    f3 = ml3.rhs_3d(y3, plane.unstrained(0.0), 0.7, 45.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    *plane._args)
+    for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
+        assert np.array_equal(f3[c3::6], f[c2::4])
+    assert not np.any(f3[1::6]) and not np.any(f3[4::6])
+
+
+def test_straight_tow_in_3d_equals_the_plane_model():
+    """Statics exactly; the case-study maneuver to 1e-9 relative (both at tolerance 1e-11,
+    measured 3e-11)."""
+    case = tc.Case()
+    plane = tc.run(case, "multi", options=TIGHT)
+    spatial = simulate(SpatialMultiLinkSystem.from_case(case), options=TIGHT)
+    assert spatial.success
+    assert spatial["tip_behind"][0] == plane["tip_behind"][0]
+    assert spatial["tip_below"][0] == plane["tip_below"][0]
+    for key in ("tip_behind", "tip_below", "top_tension"):
+        scale = float(np.max(np.abs(plane[key])))
+        assert float(np.max(np.abs(spatial[key] - plane[key]))) < 1e-9 * scale, key
+    assert float(np.max(np.abs(spatial["tip_lateral"]))) == 0.0
+    # the aircraft flew east the distance the speed integrates to
+    assert spatial["aircraft_east"][-1] == pytest.approx(
+        float(case.profile().speed.antiderivative()(300.0)), rel=1e-12)
+
+
+def test_orbit_is_a_rest_point_and_the_cable_stays_put_for_one_orbit():
+    period = 2 * math.pi * 2000.0 / 45.0
+    case = _circle(maneuver={"duration": period})
+    orbit = orbit_equilibrium(case)
+    assert orbit.residual < 1e-9  # N, against tensions of ~2e3 N
+    run = simulate(SpatialMultiLinkSystem.from_case(case))
+    assert run.success
+    assert float(np.max(np.abs(run.final_state - orbit.state()))) < 1e-6
+    # after one orbit the aircraft is back where it started (in still air)
+    assert abs(run["aircraft_east"][-1]) < 1e-6 and abs(run["aircraft_north"][-1]) < 1e-6
+
+
+def test_orbit_tends_to_the_plane_statics_as_the_radius_grows():
+    case = tc.Case()
+    plane = tc.equilibrium(case, "multi")
+    misses, lateral = [], []
+    for radius in (1e5, 1e6, 1e7):
+        o = orbit_equilibrium(case, radius)
+        misses.append(math.hypot(o.tip_behind - plane.tip_behind,
+                                 o.payload_depth - plane.tip_below))
+        lateral.append(abs(o.tip_lateral))
+    assert misses[-1] < 1e-5 and lateral[-1] < 0.1
+    # in the plane the turn's effect is even in 1/R (a right turn mirrors a left one), so
+    # O(1/R^2); sideways it is O(1/R)
+    assert 50 < misses[0] / misses[1] < 200 and 50 < misses[1] / misses[2] < 200
+    assert 8 < lateral[0] / lateral[1] < 12 and 8 < lateral[1] / lateral[2] < 12
+
+
+def _rigid_link_radius(radius: float, speed: float, length: float, g: float,
+                       mass: float = 200.0, stiffness: float = math.inf,
+                       across: bool = False) -> float:
+    """A point mass on a link of length l hung from a point flying a circle of radius R,
+    no drag: payload, axis and aircraft in line, tan(beta) = omega^2 |rho| / g with
+    sin(beta) = (horizontal reach) / l.  Outside the circle (rho > R, reach rho - R) or,
+    ``across``, beyond the axis (rho < 0, reach R - rho).  l = L (1 + T / EA) with
+    T = m sqrt(g^2 + (omega^2 rho)^2)."""
+    from scipy.optimize import brentq
+
+    w2 = (speed / radius) ** 2
+    rho, stretched = radius, length
+    for _ in range(5):
+        if across:  # the root beyond the reach where f changes sign first (the outer one)
+            def f(r: float, ls: float = stretched) -> float:
+                return (radius + r) / math.sqrt(ls**2 - (radius + r)**2) - w2 * r / g
+
+            grid = np.linspace(0.0, (stretched - radius) * (1 - 1e-9), 2001)
+            signs = np.sign([f(r) for r in grid])
+            k = int(np.flatnonzero(np.diff(signs) > 0)[0])
+            rho = -brentq(f, grid[k], grid[k + 1])
+        else:
+            e = brentq(lambda e, ls=stretched: e / math.sqrt(ls**2 - e**2)
+                       - w2 * (radius + e) / g, 0.0, stretched * (1 - 1e-12))
+            rho = radius + e
+        stretched = length * (1 + mass * math.hypot(g, w2 * rho) / stiffness)
+    return rho
+
+
+NO_DRAG = dict(
+    cable={"normal_drag_coefficient": 0.0, "tangential_drag_coefficient": 0.0,
+           "density": 1.0, "youngs_modulus": 1.2e12},
+    payload={"drag_coefficient": 0.0})
+STIFFNESS = 1.2e12 * math.pi * 0.002**2 / 4
+
+
+@pytest.mark.parametrize("radius", [800.0, 2000.0])
+def test_no_drag_light_stiff_cable_orbit_is_the_conical_pendulum(radius):
+    """Branch 0 (continued from the straight tow) swings out of the circle."""
+    expected = _rigid_link_radius(radius, 45.0, 1500.0, 9.81, stiffness=STIFFNESS)
+    errors = []
+    for n in (3, 12):
+        cable = {**NO_DRAG["cable"], "elements": n}
+        o = orbit_equilibrium(_circle(radius, **{**NO_DRAG, "cable": cable}))
+        errors.append(abs(o.payload_radius - expected))
+        assert abs(o.payload_phase) < 1e-9  # no drag: payload, axis, aircraft in line
+    assert max(errors) < 1e-5 * radius  # the cable's 5 g against the payload's 200 kg
+    pend = pendulum_orbit(SphericalPendulumSystem(_circle(radius, **NO_DRAG)))
+    assert pend.payload_radius == pytest.approx(
+        _rigid_link_radius(radius, 45.0, 1500.0, 9.81), rel=1e-9)
+
+
+def test_a_second_orbit_across_the_axis_from_a_guess():
+    """The no-drag link has a second steady orbit beyond the axis; a guess on it finds it."""
+    case = _circle(300.0, **NO_DRAG)
+    rho = _rigid_link_radius(300.0, 45.0, 1500.0, 9.81, stiffness=STIFFNESS, across=True)
+    reach = 300.0 - rho  # from the aircraft towards and past the centre (+y)
+    depth = math.sqrt(1500.0**2 - reach**2)
+    n = case.cable.elements
+    guess = np.zeros(6 * n)
+    guess[1::6] = reach * np.arange(1, n + 1) / n
+    guess[2::6] = -depth * np.arange(1, n + 1) / n
+    o = orbit_equilibrium(case, guess=guess * 1.001)
+    assert o.payload_radius == pytest.approx(rho, abs=1e-5 * 300.0)
+    assert o.payload_radius < 0  # across the axis
+
+
+def test_heavier_cable_moves_away_from_the_rigid_link_as_expected():
+    """Sanity of the limit above: with the Table 1 cable mass the rigid link is off by
+    more, so the test above does test the cable's mass."""
+    sections = {**NO_DRAG, "cable": {**NO_DRAG["cable"], "density": 30000.0}}
+    o = orbit_equilibrium(_circle(800.0, **sections))
+    expected = _rigid_link_radius(800.0, 45.0, 1500.0, 9.81, stiffness=STIFFNESS)
+    assert abs(o.payload_radius - expected) > 0.05
+
+
+def test_uniform_wind_leaves_the_orbit_in_the_air_mass_unchanged():
+    period = 2 * math.pi * 2000.0 / 45.0
+    wind = (6.0, -4.0, 0.0)
+    still = _circle(maneuver={"duration": period / 2})
+    windy = still.updated({"environment": {"wind": list(wind)}})
+    a = simulate(SpatialMultiLinkSystem.from_case(still))
+    b = simulate(SpatialMultiLinkSystem.from_case(windy))
+    for key in ("tip_behind", "tip_lateral", "tip_below", "top_tension"):
+        assert float(np.max(np.abs(a[key] - b[key]))) < 1e-9 * max(1.0, float(np.max(a[key])))
+    # over the ground the whole picture drifts with the wind
+    np.testing.assert_allclose(b["payload_east"] - a["payload_east"], wind[0] * a.t,
+                               atol=1e-6)
+    np.testing.assert_allclose(b["aircraft_north"] - a["aircraft_north"], wind[1] * a.t,
+                               atol=1e-6)
+    # a vertical wind is not a drift: it blows through the cable
+    updraft = orbit_equilibrium(still.updated({"environment": {"wind": [0.0, 0.0, 3.0]}}))
+    assert abs(updraft.payload_depth - orbit_equilibrium(still).payload_depth) > 1.0
+
+
+def test_gusts_table_is_held_outside_and_accelerates_the_frame(tmp_path):
+    path = tmp_path / "gust.csv"
+    path.write_text("time,east,north,up\n10,0,0,0\n20,5,0,0\n")
+    c = case_with(environment={"wind": str(path)}, maneuver={"duration": 40.0,
+                                                             "aircraft_acceleration": []})
+    assert c.spatial
+    run = simulate(SpatialMultiLinkSystem.from_case(c))
+    assert run.success
+    # the air mass sped up to 5 m/s east and stays there: 5 (t - 15) m drift after 20 s
+    assert run["aircraft_east"][-1] - 45.0 * 40.0 == pytest.approx(5.0 * 25.0, rel=1e-9)
+    # the frame's acceleration swung the tip (forward, then back)
+    assert np.ptp(run["tip_behind"]) > 0.5
+
+
+def test_pendulum_reduces_to_the_plane_simple_models():
+    case = tc.Case()
+    options = SimulationOptions(method="DOP853", rtol=1e-11, atol=1e-11)
+    single = simulate(SphericalPendulumSystem(case), options=options)
+    improved = simulate(SphericalPendulumSystem(case, straight_match(case), name="improved"),
+                        options=options)
+    for ours, model in ((single, "single"), (improved, "improved")):
+        theirs = tc.run(case, model, options=SimulationOptions(rtol=1e-11, atol=1e-11))
+        for key in ("tip_behind", "tip_below"):
+            # two integrators (scipy's DOP853 on the angles, the compiled DOPRI5 on eq. 4)
+            # at 1e-11: observed 5e-6 m, 3e-9 of the cable length
+            assert float(np.max(np.abs(ours[key] - theirs[key]))) < 1e-8 * 1500.0, (model,
+                                                                                    key)
+        assert not np.any(ours["phi"])
+
+
+def test_orbit_match_puts_the_pendulum_on_the_cable_orbit():
+    case = _circle()
+    match = orbit_match(case)
+    pend = pendulum_orbit(SphericalPendulumSystem(case, match.parameters))
+    np.testing.assert_allclose(pend.payload, match.orbit.payload, atol=1e-6)
+    s = match.parameters.turn_drag_fraction
+    assert 0.5 < s < 1.0  # the lumped drag sees less of the turn than the tip does
+    # and s has a limit as the turn widens (measured 0.8154)
+    wide = orbit_match(case, 1e5).parameters
+    assert wide.turn_drag_fraction == pytest.approx(s, abs=0.01)
+    assert wide.p1 == pytest.approx(straight_match(case).p1, rel=1e-3)
+
+
+def test_right_turn_mirrors_a_left_turn():
+    left = orbit_equilibrium(_circle(1500.0))
+    right = orbit_equilibrium(_circle(-1500.0))
+    np.testing.assert_allclose(right.positions[:, 1], -left.positions[:, 1], atol=1e-9)
+    assert right.payload_radius == pytest.approx(left.payload_radius, rel=1e-12)
+    assert right.payload_phase == pytest.approx(left.payload_phase, rel=1e-12)
+
+
+def test_branch_choice_and_errors():
+    case = _circle()
+    with pytest.raises(OperatingPointError, match="branch = 5"):
+        orbit_equilibrium(case, branch=5)
+    again = orbit_equilibrium(case, guess=orbit_equilibrium(case).state())
+    assert again.residual < 1e-9  # N
+
+
+def test_case_file_errors_name_the_key():
+    with pytest.raises(CaseFileError, match="turn_radius"):
+        case_with(tow={"path": "circle"})
+    with pytest.raises(CaseFileError, match="wind"):
+        case_with(environment={"wind": [1.0, 2.0]})
+    with pytest.raises(CaseFileError, match="turn_rate"):
+        _circle(maneuver={"turn_rate": [[1.0, 2.0, 3.0]]})
+    with pytest.raises(ValueError, match="plane-only"):
+        tc.run(_circle(), "exact")
