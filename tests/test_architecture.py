@@ -35,7 +35,7 @@ def test_kernels_import_only_kernels(path):
 
 
 ALL = (_modules() + _modules("models") + _modules("systems") + _modules("control")
-       + _modules("planning") + _modules("sweeps") + _modules("cli"))
+       + _modules("planning") + _modules("sweeps") + _modules("spatial") + _modules("cli"))
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: f"{p.parent.name}/{p.name}")
@@ -55,8 +55,19 @@ def test_control_sits_above_the_models(path):
     assert "towcable.cli" not in _imports(path)
 
 
+@pytest.mark.parametrize("path", _modules("spatial"), ids=lambda p: p.name)
+def test_spatial_sits_above_the_models_and_below_the_api(path):
+    """spatial/ builds on kernels, systems, statics and matching; nothing below it (nor
+    control or planning) imports it, and it imports neither the API nor the CLI."""
+    for below in (_modules("models") + _modules("systems") + _modules("control")
+                  + _modules("planning")):
+        assert not any(m.startswith("towcable.spatial") for m in _imports(below)), below
+    assert not _imports(path) & {"towcable.api", "towcable.cli"}
+
+
 def test_plotting_never_simulates():
     imports = (_imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
+               | _imports(PACKAGE / "plotting_spatial.py")
                | _imports(PACKAGE / "control" / "files.py"))
     assert not imports & {"towcable.simulation", "towcable.systems", "towcable.api",
                           "scipy.integrate"}

@@ -256,3 +256,47 @@ def test_case_file_errors_name_the_key():
         _circle(maneuver={"turn_rate": [[1.0, 2.0, 3.0]]})
     with pytest.raises(ValueError, match="plane-only"):
         tc.run(_circle(), "exact")
+
+
+def test_turn_matched_model_follows_the_cable_through_a_turn_better():
+    from towcable.spatial.study import run_turn_study, turn_errors
+
+    errors = turn_errors(run_turn_study(tc.Case(), 2000.0))
+    steady = {name: max(row[f"{k}_steady_turn_m"] for k in ("tip_behind", "tip_lateral",
+                                                            "tip_below"))
+              for name, row in errors.items()}
+    # measured: single 600 m, improved 71 m, turn-matched 2.0 m in the held turn
+    assert steady["turn-matched"] < 5.0 < steady["improved"] < steady["single"]
+
+
+def test_cli_circle_equilibrium_and_simulate(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = tmp_path / "circle.toml"
+    case.write_text('[tow]\nspeed = 50.0\npath = "circle"\nturn_radius = 500.0\n'
+                    '[cable]\nlength = 3000.0\n[maneuver]\nduration = 20.0\n'
+                    'aircraft_acceleration = []\n')
+    runner = CliRunner()
+    result = runner.invoke(app, ["equilibrium", str(case), "--model", "multi", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["payload_radius_m"] == pytest.approx(-160.106, abs=1e-3)
+    assert data["payload_phase_deg"] == pytest.approx(-21.783, abs=1e-3)
+    assert data["payload_depth_m"] == pytest.approx(2881.012, abs=1e-3)
+    assert data["top_tension_N"] == pytest.approx(2209.135, abs=1e-3)
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["simulate", str(case), "--model", "multi", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    header = (out / "timeseries.csv").read_text().splitlines()[0]
+    for column in ("tip_lateral_m", "aircraft_east_m", "payload_north_m", "payload_up_m"):
+        assert column in header
+    assert (out / "top_view.png").stat().st_size > 5000
+    assert (out / "view_3d.png").stat().st_size > 5000
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[tow]\npath = "circle"\n')
+    result = runner.invoke(app, ["equilibrium", str(bad)])
+    assert result.exit_code != 0 and "turn_radius" in result.output

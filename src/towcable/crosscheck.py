@@ -143,7 +143,6 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     if case.environment.has_wind:
         raise ValueError("the MoorDyn cross-check runs in still air: environment.wind must "
                          "be [0, 0, 0]")
-    u0 = case.tow.speed
     spin = ramp + hold
     per_output = max(1, round(output_interval / coupling_interval))
     dt = output_interval / per_output

@@ -56,3 +56,20 @@ def view_3d(results: Sequence[Result]) -> Figure:
     ax.set_title("Tracks in 3-D")
     ax.legend()
     return fig
+
+
+def tip_components(results: Sequence[Result]) -> Figure:
+    """Tip behind, to the right of and below the aircraft over time, one panel each."""
+    fig = Figure(figsize=(7, 8), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    names = (("tip_behind", "behind"), ("tip_lateral", "right of track"),
+             ("tip_below", "below"))
+    for ax, (key, label) in zip(axes, names, strict=True):
+        for r in results:
+            ax.plot(r.t, r[key], color=_colour(r.model), linestyle=_style(r.model),
+                    label=_label(r.model))
+        ax.set_ylabel(f"tip {label} [m]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].legend()
+    return fig
