@@ -148,7 +148,8 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
     dt = output_interval / per_output
     end = spin + case.maneuver.duration
     steps = round(end / dt)
-    east, north, heading = _aircraft_track(case, np.arange(steps + 1) * dt, ramp, spin)
+    east, north, heading = _aircraft_track(case, np.arange(steps + 1, dtype=float) * dt,
+                                           ramp, spin)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "lines.txt"
         path.write_text(input_text if input_text is not None

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,6 +30,9 @@ from towcable.models import multi_link_solver as solver
 from towcable.spatial.orbit import orbit_equilibrium
 from towcable.spatial.path import SpatialProfile, flight_profile
 from towcable.systems.multi import MultiLinkSystem
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_matrix
 
 FloatArray = NDArray[np.float64]
 
@@ -84,7 +87,7 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
     def banded(self) -> tuple[int, int]:
         return 11, 8
 
-    def jacobian_sparsity(self):  # type: ignore[no-untyped-def]
+    def jacobian_sparsity(self) -> csr_matrix:
         from scipy.sparse import diags
 
         size = 6 * self.elements

@@ -200,7 +200,7 @@ class _Problem:
                 xp[cols] += h
                 dg = (self.residual(xp, mu) - g0) / h
                 for col in cols:
-                    node = col // 3  # rows of this node and its two neighbours only
+                    node = int(col) // 3  # rows of this node and its neighbours only
                     lo, hi = max(0, 3 * node - 3), min(size, 3 * node + 6)
                     for row in range(lo, hi):
                         band[5 + row - col, col] = dg[row]

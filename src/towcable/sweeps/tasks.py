@@ -25,9 +25,14 @@ FIGURES = {
 
 def _figures(case: Any, run: str, model: Any) -> dict[str, float]:
     from towcable import api
+    from towcable.equilibria import Equilibrium
 
     if run == "equilibrium":
         eq = api.equilibrium(case, model)
+        if not isinstance(eq, Equilibrium):  # a steady orbit (tow.path = "circle")
+            return {"tip_behind_m": eq.tip_behind, "tip_below_m": eq.payload_depth,
+                    "tip_lateral_m": eq.tip_lateral, "payload_radius_m": eq.payload_radius,
+                    "top_tension_N": eq.top_tension}
         out = {"tip_behind_m": eq.tip_behind, "tip_below_m": eq.tip_below,
                "theta_deg": eq.theta_deg, "top_tension_N": math.nan}
         if eq.shape is not None:
