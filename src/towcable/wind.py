@@ -98,6 +98,13 @@ def coerce_wind(value: Any, info: ValidationInfo) -> Any:
     return value
 
 
+def initial_wind_up(wind: tuple[float, float, float] | WindTable) -> float:
+    """The vertical wind at ``t = 0`` [m/s] (what a steady state at the start sees)."""
+    if isinstance(wind, WindTable):
+        return float(np.interp(0.0, wind.time, wind.up))
+    return float(wind[2])
+
+
 def wind_pieces(wind: tuple[float, float, float] | WindTable, duration: float
                 ) -> tuple[Piecewise, Piecewise, Piecewise]:
     """East, north and up wind over ``[0, duration]`` as exact piecewise-linear functions."""

@@ -30,9 +30,12 @@ from numpy.typing import NDArray
 from towcable.case import Case
 from towcable.errors import OperatingPointError
 from towcable.matching import match_equilibrium
-from towcable.models import spherical_pendulum as sp
 from towcable.spatial.orbit import OrbitEquilibrium, orbit_equilibrium
-from towcable.spatial.pendulum import PendulumParameters, SphericalPendulumSystem
+from towcable.spatial.pendulum import (
+    PendulumParameters,
+    SphericalPendulumSystem,
+    steady_balance,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -76,20 +79,13 @@ def orbit_match(case: Case, turn_radius: float | None = None, speed: float | Non
     theta, phi, l_e = chord_angles(orbit.payload)
     p2 = l_e / case.cable.length - 1.0
     start = straight_match(case, orbit.speed)
-    omega = orbit.turn_rate
-    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
-        * case.payload.drag_coefficient
-    mass = case.payload.mass + case.lumped_mass_per_length * l_e
-    q = np.array([theta, 0.0, phi, 0.0])
-    wind = case.environment.wind
-    wind_up = 0.0 if not isinstance(wind, tuple) else float(wind[2])
 
     def residual(unknown: FloatArray) -> FloatArray:
-        p1, s = unknown
-        ax, ay, az, _, _, _ = sp.specific_force(q, l_e, 0.0, orbit.speed, 0.0, omega, 0.0,
-                                                0.0, 0.0, wind_up, mass, drag * (1.0 + p1),
-                                                s, case.environment.gravity)
-        return np.array(sp.angular_acceleration(q, l_e, 0.0, ax, ay, az))
+        trial = PendulumParameters(p1=float(unknown[0]), p2=p2,
+                                   turn_drag_fraction=float(unknown[1]))
+        thdd, phdd, _ = steady_balance(case, trial, theta, phi, l_e, orbit.speed,
+                                       orbit.turn_rate)
+        return np.array([thdd, phdd])
 
     root, _, ok, message = fsolve(residual, np.array([start.p1, 1.0]), full_output=True,
                                   xtol=1e-13)

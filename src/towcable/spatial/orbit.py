@@ -36,7 +36,7 @@ from towcable.errors import OperatingPointError
 from towcable.models.multi_link import node_masses
 from towcable.models.multi_link_3d import element_tensions_3d, rhs_3d
 from towcable.statics import static_shape
-from towcable.wind import WindTable
+from towcable.wind import initial_wind_up
 
 FloatArray = NDArray[np.float64]
 
@@ -287,8 +287,7 @@ def _problem(case: Case, speed: float) -> tuple[_Problem, FloatArray]:
     constants = CableConstants.from_params(case)
     n = case.cable.elements
     unstrained = np.full(n, case.cable.length / n)
-    wind = case.environment.wind
-    wind_up = float(wind.up[0]) if isinstance(wind, WindTable) else float(wind[2])
+    wind_up = initial_wind_up(case.environment.wind)
     masses = node_masses(unstrained, constants.mass_per_length, constants.payload_mass)
     weight = float(masses.sum()) * max(case.environment.gravity, 1e-3)
     problem = _Problem(unstrained, speed, case.cable.length, wind_up,
@@ -345,8 +344,9 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
         raise OrbitError(f"branch = {branch}: {len(solutions)} steady orbit(s) found along "
                          "the continuation from the straight tow "
                          f"(branches 0..{len(solutions) - 1})")
-    radii = tuple(_polar(s[0].reshape(-1, 3)[-1] * case.cable.length * np.array([1, side, 1]),
-                         radius)[0] for s in solutions)
+    # solved as a left turn; the mirror image has the same radius
+    radii = tuple(_polar(x.reshape(-1, 3)[-1] * case.cable.length, abs(radius))[0]
+                  for x, _ in solutions)
     x, norm = solutions[branch]
     return _result(case, problem, x, target, v, radius, branch, radii, norm)
 

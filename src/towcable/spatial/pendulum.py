@@ -23,6 +23,7 @@ from towcable.case import Case
 from towcable.errors import OperatingPointError
 from towcable.models import spherical_pendulum as sp
 from towcable.spatial.path import SpatialProfile, flight_profile
+from towcable.wind import initial_wind_up
 
 if TYPE_CHECKING:
     from towcable.spatial.orbit import OrbitEquilibrium
@@ -41,6 +42,15 @@ class PendulumParameters:
     turn_drag_fraction: float = 1.0
 
 
+def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[float, ...]:
+    """``m_p, mu, D, g, p1, p1_gain, p2, s`` for the pendulum kernel [SI]."""
+    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient
+    p = parameters
+    return (case.payload.mass, case.lumped_mass_per_length, drag, case.environment.gravity,
+            p.p1, p.p1_gain, p.p2, p.turn_drag_fraction)
+
+
 @dataclass(frozen=True)
 class SphericalPendulumSystem:
     """The 3-D simple model of one case (see the module docstring)."""
@@ -54,13 +64,9 @@ class SphericalPendulumSystem:
     def __post_init__(self) -> None:
         object.__setattr__(self, "profile", flight_profile(self.case))
 
-    def _constants(self) -> tuple[float, ...]:
-        c = self.case
-        drag = 0.5 * c.environment.air_density * c.payload.drag_area \
-            * c.payload.drag_coefficient
-        p = self.parameters
-        return (c.payload.mass, c.lumped_mass_per_length, drag, c.environment.gravity,
-                p.p1, p.p1_gain, p.p2, p.turn_drag_fraction)
+    def kernel_constants(self) -> tuple[float, ...]:
+        """The trailing arguments of :func:`~towcable.models.spherical_pendulum.pendulum_rhs`."""
+        return kernel_constants(self.case, self.parameters)
 
     def initial_state(self) -> FloatArray:
         theta, phi = steady_angles(self, 0.0)
@@ -71,12 +77,13 @@ class SphericalPendulumSystem:
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         coef, lefts = self.profile.pieces(t, t)
-        return sp.pendulum_rhs(t, np.asarray(y, dtype=float), coef, lefts, *self._constants())
+        return sp.pendulum_rhs(t, np.asarray(y, dtype=float), coef, lefts,
+                               *self.kernel_constants())
 
     def chunk_rhs(self, t0: float, t1: float) -> Callable[[float, FloatArray], FloatArray]:
         """The right-hand side with the inputs of the segment ``[t0, t1]``."""
         coef, lefts = self.profile.pieces(t0, t1)
-        constants = self._constants()
+        constants = self.kernel_constants()
 
         def fun(t: float, y: FloatArray) -> FloatArray:
             return sp.pendulum_rhs(t, y, coef, lefts, *constants)
@@ -163,7 +170,7 @@ def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, flo
     from scipy.optimize import fsolve
 
     coef, lefts = system.profile.pieces(t, t)
-    constants = system._constants()
+    constants = system.kernel_constants()
     omega = float(np.polyval(coef[4], t - lefts[4]))
     guess = np.array([0.0, 0.0])
     q = np.zeros(4)
@@ -205,19 +212,28 @@ def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
         case = system.case
     theta, phi = steady_angles(system, 0.0)
     length = (1.0 + system.parameters.p2) * case.cable.length
-    q = np.array([theta, 0.0, phi, 0.0])
-    ux, uy, uz = sp.direction(theta, phi)
-    payload, mu, drag, gravity, p1, _, _, s = system._constants()
-    mass = payload + mu * length
     v = case.tow.speed
     omega = v / float(case.tow.turn_radius)  # type: ignore[arg-type]
-    wind = case.environment.wind
-    wind_up = float(wind[2]) if isinstance(wind, tuple) else 0.0
-    ax, ay, az, _, _, _ = sp.specific_force(q, length, 0.0, v, 0.0, omega, 0.0, 0.0, 0.0,
-                                            wind_up, mass, drag * (1.0 + p1), s, gravity)
-    thdd, phdd = sp.angular_acceleration(q, length, 0.0, ax, ay, az)
-    tension = mass * (ux * ax + uy * ay + uz * az)
+    thdd, phdd, tension = steady_balance(case, system.parameters, theta, phi, length, v, omega)
+    ux, uy, uz = sp.direction(theta, phi)
+    mass = case.payload.mass + case.lumped_mass_per_length * length
     positions = np.array([[0.0, 0.0, 0.0], [length * ux, length * uy, length * uz]])
     return OrbitEquilibrium(v, float(case.tow.turn_radius),  # type: ignore[arg-type]
                             positions, np.array([tension]), np.array([length]),
                             mass * length * max(abs(thdd), abs(phdd)), 0, (), system.name)
+
+
+def steady_balance(case: Case, parameters: PendulumParameters, theta: float, phi: float,
+                   length: float, speed: float, omega: float) -> tuple[float, float, float]:
+    """At rest in a frame turning steadily at ``omega``: ``(thetaddot, phiddot, tension)``
+    [rad/s^2, rad/s^2, N] of the pendulum held at ``(theta, phi)`` with link ``length``
+    (the steady state makes the first two zero)."""
+    q = np.array([theta, 0.0, phi, 0.0])
+    payload, mu, drag, gravity, p1, _, _, s = kernel_constants(case, parameters)
+    mass = payload + mu * length
+    ax, ay, az, _, _, _ = sp.specific_force(
+        q, length, 0.0, speed, 0.0, omega, 0.0, 0.0, 0.0,
+        initial_wind_up(case.environment.wind), mass, drag * (1.0 + p1), s, gravity)
+    thdd, phdd = sp.angular_acceleration(q, length, 0.0, ax, ay, az)
+    ux, uy, uz = sp.direction(theta, phi)
+    return thdd, phdd, mass * (ux * ax + uy * ay + uz * az)
