@@ -37,8 +37,6 @@ FloatArray = NDArray[np.float64]
 
 MIDPOINT = 0
 NODES = 1
-LOWER_BANDWIDTH = 7
-UPPER_BANDWIDTH = 5
 
 
 @njit(cache=True)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,9 +30,6 @@ from towcable.models import multi_link_solver as solver
 from towcable.spatial.orbit import orbit_equilibrium
 from towcable.spatial.path import SpatialProfile, flight_profile
 from towcable.systems.multi import MultiLinkSystem
-
-if TYPE_CHECKING:
-    from scipy.sparse import csr_matrix
 
 FloatArray = NDArray[np.float64]
 
@@ -57,9 +54,8 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
 
     dims: ClassVar[int] = 3
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        object.__setattr__(self, "profile", flight_profile(self.case))
+    def _input_profile(self) -> SpatialProfile:
+        return flight_profile(self.case)
 
     @property
     def spatial_profile(self) -> SpatialProfile:
@@ -83,17 +79,6 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
         lengths = self._lengths.copy()
         return solver.evaluate(t, np.ascontiguousarray(y, dtype=float), coef, lefts,
                                lengths, self._sum_below, self._args)
-
-    def banded(self) -> tuple[int, int]:
-        return 11, 8
-
-    def jacobian_sparsity(self) -> csr_matrix:
-        from scipy.sparse import diags
-
-        size = 6 * self.elements
-        lo, up = self.banded()
-        offsets = list(range(-lo, up + 1))
-        return diags([np.ones(size - abs(k)) for k in offsets], offsets, format="csr")
 
     def node_states(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
         """Every node (aircraft first) behind, to the right of and below the aircraft, and

@@ -15,9 +15,10 @@ breakpoints as the other inputs so that the integrator never steps across a kink
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,11 +41,11 @@ class SpatialProfile(InputProfile):
     """:class:`~towcable.maneuver.InputProfile` plus turn rate [rad/s], heading [rad] and
     the wind east, north, up [m/s]."""
 
-    turn_rate: Piecewise = None  # type: ignore[assignment]
-    heading: Piecewise = None  # type: ignore[assignment]
-    wind_east: Piecewise = None  # type: ignore[assignment]
-    wind_north: Piecewise = None  # type: ignore[assignment]
-    wind_up: Piecewise = None  # type: ignore[assignment]
+    turn_rate: Piecewise = field(kw_only=True)
+    heading: Piecewise = field(kw_only=True)
+    wind_east: Piecewise = field(kw_only=True)
+    wind_north: Piecewise = field(kw_only=True)
+    wind_up: Piecewise = field(kw_only=True)
 
     def breakpoints(self) -> FloatArray:
         t = self.aircraft_acceleration.x
@@ -86,29 +87,38 @@ class SpatialProfile(InputProfile):
         keep = jumps != 0.0
         return times[keep], jumps[keep]
 
-    def air_track(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """The aircraft's position in the air mass, east and north [m], from the origin
-        at ``t = 0`` (Gauss-Legendre on sub-intervals of at most 1 s, within round-off
-        of exact for these smooth pieces)."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        edges = np.union1d(np.concatenate([[0.0], t]), self.breakpoints())
-        edges = edges[edges <= t.max()]
+    @functools.cached_property
+    def _track_table(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The air-mass track at knots over ``[0, duration]`` (every breakpoint, at most
+        1 s apart), integrated once: ``(knots, east, north)``."""
+        edges = np.concatenate([[0.0], self.breakpoints(), [self.duration]])
         fine = [edges[:1]]
         for a, b in itertools.pairwise(edges):
-            count = max(1, math.ceil(b - a))
-            fine.append(np.linspace(a, b, count + 1)[1:])
-        grid = np.concatenate(fine)
-        east = np.zeros(grid.size)
-        north = np.zeros(grid.size)
+            fine.append(np.linspace(a, b, max(1, math.ceil(b - a)) + 1)[1:])
+        knots = np.concatenate(fine)
+        east, north = self._track_pieces(knots[:-1], knots[1:])
+        return (knots, np.concatenate([[0.0], np.cumsum(east)]),
+                np.concatenate([[0.0], np.cumsum(north)]))
+
+    def _track_pieces(self, a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``integral_a^b V (cos psi, sin psi) dt`` for each pair, no breakpoint inside
+        (six-point Gauss-Legendre: within round-off of exact over at most 1 s)."""
         x, w = _GAUSS
-        for i in range(1, grid.size):
-            a, b = grid[i - 1], grid[i]
-            s = 0.5 * (b - a) * x + 0.5 * (a + b)
-            v = self.speed(s)
-            psi = self.heading(s)
-            east[i] = east[i - 1] + 0.5 * (b - a) * np.dot(w, v * np.cos(psi))
-            north[i] = north[i - 1] + 0.5 * (b - a) * np.dot(w, v * np.sin(psi))
-        return np.interp(t, grid, east), np.interp(t, grid, north)
+        half = 0.5 * (b - a)
+        s = half[:, None] * x[None, :] + (0.5 * (a + b))[:, None]
+        v = self.speed(s)
+        psi = self.heading(s)
+        return half * ((v * np.cos(psi)) @ w), half * ((v * np.sin(psi)) @ w)
+
+    def air_track(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The aircraft's position in the air mass, east and north [m], from the origin
+        at ``t = 0``: the tabulated track at the knot below ``t`` plus the rest by
+        quadrature, so each call costs O(len(t))."""
+        knots, east, north = self._track_table
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, knots.size - 2)
+        de, dn = self._track_pieces(knots[k], t)
+        return east[k] + de, north[k] + dn
 
     def drift(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """How far the air mass has moved east and north since ``t = 0`` [m] (exact)."""
@@ -128,4 +138,5 @@ def flight_profile(case: Case) -> SpatialProfile:
     east, north, up = wind_pieces(case.environment.wind, case.maneuver.duration)
     return SpatialProfile(base.duration, base.aircraft_acceleration, base.speed,
                           base.reel_acceleration, base.reel_rate, base.length,
-                          turn_rate, heading, east, north, up)
+                          turn_rate=turn_rate, heading=heading, wind_east=east,
+                          wind_north=north, wind_up=up)

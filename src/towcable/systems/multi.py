@@ -83,11 +83,15 @@ class MultiLinkSystem:
     def __post_init__(self) -> None:
         constants = CableConstants.from_params(self.case)
         object.__setattr__(self, "constants", constants)
-        object.__setattr__(self, "profile", self.case.profile())
+        object.__setattr__(self, "profile", self._input_profile())
         object.__setattr__(self, "_args", constants.kernel_args())
         lengths = np.concatenate([[0.0], np.asarray(self.below_top, dtype=float)])
         object.__setattr__(self, "_lengths", lengths)
         object.__setattr__(self, "_sum_below", float(lengths[1:].sum()))
+
+    def _input_profile(self) -> InputProfile:
+        """The case's inputs over time (the 3-D cable adds its path and wind)."""
+        return self.case.profile()
 
     @classmethod
     def from_case(cls, case: Case) -> MultiLinkSystem:
@@ -151,12 +155,15 @@ class MultiLinkSystem:
         return twin
 
     def banded(self) -> tuple[int, int]:
-        return ml.LOWER_BANDWIDTH, ml.UPPER_BANDWIDTH
+        """Lower and upper bandwidths of the Jacobian: a node's ``b = 2 d`` states couple
+        to its neighbours' (``(7, 5)`` in the plane, ``(11, 8)`` in 3-D)."""
+        b = 2 * self.dims
+        return 2 * b - 1, 2 * b - 1 - self.dims
 
     def jacobian_sparsity(self) -> csr_matrix:
         from scipy.sparse import diags  # only for scipy's BDF and Radau
 
-        size = 4 * self.elements
+        size = 2 * self.dims * self.elements
         lo, up = self.banded()
         offsets = list(range(-lo, up + 1))
         return diags([np.ones(size - abs(k)) for k in offsets], offsets, format="csr")
