@@ -300,3 +300,20 @@ def test_cli_circle_equilibrium_and_simulate(tmp_path):
     bad.write_text('[tow]\npath = "circle"\n')
     result = runner.invoke(app, ["equilibrium", str(bad)])
     assert result.exit_code != 0 and "turn_radius" in result.output
+
+
+def test_reel_payout_in_3d_equals_the_plane_reel_run():
+    """The split/merge re-meshing is shared: a straight 3-D tow paying out 200 m and back
+    re-meshes at the same times and follows the plane run (tolerance 1e-10)."""
+    case = case_with(maneuver={"duration": 160.0, "aircraft_acceleration": [],
+                               "reel_acceleration": [[10.0, 20.0, 2.0], [20.0, 30.0, -2.0],
+                                                     [90.0, 100.0, -2.0],
+                                                     [100.0, 110.0, 2.0]]})
+    options = SimulationOptions(rtol=1e-10, atol=1e-10)
+    plane = tc.run(case, "multi", options=options)
+    spatial = simulate(SpatialMultiLinkSystem.from_case(case), options=options)
+    assert spatial.success and plane.success
+    assert np.array_equal(spatial["elements"], plane["elements"])
+    assert spatial["elements"].max() > case.cable.elements  # it did split
+    for key in ("tip_behind", "tip_below"):
+        assert float(np.max(np.abs(spatial[key] - plane[key]))) < 1e-6  # m; observed 1.1e-7

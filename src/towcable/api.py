@@ -49,7 +49,7 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     pendulum matched to the steady orbit (circle) or the straight tow (otherwise).
     """
     if case.spatial:
-        return _spatial_system(case, model, reference, calibration)
+        return _spatial_system(case, model, calibration)
     if model == "single":
         return SingleLinkSystem(case)
     if model == "multi":
@@ -65,13 +65,13 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     raise _unknown(model)
 
 
-def _spatial_system(case: Case, model: ModelName, reference: Result | None,
-                    calibration: Calibration | None) -> System:
+def _spatial_system(case: Case, model: ModelName, calibration: Calibration | None
+                    ) -> System:
     from towcable.spatial import matching as spatial_matching
     from towcable.spatial.multi import SpatialMultiLinkSystem
     from towcable.spatial.pendulum import SphericalPendulumSystem
 
-    if model in ("exact",) or calibration is not None:
+    if model == "exact" or calibration is not None:
         what = "model 'exact'" if model == "exact" else "a calibration"
         raise ValueError(f"{what} is plane-only; this case leaves the plane (tow.path, "
                          "maneuver.turn_rate or environment.wind)")
