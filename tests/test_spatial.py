@@ -317,3 +317,21 @@ def test_reel_payout_in_3d_equals_the_plane_reel_run():
     assert spatial["elements"].max() > case.cable.elements  # it did split
     for key in ("tip_behind", "tip_below"):
         assert float(np.max(np.abs(spatial[key] - plane[key]))) < 1e-6  # m; observed 1.1e-7
+
+
+@pytest.mark.parametrize("command", [["control"], ["linearize"], ["modes"], ["plan"],
+                                     ["calibrate"], ["reproduce"]])
+def test_plane_only_commands_refuse_a_3d_case_in_one_line(tmp_path, command):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = tmp_path / "circle.toml"
+    case.write_text('[tow]\npath = "circle"\nturn_radius = 800.0\n')
+    result = CliRunner().invoke(app, [*command, str(case), "--out", str(tmp_path / "o")]
+                                if command[0] in ("control", "plan", "calibrate", "reproduce")
+                                else [*command, str(case)])
+    assert result.exit_code != 0
+    assert "plane-only" in result.output and "Traceback" not in result.output
+    assert len(result.output.strip().splitlines()) == 1, result.output
+    assert not (tmp_path / "o").exists()

@@ -154,6 +154,7 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
 def _closed_loop(case: Case, model: ModelName, controller: Controller,
                  options: SimulationOptions | None, calibration: Calibration | None
                  ) -> Result:
+    case.require_plane("closed-loop control")
     if model == "exact":
         raise ValueError("model 'exact' replays a recorded multi-link run; it cannot be "
                          "flown by a controller")

@@ -288,6 +288,7 @@ def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTO
               maneuvers: dict[str, Maneuver] | None = None,
               progress: Callable[[str], None] | None = None) -> Calibration:
     """Tabulate, train across lengths, fit K1 and K2, validate on held-out maneuvers."""
+    case.require_plane("the calibration")
     say = progress or (lambda _: None)
     base = case.cable.length
     lengths = tuple(sorted(base * f for f in length_factors))

@@ -65,6 +65,17 @@ class Case(SystemParameters):
         (:mod:`towcable.spatial`)."""
         return self.tow.circling or self.maneuver.turns or self.environment.has_wind
 
+    def require_plane(self, what: str) -> None:
+        """Raise :class:`~towcable.errors.CaseFileError` (one line) if ``what`` (a
+        plane-only capability) is asked of a 3-D case."""
+        if self.spatial:
+            reasons = [name for name, on in (
+                ("tow.path = \"circle\"", self.tow.circling),
+                ("maneuver.turn_rate", self.maneuver.turns),
+                ("environment.wind", self.environment.has_wind)) if on]
+            raise CaseFileError(f"{', '.join(reasons)}: {what} is plane-only (straight tow "
+                                "in still air); 3-D cases run simulate and equilibrium")
+
     def updated(self, changes: Mapping[str, Any]) -> Case:
         """A new, validated case with nested ``changes``, in the shape of a case file:
         ``{"tow": {"speed": 50.0}, "maneuver": {"aircraft_acceleration": [[10, 30, 0.5]]}}``

@@ -128,6 +128,7 @@ def _checked(result: Result) -> Result:
 def run_case_study(case: Case, options: SimulationOptions = CASE_STUDY_OPTIONS,
                    progress: Progress | None = None) -> CaseStudy:
     """Run the four models through ``case`` and match them (eqs. 11-21)."""
+    case.require_plane("the case study (the paper's plane matching)")
     started = time.perf_counter()
     say = progress or (lambda _: None)
     say("multi-link run")

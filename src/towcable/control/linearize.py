@@ -146,6 +146,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     Raises :class:`~towcable.errors.OperatingPointError` when the model has no steady tow
     there, ``ValueError`` for an unknown model or a calibration with another model.
     """
+    case.require_plane("linearisation")
     u = case.tow.speed if speed is None else float(speed)
     length = case.cable.length if cable_length is None else float(cable_length)
     if not (u > 0 and math.isfinite(u)):

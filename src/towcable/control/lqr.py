@@ -64,6 +64,7 @@ class Design:
 def design(case: Case, model: str | None = None,
            calibration: Calibration | None = None) -> Design:
     """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``)."""
+    case.require_plane("control design")
     import control
 
     settings = case.control
@@ -221,6 +222,7 @@ class ControlStudy:
 def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
     """Design on ``improved`` (the calibrated, scheduled model when ``calibration`` is
     given) and on ``single``; fly each on itself and on the truth."""
+    case.require_plane("the control study")
     from towcable.api import make_system
     from towcable.control.state_space import scheduled_state_space
 

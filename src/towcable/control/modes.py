@@ -62,6 +62,7 @@ def cable_modes(case: Case, speed: float | None = None,
                 linear: LinearModel | None = None) -> tuple[list[Mode], LinearModel]:
     """Every mode of the multi-link cable at the steady tow (one per conjugate pair),
     sorted by ``|lambda|``; also returns the linear model they come from."""
+    case.require_plane("the modal analysis")
     lm = linear if linear is not None else linearize(case, "multi", speed=speed)
     n = case.cable.elements
     values, vectors = np.linalg.eig(lm.A[: 4 * n, : 4 * n])

@@ -93,6 +93,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                max_iterations: int = 3000) -> Plan:
     """Solve ``case.plan`` on ``model`` (see the module docstring); ``warm_start`` is a
     plan of the same size (primal and dual values start IPOPT there)."""
+    case.require_plane("motion planning")
     settings = case.plan
     bounds = settings.bounds
     n, degree, nx = settings.intervals, settings.degree, model.nx

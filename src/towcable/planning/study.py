@@ -68,6 +68,7 @@ class PlanStudy:
 def run_plan_study(case: Case, calibration: Calibration | None = None,
                    warm_start: Plan | None = None, design_model: str | None = None) -> PlanStudy:
     """Plan on the design model (the calibrated one with ``calibration``), then fly."""
+    case.require_plane("motion planning")
     from towcable.control.state_space import scheduled_state_space
 
     name = design_model or case.plan.design_model
