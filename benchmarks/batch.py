@@ -1,9 +1,12 @@
 """Benchmark: the simple models in optimisation loops.
 
-Per run, Table 1 case study (300 s): the bare compiled kernel called segment by segment
-(the floor), ``towcable.run`` through the API, and ``towcable.batch.run_batch`` over 200
-parameter sets (one compiled loop) and over 50 input histories (one compiled call each).
-Overhead is the time per run above the bare kernel's, as a share of it.
+Per run, Table 1 case study (300 s): the bare compiled kernels in one call, integration
+and the exact outputs at the 601 samples (the floor; integration alone is also shown),
+``towcable.run`` through the API, and ``towcable.batch.run_batch`` over 200 parameter sets
+(one compiled loop) and over 50 input histories (one compiled call each).
+Overhead is the time per run above the floor, as a share of it: for ``tc.run`` the
+kernels with outputs, for ``run_batch`` (which returns states, not accelerations) the
+integration alone.
 
     python benchmarks/batch.py
 """
@@ -21,7 +24,7 @@ from towcable.batch import run_batch
 from towcable.models import single_link_solver as solver
 
 
-def timed(run, repeats=7):
+def timed(run, repeats=41):
     run()
     samples = []
     for _ in range(repeats):
@@ -40,8 +43,12 @@ def main() -> None:
         grid = np.append(np.arange(0.0, 300.0, 0.5), 300.0)
         edges = np.concatenate([[0.0], system.profile.breakpoints(), [300.0]])
         y0, max_step = system.initial_state(), system.max_step()
+        # The floor: the compiled work a run needs, integration and the exact output
+        # accelerations at every sample (one right-hand side each), in one call.
         kernel = timed(lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
-                       solver.integrate_grid(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
+                       solver.integrate_grid_outputs(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
+        integration = timed(lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
+                            solver.integrate_grid(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
         api = timed(lambda model=model: tc.run(case, model))
         values = np.linspace(20.0, 40.0, 200)
         key = "k1" if model == "improved" else "payload.mass"
@@ -53,14 +60,20 @@ def main() -> None:
                      for a in np.linspace(0.2, 0.8, 50)]
         histories = timed(lambda model=model, m=maneuvers: run_batch(
             case, model, maneuvers=m), 3) / 50
-        row = {"kernel_ms": 1e3 * kernel, "api_ms": 1e3 * api,
+        row = {"kernel_ms": 1e3 * kernel, "integration_only_ms": 1e3 * integration,
+               "api_ms": 1e3 * api,
                "batch_parameters_ms_per_run": 1e3 * batch,
                "batch_maneuvers_ms_per_run": 1e3 * histories,
                "api_overhead_percent": 100 * (api - kernel) / kernel,
-               "batch_parameters_overhead_percent": 100 * (batch - kernel) / kernel,
-               "batch_maneuvers_overhead_percent": 100 * (histories - kernel) / kernel}
+               # A batch returns states (tips), not the output accelerations: its floor
+               # is the integration alone.
+               "batch_parameters_overhead_percent":
+                   100 * (batch - integration) / integration,
+               "batch_maneuvers_overhead_percent":
+                   100 * (histories - integration) / integration}
         results[model] = row
-        print(f"{model:>9}: kernel {row['kernel_ms']:.3f} ms; tc.run {row['api_ms']:.3f} ms "
+        print(f"{model:>9}: kernel {row['kernel_ms']:.3f} ms (integration alone "
+              f"{row['integration_only_ms']:.3f} ms); tc.run {row['api_ms']:.3f} ms "
               f"(+{row['api_overhead_percent']:.0f} %); batch of parameter sets "
               f"{row['batch_parameters_ms_per_run']:.3f} ms/run "
               f"({row['batch_parameters_overhead_percent']:+.0f} %); batch of maneuvers "

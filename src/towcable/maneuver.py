@@ -14,6 +14,7 @@ integrals, and the integrator can be told where the inputs are not smooth
 from __future__ import annotations
 
 import csv
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -197,13 +198,23 @@ class Maneuver(_Frozen):
         return any(v != 0.0 for v in schedule.value)
 
     def profile(self, initial_speed: float, initial_length: float) -> InputProfile:
-        """The exact inputs and their integrals for a given start [m/s, m]."""
-        u1 = _as_ppoly(self.aircraft_acceleration, self.duration)
-        u2 = _as_ppoly(self.reel_acceleration, self.duration)
-        speed = _integral(u1, initial_speed)
-        reel_rate = _integral(u2, 0.0)
-        length = _integral(reel_rate, initial_length)
-        return InputProfile(self.duration, u1, speed, u2, reel_rate, length)
+        """The exact inputs and their integrals for a given start [m/s, m].
+
+        Memoised (the maneuver is immutable): a loop that runs one case many times
+        builds its polynomials once.  The profile is shared, so never modify its arrays.
+        """
+        return _profile(self, float(initial_speed), float(initial_length))
+
+
+@functools.lru_cache(maxsize=256)
+def _profile(maneuver: Maneuver, initial_speed: float, initial_length: float
+             ) -> InputProfile:
+    u1 = _as_ppoly(maneuver.aircraft_acceleration, maneuver.duration)
+    u2 = _as_ppoly(maneuver.reel_acceleration, maneuver.duration)
+    speed = _integral(u1, initial_speed)
+    reel_rate = _integral(u2, 0.0)
+    length = _integral(reel_rate, initial_length)
+    return InputProfile(maneuver.duration, u1, speed, u2, reel_rate, length)
 
 
 @dataclass(frozen=True)
@@ -219,6 +230,10 @@ class InputProfile:
 
     def breakpoints(self) -> FloatArray:
         """Times in (0, duration) where an input is not smooth [s]."""
+        return self._breakpoints.copy()
+
+    @functools.cached_property
+    def _breakpoints(self) -> FloatArray:
         t = np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x)
         return t[(t > 0.0) & (t < self.duration)]
 

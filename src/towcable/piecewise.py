@@ -104,7 +104,13 @@ class Piecewise:
 
 def constant(value: float, start: float, end: float) -> Piecewise:
     """``value`` on ``[start, end]``."""
-    return Piecewise(np.array([[value]]), np.array([start, end]))
+    if not end >= start:
+        raise ValueError("need increasing breakpoints, one more than the pieces")
+    # Built without __post_init__'s checks: this runs once per simple-model run.
+    poly = object.__new__(Piecewise)
+    object.__setattr__(poly, "c", np.array([[float(value)]]))
+    object.__setattr__(poly, "x", np.array([float(start), float(end)]))
+    return poly
 
 
 def linear_through(t: FloatArray, values: FloatArray) -> Piecewise:

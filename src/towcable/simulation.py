@@ -88,6 +88,14 @@ def simulate(
     cuts = _cuts(system, end)
 
     started = time.perf_counter()
+    if (method == system.default_method and grid.size <= PIECE_SAMPLES
+            and not opts.store_nodes and hasattr(system, "integrate_whole")
+            and math.isinf(system.next_rebuild(0.0))):
+        whole = _simulate_whole(system, grid, cuts, opts, max_step, started)
+        if whole is not None:
+            if progress is not None:
+                progress(end)
+            return whole
     y = system.initial_state()
     times: list[FloatArray] = []
     chunks: list[dict[str, FloatArray]] = []
@@ -163,6 +171,28 @@ def simulate(
         if progress is not None:
             progress(t0)
     return finish(Status.SUCCESS, "The run reached the end of the maneuver.")
+
+
+def _simulate_whole(system: System, grid: FloatArray, cuts: FloatArray,
+                    opts: SimulationOptions, max_step: float, started: float
+                    ) -> Result | None:
+    """A short run of a system that integrates all its segments in one compiled call
+    (the simple models): no Python between segments or samples.  Step for step the
+    segment-by-segment run; ``None`` (run that way instead, for its failure report) if
+    the integrator fails or the state turns non-finite."""
+    edges = np.concatenate([[0.0], cuts])
+    states, extra, status, nfev = system.integrate_whole(  # type: ignore[attr-defined]
+        edges, grid, opts.rtol, opts.atol, max_step, 1e-2)
+    if status != 0 or not np.all(np.isfinite(states)):
+        return None
+    outputs = system.outputs(grid, states, extra)  # type: ignore[call-arg]
+    problem = system.check(grid, outputs)
+    if problem:
+        return None
+    return Result(model=system.name, t=grid, outputs=outputs, success=True,
+                  status=Status.SUCCESS, message="The run reached the end of the maneuver.",
+                  nfev=nfev, wall_time=time.perf_counter() - started, nodes=None,
+                  final_state=states[:, -1].copy())
 
 
 def _cuts(system: System, end: float) -> FloatArray:

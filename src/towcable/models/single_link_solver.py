@@ -159,27 +159,48 @@ def integrate(y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float
     return y, samples[:n_out], h, SUCCESS, nfev, t
 
 
+#: Rows of :func:`sample_outputs`.
+OUTPUT_ROWS = ("chord_length", "cable_rate", "theta_acceleration", "cable_acceleration", "p1",
+               "aircraft_acceleration", "reel_acceleration", "tip_behind", "tip_below",
+               "tip_behind_rate", "tip_below_rate", "tip_behind_acceleration",
+               "tip_below_acceleration")
+
+
 @njit(cache=True)
 def sample_outputs(t: FloatArray, samples: FloatArray, t_end: float, polys: tuple,
                    consts: tuple) -> FloatArray:
-    """Per sample: ``l, ldot, thetaddot, lddot, p1, u1, u2`` (rows of the result; ``u2``
-    is the reel's own acceleration, before any ``1 + p2`` scaling)."""
-    out = np.empty((7, t.shape[0]))
+    """Per sample, the rows named in :data:`OUTPUT_ROWS`: ``l, ldot, thetaddot, lddot,
+    p1, u1, u2`` (``u2`` is the reel's own acceleration, before any ``1 + p2`` scaling)
+    and the tip's position, velocity and acceleration behind and below the aircraft
+    (eq. 8 and its exact time derivatives from the right-hand side)."""
+    out = np.empty((13, t.shape[0]))
     for i in range(t.shape[0]):
         dq, p1 = evaluate(t[i], samples[i], t_end, polys, consts)
         y = samples[i]
         if consts[7] == 1:
             lx, lc = polys[6], polys[7]
-            out[0, i] = ppoly(lx, lc, t[i], t_end, 0)
-            out[1, i] = ppoly(lx, lc, t[i], t_end, 1)
+            length = ppoly(lx, lc, t[i], t_end, 0)
+            ldot = ppoly(lx, lc, t[i], t_end, 1)
         else:
-            out[0, i] = y[4]
-            out[1, i] = y[5]
-        out[2, i] = dq[3]
-        out[3, i] = dq[5]
+            length = y[4]
+            ldot = y[5]
+        theta, thetadot, thetadd, lddot = y[2], y[3], dq[3], dq[5]
+        sn, cs = math.sin(theta), math.cos(theta)
+        out[0, i] = length
+        out[1, i] = ldot
+        out[2, i] = thetadd
+        out[3, i] = lddot
         out[4, i] = p1
         out[5, i] = dq[1]
         out[6, i] = ppoly(polys[2], polys[3], t[i], t_end, 0)
+        out[7, i] = length * sn
+        out[8, i] = length * cs
+        out[9, i] = ldot * sn + length * thetadot * cs
+        out[10, i] = ldot * cs - length * thetadot * sn
+        out[11, i] = (lddot * sn + 2 * ldot * thetadot * cs
+                      + length * (thetadd * cs - thetadot**2 * sn))
+        out[12, i] = (lddot * cs - 2 * ldot * thetadot * sn
+                      - length * (thetadd * sn + thetadot**2 * cs))
     return out
 
 
@@ -209,6 +230,34 @@ def integrate_grid(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: floa
             return samples, status, nfev
         k = j
     return samples, SUCCESS, nfev
+
+
+@njit(cache=True)
+def integrate_grid_outputs(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float,
+                           rtol: float, atol: float, max_step: float, polys: tuple,
+                           consts: tuple) -> tuple[FloatArray, FloatArray, int, int]:
+    """:func:`integrate_grid` and :func:`sample_outputs` in one compiled call: a whole
+    simple-model run with no Python between segments.  Each segment's samples are
+    evaluated with its own end as ``t_end`` (a sample on a breakpoint sees the inputs of
+    the segment it ends), as the segment-by-segment path does.  Returns ``(samples
+    (n_t, 6), outputs (13, n_t), status, n_rhs)``; the outputs are valid on ``SUCCESS``."""
+    samples, status, nfev = integrate_grid(y0, edges, grid, h0, rtol, atol, max_step,
+                                           polys, consts)
+    extra = np.empty((13, grid.shape[0]))
+    if status != SUCCESS:
+        return samples, extra, status, nfev
+    extra[:, :1] = sample_outputs(grid[:1], samples[:1], grid[0], polys, consts)
+    k = 1
+    for i in range(edges.shape[0] - 1):
+        b = edges[i + 1]
+        j = k
+        while j < grid.shape[0] and grid[j] <= b:
+            j += 1
+        if j > k:
+            extra[:, k:j] = sample_outputs(grid[k:j], samples[k:j], grid[j - 1], polys,
+                                           consts)
+        k = j
+    return samples, extra, status, nfev
 
 
 @njit(cache=True)

@@ -256,25 +256,41 @@ class SingleLinkSystem:
                                 SOLVER_MESSAGES.get(status, "unknown status"), nfev, 0, 0,
                                 h_next, reached)
 
-    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+    def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
+                        atol: float, max_step: float, h0: float
+                        ) -> tuple[FloatArray, FloatArray, int, int]:
+        """The whole run in one compiled call: Dormand-Prince over every segment
+        ``[edges[i], edges[i + 1]]`` (step size handed on), sampled on ``grid``.
+
+        Returns ``(states (6, n_t), kernel outputs (7, n_t), status, n_rhs)``; step for
+        step the segment-by-segment run of :meth:`integrate_compiled`.
+        """
         polys, consts = self.compiled_inputs()
-        extra = solver.sample_outputs(np.ascontiguousarray(t, dtype=float),
-                                      np.ascontiguousarray(y.T), float(t[-1]), polys, consts)
-        length, ldot, thetadd, lddot, p1, u1, u2 = extra
-        theta, thetadot = y[2], y[3]
-        s, c = np.sin(theta), np.cos(theta)
-        behind, below = sl.tip_position(theta, length)
+        samples, extra, status, nfev = solver.integrate_grid_outputs(
+            self.initial_state(), edges, grid, h0, rtol, atol, max_step, polys, consts)
+        return samples.T, extra, status, nfev
+
+    def outputs(self, t: FloatArray, y: FloatArray, extra: FloatArray | None = None
+                ) -> dict[str, FloatArray]:
+        """Tip position, rates and accelerations (exact, from the right-hand side) and
+        the inputs at the samples ``t``; ``extra`` is the kernel's
+        :data:`~towcable.models.single_link_solver.OUTPUT_ROWS` if already computed."""
+        if extra is None:
+            polys, consts = self.compiled_inputs()
+            extra = solver.sample_outputs(np.ascontiguousarray(t, dtype=float),
+                                          np.ascontiguousarray(y.T), float(t[-1]), polys,
+                                          consts)
+        (length, _, _, _, p1, u1, u2, behind, below, behind_rate, below_rate, behind_acc,
+         below_acc) = extra
         return {
             "tip_behind": behind,
             "tip_below": below,
-            "tip_behind_rate": ldot * s + length * thetadot * c,
-            "tip_below_rate": ldot * c - length * thetadot * s,
-            "tip_behind_acceleration": lddot * s + 2 * ldot * thetadot * c
-            + length * (thetadd * c - thetadot**2 * s),
-            "tip_below_acceleration": lddot * c - 2 * ldot * thetadot * s
-            - length * (thetadd * s + thetadot**2 * c),
-            "theta": theta,
-            "theta_rate": thetadot,
+            "tip_behind_rate": behind_rate,
+            "tip_below_rate": below_rate,
+            "tip_behind_acceleration": behind_acc,
+            "tip_below_acceleration": below_acc,
+            "theta": y[2],
+            "theta_rate": y[3],
             "chord_length": length,
             "cable_length": length,
             "speed": y[1],
