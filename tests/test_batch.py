@@ -56,3 +56,31 @@ def test_bad_batches_are_refused():
     with pytest.raises(ValueError, match="model"):
         run_batch(case, "multi", parameters={"k1": [1.0]})  # type: ignore[arg-type]
 
+
+
+@pytest.mark.parametrize("model", ["single", "improved"])
+def test_whole_run_in_one_call_equals_the_segment_by_segment_run(model):
+    """The one-call path of the simple models (no Python between segments) is the
+    segment-by-segment loop step for step: same RHS count, same samples, same outputs
+    (the loop is forced by asking for node histories, which a single link has none of)."""
+    from towcable.simulation import SimulationOptions, simulate
+
+    case = tc.builtin_case().updated({"maneuver": {
+        "reel_acceleration": [[50.0, 60.0, 0.4], [60.0, 70.0, -0.4]]}})
+    system = tc.make_system(case, model)
+    whole = simulate(system)
+    loop = simulate(system, options=SimulationOptions(store_nodes=True))
+    assert whole.success and loop.success
+    assert whole.nfev == loop.nfev
+    np.testing.assert_array_equal(whole.t, loop.t)
+    assert set(whole.outputs) == set(loop.outputs)
+    for key in loop.outputs:
+        np.testing.assert_array_equal(whole.outputs[key], loop.outputs[key], err_msg=key)
+    np.testing.assert_array_equal(whole.final_state, loop.final_state)
+
+
+def test_maneuver_profile_is_built_once_per_maneuver():
+    case = tc.builtin_case()
+    assert case.profile() is case.profile()
+    other = case.updated({"tow": {"speed": 50.0}})
+    assert other.profile() is not case.profile()
