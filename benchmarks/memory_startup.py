@@ -2,8 +2,9 @@
 
 1. n = 500, 3600 s simulated, sampled at 10 Hz, in a fresh process: peak resident memory
    (target < 500 MB; outputs are reduced piece by piece, node positions not kept).
-2. `towcable simulate --model multi` twice in new processes: the second reuses numba's
-   on-disk cache (target < 2 s end to end).
+2. Warm start (numba's on-disk cache filled): `towcable simulate --model multi` with and
+   without its PNG, `towcable --help` and bare Python, each the median of 7 new
+   processes (target < 1 s); and the phases of a warm run timed inside one process.
 
     python benchmarks/memory_startup.py
 """
@@ -12,6 +13,8 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -41,20 +44,50 @@ def main() -> None:
     print(f"n = 500, 3600 s at 10 Hz: {long_run['samples']} samples, "
           f"{long_run['wall_s']:.1f} s wall, peak RSS {long_run['peak_rss_mb']:.0f} MB "
           f"(real-time factor {3600 / long_run['wall_s']:.0f})")
-    startups = []
+    # Start-up: medians of 7 new processes each, after one run that fills numba's cache.
+    # Bytecode is written as on a user's machine (this sandbox sets
+    # PYTHONDONTWRITEBYTECODE, which would recompile towcable's sources every time).
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    script = shutil.which("towcable") or "towcable"
+    real = os.path.join(os.path.dirname(sys.executable), "towcable")
+    if os.path.exists(real):
+        script = real  # not a pyenv shim (which adds its own start-up)
+    phases = ("import time; t0 = time.perf_counter(); import numpy, numba; "
+              "t1 = time.perf_counter(); import towcable as tc; case = tc.builtin_case(); "
+              "t2 = time.perf_counter(); tc.run(case, 'single'); t3 = time.perf_counter(); "
+              "tc.run(case, 'multi'); t4 = time.perf_counter(); "
+              "import matplotlib.figure, matplotlib.backends.backend_agg; "
+              "t5 = time.perf_counter(); import json; print(json.dumps({"
+              "'numpy_numba_import_s': t1 - t0, 'towcable_import_s': t2 - t1, "
+              "'first_dispatch_and_single_run_s': t3 - t2, 'multi_run_s': t4 - t3, "
+              "'matplotlib_import_s': t5 - t4}))")
+    startup: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as folder:
-        # A fresh numba cache folder: the first run compiles and caches, the second
-        # loads the cached kernels (as every run after an install does).
-        env = {**os.environ, "NUMBA_CACHE_DIR": f"{folder}/numba-cache"}
-        for attempt in (1, 2):
-            started = time.perf_counter()
-            subprocess.run(["towcable", "simulate", "--model", "multi", "--out",
-                            f"{folder}/run{attempt}"], check=True, capture_output=True,
-                           env=env)
-            startups.append(time.perf_counter() - started)
-            print(f"towcable simulate --model multi, run {attempt} in a new process: "
-                  f"{startups[-1]:.2f} s end to end")
-    path = write_json("memory_startup", {"long_run": long_run, "startup_s": startups})
+        commands = {
+            "simulate_multi": [script, "simulate", "--model", "multi", "--out", f"{folder}/r"],
+            "simulate_multi_no_plot": [script, "simulate", "--model", "multi", "--no-plot",
+                                       "--out", f"{folder}/q"],
+            "help": [script, "--help"],
+            "python_only": [sys.executable, "-c", "pass"],
+        }
+        subprocess.run(commands["simulate_multi"], check=True, capture_output=True, env=env)
+        for name, command in commands.items():
+            times = []
+            for _ in range(7):
+                started = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True, env=env)
+                times.append(time.perf_counter() - started)
+            startup[name] = statistics.median(times)
+            print(f"{' '.join(command[1:]).replace(folder, '.'):>52}: "
+                  f"{startup[name]:.2f} s end to end (median of 7)")
+        parts = [json.loads(subprocess.run([sys.executable, "-c", phases], check=True,
+                                           capture_output=True, text=True, env=env
+                                           ).stdout) for _ in range(5)]
+    breakdown = {key: statistics.median(p[key] for p in parts) for key in parts[0]}
+    print("phases of a warm run in one process (median of 5): " + ", ".join(
+        f"{key} {value:.3f} s" for key, value in breakdown.items()))
+    path = write_json("memory_startup", {"long_run": long_run, "startup_s": startup,
+                                          "phases_s": breakdown})
     print(f"wrote {path}")
 
 

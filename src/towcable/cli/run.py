@@ -114,6 +114,9 @@ def simulate(
         help="close the loop: 'lqr' is the [control] section's tip-height LQR (designed on "
              "its design_model), flown on --model for the maneuver's duration")
     ] = ControllerChoice.none,
+    plot: Annotated[bool, typer.Option(
+        "--plot/--no-plot", help="write the PNG figures (--no-plot skips matplotlib: a "
+                                 "faster start in scripts)")] = True,
 ) -> None:
     """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
     with _guard():
@@ -142,15 +145,17 @@ def simulate(
             case.maneuver.duration, f"simulating {model.value}",
         )
         _require_success(result)
-        from towcable import plotting
-
         summary: dict[str, Any] = {**result.summary(), "case": case.model_dump(mode="json")}
         files: dict[str, Any] = {
             "timeseries.csv": result.csv_text(nodes=nodes and data_format == "csv"),
             "summary.json": json_text(summary),
-            "tip_trajectory.png": lambda p: plotting.save(plotting.tip_trajectory([result]), p),
         }
-        if "payload_east" in result.outputs:
+        if plot:
+            from towcable import plotting  # matplotlib only when a figure is written
+
+            files["tip_trajectory.png"] = lambda p: plotting.save(
+                plotting.tip_trajectory([result]), p)
+        if plot and "payload_east" in result.outputs:
             from towcable import plotting_spatial
 
             files["top_view.png"] = lambda p: plotting.save(plotting_spatial.top_view([result]),
