@@ -3,36 +3,61 @@ without the reel costs, because a re-mesh does not kick the cable (systems/multi
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
 import towcable as tc
 from towcable.simulation import SimulationOptions, simulate
+from towcable.systems import multi
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with
 
 PULSE = [[100.0, 110.0, 0.5], [110.0, 120.0, -0.5]]  # 50 m of cable when on the reel
+REEL_IN = [[100.0, 110.0, -0.5], [110.0, 120.0, 0.5]]  # 50 m taken in
 
 
-def _cost(n: int, reel: bool) -> int:
+@functools.cache
+def _cost_of(n: int, reel: tuple[tuple[float, ...], ...], matched: int) -> int:
     case = case_with(cable={"elements": n}, maneuver={
         "duration": 140.0, "aircraft_acceleration": PULSE,
-        "reel_acceleration": PULSE if reel else []})
-    result = tc.run(case, "multi")
+        "reel_acceleration": [list(row) for row in reel]})
+    saved = multi.RATE_MATCHED_NODES
+    multi.RATE_MATCHED_NODES = matched
+    try:
+        result = tc.run(case, "multi")
+    finally:
+        multi.RATE_MATCHED_NODES = saved
     assert result.success
     return result.nfev
 
 
-@pytest.mark.parametrize("n, limit", [(9, 2.0), (36, 2.0), (144, 2.0)])
-def test_reel_costs_at_most_twice_the_same_maneuver_without(n, limit):
-    assert _cost(n, True) <= limit * _cost(n, False)
+def _cost(n: int, reel: list[list[float]], matched: int | None = None) -> int:
+    return _cost_of(n, tuple(tuple(row) for row in reel),
+                    multi.RATE_MATCHED_NODES if matched is None else matched)
+
+
+@pytest.mark.parametrize("n", [9, 36, 144])
+@pytest.mark.parametrize("reel", [PULSE, REEL_IN], ids=["payout", "reel-in"])
+def test_reel_costs_at_most_twice_the_same_maneuver_without(n, reel):
+    """Measured (benchmarks/reel.py): payout 0.96, 0.81, 0.72; reel-in 1.28, 1.19, 1.26."""
+    assert _cost(n, reel) <= 2.0 * _cost(n, [])
 
 
 @pytest.mark.slow
-def test_reel_cost_at_500_elements():
-    """n = 500: 3.6x measured (from about 30x before); the issue's 2x is not yet met."""
-    assert _cost(500, True) <= 4.0 * _cost(500, False)
+@pytest.mark.parametrize("reel", [PULSE, REEL_IN], ids=["payout", "reel-in"])
+def test_reel_cost_at_500_elements(reel):
+    """n = 500: payout 0.98, reel-in 1.65 (3.3x and about 30x before the re-mesh matched
+    jerks and accelerations)."""
+    assert _cost(500, reel) <= 2.0 * _cost(500, [])
+
+
+def test_matching_the_top_jerks_is_what_makes_a_payout_cheap():
+    """Without the velocity correction at the top (accelerations matched only) the same
+    payout at n = 144 costs 2.3 times as much (1.65x the run without the reel)."""
+    assert _cost(144, PULSE, matched=0) > 1.5 * _cost(144, PULSE)
 
 
 def test_split_does_not_kick_the_cable():

@@ -247,22 +247,33 @@ class MultiLinkSystem:
         before = self.rhs(t, y)
         reel_speed = float(self.profile.reel_rate(t))
         reel_accel = float(self.profile.reel_acceleration(t))
-        chord = y[0:d] / float(np.linalg.norm(y[0:d]))
+        reel_jerk = float(self.profile.reel_acceleration(t, 1))
+        span = float(np.linalg.norm(y[0:d]))
+        chord = y[0:d] / span
+        # Cable leaves the reel at the reel speed unstrained, so at (1 + strain) times it
+        # stretched: the speed of the material at the aircraft end of the top element.
+        stretch = span / top
         if top >= self.case.multilink.split_ratio * nominal - tol:
             fraction = (top - nominal) / top
             new_node = np.empty(2 * d)
             new_node[0:d] = fraction * y[0:d]  # on the chord, then settled
-            new_node[d:] = (1.0 - fraction) * reel_speed * chord + fraction * y[d:2 * d]
-            targets = np.vstack([(1.0 - fraction) * reel_accel * chord
+            new_node[d:] = ((1.0 - fraction) * stretch * reel_speed * chord
+                            + fraction * y[d:2 * d])
+            targets = np.vstack([(1.0 - fraction) * stretch * reel_accel * chord
                                  + fraction * before[d:2 * d],
                                  before.reshape(-1, 2 * d)[:, d:]])
             system = type(self)(self.case, np.concatenate([[nominal], self._lengths[1:]]))
             system = system.driven(self.profile)
-            return system, _settle(system, t, np.concatenate([new_node, y]), targets)
+            jerks = _jerk(self, t, y).reshape(-1, 2 * d)[:, d:]
+            jerk_targets = np.vstack([(1.0 - fraction) * stretch * reel_jerk * chord
+                                      + fraction * jerks[0], jerks])
+            return system, _settle_with_rates(system, t, np.concatenate([new_node, y]),
+                                              targets, jerk_targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
             system = type(self)(self.case, self._lengths[2:].copy()).driven(self.profile)
-            return system, _settle(system, t, y[2 * d:].copy(),
-                                   before.reshape(-1, 2 * d)[1:, d:])
+            jerks = _jerk(self, t, y).reshape(-1, 2 * d)[1:, d:]
+            return system, _settle_with_rates(system, t, y[2 * d:].copy(),
+                                              before.reshape(-1, 2 * d)[1:, d:], jerks)
         return self, y
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
@@ -272,6 +283,71 @@ class MultiLinkSystem:
             return (f"an element went slack (strain {strain[i]:.3g}) at t = {t[i]:.4g} s; "
                     "a slack cable is outside this model")
         return ""
+
+
+#: Nodes at the top whose velocities are adjusted after a re-mesh so that their jerks
+#: are the cable's before it (the new node and the one below; the kick is there).
+RATE_MATCHED_NODES = 2
+
+
+def _jerk(system: MultiLinkSystem, t: float, y: FloatArray, eps: float = 1e-5
+          ) -> FloatArray:
+    """Time derivative of the right-hand side along the motion, ``d f(t, y(t)) / dt``, by
+    central differences (second order; an error of ~1e-7 of the accelerations' rates)."""
+    f = system.rhs(t, y)
+    return (system.rhs(t + eps, y + eps * f) - system.rhs(t - eps, y - eps * f)) / (2 * eps)
+
+
+def _settle_with_rates(system: MultiLinkSystem, t: float, y: FloatArray,
+                       targets: FloatArray, jerk_targets: FloatArray) -> FloatArray:
+    """A re-mesh that rings the cable as little as it can: positions settled to the
+    accelerations ``targets`` (:func:`_settle`), then the velocities of the top
+    :data:`RATE_MATCHED_NODES` nodes set so that their jerks are ``jerk_targets`` (a
+    small Newton solve), then the positions settled again.
+
+    Matching accelerations alone leaves the re-lumped top element's tension rate wrong,
+    and the jerks of the top nodes off by 10^2-10^4 times their size.  Resolving the
+    ring that starts to rtol 1e-8 made a payout at n = 500 cost 3.3 times the same
+    maneuver without the reel.  The correction is local: it pushes part of the mismatch
+    to the next node down (the final position settle undoes some of it), but what is left
+    rings far less.  Payout alone at n = 500 went from 259 000 to 93 000 right-hand
+    sides (68 000 with no re-meshing at all); benchmarks/reel.py has the table.
+    """
+    d = system.dims
+    state = _settle(system, t, y, targets)
+    if RATE_MATCHED_NODES == 0:
+        return state
+    rows = slice(0, RATE_MATCHED_NODES)
+    speeds = np.concatenate([[2 * d * j + d + c for c in range(d)]
+                             for j in range(RATE_MATCHED_NODES)])
+    goal = jerk_targets[rows].ravel()
+
+    def residual(z: FloatArray) -> FloatArray:
+        return _jerk(system, t, z).reshape(-1, 2 * d)[rows, d:].ravel() - goal
+
+    r = residual(state)
+    start = float(np.max(np.abs(r)))
+    h = 1e-6
+    for _ in range(4):
+        jac = np.empty((speeds.size, speeds.size))
+        for col, k in enumerate(speeds):
+            perturbed = state.copy()
+            perturbed[k] += h
+            jac[:, col] = (residual(perturbed) - r) / h
+        try:
+            step = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            break
+        trial = state.copy()
+        trial[speeds] += step
+        r_trial = residual(trial)
+        if not np.all(np.isfinite(r_trial)) or np.max(np.abs(r_trial)) >= np.max(np.abs(r)):
+            break
+        state, r = trial, r_trial
+    if float(np.max(np.abs(r))) >= start:
+        return state
+    # The velocity change moved the accelerations a little (damping, drag): settle again.
+    return _settle(system, t, state, targets)
 
 
 def _settle(system: MultiLinkSystem, t: float, y: FloatArray, targets: FloatArray,
