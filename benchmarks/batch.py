@@ -34,6 +34,24 @@ def timed(run, repeats=41):
     return statistics.median(samples)
 
 
+def interleaved(first, second, pairs=300):
+    """``first`` and ``second`` called in alternation (this machine's speed drifts by tens
+    of per cent over seconds): the median time of each, and the median of the per-pair
+    ratio ``second / first``."""
+    first(), second()
+    a, b, ratios = [], [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        first()
+        t1 = time.perf_counter()
+        second()
+        t2 = time.perf_counter()
+        a.append(t1 - t0)
+        b.append(t2 - t1)
+        ratios.append((t2 - t1) / (t1 - t0))
+    return statistics.median(a), statistics.median(b), statistics.median(ratios)
+
+
 def main() -> None:
     case = tc.builtin_case()
     results = {}
@@ -45,11 +63,13 @@ def main() -> None:
         y0, max_step = system.initial_state(), system.max_step()
         # The floor: the compiled work a run needs, integration and the exact output
         # accelerations at every sample (one right-hand side each), in one call.
-        kernel = timed(lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
-                       solver.integrate_grid_outputs(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
+        # Kernel and API timed in alternation; the overhead is the median per-pair ratio.
+        kernel, api, api_ratio = interleaved(
+            lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
+            solver.integrate_grid_outputs(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c),
+            lambda model=model: tc.run(case, model))
         integration = timed(lambda y0=y0, e=edges, g=grid, m=max_step, p=polys, c=consts:
                             solver.integrate_grid(y0, e, g, 1e-2, 1e-8, 1e-8, m, p, c))
-        api = timed(lambda model=model: tc.run(case, model))
         values = np.linspace(20.0, 40.0, 200)
         key = "k1" if model == "improved" else "payload.mass"
         if model == "single":
@@ -64,7 +84,7 @@ def main() -> None:
                "api_ms": 1e3 * api,
                "batch_parameters_ms_per_run": 1e3 * batch,
                "batch_maneuvers_ms_per_run": 1e3 * histories,
-               "api_overhead_percent": 100 * (api - kernel) / kernel,
+               "api_overhead_percent": 100 * (api_ratio - 1.0),
                # A batch returns states (tips), not the output accelerations: its floor
                # is the integration alone.
                "batch_parameters_overhead_percent":

@@ -19,6 +19,7 @@ eqs. 12, 13 and 19.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,7 +121,15 @@ class MatchPoint:
 
 
 def match_equilibrium(case: Case, speed: float | None = None) -> MatchPoint:
-    """p2 and p1E from the multi-link static equilibrium at ``speed``."""
+    """p2 and p1E from the multi-link static equilibrium at ``speed``.
+
+    Memoised on the (immutable) case: an optimisation loop running the improved model of
+    one case matches it once."""
+    return _match_equilibrium(case, None if speed is None else float(speed))
+
+
+@functools.lru_cache(maxsize=128)
+def _match_equilibrium(case: Case, speed: float | None) -> MatchPoint:
     eq = multi_link_equilibrium(case, speed)
     return MatchPoint(
         p2=p2_from_equilibrium(eq.chord_length, case.cable.length),
