@@ -63,6 +63,9 @@ def main() -> None:
               "'matplotlib_import_s': t5 - t4}))")
     startup: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as folder:
+        # A fresh numba cache: the first run compiles and caches the kernels (as the first
+        # run after an install does); every later run loads them.
+        env["NUMBA_CACHE_DIR"] = f"{folder}/numba-cache"
         commands = {
             "simulate_multi": [script, "simulate", "--model", "multi", "--out", f"{folder}/r"],
             "simulate_multi_no_plot": [script, "simulate", "--model", "multi", "--no-plot",
@@ -70,7 +73,10 @@ def main() -> None:
             "help": [script, "--help"],
             "python_only": [sys.executable, "-c", "pass"],
         }
+        started = time.perf_counter()
         subprocess.run(commands["simulate_multi"], check=True, capture_output=True, env=env)
+        startup["first_run_fresh_cache"] = time.perf_counter() - started
+        print(f"first run, fresh numba cache (compiles): {startup['first_run_fresh_cache']:.1f} s")
         for name, command in commands.items():
             times = []
             for _ in range(7):

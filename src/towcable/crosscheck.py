@@ -160,19 +160,26 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
         try:
             payload = moordyn.GetPoint(system, 2)
             started = math.inf
+            samples: list[tuple[float, float, float, float]] = []
             times, behind, below, right = [], [], [], []
             history: list[tuple[float, float, float]] = []
-            for k in range(steps):
-                t, t_next = k * dt, (k + 1) * dt
-                if t >= spin - 1e-9 and started == math.inf:
-                    started = time.perf_counter()  # time the maneuver, not the spin-up
-                with _quiet():
+            # Silenced once for the whole run: redirecting file descriptors around each
+            # step cost about 15 us a step, as much as MoorDyn's own work at n = 9, and
+            # was timed as MoorDyn's.
+            with _quiet():
+                for k in range(steps):
+                    t, t_next = k * dt, (k + 1) * dt
+                    if t >= spin - 1e-9 and started == math.inf:
+                        started = time.perf_counter()  # time the maneuver, not the spin-up
                     moordyn.Step(system, [east[k], north[k], -AIRCRAFT_DEPTH],
                                  [(east[k + 1] - east[k]) / dt,
                                   (north[k + 1] - north[k]) / dt, 0.0], t, dt)
-                if (k + 1) % per_output:
-                    continue
-                px, py, pz = moordyn.GetPointPos(payload)
+                    if (k + 1) % per_output:
+                        continue
+                    samples.append((t_next, *moordyn.GetPointPos(payload)))
+                wall = time.perf_counter() - started
+            for t_next, px, py, pz in samples:
+                k = round(t_next / dt) - 1
                 # the tip in the aircraft's heading frame: behind, to the right, below
                 c, s = math.cos(heading[k + 1]), math.sin(heading[k + 1])
                 dx, dy = east[k + 1] - px, north[k + 1] - py
@@ -184,7 +191,6 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
                     behind.append(tip[0])
                     below.append(tip[1])
                     right.append(tip[2])
-            wall = time.perf_counter() - started
         finally:
             with _quiet():
                 moordyn.Close(system)
