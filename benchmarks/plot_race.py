@@ -1,0 +1,48 @@
+"""Plot the MoorDyn race from ``benchmarks/results/moordyn_race.json`` (no simulation):
+wall time per simulated second against the number of elements, log-log, for MoorDyn's
+fastest run within 1 cm and its most accurate scheme's run, each against towcable at
+matched accuracy.  Writes ``docs/img/moordyn_race.png``.
+
+    python benchmarks/moordyn_race.py && python benchmarks/plot_race.py
+"""
+
+from __future__ import annotations
+
+import json
+
+from _common import HERE
+from matplotlib.figure import Figure
+
+MANEUVER_S = 120.0
+
+
+def main() -> None:
+    races = json.loads((HERE / "results" / "moordyn_race.json").read_text())["races"]
+    n = [race["n"] for race in races]
+    fig = Figure(figsize=(6.0, 4.2), layout="constrained")
+    ax = fig.add_subplot()
+    for key, label, style in (("fastest_within_1cm", "fastest within 1 cm", "-"),
+                              ("best_ratio", "at MoorDyn's best ratio", "--")):
+        moordyn = [race[key]["wall_s"] / MANEUVER_S for race in races]
+        ours = []
+        for race in races:
+            tol = race[key]["towcable_tol"]
+            ours.append(next(r["wall_s"] for r in race["towcable"] if r["tol"] == tol)
+                        / MANEUVER_S)
+        names = ", ".join(f"{r[key]['scheme']} dt={r[key]['dt']:g}" for r in races)
+        ax.loglog(n, moordyn, style, marker="o", color="#D55E00",
+                  label=f"MoorDyn, {label} ({names})")
+        ax.loglog(n, ours, style, marker="s", color="#009E73",
+                  label=f"towcable TR-BDF2, matched accuracy ({label})")
+    ax.set_xlabel("elements n")
+    ax.set_ylabel("wall time per simulated second [s/s]")
+    ax.set_title("Held-out doublet, 120 s, same machine and process")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    path = HERE.parent / "docs" / "img" / "moordyn_race.png"
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
