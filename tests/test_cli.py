@@ -71,6 +71,19 @@ def test_simulate_writes_files(tmp_path):
     assert summary["final_tip_behind_m"] == pytest.approx(float(rows[-1]["tip_behind_m"]))
 
 
+def test_simulate_no_plot_writes_no_figure_and_never_imports_matplotlib(tmp_path):
+    """--no-plot is the scripted, fast-start path: CSV and JSON only, and (checked in a
+    new process) matplotlib is never imported."""
+    out = tmp_path / "run"
+    code = ("import sys; from towcable.cli import main; sys.argv = ['towcable', "
+            f"'simulate', '--no-plot', '--out', {str(out)!r}]\n"
+            "try:\n    main()\nexcept SystemExit as exc:\n    assert exc.code == 0\n"
+            "assert 'matplotlib' not in sys.modules, 'matplotlib was imported'")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json"}
+
+
 def test_simulate_case_file(tmp_path):
     case = tmp_path / "short.toml"
     case.write_text("[tow]\nspeed = 50.0\n[maneuver]\nduration = 40.0\n"
