@@ -29,6 +29,9 @@ COMPILED_METHODS = {"TRBDF2": "multi-link", "DOPRI5": "single-link"}
 
 ProgressCallback = Callable[[float], None]
 
+#: The status a one-call run (``integrate_whole``) reports on success.
+WHOLE_RUN_SUCCESS = 0
+
 #: Samples integrated and reduced per piece of a long run (bounds memory).
 PIECE_SAMPLES = 2000
 
@@ -183,7 +186,7 @@ def _simulate_whole(system: System, grid: FloatArray, cuts: FloatArray,
     edges = np.concatenate([[0.0], cuts])
     states, extra, status, nfev = system.integrate_whole(  # type: ignore[attr-defined]
         edges, grid, opts.rtol, opts.atol, max_step, 1e-2)
-    if status != 0 or not np.all(np.isfinite(states)):
+    if status != WHOLE_RUN_SUCCESS or not np.all(np.isfinite(states)):
         return None
     outputs = system.outputs(grid, states, extra)  # type: ignore[call-arg]
     problem = system.check(grid, outputs)

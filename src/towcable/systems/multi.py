@@ -264,14 +264,14 @@ class MultiLinkSystem:
                                  before.reshape(-1, 2 * d)[:, d:]])
             system = type(self)(self.case, np.concatenate([[nominal], self._lengths[1:]]))
             system = system.driven(self.profile)
-            jerks = _jerk(self, t, y).reshape(-1, 2 * d)[:, d:]
+            jerks = _jerk(self, t, y, f=before).reshape(-1, 2 * d)[:, d:]
             jerk_targets = np.vstack([(1.0 - fraction) * stretch * reel_jerk * chord
                                       + fraction * jerks[0], jerks])
             return system, _settle_with_rates(system, t, np.concatenate([new_node, y]),
                                               targets, jerk_targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
             system = type(self)(self.case, self._lengths[2:].copy()).driven(self.profile)
-            jerks = _jerk(self, t, y).reshape(-1, 2 * d)[1:, d:]
+            jerks = _jerk(self, t, y, f=before).reshape(-1, 2 * d)[1:, d:]
             return system, _settle_with_rates(system, t, y[2 * d:].copy(),
                                               before.reshape(-1, 2 * d)[1:, d:], jerks)
         return self, y
@@ -290,11 +290,13 @@ class MultiLinkSystem:
 RATE_MATCHED_NODES = 2
 
 
-def _jerk(system: MultiLinkSystem, t: float, y: FloatArray, eps: float = 1e-5
-          ) -> FloatArray:
+def _jerk(system: MultiLinkSystem, t: float, y: FloatArray, eps: float = 1e-5,
+          f: FloatArray | None = None) -> FloatArray:
     """Time derivative of the right-hand side along the motion, ``d f(t, y(t)) / dt``, by
-    central differences (second order; an error of ~1e-7 of the accelerations' rates)."""
-    f = system.rhs(t, y)
+    central differences (second order; an error of ~1e-7 of the accelerations' rates);
+    ``f`` is the right-hand side at ``(t, y)`` if already known."""
+    if f is None:
+        f = system.rhs(t, y)
     return (system.rhs(t + eps, y + eps * f) - system.rhs(t - eps, y - eps * f)) / (2 * eps)
 
 
