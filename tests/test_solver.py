@@ -25,22 +25,29 @@ def _dense(lower, diag, upper):
     return full
 
 
+@pytest.mark.parametrize("b", [4, 6])
 @pytest.mark.parametrize("nb", [1, 2, 7, 40])
-def test_block_lu_solves_like_dense(nb):
+def test_block_lu_solves_like_dense(nb, b):
     rng = np.random.default_rng(nb)
-    lower, diag, upper = (rng.normal(size=(nb, 4, 4)) for _ in range(3))
+    lower, diag, upper = (rng.normal(size=(nb, b, b)) for _ in range(3))
     scale = 0.7
-    lu = np.zeros((nb, 4, 4))
-    piv = np.zeros((nb, 4), dtype=np.int64)
-    gain = np.zeros((nb, 4, 4))
-    assert bt.factor(lower, diag, upper, scale, lu, piv, gain)
-    rhs = rng.normal(size=4 * nb)
+    inv = np.zeros((nb, b, b))
+    gain = np.zeros((nb, b, b))
+    assert bt.factor(lower, diag, upper, scale, inv, gain)
+    rhs = rng.normal(size=b * nb)
     x = rhs.copy()
-    bt.solve(lower, scale, lu, piv, gain, x)
-    matrix = np.eye(4 * nb) - scale * _dense(lower, diag, upper)
+    bt.solve(lower, scale, inv, gain, x)
+    matrix = np.eye(b * nb) - scale * _dense(lower, diag, upper)
     np.testing.assert_allclose(matrix @ x, rhs, atol=1e-9)
     np.testing.assert_allclose(bt.matvec(lower, diag, upper, x),
                                _dense(lower, diag, upper) @ x, atol=1e-12)
+
+
+def test_block_lu_reports_a_singular_pivot_block():
+    diag = np.zeros((3, 4, 4))
+    diag[1] = np.eye(4)  # I - 1 * I = 0: the second Schur complement is singular
+    inv, gain = np.zeros((3, 4, 4)), np.zeros((3, 4, 4))
+    assert not bt.factor(np.zeros((3, 4, 4)), diag, np.zeros((3, 4, 4)), 1.0, inv, gain)
 
 
 @pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])

@@ -146,15 +146,14 @@ def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: floa
 def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, lu_scale: float,
            y_ref: FloatArray, rtol: float, atol: float, inputs: FloatArray, lefts: FloatArray,
            lengths: FloatArray, sum_below: float, args: tuple, lower: FloatArray,
-           lu: FloatArray, piv: NDArray[np.int64], gain: FloatArray
-           ) -> tuple[FloatArray, bool, int]:
+           inv: FloatArray, gain: FloatArray) -> tuple[FloatArray, bool, int]:
     """Simplified Newton for ``z = base + scale * f(t, z)`` with the matrix factored at
     ``lu_scale`` (possibly an earlier step's): ``(z, converged, n_rhs)``."""
     z = guess.copy()
     for it in range(8):
         fz = evaluate(t, z, inputs, lefts, lengths, sum_below, args)
         delta = base + scale * fz - z
-        bt.solve(lower, lu_scale, lu, piv, gain, delta)
+        bt.solve(lower, lu_scale, inv, gain, delta)
         z += delta
         norm = _wrms(delta, y_ref, z, rtol, atol)
         if not math.isfinite(norm) or (it >= 5 and norm > NEWTON_TOL):
@@ -181,8 +180,7 @@ def integrate(
     lower = np.zeros((nb, b, b))
     diag = np.zeros((nb, b, b))
     upper = np.zeros((nb, b, b))
-    lu = np.zeros((nb, b, b))
-    piv = np.zeros((nb, b), dtype=np.int64)
+    inv = np.zeros((nb, b, b))
     gain = np.zeros((nb, b, b))
     samples = np.empty((t_out.shape[0], n))
     n_out = 0
@@ -212,7 +210,7 @@ def integrate(
             need_jac = False
             lu_scale = -1.0
         if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
-            if not bt.factor(lower, diag, upper, scale, lu, piv, gain):
+            if not bt.factor(lower, diag, upper, scale, inv, gain):
                 return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
             lu_scale = scale
         # Stage 1: trapezoidal rule to t + gamma h; stage 2: BDF2 through t, t + gamma h,
@@ -220,8 +218,8 @@ def integrate(
         tg = t + GAMMA * h
         tn = t + h
         z, ok, count1 = _stage(tg, y + GAMMA * h * f0, y + scale * f0, scale, lu_scale, y,
-                               rtol, atol, inputs, lefts, lengths, sum_below, args, lower, lu,
-                               piv, gain)
+                               rtol, atol, inputs, lefts, lengths, sum_below, args, lower, inv,
+                               gain)
         nfev += count1
         y1 = z
         fz = f0
@@ -231,7 +229,7 @@ def integrate(
             nfev += 1
             y1, ok, count2 = _stage(tn, z + (1.0 - GAMMA) / GAMMA * (z - y),
                                     BDF_Z * z - BDF_Y * y, scale, lu_scale, y, rtol, atol,
-                                    inputs, lefts, lengths, sum_below, args, lower, lu, piv,
+                                    inputs, lefts, lengths, sum_below, args, lower, inv,
                                     gain)
             nfev += count2
         if not ok:
@@ -244,7 +242,7 @@ def integrate(
         f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
         nfev += 1
         est = h * (W_A * f0 + W_B * fz + W_C * f1) - (y1 - y)
-        bt.solve(lower, lu_scale, lu, piv, gain, est)
+        bt.solve(lower, lu_scale, inv, gain, est)
         err = _wrms(est, y, y1, rtol, atol)
         if not math.isfinite(err):
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
