@@ -250,15 +250,39 @@ class InputProfile:
         ``t - lefts[row]``.  Evaluating them at a segment end gives the one-sided limit
         from inside the segment.
         """
-        mid = 0.5 * (t0 + t1)
-        coef = np.zeros((4, 4))
-        lefts = np.zeros(4)
-        polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate)
-        for row, poly in enumerate(polys):
-            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
-            coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
-            lefts[row] = poly.x[k]
-        return coef, lefts
+        key = (t0, t1)
+        cache = self._piece_cache
+        if key not in cache:
+            mid = 0.5 * (t0 + t1)
+            coef = np.zeros((4, 4))
+            lefts = np.zeros(4)
+            polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate)
+            for row, poly in enumerate(polys):
+                k = min(max(int(np.searchsorted(poly.x, mid)) - 1, 0), poly.c.shape[1] - 1)
+                coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
+                lefts[row] = poly.x[k]
+            if len(cache) > 4096:  # a long closed loop asks for many segments
+                cache.clear()
+            cache[key] = (coef, lefts)
+        return cache[key]
+
+    @functools.cached_property
+    def _piece_cache(self) -> dict[tuple[float, float], tuple[FloatArray, FloatArray]]:
+        """Memo of :meth:`pieces` (a run asks for each segment's twice: to integrate and
+        to sample); the arrays are shared, so never modify them."""
+        return {}
+
+    def length_crossings(self, level: float) -> FloatArray:
+        """Times in [0, duration] when the deployed length equals ``level`` [s]
+        (memoised: the reel's re-mesh asks at every segment)."""
+        cache = self._crossing_cache
+        if level not in cache:
+            cache[level] = self.length.solve(level, extrapolate=False)
+        return cache[level]
+
+    @functools.cached_property
+    def _crossing_cache(self) -> dict[float, FloatArray]:
+        return {}
 
     def one_sided(self, t: FloatArray, t0: float, t1: float) -> dict[str, FloatArray]:
         """Speed, u1 and its slope, length and its two rates on [t0, t1], from inside."""

@@ -23,9 +23,10 @@ from towcable.result import NodeHistory, Result, Status
 from towcable.systems import System
 
 FloatArray = NDArray[np.float64]
-Method = Literal["TRBDF2", "DOPRI5", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
+Method = Literal["ESDIRK43", "TRBDF2", "DOPRI5", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
 #: towcable's own compiled integrators, and the model each serves.
-COMPILED_METHODS = {"TRBDF2": "multi-link", "DOPRI5": "single-link"}
+COMPILED_METHODS = {"ESDIRK43": "multi-link", "TRBDF2": "multi-link",
+                    "DOPRI5": "single-link"}
 
 ProgressCallback = Callable[[float], None]
 
@@ -42,8 +43,8 @@ class SimulationOptions(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     method: Method | None = Field(
-        None, description="TRBDF2 (compiled, multi-link), DOPRI5 (compiled, single-link) "
-        "or a solve_ivp method; None: the model's default")
+        None, description="ESDIRK43 or TRBDF2 (compiled, multi-link), DOPRI5 (compiled, "
+        "single-link) or a solve_ivp method; None: the model's default (ESDIRK43, DOPRI5)")
     rtol: float = Field(1e-8, gt=0, lt=1, description="relative tolerance")
     atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
     output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
@@ -83,7 +84,8 @@ def simulate(
     if not end > 0:
         raise ValueError(f"duration = {end}: must be > 0")
     method = opts.method or system.default_method
-    if method in COMPILED_METHODS and method != system.default_method:
+    compiled = getattr(system, "compiled_methods", (system.default_method,))
+    if method in COMPILED_METHODS and method not in compiled:
         raise ValueError(f"method {method} is towcable's compiled integrator for the "
                          f"{COMPILED_METHODS[method]} model, not for {system.name}")
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
@@ -105,6 +107,8 @@ def simulate(
     nodes: list[dict[str, FloatArray]] = []
     counters = {"nfev": 0}
     h_next = 1e-2
+    # A kernel that estimates its first step (h0 <= 0) gets one at each breakpoint.
+    estimates_restart = getattr(system, "estimates_restart_step", False)
 
     def record(sys: System, t: FloatArray, states: FloatArray) -> str:
         outputs = sys.outputs(t, states)
@@ -125,6 +129,9 @@ def simulate(
         return finish(Status.SLACK, problem)
     t0 = 0.0
     while t0 < end:
+        if (estimates_restart and t0 > 0.0
+                and np.any(np.abs(cuts - t0) <= 1e-12 * max(1.0, t0))):
+            h_next = -1.0  # the inputs' derivatives jump here: the kernel estimates h
         rebuild_at = system.next_rebuild(t0)
         t_cut = min(end, rebuild_at, _next_cut(cuts, t0))
         # Long stretches go in pieces of at most PIECE_SAMPLES samples, so that memory
@@ -135,7 +142,7 @@ def simulate(
             t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
             if method in COMPILED_METHODS:
                 piece = system.integrate_compiled(  # type: ignore[attr-defined]
-                    t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next)
+                    t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next, method)
                 counters["nfev"] += piece.nfev
                 h_next = piece.h_next
                 if not piece.success:

@@ -143,6 +143,26 @@ def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: floa
 
 
 @njit(cache=True)
+def initial_step(t: float, y: FloatArray, f0: FloatArray, rtol: float, atol: float,
+                 order: int, inputs: FloatArray, lefts: FloatArray, lengths: FloatArray,
+                 sum_below: float, args: tuple) -> float:
+    """First step after a jump in the inputs' derivatives (Hairer, Norsett and Wanner,
+    *Solving ODEs I*, sec. II.4): from the norms of ``y``, ``f`` and a difference
+    estimate of ``f'`` along an explicit Euler step, the ``h`` whose local error of
+    ``order`` would be 1 % of the tolerance.  Costs one right-hand side."""
+    n = y.shape[0]
+    d0 = _wrms(y, y, y, rtol, atol)
+    d1 = _wrms(f0, y, y, rtol, atol)
+    h = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    y1 = y + h * f0
+    f1 = evaluate(t + h, y1, inputs, lefts, lengths, sum_below, args)
+    d2 = _wrms(f1 - f0, y, y, rtol, atol) / h
+    big = max(d1, d2)
+    h1 = max(1e-6, 1e-3 * h) if big <= 1e-15 else (0.01 / big) ** (1.0 / (order + 1.0))
+    return min(100.0 * h, h1) if n > 0 else h1
+
+
+@njit(cache=True)
 def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, lu_scale: float,
            y_ref: FloatArray, rtol: float, atol: float, inputs: FloatArray, lefts: FloatArray,
            lengths: FloatArray, sum_below: float, args: tuple, lower: FloatArray,
@@ -190,6 +210,9 @@ def integrate(
     nfev = 1
     steps = 0
     rejected = 0
+    if h0 <= 0.0:  # a restart at a breakpoint of the inputs: estimate the first step
+        h0 = initial_step(t, y, f0, rtol, atol, 2, inputs, lefts, lengths, sum_below, args)
+        nfev += 1
     h = min(h0, t1 - t0, max_step)
     while n_out < t_out.shape[0] and t_out[n_out] <= t0:
         samples[n_out] = y

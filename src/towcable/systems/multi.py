@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 from towcable.constants import CableConstants, KernelArgs
 from towcable.maneuver import InputProfile
 from towcable.models import multi_link as ml
+from towcable.models import esdirk
 from towcable.models import multi_link_solver as solver
 from towcable.statics import StaticShape, static_shape
 
@@ -70,7 +71,12 @@ class MultiLinkSystem:
     case: Case
     below_top: FloatArray
     name: str = "multi"
-    default_method: str = "TRBDF2"
+    default_method: str = "ESDIRK43"
+    #: the compiled integrators of this model (:mod:`towcable.models.esdirk`,
+    #: :mod:`towcable.models.multi_link_solver`)
+    compiled_methods: ClassVar[tuple[str, ...]] = ("ESDIRK43", "TRBDF2")
+    #: its kernels estimate their first step after a breakpoint when given ``h0 <= 0``
+    estimates_restart_step: ClassVar[bool] = True
     #: positions per node (the 3-D cable, :mod:`towcable.spatial.multi`, has 3)
     dims: ClassVar[int] = 2
 
@@ -136,14 +142,25 @@ class MultiLinkSystem:
         return self.profile.pieces(t0, t1)
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
-                           rtol: float, atol: float, max_step: float, h0: float
-                           ) -> CompiledSolution:
-        """TR-BDF2 from ``t0`` to ``t1`` (no input breakpoint inside), all in numba."""
+                           rtol: float, atol: float, max_step: float, h0: float,
+                           method: str | None = None) -> CompiledSolution:
+        """ESDIRK 4(3) (default) or TR-BDF2 from ``t0`` to ``t1`` (no input breakpoint
+        inside), all in numba; ``h0 <= 0`` asks the kernel to estimate the first step."""
         coef, lefts = self.chunk_inputs(t0, t1)
         lengths = self._lengths.copy()
-        y, samples, h_next, status, nfev, steps, rejected, reached = solver.integrate(
-            y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef, lefts, lengths,
-            self._sum_below, self._args)
+        method = method or self.default_method
+        if method == "TRBDF2":
+            y, samples, h_next, status, nfev, steps, rejected, reached = solver.integrate(
+                y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef, lefts, lengths,
+                self._sum_below, self._args)
+        elif method in esdirk.TABLEAUX:
+            y, samples, h_next, status, nfev, steps, rejected, reached = \
+                esdirk.integrate_esdirk(y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef,
+                                        lefts, lengths, self._sum_below, self._args,
+                                        *esdirk.TABLEAUX[method])
+        else:
+            raise ValueError(f"method = {method!r}: the multi-link model's compiled "
+                             f"integrators are {', '.join(self.compiled_methods)}")
         return CompiledSolution(t_eval[: samples.shape[0]], samples.T, y, status,
                                 SOLVER_MESSAGES.get(status, "unknown status"),
                                 nfev, steps, rejected, h_next, reached)
@@ -222,7 +239,7 @@ class MultiLinkSystem:
         candidates = [math.inf]
         for level in self._thresholds():
             if level is not None:
-                roots = self.profile.length.solve(level, extrapolate=False)
+                roots = self.profile.length_crossings(level)
                 later = roots[roots > t + 1e-9]
                 if later.size:
                     candidates.append(float(later.min()))

@@ -246,9 +246,13 @@ class SingleLinkSystem:
         return polys, consts
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
-                           rtol: float, atol: float, max_step: float, h0: float
-                           ) -> CompiledSolution:
-        """Dormand-Prince 5(4) from ``t0`` to ``t1`` (no input breakpoint inside), in numba."""
+                           rtol: float, atol: float, max_step: float, h0: float,
+                           method: str | None = None) -> CompiledSolution:
+        """Dormand-Prince 5(4) from ``t0`` to ``t1`` (no input breakpoint inside), in numba
+        (``method``, if given, must be ``"DOPRI5"``)."""
+        if method not in (None, "DOPRI5"):
+            raise ValueError(f"method = {method!r}: the single-link model's compiled "
+                             "integrator is DOPRI5")
         polys, consts = self.compiled_inputs()
         y, samples, h_next, status, nfev, reached = solver.integrate(
             y0, t0, t1, t_eval, h0, rtol, atol, max_step, polys, consts)
