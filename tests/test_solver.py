@@ -95,9 +95,11 @@ def reference():
 
 
 # Stated accuracy on the case study (tip, against the converged reference), from
-# benchmarks/integrators.py: TRBDF2 ~ 3e2 * tol m; the scipy codes are tighter per tol
-# but far slower.
-METHODS = [("TRBDF2", 1e-5, 1e-2), ("TRBDF2", 1e-8, 1e-4), ("LSODA", 1e-8, 1e-4),
+# benchmarks/integrators.py: ESDIRK43 ~ 4-10 tol m (1e-5: 4.3e-5 m; 1e-8: 4e-9 m, the
+# reference's own floor), TRBDF2 ~ 3e2 * tol m; the scipy codes are tighter per tol but
+# far slower.
+METHODS = [("ESDIRK43", 1e-5, 2e-4), ("ESDIRK43", 1e-8, 1e-7),
+           ("TRBDF2", 1e-5, 1e-2), ("TRBDF2", 1e-8, 1e-4), ("LSODA", 1e-8, 1e-4),
            ("BDF", 1e-6, 1e-2), ("Radau", 1e-6, 1e-2)]
 
 
@@ -112,15 +114,20 @@ def test_every_method_meets_its_stated_error(reference, method, tol, stated):
     assert error < stated
 
 
-def test_trbdf2_error_falls_with_tolerance(reference):
+@pytest.mark.parametrize("method, tolerances", [
+    ("TRBDF2", (1e-4, 1e-6, 1e-8)),  # about tol^(2/3): 13, 2.3e-3, 1.4e-5 m
+    ("ESDIRK43", (1e-4, 1e-5, 1e-6)),  # about tol^(3/4) and better: 1.1e-3, 4.3e-5, 8e-7
+])
+def test_error_falls_with_tolerance(reference, method, tolerances):
     case, ref = reference
     errors = []
-    for tol in (1e-4, 1e-6, 1e-8):
+    for tol in tolerances:
         run = simulate(MultiLinkSystem.from_case(case),
-                       options=SimulationOptions(rtol=tol, atol=tol, output_interval=1.0))
+                       options=SimulationOptions(method=method, rtol=tol, atol=tol,
+                                                 output_interval=1.0))
         errors.append(max(np.max(np.abs(run.tip_behind - ref.tip_behind)),
                           np.max(np.abs(run.tip_below - ref.tip_below))))
-    assert errors[0] > 10 * errors[1] > 100 * errors[2]  # about tol^(2/3) per decade
+    assert errors[0] > 10 * errors[1] > 100 * errors[2]
 
 
 def test_trbdf2_refuses_single_link():

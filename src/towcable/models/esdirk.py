@@ -19,7 +19,18 @@ step's last (FSAL), and the Jacobian is always differenced about a freshly evalu
 
 Tableaux (``TABLEAUX``): Kvaerno's 4(3) method with 5 stages and ``gamma = 0.5728``
 (A. Kvaerno, *BIT* 44, 489-502, 2004), stiffly accurate and L-stable, with an embedded
-third-order method that is itself stiffly accurate (stage 4 at ``c = 1``).
+third-order solution, stage 4 at ``c = 1`` (A-stable, ``|R(-inf)| = 0.55``; the estimate
+is therefore filtered through the Newton matrix, ``(I - gamma h J)^-1``, as Shampine
+recommends).  ``tests/test_esdirk.py`` checks the order conditions and the stability.
+
+Step control: the elementary controller ``0.9 err^(-1/4)`` capped by Gustafsson's
+predictive one (as in Radau5), which keeps the step from growing into rejections while
+the error rises after a breakpoint; the step is held when the change would be under 20 %
+(the factorisation is then reused).  Newton stops on the contraction-rate estimate of the
+error left (Hairer and Wanner), so a good guess converges in one iteration.  After a
+breakpoint (``h0 <= 0``) the first step is estimated
+(:func:`towcable.models.multi_link_solver.initial_step`) rather than carried over, which
+removed most rejections.
 """
 
 from __future__ import annotations

@@ -27,8 +27,8 @@ if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
 from towcable.constants import CableConstants, KernelArgs
 from towcable.maneuver import InputProfile
-from towcable.models import multi_link as ml
 from towcable.models import esdirk
+from towcable.models import multi_link as ml
 from towcable.models import multi_link_solver as solver
 from towcable.statics import StaticShape, static_shape
 
