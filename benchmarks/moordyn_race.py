@@ -4,13 +4,15 @@ The same cable in air (drag at nodes on pi d, MoorDyn's convention), a held-out 
 (+-5 m/s), maneuver only (MoorDyn's spin-up excluded), n = 9 and n = 50.  For MoorDyn
 every time scheme it offers is run on a ladder of time steps; unstable runs (NaN or a
 tip error above 1 m) are dropped, so each scheme is timed at its largest stable step and
-below.  The reference is towcable at rtol 1e-10 (which MoorDyn confirms to 1e-4 m, its
-coupling floor).  For every MoorDyn run the ratio is taken against the *loosest*
-towcable tolerance that is at least as accurate; the headline is MoorDyn's fastest run
-that meets 1 cm, and the best ratio any MoorDyn configuration achieves.
+below.  towcable runs both its compiled integrators (ESDIRK43, the default, and TRBDF2) on
+a ladder of tolerances two to two-and-a-half apart.  The reference is towcable ESDIRK43
+at rtol 1e-10 (which MoorDyn confirms to 1e-4 m, its coupling floor).  For every MoorDyn
+run the ratio is taken against towcable's *fastest* run (any method, any tolerance) that
+is at least as accurate; the headline is MoorDyn's fastest run that meets 1 cm, and the
+best ratio any MoorDyn configuration achieves.
 
-    python benchmarks/moordyn_race.py            # n = 9 and 50
-    python benchmarks/moordyn_race.py 9          # one n
+    python benchmarks/moordyn_race.py            # n = 9, 20, 50 and 100
+    python benchmarks/moordyn_race.py 9 50       # chosen n
 """
 
 from __future__ import annotations
@@ -26,8 +28,10 @@ from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 DOUBLET = [[10.0, 20.0, 0.5], [20.0, 40.0, -0.5], [40.0, 50.0, 0.5]]
-STEPS = (2e-2, 1e-2, 5e-3, 2e-3, 1e-3)
-TOLERANCES = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8, 1e-9)
+STEPS = (2e-2, 1e-2, 5e-3, 2e-3, 1e-3, 5e-4)
+TOLERANCES = (1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7,
+              1e-7, 1e-8)
+METHODS = ("ESDIRK43", "TRBDF2")
 TARGET = 0.01  # m
 
 
@@ -38,17 +42,20 @@ def race(n: int) -> dict[str, object]:
         "maneuver": {"duration": 120.0, "aircraft_acceleration": DOUBLET}})
     duration = case.maneuver.duration
     system = MultiLinkSystem.from_case(case)
-    reference = simulate(system, options=SimulationOptions(rtol=1e-10, atol=1e-10,
-                                                           output_interval=1.0))
+    reference = simulate(system, options=SimulationOptions(method="ESDIRK43", rtol=1e-10,
+                                                           atol=1e-10, output_interval=1.0))
     print(f"\nn = {n}: doublet +-5 m/s, {duration:g} s, maneuver only")
     ours = []
-    for tol in TOLERANCES:
-        opts = SimulationOptions(rtol=tol, atol=tol, output_interval=1.0)
-        wall, run = median_time(lambda o=opts: simulate(system, options=o), 5)
-        ours.append({"tol": tol, "wall_s": wall, "tip_error_m": tip_error(run, reference),
-                     "rhs_evaluations": run.nfev})
-        print(row(f"towcable TRBDF2 tol={tol:g}", wall, duration / wall, run.nfev,
-                  ours[-1]["tip_error_m"]))
+    for method in METHODS:
+        for tol in TOLERANCES:
+            if method == "TRBDF2" and tol > 1e-4:
+                continue  # errors of centimetres and more
+            opts = SimulationOptions(method=method, rtol=tol, atol=tol, output_interval=1.0)
+            wall, run = median_time(lambda o=opts: simulate(system, options=o), 5)
+            ours.append({"method": method, "tol": tol, "wall_s": wall,
+                         "tip_error_m": tip_error(run, reference), "rhs_evaluations": run.nfev})
+            print(row(f"towcable {method} tol={tol:g}", wall, duration / wall, run.nfev,
+                      ours[-1]["tip_error_m"]))
     theirs = []
     for scheme in MOORDYN_SCHEMES:
         for dt in STEPS:
@@ -71,7 +78,9 @@ def race(n: int) -> dict[str, object]:
                 best = min(matched, key=lambda o: o["wall_s"])
                 entry["ratio"] = md.wall_time / best["wall_s"]
                 entry["towcable_tol"] = best["tol"]
-                text += f"   {entry['ratio']:.1f}x (towcable tol {best['tol']:g})"
+                entry["towcable_method"] = best["method"]
+                text += (f"   {entry['ratio']:.1f}x (towcable {best['method']} "
+                         f"tol {best['tol']:g})")
             theirs.append(entry)
             print(text)
     meeting = [e for e in theirs if e["tip_error_m"] <= TARGET and "ratio" in e]
@@ -81,10 +90,12 @@ def race(n: int) -> dict[str, object]:
     if fastest is not None:
         print(f"MoorDyn's fastest run within {TARGET} m: {fastest['scheme']} "
               f"dt={fastest['dt']:g}, {fastest['wall_s']:.3g} s -> towcable "
+              f"({fastest['towcable_method']}, tol {fastest['towcable_tol']:g}) "
               f"{fastest['ratio']:.1f}x faster at matched accuracy")
     if best_ratio is not None:
         print(f"MoorDyn's best ratio over all its runs: {best_ratio['scheme']} "
-              f"dt={best_ratio['dt']:g}: towcable {best_ratio['ratio']:.1f}x faster")
+              f"dt={best_ratio['dt']:g}: towcable ({best_ratio['towcable_method']}, tol "
+              f"{best_ratio['towcable_tol']:g}) {best_ratio['ratio']:.1f}x faster")
     return {"n": n, "towcable": ours, "moordyn": theirs, "fastest_within_1cm": fastest,
             "best_ratio": best_ratio}
 
@@ -92,7 +103,7 @@ def race(n: int) -> dict[str, object]:
 def main() -> None:
     if not moordyn_available():
         raise SystemExit("moordyn is not installed: pip install 'towcable[crosscheck]'")
-    sizes = [int(a) for a in sys.argv[1:]] or [9, 50]
+    sizes = [int(a) for a in sys.argv[1:]] or [9, 20, 50, 100]
     results = [race(n) for n in sizes]
     path = write_json("moordyn_race", {"races": results})
     print(f"\nwrote {path}")

@@ -26,14 +26,14 @@ def main() -> None:
         moordyn = [race[key]["wall_s"] / MANEUVER_S for race in races]
         ours = []
         for race in races:
-            tol = race[key]["towcable_tol"]
-            ours.append(next(r["wall_s"] for r in race["towcable"] if r["tol"] == tol)
-                        / MANEUVER_S)
+            tol, method = race[key]["towcable_tol"], race[key]["towcable_method"]
+            ours.append(next(r["wall_s"] for r in race["towcable"]
+                             if r["tol"] == tol and r["method"] == method) / MANEUVER_S)
         names = ", ".join(f"{r[key]['scheme']} dt={r[key]['dt']:g}" for r in races)
         ax.loglog(n, moordyn, style, marker="o", color="#D55E00",
                   label=f"MoorDyn, {label} ({names})")
         ax.loglog(n, ours, style, marker="s", color="#009E73",
-                  label=f"towcable TR-BDF2, matched accuracy ({label})")
+                  label=f"towcable, its fastest run at matched accuracy ({label})")
     ax.set_xlabel("elements n")
     ax.set_ylabel("wall time per simulated second [s/s]")
     ax.set_title("Held-out doublet, 120 s, same machine and process")

@@ -138,27 +138,33 @@ def rhs(
         Drag law, :data:`~towcable.models.drag.CROSSFLOW` or ``FULL_SPEED``.
     """
     n = unstrained.shape[0]
-    fx = np.zeros(n + 1)  # index 0 is the aircraft node (discarded)
-    fz = np.zeros(n + 1)
-    tx_el = np.empty(n)
-    tz_el = np.empty(n)
-    len_el = np.empty(n)
+    # One pass over the elements, forces accumulated straight into the output's rate
+    # slots (no temporaries); each node's terms are added in the same order as element
+    # by element (tensions, then drag), so the sums are the textbook ones.
+    out = np.empty(4 * n)
+    for j in range(n):
+        i = 4 * j
+        out[i] = y[i + 2]
+        out[i + 1] = y[i + 3]
+        out[i + 2] = 0.0
+        out[i + 3] = 0.0
+    prev_tx = 0.0
+    prev_tz = 0.0
+    prev_len = 0.0
     for k in range(n):
         dx, dz, length, dvx, dvz = element_geometry(y, k)
         tx = dx / length
         tz = dz / length
-        tx_el[k] = tx
-        tz_el[k] = tz
-        len_el[k] = length
         rate = tx * dvx + tz * dvz
         ldot = top_rate if k == 0 else 0.0
         t = tension(length, rate, unstrained[k], ldot, axial_stiffness, damping)
-        fx[k] += t * tx
-        fz[k] += t * tz
-        fx[k + 1] -= t * tx
-        fz[k + 1] -= t * tz
+        i = 4 * k  # the lower node's slots; the upper node's are i - 4 (none: aircraft)
+        if k > 0:
+            out[i - 2] += t * tx
+            out[i - 1] += t * tz
+        out[i + 2] -= t * tx
+        out[i + 3] -= t * tz
         if evaluation == MIDPOINT:
-            i = 4 * k
             vx = xdot + 0.5 * y[i + 2]
             vz = 0.5 * y[i + 3]
             if k > 0:
@@ -166,38 +172,45 @@ def rhs(
                 vz += 0.5 * y[i - 1]
             dragx, dragz = crossflow_drag(vx, vz, tx, tz, length, air_density, diameter, cn, ct,
                                           magnitude)
-            fx[k] += 0.5 * dragx
-            fz[k] += 0.5 * dragz
-            fx[k + 1] += 0.5 * dragx
-            fz[k + 1] += 0.5 * dragz
-    if evaluation == NODES:
-        for j in range(1, n + 1):
-            i = 4 * (j - 1)
-            if j < n:
-                sx = len_el[j - 1] * tx_el[j - 1] + len_el[j] * tx_el[j]
-                sz = len_el[j - 1] * tz_el[j - 1] + len_el[j] * tz_el[j]
-                norm = math.sqrt(sx * sx + sz * sz)
-                tx, tz = sx / norm, sz / norm
-                length = 0.5 * (unstrained[j - 1] + unstrained[j])
-            else:
-                tx, tz = tx_el[n - 1], tz_el[n - 1]
-                length = 0.5 * unstrained[n - 1]
+            if k > 0:
+                out[i - 2] += 0.5 * dragx
+                out[i - 1] += 0.5 * dragz
+            out[i + 2] += 0.5 * dragx
+            out[i + 3] += 0.5 * dragz
+        elif k > 0:
+            # NODES: the upper node of this element (node k) is now complete; its drag
+            # uses the tangent through its neighbours
+            sx = prev_len * prev_tx + length * tx
+            sz = prev_len * prev_tz + length * tz
+            norm = math.sqrt(sx * sx + sz * sz)
             dragx, dragz = crossflow_drag(
-                xdot + y[i + 2], y[i + 3], tx, tz, length, air_density, diameter, cn, ct,
+                xdot + y[i - 2], y[i - 1], sx / norm, sz / norm,
+                0.5 * (unstrained[k - 1] + unstrained[k]), air_density, diameter, cn, ct,
                 magnitude,
             )
-            fx[j] += dragx
-            fz[j] += dragz
-    pdx, pdz = body_drag(xdot + y[4 * n - 2], y[4 * n - 1], payload_drag)
-    fx[n] += pdx
-    fz[n] += pdz
-    masses = node_masses(unstrained, mass_per_length, payload_mass)
-    out = np.empty(4 * n)
-    for j in range(1, n + 1):
-        i = 4 * (j - 1)
-        m = masses[j - 1]
-        out[i] = y[i + 2]
-        out[i + 1] = y[i + 3]
-        out[i + 2] = fx[j] / m - u1
-        out[i + 3] = fz[j] / m - gravity
+            out[i - 2] += dragx
+            out[i - 1] += dragz
+        prev_tx = tx
+        prev_tz = tz
+        prev_len = length
+    i = 4 * (n - 1)  # the payload node
+    if evaluation == NODES:
+        dragx, dragz = crossflow_drag(xdot + y[i + 2], y[i + 3], prev_tx, prev_tz,
+                                      0.5 * unstrained[n - 1], air_density, diameter, cn, ct,
+                                      magnitude)
+        out[i + 2] += dragx
+        out[i + 3] += dragz
+    pdx, pdz = body_drag(xdot + y[i + 2], y[i + 3], payload_drag)
+    out[i + 2] += pdx
+    out[i + 3] += pdz
+    for j in range(n):
+        i = 4 * j
+        # node_masses, inline: half of each adjacent element, and m_p at the payload
+        m = 0.5 * mass_per_length * unstrained[j]
+        if j + 1 < n:
+            m += 0.5 * mass_per_length * unstrained[j + 1]
+        else:
+            m += payload_mass
+        out[i + 2] = out[i + 2] / m - u1
+        out[i + 3] = out[i + 3] / m - gravity
     return out
