@@ -89,3 +89,22 @@ def test_esdirk_is_more_accurate_than_trbdf2_for_a_third_of_the_work():
 
     assert error(fast) < 0.7 * error(slow)
     assert fast.nfev < 0.5 * slow.nfev
+
+
+@pytest.mark.parametrize("method", ["ESDIRK43", "TRBDF2"])
+def test_one_call_run_is_the_segment_by_segment_run_bit_for_bit(method):
+    """The plane cable's whole-run kernel (models/multi_link_run.py) against the Python
+    loop over segments (which storing node histories selects): same steps, same bits."""
+    case = builtin_case().updated({"cable": {"elements": 9},
+                                   "maneuver": {"duration": 60.0,
+                                                "aircraft_acceleration": DOUBLET}})
+    system = MultiLinkSystem.from_case(case)
+    whole = simulate(system, options=SimulationOptions(method=method, rtol=1e-6, atol=1e-6))
+    loop = simulate(system, options=SimulationOptions(method=method, rtol=1e-6, atol=1e-6,
+                                                      store_nodes=True))
+    assert whole.success and loop.success
+    assert whole.nfev == loop.nfev
+    assert whole.outputs.keys() == loop.outputs.keys()
+    for name in whole.outputs:
+        np.testing.assert_array_equal(whole.outputs[name], loop.outputs[name], err_msg=name)
+    np.testing.assert_array_equal(whole.final_state, loop.final_state)

@@ -93,10 +93,10 @@ def simulate(
     cuts = _cuts(system, end)
 
     started = time.perf_counter()
-    if (method == system.default_method and grid.size <= PIECE_SAMPLES
+    if (method in compiled and grid.size <= PIECE_SAMPLES
             and not opts.store_nodes and hasattr(system, "integrate_whole")
             and math.isinf(system.next_rebuild(0.0))):
-        whole = _simulate_whole(system, grid, cuts, opts, max_step, started)
+        whole = _simulate_whole(system, method, grid, cuts, opts, max_step, started)
         if whole is not None:
             if progress is not None:
                 progress(end)
@@ -183,16 +183,20 @@ def simulate(
     return finish(Status.SUCCESS, "The run reached the end of the maneuver.")
 
 
-def _simulate_whole(system: System, grid: FloatArray, cuts: FloatArray,
+def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatArray,
                     opts: SimulationOptions, max_step: float, started: float
                     ) -> Result | None:
     """A short run of a system that integrates all its segments in one compiled call
-    (the simple models): no Python between segments or samples.  Step for step the
-    segment-by-segment run; ``None`` (run that way instead, for its failure report) if
-    the integrator fails or the state turns non-finite."""
+    (the simple models, the plane cable without re-meshing): no Python between segments
+    or samples.  Step for step the segment-by-segment run; ``None`` (run that way
+    instead, for its failure report) if the integrator fails or the state turns
+    non-finite, or if the system has no one-call run for this case."""
     edges = np.concatenate([[0.0], cuts])
-    states, extra, status, nfev = system.integrate_whole(  # type: ignore[attr-defined]
-        edges, grid, opts.rtol, opts.atol, max_step, 1e-2)
+    whole = system.integrate_whole(  # type: ignore[attr-defined]
+        edges, grid, opts.rtol, opts.atol, max_step, 1e-2, method)
+    if whole is None:
+        return None
+    states, extra, status, nfev = whole
     if status != WHOLE_RUN_SUCCESS or not np.all(np.isfinite(states)):
         return None
     outputs = system.outputs(grid, states, extra)  # type: ignore[call-arg]

@@ -100,7 +100,7 @@ MAX_NEWTON = 7
 
 @njit(cache=True)
 def _stage_solve(t: float, z: FloatArray, base: FloatArray, scale: float, lu_scale: float,
-                 y_ref: FloatArray, rtol: float, atol: float, eta: float,
+                 weights: FloatArray, eta: float,
                  inputs: FloatArray, lefts: FloatArray, lengths: FloatArray, sum_below: float,
                  args: tuple, lower: FloatArray, inv: FloatArray, gain: FloatArray
                  ) -> tuple[bool, int, float]:
@@ -108,7 +108,8 @@ def _stage_solve(t: float, z: FloatArray, base: FloatArray, scale: float, lu_sca
     with the matrix factored at ``lu_scale``.  Stops when the error left, estimated from
     the observed contraction ``theta`` as ``theta / (1 - theta) |dz|`` (Hairer and
     Wanner, *Solving ODEs II*, sec. IV.8), is below ``NEWTON_KAPPA``; ``eta`` carries the
-    last contraction factor over to the first iteration.  Returns ``(converged,
+    last contraction factor over to the first iteration; ``weights`` are the inverse
+    error scales of the step, ``1 / (atol + rtol |y_n|)``.  Returns ``(converged,
     iterations, eta)``."""
     n = z.shape[0]
     delta = np.empty(n)
@@ -118,9 +119,11 @@ def _stage_solve(t: float, z: FloatArray, base: FloatArray, scale: float, lu_sca
         for m in range(n):
             delta[m] = base[m] + scale * fz[m] - z[m]
         bt.solve(lower, lu_scale, inv, gain, delta)
+        acc = 0.0
         for m in range(n):
             z[m] += delta[m]
-        norm = _wrms(delta, y_ref, z, rtol, atol)
+            acc += (delta[m] * weights[m]) ** 2
+        norm = math.sqrt(acc / n)
         if not math.isfinite(norm):
             return False, it + 1, eta
         if it > 0:
@@ -162,6 +165,7 @@ def integrate_esdirk(
     base = np.empty(n)
     guess = np.empty(n)
     est = np.empty(n)
+    weights = np.empty(n)
     y_prev = np.empty(n)
     f_prev = np.empty(n)
     h_prev = -1.0
@@ -206,6 +210,8 @@ def integrate_esdirk(
                 return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
             lu_scale = scale
         k[0] = f0
+        for m in range(n):
+            weights[m] = 1.0 / (atol + rtol * abs(y[m]))
         ok = True
         slowest = 0
         z = y
@@ -230,9 +236,9 @@ def integrate_esdirk(
                 else:
                     guess[m] = y[m] + h * acc_g
             z = guess.copy()
-            ok, count, eta = _stage_solve(t + c[i] * h, z, base, scale, lu_scale, y, rtol,
-                                          atol, max(eta, 1e-16) ** 0.8, inputs, lefts,
-                                          lengths, sum_below, args, lower, inv, gain)
+            ok, count, eta = _stage_solve(t + c[i] * h, z, base, scale, lu_scale, weights,
+                                          max(eta, 1e-16) ** 0.8, inputs, lefts, lengths,
+                                          sum_below, args, lower, inv, gain)
             nfev += count
             slowest = max(slowest, count)
             if not ok:

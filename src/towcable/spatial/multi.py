@@ -1,7 +1,8 @@
 """The 3-D lumped-mass cable of a case, flown along the case's path through its wind.
 
-The same compiled TR-BDF2 integrator as the plane cable
-(:mod:`towcable.models.multi_link_solver`, 6 x 6 blocks), the same reel re-meshing
+The same compiled integrators as the plane cable (ESDIRK 4(3) by default,
+:mod:`towcable.models.esdirk`, or TR-BDF2, :mod:`towcable.models.multi_link_solver`;
+6 x 6 blocks), the same reel re-meshing
 (:class:`towcable.systems.multi.MultiLinkSystem`, in three dimensions) and the same
 breakpoint handling; the right-hand side is
 :func:`towcable.models.multi_link_3d.rhs_3d` in the heading frame.  A run starts at the
@@ -99,7 +100,12 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
                 "behind_rate": rows(3), "right_rate": rows(4), "below_rate": rows(5),
                 "tension": tension}
 
-    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+    def outputs(self, t: FloatArray, y: FloatArray, extra: FloatArray | None = None
+                ) -> dict[str, FloatArray]:
+        """The plane outputs in 3-D plus :data:`SPATIAL_OUTPUTS`, at samples ``t`` of one
+        segment (``extra`` is for the plane cable's one-call run, which 3-D has not)."""
+        if extra is not None:
+            raise ValueError("the 3-D cable has no one-call run: outputs take no extra")
         n = self.elements
         k = 6 * (n - 1)
         coef, lefts = self.chunk_inputs(float(t[0]), float(t[-1]))

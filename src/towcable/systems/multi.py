@@ -13,6 +13,7 @@ stops on them exactly.
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -29,6 +30,7 @@ from towcable.constants import CableConstants, KernelArgs
 from towcable.maneuver import InputProfile
 from towcable.models import esdirk
 from towcable.models import multi_link as ml
+from towcable.models import multi_link_run as run
 from towcable.models import multi_link_solver as solver
 from towcable.statics import StaticShape, static_shape
 
@@ -165,6 +167,29 @@ class MultiLinkSystem:
                                 SOLVER_MESSAGES.get(status, "unknown status"),
                                 nfev, steps, rejected, h_next, reached)
 
+    def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
+                        atol: float, max_step: float, h0: float, method: str | None = None
+                        ) -> tuple[FloatArray, FloatArray, int, int] | None:
+        """The whole run in one compiled call (:mod:`towcable.models.multi_link_run`):
+        every segment ``[edges[i], edges[i + 1]]``, sampled on ``grid``, with the
+        outputs.  Step for step the segment-by-segment run; ``None`` for the 3-D cable
+        (whose outputs need Python), which then runs segment by segment.
+
+        Returns ``(states (n_state, n_t), kernel outputs (8, n_t), status, n_rhs)``.
+        """
+        if self.dims != 2:
+            return None
+        method = method or self.default_method
+        pieces = [self.chunk_inputs(float(a), float(b)) for a, b in itertools.pairwise(edges)]
+        coefs = np.stack([p[0] for p in pieces])
+        lefts = np.stack([p[1] for p in pieces])
+        tableau = esdirk.TABLEAUX[method if method in esdirk.TABLEAUX else "ESDIRK43"]
+        samples, extra, status, nfev = run.integrate_run(
+            self.initial_state(), edges, grid, h0, rtol, atol, max_step, coefs, lefts,
+            self._lengths.copy(), self._sum_below, self._args, self.constants.axial_stiffness,
+            self.constants.damping, run.TRBDF2 if method == "TRBDF2" else run.ESDIRK, *tableau)
+        return samples.T, extra, status, nfev
+
     def driven(self, profile: InputProfile) -> MultiLinkSystem:
         """The same cable and mesh with its inputs from ``profile`` (closed loop)."""
         twin = copy.copy(self)
@@ -200,14 +225,26 @@ class MultiLinkSystem:
                 "behind_rate": np.vstack([zeros, -y[2::4]]),
                 "below_rate": np.vstack([zeros, -y[3::4]]), "tension": tension}
 
-    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+    def outputs(self, t: FloatArray, y: FloatArray, extra: FloatArray | None = None
+                ) -> dict[str, FloatArray]:
+        """Tip position, rates and accelerations (exact, from the right-hand side), top
+        tension, smallest strain and the inputs at samples ``t`` of one segment;
+        ``extra``: the whole-run kernel's :data:`~towcable.models.multi_link_run.OUTPUT_ROWS`
+        if already computed (then ``t`` may span segments)."""
         n = self.elements
         k = 4 * (n - 1)
-        coef, lefts = self.chunk_inputs(float(t[0]), float(t[-1]))
-        extra = solver.sample_outputs(
-            np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(y.T), coef, lefts,
-            self._lengths.copy(), self._sum_below, self._args,
-            self.constants.axial_stiffness, self.constants.damping)
+        if extra is None:
+            coef, lefts = self.chunk_inputs(float(t[0]), float(t[-1]))
+            kernel = solver.sample_outputs(
+                np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(y.T), coef, lefts,
+                self._lengths.copy(), self._sum_below, self._args,
+                self.constants.axial_stiffness, self.constants.damping)
+            # Inputs from the same polynomial pieces the state was integrated with, so a
+            # sample on a breakpoint is the consistent one-sided limit.
+            extra = np.vstack([kernel, np.polyval(coef[0], t - lefts[0]),
+                               np.polyval(coef[1], t - lefts[1]),
+                               np.polyval(coef[2], t - lefts[2]),
+                               np.polyval(np.polyder(coef[3]), t - lefts[3])])
         behind, below = -y[k], -y[k + 1]
         return {
             "tip_behind": behind,
@@ -218,12 +255,10 @@ class MultiLinkSystem:
             "tip_below_acceleration": -extra[1],
             "theta": np.arctan2(behind, below),
             "chord_length": np.hypot(behind, below),
-            # Inputs from the same polynomial pieces the state was integrated with, so a
-            # sample on a breakpoint is the consistent one-sided limit.
-            "speed": np.polyval(coef[0], t - lefts[0]),
-            "aircraft_acceleration": np.polyval(coef[1], t - lefts[1]),
-            "cable_length": np.polyval(coef[2], t - lefts[2]),
-            "reel_acceleration": np.polyval(np.polyder(coef[3]), t - lefts[3]),
+            "speed": extra[4],
+            "aircraft_acceleration": extra[5],
+            "cable_length": extra[6],
+            "reel_acceleration": extra[7],
             "top_tension": extra[2],
             "min_strain": extra[3],
             "elements": np.full(t.shape[0], float(n)),

@@ -261,7 +261,7 @@ class SingleLinkSystem:
                                 h_next, reached)
 
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
-                        atol: float, max_step: float, h0: float
+                        atol: float, max_step: float, h0: float, method: str | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int]:
         """The whole run in one compiled call: Dormand-Prince over every segment
         ``[edges[i], edges[i + 1]]`` (step size handed on), sampled on ``grid``.
