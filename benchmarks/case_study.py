@@ -62,10 +62,11 @@ def main() -> None:
     system = MultiLinkSystem.from_case(case)
     rows = []
     print(row("method", "wall [s]", "RTF", "RHS", "tip err [m]", ""))
-    for method, tol in [("TRBDF2", 1e-5), ("TRBDF2", 1e-6), ("TRBDF2", 1e-8),
+    for method, tol in [("ESDIRK43", 1e-4), ("ESDIRK43", 1e-5), ("ESDIRK43", 1e-7),
+                        ("TRBDF2", 1e-5), ("TRBDF2", 1e-6), ("TRBDF2", 1e-8),
                         ("LSODA", 1e-6), ("LSODA", 1e-8), ("BDF", 1e-6), ("Radau", 1e-6)]:
         opts = SimulationOptions(method=method, rtol=tol, atol=tol, output_interval=1.0)
-        repeats = 5 if method == "TRBDF2" else 1
+        repeats = 5 if method in ("ESDIRK43", "TRBDF2") else 1
         wall, run = median_time(lambda o=opts: simulate(system, options=o), repeats)
         entry = {"method": f"{method} tol={tol:g}", "wall_s": wall, "rtf": duration / wall,
                  "rhs_evaluations": run.nfev, "tip_error_m": tip_error(run, reference)}
@@ -76,7 +77,7 @@ def main() -> None:
                  "rtf": duration / wall, "tip_error_m": tip_error(tip, reference)})
     print(row(rows[-1]["method"], wall, duration / wall, "-", rows[-1]["tip_error_m"]))
 
-    default = rows[1]  # TRBDF2 at 1e-6: the point the baseline ratios are taken at
+    default = rows[1]  # ESDIRK43 at 1e-5: the point the baseline ratios are taken at
     if moordyn_available():
         md_case = case.updated({"multilink": {"drag_evaluation": "nodes",
                                               "tangential_area": "perimeter"}})
@@ -88,7 +89,7 @@ def main() -> None:
             o = SimulationOptions(rtol=tol, atol=tol, output_interval=1.0)
             wall, run = median_time(lambda o=o: simulate(md_system, options=o), 5)
             ours_runs.append((wall, tip_error(run, md_reference), tol))
-            print(row(f"  towcable TRBDF2 tol={tol:g}", wall, duration / wall, run.nfev,
+            print(row(f"  towcable ESDIRK43 tol={tol:g}", wall, duration / wall, run.nfev,
                       ours_runs[-1][1]))
         for dt in (2e-3, 5e-3, 1e-2):
             try:
@@ -114,7 +115,7 @@ def main() -> None:
                       f"{tol:g} (error {our_err:.1e} m)")
             else:
                 print("   -> towcable not run that tight")
-    print("\nratios of wall time to towcable TRBDF2 tol=1e-6:")
+    print("\nratios of wall time to towcable ESDIRK43 tol=1e-5:")
     for entry in rows:
         if "wall_s" in entry and entry is not default:
             print(f"  {entry['method']:<40} {entry['wall_s'] / default['wall_s']:8.1f} x")

@@ -25,7 +25,7 @@ def main() -> None:
     case = builtin_case()
     duration = case.maneuver.duration
     opts = SimulationOptions(rtol=1e-6, atol=1e-6, output_interval=1.0)
-    print(f"case-study maneuver, {duration:g} s simulated, TRBDF2 tol 1e-6")
+    print(f"case-study maneuver, {duration:g} s simulated, ESDIRK43 (default) tol 1e-6")
     widths = (10, 12, 12, 10, 14, 14)
     print(row("elements", "wall [s]", "s per sim s", "RHS", "tip err [m]", "final tip x",
               widths=widths))

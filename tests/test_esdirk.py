@@ -69,7 +69,7 @@ DOUBLET = [[10.0, 20.0, 0.5], [20.0, 40.0, -0.5], [40.0, 50.0, 0.5]]
 
 def test_esdirk_is_more_accurate_than_trbdf2_for_a_third_of_the_work():
     """The MoorDyn race's doublet at n = 9 (benchmarks/moordyn_race.py): ESDIRK 4(3) at
-    tol 1e-4 (measured 1.2 mm, 934 RHS) beats TR-BDF2 at 1e-5 (2.5 mm, 2 668 RHS)."""
+    tol 1e-4 (measured 1.4 mm, 773 RHS) beats TR-BDF2 at 1e-5 (2.5 mm, 2 668 RHS)."""
     case = builtin_case().updated({
         "cable": {"elements": 9},
         "multilink": {"drag_evaluation": "nodes", "tangential_area": "perimeter"},

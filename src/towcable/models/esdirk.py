@@ -94,7 +94,7 @@ def _kvaerno43() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float,
 
 TABLEAUX = {"ESDIRK43": _kvaerno43()}
 
-NEWTON_KAPPA = 0.03  # the iteration error left in a stage, in units of the tolerance
+NEWTON_KAPPA = 0.3  # the iteration error left in a stage, in units of the tolerance
 MAX_NEWTON = 7
 
 
