@@ -8,7 +8,8 @@ below.  towcable runs both its compiled integrators (ESDIRK43, the default, and 
 a ladder of tolerances two to two-and-a-half apart.  The reference is towcable ESDIRK43
 at rtol 1e-10 (which MoorDyn confirms to 1e-4 m, its coupling floor).  For every MoorDyn
 run the ratio is taken against towcable's *fastest* run (any method, any tolerance) that
-is at least as accurate; the headline is MoorDyn's fastest run that meets 1 cm, and the
+is at least as accurate, re-timed right after the MoorDyn run (the machine's speed
+drifts); the headline is MoorDyn's fastest run that meets 1 cm, and the
 best ratio any MoorDyn configuration achieves.
 
     python benchmarks/moordyn_race.py            # n = 9, 20, 50 and 100
@@ -76,7 +77,13 @@ def race(n: int) -> dict[str, object]:
                        "-", err)
             if matched:
                 best = min(matched, key=lambda o: o["wall_s"])
-                entry["ratio"] = md.wall_time / best["wall_s"]
+                # Re-timed right after MoorDyn: this machine's speed drifts by tens of per
+                # cent over a minute, so the ratio is taken between neighbouring timings.
+                opts = SimulationOptions(method=best["method"], rtol=best["tol"],
+                                         atol=best["tol"], output_interval=1.0)
+                paired, _ = median_time(lambda o=opts: simulate(system, options=o), 5)
+                entry["towcable_wall_s"] = paired
+                entry["ratio"] = md.wall_time / paired
                 entry["towcable_tol"] = best["tol"]
                 entry["towcable_method"] = best["method"]
                 text += (f"   {entry['ratio']:.1f}x (towcable {best['method']} "

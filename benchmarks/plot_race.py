@@ -26,9 +26,7 @@ def main() -> None:
         moordyn = [race[key]["wall_s"] / MANEUVER_S for race in races]
         ours = []
         for race in races:
-            tol, method = race[key]["towcable_tol"], race[key]["towcable_method"]
-            ours.append(next(r["wall_s"] for r in race["towcable"]
-                             if r["tol"] == tol and r["method"] == method) / MANEUVER_S)
+            ours.append(race[key]["towcable_wall_s"] / MANEUVER_S)
         names = ", ".join(f"{r[key]['scheme']} dt={r[key]['dt']:g}" for r in races)
         ax.loglog(n, moordyn, style, marker="o", color="#D55E00",
                   label=f"MoorDyn, {label} ({names})")

@@ -42,21 +42,22 @@ def _cost(n: int, reel: list[list[float]], matched: int | None = None) -> int:
 @pytest.mark.parametrize("n", [9, 36, 144])
 @pytest.mark.parametrize("reel", [PULSE, REEL_IN], ids=["payout", "reel-in"])
 def test_reel_costs_at_most_twice_the_same_maneuver_without(n, reel):
-    """Measured (benchmarks/reel.py): payout 0.96, 0.81, 0.72; reel-in 1.28, 1.19, 1.26."""
+    """Measured (benchmarks/reel.py, ESDIRK43): payout 0.82, 0.74, 0.44; reel-in 1.24,
+    1.13, 1.09 (TR-BDF2: 0.96, 0.81, 0.72; 1.28, 1.19, 1.26)."""
     assert _cost(n, reel) <= 2.0 * _cost(n, [])
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("reel", [PULSE, REEL_IN], ids=["payout", "reel-in"])
 def test_reel_cost_at_500_elements(reel):
-    """n = 500: payout 0.98, reel-in 1.65 (3.3x and about 30x before the re-mesh matched
-    jerks and accelerations)."""
+    """n = 500: payout 0.71, reel-in 1.28 with ESDIRK43 (TR-BDF2: 0.98, 1.65; 3.3x and
+    about 30x before the re-mesh matched jerks and accelerations)."""
     assert _cost(500, reel) <= 2.0 * _cost(500, [])
 
 
 def test_matching_the_top_jerks_is_what_makes_a_payout_cheap():
     """Without the velocity correction at the top (accelerations matched only) the same
-    payout at n = 144 costs 2.3 times as much (1.65x the run without the reel)."""
+    payout at n = 144 costs 3.2 times as much with ESDIRK43 (2.3 with TR-BDF2)."""
     assert _cost(144, PULSE, matched=0) > 1.5 * _cost(144, PULSE)
 
 
