@@ -11,7 +11,7 @@ to the segment it ends.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import literally, njit
 from numpy.typing import NDArray
 
 from towcable.models.esdirk import integrate_esdirk
@@ -38,8 +38,10 @@ def integrate_run(
     """Integrate over every segment and sample on ``grid`` (``grid[0] = edges[0]``).
 
     Returns ``(samples (n_t, n_state), outputs (8, n_t), status, n_rhs)``; outputs
-    (:data:`OUTPUT_ROWS`) are valid on ``SUCCESS``.
+    (:data:`OUTPUT_ROWS`) are valid on ``SUCCESS``.  ``method`` (``TRBDF2`` or
+    ``ESDIRK``) is compiled as a constant, so a run compiles only its own integrator.
     """
+    literally(method)
     n_t = grid.shape[0]
     samples = np.empty((n_t, y0.shape[0]))
     out = np.empty((8, n_t))
