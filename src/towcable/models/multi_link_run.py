@@ -22,13 +22,13 @@ FloatArray = NDArray[np.float64]
 TRBDF2 = 0
 ESDIRK = 1
 
-#: Rows of :func:`integrate_run`'s outputs.
+#: Rows of the runs' outputs.
 OUTPUT_ROWS = ("tip_x_acceleration", "tip_z_acceleration", "top_tension", "min_strain",
                "speed", "aircraft_acceleration", "cable_length", "reel_acceleration")
 
 
 @njit(cache=True)
-def integrate_run(
+def _integrate_run(
     y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float, rtol: float, atol: float,
     max_step: float, coefs: FloatArray, lefts: FloatArray, lengths: FloatArray,
     sum_below: float, args: tuple, axial_stiffness: float, damping: float, method: int,
@@ -39,7 +39,9 @@ def integrate_run(
 
     Returns ``(samples (n_t, n_state), outputs (8, n_t), status, n_rhs)``; outputs
     (:data:`OUTPUT_ROWS`) are valid on ``SUCCESS``.  ``method`` (``TRBDF2`` or
-    ``ESDIRK``) is compiled as a constant, so a run compiles only its own integrator.
+    ``ESDIRK``) is compiled as a constant (the two entry points below pass it), so a run
+    compiles only its own integrator; called from Python, a literal argument would be
+    re-typed at every call.
     """
     literally(method)
     n_t = grid.shape[0]
@@ -85,3 +87,28 @@ def integrate_run(
         k = j
         h = -1.0  # the next segment starts at a breakpoint: estimate its first step
     return samples, out, status, nfev
+
+
+@njit(cache=True)
+def run_esdirk(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float, rtol: float,
+               atol: float, max_step: float, coefs: FloatArray, lefts: FloatArray,
+               lengths: FloatArray, sum_below: float, args: tuple, axial_stiffness: float,
+               damping: float, a: FloatArray, c: FloatArray, e: FloatArray,
+               alpha: FloatArray, gamma: float, embedded_order: int
+               ) -> tuple[FloatArray, FloatArray, int, int]:
+    """:func:`_integrate_run` with an ESDIRK tableau."""
+    return _integrate_run(y0, edges, grid, h0, rtol, atol, max_step, coefs, lefts, lengths,
+                          sum_below, args, axial_stiffness, damping, ESDIRK, a, c, e, alpha,
+                          gamma, embedded_order)
+
+
+@njit(cache=True)
+def run_trbdf2(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float, rtol: float,
+               atol: float, max_step: float, coefs: FloatArray, lefts: FloatArray,
+               lengths: FloatArray, sum_below: float, args: tuple, axial_stiffness: float,
+               damping: float) -> tuple[FloatArray, FloatArray, int, int]:
+    """:func:`_integrate_run` with TR-BDF2."""
+    unused = np.zeros((1, 1))
+    return _integrate_run(y0, edges, grid, h0, rtol, atol, max_step, coefs, lefts, lengths,
+                          sum_below, args, axial_stiffness, damping, TRBDF2, unused,
+                          unused[0], unused[0], unused, 0.0, 0)

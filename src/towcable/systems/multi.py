@@ -183,11 +183,13 @@ class MultiLinkSystem:
         pieces = [self.chunk_inputs(float(a), float(b)) for a, b in itertools.pairwise(edges)]
         coefs = np.stack([p[0] for p in pieces])
         lefts = np.stack([p[1] for p in pieces])
-        tableau = esdirk.TABLEAUX[method if method in esdirk.TABLEAUX else "ESDIRK43"]
-        samples, extra, status, nfev = run.integrate_run(
-            self.initial_state(), edges, grid, h0, rtol, atol, max_step, coefs, lefts,
-            self._lengths.copy(), self._sum_below, self._args, self.constants.axial_stiffness,
-            self.constants.damping, run.TRBDF2 if method == "TRBDF2" else run.ESDIRK, *tableau)
+        common = (self.initial_state(), edges, grid, h0, rtol, atol, max_step, coefs, lefts,
+                  self._lengths.copy(), self._sum_below, self._args,
+                  self.constants.axial_stiffness, self.constants.damping)
+        if method == "TRBDF2":
+            samples, extra, status, nfev = run.run_trbdf2(*common)
+        else:
+            samples, extra, status, nfev = run.run_esdirk(*common, *esdirk.TABLEAUX[method])
         return samples.T, extra, status, nfev
 
     def driven(self, profile: InputProfile) -> MultiLinkSystem:
