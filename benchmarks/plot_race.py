@@ -27,16 +27,15 @@ def main() -> None:
         ours = []
         for race in races:
             ours.append(race[key]["towcable_wall_s"] / MANEUVER_S)
-        names = ", ".join(f"{r[key]['scheme']} dt={r[key]['dt']:g}" for r in races)
         ax.loglog(n, moordyn, style, marker="o", color="#D55E00",
-                  label=f"MoorDyn, {label} ({names})")
+                  label=f"MoorDyn, {label} (schemes: docs/benchmarks.md)")
         ax.loglog(n, ours, style, marker="s", color="#009E73",
-                  label=f"towcable, its fastest run at matched accuracy ({label})")
+                  label=f"towcable, matched accuracy ({label})")
     ax.set_xlabel("elements n")
     ax.set_ylabel("wall time per simulated second [s/s]")
     ax.set_title("Held-out doublet, 120 s, same machine and process")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="center right")
     path = HERE.parent / "docs" / "img" / "moordyn_race.png"
     fig.savefig(path, dpi=120)
     print(f"wrote {path}")
