@@ -49,9 +49,14 @@ from towcable.models.multi_link_solver import (
     STEP_TOO_SMALL,
     SUCCESS,
     _wrms,
+    clamp_step,
     evaluate,
-    fd_jacobian,
     initial_step,
+    newton_blocks,
+    next_step,
+    refresh_newton_matrix,
+    samples_at_start,
+    step_too_small,
 )
 
 FloatArray = NDArray[np.float64]
@@ -153,13 +158,8 @@ def integrate_esdirk(
     :func:`towcable.models.multi_link_solver.integrate`, plus the tableau."""
     n = y0.shape[0]
     nb = lengths.shape[0]
-    b = n // nb
     s = c.shape[0]
-    lower = np.zeros((nb, b, b))
-    diag = np.zeros((nb, b, b))
-    upper = np.zeros((nb, b, b))
-    inv = np.zeros((nb, b, b))
-    gain = np.zeros((nb, b, b))
+    lower, diag, upper, inv, gain = newton_blocks(nb, n // nb)
     samples = np.empty((t_out.shape[0], n))
     k = np.empty((s, n))
     base = np.empty(n)
@@ -169,7 +169,6 @@ def integrate_esdirk(
     y_prev = np.empty(n)
     f_prev = np.empty(n)
     h_prev = -1.0
-    n_out = 0
     y = y0.copy()
     t = t0
     f0 = evaluate(t, y, inputs, lefts, lengths, sum_below, args)
@@ -182,41 +181,35 @@ def integrate_esdirk(
                           sum_below, args)
         nfev += 1
     h = min(h0, t1 - t0, max_step)
-    while n_out < t_out.shape[0] and t_out[n_out] <= t0:
-        samples[n_out] = y
-        n_out += 1
+    n_out = samples_at_start(samples, t_out, t0, y)
     eta = 1.0
     err_prev = 1.0
     need_jac = True
     lu_scale = -1.0
     power = -1.0 / (embedded_order + 1.0)
     while t < t1:
-        if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
-            h = t1 - t
-        if h < 1e-12 * max(1.0, abs(t)):
+        h = clamp_step(t, h, t1)
+        if step_too_small(t, h):
             return y, samples[:n_out], h, STEP_TOO_SMALL, nfev, steps, rejected, t
         scale = gamma * h
-        if need_jac:
-            if not f0_exact:
-                f0 = evaluate(t, y, inputs, lefts, lengths, sum_below, args)
-                nfev += 1
-                f0_exact = True
-            nfev += fd_jacobian(t, y, f0, inputs, lefts, lengths, sum_below, args,
-                                lower, diag, upper)
-            need_jac = False
-            lu_scale = -1.0
-        if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
-            if not bt.factor(lower, diag, upper, scale, inv, gain):
-                return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
-            lu_scale = scale
+        if need_jac and not f0_exact:
+            f0 = evaluate(t, y, inputs, lefts, lengths, sum_below, args)
+            nfev += 1
+            f0_exact = True
+        lu_scale, count, ok = refresh_newton_matrix(
+            t, y, f0, need_jac, scale, lu_scale, inputs, lefts, lengths, sum_below, args,
+            lower, diag, upper, inv, gain)
+        nfev += count
+        need_jac = False
+        if not ok:
+            return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
         k[0] = f0
         for m in range(n):
             weights[m] = 1.0 / (atol + rtol * abs(y[m]))
-        ok = True
         slowest = 0
         z = y
+        use_prev = h_prev > 0.0  # else the tableau's predictor (a piece's first step)
         for i in range(1, s):
-            use_prev = h_prev > 0.0
             if use_prev:
                 # cubic Hermite through the previous step, extrapolated to the stage time
                 u = (t + c[i] * h - (t - h_prev)) / h_prev
@@ -225,16 +218,17 @@ def integrate_esdirk(
                 w01 = u * u * (3 - 2 * u)
                 w11 = u * u * (u - 1) * h_prev
             for m in range(n):
-                acc_b = 0.0
-                acc_g = 0.0
+                acc = 0.0
                 for j in range(i):
-                    acc_b += a[i, j] * k[j, m]
-                    acc_g += alpha[i, j] * k[j, m]
-                base[m] = y[m] + h * acc_b
+                    acc += a[i, j] * k[j, m]
+                base[m] = y[m] + h * acc
                 if use_prev:
                     guess[m] = w00 * y_prev[m] + w10 * f_prev[m] + w01 * y[m] + w11 * k[0, m]
                 else:
-                    guess[m] = y[m] + h * acc_g
+                    acc = 0.0
+                    for j in range(i):
+                        acc += alpha[i, j] * k[j, m]
+                    guess[m] = y[m] + h * acc
             z = guess.copy()
             ok, count, eta = _stage_solve(t + c[i] * h, z, base, scale, lu_scale, weights,
                                           max(eta, 1e-16) ** 0.8, inputs, lefts, lengths,
@@ -271,7 +265,6 @@ def integrate_esdirk(
             predicted = 0.9 * (h / h_prev) * (err_prev / max(err, 1e-10)) ** (-power) \
                 * err ** power
             factor = min(factor, predicted)
-        factor = min(5.0, max(0.2, factor))
         if err <= 1.0:
             err_prev = max(err, 1e-2)
             n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, z, k[s - 1])
@@ -283,10 +276,7 @@ def integrate_esdirk(
             f0 = k[s - 1].copy()
             f0_exact = False
             steps += 1
-            if 1.0 <= factor <= 1.2:
-                factor = 1.0  # keep h, and with it the factorisation
-            h = min(h * factor, max_step)
         else:
             rejected += 1
-            h *= factor
+        h = next_step(h, factor, err <= 1.0, max_step)
     return y, samples[:n_out], h, SUCCESS, nfev, steps, rejected, t

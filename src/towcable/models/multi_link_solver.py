@@ -143,6 +143,74 @@ def _wrms(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: floa
 
 
 @njit(cache=True)
+def newton_blocks(nb: int, b: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
+                                             FloatArray]:
+    """Storage of the block-tridiagonal Jacobian and of its factor: ``(lower, diag,
+    upper, inv, gain)``, each ``(nb, b, b)`` (see :mod:`towcable.models.block_tridiagonal`)."""
+    return (np.zeros((nb, b, b)), np.zeros((nb, b, b)), np.zeros((nb, b, b)),
+            np.zeros((nb, b, b)), np.zeros((nb, b, b)))
+
+
+@njit(cache=True)
+def samples_at_start(samples: FloatArray, t_out: FloatArray, t0: float, y: FloatArray
+                     ) -> int:
+    """Fill the samples at or before ``t0`` with the initial state; returns their count."""
+    n_out = 0
+    while n_out < t_out.shape[0] and t_out[n_out] <= t0:
+        samples[n_out] = y
+        n_out += 1
+    return n_out
+
+
+@njit(cache=True)
+def clamp_step(t: float, h: float, t1: float) -> float:
+    """``h`` shortened to land on ``t1`` (or stretched to it when within round-off)."""
+    if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
+        return t1 - t
+    return h
+
+
+@njit(cache=True)
+def step_too_small(t: float, h: float) -> bool:
+    return h < 1e-12 * max(1.0, abs(t))
+
+
+@njit(cache=True)
+def refresh_newton_matrix(t: float, y: FloatArray, f0: FloatArray, need_jac: bool,
+                          scale: float, lu_scale: float, inputs: FloatArray,
+                          lefts: FloatArray, lengths: FloatArray, sum_below: float,
+                          args: tuple, lower: FloatArray, diag: FloatArray,
+                          upper: FloatArray, inv: FloatArray, gain: FloatArray
+                          ) -> tuple[float, int, bool]:
+    """Keep ``I - scale J`` factored: the Jacobian is recomputed when ``need_jac`` (Newton
+    converged slowly, or a step failed), the factorisation when the step's ``scale`` is
+    more than 20 % from the one it was made for (as Radau5 and ode15s do).  Returns
+    ``(lu_scale, n_rhs, nonsingular)``."""
+    count = 0
+    if need_jac:
+        count = fd_jacobian(t, y, f0, inputs, lefts, lengths, sum_below, args,
+                            lower, diag, upper)
+        lu_scale = -1.0
+    if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
+        if not bt.factor(lower, diag, upper, scale, inv, gain):
+            return lu_scale, count, False
+        lu_scale = scale
+    return lu_scale, count, True
+
+
+@njit(cache=True)
+def next_step(h: float, factor: float, accepted: bool, max_step: float) -> float:
+    """The next step from the controller's ``factor``, clipped to ``[0.2, 5]``; after an
+    accepted step a change under 20 % is skipped, so the factorisation is reused."""
+    factor = min(5.0, max(0.2, factor))
+    if not accepted:
+        return h * factor
+    if 1.0 <= factor <= 1.2:
+        factor = 1.0
+    return min(h * factor, max_step)
+
+
+@njit(cache=True)
 def initial_step(t: float, y: FloatArray, f0: FloatArray, rtol: float, atol: float,
                  order: int, inputs: FloatArray, lefts: FloatArray, lengths: FloatArray,
                  sum_below: float, args: tuple) -> float:
@@ -196,14 +264,8 @@ def integrate(
     """
     n = y0.shape[0]
     nb = lengths.shape[0]
-    b = n // nb  # 4 in the plane, 6 in 3-D
-    lower = np.zeros((nb, b, b))
-    diag = np.zeros((nb, b, b))
-    upper = np.zeros((nb, b, b))
-    inv = np.zeros((nb, b, b))
-    gain = np.zeros((nb, b, b))
+    lower, diag, upper, inv, gain = newton_blocks(nb, n // nb)  # 4 x 4 plane, 6 x 6 3-D
     samples = np.empty((t_out.shape[0], n))
-    n_out = 0
     y = y0.copy()
     t = t0
     f0 = evaluate(t, y, inputs, lefts, lengths, sum_below, args)
@@ -214,28 +276,21 @@ def integrate(
         h0 = initial_step(t, y, f0, rtol, atol, 2, inputs, lefts, lengths, sum_below, args)
         nfev += 1
     h = min(h0, t1 - t0, max_step)
-    while n_out < t_out.shape[0] and t_out[n_out] <= t0:
-        samples[n_out] = y
-        n_out += 1
-    # The Jacobian is kept while Newton converges quickly; the factorisation while the
-    # step size stays within 20 % of the one it was made for (as Radau5 and ode15s do).
+    n_out = samples_at_start(samples, t_out, t0, y)
     need_jac = True
     lu_scale = -1.0
     while t < t1:
-        if t + h > t1 or t1 - (t + h) < 1e-12 * max(1.0, abs(t1)):
-            h = t1 - t
-        if h < 1e-12 * max(1.0, abs(t)):
+        h = clamp_step(t, h, t1)
+        if step_too_small(t, h):
             return y, samples[:n_out], h, STEP_TOO_SMALL, nfev, steps, rejected, t
         scale = D * h
-        if need_jac:
-            nfev += fd_jacobian(t, y, f0, inputs, lefts, lengths, sum_below, args,
-                                lower, diag, upper)
-            need_jac = False
-            lu_scale = -1.0
-        if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
-            if not bt.factor(lower, diag, upper, scale, inv, gain):
-                return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
-            lu_scale = scale
+        lu_scale, count, ok = refresh_newton_matrix(
+            t, y, f0, need_jac, scale, lu_scale, inputs, lefts, lengths, sum_below, args,
+            lower, diag, upper, inv, gain)
+        nfev += count
+        need_jac = False
+        if not ok:
+            return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
         # Stage 1: trapezoidal rule to t + gamma h; stage 2: BDF2 through t, t + gamma h,
         # t + h.  Both solve z = base + scale * f(t_stage, z) with the same matrix.
         tg = t + GAMMA * h
@@ -270,19 +325,15 @@ def integrate(
         if not math.isfinite(err):
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
         factor = 0.9 * err ** (-1.0 / 3.0) if err > 0 else 5.0
-        factor = min(5.0, max(0.2, factor))
         if err <= 1.0:
             n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, y1, f1)
             t = tn
             y = y1
             f0 = f1
             steps += 1
-            if 1.0 <= factor <= 1.2:
-                factor = 1.0  # keep h, and with it the factorisation
-            h = min(h * factor, max_step)
         else:
             rejected += 1
-            h *= factor
+        h = next_step(h, factor, err <= 1.0, max_step)
     return y, samples[:n_out], h, SUCCESS, nfev, steps, rejected, t
 
 
