@@ -254,9 +254,9 @@ class InputProfile:
         cache = self._piece_cache
         if key not in cache:
             mid = 0.5 * (t0 + t1)
-            coef = np.zeros((4, 4))
-            lefts = np.zeros(4)
-            polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate)
+            polys = self._rows
+            coef = np.zeros((len(polys), 4))
+            lefts = np.zeros(len(polys))
             for row, poly in enumerate(polys):
                 k = min(max(int(np.searchsorted(poly.x, mid)) - 1, 0), poly.c.shape[1] - 1)
                 coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
@@ -265,6 +265,11 @@ class InputProfile:
                 cache.clear()
             cache[key] = (coef, lefts)
         return cache[key]
+
+    @functools.cached_property
+    def _rows(self) -> tuple[Piecewise, ...]:
+        """The polynomials behind the rows of :meth:`pieces` (a subclass adds rows)."""
+        return (self.speed, self.aircraft_acceleration, self.length, self.reel_rate)
 
     @functools.cached_property
     def _piece_cache(self) -> dict[tuple[float, float], tuple[FloatArray, FloatArray]]:

@@ -30,8 +30,6 @@ from towcable.wind import wind_pieces
 
 FloatArray = NDArray[np.float64]
 
-#: Rows of the compiled kernel's inputs (see ``multi_link_solver.evaluate``).
-ROWS = 9
 #: Gauss-Legendre nodes per sub-interval of the ground-track quadrature.
 _GAUSS = np.polynomial.legendre.leggauss(6)
 
@@ -54,20 +52,14 @@ class SpatialProfile(InputProfile):
             t = np.union1d(t, poly.x)
         return t[(t > 0.0) & (t < self.duration)]
 
-    def pieces(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
-        """The plane's four rows, then turn rate, heading, wind acceleration east and
-        north and the vertical wind, each one polynomial piece valid on ``[t0, t1]``."""
-        mid = 0.5 * (t0 + t1)
-        coef = np.zeros((ROWS, 4))
-        lefts = np.zeros(ROWS)
-        polys = (self.speed, self.aircraft_acceleration, self.length, self.reel_rate,
-                 self.turn_rate, self.heading, self.wind_east.derivative(),
-                 self.wind_north.derivative(), self.wind_up)
-        for row, poly in enumerate(polys):
-            k = int(np.clip(np.searchsorted(poly.x, mid) - 1, 0, poly.c.shape[1] - 1))
-            coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
-            lefts[row] = poly.x[k]
-        return coef, lefts
+    @functools.cached_property
+    def _rows(self) -> tuple[Piecewise, ...]:
+        """Rows of :meth:`pieces`: the plane's four, then turn rate, heading, the wind's
+        acceleration east and north and the vertical wind: the nine rows
+        ``multi_link_solver.evaluate`` reads as 3-D."""
+        return (self.speed, self.aircraft_acceleration, self.length, self.reel_rate,
+                self.turn_rate, self.heading, self.wind_east.derivative(),
+                self.wind_north.derivative(), self.wind_up)
 
     def turn_rate_jumps(self) -> tuple[FloatArray, FloatArray]:
         """Times in ``(0, duration)`` where the turn rate jumps, and the jumps [s, rad/s].
