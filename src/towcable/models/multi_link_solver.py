@@ -218,7 +218,6 @@ def initial_step(t: float, y: FloatArray, f0: FloatArray, rtol: float, atol: flo
     *Solving ODEs I*, sec. II.4): from the norms of ``y``, ``f`` and a difference
     estimate of ``f'`` along an explicit Euler step, the ``h`` whose local error of
     ``order`` would be 1 % of the tolerance.  Costs one right-hand side."""
-    n = y.shape[0]
     d0 = _wrms(y, y, y, rtol, atol)
     d1 = _wrms(f0, y, y, rtol, atol)
     h = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
@@ -227,7 +226,7 @@ def initial_step(t: float, y: FloatArray, f0: FloatArray, rtol: float, atol: flo
     d2 = _wrms(f1 - f0, y, y, rtol, atol) / h
     big = max(d1, d2)
     h1 = max(1e-6, 1e-3 * h) if big <= 1e-15 else (0.01 / big) ** (1.0 / (order + 1.0))
-    return min(100.0 * h, h1) if n > 0 else h1
+    return min(100.0 * h, h1)
 
 
 @njit(cache=True)
