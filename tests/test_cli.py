@@ -84,6 +84,22 @@ def test_simulate_no_plot_writes_no_figure_and_never_imports_matplotlib(tmp_path
     assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json"}
 
 
+def test_help_and_bad_options_import_no_numerical_layer():
+    """``--help`` and a usage error answer before numpy, numba, scipy or matplotlib are
+    imported (checked in a new process): each command imports what it uses in its body.
+    (pydantic may come: typer's own parameter adapters import it.)"""
+    code = ("import sys; from towcable.cli import main\n"
+            "for argv in (['--help'], ['simulate', '--help'], ['simulate', '--bogus']):\n"
+            "    sys.argv = ['towcable', *argv]\n"
+            "    try:\n        main()\n    except SystemExit:\n        pass\n"
+            "heavy = [m for m in ('numpy', 'numba', 'matplotlib', 'scipy')\n"
+            "         if m in sys.modules]\n"
+            "assert not heavy, heavy")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "error: No such option: --bogus" in proc.stderr
+
+
 def test_simulate_case_file(tmp_path):
     case = tmp_path / "short.toml"
     case.write_text("[tow]\nspeed = 50.0\n[maneuver]\nduration = 40.0\n"

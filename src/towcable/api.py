@@ -16,20 +16,19 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Literal, get_args
 
-from towcable import matching
-from towcable.case import Case
-from towcable.control.closed_loop import Controller, simulate_closed_loop
-from towcable.equilibria import Equilibrium, multi_link_equilibrium, single_link_equilibrium
 from towcable.errors import OperatingPointError
 from towcable.result import Result, Status
 from towcable.simulation import ProgressCallback, SimulationOptions, simulate
-from towcable.systems import System
-from towcable.systems.multi import MultiLinkSystem
-from towcable.systems.single import SingleLinkSystem
 
+# Each model's modules are imported by the call that needs them: a multi-link run from the
+# command line should not pay for the matching, the simple models or the control layer.
 if TYPE_CHECKING:
     from towcable.calibration import Calibration
+    from towcable.case import Case
+    from towcable.control.closed_loop import Controller
+    from towcable.equilibria import Equilibrium
     from towcable.spatial.orbit import OrbitEquilibrium
+    from towcable.systems import System
 
 ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
@@ -51,9 +50,15 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     if case.spatial:
         return _spatial_system(case, model, calibration)
     if model == "single":
+        from towcable.systems.single import SingleLinkSystem
+
         return SingleLinkSystem(case)
     if model == "multi":
+        from towcable.systems.multi import MultiLinkSystem
+
         return MultiLinkSystem.from_case(case)
+    from towcable import matching
+
     if model == "improved":
         if calibration is not None:
             return calibration.system(case)
@@ -107,6 +112,9 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
             return pendulum_orbit(system, speed)  # type: ignore[arg-type]
         raise ValueError(f"model {model!r} has no steady orbit; use single, improved or "
                          "multi")
+    from towcable import matching
+    from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
+
     if model == "single":
         return single_link_equilibrium(case, speed)
     if model == "multi":
@@ -154,6 +162,8 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
 def _closed_loop(case: Case, model: ModelName, controller: Controller,
                  options: SimulationOptions | None, calibration: Calibration | None
                  ) -> Result:
+    from towcable.control.closed_loop import simulate_closed_loop
+
     case.require_plane("closed-loop control")
     if model == "exact":
         raise ValueError("model 'exact' replays a recorded multi-link run; it cannot be "

@@ -1,11 +1,15 @@
 """Error types shared across layers, and the one-line wording of validation errors.
 
-Kept light (the CLI imports it up front): pydantic only.
+Kept light: the CLI imports it up front, before it knows which command runs, so it
+imports nothing (pydantic only for type checking; its classes arrive with the error).
 """
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ValidationError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel, ValidationError
 
 #: Schedule keys: pydantic puts a discriminator tag after them in error locations.
 SCHEDULE_KEYS = ("aircraft_acceleration", "reel_acceleration")
@@ -51,10 +55,12 @@ def describe_error(exc: ValidationError, root: type[BaseModel] | None = None) ->
 
 
 def _allowed_keys(model: type[BaseModel], loc: list[str]) -> str:
+    import pydantic
+
     for part in loc:
         field = model.model_fields.get(part)
         annotation = field.annotation if field is not None else None
-        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        if isinstance(annotation, type) and issubclass(annotation, pydantic.BaseModel):
             model = annotation
         else:
             return "(see towcable params)"

@@ -1,5 +1,10 @@
 """Shared glue of the command line: the app, the consoles, one-line errors, case
-loading."""
+loading.
+
+Importing the command modules costs only typer and rich: each command imports the
+numerical layers (numpy, numba, pydantic, matplotlib) in its body, so ``--help`` and a
+bad option answer at once and a run pays only for what it uses.
+"""
 
 from __future__ import annotations
 
@@ -7,16 +12,15 @@ import contextlib
 from collections.abc import Iterator
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any, NoReturn
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
-from pydantic import ValidationError
 from rich.console import Console
 
-from towcable.case import Case, builtin_case
-from towcable.config import CaseFileError, describe_error, load_case
-from towcable.errors import CalibrationError
-from towcable.statics import StaticsError
+from towcable.errors import CalibrationError, CaseFileError, describe_error
+
+if TYPE_CHECKING:
+    from towcable.case import Case
 
 app = typer.Typer(
     add_completion=False,
@@ -49,6 +53,22 @@ def _fail(message: str, code: int) -> NoReturn:
     raise typer.Exit(code)
 
 
+def _one_line(exc: Exception) -> tuple[str, int]:
+    """The message and exit code of a failure: 1 a failed run, 2 bad input (a model with
+    no operating point included), 3 a bug (still one line, never a traceback)."""
+    from pydantic import ValidationError  # on the error path only (it subclasses ValueError)
+
+    if isinstance(exc, RunFailed):
+        return str(exc), 1
+    if isinstance(exc, CaseFileError | CalibrationError):
+        return str(exc), 2
+    if isinstance(exc, ValidationError):
+        return describe_error(exc), 2
+    if isinstance(exc, ValueError | OSError):
+        return (str(exc).splitlines()[0] if str(exc) else type(exc).__name__), 2
+    return f"internal error ({type(exc).__name__}: {exc}); please report it", 3
+
+
 @contextlib.contextmanager
 def _guard() -> Iterator[None]:
     """Turn every expected failure into one line and an exit code."""
@@ -56,23 +76,20 @@ def _guard() -> Iterator[None]:
         yield
     except typer.Exit:
         raise
-    except RunFailed as exc:
-        _fail(str(exc), 1)
-    except (CaseFileError, CalibrationError) as exc:
-        _fail(str(exc), 2)
-    except ValidationError as exc:
-        _fail(describe_error(exc), 2)
-    except (StaticsError, ValueError, OSError) as exc:
-        _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, 2)
     except KeyboardInterrupt:
         _fail("interrupted; nothing was written", 130)
-    except Exception as exc:  # a bug: still one line, never a traceback
-        _fail(f"internal error ({type(exc).__name__}: {exc}); please report it", 3)
+    except Exception as exc:
+        _fail(*_one_line(exc))
 
 
 def _case(path: Path | None, speed: float | None = None, duration: float | None = None
           ) -> Case:
     """The built-in or file case, with command-line overrides validated like the file."""
+    from pydantic import ValidationError
+
+    from towcable.case import builtin_case
+    from towcable.config import load_case
+
     case = builtin_case() if path is None else load_case(path)
     overrides = (("--speed", "tow", "speed", speed),
                  ("--duration", "maneuver", "duration", duration))

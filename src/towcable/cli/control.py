@@ -22,7 +22,6 @@ from towcable.cli._app import (
     out,
 )
 from towcable.cli.run import err
-from towcable.result import json_text, write_file, write_outputs
 
 
 class LinearModelChoice(StrEnum):
@@ -47,6 +46,7 @@ def linearize(
     """State-space model (A, B, C, D) at a steady tow; exact derivatives."""
     with _guard():
         from towcable.control.linearize import linearize as linear_model
+        from towcable.result import json_text, write_file
 
         case = _case(case_file, speed)
         if mat_file is not None and mat_file.suffix != ".mat":
@@ -91,6 +91,7 @@ def modes(
     with _guard():
         from towcable.control.linearize import linearize as linear_model
         from towcable.control.modes import cable_modes, simple_swing
+        from towcable.result import json_text, write_outputs
 
         case = _case(case_file, speed)
         found, lm = cable_modes(case)

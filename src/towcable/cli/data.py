@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from towcable import api
-from towcable.case import Case, validate_case
 from towcable.cli._app import CaseArg, CaseFileError, RunFailed, _case, _guard, app, err, out
-from towcable.result import write_file
-from towcable.simulation import SimulationOptions
+
+if TYPE_CHECKING:
+    from towcable.case import Case
 
 export_app = typer.Typer(no_args_is_help=True, help="Write a case or a run for other tools.")
 app.add_typer(export_app, name="export")
@@ -20,6 +19,8 @@ app.add_typer(export_app, name="export")
 
 def _run_folder(folder: Path) -> tuple[Case, Any]:
     """The case and node histories of a folder written by ``simulate --nodes``."""
+    from towcable.case import validate_case
+
     summary_path = folder / "summary.json"
     netcdf = folder / "nodes.nc"
     csv_path = folder / "timeseries.csv"
@@ -61,7 +62,9 @@ def animate(
 ) -> None:
     """Animate the multi-link cable in the aircraft's frame (side view)."""
     with _guard():
+        from towcable import api
         from towcable.animate import cable_animation, check_target
+        from towcable.simulation import SimulationOptions
 
         check_target(out_file)
         sampling = SimulationOptions(output_interval=0.5, store_nodes=True)
@@ -102,6 +105,7 @@ def export_moordyn(
     with _guard():
         from towcable.crosscheck import MOORDYN_SCHEMES
         from towcable.export import moordyn_file
+        from towcable.result import write_file
 
         if scheme.lower() not in {s.lower() for s in MOORDYN_SCHEMES}:
             raise CaseFileError(f"--scheme {scheme!r}: must be one of "

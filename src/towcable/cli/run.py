@@ -5,15 +5,13 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from towcable import api
-from towcable.case import builtin_case
 from towcable.cli._app import (
     CaseArg,
     CaseFileError,
@@ -28,16 +26,18 @@ from towcable.cli._app import (
     err,
     out,
 )
-from towcable.config import case_to_toml
-from towcable.equilibria import Equilibrium
-from towcable.result import Result, json_text, write_file, write_outputs
-from towcable.simulation import SimulationOptions
+
+if TYPE_CHECKING:
+    from towcable.result import Result
 
 
 @app.command()
 def params() -> None:
     """Print the built-in case (Table 1 and the default maneuver) as an editable TOML file."""
     with _guard():
+        from towcable.case import builtin_case
+        from towcable.config import case_to_toml
+
         sys.stdout.write(case_to_toml(builtin_case()))
 
 
@@ -54,6 +54,10 @@ def equilibrium(
     """Steady-tow equilibrium: cable angle, tip behind and below, chord length (on a
     circle: the steady orbit, payload radius, phase, depth and top tension)."""
     with _guard():
+        from towcable import api
+        from towcable.equilibria import Equilibrium
+        from towcable.result import json_text
+
         case = _case(case_file, speed)
         eq = api.equilibrium(case, model.value, branch=branch)
         if as_json:
@@ -120,6 +124,10 @@ def simulate(
 ) -> None:
     """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
     with _guard():
+        from towcable import api
+        from towcable.result import json_text, write_outputs
+        from towcable.simulation import SimulationOptions
+
         if data_format not in ("csv", "netcdf"):
             raise CaseFileError(f"--format {data_format!r}: must be csv or netcdf")
         if data_format == "netcdf" and not nodes:
@@ -254,6 +262,7 @@ def calibrate(
     """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file."""
     with _guard():
         from towcable import calibration as calib
+        from towcable.result import write_file
 
         case = _case(case_file)
         with err.status("calibrating...") as status:
