@@ -5,6 +5,10 @@
 2. Warm start (numba's on-disk cache filled): `towcable simulate --model multi` with and
    without its PNG, `towcable --help` and bare Python, each the median of 7 new
    processes (target < 1 s); and the phases of a warm run timed inside one process.
+   The baseline in the same run is numba's floor: a process that only imports numpy and
+   numba and initialises numba's CPU target (which every cached kernel's first call does,
+   and which imports scipy.linalg for numba's BLAS check); what a command takes beyond it
+   is towcable's.
 
     python benchmarks/memory_startup.py
 """
@@ -52,15 +56,19 @@ def main() -> None:
     real = os.path.join(os.path.dirname(sys.executable), "towcable")
     if os.path.exists(real):
         script = real  # not a pyenv shim (which adds its own start-up)
+    floor = ("import numpy, numba; from numba.core.registry import cpu_target; "
+             "cpu_target.target_context.refresh()")
     phases = ("import time; t0 = time.perf_counter(); import numpy, numba; "
-              "t1 = time.perf_counter(); import towcable as tc; case = tc.builtin_case(); "
-              "t2 = time.perf_counter(); tc.run(case, 'single'); t3 = time.perf_counter(); "
-              "tc.run(case, 'multi'); t4 = time.perf_counter(); "
+              "t1 = time.perf_counter(); from numba.core.registry import cpu_target; "
+              "cpu_target.target_context.refresh(); t2 = time.perf_counter(); "
+              "import towcable as tc; case = tc.builtin_case(); t3 = time.perf_counter(); "
+              "tc.run(case, 'multi'); t4 = time.perf_counter(); tc.run(case, 'multi'); "
+              "t5 = time.perf_counter(); "
               "import matplotlib.figure, matplotlib.backends.backend_agg; "
-              "t5 = time.perf_counter(); import json; print(json.dumps({"
-              "'numpy_numba_import_s': t1 - t0, 'towcable_import_s': t2 - t1, "
-              "'first_dispatch_and_single_run_s': t3 - t2, 'multi_run_s': t4 - t3, "
-              "'matplotlib_import_s': t5 - t4}))")
+              "t6 = time.perf_counter(); import json; print(json.dumps({"
+              "'numpy_numba_import_s': t1 - t0, 'numba_target_init_s': t2 - t1, "
+              "'towcable_import_and_case_s': t3 - t2, 'multi_first_run_s': t4 - t3, "
+              "'multi_second_run_s': t5 - t4, 'matplotlib_import_s': t6 - t5}))")
     startup: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as folder:
         # A fresh numba cache: the first run compiles and caches the kernels (as the first
@@ -71,21 +79,28 @@ def main() -> None:
             "simulate_multi_no_plot": [script, "simulate", "--model", "multi", "--no-plot",
                                        "--out", f"{folder}/q"],
             "help": [script, "--help"],
+            "numba_floor": [sys.executable, "-c", floor],
             "python_only": [sys.executable, "-c", "pass"],
         }
         started = time.perf_counter()
         subprocess.run(commands["simulate_multi"], check=True, capture_output=True, env=env)
         startup["first_run_fresh_cache"] = time.perf_counter() - started
         print(f"first run, fresh numba cache (compiles): {startup['first_run_fresh_cache']:.1f} s")
-        for name, command in commands.items():
-            times = []
-            for _ in range(7):
+        # Interleaved rounds, so that a drift of the machine hits every command alike.
+        times: dict[str, list[float]] = {name: [] for name in commands}
+        for _ in range(7):
+            for name, command in commands.items():
                 started = time.perf_counter()
                 subprocess.run(command, check=True, capture_output=True, env=env)
-                times.append(time.perf_counter() - started)
-            startup[name] = statistics.median(times)
-            print(f"{' '.join(command[1:]).replace(folder, '.'):>52}: "
+                times[name].append(time.perf_counter() - started)
+        for name, command in commands.items():
+            startup[name] = statistics.median(times[name])
+            label = name if name in ("numba_floor", "python_only") else " ".join(command[1:])
+            print(f"{label.replace(folder, '.'):>52}: "
                   f"{startup[name]:.2f} s end to end (median of 7)")
+        for name in ("simulate_multi", "simulate_multi_no_plot"):
+            print(f"{name} beyond numba's floor: "
+                  f"{startup[name] - startup['numba_floor']:.2f} s")
         parts = [json.loads(subprocess.run([sys.executable, "-c", phases], check=True,
                                            capture_output=True, text=True, env=env
                                            ).stdout) for _ in range(5)]
