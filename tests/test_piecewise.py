@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.interpolate import PPoly
 
 from towcable.piecewise import Piecewise, linear_through
@@ -72,3 +74,43 @@ def test_brent_matches_scipy(f, a, b):
 
     ref = brentq(f, a, b, xtol=1e-15, rtol=8.881784197001252e-16)
     assert brent(f, a, b) == pytest.approx(ref, abs=2e-15 + 1e-14 * abs(ref))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.floats(-1e3, 1e3),
+       st.floats(0.1, 100.0))
+def test_closed_form_line_and_quadratic_roots_match_numpy(a, b, c, width):
+    """Lines and quadratics are solved in closed form (the reel's length, asked at each
+    closed-loop sample); cubics go through np.roots.  The roots inside the piece agree
+    with np.roots' to 1e-9 of the piece's scale, except near a double root, where both
+    are ill-conditioned: there each one's residual is what round-off allows."""
+    poly = Piecewise(np.array([[a], [b], [c]]), np.array([0.0, width]))
+    ours = poly.solve(0.0)
+    coef = np.array([a, b, c])
+    scale = np.abs(coef) * width ** np.arange(2, -1, -1)
+    if not scale.max() > 0:
+        assert ours.size == 0
+        return
+    allowed = 1e-9 * scale.max()
+    for root in ours:
+        assert -1e-9 <= root <= width * (1 + 1e-12)
+        assert abs(np.polyval(coef, root)) <= allowed + 1e-6 * abs(np.polyval(
+            np.polyder(coef), root)) * width
+    if abs(b * b - 4 * a * c) > 1e-6 * max(b * b, abs(4 * a * c), 1e-300):
+        lead = np.flatnonzero(scale > 1e-14 * scale.max())[0]
+        expected = [r.real for r in np.roots(coef[lead:]) if abs(r.imag) < 1e-9
+                    and -1e-12 * width <= r.real <= width * (1 + 1e-12)]
+        np.testing.assert_allclose(ours, np.unique(np.clip(expected, 0.0, width)),
+                                   atol=1e-9 * max(1.0, width))
+
+
+def test_quadratic_roots_are_free_of_cancellation():
+    """x^2 - 1e8 x + 1 has roots 1e-8 and 1e8: the textbook formula loses the small one
+    to cancellation (relative error ~1e-1); the closed form keeps it to round-off."""
+    poly = Piecewise(np.array([[1.0], [-1e8], [1.0]]), np.array([0.0, 1e9]))
+    small, large = poly.solve(0.0)
+    assert small == pytest.approx(1e-8, rel=1e-14)
+    assert large == pytest.approx(1e8, rel=1e-14)
+    # A double root (b^2 = 4ac up to round-off) is one root.
+    double = Piecewise(np.array([[1.0], [-2.0 / 3.0], [1.0 / 9.0]]), np.array([0.0, 1.0]))
+    np.testing.assert_allclose(double.solve(0.0), [1.0 / 3.0], rtol=1e-7)

@@ -258,7 +258,9 @@ class InputProfile:
             coef = np.zeros((len(polys), 4))
             lefts = np.zeros(len(polys))
             for row, poly in enumerate(polys):
-                k = min(max(int(np.searchsorted(poly.x, mid)) - 1, 0), poly.c.shape[1] - 1)
+                pieces = poly.c.shape[1]  # one piece only (a closed-loop hold): no search
+                k = 0 if pieces == 1 else min(max(int(np.searchsorted(poly.x, mid)) - 1, 0),
+                                              pieces - 1)
                 coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
                 lefts[row] = poly.x[k]
             if len(cache) > 4096:  # a long closed loop asks for many segments

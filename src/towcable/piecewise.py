@@ -10,6 +10,7 @@ imported so that the command line's core path does not load ``scipy.interpolate`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +26,16 @@ class Piecewise:
 
     c: FloatArray
     x: FloatArray
+
+    @classmethod
+    def unchecked(cls, c: FloatArray, x: FloatArray) -> Piecewise:
+        """From arrays already in layout (float, C-contiguous, ``c`` 2-D, ``x`` increasing,
+        one more than the pieces), without :meth:`__post_init__`'s checks: for the
+        polynomials this module and the closed loop build at every sample."""
+        poly = object.__new__(cls)
+        object.__setattr__(poly, "c", c)
+        object.__setattr__(poly, "x", x)
+        return poly
 
     def __post_init__(self) -> None:
         c = np.atleast_2d(np.asarray(self.c, dtype=float))
@@ -50,10 +61,10 @@ class Piecewise:
         for _ in range(nu):
             k = c.shape[0]
             if k == 1:
-                return Piecewise(np.zeros_like(c), self.x)
+                return Piecewise.unchecked(np.zeros_like(c), self.x)
             powers = np.arange(k - 1, 0, -1, dtype=float)[:, None]
             c = c[:-1] * powers
-        return Piecewise(c, self.x)
+        return Piecewise.unchecked(c, self.x)
 
     def antiderivative(self) -> Piecewise:
         """The integral from ``x[0]``: continuous, zero at ``x[0]``."""
@@ -78,39 +89,67 @@ class Piecewise:
         ``extrapolate`` is accepted for scipy's signature; roots are never sought outside.
         """
         found: list[float] = []
-        for i in range(self.c.shape[1]):
-            coef = self.c[:, i].copy()
+        k = self.c.shape[0]
+        columns = self.c.T.tolist()  # Python floats: the pieces are a few coefficients
+        x = self.x.tolist()
+        for i, coef in enumerate(columns):
             coef[-1] -= y
-            width = self.x[i + 1] - self.x[i]
+            width = x[i + 1] - x[i]
             # Each term's size over the piece; leading terms far below round-off of the
             # others are zero for root finding (and would overflow np.roots).
-            powers = np.arange(coef.size - 1, -1, -1)
-            size = np.abs(coef) * max(width, 1e-300) ** powers
-            if not size.max() > 0:
+            span = max(width, 1e-300)
+            size = [abs(v) * span ** (k - 1 - j) for j, v in enumerate(coef)]
+            largest = max(size)
+            if not largest > 0:
                 continue  # identically y
-            nonzero = np.flatnonzero(size > 1e-14 * size.max())
-            if nonzero.size == 0 or nonzero[0] == coef.size - 1:
-                continue  # identically y, or a nonzero constant: no isolated root
-            for r in np.roots(coef[nonzero[0]:]):
-                if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real)):
-                    s = r.real
-                    if -1e-12 * max(1.0, width) <= s <= width * (1 + 1e-12):
-                        found.append(self.x[i] + min(max(s, 0.0), width))
+            first = 0
+            while size[first] <= 1e-14 * largest:
+                first += 1
+            if first == k - 1:
+                continue  # a nonzero constant: no isolated root
+            for s in _real_roots(coef[first:]):
+                if -1e-12 * max(1.0, width) <= s <= width * (1 + 1e-12):
+                    found.append(x[i] + min(max(s, 0.0), width))
+        if len(found) < 2:
+            return np.asarray(found, dtype=float)
         return np.unique(np.asarray(found, dtype=float))
 
     def roots(self, extrapolate: bool = False) -> FloatArray:
         return self.solve(0.0)
 
 
+def _real_roots(coef: list[float]) -> list[float]:
+    """Real roots of ``coef`` (highest power first, leading term nonzero).
+
+    Lines and quadratics (every length under a constant reel acceleration, asked at each
+    closed-loop sample) in closed form, the quadratic in the cancellation-free form
+    ``q = -(b + sign(b) sqrt(b^2 - 4ac)) / 2``, roots ``q / a`` and ``c / q``; a pair whose
+    imaginary parts are round-off (``<= 1e-12`` of the real part) counts as the double
+    root, as for higher degrees through ``np.roots``.
+    """
+    if len(coef) == 2:
+        return [-coef[1] / coef[0]]
+    if len(coef) == 3:
+        a, b, c = coef
+        disc = b * b - 4.0 * a * c
+        if disc < 0.0:
+            centre = -b / (2.0 * a)
+            if math.sqrt(-disc) / (2.0 * abs(a)) <= 1e-12 * max(1.0, abs(centre)):
+                return [centre]
+            return []
+        q = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+        if q == 0.0:  # b = 0 and c = 0: the double root at 0
+            return [0.0]
+        return [q / a, c / q]
+    return [r.real for r in np.roots(coef) if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real))]
+
+
 def constant(value: float, start: float, end: float) -> Piecewise:
     """``value`` on ``[start, end]``."""
     if not end >= start:
         raise ValueError("need increasing breakpoints, one more than the pieces")
-    # Built without __post_init__'s checks: this runs once per simple-model run.
-    poly = object.__new__(Piecewise)
-    object.__setattr__(poly, "c", np.array([[float(value)]]))
-    object.__setattr__(poly, "x", np.array([float(start), float(end)]))
-    return poly
+    # Without __post_init__'s checks: this runs once per simple-model run.
+    return Piecewise.unchecked(np.array([[float(value)]]), np.array([float(start), float(end)]))
 
 
 def linear_through(t: FloatArray, values: FloatArray) -> Piecewise:

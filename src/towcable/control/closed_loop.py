@@ -69,14 +69,17 @@ class Controller(Protocol):
 def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rate: float,
                      u1: float, u2: float) -> InputProfile:
     """Constant accelerations held over ``[t0, t1]``, with their exact integrals."""
-    x = np.array([t0, t1])
+    if not t1 >= t0:
+        raise ValueError(f"interval [{t0}, {t1}]: must not end before it starts")
+    x = np.array([float(t0), float(t1)])
+    line = Piecewise.unchecked  # exact pieces in layout, built at every sample
     return InputProfile(
         duration=t1,
-        aircraft_acceleration=Piecewise(np.array([[u1]]), x),
-        speed=Piecewise(np.array([[u1], [speed]]), x),
-        reel_acceleration=Piecewise(np.array([[u2]]), x),
-        reel_rate=Piecewise(np.array([[u2], [reel_rate]]), x),
-        length=Piecewise(np.array([[0.5 * u2], [reel_rate], [length]]), x),
+        aircraft_acceleration=line(np.array([[float(u1)]]), x),
+        speed=line(np.array([[float(u1)], [float(speed)]]), x),
+        reel_acceleration=line(np.array([[float(u2)]]), x),
+        reel_rate=line(np.array([[float(u2)], [float(reel_rate)]]), x),
+        length=line(np.array([[0.5 * u2], [float(reel_rate)], [float(length)]]), x),
     )
 
 
@@ -171,9 +174,11 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
             t = cut
             if due <= t1 + 1e-12:  # a re-mesh falls here (possibly on the sample itself)
                 current, y = current.rebuild(cut, y)
-        speed = float(profile.speed(t1))
-        length = float(profile.length(t1))
-        reel_rate = float(profile.reel_rate(t1))
+        # The hold's exact polynomials at its end, by Horner's rule as Piecewise does.
+        hold = t1 - t0
+        speed = u1 * hold + speed
+        length = (0.5 * u2 * hold + reel_rate) * hold + length
+        reel_rate = u2 * hold + reel_rate
         outputs = current.outputs(np.array([t1]), y[:, None])
         problem = current.check(np.array([t1]), outputs)
         if problem:

@@ -163,7 +163,7 @@ class TipHeightLQR:
         # command the loop will apply is the command the LQR asked for.
         applied = self.limits.saturate(u[0], u[1], m.speed, m.reel_rate,
                                        self.design.sample_time)
-        if np.allclose(applied, u, rtol=1e-9, atol=1e-12):
+        if all(abs(a - b) <= 1e-12 + 1e-9 * abs(b) for a, b in zip(applied, u, strict=True)):
             self._integral += self.design.sample_time * (m.tip_below - self.reference(m.t))
         return u[0], u[1]
 

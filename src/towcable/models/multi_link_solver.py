@@ -278,6 +278,8 @@ def integrate(
     n_out = samples_at_start(samples, t_out, t0, y)
     need_jac = True
     lu_scale = -1.0
+    fresh = False
+    fresh_at = -1
     while t < t1:
         h = clamp_step(t, h, t1)
         if step_too_small(t, h):
@@ -287,6 +289,8 @@ def integrate(
             t, y, f0, need_jac, scale, lu_scale, inputs, lefts, lengths, sum_below, args,
             lower, diag, upper, inv, gain)
         nfev += count
+        fresh = need_jac or (fresh and steps == fresh_at)  # J taken at this (t, y)?
+        fresh_at = steps
         need_jac = False
         if not ok:
             return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
@@ -310,9 +314,14 @@ def integrate(
                                     gain)
             nfev += count2
         if not ok:
-            h *= 0.25
+            # Newton failed.  With a Jacobian from an earlier step, retry this step with a
+            # current one; with a current one (recomputing it would give the same), a
+            # smaller step (Hairer and Wanner, Radau5).
             rejected += 1
-            need_jac = True
+            if fresh:
+                h *= 0.25
+            else:
+                need_jac = True
             continue
         if max(count1, count2) > 3:
             need_jac = True  # slow convergence: the Jacobian has aged

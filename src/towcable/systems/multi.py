@@ -12,7 +12,6 @@ stops on them exactly.
 
 from __future__ import annotations
 
-import copy
 import itertools
 import math
 from collections.abc import Mapping
@@ -194,7 +193,10 @@ class MultiLinkSystem:
 
     def driven(self, profile: InputProfile) -> MultiLinkSystem:
         """The same cable and mesh with its inputs from ``profile`` (closed loop)."""
-        twin = copy.copy(self)
+        # A shallow copy, as copy.copy but without its protocol (once per closed-loop
+        # sample): the mesh's arrays are shared and never written.
+        twin = object.__new__(type(self))
+        twin.__dict__.update(self.__dict__)
         object.__setattr__(twin, "profile", profile)
         return twin
 
@@ -242,11 +244,18 @@ class MultiLinkSystem:
                 self._lengths.copy(), self._sum_below, self._args,
                 self.constants.axial_stiffness, self.constants.damping)
             # Inputs from the same polynomial pieces the state was integrated with, so a
-            # sample on a breakpoint is the consistent one-sided limit.
-            extra = np.vstack([kernel, np.polyval(coef[0], t - lefts[0]),
-                               np.polyval(coef[1], t - lefts[1]),
-                               np.polyval(coef[2], t - lefts[2]),
-                               np.polyval(np.polyder(coef[3]), t - lefts[3])])
+            # sample on a breakpoint is the consistent one-sided limit: speed, u1, length
+            # and the reel speed's slope, by Horner's rule on all rows at once (the
+            # operations of np.polyval, so bit for bit the whole-run kernel's).
+            s = np.asarray(t, dtype=float)[None, :] - lefts[:3, None]
+            values = np.zeros_like(s)
+            for j in range(4):
+                values = values * s + coef[:3, j:j + 1]
+            s_reel = t - lefts[3]
+            slope = np.zeros_like(s_reel)
+            for j, power in enumerate((3.0, 2.0, 1.0)):
+                slope = slope * s_reel + power * coef[3, j]
+            extra = np.vstack([kernel, values, slope[None, :]])
         behind, below = -y[k], -y[k + 1]
         return {
             "tip_behind": behind,
