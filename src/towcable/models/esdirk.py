@@ -245,14 +245,11 @@ def integrate_esdirk(
             for m in range(n):
                 k[i, m] = (z[m] - base[m]) * inv_scale
         if not ok:
-            # Newton failed.  With a Jacobian from an earlier step, retry this step with a
-            # current one; with a current one (recomputing it would give the same), a
-            # smaller step (Hairer and Wanner, Radau5).
+            # Newton failed: a smaller step, and a current Jacobian unless this one was
+            # taken at this very point (recomputing it would give the same matrix).
             rejected += 1
-            if fresh:
-                h *= 0.25
-            else:
-                need_jac = True
+            h *= 0.25
+            need_jac = not fresh
             continue
         if slowest > 3:
             need_jac = True  # slow convergence: the Jacobian has aged
