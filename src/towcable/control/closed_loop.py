@@ -93,11 +93,13 @@ def _measure(t: float, outputs: dict[str, FloatArray], speed: float, length: flo
 
 
 def _record(outputs: dict[str, FloatArray], u1: float, u2: float, reel_rate: float
-            ) -> dict[str, FloatArray]:
-    sample = {key: np.array(values[-1:], dtype=float) for key, values in outputs.items()}
-    sample["aircraft_acceleration"] = np.array([u1])
-    sample["reel_acceleration"] = np.array([u2])
-    sample["reel_rate"] = np.array([reel_rate])
+            ) -> dict[str, float]:
+    """One sample's outputs and the commands applied from it, as floats (stacked once at
+    the end: an array per sample and output would cost more than the physics)."""
+    sample = {key: float(values[-1]) for key, values in outputs.items()}
+    sample["aircraft_acceleration"] = u1
+    sample["reel_acceleration"] = u2
+    sample["reel_rate"] = reel_rate
     return sample
 
 
@@ -123,8 +125,8 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     base = system.profile
     speed, length, reel_rate = float(base.speed(0.0)), float(base.length(0.0)), 0.0
     current = system.driven(interval_profile(0.0, sample_time, speed, length, 0.0, 0.0, 0.0))
-    times: list[FloatArray] = []
-    chunks: list[dict[str, FloatArray]] = []
+    times: list[float] = []
+    chunks: list[dict[str, float]] = []
     counters = {"nfev": 0}
     h_next = 1e-2
     steps = max(1, round(duration / sample_time))
@@ -133,8 +135,10 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     def finish(status: Status, message: str) -> Result:
         if not times:
             return Result.failure(system.name, status, message)
-        return _assemble(system.name, times, chunks, [], status, message, counters["nfev"],
-                         time.perf_counter() - started, y)
+        keys = [key for key in chunks[0] if all(key in c for c in chunks)]
+        columns = {key: np.array([c[key] for c in chunks]) for key in keys}
+        return _assemble(system.name, [np.array(times)], [columns], [], status, message,
+                         counters["nfev"], time.perf_counter() - started, y)
 
     outputs = current.outputs(np.array([0.0]), y[:, None])
     for k in range(steps):
@@ -152,7 +156,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
                           f"the controller returned ({u1}, {u2}) at t = {t0:.4g} s; "
                           "commands must be finite")
         u1, u2 = lim.saturate(u1, u2, speed, reel_rate, t1 - t0)
-        times.append(np.array([t0]))
+        times.append(t0)
         chunks.append(_record(outputs, u1, u2, reel_rate))
         profile = interval_profile(t0, t1, speed, length, reel_rate, u1, u2)
         current = current.driven(profile)
@@ -183,6 +187,6 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         problem = current.check(np.array([t1]), outputs)
         if problem:
             return finish(Status.SLACK, problem)
-    times.append(np.array([min(steps * sample_time, duration)]))
+    times.append(min(steps * sample_time, duration))
     chunks.append(_record(outputs, 0.0, 0.0, reel_rate))
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")
