@@ -185,3 +185,17 @@ def test_run_and_simulate_take_a_controller(tmp_path):
     assert result.exit_code == 0, result.stderr
     rows = (tmp_path / "o" / "timeseries.csv").read_text().splitlines()
     assert len(rows) == 1 + 401 and "reel_rate_m_s" in rows[0]
+
+
+def test_a_closed_loop_on_the_cable_costs_what_it_did():
+    """Regression on counts: the [control] task's LQR flown on the 9-element cable for
+    60 s (600 holds).  Measured 28 846 RHS (32 578 before the kernels stopped
+    recomputing a Jacobian taken at the same point after a Newton failure); asserted
+    within 5 %.  The wall time is in benchmarks/closed_loop.py."""
+    case = case_with(control={"duration": 60.0})
+    c = case.control
+    law = TipHeightLQR(design(case), c.tip_below_step, c.step_time, c.limits)
+    run = simulate_closed_loop(tc.make_system(case, "multi"), law, c.duration,
+                               c.sample_time, c.limits)
+    assert run.success
+    assert run.nfev <= 1.05 * 28_846, run.nfev

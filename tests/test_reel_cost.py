@@ -88,3 +88,20 @@ def test_split_does_not_kick_the_cable():
     old_rate = float(state[0:2] @ state[2:4]) / np.hypot(*state[0:2])
     assert float(chord @ new_state[2:4]) == pytest.approx(old_rate, rel=0.02)
     assert old_rate == pytest.approx(reel_speed, rel=0.05)
+
+
+@pytest.mark.slow
+def test_the_long_reel_run_costs_about_its_transient():
+    """The issue's long run: n = 500, 3600 s with the case study's speed changes, with
+    and without the 50 m payout.  Measured 58 551 against 27 638 RHS (2.1x: the reel
+    pulse at 100-120 s adds its own transient, away from the speed changes).  A Newton
+    retry rule that doubled this run to 138 961 RHS (5.0x) while leaving every 140 s
+    table above unchanged is what this test is for."""
+    def cost(reel: list[list[float]]) -> int:
+        case = case_with(cable={"elements": 500},
+                         maneuver={"duration": 3600.0, "reel_acceleration": reel})
+        result = tc.run(case, "multi")
+        assert result.success
+        return result.nfev
+
+    assert cost(PULSE) <= 2.5 * cost([])
