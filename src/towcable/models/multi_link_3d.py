@@ -33,7 +33,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from towcable.models.drag import body_drag_3d, cable_drag
-from towcable.models.multi_link import MIDPOINT, NODES, node_masses, tension
+from towcable.models.multi_link import MIDPOINT, NODES, tension
 
 FloatArray = NDArray[np.float64]
 
@@ -117,33 +117,41 @@ def rhs_3d(
     """
     n = unstrained.shape[0]
     w = turn_rate
-    fx = np.zeros(n + 1)  # index 0 is the aircraft node (discarded)
-    fy = np.zeros(n + 1)
-    fz = np.zeros(n + 1)
-    tan = np.empty((n, 3))
-    len_el = np.empty(n)
+    # One pass over the elements, forces accumulated straight into the output's rate
+    # slots (no temporaries), each node's terms in the same order as element by element
+    # (tensions, then drag), as the plane rhs does: the sums are the textbook ones.
+    out = np.empty(6 * n)
+    for j in range(n):
+        i = 6 * j
+        out[i] = y[i + 3]
+        out[i + 1] = y[i + 4]
+        out[i + 2] = y[i + 5]
+        out[i + 3] = 0.0
+        out[i + 4] = 0.0
+        out[i + 5] = 0.0
+    prev_tx = 0.0
+    prev_ty = 0.0
+    prev_tz = 0.0
+    prev_len = 0.0
     for k in range(n):
         dx, dy, dz, dvx, dvy, dvz = element_vector(y, k)
         length = math.sqrt(dx * dx + dy * dy + dz * dz)
         tx = dx / length
         ty = dy / length
         tz = dz / length
-        tan[k, 0] = tx
-        tan[k, 1] = ty
-        tan[k, 2] = tz
-        len_el[k] = length
         rate = tx * dvx + ty * dvy + tz * dvz
         ldot = top_rate if k == 0 else 0.0
         t = tension(length, rate, unstrained[k], ldot, axial_stiffness, damping)
-        fx[k] += t * tx
-        fy[k] += t * ty
-        fz[k] += t * tz
-        fx[k + 1] -= t * tx
-        fy[k + 1] -= t * ty
-        fz[k + 1] -= t * tz
+        i = 6 * k  # the lower node's slots; the upper node's are i - 6 (none: aircraft)
+        if k > 0:
+            out[i - 3] += t * tx
+            out[i - 2] += t * ty
+            out[i - 1] += t * tz
+        out[i + 3] -= t * tx
+        out[i + 4] -= t * ty
+        out[i + 5] -= t * tz
         if evaluation == MIDPOINT:
             # mean of the end nodes' air velocities (the aircraft's is V e_x)
-            i = 6 * k
             px = 0.5 * y[i]
             py = 0.5 * y[i + 1]
             vx = airspeed + 0.5 * y[i + 3]
@@ -159,51 +167,60 @@ def rhs_3d(
             uy = vy + w * px
             dragx, dragy, dragz = cable_drag(ux, uy, vz - wind_up, tx, ty, tz, length, air_density,
                                              diameter, cn, ct, magnitude)
-            fx[k] += 0.5 * dragx
-            fy[k] += 0.5 * dragy
-            fz[k] += 0.5 * dragz
-            fx[k + 1] += 0.5 * dragx
-            fy[k + 1] += 0.5 * dragy
-            fz[k + 1] += 0.5 * dragz
-    if evaluation == NODES:
-        for j in range(1, n + 1):
-            i = 6 * (j - 1)
-            if j < n:
-                sx = len_el[j - 1] * tan[j - 1, 0] + len_el[j] * tan[j, 0]
-                sy = len_el[j - 1] * tan[j - 1, 1] + len_el[j] * tan[j, 1]
-                sz = len_el[j - 1] * tan[j - 1, 2] + len_el[j] * tan[j, 2]
-                norm = math.sqrt(sx * sx + sy * sy + sz * sz)
-                tx, ty, tz = sx / norm, sy / norm, sz / norm
-                length = 0.5 * (unstrained[j - 1] + unstrained[j])
-            else:
-                tx, ty, tz = tan[n - 1, 0], tan[n - 1, 1], tan[n - 1, 2]
-                length = 0.5 * unstrained[n - 1]
+            if k > 0:
+                out[i - 3] += 0.5 * dragx
+                out[i - 2] += 0.5 * dragy
+                out[i - 1] += 0.5 * dragz
+            out[i + 3] += 0.5 * dragx
+            out[i + 4] += 0.5 * dragy
+            out[i + 5] += 0.5 * dragz
+        elif k > 0:
+            # NODES: the upper node of this element (slots i - 6) is now complete; its
+            # drag uses the tangent through its neighbours
+            sx = prev_len * prev_tx + length * tx
+            sy = prev_len * prev_ty + length * ty
+            sz = prev_len * prev_tz + length * tz
+            norm = math.sqrt(sx * sx + sy * sy + sz * sz)
+            u = i - 6
             dragx, dragy, dragz = cable_drag(
-                airspeed + y[i + 3] - w * y[i + 1], y[i + 4] + w * y[i], y[i + 5] - wind_up,
-                tx, ty, tz, length, air_density, diameter, cn, ct, magnitude)
-            fx[j] += dragx
-            fy[j] += dragy
-            fz[j] += dragz
-    i = 6 * (n - 1)
+                airspeed + y[u + 3] - w * y[u + 1], y[u + 4] + w * y[u], y[u + 5] - wind_up,
+                sx / norm, sy / norm, sz / norm, 0.5 * (unstrained[k - 1] + unstrained[k]),
+                air_density, diameter, cn, ct, magnitude)
+            out[i - 3] += dragx
+            out[i - 2] += dragy
+            out[i - 1] += dragz
+        prev_tx = tx
+        prev_ty = ty
+        prev_tz = tz
+        prev_len = length
+    i = 6 * (n - 1)  # the payload node
+    if evaluation == NODES:
+        dragx, dragy, dragz = cable_drag(
+            airspeed + y[i + 3] - w * y[i + 1], y[i + 4] + w * y[i], y[i + 5] - wind_up,
+            prev_tx, prev_ty, prev_tz, 0.5 * unstrained[n - 1], air_density, diameter, cn,
+            ct, magnitude)
+        out[i + 3] += dragx
+        out[i + 4] += dragy
+        out[i + 5] += dragz
     pdx, pdy, pdz = body_drag_3d(airspeed + y[i + 3] - w * y[i + 1], y[i + 4] + w * y[i],
                                  y[i + 5] - wind_up, payload_drag)
-    fx[n] += pdx
-    fy[n] += pdy
-    fz[n] += pdz
-    masses = node_masses(unstrained, mass_per_length, payload_mass)
+    out[i + 3] += pdx
+    out[i + 4] += pdy
+    out[i + 5] += pdz
     frame_x = u1 + wind_ax
     frame_y = airspeed * w + wind_ay
     w2 = w * w
-    out = np.empty(6 * n)
-    for j in range(1, n + 1):
-        i = 6 * (j - 1)
-        m = masses[j - 1]
+    for j in range(n):
+        i = 6 * j
+        # node_masses, inline: half of each adjacent element, and m_p at the payload
+        m = 0.5 * mass_per_length * unstrained[j]
+        if j + 1 < n:
+            m += 0.5 * mass_per_length * unstrained[j + 1]
+        else:
+            m += payload_mass
         x, yy = y[i], y[i + 1]
         vx, vy = y[i + 3], y[i + 4]
-        out[i] = vx
-        out[i + 1] = vy
-        out[i + 2] = y[i + 5]
-        out[i + 3] = fx[j] / m - frame_x + 2.0 * w * vy + turn_acceleration * yy + w2 * x
-        out[i + 4] = fy[j] / m - frame_y - 2.0 * w * vx - turn_acceleration * x + w2 * yy
-        out[i + 5] = fz[j] / m - gravity
+        out[i + 3] = out[i + 3] / m - frame_x + 2.0 * w * vy + turn_acceleration * yy + w2 * x
+        out[i + 4] = out[i + 4] / m - frame_y - 2.0 * w * vx - turn_acceleration * x + w2 * yy
+        out[i + 5] = out[i + 5] / m - gravity
     return out
