@@ -74,6 +74,24 @@ def _poly_rate(coef: FloatArray, x: float) -> float:
 
 
 @njit(cache=True)
+def spatial_inputs(t: float, inputs: FloatArray, lefts: FloatArray
+                   ) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The nine input rows of a 3-D run at ``t``: airspeed [m/s], its rate ``u1``
+    [m/s^2], deployed length [m], reel speed [m/s], turn rate ``omega`` [rad/s] and its
+    rate [rad/s^2], the air mass's acceleration along and across the heading [m/s^2]
+    (east and north rotated by the heading, counter-clockwise from east) and the vertical
+    wind [m/s].  Shared by the 3-D cable and the spherical pendulum."""
+    heading = _poly(inputs[5], t - lefts[5])
+    we = _poly(inputs[6], t - lefts[6])
+    wn = _poly(inputs[7], t - lefts[7])
+    c, s = math.cos(heading), math.sin(heading)
+    return (_poly(inputs[0], t - lefts[0]), _poly(inputs[1], t - lefts[1]),
+            _poly(inputs[2], t - lefts[2]), _poly(inputs[3], t - lefts[3]),
+            _poly(inputs[4], t - lefts[4]), _poly_rate(inputs[4], t - lefts[4]),
+            c * we + s * wn, -s * we + c * wn, _poly(inputs[8], t - lefts[8]))
+
+
+@njit(cache=True)
 def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
              lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:
     """The cable right-hand side at ``t`` with inputs from polynomial pieces.
@@ -84,21 +102,17 @@ def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
     being turn rate [rad/s], heading [rad, from east, counter-clockwise], the air
     mass's acceleration east and north [m/s^2] and the vertical wind [m/s].
     """
-    speed = _poly(inputs[0], t - lefts[0])
-    u1 = _poly(inputs[1], t - lefts[1])
-    lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
-    rate = _poly(inputs[3], t - lefts[3])
     if inputs.shape[0] == 4:
+        speed = _poly(inputs[0], t - lefts[0])
+        u1 = _poly(inputs[1], t - lefts[1])
+        lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
+        rate = _poly(inputs[3], t - lefts[3])
         return cable_rhs(y, lengths, rate, speed, u1, *args)
-    omega = _poly(inputs[4], t - lefts[4])
-    omega_rate = _poly_rate(inputs[4], t - lefts[4])
-    heading = _poly(inputs[5], t - lefts[5])
-    we = _poly(inputs[6], t - lefts[6])
-    wn = _poly(inputs[7], t - lefts[7])
-    wu = _poly(inputs[8], t - lefts[8])
-    c, s = math.cos(heading), math.sin(heading)
-    return rhs_3d(y, lengths, rate, speed, u1, omega, omega_rate, c * we + s * wn,
-                  -s * we + c * wn, wu, *args)
+    speed, u1, length, rate, omega, omega_rate, wind_ax, wind_ay, wind_up = \
+        spatial_inputs(t, inputs, lefts)
+    lengths[0] = length - sum_below
+    return rhs_3d(y, lengths, rate, speed, u1, omega, omega_rate, wind_ax, wind_ay, wind_up,
+                  *args)
 
 
 @njit(cache=True)

@@ -37,7 +37,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from towcable.models.drag import body_drag_3d
-from towcable.models.multi_link_solver import _poly, _poly_rate
+from towcable.models.multi_link_solver import spatial_inputs
 
 FloatArray = NDArray[np.float64]
 
@@ -97,22 +97,15 @@ def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
     ``drag_factor`` is the unadjusted ``D = 0.5 rho A C_d`` [kg/m]; the model uses
     ``D (1 + p1 + p1_gain thetadot)`` and the link ``l = (1 + p2) L``.
     """
-    airspeed = _poly(inputs[0], t - lefts[0])
-    u1 = _poly(inputs[1], t - lefts[1])
-    length = (1.0 + p2) * _poly(inputs[2], t - lefts[2])
-    length_rate = (1.0 + p2) * _poly(inputs[3], t - lefts[3])
-    omega = _poly(inputs[4], t - lefts[4])
-    omega_rate = _poly_rate(inputs[4], t - lefts[4])
-    heading = _poly(inputs[5], t - lefts[5])
-    we = _poly(inputs[6], t - lefts[6])
-    wn = _poly(inputs[7], t - lefts[7])
-    wind_up = _poly(inputs[8], t - lefts[8])
-    c, s = math.cos(heading), math.sin(heading)
+    airspeed, u1, deployed, reel_rate, omega, omega_rate, wind_ax, wind_ay, wind_up = \
+        spatial_inputs(t, inputs, lefts)
+    length = (1.0 + p2) * deployed
+    length_rate = (1.0 + p2) * reel_rate
     mass = payload_mass + lumped_mass_per_length * length
     drag = drag_factor * (1.0 + p1 + p1_gain * q[1])
     ax, ay, az, _, _, _ = specific_force(q, length, length_rate, airspeed, u1, omega,
-                                         omega_rate, c * we + s * wn, -s * we + c * wn,
-                                         wind_up, mass, drag, turn_drag_fraction, gravity)
+                                         omega_rate, wind_ax, wind_ay, wind_up, mass, drag,
+                                         turn_drag_fraction, gravity)
     thdd, phdd = angular_acceleration(q, length, length_rate, ax, ay, az)
     out = np.empty(4)
     out[0] = q[1]
