@@ -335,3 +335,32 @@ def test_plane_only_commands_refuse_a_3d_case_in_one_line(tmp_path, command):
     assert "plane-only" in result.output and "Traceback" not in result.output
     assert len(result.output.strip().splitlines()) == 1, result.output
     assert not (tmp_path / "o").exists()
+
+
+def test_each_cable_compiles_its_own_right_hand_side():
+    """The 3-D cable's kernel arguments carry the SPATIAL marker, and the compiled
+    ``evaluate`` picks the right-hand side from the arguments' type (a plane run never
+    compiles the 3-D one): the same plane state gives the plane rate through the plane
+    arguments and, embedded in 3-D, the same numbers through the 3-D ones."""
+    from towcable.models import multi_link_solver as solver
+
+    case = tc.Case()
+    plane = MultiLinkSystem.from_case(case)
+    spatial = SpatialMultiLinkSystem.from_case(case)
+    assert len(plane._args) == solver.PLANE_ARGS
+    assert spatial._args == (*plane._args, solver.SPATIAL)
+    with pytest.raises(ValueError, match="kernel arguments: 13"):
+        solver.spatial_args(spatial._args)
+    y = plane.initial_state() + 0.3 * np.random.default_rng(2).standard_normal(36)
+    coef, lefts = plane.chunk_inputs(5.0, 5.0)
+    f = solver.evaluate(5.0, y, coef, lefts, plane._lengths.copy(), plane._sum_below,
+                        plane._args)
+    coef3 = np.zeros((9, 4))
+    coef3[:4] = coef
+    y3 = np.zeros(54)
+    for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
+        y3[c3::6] = y[c2::4]
+    f3 = solver.evaluate(5.0, y3, coef3, np.append(lefts, np.zeros(5)),
+                         plane._lengths.copy(), plane._sum_below, spatial._args)
+    for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
+        assert np.array_equal(f3[c3::6], f[c2::4])

@@ -26,9 +26,11 @@ polynomial pieces, evaluated in the kernel; everything runs without returning to
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from towcable.models import block_tridiagonal as bt
@@ -91,28 +93,66 @@ def spatial_inputs(t: float, inputs: FloatArray, lefts: FloatArray
             c * we + s * wn, -s * we + c * wn, _poly(inputs[8], t - lefts[8]))
 
 
+#: Length of the plane cable's kernel arguments
+#: (:meth:`towcable.constants.CableConstants.kernel_args`).  A 3-D cable's carry one more,
+#: :data:`SPATIAL` (:func:`spatial_args`): the right-hand side is chosen from the
+#: arguments' type when a kernel is compiled, so that a plane run compiles only the plane
+#: cable (about 4 s of a first run's compilation) and a 3-D run only the 3-D one.
+PLANE_ARGS = 12
+SPATIAL = 1
+
+
+def spatial_args(args: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A 3-D cable's kernel arguments: the plane ones and the :data:`SPATIAL` marker."""
+    if len(args) != PLANE_ARGS:
+        raise ValueError(f"kernel arguments: {len(args)}, not the plane's {PLANE_ARGS}")
+    return (*args, SPATIAL)
+
+
+def _cable_rate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
+                lengths: FloatArray, sum_below: float, args: tuple[Any, ...]) -> FloatArray:
+    """Compiled only (see the overload below)."""
+    raise NotImplementedError("the cable's right-hand side runs compiled, in evaluate")
+
+
+@overload(_cable_rate)
+def _cable_rate_for(t: Any, y: Any, inputs: Any, lefts: Any, lengths: Any, sum_below: Any,
+                    args: Any) -> Any:
+    """The plane or the 3-D right-hand side, by the length of ``args`` (a type)."""
+    if len(args) == PLANE_ARGS:
+        # numba wants the typing function's signature, annotations included
+        def plane(t: Any, y: Any, inputs: Any, lefts: Any, lengths: Any, sum_below: Any,
+                  args: Any) -> Any:
+            speed = _poly(inputs[0], t - lefts[0])
+            u1 = _poly(inputs[1], t - lefts[1])
+            lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
+            rate = _poly(inputs[3], t - lefts[3])
+            return cable_rhs(y, lengths, rate, speed, u1, *args)
+        return plane
+
+    def spatial(t: Any, y: Any, inputs: Any, lefts: Any, lengths: Any, sum_below: Any,
+                args: Any) -> Any:
+        speed, u1, length, rate, omega, omega_rate, wind_ax, wind_ay, wind_up = \
+            spatial_inputs(t, inputs, lefts)
+        lengths[0] = length - sum_below
+        return rhs_3d(y, lengths, rate, speed, u1, omega, omega_rate, wind_ax, wind_ay,
+                      wind_up, *args[:PLANE_ARGS])
+    return spatial
+
+
 @njit(cache=True)
 def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
              lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:
     """The cable right-hand side at ``t`` with inputs from polynomial pieces.
 
     ``inputs`` rows: speed, aircraft acceleration, deployed length, reel speed, each the
-    coefficients (highest power first) of a polynomial in ``t - lefts[row]``.  Nine rows
-    select the 3-D cable (:func:`towcable.models.multi_link_3d.rhs_3d`), the extra rows
-    being turn rate [rad/s], heading [rad, from east, counter-clockwise], the air
-    mass's acceleration east and north [m/s^2] and the vertical wind [m/s].
+    coefficients (highest power first) of a polynomial in ``t - lefts[row]``.  With
+    :func:`spatial_args` (the 3-D cable, :func:`towcable.models.multi_link_3d.rhs_3d`)
+    there are nine rows, the extra ones being turn rate [rad/s], heading [rad, from
+    east, counter-clockwise], the air mass's acceleration east and north [m/s^2] and the
+    vertical wind [m/s].
     """
-    if inputs.shape[0] == 4:
-        speed = _poly(inputs[0], t - lefts[0])
-        u1 = _poly(inputs[1], t - lefts[1])
-        lengths[0] = _poly(inputs[2], t - lefts[2]) - sum_below
-        rate = _poly(inputs[3], t - lefts[3])
-        return cable_rhs(y, lengths, rate, speed, u1, *args)
-    speed, u1, length, rate, omega, omega_rate, wind_ax, wind_ay, wind_up = \
-        spatial_inputs(t, inputs, lefts)
-    lengths[0] = length - sum_below
-    return rhs_3d(y, lengths, rate, speed, u1, omega, omega_rate, wind_ax, wind_ay, wind_up,
-                  *args)
+    return _cable_rate(t, y, inputs, lefts, lengths, sum_below, args)
 
 
 @njit(cache=True)

@@ -16,7 +16,7 @@ import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,7 +25,7 @@ from towcable.case import Case
 
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
-from towcable.constants import CableConstants, KernelArgs
+from towcable.constants import CableConstants
 from towcable.maneuver import InputProfile
 from towcable.models import esdirk
 from towcable.models import multi_link as ml
@@ -83,7 +83,7 @@ class MultiLinkSystem:
 
     constants: CableConstants = field(init=False, repr=False, compare=False)
     profile: InputProfile = field(init=False, repr=False, compare=False)
-    _args: KernelArgs = field(init=False, repr=False, compare=False)
+    _args: tuple[Any, ...] = field(init=False, repr=False, compare=False)
     _lengths: FloatArray = field(init=False, repr=False, compare=False)
     _sum_below: float = field(init=False, repr=False, compare=False)
 
@@ -91,7 +91,10 @@ class MultiLinkSystem:
         constants = CableConstants.from_params(self.case)
         object.__setattr__(self, "constants", constants)
         object.__setattr__(self, "profile", self._input_profile())
-        object.__setattr__(self, "_args", constants.kernel_args())
+        args: tuple[Any, ...] = constants.kernel_args()
+        if self.dims == 3:  # the 3-D cable's right-hand side (chosen when compiled)
+            args = solver.spatial_args(args)
+        object.__setattr__(self, "_args", args)
         lengths = np.concatenate([[0.0], np.asarray(self.below_top, dtype=float)])
         object.__setattr__(self, "_lengths", lengths)
         object.__setattr__(self, "_sum_below", float(lengths[1:].sum()))
