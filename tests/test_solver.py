@@ -50,6 +50,37 @@ def test_block_lu_reports_a_singular_pivot_block():
     assert not bt.factor(np.zeros((3, 4, 4)), diag, np.zeros((3, 4, 4)), 1.0, inv, gain)
 
 
+def test_the_integrators_newton_algebra_is_the_block_lu_of_the_cables_size():
+    """The integrators factor and solve through newton_factor / newton_solve, whose block
+    size is fixed when compiled from the kernel arguments (4 plane, 6 with the 3-D
+    marker): the same numbers as the block LU, and blocks of the other size refused."""
+    from numba import njit
+
+    @njit
+    def factor_and_solve(args, lower, diag, upper, inv, gain, rhs):
+        ok = solver.newton_factor(args, lower, diag, upper, 0.7, inv, gain)
+        solver.newton_solve(args, lower, 0.7, inv, gain, rhs)
+        return ok
+
+    plane_args = MultiLinkSystem.from_case(case_with())._args
+    rng = np.random.default_rng(5)
+    for args, b in ((plane_args, 4), (solver.spatial_args(plane_args), 6)):
+        lower, diag, upper = (rng.normal(size=(5, b, b)) for _ in range(3))
+        rhs = rng.normal(size=5 * b)
+        x = rhs.copy()
+        assert factor_and_solve(args, lower, diag, upper, np.zeros((5, b, b)),
+                                np.zeros((5, b, b)), x)
+        y = rhs.copy()
+        inv, gain = np.zeros((5, b, b)), np.zeros((5, b, b))
+        assert bt.factor(lower, diag, upper, 0.7, inv, gain)
+        bt.solve(lower, 0.7, inv, gain, y)
+        assert np.array_equal(x, y)
+        other = np.zeros((5, 10 - b, 10 - b))
+        with pytest.raises(ValueError, match="another size"):
+            factor_and_solve(args, other, other, other, other.copy(), other.copy(),
+                             np.zeros(5 * (10 - b)))
+
+
 @pytest.mark.parametrize("evaluation", ["midpoint", "nodes"])
 @pytest.mark.parametrize("magnitude", ["normal", "full"])
 def test_coloured_jacobian_equals_dense_finite_differences(evaluation, magnitude):

@@ -41,7 +41,6 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from towcable.models import block_tridiagonal as bt
 from towcable.models.dense_output import hermite_fill
 from towcable.models.multi_link_solver import (
     NON_FINITE,
@@ -53,6 +52,7 @@ from towcable.models.multi_link_solver import (
     evaluate,
     initial_step,
     newton_blocks,
+    newton_solve,
     next_step,
     refresh_newton_matrix,
     samples_at_start,
@@ -123,7 +123,7 @@ def _stage_solve(t: float, z: FloatArray, base: FloatArray, scale: float, lu_sca
         fz = evaluate(t, z, inputs, lefts, lengths, sum_below, args)
         for m in range(n):
             delta[m] = base[m] + scale * fz[m] - z[m]
-        bt.solve(lower, lu_scale, inv, gain, delta)
+        newton_solve(args, lower, lu_scale, inv, gain, delta)
         acc = 0.0
         for m in range(n):
             z[m] += delta[m]
@@ -260,7 +260,7 @@ def integrate_esdirk(
             est[m] = h * acc
         # filtered through the Newton matrix (Shampine): stiff components of the
         # estimate are damped as the method damps them
-        bt.solve(lower, lu_scale, inv, gain, est)
+        newton_solve(args, lower, lu_scale, inv, gain, est)
         err = _wrms(est, y, z, rtol, atol)
         if not math.isfinite(err):
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t

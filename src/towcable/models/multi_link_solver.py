@@ -140,6 +140,47 @@ def _cable_rate_for(t: Any, y: Any, inputs: Any, lefts: Any, lengths: Any, sum_b
     return spatial
 
 
+def newton_factor(args: tuple[Any, ...], lower: FloatArray, diag: FloatArray,
+                  upper: FloatArray, scale: float, inv: FloatArray, gain: FloatArray
+                  ) -> bool:
+    """:func:`towcable.models.block_tridiagonal.factor` with the block size (4 in the
+    plane, 6 in 3-D) fixed when compiled, from ``args`` as in :func:`evaluate`, so that a
+    plane run compiles only the 4 x 4 factorisation.  Compiled only."""
+    raise NotImplementedError("compiled only")
+
+
+def newton_solve(args: tuple[Any, ...], lower: FloatArray, scale: float, inv: FloatArray,
+                 gain: FloatArray, rhs: FloatArray) -> None:
+    """:func:`towcable.models.block_tridiagonal.solve`, the block size fixed as in
+    :func:`newton_factor`.  Compiled only."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(newton_factor)
+def _newton_factor_for(args: Any, lower: Any, diag: Any, upper: Any, scale: Any, inv: Any,
+                       gain: Any) -> Any:
+    b = 4 if len(args) == PLANE_ARGS else 6
+
+    def factor(args: Any, lower: Any, diag: Any, upper: Any, scale: Any, inv: Any,
+               gain: Any) -> Any:
+        if diag.shape[1] != b:
+            raise ValueError("Newton blocks of another size than the cable's")
+        return bt._factor(lower, diag, upper, scale, inv, gain, b)
+    return factor
+
+
+@overload(newton_solve)
+def _newton_solve_for(args: Any, lower: Any, scale: Any, inv: Any, gain: Any, rhs: Any
+                      ) -> Any:
+    b = 4 if len(args) == PLANE_ARGS else 6
+
+    def solve(args: Any, lower: Any, scale: Any, inv: Any, gain: Any, rhs: Any) -> Any:
+        if inv.shape[1] != b:
+            raise ValueError("Newton blocks of another size than the cable's")
+        bt._solve(lower, scale, inv, gain, rhs, b)
+    return solve
+
+
 @njit(cache=True)
 def evaluate(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
              lengths: FloatArray, sum_below: float, args: tuple) -> FloatArray:
@@ -246,7 +287,7 @@ def refresh_newton_matrix(t: float, y: FloatArray, f0: FloatArray, need_jac: boo
                             lower, diag, upper)
         lu_scale = -1.0
     if lu_scale <= 0.0 or abs(scale / lu_scale - 1.0) > 0.2:
-        if not bt.factor(lower, diag, upper, scale, inv, gain):
+        if not newton_factor(args, lower, diag, upper, scale, inv, gain):
             return lu_scale, count, False
         lu_scale = scale
     return lu_scale, count, True
@@ -294,7 +335,7 @@ def _stage(t: float, guess: FloatArray, base: FloatArray, scale: float, lu_scale
     for it in range(8):
         fz = evaluate(t, z, inputs, lefts, lengths, sum_below, args)
         delta = base + scale * fz - z
-        bt.solve(lower, lu_scale, inv, gain, delta)
+        newton_solve(args, lower, lu_scale, inv, gain, delta)
         z += delta
         norm = _wrms(delta, y_ref, z, rtol, atol)
         if not math.isfinite(norm) or (it >= 5 and norm > NEWTON_TOL):
@@ -379,7 +420,7 @@ def integrate(
         f1 = evaluate(tn, y1, inputs, lefts, lengths, sum_below, args)
         nfev += 1
         est = h * (W_A * f0 + W_B * fz + W_C * f1) - (y1 - y)
-        bt.solve(lower, lu_scale, inv, gain, est)
+        newton_solve(args, lower, lu_scale, inv, gain, est)
         err = _wrms(est, y, y1, rtol, atol)
         if not math.isfinite(err):
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
