@@ -186,8 +186,7 @@ def integrate_esdirk(
     err_prev = 1.0
     need_jac = True
     lu_scale = -1.0
-    fresh = False
-    fresh_at = -1
+    jacobian_at = -1  # accepted steps when the Jacobian was taken (its point: t, y)
     power = -1.0 / (embedded_order + 1.0)
     while t < t1:
         h = clamp_step(t, h, t1)
@@ -202,8 +201,8 @@ def integrate_esdirk(
             t, y, f0, need_jac, scale, lu_scale, inputs, lefts, lengths, sum_below, args,
             lower, diag, upper, inv, gain)
         nfev += count
-        fresh = need_jac or (fresh and steps == fresh_at)  # J taken at this (t, y)?
-        fresh_at = steps
+        if need_jac:
+            jacobian_at = steps
         need_jac = False
         if not ok:
             return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
@@ -249,7 +248,7 @@ def integrate_esdirk(
             # taken at this very point (recomputing it would give the same matrix).
             rejected += 1
             h *= 0.25
-            need_jac = not fresh
+            need_jac = jacobian_at != steps
             continue
         if slowest > 3:
             need_jac = True  # slow convergence: the Jacobian has aged

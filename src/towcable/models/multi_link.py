@@ -40,15 +40,23 @@ NODES = 1
 
 
 @njit(cache=True)
+def node_mass(unstrained: FloatArray, j: int, mass_per_length: float, payload_mass: float
+              ) -> float:
+    """Lumped mass of node ``j`` [kg] (0: the top node below the aircraft): half of each
+    adjacent element, plus m_p at the payload."""
+    m = 0.5 * mass_per_length * unstrained[j]
+    if j + 1 < unstrained.shape[0]:
+        return m + 0.5 * mass_per_length * unstrained[j + 1]
+    return m + payload_mass
+
+
+@njit(cache=True)
 def node_masses(unstrained: FloatArray, mass_per_length: float, payload_mass: float) -> FloatArray:
-    """Lumped node masses [kg]: half of each adjacent element, plus m_p at the payload."""
+    """Lumped node masses [kg], every :func:`node_mass`."""
     n = unstrained.shape[0]
     m = np.empty(n)
-    for i in range(n):
-        m[i] = 0.5 * mass_per_length * unstrained[i]
-        if i + 1 < n:
-            m[i] += 0.5 * mass_per_length * unstrained[i + 1]
-    m[n - 1] += payload_mass
+    for j in range(n):
+        m[j] = node_mass(unstrained, j, mass_per_length, payload_mass)
     return m
 
 
@@ -205,12 +213,7 @@ def rhs(
     out[i + 3] += pdz
     for j in range(n):
         i = 4 * j
-        # node_masses, inline: half of each adjacent element, and m_p at the payload
-        m = 0.5 * mass_per_length * unstrained[j]
-        if j + 1 < n:
-            m += 0.5 * mass_per_length * unstrained[j + 1]
-        else:
-            m += payload_mass
+        m = node_mass(unstrained, j, mass_per_length, payload_mass)
         out[i + 2] = out[i + 2] / m - u1
         out[i + 3] = out[i + 3] / m - gravity
     return out

@@ -33,7 +33,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from towcable.models.drag import body_drag_3d, cable_drag
-from towcable.models.multi_link import MIDPOINT, NODES, tension
+from towcable.models.multi_link import MIDPOINT, NODES, node_mass, tension
 
 FloatArray = NDArray[np.float64]
 
@@ -212,12 +212,7 @@ def rhs_3d(
     w2 = w * w
     for j in range(n):
         i = 6 * j
-        # node_masses, inline: half of each adjacent element, and m_p at the payload
-        m = 0.5 * mass_per_length * unstrained[j]
-        if j + 1 < n:
-            m += 0.5 * mass_per_length * unstrained[j + 1]
-        else:
-            m += payload_mass
+        m = node_mass(unstrained, j, mass_per_length, payload_mass)
         x, yy = y[i], y[i + 1]
         vx, vy = y[i + 3], y[i + 4]
         out[i + 3] = out[i + 3] / m - frame_x + 2.0 * w * vy + turn_acceleration * yy + w2 * x

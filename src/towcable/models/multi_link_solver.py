@@ -156,10 +156,15 @@ def newton_solve(args: tuple[Any, ...], lower: FloatArray, scale: float, inv: Fl
     raise NotImplementedError("compiled only")
 
 
+def _block_size(args: Any) -> int:
+    """Newton block size for kernel arguments of this (numba) type: 4 plane, 6 in 3-D."""
+    return 4 if len(args) == PLANE_ARGS else 6
+
+
 @overload(newton_factor)
 def _newton_factor_for(args: Any, lower: Any, diag: Any, upper: Any, scale: Any, inv: Any,
                        gain: Any) -> Any:
-    b = 4 if len(args) == PLANE_ARGS else 6
+    b = _block_size(args)
 
     def factor(args: Any, lower: Any, diag: Any, upper: Any, scale: Any, inv: Any,
                gain: Any) -> Any:
@@ -172,7 +177,7 @@ def _newton_factor_for(args: Any, lower: Any, diag: Any, upper: Any, scale: Any,
 @overload(newton_solve)
 def _newton_solve_for(args: Any, lower: Any, scale: Any, inv: Any, gain: Any, rhs: Any
                       ) -> Any:
-    b = 4 if len(args) == PLANE_ARGS else 6
+    b = _block_size(args)
 
     def solve(args: Any, lower: Any, scale: Any, inv: Any, gain: Any, rhs: Any) -> Any:
         if inv.shape[1] != b:
@@ -373,8 +378,7 @@ def integrate(
     n_out = samples_at_start(samples, t_out, t0, y)
     need_jac = True
     lu_scale = -1.0
-    fresh = False
-    fresh_at = -1
+    jacobian_at = -1  # accepted steps when the Jacobian was taken (its point: t, y)
     while t < t1:
         h = clamp_step(t, h, t1)
         if step_too_small(t, h):
@@ -384,8 +388,8 @@ def integrate(
             t, y, f0, need_jac, scale, lu_scale, inputs, lefts, lengths, sum_below, args,
             lower, diag, upper, inv, gain)
         nfev += count
-        fresh = need_jac or (fresh and steps == fresh_at)  # J taken at this (t, y)?
-        fresh_at = steps
+        if need_jac:
+            jacobian_at = steps
         need_jac = False
         if not ok:
             return y, samples[:n_out], h, SINGULAR, nfev, steps, rejected, t
@@ -413,7 +417,7 @@ def integrate(
             # taken at this very point (recomputing it would give the same matrix).
             rejected += 1
             h *= 0.25
-            need_jac = not fresh
+            need_jac = jacobian_at != steps
             continue
         if max(count1, count2) > 3:
             need_jac = True  # slow convergence: the Jacobian has aged
