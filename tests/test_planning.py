@@ -109,7 +109,9 @@ def test_infeasible_bounds_are_reported(tmp_path):
                            "horizon": 60.0})
     with pytest.raises(PlanningError, match="no plan") as info:
         solve_plan(case, plan_model(case))
-    assert "binding: aircraft_acceleration at its upper bound" in str(info.value)
+    message = str(info.value)
+    assert "binding: control aircraft_acceleration at its upper bound 0.01 from t = 0 s" \
+        in message, message
     path = tmp_path / "case.toml"
     path.write_text("[plan]\nhorizon = 60.0\n[plan.target]\nspeed = 58.0\n"
                     "[plan.bounds]\naircraft_acceleration = [-0.01, 0.01]\n")
@@ -149,3 +151,19 @@ def test_plan_command_writes_everything(tmp_path):
     assert again.exit_code == 0, again.stderr
     assert json.loads((tmp_path / "p2" / "summary.json").read_text())["iterations"] \
         < summary["iterations"]
+
+
+def test_a_fixed_reel_is_a_plan_without_a_winch():
+    """Equal bounds fix an actuator: reel_rate = [0, 0] (no winch) plans a speed change
+    whose deployed length never moves, and the speed change still succeeds."""
+    case = case_with(plan={"target": {"speed": 55.0, "cable_length": 1500.0},
+                           "bounds": {"reel_rate": [0.0, 0.0],
+                                      "reel_acceleration": [0.0, 0.0]}})
+    plan = solve_plan(case, plan_model(case))
+    # IPOPT's tolerance is 1e-8 (measured: length 1e-9 m, reel speed 1.2e-9 m/s off)
+    assert np.max(np.abs(plan.states[3] - 1500.0)) < 1e-6
+    assert np.max(np.abs(plan.states[4])) < 1e-8
+    assert np.max(np.abs(plan.controls[1])) < 1e-8
+    assert plan.states[0, -1] == pytest.approx(55.0, abs=1e-6)
+    with pytest.raises(tc.CaseFileError, match=r"plan\.bounds: reel_rate = \[1\.0, 0\.0\]"):
+        case_with(plan={"bounds": {"reel_rate": [1.0, 0.0]}})

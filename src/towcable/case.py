@@ -14,11 +14,10 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ValidationError, model_validator
 
-from towcable.control.settings import ControlSettings
 from towcable.errors import CaseFileError, describe_error
 from towcable.maneuver import InputProfile, Maneuver
 from towcable.params import SystemParameters
-from towcable.planning.settings import PlanSettings
+from towcable.sections import ControlSettings, PlanSettings
 
 #: The shortest deployed length a reel maneuver may leave, as a fraction of L.
 MIN_LENGTH_FRACTION = 0.01

@@ -28,7 +28,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.control.settings import Limits
+from towcable.sections import Limits
 from towcable.maneuver import InputProfile
 from towcable.piecewise import Piecewise
 from towcable.result import Result, Status

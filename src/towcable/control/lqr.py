@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from towcable.case import Case
 from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
 from towcable.control.linearize import LinearModel, linearize
-from towcable.control.settings import Limits
+from towcable.sections import Limits
 from towcable.result import Result
 
 if TYPE_CHECKING:

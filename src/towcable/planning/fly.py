@@ -26,7 +26,7 @@ from scipy.linalg import expm, solve_discrete_are
 
 from towcable.case import Case
 from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
-from towcable.control.settings import Limits
+from towcable.sections import Limits
 from towcable.planning.ocp import Plan
 from towcable.result import Result
 

@@ -132,8 +132,9 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     g = ca.vertcat(ca.vec(coll_defects), ca.vec(X[:, 1:] - ends), X[:, 0] - start, final)
     lbg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_lo])
     ubg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_hi])
-    u_scale = np.array([max(abs(v) for v in bounds.aircraft_acceleration),
-                        max(abs(v) for v in bounds.reel_acceleration)])
+    # A fixed actuator (equal bounds, e.g. a tow without a winch) has nothing to scale.
+    u_scale = np.array([max(max(abs(v) for v in bounds.aircraft_acceleration), 1e-3),
+                        max(max(abs(v) for v in bounds.reel_acceleration), 1e-3)])
     effort = ca.sum2(ca.sum1((U / u_scale) ** 2)) * step
     objective = T if T is not None else effort
     w = ca.vertcat(ca.vec(X), ca.vec(XC), ca.vec(U), *([T] if T is not None else []))
@@ -178,14 +179,22 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                  + [s for _ in range(n * degree) for s in model.states]
                  + [c for _ in range(n) for c in ("aircraft_acceleration", "reel_acceleration")]
                  + (["duration"] if T is not None else []))
+        last = np.array(solution["x"]).ravel()
+        h_last = (float(last[-1]) if T is not None else settings.horizon) / n
+        tau = np.append(0.0, ca.collocation_points(degree, "radau"))
+        times = np.concatenate([np.repeat(np.arange(n + 1) * h_last, nx),
+                                np.repeat((np.arange(n)[:, None] + tau[None, 1:]).ravel()
+                                          * h_last, nx),
+                                np.repeat(np.arange(n) * h_last, 2),
+                                [np.nan] if T is not None else []])
         # A bound the start itself sits on (e.g. the deployed length at its maximum)
         # is no explanation: leave those out.
         at_start = {name for name, value, lo, hi in zip(model.states, start, lo_x, hi_x,
                                                         strict=True)
                     if abs(value - lo) < 1e-9 * max(1.0, abs(lo))
                     or abs(value - hi) < 1e-9 * max(1.0, abs(hi))}
-        raise PlanningError(_explain(status, np.array(solution["x"]).ravel(), lbw, ubw,
-                                     [("" if n in at_start else n) for n in names]))
+        raise PlanningError(_explain(status, last, lbw, ubw,
+                                     [("" if n in at_start else n) for n in names], times))
     sol = np.array(solution["x"]).ravel()
     states = sol[: nx * (n + 1)].reshape(n + 1, nx).T
     offset = nx * (n + 1) + nx * n * degree
@@ -250,19 +259,31 @@ def _initial_guess(start: FloatArray, goal: FloatArray, n: int, degree: int,
 
 
 def _explain(status: str, x: FloatArray, lower: FloatArray, upper: FloatArray,
-             names: list[str]) -> str:
-    """A one-line reason, with the bounds the last iterate presses against."""
-    span = np.maximum(upper - lower, 1e-9)
-    at_low = np.abs(x - lower) < 1e-6 * span
-    at_high = np.abs(upper - x) < 1e-6 * span
-    counts: dict[str, int] = {}
+             names: list[str], times: FloatArray) -> str:
+    """A one-line reason, with the bounds the last iterate presses against: which state
+    or control, at which bound, and over which part of the plan (``times`` [s] of each
+    variable; NaN for the duration)."""
+    span = upper - lower
+    free = span > 0  # a fixed variable (equal bounds) always sits on them: no reason
+    scale = np.maximum(span, 1e-9)
+    at_low = free & (np.abs(x - lower) < 1e-6 * scale)
+    at_high = free & (np.abs(upper - x) < 1e-6 * scale)
+    hits: dict[tuple[str, str, float], list[float]] = {}
     for k in np.flatnonzero(at_low | at_high):
         if not names[k]:
             continue
-        key = f"{names[k]} at its {'lower' if at_low[k] else 'upper'} bound"
-        counts[key] = counts.get(key, 0) + 1
-    binding = ", ".join(f"{key} ({count} points)" for key, count in
-                        sorted(counts.items(), key=lambda kv: -kv[1])[:2])
+        side, bound = ("lower", lower[k]) if at_low[k] else ("upper", upper[k])
+        hits.setdefault((names[k], side, float(bound)), []).append(float(times[k]))
+    parts = []
+    for (name, side, bound), when in sorted(hits.items(), key=lambda kv: -len(kv[1]))[:2]:
+        kind = "control" if name.endswith("acceleration") else (
+            "duration" if name == "duration" else "state")
+        finite = [t for t in when if np.isfinite(t)]
+        span_text = (f" from t = {min(finite):.3g} s to {max(finite):.3g} s"
+                     if finite else "")
+        parts.append(f"{kind} {name} at its {side} bound {bound:g}{span_text} "
+                     f"({len(when)} points)")
+    binding = ", ".join(parts)
     reason = {"Infeasible_Problem_Detected": "the target cannot be reached within the "
               "bounds (IPOPT: infeasible problem)",
               "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit",

@@ -1,0 +1,150 @@
+"""The ``[control]`` and ``[plan]`` sections of a case file: plain validated data.
+
+They sit beside the other case sections (:mod:`towcable.params`,
+:mod:`towcable.maneuver`) so that :mod:`towcable.case` imports nothing from the layers
+that use them: the LQR design lives in :mod:`towcable.control.lqr`, the optimal control
+problem in :mod:`towcable.planning.ocp`.  Frozen, unknown keys refused, SI units.  The
+plan starts in the case's steady tow at ``tow.speed`` and ``cable.length``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class Limits(BaseModel):
+    """Actuator limits, applied as saturations at every sample (SI)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    aircraft_acceleration: float = Field(1.0, gt=0, description="|u1| limit [m/s^2]")
+    reel_acceleration: float = Field(0.5, gt=0, description="|u2| limit [m/s^2]")
+    reel_rate: float = Field(10.0, gt=0, description="|reel speed| limit [m/s]")
+    speed: tuple[float, float] = Field((20.0, 100.0), description="airspeed range [m/s]")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Limits:
+        if not 0 < self.speed[0] < self.speed[1]:
+            raise ValueError(f"speed = {list(self.speed)}: must be [low, high] with "
+                             "0 < low < high")
+        return self
+
+    def saturate(self, u1: float, u2: float, speed: float, reel_rate: float,
+                 sample_time: float) -> tuple[float, float]:
+        """Clip the commands so that over one hold the accelerations, the reel speed and
+        the airspeed stay inside their limits."""
+        low, high = self.speed
+        u1 = min(max(u1, (low - speed) / sample_time), (high - speed) / sample_time)
+        u1 = min(max(u1, -self.aircraft_acceleration), self.aircraft_acceleration)
+        u2 = min(max(u2, (-self.reel_rate - reel_rate) / sample_time),
+                 (self.reel_rate - reel_rate) / sample_time)
+        u2 = min(max(u2, -self.reel_acceleration), self.reel_acceleration)
+        return u1, u2
+
+
+
+class ControlSettings(BaseModel):
+    """The LQR task of ``towcable control``: raise (or lower) the payload by a step of
+    ``tip_below`` at constant tow speed, within :class:`Limits`."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    tip_below_step: float = Field(-100.0, description="step of tip_below [m] (negative: up)")
+    step_time: float = Field(10.0, ge=0, description="time of the step [s]")
+    duration: float = Field(200.0, gt=0, description="closed-loop run [s]")
+    sample_time: float = Field(0.1, gt=0, le=10.0, description="controller sample time [s]")
+    design_model: Literal["improved", "single"] = Field(
+        "improved", description="model the LQR is designed on")
+    inputs: tuple[Literal["reel_acceleration", "aircraft_acceleration"], ...] = Field(
+        ("reel_acceleration",), min_length=1, description="inputs the controller uses")
+    error_scale: float = Field(5.0, gt=0, description="LQR: acceptable tip error [m]")
+    integral_scale: float = Field(50.0, gt=0, description="LQR: acceptable error integral "
+                                  "[m s]")
+    limits: Limits = Limits()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ControlSettings:
+        if self.step_time >= self.duration:
+            raise ValueError(f"step_time = {self.step_time} s must be before the end of the "
+                             f"run (duration = {self.duration} s)")
+        if len(set(self.inputs)) != len(self.inputs):
+            raise ValueError(f"inputs = {list(self.inputs)}: each input at most once")
+        return self
+
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class PlanTarget(_Frozen):
+    """Where the plan ends: the steady tow of a speed and length, or the tip at a point
+    relative to the aircraft; with ``at_rest`` false only the given quantities are
+    reached (the swing is left free)."""
+
+    speed: float | None = Field(None, gt=0, description="final airspeed [m/s]")
+    cable_length: float | None = Field(None, gt=0, description="final deployed length [m]")
+    tip_behind: float | None = Field(None, description="final tip behind the aircraft [m]")
+    tip_below: float | None = Field(None, gt=0, description="final tip below the aircraft [m]")
+    at_rest: bool = Field(True, description="end at rest (theta_rate and reel rate zero, "
+                          "the steady angle)")
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> PlanTarget:
+        tip = (self.tip_behind is not None, self.tip_below is not None)
+        if any(tip) and not all(tip):
+            raise ValueError("a tip target needs both tip_behind and tip_below")
+        if all(tip) and (self.speed is not None or self.cable_length is not None):
+            raise ValueError("give either the tip (tip_behind, tip_below) or speed and/or "
+                             "cable_length, not both")
+        if not all(tip) and self.speed is None and self.cable_length is None:
+            raise ValueError("no target: give speed and/or cable_length, or tip_behind and "
+                             "tip_below")
+        return self
+
+
+class PlanBounds(_Frozen):
+    """Limits the plan must respect throughout."""
+
+    speed: tuple[float, float] = Field((40.0, 60.0), description="airspeed [m/s]")
+    aircraft_acceleration: tuple[float, float] = Field((-1.0, 1.0), description="[m/s^2]")
+    reel_rate: tuple[float, float] = Field((-10.0, 10.0), description="reel speed [m/s]")
+    reel_acceleration: tuple[float, float] = Field((-0.5, 0.5), description="[m/s^2]")
+    cable_length: tuple[float, float] = Field((1000.0, 1500.0), description="deployed [m]")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> PlanBounds:
+        for name in type(self).model_fields:
+            low, high = getattr(self, name)
+            if not low <= high:
+                raise ValueError(f"{name} = [{low}, {high}]: must be [low, high], low <= high "
+                                 "(equal bounds fix it, e.g. reel_rate = [0.0, 0.0] for a "
+                                 "tow without a winch)")
+        if self.speed[0] <= 0 or self.cable_length[0] <= 0:
+            raise ValueError("speed and cable_length bounds must be > 0")
+        return self
+
+
+class PlanSettings(_Frozen):
+    """The optimal control problem of ``towcable plan``."""
+
+    objective: Literal["time", "effort"] = Field(
+        "time", description="minimum time, or minimum effort over a fixed horizon")
+    horizon: float = Field(120.0, gt=0, description="fixed final time (effort) or its upper "
+                           "bound (time) [s]")
+    intervals: int = Field(60, ge=4, le=2000, description="collocation intervals")
+    degree: int = Field(3, ge=1, le=9, description="collocation points per interval (Radau)")
+    design_model: Literal["improved", "single"] = Field("improved",
+                                                        description="model planned on")
+    settle: float = Field(60.0, ge=0, description="flown on after the plan ends [s]")
+    target: PlanTarget = PlanTarget(speed=55.0, cable_length=1500.0)
+    bounds: PlanBounds = PlanBounds()
+
+    @model_validator(mode="after")
+    def _finite(self) -> PlanSettings:
+        if not math.isfinite(self.horizon):
+            raise ValueError("horizon must be finite")
+        return self
