@@ -70,3 +70,36 @@ def test_public_functions_are_not_shadowed_by_modules():
     exported = set(towcable._EXPORTS)
     modules = {p.stem for p in __import__("pathlib").Path(towcable.__file__).parent.iterdir()}
     assert not exported & modules, exported & modules
+
+
+def test_a_maneuver_section_flies_only_what_it_names():
+    """A file's [maneuver] starts from no schedules; the case study's speed step applies
+    only to a case with no [maneuver] at all, and updated() still changes key by key."""
+    from towcable.maneuver import CASE_STUDY_MANEUVER, describe_maneuver
+
+    reel_only = parse_case("[maneuver]\nreel_acceleration = [[10.0, 20.0, 0.1]]\n")
+    assert reel_only.maneuver.aircraft_acceleration == Segments()
+    profile = reel_only.profile()
+    assert profile.minimum("speed")[0] == 45.0  # the speed never changes
+    assert describe_maneuver(reel_only.maneuver) == \
+        "reel_acceleration 0.1 m/s^2 over 10-20 s; 300 s"
+    turn_only = parse_case("[maneuver]\nturn_rate = [[10.0, 20.0, 1.0]]\n")
+    assert turn_only.maneuver.aircraft_acceleration == Segments()
+    assert parse_case("[tow]\nspeed = 50.0\n").maneuver == CASE_STUDY_MANEUVER
+    assert describe_maneuver(parse_case("[maneuver]\nduration = 20.0\n").maneuver) == \
+        "steady tow; 20 s"
+    longer = tc.builtin_case().updated({"maneuver": {"duration": 400.0}})
+    assert longer.maneuver.aircraft_acceleration == CASE_STUDY_MANEUVER.aircraft_acceleration
+
+
+def test_params_prints_the_maneuver_a_file_flies(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    path = tmp_path / "case.toml"
+    path.write_text("[maneuver]\nreel_acceleration = [[10.0, 20.0, 0.1]]\n")
+    text = CliRunner().invoke(app, ["params", str(path)]).stdout
+    assert "aircraft_acceleration = []" in text
+    assert "reel_acceleration = [[10.0, 20.0, 0.1]]" in text
+    assert parse_case(text) == parse_case(path.read_text())

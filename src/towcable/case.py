@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ValidationError, model_validator
 
 from towcable.errors import CaseFileError, describe_error
-from towcable.maneuver import InputProfile, Maneuver
+from towcable.maneuver import CASE_STUDY_MANEUVER, InputProfile, Maneuver
 from towcable.params import SystemParameters
 from towcable.sections import ControlSettings, PlanSettings
 
@@ -24,9 +24,15 @@ MIN_LENGTH_FRACTION = 0.01
 
 
 class Case(SystemParameters):
-    """System parameters (Table 1 by default) and a maneuver (the default case study)."""
+    """System parameters (Table 1 by default) and a maneuver.
 
-    maneuver: Maneuver = Maneuver()
+    With no ``maneuver`` given the case flies the paper's case study
+    (:data:`~towcable.maneuver.CASE_STUDY_MANEUVER`); a given ``maneuver`` section starts
+    from no schedules, so it flies only what it names.  :meth:`updated` changes a case
+    key by key (its maneuver included).
+    """
+
+    maneuver: Maneuver = CASE_STUDY_MANEUVER
     control: ControlSettings = ControlSettings()
     plan: PlanSettings = PlanSettings()
 

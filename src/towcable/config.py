@@ -94,8 +94,9 @@ def _table(lines: list[str], name: str, model: BaseModel) -> None:
         comment = field.description or ""
         if isinstance(value, Segments | Table):
             text = schedule_text(value)
-            comment = ("[[t_start s, t_end s, m/s^2], ...] or a CSV path"
-                       if isinstance(value, Segments) else "CSV of time [s], acceleration [m/s^2]")
+            unit = "deg/s" if field_name == "turn_rate" else "m/s^2"
+            comment = (f"[[t_start s, t_end s, {unit}], ...] or a CSV path"
+                       if isinstance(value, Segments) else f"CSV of time [s], value [{unit}]")
         elif isinstance(value, BaseModel):
             nested.append((f"{name}.{field_name}", value))
             continue

@@ -169,11 +169,18 @@ Schedule = Annotated[Segments | Table, BeforeValidator(coerce_schedule),
 
 
 class Maneuver(_Frozen):
-    """What the aircraft and the reel do, and for how long [s, m/s^2]."""
+    """What the aircraft and the reel do, and for how long [s, m/s^2].
+
+    Every schedule defaults to none (a steady tow): a ``[maneuver]`` section flies only
+    what it gives.  The paper's case study (:data:`CASE_STUDY_MANEUVER`) is the maneuver
+    of a case that has no ``[maneuver]`` section at all.
+    """
 
     duration: float = Field(300.0, gt=0, description="simulated time [s]")
-    aircraft_acceleration: Schedule = Segments(segments=((10.0, 30.0, 0.5),))
-    reel_acceleration: Schedule = Segments()
+    aircraft_acceleration: Schedule = Field(
+        Segments(), description="aircraft acceleration [m/s^2] along the flight path")
+    reel_acceleration: Schedule = Field(
+        Segments(), description="reel acceleration [m/s^2], positive paying out")
     turn_rate: Schedule = Field(
         Segments(), description="aircraft turn rate [deg/s], positive left "
         "(counter-clockwise), same forms as the accelerations; turns the straight path")
@@ -204,6 +211,27 @@ class Maneuver(_Frozen):
         builds its polynomials once.  The profile is shared, so never modify its arrays.
         """
         return _profile(self, float(initial_speed), float(initial_length))
+
+
+def describe_maneuver(maneuver: Maneuver) -> str:
+    """One line of what a maneuver flies, e.g. ``aircraft_acceleration 0.5 m/s^2 over
+    10-30 s; 300 s`` (``steady tow`` when no schedule is set)."""
+    parts = []
+    for name, unit in (("aircraft_acceleration", "m/s^2"), ("reel_acceleration", "m/s^2"),
+                       ("turn_rate", "deg/s")):
+        schedule: Segments | Table = getattr(maneuver, name)
+        if isinstance(schedule, Table):
+            parts.append(f"{name} from {schedule.source or 'a table'}")
+        elif schedule.segments:
+            pieces = ", ".join(f"{v:g} {unit} over {a:g}-{b:g} s"
+                               for a, b, v in schedule.segments)
+            parts.append(f"{name} {pieces}")
+    return f"{'; '.join(parts) or 'steady tow'}; {maneuver.duration:g} s"
+
+
+#: The case study's maneuver (+0.5 m/s^2 from 10 s to 30 s: 45 -> 55 m/s, then hold to
+#: 300 s): the maneuver of a case with no ``[maneuver]`` section.
+CASE_STUDY_MANEUVER = Maneuver(aircraft_acceleration=Segments(segments=((10.0, 30.0, 0.5),)))
 
 
 @functools.lru_cache(maxsize=256)

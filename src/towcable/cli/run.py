@@ -32,13 +32,14 @@ if TYPE_CHECKING:
 
 
 @app.command()
-def params() -> None:
-    """Print the built-in case (Table 1 and the default maneuver) as an editable TOML file."""
+def params(case_file: CaseArg = None) -> None:
+    """Print a case as an editable TOML file: the built-in one (Table 1 and the case
+    study's maneuver), or CASE_FILE as towcable reads it (every default filled in, the
+    maneuver it flies)."""
     with _guard():
-        from towcable.case import builtin_case
         from towcable.config import case_to_toml
 
-        sys.stdout.write(case_to_toml(builtin_case()))
+        sys.stdout.write(case_to_toml(_case(case_file)))
 
 
 @app.command()
@@ -177,6 +178,10 @@ def simulate(
 
             files["nodes.nc"] = netcdf_writer(result, case)
         written = write_outputs(out_dir, files)
+        from towcable.maneuver import describe_maneuver
+
+        out.print(f"maneuver: {describe_maneuver(case.maneuver)}", highlight=False,
+                  markup=False)
         out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
                   f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
 
