@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from towcable.cli import app
+from towcable.result import MANIFEST
 from towcable.result import write_outputs
 
 runner = CliRunner()
@@ -26,12 +27,46 @@ def test_params_round_trips(tmp_path):
     assert result.exit_code == 0
     path = tmp_path / "case.toml"
     path.write_text(result.stdout)
-    again = invoke("equilibrium", str(path), "--json")
+    again = invoke("equilibrium", str(path), "--model", "single", "--json")
     assert again.exit_code == 0, again.stderr
     data = json.loads(again.stdout)
     assert set(data) == {"model", "speed_m_s", "theta_deg", "tip_behind_m", "tip_below_m",
                          "chord_length_m"}
     assert data["theta_deg"] == pytest.approx(12.147, abs=1e-3)
+
+
+def test_the_default_model_is_the_multi_link_truth(tmp_path):
+    """simulate and equilibrium default to the model a user should trust."""
+    data = json.loads(invoke("equilibrium", "--json").stdout)
+    assert data["model"] == "multi" and data["theta_deg"] == pytest.approx(46.35, abs=0.01)
+    result = invoke("simulate", "--no-plot", "--rtol", "1e-5",
+                    "--output-interval", "2.0", "--out", str(tmp_path / "r"))
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["model"] == "multi"
+    with (tmp_path / "r" / "timeseries.csv").open() as handle:
+        times = [float(row["t_s"]) for row in csv.DictReader(handle)]
+    assert times[:3] == [0.0, 2.0, 4.0] and times[-1] == 300.0
+    for option, value, words in (("--rtol", "0", "--rtol = 0.0: Input should be greater"),
+                                 ("--output-interval", "-1", "--output-interval = -1.0"),
+                                 ("--output-interval", "900", "at most the maneuver's")):
+        bad = invoke("simulate", "--no-plot", option, value, "--out", str(tmp_path / "b"))
+        assert bad.exit_code == 2 and words in bad.stderr, bad.stderr
+        assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "b").exists()
+
+
+def test_a_second_run_leaves_only_its_own_files(tmp_path):
+    """simulate with its figure, then --no-plot into the same folder: the first run's
+    PNG goes, the user's own file stays."""
+    out = tmp_path / "run"
+    assert invoke("simulate", "--model", "single", "--out", str(out)).exit_code == 0
+    (out / "notes.txt").write_text("mine")
+    assert (out / "tip_trajectory.png").exists()
+    assert invoke("simulate", "--model", "single", "--no-plot", "--out",
+                  str(out)).exit_code == 0
+    assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json",
+                                              "notes.txt", MANIFEST}
+    assert (out / "notes.txt").read_text() == "mine"
 
 
 def test_equilibrium_speed_option():
@@ -55,9 +90,10 @@ def test_equilibrium_json_is_eq7_as_printed(speed):
 
 def test_simulate_writes_files(tmp_path):
     out = tmp_path / "run"
-    result = invoke("simulate", "--out", str(out))
+    result = invoke("simulate", "--model", "single", "--out", str(out))
     assert result.exit_code == 0, result.stderr
-    assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json",
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
+       "timeseries.csv", "summary.json",
                                               "tip_trajectory.png"}
     with (out / "timeseries.csv").open() as handle:
         rows = list(csv.DictReader(handle))
@@ -81,7 +117,8 @@ def test_simulate_no_plot_writes_no_figure_and_never_imports_matplotlib(tmp_path
             "assert 'matplotlib' not in sys.modules, 'matplotlib was imported'")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert {p.name for p in out.iterdir()} == {"timeseries.csv", "summary.json"}
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
+       "timeseries.csv", "summary.json"}
 
 
 def test_help_and_bad_options_import_no_numerical_layer():
@@ -200,3 +237,39 @@ def test_real_entry_point_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "cable.elements" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def _commands():
+    import typer.main
+
+    group = typer.main.get_command(app)
+    found = []
+    for name, command in group.commands.items():  # type: ignore[attr-defined]
+        if hasattr(command, "commands"):
+            found += [((name, sub), c) for sub, c in command.commands.items()]
+        else:
+            found.append(((name,), command))
+    return found
+
+
+@pytest.mark.parametrize("path, command", _commands(), ids=lambda v: " ".join(v)
+                         if isinstance(v, tuple) else "")
+def test_help_shows_every_unit_and_section_name(path, command):
+    """Every bracketed unit or section name in a command's help ("[m/s]", "[plan]")
+    reaches its --help as written (rich markup used to swallow them)."""
+    import re
+
+    texts = [command.help or ""] + [getattr(p, "help", None) or "" for p in command.params]
+    brackets = {b for t in texts for b in re.findall(r"\[[^\]\s][^\]]*\]", t)}
+    def flat(text: str) -> str:  # click wraps lines, also after a hyphen
+        return re.sub(r"-\s+", "-", " ".join(text.split()))
+
+    rendered = flat(invoke(*path, "--help").stdout)
+    missing = [b for b in brackets if flat(b) not in rendered]
+    assert not missing, missing
+
+
+def test_help_names_the_units_users_look_for():
+    assert "tow speed [m/s]" in " ".join(invoke("equilibrium", "--help").stdout.split())
+    assert "[plan] section" in " ".join(invoke("plan", "--help").stdout.split())
+    assert "[m/s]" in invoke("modes", "--help").stdout

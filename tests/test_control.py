@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import towcable as tc
+from towcable.result import MANIFEST
 from towcable.control.closed_loop import Limits, simulate_closed_loop
 from towcable.control.lqr import DesignError, TipHeightLQR, design, run_study
 
@@ -121,7 +122,8 @@ def test_control_command_writes_the_study(tmp_path):
     out = tmp_path / "ctl"
     result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)])
     assert result.exit_code == 0, result.stderr
-    assert {p.name for p in out.iterdir()} == {"closed_loop.csv", "summary.json",
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
+       "closed_loop.csv", "summary.json",
                                                "tip_height.png", "reel_rate.png",
                                                "tension.png"}
     summary = json.loads((out / "summary.json").read_text())

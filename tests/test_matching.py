@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from towcable import matching
 from towcable.cli import app
+from towcable.result import MANIFEST
 from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
 from towcable.reproduce import run_case_study
 from towcable.simulation import SimulationOptions, simulate
@@ -96,7 +97,8 @@ def test_reproduce_cli_writes_every_file(tmp_path):
     result = CliRunner().invoke(app, ["reproduce", "--out", str(out), "--duration", "60",
                                       "--no-sensitivity"])
     assert result.exit_code == 0, result.stderr
-    assert {p.name for p in out.iterdir()} == {
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
+       
         "fig4_control.png", "fig5_tip_x.png", "fig6_tip_y.png", "fig7_p1.png",
         "timeseries.csv", "summary.json", "report.md"}
     summary = json.loads((out / "summary.json").read_text())

@@ -10,6 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 import towcable as tc
+from towcable.result import MANIFEST
 from towcable.models import single_link as sl
 from towcable.planning import fly as fl
 from towcable.planning.dynamics import plan_model
@@ -137,7 +138,8 @@ def test_plan_command_writes_everything(tmp_path):
     out = tmp_path / "plan"
     result = CliRunner().invoke(app, ["plan", str(path), "--out", str(out)])
     assert result.exit_code == 0, result.stderr
-    assert {p.name for p in out.iterdir()} == {"plan.csv", "flown.csv", "controls.png",
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
+       "plan.csv", "flown.csv", "controls.png",
                                                "tip_path.png", "summary.json", "plan.json"}
     summary = json.loads((out / "summary.json").read_text())
     for key in ("status", "solve_time_s", "iterations", "duration_s", "objective_value",

@@ -131,11 +131,11 @@ def cable_animation(t: ArrayLike, behind: ArrayLike, below: ArrayLike, speed: Ar
             images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
                            duration=round(1000 / fps), loop=0)
 
-        write_outputs(target.parent, {target.name: save_gif})
+        write_outputs(target.parent, {target.name: save_gif}, run_folder=False)
     else:
         for artist in moving:
             artist.set_animated(False)
         animation = FuncAnimation(fig, draw, frames=len(frames), blit=False)
         write_outputs(target.parent, {target.name: lambda p: animation.save(
-            p, writer=FFMpegWriter(fps=fps))})
+            p, writer=FFMpegWriter(fps=fps))}, run_folder=False)
     return len(frames)

@@ -88,7 +88,8 @@ def netcdf_writer(result: Result, case: Case) -> Writer:
 def write_netcdf(result: Result, case: Case, path: str | Path) -> Path:
     """Write :func:`node_dataset` compressed to ``path``, whole or not at all."""
     target = Path(path)
-    write_outputs(target.parent, {target.name: netcdf_writer(result, case)})
+    write_outputs(target.parent, {target.name: netcdf_writer(result, case)},
+                  run_folder=False)
     return target
 
 

@@ -132,9 +132,11 @@ def p1_history(t_exact: ArrayLike, p1_exact: ArrayLike,
 
 
 def mode_shapes(static_behind: ArrayLike, static_below: ArrayLike,
-                shapes: Sequence[tuple[str, ArrayLike]], scale: float) -> Figure:
+                shapes: Sequence[tuple[str, ArrayLike]], scale: float,
+                notes: Sequence[str] = ()) -> Figure:
     """Mode shapes drawn on the static cable: ``shapes`` are ``(label, (n + 1, 2)
-    displacements behind/below)``, scaled by ``scale`` metres."""
+    displacements behind/below)``, scaled by ``scale`` metres; ``notes`` (e.g. each
+    model's swing) are written in a box beside them."""
     import numpy as np
 
     fig = Figure(figsize=(6, 6), layout="constrained")
@@ -152,7 +154,10 @@ def mode_shapes(static_behind: ArrayLike, static_below: ArrayLike,
     ax.set_ylabel("below aircraft [m]")
     ax.set_title(f"Cable modes (displacements x {scale:g} m)")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper right")
+    if notes:
+        ax.text(0.02, 0.02, "\n".join(notes), transform=ax.transAxes, fontsize="small",
+                va="bottom", ha="left", bbox={"facecolor": "white", "alpha": 0.8})
     return fig
 
 

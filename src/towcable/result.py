@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import contextlib
 import math
 import os
 import shutil
@@ -221,7 +222,13 @@ def write_file(path: str | Path, text: str | bytes) -> Path:
     return path
 
 
-def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer]) -> list[Path]:
+#: The list of files a command wrote into its output folder (one name a line), so that
+#: the next command into that folder removes what it does not write again.
+MANIFEST = ".towcable-files"
+
+
+def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer],
+                  run_folder: bool = True) -> list[Path]:
     """Write files into ``folder`` whole or not at all.
 
     Everything is first written into a fresh temporary folder beside ``folder``; only when
@@ -230,12 +237,17 @@ def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer])
     error the temporary folder is removed and ``folder`` is as it was.
 
     ``files`` maps file names to text, bytes, or a callable that writes the file at the
-    path it is given (e.g. a matplotlib ``savefig``).
+    path it is given (e.g. a matplotlib ``savefig``).  With ``run_folder`` (a command's
+    output folder) the folder then holds only this run's files among towcable's: the
+    files an earlier command listed in :data:`MANIFEST` and this one does not write are
+    removed, and the user's other files are left alone.  ``run_folder=False`` adds files
+    beside others (one figure or data file into any folder).
     """
     folder = Path(folder)
     parent = folder.parent if str(folder.parent) else Path(".")
     parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=parent))
+    names = list(files)
     try:
         for name, content in files.items():
             target = staging / name
@@ -245,14 +257,33 @@ def write_outputs(folder: str | Path, files: Mapping[str, str | bytes | Writer])
                 target.write_bytes(content)
             else:
                 content(target)
+        if run_folder:
+            (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names),
+                                            encoding="utf-8")
         if not folder.exists():
             os.replace(staging, folder)
-            return [folder / name for name in files]
+            return [folder / name for name in names]
         if not folder.is_dir():
             raise NotADirectoryError(f"{folder} exists and is not a folder")
-        for name in files:
+        stale = _listed(folder) - set(names) if run_folder else set()
+        for name in names:
             os.replace(staging / name, folder / name)
-        return [folder / name for name in files]
+        for name in stale:
+            with contextlib.suppress(OSError):
+                (folder / name).unlink()
+        if run_folder:
+            os.replace(staging / MANIFEST, folder / MANIFEST)
+        return [folder / name for name in names]
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def _listed(folder: Path) -> set[str]:
+    """The plain file names of ``folder``'s manifest (none if it has none)."""
+    try:
+        text = (folder / MANIFEST).read_text(encoding="utf-8")
+    except OSError:
+        return set()
+    return {line for line in text.splitlines()
+            if line and "/" not in line and line not in (".", "..")}

@@ -26,6 +26,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help text is plain: "[m/s]" and "[plan]" must show as written
     help="Aerial towed-cable models: single-link, multi-link, matching and the paper's case.",
 )
 out = Console()

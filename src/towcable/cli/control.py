@@ -82,30 +82,43 @@ def linearize(
 def modes(
     case_file: CaseArg = None,
     speed: Annotated[float | None, typer.Option(help="steady tow speed [m/s]")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
-    png: Annotated[Path | None, typer.Option(help="mode-shape figure (PNG)")] = Path(
-        "towcable-output/modes.png"),
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object (no figure "
+                                          "unless --png is given)")] = False,
+    png: Annotated[Path | None, typer.Option(
+        help="mode-shape figure (PNG) [default: towcable-output/modes.png, none with "
+             "--json]")] = None,
     count: Annotated[int, typer.Option(min=1, max=10000, help="modes listed")] = 12,
+    calibration: Annotated[Path | None, typer.Option(
+        help="add the calibrated model's swing to the comparison")] = None,
 ) -> None:
     """The multi-link cable's modes at a steady tow, and the simple models' swing."""
     with _guard():
         from towcable.control.linearize import linearize as linear_model
-        from towcable.control.modes import cable_modes, simple_swing
+        from towcable.control.modes import cable_modes, describe_text, simple_swing
         from towcable.result import json_text, write_outputs
 
         case = _case(case_file, speed)
+        cal = _calibration(calibration)
+        if cal is not None:
+            cal.check(case)
         found, lm = cable_modes(case)
+        swing = next((m for m in found if m.kind == "swing"), None)
         comparison: dict[str, Any] = {
-            "multi": next(({"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio,
-                            "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag]}
-                           for m in found if m.kind == "swing"), None)}
-        for name in ("single", "improved"):
+            "multi": None if swing is None else {
+                k: v for k, v in swing.to_dict().items() if k != "shape"}}
+        designs: list[tuple[str, Any]] = [("single", None), ("improved", None)]
+        if cal is not None:
+            designs.append(("calibrated", cal))
+        for name, used in designs:
             try:
-                comparison[name] = simple_swing(linear_model(case, name))
+                comparison[name] = simple_swing(linear_model(
+                    case, "improved" if used is not None else name, calibration=used))
             except ValueError as exc:  # e.g. no payload drag to match
                 comparison[name] = {"error": str(exc)}
         data = {"model": "multi", "speed_m_s": lm.operating_point.speed,
                 "modes": [m.to_dict() for m in found[:count]], "swing_comparison": comparison}
+        if png is None and not as_json:
+            png = Path("towcable-output/modes.png")
         if png is not None:
             from towcable import plotting
 
@@ -113,20 +126,31 @@ def modes(
             x0 = lm.operating_point.state[: 4 * case.cable.elements].reshape(-1, 4)
             behind = [0.0, *(-x0[:, 0])]
             below = [0.0, *(-x0[:, 1])]
-            figure = plotting.mode_shapes(behind, below, [
-                (f"{m.kind} {m.frequency_hz:.3g} Hz, zeta {m.damping_ratio:.2f}", m.shape)
-                for m in shown], scale=0.1 * case.cable.length)
-            write_outputs(png.parent, {png.name: lambda p: plotting.save(figure, p)})
+            notes = [f"{name} swing: {describe_text(complex(*entry['eigenvalue']))}"
+                     for name, entry in comparison.items()
+                     if entry is not None and entry.get("eigenvalue") is not None]
+            figure = plotting.mode_shapes(behind, below, [(m.label(), m.shape) for m in shown],
+                                          scale=0.1 * case.cable.length, notes=notes)
+            write_outputs(png.parent, {png.name: lambda p: plotting.save(figure, p)},
+                          run_folder=False)
         if as_json:
             sys.stdout.write(json_text(data))
             return
         table = Table(title=f"multi-link modes at {lm.operating_point.speed:g} m/s")
-        for name in ("kind", "frequency [Hz]", "period [s]", "damping ratio"):
+        for name in ("kind", "frequency [Hz]", "period [s]", "damping ratio", "tau [s]"):
             table.add_column(escape(name), justify="right")
         for m in found[:count]:
             period = f"{m.period_s:.4g}" if m.period_s else "-"
-            table.add_row(m.kind, f"{m.frequency_hz:.4g}", period, f"{m.damping_ratio:.3f}")
+            tau = f"{m.time_constant_s:.4g}" if m.time_constant_s else "-"
+            table.add_row(m.kind, f"{m.frequency_hz:.4g}", period, f"{m.damping_ratio:.3f}",
+                          tau)
         out.print(table)
+        for line in (f"{name} swing: {describe_text(complex(*e['eigenvalue']))}"
+                     for name, e in comparison.items()
+                     if e is not None and e.get("eigenvalue") is not None):
+            out.print(line, highlight=False, markup=False)
+        if png is not None:
+            out.print(f"wrote {png}")
 
 
 @app.command()

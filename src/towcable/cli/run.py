@@ -46,7 +46,7 @@ def params(case_file: CaseArg = None) -> None:
 def equilibrium(
     case_file: CaseArg = None,
     speed: Annotated[float | None, typer.Option(help="tow speed [m/s]")] = None,
-    model: ModelOpt = ModelChoice.single,
+    model: ModelOpt = ModelChoice.multi,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     branch: Annotated[int, typer.Option(
         min=0, help="circle, multi-link: which steady orbit, counted along the continuation "
@@ -107,7 +107,7 @@ def simulate(
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
         "towcable-output/simulate"
     ),
-    model: ModelOpt = ModelChoice.single,
+    model: ModelOpt = ModelChoice.multi,
     nodes: Annotated[bool, typer.Option(help="multi-link: keep every node (CSV columns, or "
                                         "nodes.nc with --format netcdf)")] = False,
     data_format: Annotated[str, typer.Option(
@@ -122,6 +122,11 @@ def simulate(
     plot: Annotated[bool, typer.Option(
         "--plot/--no-plot", help="write the PNG figures (--no-plot skips matplotlib: a "
                                  "faster start in scripts)")] = True,
+    rtol: Annotated[float, typer.Option(
+        help="integrator tolerance, relative and absolute [SI of each state]; 1e-5 is "
+             "0.2 mm on the case study's tip and about twice as fast")] = 1e-8,
+    output_interval: Annotated[float, typer.Option(
+        help="spacing of the written samples [s]")] = 0.5,
 ) -> None:
     """Run a model through the case's maneuver; write timeseries.csv, summary.json, a PNG."""
     with _guard():
@@ -134,7 +139,21 @@ def simulate(
         if data_format == "netcdf" and not nodes:
             raise CaseFileError("--format netcdf writes node histories: add --nodes "
                                 "(and --model multi)")
+        from pydantic import ValidationError
+
         case = _case(case_file)
+        try:
+            options = SimulationOptions(store_nodes=nodes, rtol=rtol, atol=rtol,
+                                        output_interval=output_interval)
+        except ValidationError as exc:
+            from towcable.errors import describe_error
+
+            key = str(exc.errors()[0]["loc"][0])
+            raise CaseFileError("--" + key.replace("_", "-")
+                                + describe_error(exc).removeprefix(key)) from None
+        if output_interval > case.maneuver.duration:
+            raise CaseFileError(f"--output-interval = {output_interval:g} s: must be at most "
+                                f"the maneuver's duration ({case.maneuver.duration:g} s)")
         if calibration is not None and model is not ModelChoice.improved:
             raise CaseFileError(f"--calibration applies to --model improved, not "
                                 f"--model {model.value}")
@@ -150,7 +169,7 @@ def simulate(
                                c.limits)
         result = _run_with_progress(
             lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
-                               options=SimulationOptions(store_nodes=nodes), controller=law),
+                               options=options, controller=law),
             case.maneuver.duration, f"simulating {model.value}",
         )
         _require_success(result)

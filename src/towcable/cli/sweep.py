@@ -43,7 +43,8 @@ def sweep(
             from towcable.result import write_outputs
 
             figure = plotting.sweep_figure(outcome.rows, outcome.keys, outcome.figures)
-            write_outputs(out_dir, {"sweep.png": lambda p: plotting.save(figure, p)})
+            write_outputs(out_dir, {"sweep.png": lambda p: plotting.save(figure, p)},
+                          run_folder=False)  # beside the sweep's own results
         out.print(f"{len(outcome.rows)} samples ({outcome.computed} run now, "
                   f"{len(outcome.rows) - outcome.computed} from the journal, "
                   f"{outcome.failed} failed); wrote {out_dir}/results.parquet and "

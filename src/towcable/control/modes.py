@@ -42,12 +42,45 @@ class Mode:
     def period_s(self) -> float | None:
         return 1.0 / self.frequency_hz if self.frequency_hz > 0 else None
 
+    @property
+    def time_constant_s(self) -> float | None:
+        """``-1 / Re lambda`` [s]: the decay time of the mode's envelope."""
+        return time_constant(self.eigenvalue)
+
+    def label(self) -> str:
+        """A figure's legend entry: kind, frequency and damping, or the time constant of
+        a real (overdamped) mode."""
+        return f"{self.kind} {describe_text(self.eigenvalue)}"
+
     def to_dict(self) -> dict[str, Any]:
-        return {"frequency_hz": self.frequency_hz, "period_s": self.period_s,
-                "damping_ratio": self.damping_ratio, "kind": self.kind,
-                "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+        return {**eigen_dict(self.eigenvalue), "kind": self.kind,
                 "axial_fraction": self.axial_fraction,
                 "shape": [[float(a), float(b)] for a, b in self.shape]}
+
+
+def time_constant(eigenvalue: complex) -> float | None:
+    """``-1 / Re lambda`` [s] (None for an undamped or unstable eigenvalue)."""
+    return -1.0 / eigenvalue.real if eigenvalue.real < 0 else None
+
+
+def describe_text(eigenvalue: complex) -> str:
+    """``0.0163 Hz, zeta 0.30, tau 32.4 s``; a real eigenvalue as ``real, tau 20.6 s``."""
+    frequency, ratio = describe(eigenvalue)
+    tau = time_constant(eigenvalue)
+    tau_text = f"tau {tau:.3g} s" if tau is not None else "undamped"
+    if frequency == 0.0:
+        return f"real, {tau_text}"
+    return f"{frequency:.3g} Hz, zeta {ratio:.2f}, {tau_text}"
+
+
+def eigen_dict(eigenvalue: complex) -> dict[str, Any]:
+    """The JSON keys of one eigenvalue, the same for every mode and model:
+    ``eigenvalue`` [re, im] [1/s], ``frequency_hz``, ``period_s``, ``damping_ratio``,
+    ``time_constant_s``."""
+    frequency, ratio = describe(eigenvalue)
+    return {"eigenvalue": [eigenvalue.real, eigenvalue.imag], "frequency_hz": frequency,
+            "period_s": 1.0 / frequency if frequency > 0 else None,
+            "damping_ratio": ratio, "time_constant_s": time_constant(eigenvalue)}
 
 
 def describe(eigenvalue: complex) -> tuple[float, float]:
@@ -100,15 +133,16 @@ def cable_modes(case: Case, speed: float | None = None,
 
 
 def simple_swing(linear: LinearModel) -> dict[str, Any]:
-    """The swing mode of a single-link linear model: its eigenvalues with theta in them."""
+    """The swing mode of a single-link linear model: the keys of :func:`eigen_dict` for
+    its slowest eigenvalue with theta in it, and ``theta_eigenvalues``, all of them."""
     values, vectors = np.linalg.eig(linear.A)
     theta = linear.states.index("theta")
     weight = np.abs(vectors[theta]) / np.maximum(np.linalg.norm(vectors, axis=0), 1e-300)
     candidates = [k for k in range(values.size) if abs(values[k]) > 1e-9 and weight[k] > 0.05]
     if not candidates:
-        return {"eigenvalues": [], "frequency_hz": 0.0, "damping_ratio": 1.0}
+        return {"eigenvalue": None, "frequency_hz": 0.0, "period_s": None,
+                "damping_ratio": 1.0, "time_constant_s": None, "theta_eigenvalues": []}
     chosen = sorted(candidates, key=lambda k: abs(values[k]))
-    lam = complex(values[chosen[0]])
-    frequency, ratio = describe(lam)
-    return {"eigenvalues": [[float(values[k].real), float(values[k].imag)] for k in chosen],
-            "frequency_hz": frequency, "damping_ratio": ratio}
+    return {**eigen_dict(complex(values[chosen[0]])),
+            "theta_eigenvalues": [[float(values[k].real), float(values[k].imag)]
+                                  for k in chosen]}
