@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import platform
 import resource
 import statistics
@@ -19,6 +20,8 @@ from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 HERE = Path(__file__).parent
+#: Where results go: not a tracked folder (``TOWCABLE_BENCHMARK_OUT`` overrides it).
+OUT = Path(os.environ.get("TOWCABLE_BENCHMARK_OUT", HERE.parent / "benchmark-output"))
 REFERENCE = SimulationOptions(method="LSODA", rtol=1e-11, atol=1e-11, output_interval=1.0)
 
 
@@ -51,8 +54,8 @@ def peak_rss_mb() -> float:
 def write_json(name: str, data: dict[str, Any]) -> Path:
     data = {"machine": platform.platform(), "python": platform.python_version(),
             "date": time.strftime("%Y-%m-%d %H:%M:%S"), **data}
-    path = HERE / "results" / f"{name}.json"
-    path.parent.mkdir(exist_ok=True)
+    path = OUT / f"{name}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2) + "\n")
     return path
 

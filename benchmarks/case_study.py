@@ -6,7 +6,7 @@ evaluations and the tip error against a converged reference (LSODA at 1e-11), th
 ratio of each baseline's wall time to towcable's default at matched accuracy. Baselines
 in the same process: plain solve_ivp on a numpy right-hand side, solve_ivp LSODA on the
 compiled right-hand side, and (if installed) MoorDyn with its time step chosen for the
-same tip accuracy. Figures go to benchmarks/results/case_study.json.
+same tip accuracy. Figures go to benchmark-output/case_study.json.
 
     python benchmarks/case_study.py
 """

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import shutil
@@ -49,9 +50,13 @@ def main() -> None:
           f"{long_run['wall_s']:.1f} s wall, peak RSS {long_run['peak_rss_mb']:.0f} MB "
           f"(real-time factor {3600 / long_run['wall_s']:.0f})")
     # Start-up: medians of 7 new processes each, after one run that fills numba's cache.
-    # Bytecode is written as on a user's machine (this sandbox sets
-    # PYTHONDONTWRITEBYTECODE, which would recompile towcable's sources every time).
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    # Bytecode is cached as on a user's machine, but in a folder of this run's own
+    # (PYTHONPYCACHEPREFIX), so nothing is written beside the sources; the caller's
+    # environment is not changed.
+    cache = tempfile.mkdtemp(prefix="towcable-pycache-")
+    atexit.register(shutil.rmtree, cache, True)
+    env = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
+           "PYTHONPYCACHEPREFIX": cache}
     script = shutil.which("towcable") or "towcable"
     real = os.path.join(os.path.dirname(sys.executable), "towcable")
     if os.path.exists(real):

@@ -1,4 +1,4 @@
-"""Plot the MoorDyn race from ``benchmarks/results/moordyn_race.json`` (no simulation):
+"""Plot the MoorDyn race from the race's results (``benchmark-output/moordyn_race.json``) (no simulation):
 wall time per simulated second against the number of elements, log-log, for MoorDyn's
 fastest run within 1 cm and its most accurate scheme's run, each against towcable at
 matched accuracy.  Writes ``docs/img/moordyn_race.png``.
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import json
 
-from _common import HERE
+from _common import HERE, OUT
 from matplotlib.figure import Figure
 
 MANEUVER_S = 120.0
 
 
 def main() -> None:
-    races = json.loads((HERE / "results" / "moordyn_race.json").read_text())["races"]
+    races = json.loads((OUT / "moordyn_race.json").read_text())["races"]
     n = [race["n"] for race in races]
     fig = Figure(figsize=(6.0, 4.2), layout="constrained")
     ax = fig.add_subplot()

@@ -4,7 +4,7 @@ The explicit-integrator cost grows like n^2 for a fixed cable (the axial step sh
 1/n); TR-BDF2 with the block-tridiagonal Jacobian is not limited by those modes, so the
 cost should grow about linearly. Prints wall time per simulated second for each n, the
 fitted exponent, and the tip against the finest mesh; figures to
-benchmarks/results/scaling.json.
+benchmark-output/scaling.json.
 
     python benchmarks/scaling.py
 """

@@ -3,7 +3,7 @@
 For the unadjusted (single), improved (eq. 21), exact-replay (eq. 12) and speed-scheduled
 models: median wall time of a run once compiled (target < 5 ms), with and without building
 the model, against scipy's DOP853 on the same laws in the same process, and the tip error
-against a DOP853 run at 1e-12. Figures to benchmarks/results/simple_models.json.
+against a DOP853 run at 1e-12. Figures to benchmark-output/simple_models.json.
 
     python benchmarks/simple_models.py
 """
