@@ -1,4 +1,4 @@
-"""Plot the MoorDyn race from the race's results (``benchmark-output/moordyn_race.json``) (no simulation):
+"""Plot the MoorDyn race from its results (``benchmark-output/moordyn_race.json``, no simulation):
 wall time per simulated second against the number of elements, log-log, for MoorDyn's
 fastest run within 1 cm and its most accurate scheme's run, each against towcable at
 matched accuracy.  Writes ``docs/img/moordyn_race.png``.

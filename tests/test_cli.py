@@ -12,8 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from towcable.cli import app
-from towcable.result import MANIFEST
-from towcable.result import write_outputs
+from towcable.result import MANIFEST, write_outputs
 
 runner = CliRunner()
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.result import MANIFEST
 from towcable.control.closed_loop import Limits, simulate_closed_loop
 from towcable.control.lqr import DesignError, TipHeightLQR, design, run_study
+from towcable.result import MANIFEST
 
 from .conftest import case_with
 

@@ -11,9 +11,9 @@ from typer.testing import CliRunner
 
 from towcable import matching
 from towcable.cli import app
-from towcable.result import MANIFEST
 from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
 from towcable.reproduce import run_case_study
+from towcable.result import MANIFEST
 from towcable.simulation import SimulationOptions, simulate
 from towcable.systems.single import ConstantP1, SingleLinkSystem
 
@@ -98,7 +98,7 @@ def test_reproduce_cli_writes_every_file(tmp_path):
                                       "--no-sensitivity"])
     assert result.exit_code == 0, result.stderr
     assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
-       
+
         "fig4_control.png", "fig5_tip_x.png", "fig6_tip_y.png", "fig7_p1.png",
         "timeseries.csv", "summary.json", "report.md"}
     summary = json.loads((out / "summary.json").read_text())

@@ -10,11 +10,11 @@ import pytest
 from typer.testing import CliRunner
 
 import towcable as tc
-from towcable.result import MANIFEST
 from towcable.models import single_link as sl
 from towcable.planning import fly as fl
 from towcable.planning.dynamics import plan_model
 from towcable.planning.ocp import PlanningError, solve_plan
+from towcable.result import MANIFEST
 
 from .conftest import case_with
 

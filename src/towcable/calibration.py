@@ -6,8 +6,9 @@
   apart only from runs at two or more lengths; the fit says so when they cannot.
 * :func:`calibrate` — tabulate the schedule, run the training maneuvers, fit, validate on
   held-out maneuvers; the result is a :class:`Calibration`, saved as JSON.
-* :func:`validate` — max tip error of the unadjusted, paper (29 / 3e4), fitted and
-  speed-scheduled models on maneuvers not used in fitting.
+* :func:`validate` — max tip error of the ``single`` (unadjusted), ``improved`` (the
+  paper's K1 = 29, K2 = 3e4), ``fitted`` (fitted K1, K2, no schedule) and ``calibrated``
+  (fitted and speed-scheduled) models on maneuvers not used in fitting.
 """
 
 from __future__ import annotations
@@ -272,8 +273,14 @@ def load_calibration(path: str | Path) -> Calibration:
         gain_fit = GainFit(**fit)
     except (KeyError, TypeError, ValueError) as exc:
         raise CalibrationError(f"{path}: damaged schedule or fit ({exc})") from None
+    validation = tuple({RENAMED_MODELS.get(k, k): v for k, v in row.items()}
+                       for row in data.validation)
     return Calibration(schedule, data.k1, data.k2, data.lag_s, gain_fit, data.fingerprint,
-                       tuple(data.training), tuple(data.validation))
+                       tuple(data.training), validation)
+
+
+#: The 0.2 names of the validation rows' models, read from older calibration files.
+RENAMED_MODELS = {"unadjusted": "single", "paper": "improved", "scheduled": "calibrated"}
 
 
 def _multi(case: Case) -> Result:
@@ -325,10 +332,10 @@ def validate(calibration: Calibration, case: Case,
         multi = _multi(held)
         point = matching.match_equilibrium(held)
         models: dict[str, System] = {
-            "unadjusted": SingleLinkSystem(held),
-            "paper": matching.improved_system(held, point, *PAPER_GAINS),
+            "single": SingleLinkSystem(held),
+            "improved": matching.improved_system(held, point, *PAPER_GAINS),
             "fitted": matching.improved_system(held, point, calibration.k1, calibration.k2),
-            "scheduled": calibration.system(held),
+            "calibrated": calibration.system(held),
         }
         row: dict[str, Any] = {"maneuver": name}
         for label, system in models.items():

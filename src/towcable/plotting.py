@@ -7,7 +7,7 @@ no display needed: PNGs are rendered by Agg).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from matplotlib.figure import Figure
@@ -16,14 +16,15 @@ from numpy.typing import ArrayLike
 from towcable.result import Result
 
 #: Okabe-Ito colours (colour-blind safe), each with its own line style so that the models
-#: stay apart in greyscale print: vermilion simple, blue improved, green multi-link.
+#: stay apart in greyscale print.  Labels start with the model's name, as on the CLI.
 MODEL_COLOURS = {"single": "#D55E00", "improved": "#0072B2", "multi": "#009E73",
-                 "exact": "#000000", "scheduled": "#CC79A7", "fitted": "#E69F00"}
+                 "exact": "#000000", "calibrated": "#CC79A7", "fitted": "#E69F00"}
 MODEL_STYLES = {"single": "--", "improved": "-.", "multi": "-", "exact": ":",
-                "scheduled": (0, (5, 1, 1, 1)), "fitted": (0, (1, 1))}
-MODEL_LABELS = {"single": "simple model", "improved": "improved single-link (eq. 21)",
-                "multi": "flexible multi-link", "exact": "exact replay (eq. 12)",
-                "scheduled": "speed-scheduled", "fitted": "fitted K1, K2"}
+                "calibrated": (0, (5, 1, 1, 1)), "fitted": (0, (1, 1))}
+MODEL_LABELS = {"single": "single (unadjusted single-link)",
+                "improved": "improved (eq. 21)", "multi": "multi (multi-link truth)",
+                "exact": "exact (eq. 12 replay)", "calibrated": "calibrated (speed-scheduled)",
+                "fitted": "fitted (fitted K1, K2)"}
 
 
 def _colour(name: str) -> str:
@@ -163,10 +164,11 @@ def mode_shapes(static_behind: ArrayLike, static_below: ArrayLike,
 
 def closed_loop(t_ref: ArrayLike, reference: ArrayLike,
                 runs: Sequence[tuple[str, Result]], quantity: str, ylabel: str,
-                step_time: float | None = None) -> Figure:
+                step_time: float | None = None, settle_band: float | None = None) -> Figure:
     """One closed-loop quantity over time for several (label, run) pairs; for
-    ``tip_below``, the change from each run's start beside the commanded step; the step
-    time marked."""
+    ``tip_below``, the change from each run's start beside the commanded step, with the
+    settling band (``settle_band`` metres about the command) shaded; the step time
+    marked."""
     fig = Figure(figsize=(7, 4), layout="constrained")
     ax = fig.subplots()
     styles = ["-", "--", "-.", ":"]
@@ -177,6 +179,10 @@ def closed_loop(t_ref: ArrayLike, reference: ArrayLike,
     if relative:
         ref = np.asarray(reference)
         ax.plot(t_ref, ref - ref[0], color="black", linewidth=1, label="command")
+        if settle_band is not None:
+            ax.fill_between(t_ref, ref - ref[0] - settle_band, ref - ref[0] + settle_band,
+                            color="grey", alpha=0.25, linewidth=0,
+                            label=f"settling band (+-{settle_band:g} m)")
     for k, (label, run) in enumerate(runs):
         if quantity in run.outputs:
             values = run[quantity] - (run[quantity][0] if relative else 0.0)
@@ -233,10 +239,16 @@ def tip_paths(runs: Sequence[tuple[str, Result]], target: ArrayLike) -> Figure:
 
 
 def sweep_figure(rows: Sequence[dict[str, Any]], keys: Sequence[str],
-                 figures: Sequence[str]) -> Figure:
+                 figures: Sequence[str], labels: Mapping[str, str] | None = None) -> Figure:
     """A sweep at a glance: each figure against each swept key (a grid of scatter plots)
     and, beside it, each key's Spearman rank correlation with each figure (the
-    sensitivity ranking of a Monte Carlo)."""
+    sensitivity ranking of a Monte Carlo).  ``labels`` give the axes' names with units
+    (default: the names themselves)."""
+    names = dict(labels or {})
+
+    def label(name: str) -> str:
+        return names.get(name, name)
+
     import numpy as np
     from scipy.stats import spearmanr
 
@@ -254,9 +266,9 @@ def sweep_figure(rows: Sequence[dict[str, Any]], keys: Sequence[str],
             ax.plot(x, y, "o", markersize=3, color="#0072B2", alpha=0.7)
             ax.grid(True, alpha=0.3)
             if i == len(shown) - 1:
-                ax.set_xlabel(key)
+                ax.set_xlabel(label(key))
             if j == 0:
-                ax.set_ylabel(name)
+                ax.set_ylabel(label(name))
             rho.append(float(spearmanr(x, y).statistic) if np.ptp(x) > 0 else 0.0)
         order = np.argsort(np.abs(rho))
         bars = axes[i, -1]

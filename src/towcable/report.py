@@ -12,6 +12,7 @@ from typing import Any
 
 from towcable import plotting
 from towcable.config import schedule_text
+from towcable.maneuver import describe_maneuver
 from towcable.reproduce import PAPER, CaseStudy, SensitivityRow
 from towcable.result import Writer, json_text, table_csv, write_outputs
 
@@ -38,15 +39,19 @@ def _fmt(value: float, digits: int = 2) -> str:
 
 
 def drag_law_table(studies: Sequence[CaseStudy]) -> list[str]:
-    """Markdown rows: the case study under each drag law beside the paper."""
+    """Markdown rows: the case study under each drag law, beside the paper's Table 1
+    figures only for the paper's case."""
     blocks = [s.law_block() for s in studies]
+    with_paper = all(s.paper_case for s in studies)
     paper_m = PAPER["max_error_m"]["improved"]
     paper_p = PAPER["max_error_percent_of_length"]["improved"]
-    lines = ["| quantity | " + " | ".join(b["label"] for b in blocks) + " | paper |",
-             "|---|" + "---:|" * (len(blocks) + 1)]
+    lines = ["| quantity | " + " | ".join(b["label"] for b in blocks)
+             + (" | paper |" if with_paper else " |"),
+             "|---|" + "---:|" * (len(blocks) + with_paper)]
 
     def row(label: str, cells: list[str], paper: str) -> None:
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {paper} |")
+        lines.append(f"| {label} | " + " | ".join(cells)
+                     + (f" | {paper} |" if with_paper else " |"))
 
     row("p2 (eq. 11)", [f"{b['p2']:.4f}" for b in blocks], f"{PAPER['p2']:.4f}")
     row("p1E (eq. 19)", [f"{b['p1E']:.3f}" for b in blocks], "not given")
@@ -56,8 +61,8 @@ def drag_law_table(studies: Sequence[CaseStudy]) -> list[str]:
             [f"{b['improved_max_error_m'][axis]:.2f} "
              f"({b['improved_max_error_percent'][axis]:.2f} %)" for b in blocks],
             f"{paper_m[axis]} ({paper_p[axis]} %)")
-    row("unadjusted, max tip error x / y [% of L]",
-        [f"{b['simple_max_error_percent']['x']:.1f} / {b['simple_max_error_percent']['y']:.1f}"
+    row("single, max tip error x / y [% of L]",
+        [f"{b['single_max_error_percent']['x']:.1f} / {b['single_max_error_percent']['y']:.1f}"
          for b in blocks], '"large"')
     return lines
 
@@ -72,6 +77,8 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
     paper_p = PAPER["max_error_percent_of_length"]["improved"]
     lo, hi = s["p2_instantaneous_range"]
     segments = study.case.maneuver.aircraft_acceleration
+    if not study.paper_case:
+        return _own_case_markdown(study, rows, other_law)
     lines = [
         "# The paper's case study, reproduced by towcable",
         "",
@@ -91,8 +98,8 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
         f"({_fmt(err_p['improved']['x'])} %) | {paper_m['x']} ({paper_p['x']} %) |",
         f"| improved model, max tip error y [m] (% of L) | {_fmt(err_m['improved']['y'])} "
         f"({_fmt(err_p['improved']['y'])} %) | {paper_m['y']} ({paper_p['y']} %) |",
-        f"| simple model, max tip error x / y [% of L] | {_fmt(err_p['simple']['x'], 1)} / "
-        f"{_fmt(err_p['simple']['y'], 1)} | \"large\" |",
+        f"| single, max tip error x / y [% of L] | {_fmt(err_p['single']['x'], 1)} / "
+        f"{_fmt(err_p['single']['y'], 1)} | \"large\" |",
         f"| exact replay (eq. 12), max tip error x / y [m] | "
         f"{err_m['exact']['x']:.2e} / {err_m['exact']['y']:.2e} | (identity) |",
         "",
@@ -134,9 +141,9 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
             *drag_law_table([study, other_law]),
             "",
             "The full-speed law brings p2 within 2 % of the paper's and the improved "
-            "model's errors to the paper's order; the unadjusted model is far off under "
+            "model's errors to the paper's order; the single model is far off under "
             "both. What survives the choice of law: the matching (eqs. 11, 19, 21) cuts the "
-            "simple model's error by an order of magnitude.",
+            "single model's error by an order of magnitude.",
             "",
         ]
     if rows:
@@ -144,20 +151,20 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
             "## Sensitivity to what the paper leaves open",
             "",
             "| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
-            "simple max error x / y [% L] |",
+            "single max error x / y [% L] |",
             "|---|---:|---:|---:|---:|---:|",
         ]
         for r in rows:
             lines.append(
                 f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
                 f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
-                f"{r.simple_percent[0]:.1f} / {r.simple_percent[1]:.1f} |")
+                f"{r.single_percent[0]:.1f} / {r.single_percent[1]:.1f} |")
         improved_max = max(max(r.improved_percent) for r in rows)
-        simple_min = min(min(r.simple_percent) for r in rows)
+        simple_min = min(min(r.single_percent) for r in rows)
         lines += [
             "",
             "Robust: in every variant the improved model stays within "
-            f"{improved_max:.1f} % of L while the unadjusted model is off by at least "
+            f"{improved_max:.1f} % of L while the single model is off by at least "
             f"{simple_min:.1f} %. Not robust: the value of p2 (it depends on the drag law), "
             "and the size of the improved model's error, which grows with the maneuver.",
             "",
@@ -182,6 +189,50 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
         "offset this table shows after the speed change (docs/calibration.md).",
         "",
     ]
+    return "\n".join(lines)
+
+
+def _own_case_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
+                       other_law: CaseStudy | None) -> str:
+    """The report of a case that is not the paper's: towcable's figures alone (the
+    paper's Table 1 column describes another payload, cable or maneuver)."""
+    s = study.summary()
+    err_m, err_p = s["max_error_m"], s["max_error_percent_of_length"]
+    lines = [
+        "# Case study of your case (the paper's procedure)",
+        "",
+        f"{study.case.cable.elements} elements, multi-link drag {study.law_block()['label']}, "
+        f"maneuver: {describe_maneuver(study.case.maneuver)}. Computed in "
+        f"{study.wall_time:.1f} s. This is not the paper's Table 1 case, so the paper's "
+        "figures are not shown beside these.",
+        "",
+        "| quantity | towcable |",
+        "|---|---:|",
+        f"| p2 (eq. 11) | {s['p2']:.4f} |",
+        f"| p1E (eq. 19) | {s['p1E']:.3f} |",
+        f"| theta_E [deg] | {s['theta_E_deg']:.2f} |",
+        f"| l_E [m] | {s['l_E_m']:.1f} |",
+        *(f"| {m}, max tip error {axis} [m] (% of L) | {_fmt(err_m[m][axis])} "
+          f"({_fmt(err_p[m][axis])} %) |" for m in ("improved", "single") for axis in "xy"),
+        f"| exact replay (eq. 12), max tip error x / y [m] | "
+        f"{err_m['exact']['x']:.2e} / {err_m['exact']['y']:.2e} |",
+        "",
+        "![Figure 4: control](fig4_control.png)",
+        "![Figure 5: tip x](fig5_tip_x.png)",
+        "![Figure 6: tip y](fig6_tip_y.png)",
+        "![Figure 7: p1](fig7_p1.png)",
+        "",
+    ]
+    if other_law is not None:
+        lines += ["## Under both drag laws", "", *drag_law_table([study, other_law]), ""]
+    if rows:
+        lines += ["## Sensitivity", "",
+                  "| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
+                  "single max error x / y [% L] |", "|---|---:|---:|---:|---:|---:|",
+                  *(f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
+                    f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
+                    f"{r.single_percent[0]:.1f} / {r.single_percent[1]:.1f} |" for r in rows),
+                  ""]
     return "\n".join(lines)
 
 

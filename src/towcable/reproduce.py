@@ -44,7 +44,9 @@ PAPER: dict[str, Any] = {
 CASE_STUDY_OPTIONS = SimulationOptions(rtol=1e-9, atol=1e-9, output_interval=0.1)
 
 SIMPLE_MODELS = ("single", "improved", "exact")
-ERROR_LABELS = {"single": "simple", "improved": "improved", "exact": "exact"}
+#: Keys renamed in 0.3 (one name per model): old summary.json key -> the model's name.
+#: summary.json writes the old keys beside the new ones for this release.
+RENAMED_KEYS = {"simple": "single"}
 
 Progress = Callable[[str], None]
 
@@ -67,16 +69,19 @@ class CaseStudy:
         by_unit: dict[str, dict[str, dict[str, float]]] = {
             "max_error_m": {}, "max_error_percent_of_length": {}}
         for model, err in self.errors.items():
-            label = ERROR_LABELS[model]
-            by_unit["max_error_m"][label] = err["m"]
-            by_unit["max_error_percent_of_length"][label] = err["percent"]
+            by_unit["max_error_m"][model] = err["m"]
+            by_unit["max_error_percent_of_length"][model] = err["percent"]
+        for old, new in RENAMED_KEYS.items():  # readable for a release (CHANGELOG)
+            for block in by_unit.values():
+                block[old] = block[new]
+        paper = {"paper_case": self.paper_case, **({"paper": PAPER} if self.paper_case else {})}
         return {
             "p2": self.point.p2,
             "p1E": self.point.p1e,
             "theta_E_deg": float(np.degrees(self.point.theta)),
             "l_E_m": self.point.chord_length,
             **by_unit,
-            "paper": PAPER,
+            **paper,
             "p2_instantaneous_range": [float(self.p2_history.min()),
                                        float(self.p2_history.max())],
             "cable_length_m": self.case.cable.length,
@@ -100,9 +105,29 @@ class CaseStudy:
             "l_E_m": self.point.chord_length,
             "improved_max_error_m": self.errors["improved"]["m"],
             "improved_max_error_percent": self.errors["improved"]["percent"],
+            "single_max_error_m": self.errors["single"]["m"],
+            "single_max_error_percent": self.errors["single"]["percent"],
+            # the 0.2 names, readable for a release
             "simple_max_error_m": self.errors["single"]["m"],
             "simple_max_error_percent": self.errors["single"]["percent"],
         }
+
+    @property
+    def paper_case(self) -> bool:
+        """True if this is the paper's case: Table 1 (any multi-link drag law or element
+        count) flying the case study's maneuver (any duration).  Only then are the
+        paper's figures set beside towcable's."""
+        return is_paper_case(self.case)
+
+
+def is_paper_case(case: Case) -> bool:
+    """Table 1 and the case study's maneuver (see :attr:`CaseStudy.paper_case`)."""
+    table1 = Case()
+    same = all(getattr(case, name) == getattr(table1, name) for name in
+               ("payload", "environment", "tow", "matching", "singlelink"))
+    cable = case.cable.model_copy(update={"elements": table1.cable.elements})
+    flown = case.maneuver.model_copy(update={"duration": table1.maneuver.duration})
+    return same and cable == table1.cable and flown == table1.maneuver
 
 
 #: The multi-link drag laws the case study is shown under (``multilink.drag_magnitude``).
@@ -161,7 +186,7 @@ class SensitivityRow:
     p1e: float
     theta_e_deg: float
     improved_percent: tuple[float, float]
-    simple_percent: tuple[float, float]
+    single_percent: tuple[float, float]
 
 
 def _variant(case: Case, label: str, options: SimulationOptions) -> SensitivityRow:

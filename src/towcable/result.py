@@ -6,10 +6,10 @@ A :class:`Result` is immutable.  It exports itself to CSV and to a JSON-ready su
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
-import contextlib
 import math
 import os
 import shutil

@@ -232,5 +232,5 @@ def scheduled_system(case: Case, schedule: EquilibriumSchedule, k1: float | None
     speed = LaggedSpeed(profile, lag)
     law = ScheduledP1(schedule, profile, case.matching.k1 if k1 is None else k1,
                       case.matching.k2 if k2 is None else k2, speed)
-    return SingleLinkSystem(case, p1=law, name="scheduled",
+    return SingleLinkSystem(case, p1=law, name="calibrated",
                             length_law=ScheduledLength(schedule, profile, speed))

@@ -189,7 +189,7 @@ def control(
                 settle = "-" if m["settling_time_s"] is None else f"{m['settling_time_s']:.1f}"
                 tension = (f"{m['min_top_tension_N']:.0f}..{m['max_top_tension_N']:.0f}"
                            if "max_top_tension_N" in m else "-")
-                table.add_row(name, "itself" if kind == "predicted" else "multi-link",
+                table.add_row(name, name if kind == "predicted" else "multi",
                               f"{m['final_error_m']:.2f}", f"{m['max_overshoot_m']:.1f}",
                               settle, tension)
         out.print(table)

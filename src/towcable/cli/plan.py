@@ -30,7 +30,7 @@ def plan(
 
         case = _case(case_file)
         cal = _calibration(calibration)
-        name = "scheduled" if cal is not None else case.plan.design_model
+        name = "calibrated" if cal is not None else case.plan.design_model
         start = read_warm_start(warm_start, name) if warm_start is not None else None
         try:
             with err.status("planning and flying..."):

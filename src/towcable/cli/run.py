@@ -249,28 +249,47 @@ def reproduce(
                      time.perf_counter() - started)
 
 
+def _error_cell(metres: float, percent: float) -> str:
+    """``25.3 (1.69%)``; a percentage under 0.005 % (the exact replay) is left out."""
+    return f"{metres:.3g}" + (f" ({percent:.2f}%)" if abs(percent) >= 0.005 else "")
+
+
 def _print_study(summaries: list[dict[str, Any]], out_dir: Path, wall: float) -> None:
-    table = Table(title="Case study: towcable under each drag law, against the paper")
-    table.add_column("quantity")
+    """The case study in 80 columns; the paper's column only for the paper's case."""
+    from rich import box
+
+    with_paper = all(s["paper_case"] for s in summaries)
+    table = Table(title="Case study under each drag law" + (", against the paper"
+                                                            if with_paper else ""),
+                  caption="max tip error x (behind), y (below): m (% of L)",
+                  box=box.SIMPLE_HEAD, padding=(0, 1))
+    table.add_column("quantity", no_wrap=True)
     for s in summaries:
         table.add_column(escape(f"drag: {s['multilink']['drag_magnitude']}"), justify="right")
-    table.add_column("paper", justify="right")
-    paper = summaries[0]["paper"]
-    table.add_row("p2", *(f"{s['p2']:.4f}" for s in summaries), f"{paper['p2']:.4f}")
-    table.add_row("p1E", *(f"{s['p1E']:.3f}" for s in summaries), "-")
-    table.add_row(escape("theta_E [deg]"), *(f"{s['theta_E_deg']:.2f}" for s in summaries),
-                  "-")
+    if with_paper:
+        table.add_column("paper", justify="right")
+    paper = summaries[0].get("paper", {})
+
+    def row(label: str, cells: list[str], ref: str = "-") -> None:
+        table.add_row(escape(label), *cells, *([ref] if with_paper else []))
+
+    row("p2", [f"{s['p2']:.4f}" for s in summaries], f"{paper.get('p2', 0):.4f}")
+    row("p1E", [f"{s['p1E']:.3f}" for s in summaries])
+    row("theta_E [deg]", [f"{s['theta_E_deg']:.2f}" for s in summaries])
     for axis in ("x", "y"):
-        for label, key in (("simple", "simple"), ("improved", "improved"), ("exact", "exact")):
-            cells = [f"{s['max_error_m'][key][axis]:.3g} m "
-                     f"({s['max_error_percent_of_length'][key][axis]:.2f} %)"
+        for key in ("single", "improved", "exact"):
+            cells = [_error_cell(s["max_error_m"][key][axis],
+                                 s["max_error_percent_of_length"][key][axis])
                      for s in summaries]
             ref = "-"
-            if key == "improved":
-                ref = (f"{paper['max_error_m']['improved'][axis]:.2f} m "
-                       f"({paper['max_error_percent_of_length']['improved'][axis]:.2f} %)")
-            table.add_row(f"{label}: max tip error {axis}", *cells, ref)
+            if key == "improved" and with_paper:
+                ref = (f"{paper['max_error_m']['improved'][axis]:.2f} "
+                       f"({paper['max_error_percent_of_length']['improved'][axis]:.2f}%)")
+            row(f"{key} max error {axis}", cells, ref)
     out.print(table)
+    if not with_paper:
+        out.print("not the paper's Table 1 case: the paper's figures are not compared",
+                  highlight=False)
     out.print(f"wrote figures, timeseries.csv, summary.json and report.md to {out_dir} "
               f"in {wall:.1f} s")
 
@@ -302,14 +321,17 @@ def calibrate(
 
 
 def _print_validation(rows: Any) -> None:
-    table = Table(title="Held-out maneuvers: max tip error, m (% of L)")
-    table.add_column("maneuver")
-    for name in ("unadjusted", "paper", "fitted", "scheduled"):
-        table.add_column(name, justify="right")
+    """Held-out maneuvers in 80 columns: max tip error, m (% of L)."""
+    from rich import box
+
+    names = ("single", "improved", "fitted", "calibrated")
+    table = Table(title="Held-out maneuvers: max tip error, m (% of L)", box=box.SIMPLE_HEAD,
+                  padding=(0, 1))
+    table.add_column("maneuver", overflow="fold")
+    for name in names:
+        table.add_column(name, justify="right", no_wrap=True)
     for row in rows:
-        cells = [f"{row[m]['max_error_m']:.2f} ({row[m]['max_error_percent']:.2f}%)"
-                 for m in ("unadjusted", "paper", "fitted", "scheduled")]
-        table.add_row(row["maneuver"], *cells)
+        table.add_row(escape(row["maneuver"]), *(
+            f"{row[m]['max_error_m']:.2f} ({row[m]['max_error_percent']:.2f}%)"
+            for m in names))
     out.print(table)
-
-

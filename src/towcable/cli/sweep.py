@@ -41,8 +41,11 @@ def sweep(
         if plot:
             from towcable import plotting
             from towcable.result import write_outputs
+            from towcable.sweeps.design import quantity_label
 
-            figure = plotting.sweep_figure(outcome.rows, outcome.keys, outcome.figures)
+            labels = {k: quantity_label(k) for k in (*outcome.keys, *outcome.figures)}
+            figure = plotting.sweep_figure(outcome.rows, outcome.keys, outcome.figures,
+                                           labels)
             write_outputs(out_dir, {"sweep.png": lambda p: plotting.save(figure, p)},
                           run_folder=False)  # beside the sweep's own results
         out.print(f"{len(outcome.rows)} samples ({outcome.computed} run now, "

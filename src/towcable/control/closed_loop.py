@@ -28,10 +28,10 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.sections import Limits
 from towcable.maneuver import InputProfile
 from towcable.piecewise import Piecewise
 from towcable.result import Result, Status
+from towcable.sections import Limits
 from towcable.simulation import SimulationOptions, _assemble
 
 FloatArray = NDArray[np.float64]

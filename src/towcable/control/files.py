@@ -6,14 +6,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from towcable import plotting
-from towcable.control.lqr import ControlStudy
+from towcable.control.lqr import SETTLE_BAND, ControlStudy
 from towcable.result import Result, Writer, json_text, table_csv, write_outputs
 
 
 def closed_loop_csv(study: ControlStudy) -> str:
     """Every run on its own time grid (all share the sample instants)."""
-    first = study.runs["improved"]["truth"]
-    columns = [("t_s", first.t), ("reference_tip_below_m", study.references["improved"]["truth"])]
+    lead = next(iter(study.runs))  # improved, or calibrated
+    first = study.runs[lead]["truth"]
+    columns = [("t_s", first.t), ("reference_tip_below_m", study.references[lead]["truth"])]
     for name, runs in study.runs.items():
         for kind, run in runs.items():
             prefix = f"{name}_design_{kind}"
@@ -29,17 +30,18 @@ def closed_loop_csv(study: ControlStudy) -> str:
 
 def write_control_study(study: ControlStudy, out_dir: str | Path) -> list[Path]:
     """Write the study whole or not at all."""
-    runs = [(f"{name} design, {'predicted' if kind == 'predicted' else 'multi-link truth'}",
+    runs = [(f"designed on {name}, flown on {name if kind == 'predicted' else 'multi'}",
              run) for name, pair in study.runs.items() for kind, run in pair.items()]
-    truth = study.runs["improved"]["truth"]
-    reference = study.references["improved"]["truth"]
+    lead = next(iter(study.runs))  # improved, or calibrated
+    truth = study.runs[lead]["truth"]
+    reference = study.references[lead]["truth"]
     step = study.case.control.step_time
 
     def figure(quantity: str, label: str, chosen: list[tuple[str, Result]]) -> Writer:
         return lambda path: plotting.save(plotting.closed_loop(
-            truth.t, reference, chosen, quantity, label, step), path)
+            truth.t, reference, chosen, quantity, label, step, SETTLE_BAND), path)
 
-    truths = [r for r in runs if "truth" in r[0]]
+    truths = [r for r in runs if r[0].endswith("flown on multi")]
     files: dict[str, str | bytes | Writer] = {
         "closed_loop.csv": closed_loop_csv(study),
         "summary.json": json_text(study.summary()),

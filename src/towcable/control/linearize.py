@@ -174,7 +174,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     if not residual < max(1e-6, floor):
         raise OperatingPointError(f"the steady tow of {model} at {u:g} m/s is not a rest "
                                   f"point (residual {residual:.3g})")
-    return LinearModel(model if calibration is None else "scheduled", a, b, c,
+    return LinearModel(model if calibration is None else "calibrated", a, b, c,
                        np.zeros((3, 2)), names, INPUTS, OUTPUTS, point, field_, output)
 
 

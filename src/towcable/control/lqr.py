@@ -27,8 +27,8 @@ from numpy.typing import NDArray
 from towcable.case import Case
 from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
 from towcable.control.linearize import LinearModel, linearize
-from towcable.sections import Limits
 from towcable.result import Result
+from towcable.sections import Limits
 
 if TYPE_CHECKING:
     from towcable.calibration import Calibration
@@ -220,8 +220,9 @@ class ControlStudy:
 
 
 def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
-    """Design on ``improved`` (the calibrated, scheduled model when ``calibration`` is
-    given) and on ``single``; fly each on itself and on the truth."""
+    """Design on ``improved`` (on ``calibrated``, the speed-scheduled model, when
+    ``calibration`` is given) and on ``single``; fly each on itself and on the truth.
+    The study's keys are those model names."""
     case.require_plane("the control study")
     from towcable.api import make_system
     from towcable.control.state_space import scheduled_state_space
@@ -230,13 +231,14 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
     designs: dict[str, Design] = {}
     runs: dict[str, dict[str, Result]] = {}
     references: dict[str, dict[str, FloatArray]] = {}
-    for name in ("improved", "single"):
-        design_ = design(case, name, calibration if name == "improved" else None)
+    first = "improved" if calibration is None else "calibrated"
+    for name in (first, "single"):
+        base = "single" if name == "single" else "improved"
+        design_ = design(case, base, calibration if name == "calibrated" else None)
         designs[name] = design_
         runs[name], references[name] = {}, {}
-        own: Any = (scheduled_state_space(case, calibration)
-                    if name == "improved" and calibration is not None
-                    else make_system(case, name))
+        own: Any = (scheduled_state_space(case, calibration) if name == "calibrated"
+                    else make_system(case, "single" if name == "single" else "improved"))
         for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
             controller = TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
             result = simulate_closed_loop(system, controller, c.duration, c.sample_time,

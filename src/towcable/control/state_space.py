@@ -31,7 +31,7 @@ class VectorFieldSystem:
 
     linear: LinearModel
     profile: InputProfile
-    name: str = "scheduled"
+    name: str = "calibrated"
     default_method: str = "DOP853"
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 

@@ -108,7 +108,7 @@ def plan_model(case: Case, design_model: str = "improved",
         p1 = p1e_fn(ca.vertcat(uf, big_l)) + length / (calibration.k1 + calibration.k2
                                                         / length) * rate
         extra = [uf_rate] if lag > 0 else []
-        name, states = "scheduled", STATES + (("lagged_speed",) if lag > 0 else ())
+        name, states = "calibrated", STATES + (("lagged_speed",) if lag > 0 else ())
     else:
         lag = 0.0
         if design_model == "improved":

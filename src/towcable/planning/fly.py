@@ -26,9 +26,9 @@ from scipy.linalg import expm, solve_discrete_are
 
 from towcable.case import Case
 from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
-from towcable.sections import Limits
 from towcable.planning.ocp import Plan
 from towcable.result import Result
+from towcable.sections import Limits
 
 FloatArray = NDArray[np.float64]
 STATE_SCALES = (1.0, 0.01, 0.01, 5.0, 1.0, 1.0)  # speed, theta, rate, L, L rate, U_f

@@ -118,7 +118,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     # mapped intervals on two threads there (about 1.2x to 1.3x faster on 2 cores); the
     # cheap SX models gain nothing from threads.
     grid = (interval.map(n, "thread", min(2, os.cpu_count() or 1))
-            if model.name == "scheduled" else interval.map(n, "serial"))
+            if model.name == "calibrated" else interval.map(n, "serial"))
 
     X = sym.sym("X", nx, n + 1)
     XC = sym.sym("XC", nx, n * degree)

@@ -195,3 +195,30 @@ def differences(old: Mapping[str, Any], new: Mapping[str, Any], prefix: str = ""
         elif a != b:
             out.append(name)
     return out
+
+
+#: Units of the figures' name suffixes (``max_top_tension_N``, ``speed_m_s``, ...).
+_SUFFIX_UNITS = (("_percent", "% of L"), ("_m_s", "m/s"), ("_deg", "deg"), ("_N", "N"),
+                 ("_s", "s"), ("_m", "m"))
+
+
+def quantity_label(name: str) -> str:
+    """An axis label with its unit: a swept key from the case schema's description
+    (``tow.speed`` -> ``tow.speed [m/s]``), a figure from its name's suffix
+    (``max_top_tension_N`` -> ``max top tension [N]``)."""
+    if "." in name:
+        model: Any = Case
+        field = None
+        for part in name.split("."):
+            fields = getattr(model, "model_fields", {})
+            if part not in fields:
+                return name
+            field = fields[part]
+            model = field.annotation
+        description = (field.description or "") if field is not None else ""
+        unit = description[description.rfind("["):] if description.endswith("]") else ""
+        return f"{name} {unit}".strip()
+    for suffix, unit in _SUFFIX_UNITS:
+        if name.endswith(suffix):
+            return f"{name.removesuffix(suffix).replace('_', ' ')} [{unit}]"
+    return name

@@ -52,8 +52,8 @@ def _figures(case: Any, run: str, model: Any) -> dict[str, float]:
     return {"p2": s["p2"], "p1E": s["p1E"],
             "improved_max_error_x_percent": pct["improved"]["x"],
             "improved_max_error_y_percent": pct["improved"]["y"],
-            "single_max_error_x_percent": pct["simple"]["x"],
-            "single_max_error_y_percent": pct["simple"]["y"]}
+            "single_max_error_x_percent": pct["single"]["x"],
+            "single_max_error_y_percent": pct["single"]["y"]}
 
 
 def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str
