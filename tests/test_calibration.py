@@ -102,10 +102,10 @@ def test_held_out_maneuvers_beat_the_paper(calibration):
     kinds = {row["maneuver"] for row in calibration.validation}
     assert len(kinds) == 4  # deceleration, larger step, doublet, reel payout
     for row in calibration.validation:
-        print(f"{row['maneuver']}: paper {row['paper']['max_error_m']:.2f} m, scheduled "
-              f"{row['scheduled']['max_error_m']:.2f} m")
-        assert row["scheduled"]["max_error_m"] < row["paper"]["max_error_m"]
-        assert row["unadjusted"]["max_error_percent"] > 15.0
+        print(f"{row['maneuver']}: improved {row['improved']['max_error_m']:.2f} m, calibrated "
+              f"{row['calibrated']['max_error_m']:.2f} m")
+        assert row["calibrated"]["max_error_m"] < row["improved"]["max_error_m"]
+        assert row["single"]["max_error_percent"] > 15.0
     assert calibration.fit.identifiable  # trained at 1000, 1500 and 2000 m
 
 
@@ -155,7 +155,7 @@ def test_calibration_under_the_full_speed_drag_law():
     assert full.fingerprint["multilink"]["drag_magnitude"] == "full"
     assert full.fit.identifiable
     for row in full.validation:
-        assert row["scheduled"]["max_error_m"] < row["paper"]["max_error_m"]
+        assert row["calibrated"]["max_error_m"] < row["improved"]["max_error_m"]
     with pytest.raises(cb.CalibrationError, match=r"multilink\.drag_magnitude"):
         full.check(case_with())
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import towcable as tc
 from towcable import matching
 from towcable.cli import app
 from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
@@ -98,7 +99,6 @@ def test_reproduce_cli_writes_every_file(tmp_path):
                                       "--no-sensitivity"])
     assert result.exit_code == 0, result.stderr
     assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
-
         "fig4_control.png", "fig5_tip_x.png", "fig6_tip_y.png", "fig7_p1.png",
         "timeseries.csv", "summary.json", "report.md"}
     summary = json.loads((out / "summary.json").read_text())
@@ -106,8 +106,11 @@ def test_reproduce_cli_writes_every_file(tmp_path):
                 "max_error_percent_of_length", "paper"):
         assert key in summary
     for unit in ("max_error_m", "max_error_percent_of_length"):
-        assert set(summary[unit]) == {"simple", "improved", "exact"}
+        # "simple" is the 0.2 name of "single", kept readable for this release
+        assert set(summary[unit]) == {"single", "improved", "exact", "simple"}
+        assert summary[unit]["simple"] == summary[unit]["single"]
         assert all(set(v) == {"x", "y"} for v in summary[unit].values())
+    assert summary["paper_case"] is True
     assert summary["paper"]["p2"] == -0.0451
     assert summary["paper"]["max_error_m"]["improved"] == {"x": 39.77, "y": 41.03}
     assert summary["paper"]["max_error_percent_of_length"]["improved"] == {"x": 2.65,
@@ -117,7 +120,7 @@ def test_reproduce_cli_writes_every_file(tmp_path):
     assert set(laws) == {"normal", "full"}
     for block in laws.values():
         assert {"p2", "p1E", "theta_E_deg", "improved_max_error_m",
-                "simple_max_error_percent"} <= set(block)
+                "single_max_error_percent", "simple_max_error_percent"} <= set(block)
     assert laws["full"]["p2"] == pytest.approx(-0.0441, abs=1e-4)
     assert laws["normal"]["p2"] == pytest.approx(summary["p2"])
     assert "## The case study under both drag laws" in (out / "report.md").read_text()
@@ -131,3 +134,33 @@ def test_reproduce_rejects_short_duration(tmp_path):
                                       "--duration", "20"])
     assert result.exit_code == 2
     assert "duration" in result.stderr and not (tmp_path / "x").exists()
+
+
+def test_reproduce_on_a_users_own_case_leaves_the_paper_out(tmp_path):
+    """The paper's Table 1 column describes another payload: on a user's own case it
+    appears neither in the terminal, nor in summary.json, nor in report.md."""
+    path = tmp_path / "own.toml"
+    path.write_text("[payload]\nmass = 150.0\n")
+    out = tmp_path / "own"
+    result = CliRunner().invoke(app, ["reproduce", str(path), "--out", str(out),
+                                      "--duration", "60", "--no-sensitivity"])
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["paper_case"] is False and "paper" not in summary
+    report = (out / "report.md").read_text()
+    assert "paper |" not in report and "-0.0451" not in report and "39.77" not in report
+    assert "paper" not in result.stdout.splitlines()[2]  # the table's header row
+    assert "not the paper's Table 1 case" in result.stdout
+    assert "-0.0451" not in result.stdout
+
+
+def test_the_paper_case_ignores_element_count_drag_law_and_duration():
+    from towcable.reproduce import is_paper_case
+
+    base = tc.builtin_case()
+    assert is_paper_case(base)
+    assert is_paper_case(base.updated({"cable": {"elements": 20},
+                                       "multilink": {"drag_magnitude": "full"},
+                                       "maneuver": {"duration": 60.0}}))
+    assert not is_paper_case(base.updated({"tow": {"speed": 50.0}}))
+    assert not is_paper_case(base.updated({"maneuver": {"aircraft_acceleration": []}}))

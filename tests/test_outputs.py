@@ -133,3 +133,56 @@ def test_moordyn_reads_the_export_and_matches_the_statics():
     assert md.settle_drift < 1e-6
     assert abs(md.tip_behind[0] - eq.tip_behind) < 1e-6  # m; observed 1.5e-8
     assert abs(md.tip_below[0] - eq.tip_below) < 1e-6
+
+
+def _documented_keys():
+    """The keys of docs/outputs.md's tables, as regular expressions."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "docs" / "outputs.md").read_text()
+    patterns = []
+    for cell in re.findall(r"`([^`]+)`", text):
+        body = re.escape(cell).replace(r"\{j\}", r"\d+").replace(r"\*", r"[A-Za-z0-9_]+")
+        patterns.append(re.compile(f"^{body}$"))
+    return patterns
+
+
+def test_every_output_key_is_in_the_table_of_output_keys(tmp_path):
+    """docs/outputs.md is the one table of output keys: every key simulate, equilibrium
+    (plane and orbit) and modes write stands in it, and the directions agree."""
+    import csv
+    import json
+
+    from towcable.cli import app
+
+    runner = CliRunner()
+    patterns = _documented_keys()
+    keys: set[str] = set()
+    circle = tmp_path / "circle.toml"
+    circle.write_text('[tow]\npath = "circle"\nturn_radius = 2000.0\n'
+                      "[maneuver]\nduration = 20.0\n")
+    short = tmp_path / "short.toml"
+    short.write_text("[maneuver]\nduration = 20.0\nreel_acceleration = [[1.0, 3.0, 0.5]]\n")
+    for case in (short, circle):
+        for model in ("single", "improved", "multi"):
+            out = tmp_path / f"{case.stem}-{model}"
+            result = runner.invoke(app, ["simulate", str(case), "--model", model, "--no-plot",
+                                         "--out", str(out), *(["--nodes"] if model == "multi"
+                                                              else [])])
+            assert result.exit_code == 0, result.stderr
+            keys |= set(json.loads((out / "summary.json").read_text())) - {"case"}
+            with (out / "timeseries.csv").open() as handle:
+                keys |= set(next(csv.reader(handle)))
+            eq = runner.invoke(app, ["equilibrium", str(case), "--model", model, "--json"])
+            keys |= set(json.loads(eq.stdout))
+    modes = json.loads(runner.invoke(app, ["modes", "--json"]).stdout)
+    keys |= set(modes["modes"][0]) - {"shape", "kind", "axial_fraction"}
+    keys |= set(modes["swing_comparison"]["single"]) - {"theta_eigenvalues"}
+    missing = sorted(k for k in keys if not any(p.match(k) for p in patterns))
+    assert not missing, missing
+    orbit = json.loads(runner.invoke(app, ["equilibrium", str(circle), "--json"]).stdout)
+    # one direction convention: the last node is the payload, as tip_* say
+    assert orbit["nodes_behind_m"][-1] == pytest.approx(orbit["tip_behind_m"], abs=1e-9)
+    assert orbit["nodes_lateral_m"][-1] == pytest.approx(orbit["tip_lateral_m"], abs=1e-9)
+    assert orbit["nodes_below_m"][-1] == pytest.approx(orbit["tip_below_m"], abs=1e-9)

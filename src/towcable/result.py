@@ -141,7 +141,7 @@ class Result:
             for j in range(self.nodes.behind.shape[1]):
                 columns.append((f"node{j}_behind_m", self.nodes.behind[:, j]))
                 if self.nodes.right is not None:
-                    columns.append((f"node{j}_right_m", self.nodes.right[:, j]))
+                    columns.append((f"node{j}_lateral_m", self.nodes.right[:, j]))
                 columns.append((f"node{j}_below_m", self.nodes.below[:, j]))
         return table_csv(columns)
 

@@ -140,9 +140,11 @@ class OrbitEquilibrium:
             "branch": self.branch,
             "branches_payload_radius_m": list(self.branches),
             "residual_N": self.residual,
-            "nodes_forward_m": [float(v) + 0.0 for v in self.positions[:, 0]],
-            "nodes_left_m": [float(v) + 0.0 for v in self.positions[:, 1]],
-            "nodes_up_m": [float(v) + 0.0 for v in self.positions[:, 2]],
+            # the aircraft-relative convention of every output (docs/outputs.md):
+            # behind, lateral (positive right), below, as tip_behind_m, tip_lateral_m
+            "nodes_behind_m": [float(v) + 0.0 for v in -self.positions[:, 0]],
+            "nodes_lateral_m": [float(v) + 0.0 for v in -self.positions[:, 1]],
+            "nodes_below_m": [float(v) + 0.0 for v in -self.positions[:, 2]],
         }
 
 
