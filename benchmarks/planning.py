@@ -41,9 +41,9 @@ def main() -> None:
     print(header)
     for problem, change in PROBLEMS.items():
         case = base.updated({"plan": change}) if change else base
-        for design in ("scheduled", "improved", "single"):
-            calibration = cal if design == "scheduled" else None
-            model = plan_model(case, "improved" if design == "scheduled" else design,
+        for design in ("calibrated", "improved", "single"):
+            calibration = cal if design == "calibrated" else None
+            model = plan_model(case, "improved" if design == "calibrated" else design,
                                calibration)
             try:
                 solves = [solve_plan(case, model) for _ in range(3)]
@@ -52,7 +52,7 @@ def main() -> None:
                 rows.append({"problem": problem, "design": design, "status": str(exc)})
                 continue
             study = run_plan_study(case, calibration, design_model=(
-                "improved" if design == "scheduled" else design))
+                "improved" if design == "calibrated" else design))
             s = study.summary()
             s.update({"problem": problem, "design": design,
                       "build_time_s": statistics.median(p.build_time for p in solves),

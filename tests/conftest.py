@@ -30,3 +30,12 @@ settings.register_profile("ci", max_examples=20, deadline=None, derandomize=True
 settings.register_profile("thorough", max_examples=400, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))
+
+
+@pytest.fixture(scope="session")
+def full_calibration():
+    """``towcable calibrate`` of Table 1 with its defaults (about 4 s): the calibration
+    the docs quote (docs/calibration.md, control.md, planning.md)."""
+    from towcable import calibration as cb
+
+    return cb.calibrate(builtin_case())

@@ -38,8 +38,9 @@ def test_fit_recovers_known_gains_across_lengths():
     models, targets, chords = _synthetic((1000.0, 2000.0))
     fit = cb.fit_gains(models, targets, chords, (1000.0, 2000.0))
     assert fit.identifiable
-    assert fit.k1 == pytest.approx(TRUE_GAINS[0], rel=1e-2)
-    assert fit.k2 == pytest.approx(TRUE_GAINS[1], rel=1e-2)
+    # measured 6.2e-13 and 4.8e-13 (the fit's own tolerance on noise-free data)
+    assert fit.k1 == pytest.approx(TRUE_GAINS[0], rel=5e-12)
+    assert fit.k2 == pytest.approx(TRUE_GAINS[1], rel=5e-12)
     assert fit.k1_interval[0] <= fit.k1 <= fit.k1_interval[1]
 
 
@@ -51,7 +52,8 @@ def test_fit_reports_non_identifiability_at_one_length():
     assert fit.k1_interval is None
     # What the data do fix: K1 + K2 / l_E.
     combination = fit.k1 + fit.k2 / chords[0]
-    assert combination == pytest.approx(TRUE_GAINS[0] + TRUE_GAINS[1] / chords[0], rel=1e-4)
+    # measured 4.6e-14
+    assert combination == pytest.approx(TRUE_GAINS[0] + TRUE_GAINS[1] / chords[0], rel=1e-12)
 
 
 def test_scheduled_model_settles_on_the_new_equilibrium():

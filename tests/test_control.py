@@ -51,8 +51,27 @@ def test_small_step_follows_python_controls_linear_loop(model):
         deviation = run.tip_below - run.tip_below[0]
         assert np.max(np.abs(deviation)) == pytest.approx(abs(step), rel=0.5)
         errors.append(np.max(np.abs(deviation - linear)))
-    assert errors[0] < 1e-2 * 0.5  # O(step^2) against a 0.5 m response
-    assert 3.0 < errors[1] / errors[0] < 5.0  # quadratic in the step size
+    # measured (docs/control.md): single 4.2e-6 / 1.7e-5 m, improved 6.4e-5 / 2.6e-4 m
+    bound = {"single": (6e-6, 2.5e-5), "improved": (1e-4, 4e-4)}[model]
+    assert errors[0] < bound[0] and errors[1] < bound[1], errors
+    assert 3.5 < errors[1] / errors[0] < 4.5  # quadratic in the step size (measured 4.00)
+
+
+def test_an_open_loop_schedule_flown_as_a_controller_is_tc_run():
+    """Driving the closed loop with the case's own schedule (held over 0.5 s samples,
+    exact for this piecewise-constant input) reproduces tc.run on the multi-link cable:
+    measured 1.6e-8 m, docs/control.md says 1e-7 m."""
+    case = case_with(maneuver={"duration": 100.0, "aircraft_acceleration": [[10.0, 30.0, 0.5]]})
+    reference = tc.run(case, "multi", options=tc.SimulationOptions(output_interval=0.5))
+    replay = case.profile()
+    flown = simulate_closed_loop(
+        tc.make_system(case, "multi"),
+        lambda m: (float(replay.aircraft_acceleration(m.t + 0.25)), 0.0), 100.0, 0.5,
+        Limits(speed=(1.0, 200.0)))
+    assert flown.success, flown.message
+    np.testing.assert_allclose(flown.t, reference.t, atol=1e-9)
+    assert np.max(np.abs(flown.tip_below - reference.tip_below)) < 1e-7
+    assert np.max(np.abs(flown.tip_behind - reference.tip_behind)) < 1e-7
 
 
 def test_saturations_hold_at_every_sample():
@@ -137,14 +156,32 @@ def test_control_command_writes_the_study(tmp_path):
 
 @pytest.mark.slow
 def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
-    """The case study of docs/control.md: the improved model's prediction of the settling
-    time is within 20 % of its truth; the unadjusted model's is off by more than 2x."""
+    """The case study of docs/control.md and the README: designed on improved, the
+    predicted settling (59.7 s) is within 15 % of the cable's (51.4 s); designed on
+    single, the prediction (58.5 s) is almost three times too optimistic (167.6 s)."""
     summary = run_study(tc.builtin_case()).summary()["designs"]
     imp, single = summary["improved"], summary["single"]
-    assert imp["truth"]["final_error_m"] < 0.5 and imp["truth"]["min_top_tension_N"] > 1000
+    assert imp["predicted"]["settling_time_s"] == pytest.approx(59.7, abs=0.15)
+    assert imp["truth"]["settling_time_s"] == pytest.approx(51.4, abs=0.15)
+    assert single["predicted"]["settling_time_s"] == pytest.approx(58.5, abs=0.15)
+    assert single["truth"]["settling_time_s"] == pytest.approx(167.6, abs=0.15)
+    assert imp["truth"]["final_error_m"] < 0.1  # measured 0.088 m
+    assert imp["truth"]["min_top_tension_N"] > 2000  # measured 2016 N
     ratio = imp["truth"]["settling_time_s"] / imp["predicted"]["settling_time_s"]
-    assert 0.8 < ratio < 1.2
-    assert single["truth"]["settling_time_s"] > 2 * single["predicted"]["settling_time_s"]
+    assert abs(ratio - 1.0) < 0.15  # measured 0.139
+    assert single["truth"]["settling_time_s"] > 2.8 * single["predicted"]["settling_time_s"]
+
+
+@pytest.mark.slow
+def test_the_calibrated_design_of_docs_control_md(full_calibration):
+    """docs/control.md's calibrated rows: 64.9 s predicted, 44.8 s on the cable,
+    overshoot 28.4 m against 19.0 m."""
+    summary = run_study(tc.builtin_case(), calibration=full_calibration).summary()
+    block = summary["designs"]["calibrated"]
+    assert block["predicted"]["settling_time_s"] == pytest.approx(64.9, abs=0.15)
+    assert block["truth"]["settling_time_s"] == pytest.approx(44.8, abs=0.15)
+    assert block["predicted"]["max_overshoot_m"] == pytest.approx(28.4, abs=0.1)
+    assert block["truth"]["max_overshoot_m"] == pytest.approx(19.0, abs=0.1)
 
 
 def test_scheduled_model_flies_in_closed_loop_as_it_runs_open_loop():

@@ -67,3 +67,34 @@ def test_heavy_payload_light_cable_pendulum_and_string():
     for k in (1, 2, 3):
         assert strings[k - 1] == pytest.approx(k * math.pi * math.sqrt(tension / w) / length,
                                                rel=1e-3)
+
+
+def test_the_calibrated_swing_is_within_five_percent_of_the_cables(full_calibration,
+                                                                   tmp_path):
+    """docs/control.md: the calibration moves the simple model's slowest pole to within
+    5 % of the cable's (measured -0.04617 against -0.04846 1/s: 4.7 %), where the
+    improved model's is 26 % off; modes --calibration reports the same."""
+    import json
+
+    from typer.testing import CliRunner
+
+    import towcable as tc
+    from towcable.cli import app
+    from towcable.control.linearize import linearize
+    from towcable.control.modes import cable_modes, simple_swing
+
+    case = tc.builtin_case()
+    found, _ = cable_modes(case)
+    cable = next(m for m in found if m.kind == "swing").eigenvalue.real
+    calibrated = simple_swing(linearize(case, "improved", calibration=full_calibration))
+    improved = simple_swing(linearize(case, "improved"))
+    assert abs(calibrated["eigenvalue"][0] / cable - 1.0) < 0.05
+    assert abs(improved["eigenvalue"][0] / cable - 1.0) > 0.2
+    assert calibrated["eigenvalue"][0] == pytest.approx(-0.0462, abs=5e-5)
+    path = tmp_path / "cal.json"
+    path.write_text(full_calibration.to_json())
+    result = CliRunner().invoke(app, ["modes", "--json", "--calibration", str(path)])
+    assert result.exit_code == 0, result.stderr
+    shown = json.loads(result.stdout)["swing_comparison"]
+    assert shown["calibrated"]["eigenvalue"] == calibrated["eigenvalue"]
+    assert shown["multi"]["time_constant_s"] == pytest.approx(-1.0 / cable)

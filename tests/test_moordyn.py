@@ -32,23 +32,21 @@ def runs():
 
 def test_towed_equilibrium_matches_moordyn(runs):
     """After MoorDyn's spin-up (settled to < 1e-6 m) the tip sits on our exact statics."""
-    case, ours, theirs = runs
+    _case, ours, theirs = runs
     assert theirs.settle_drift < 1e-6
     dx = abs(theirs.tip_behind[0] - ours.tip_behind[0])
     dy = abs(theirs.tip_below[0] - ours.tip_below[0])
-    assert max(dx, dy) < 2e-3 * case.cable.length
-    assert max(dx, dy) < 1e-3  # observed ~1e-7 m
+    assert max(dx, dy) < 1e-7  # measured 1.5e-8 (x), 1.6e-8 m (y)
 
 
 def test_case_study_maneuver_matches_moordyn(runs):
-    case, ours, theirs = runs
+    _case, ours, theirs = runs
     np.testing.assert_allclose(theirs.t, ours.t, atol=1e-9)
     dx = np.max(np.abs(theirs.tip_behind - ours.tip_behind))
     dy = np.max(np.abs(theirs.tip_below - ours.tip_below))
     print(f"MoorDyn vs towcable, case-study maneuver: max tip difference x {dx:.2e} m, "
           f"y {dy:.2e} m")
-    assert max(dx, dy) < 2e-3 * case.cable.length
-    assert max(dx, dy) < 0.01  # observed ~1e-4 m
+    assert dx < 1.2e-4 and dy < 1.5e-4  # measured 6.0e-5 m (x), 9.3e-5 m (y)
     assert np.ptp(ours.tip_behind) > 100  # the maneuver really moved the tip
 
 
@@ -78,4 +76,4 @@ def test_turn_matches_moordyn():
                float(np.max(np.abs(theirs.tip_lateral - ours["tip_lateral"]))))
     print(f"MoorDyn vs towcable, turn: max tip difference {diff:.2e} m")
     assert np.ptp(ours["tip_lateral"]) > 100  # the turn really swung the tip sideways
-    assert diff < 0.05  # observed ~1e-3 m; MoorDyn's spin-up leaves ~1e-4 m
+    assert diff < 2e-3  # measured 0.92 mm (lateral), 0.88 mm (behind), 0.44 mm (below)

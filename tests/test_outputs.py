@@ -131,8 +131,8 @@ def test_moordyn_reads_the_export_and_matches_the_statics():
     md = run_moordyn(case, input_text=moordyn_file(case), output_interval=0.5)
     eq = tc.equilibrium(case, "multi")
     assert md.settle_drift < 1e-6
-    assert abs(md.tip_behind[0] - eq.tip_behind) < 1e-6  # m; observed 1.5e-8
-    assert abs(md.tip_below[0] - eq.tip_below) < 1e-6
+    assert abs(md.tip_behind[0] - eq.tip_behind) < 1e-7  # m; measured 1.5e-8
+    assert abs(md.tip_below[0] - eq.tip_below) < 1e-7  # measured 1.6e-8
 
 
 def _documented_keys():

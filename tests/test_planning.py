@@ -169,3 +169,18 @@ def test_a_fixed_reel_is_a_plan_without_a_winch():
     assert plan.states[0, -1] == pytest.approx(55.0, abs=1e-6)
     with pytest.raises(tc.CaseFileError, match=r"plan\.bounds: reel_rate = \[1\.0, 0\.0\]"):
         case_with(plan={"bounds": {"reel_rate": [1.0, 0.0]}})
+
+
+@pytest.mark.slow
+def test_calibrated_plans_on_the_cable_within_their_documented_error(full_calibration):
+    """README and docs/planning.md: planned on the calibrated model, the cable ends
+    within 1.5 m of the target open loop for the speed change (measured 1.45 m; 1.34 m
+    tracked) and within 0.8 m tracked for the tip move (measured 0.77 m)."""
+    from towcable.planning.study import run_plan_study
+
+    speed = run_plan_study(tc.builtin_case(), full_calibration).summary()
+    assert speed["truth_open_loop_final_tip_error_m"] < 1.5
+    assert speed["truth_closed_loop_final_tip_error_m"] < 1.4
+    tip_case = tc.builtin_case().updated({"plan": {"target": TIP}})
+    tip = run_plan_study(tip_case, full_calibration).summary()
+    assert tip["truth_closed_loop_final_tip_error_m"] < 0.8
