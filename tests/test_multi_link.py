@@ -131,8 +131,9 @@ def test_reel_in_stiff_limit_follows_single_link():
     assert error < 1e-3 * case.cable.length
 
 
-def test_reel_conserves_airborne_mass_and_remeshes():
-    """Pay out 90 m then reel in 250 m: airborne cable mass is w l(t) throughout."""
+def test_reel_remeshes_and_follows_the_deployed_length():
+    """Pay out 90 m then reel in 250 m: the elements split and merge, the deployed length
+    is the profile's, and the tip moves continuously."""
     reel = {"kind": "segments", "segments": [[10.0, 40.0, 0.1], [40.0, 70.0, -0.1],
                                              [80.0, 130.0, -0.1], [130.0, 180.0, 0.1]]}
     case = case_with(maneuver={"duration": 200.0, "reel_acceleration": reel,
@@ -145,23 +146,37 @@ def test_reel_conserves_airborne_mass_and_remeshes():
     assert elements.max() > 9 and elements.min() < 9  # split on payout, merged on reel-in
     length = case.profile().length(result.t)
     np.testing.assert_allclose(result["cable_length"], length, rtol=1e-12)
-    # Node masses from the same lengths the kernel uses, plus the half of the top element
-    # that the aircraft carries, sum to m_p + w l.
-    w = case.cable.mass_per_length
-    for t in (25.0, 75.0, 190.0):
-        sys_t, t_now = system, 0.0
-        while sys_t.next_rebuild(t_now) < t:
-            t_now = sys_t.next_rebuild(t_now)
-            line = np.zeros((sys_t.elements, 4))  # any straight, taut cable will do
-            line[:, 0] = -np.cumsum(sys_t.unstrained(t_now)) * 0.6
-            line[:, 1] = -np.cumsum(sys_t.unstrained(t_now)) * 0.8
-            sys_t, _ = sys_t.rebuild(t_now, line.ravel())
-        lengths = sys_t.unstrained(t)
-        masses = ml.node_masses(lengths, w, case.payload.mass)
-        total = masses.sum() + 0.5 * w * lengths[0]
-        assert total == pytest.approx(case.payload.mass + w * length[int(t)], rel=1e-12)
     # The tip moves continuously through every re-mesh.
     assert np.max(np.abs(np.diff(result.tip_below))) < 5.0
+
+
+@pytest.mark.parametrize("reel, elements", [
+    ([[10.0, 25.0, 0.4], [25.0, 40.0, -0.4]], (9, 10)),   # 90 m out: one split
+    ([[10.0, 30.0, -0.4], [30.0, 50.0, 0.4]], (8, 9)),    # 160 m in: one merge
+])
+def test_a_reeled_cable_hangs_with_the_weight_it_has_aloft(reel, elements):
+    """In still air the re-meshed cable, once its axial swing has died out, hangs
+    straight down and its top element carries the weight of everything below it,
+    g (m_p + w l - w l_top / 2): the kernel's own tension and node positions of the
+    actually re-meshed state (l_top from the top element's stretched length) against the
+    deployed length l.  Measured 7e-15 relative after 1200 s."""
+    case = case_with(environment={"air_density": 0.0},
+                     maneuver={"duration": 1200.0, "aircraft_acceleration": STEADY,
+                               "reel_acceleration": reel},
+                     multilink={"split_ratio": 1.5})
+    run = simulate(MultiLinkSystem.from_case(case),
+                   options=SimulationOptions(store_nodes=True, output_interval=10.0))
+    assert run.success, run.message
+    assert (run["elements"].min(), run["elements"].max()) == elements
+    assert run.nodes is not None
+    w, g = case.cable.mass_per_length, case.environment.gravity
+    ea = case.cable.youngs_modulus * math.pi * case.cable.diameter ** 2 / 4
+    tension = run["top_tension"][-1]
+    span = math.hypot(run.nodes.behind[-1, 1], run.nodes.below[-1, 1])
+    top = span / (1.0 + tension / ea)  # unstrained length of the top element
+    weight = g * (case.payload.mass + w * run["cable_length"][-1] - w * top / 2)
+    assert tension == pytest.approx(weight, rel=1e-10)
+    assert abs(run.tip_behind[-1]) < 1e-9  # straight down
 
 
 def test_slack_is_reported_not_returned():

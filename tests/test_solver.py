@@ -125,13 +125,13 @@ def reference():
     return case, simulate(MultiLinkSystem.from_case(case), options=opts)
 
 
-# Stated accuracy on the case study (tip, against the converged reference), from
-# benchmarks/integrators.py: ESDIRK43 ~ 4-10 tol m (1e-5: 4.3e-5 m; 1e-8: 4e-9 m, the
-# reference's own floor), TRBDF2 ~ 3e2 * tol m; the scipy codes are tighter per tol but
-# far slower.
-METHODS = [("ESDIRK43", 1e-5, 2e-4), ("ESDIRK43", 1e-8, 1e-7),
-           ("TRBDF2", 1e-5, 1e-2), ("TRBDF2", 1e-8, 1e-4), ("LSODA", 1e-8, 1e-4),
-           ("BDF", 1e-6, 1e-2), ("Radau", 1e-6, 1e-2)]
+# Stated accuracy on the case study's first 60 s (tip, against LSODA at 1e-11), each
+# bound about twice the measured error (docs/validation.md): ESDIRK43 3.9e-5 m at 1e-5
+# and 1.2e-8 m at 1e-8 (near the reference's own floor); TRBDF2 2.3e-3 m at 1e-5 and
+# 1.4e-5 m at 1e-8; LSODA 8.9e-7 m at 1e-8; BDF 4.0e-5 m and Radau 1.1e-5 m at 1e-6.
+METHODS = [("ESDIRK43", 1e-5, 8e-5), ("ESDIRK43", 1e-8, 3e-8),
+           ("TRBDF2", 1e-5, 5e-3), ("TRBDF2", 1e-8, 3e-5), ("LSODA", 1e-8, 2e-6),
+           ("BDF", 1e-6, 8e-5), ("Radau", 1e-6, 2.5e-5)]
 
 
 @pytest.mark.parametrize("method, tol, stated", METHODS)
@@ -146,8 +146,8 @@ def test_every_method_meets_its_stated_error(reference, method, tol, stated):
 
 
 @pytest.mark.parametrize("method, tolerances", [
-    ("TRBDF2", (1e-4, 1e-6, 1e-8)),  # about tol^(2/3): 13, 2.3e-3, 1.4e-5 m
-    ("ESDIRK43", (1e-4, 1e-5, 1e-6)),  # about tol^(3/4) and better: 1.1e-3, 4.3e-5, 8e-7
+    ("TRBDF2", (1e-4, 1e-6, 1e-8)),  # measured 1.3e-2, 2.8e-4, 1.4e-5 m
+    ("ESDIRK43", (1e-4, 1e-5, 1e-6)),  # measured 7.1e-4, 3.9e-5, 6.6e-7 m
 ])
 def test_error_falls_with_tolerance(reference, method, tolerances):
     case, ref = reference
