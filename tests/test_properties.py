@@ -76,17 +76,36 @@ def valid_case(data: dict[str, Any]) -> tc.Case:
         raise
 
 
-@given(case_data(), st.sampled_from(["single", "improved", "multi", "exact"]))
-def test_every_model_succeeds_or_says_why(data, model):
-    case = valid_case(data)
-    result = tc.run(case, model, options=RUN)
-    if result.success:
-        assert result.t[-1] == pytest.approx(DURATION)
-        for name, values in result.outputs.items():
-            assert np.all(np.isfinite(values)), name
-    else:
-        assert result.status != tc.Status.SUCCESS
-        assert result.message and "\n" not in result.message
+#: The smallest share of drawn cases each model must run through (measured in CI's
+#: profile: single 20/20, improved 16/20, multi 20/20, exact 16/20; improved and exact
+#: refuse cases with no payload drag to match, as they should).
+MIN_SUCCESS = 0.75
+
+
+@pytest.mark.parametrize("model", ["single", "improved", "multi", "exact"])
+def test_every_model_succeeds_or_says_why(model):
+    """Each model gets its own draws; each draw succeeds with finite outputs or fails
+    with a one-line message, and most draws succeed (a model that fails everything
+    would otherwise pass)."""
+    outcomes: list[bool] = []
+
+    @given(case_data())
+    def check(data: dict[str, Any]) -> None:
+        case = valid_case(data)
+        result = tc.run(case, model, options=RUN)
+        if result.success:
+            assert result.t[-1] == pytest.approx(DURATION)
+            for name, values in result.outputs.items():
+                assert np.all(np.isfinite(values)), name
+        else:
+            assert result.status != tc.Status.SUCCESS
+            assert result.message and "\n" not in result.message
+        outcomes.append(result.success)
+
+    check()
+    print(f"{model}: {sum(outcomes)} of {len(outcomes)} draws ran through")
+    assert len(outcomes) >= 10
+    assert sum(outcomes) >= MIN_SUCCESS * len(outcomes)
 
 
 @given(case_data())
