@@ -364,3 +364,78 @@ def test_each_cable_compiles_its_own_right_hand_side():
                          plane._lengths.copy(), plane._sum_below, spatial._args)
     for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
         assert np.array_equal(f3[c3::6], f[c2::4])
+
+
+def _orbit_residual(r: np.ndarray, n: int, speed: float, radius: float) -> np.ndarray:
+    """Force balance in the frame turning with the aircraft (x forward, y left, z up, the
+    aircraft at the origin, the turn's axis at (0, R)): tension, cross-flow drag of each
+    element at its midpoint on its stretched length (half to each end node) in the air at
+    rest, the payload's drag, weight, and the centrifugal force m Omega^2 (r - c)."""
+    rho, d, cn, ct = 1.225, 0.002, 1.1, 0.022
+    w = 3000.0 * math.pi * d**2 / 4
+    ea = 1.2e11 * math.pi * d**2 / 4
+    m_p, g, length = 200.0, 9.81, 1500.0
+    omega = speed / radius
+    centre = np.array([0.0, radius, 0.0])
+    nodes = np.vstack([np.zeros(3), r.reshape(n, 3)])
+    seg = np.diff(nodes, axis=0)
+    stretched = np.linalg.norm(seg, axis=1)
+    tangent = seg / stretched[:, None]
+    unstrained = length / n
+    tension = ea * (stretched - unstrained) / unstrained
+    mass = np.full(n + 1, w * unstrained)
+    mass[-1] = 0.5 * w * unstrained + m_p
+
+    def velocity(p: np.ndarray) -> np.ndarray:  # ground velocity of a point at rest here
+        return omega * np.cross([0.0, 0.0, 1.0], p - centre)
+
+    force = np.zeros((n + 1, 3))
+    force[:-1] += tension[:, None] * tangent
+    force[1:] -= tension[:, None] * tangent
+    for k in range(n):
+        v = -velocity(0.5 * (nodes[k] + nodes[k + 1]))  # air relative to the element
+        v_t = (v @ tangent[k]) * tangent[k]
+        v_n = v - v_t
+        drag = 0.5 * rho * d * stretched[k] * (cn * np.linalg.norm(v_n) * v_n
+                                               + ct * np.linalg.norm(v_t) * v_t)
+        force[k] += 0.5 * drag
+        force[k + 1] += 0.5 * drag
+    v_p = -velocity(nodes[-1])
+    force[-1] += 0.5 * rho * 0.75 * 0.47 * np.linalg.norm(v_p) * v_p
+    outward = nodes - centre
+    outward[:, 2] = 0.0
+    force += mass[:, None] * (omega**2 * outward - np.array([0.0, 0.0, g]))
+    return force[1:].ravel()
+
+
+def test_the_r2000_orbit_against_statics_written_out_here():
+    """README and docs/spatial.md: Table 1 at R = 2000 m, 45 m/s: payload radius
+    1932.17 m, phase -30.19 deg, depth 1043.05 m, top tension 2138.13 N, here from a
+    force balance in the turning frame solved by scipy from the straight-tow shape."""
+    from scipy.optimize import root
+
+    n, speed, radius = 9, 45.0, 2000.0
+    plane = tc.equilibrium(tc.builtin_case(), "multi")
+    guess = np.column_stack([-np.array(plane.to_dict()["nodes_behind_m"][1:]),
+                             np.zeros(n),
+                             -np.array(plane.to_dict()["nodes_below_m"][1:])]).ravel()
+    sol = root(_orbit_residual, guess, args=(n, speed, radius), method="lm",
+               options={"xtol": 1e-14})
+    assert sol.success, sol.message
+    assert np.abs(_orbit_residual(sol.x, n, speed, radius)).max() < 1e-7  # N
+    payload = sol.x[-3:]
+    reach = np.array([payload[0], payload[1] - radius])
+    payload_radius = float(np.hypot(*reach))
+    phase = math.degrees(math.atan2(payload[0], radius - payload[1]))
+    top = np.linalg.norm(sol.x[:3])
+    ea = 1.2e11 * math.pi * 0.002**2 / 4
+    tension = ea * (top - 1500.0 / n) / (1500.0 / n)
+    orbit = tc.equilibrium(_circle(), "multi").to_dict()
+    assert orbit["payload_radius_m"] == pytest.approx(payload_radius, abs=1e-6)
+    assert orbit["payload_phase_deg"] == pytest.approx(phase, abs=1e-8)
+    assert orbit["payload_depth_m"] == pytest.approx(-payload[2], abs=1e-6)
+    assert orbit["top_tension_N"] == pytest.approx(tension, abs=1e-5)
+    assert (round(payload_radius, 2), round(phase, 2), round(-payload[2], 2),
+            round(tension, 2)) == (1932.17, -30.19, 1043.05, 2138.13)
+    # 35 m lower than on the straight tow (docs/spatial.md)
+    assert -payload[2] - plane.tip_below == pytest.approx(34.6, abs=0.05)

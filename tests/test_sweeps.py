@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 
 from typer.testing import CliRunner
 
@@ -69,22 +67,21 @@ def test_dask_equals_a_serial_loop_exactly(tmp_path):
 
 
 def test_a_killed_sweep_resumes_with_every_sample_once(tmp_path):
+    """SIGKILL from the progress hook once four batches are journaled (deterministic on
+    a loaded machine: no polling race), then the same command finishes the rest."""
     path = write(tmp_path, run="simulate", batch=1, samples_=5)  # 30 samples
     out = tmp_path / "out"
-    script = ("import sys\nfrom towcable.sweeps.engine import run_sweep\n"
-              f"run_sweep({str(path)!r}, {str(out)!r}, workers=1)\n")
-    proc = subprocess.Popen([sys.executable, "-c", script])
+    script = ("import os, signal\nfrom towcable.sweeps.engine import run_sweep\n"
+              "def hook(done, total):\n"
+              "    if done >= 4:\n"
+              "        os.kill(os.getpid(), signal.SIGKILL)\n"
+              f"run_sweep({str(path)!r}, {str(out)!r}, workers=1, progress=hook)\n")
+    proc = subprocess.run([sys.executable, "-c", script], timeout=300)
+    assert proc.returncode == -signal.SIGKILL
     journal = out / "journal.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if journal.exists() and len(journal.read_text().splitlines()) >= 4:
-            break
-        time.sleep(0.02)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
     done_before = len({json.loads(line)["sample_id"]
                        for line in journal.read_text().splitlines() if line.endswith("}")})
-    assert 4 <= done_before < 30 and not (out / "results.parquet").exists()
+    assert done_before == 4 and not (out / "results.parquet").exists()
     outcome = run_sweep(path, out, workers=1)
     assert outcome.computed == 30 - done_before
     ids = [json.loads(line)["sample_id"] for line in journal.read_text().splitlines()
