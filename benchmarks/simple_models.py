@@ -1,6 +1,6 @@
 """Benchmark: the simple models through the case study (300 s), compiled and not.
 
-For the unadjusted (single), improved (eq. 21), exact-replay (eq. 12) and speed-scheduled
+For the single (unadjusted), improved (eq. 21), exact (eq. 12 replay) and calibrated (speed-scheduled)
 models: median wall time of a run once compiled (target < 5 ms), with and without building
 the model, against scipy's DOP853 on the same laws in the same process, and the tip error
 against a DOP853 run at 1e-12. Figures to benchmark-output/simple_models.json.
@@ -30,7 +30,7 @@ def main() -> None:
         "single": lambda: SingleLinkSystem(case),
         "improved": lambda: matching.improved_system(case, point),
         "exact": lambda: matching.exact_system(case, multi),
-        "scheduled": lambda: scheduled_system(case, schedule),
+        "calibrated": lambda: scheduled_system(case, schedule),
     }
     tight = SimulationOptions(method="DOP853", rtol=1e-12, atol=1e-12)
     scipy = SimulationOptions(method="DOP853")
