@@ -1,9 +1,10 @@
 """Benchmark: the simple models through the case study (300 s), compiled and not.
 
-For the single (unadjusted), improved (eq. 21), exact (eq. 12 replay) and calibrated (speed-scheduled)
-models: median wall time of a run once compiled (target < 5 ms), with and without building
-the model, against scipy's DOP853 on the same laws in the same process, and the tip error
-against a DOP853 run at 1e-12. Figures to benchmark-output/simple_models.json.
+For the single (unadjusted), improved (eq. 21), exact (eq. 12 replay) and calibrated
+(speed-scheduled) models: median wall time of a run once compiled (target < 5 ms), with
+and without building the model, against scipy's DOP853 on the same laws in the same
+process, and the tip error against a DOP853 run at 1e-12. Figures to
+benchmark-output/simple_models.json.
 
     python benchmarks/simple_models.py
 """

@@ -118,3 +118,31 @@ def export_moordyn(
             err.print("note: MoorDyn lumps drag at nodes on pi d; this case's drag law "
                       "differs (see the file's header)", highlight=False)
         out.print(f"wrote {out_file}")
+
+
+@export_app.command("fmu")
+def export_fmu(
+    case_file: CaseArg = None,
+    model: Annotated[str, typer.Option(
+        "--model", "-m", help="single or improved (with --calibration: calibrated)")
+    ] = "improved",
+    calibration: Annotated[Path | None, typer.Option(
+        help="export the calibrated model of this calibration file")] = None,
+    out_file: Annotated[Path, typer.Option("--out", "-o", help="the FMU file (.fmu)")] = Path(
+        "towcable-output/towcable.fmu"),
+    sources_only: Annotated[bool, typer.Option(
+        "--sources-only", help="write C sources only (no compiler needed; FMPy's or "
+                               "Simulink's compile step builds them)")] = False,
+) -> None:
+    """The case's simple model as an FMI 2.0 FMU (Model Exchange and Co-Simulation, C
+    sources and a Linux binary) for Simulink, OpenModelica, Dymola and FMPy."""
+    with _guard():
+        from towcable.cli._app import _calibration
+        from towcable.fmu import export_fmu as write
+
+        case = _case(case_file)
+        result = write(case, model, out_file, calibration=_calibration(calibration),
+                       sources_only=sources_only)
+        kind = "compiled for linux64" if result.compiled else "sources only"
+        out.print(f"wrote {result.path} ({result.model_identifier}, Model Exchange and "
+                  f"Co-Simulation, {kind}) in {result.seconds:.1f} s", highlight=False)

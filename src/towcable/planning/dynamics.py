@@ -79,22 +79,72 @@ def _bspline_2d(spline: Any) -> Any:
     return ca.Function("spline", [x], [value])
 
 
-def plan_model(case: Case, design_model: str = "improved",
-               calibration: Calibration | None = None) -> PlanModel:
-    """The design model of the plan (``improved``, ``single``, or the calibrated model)."""
-    g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
-    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
-        * case.payload.drag_coefficient
-    # The B-spline node of the schedule exists for MX only; SX is faster otherwise.
-    # (CasADi symbols are typed Any: its stubs do not mix SX and MX.)
-    sym: Any = ca.SX if calibration is None else ca.MX
-    x: Any = sym.sym("x", 5 if calibration is None or calibration.lag <= 0 else 6)
-    u: Any = sym.sym("u", 2)
+#: The physical and matching parameters of the simple models, in the order the FMU
+#: export lists them, with units and descriptions (each model uses a subset:
+#: :func:`parameter_names`).
+PARAMETERS: dict[str, tuple[str, str]] = {
+    "gravity": ("m/s2", "gravitational acceleration g"),
+    "air_density": ("kg/m3", "air density rho_air"),
+    "payload_mass": ("kg", "payload mass m_p"),
+    "payload_drag_area": ("m2", "payload reference area A = pi d_p^2 / 4"),
+    "payload_drag_coefficient": ("1", "payload drag coefficient C_d"),
+    "lumped_mass_per_length": ("kg/m", "cable mass per length lumped at the payload "
+                               "(w / 2: eq. 4's M = m_p + w l / 2)"),
+    "p1E": ("1", "drag correction at the matched equilibrium (eq. 19)"),
+    "p2": ("1", "length correction l = L (1 + p2) (eq. 11)"),
+    "K1": ("1", "eq. 21 gain K1"),
+    "K2": ("m", "eq. 21 gain K2"),
+}
+
+
+def parameter_names(design_model: str, calibrated: bool = False) -> tuple[str, ...]:
+    """The parameters a simple model depends on (a calibrated model's p1E and p2 are its
+    schedule's, not parameters)."""
+    physical = tuple(list(PARAMETERS)[:6])
+    if calibrated:
+        return (*physical, "K1", "K2")
+    if design_model == "improved":
+        return (*physical, "p1E", "p2", "K1", "K2")
+    if design_model == "single":
+        return physical
+    raise ValueError(f"design_model = {design_model!r}: must be improved or single")
+
+
+def parameter_values(case: Case, design_model: str = "improved",
+                     calibration: Calibration | None = None) -> dict[str, float]:
+    """The case's values of :func:`parameter_names`, SI."""
+    values = {"gravity": case.environment.gravity,
+              "air_density": case.environment.air_density,
+              "payload_mass": case.payload.mass,
+              "payload_drag_area": case.payload.drag_area,
+              "payload_drag_coefficient": case.payload.drag_coefficient,
+              "lumped_mass_per_length": case.lumped_mass_per_length}
+    if calibration is not None:
+        return {**values, "K1": calibration.k1, "K2": calibration.k2}
+    if design_model == "improved":
+        point = matching.match_equilibrium(case)
+        return {**values, "p1E": point.p1e, "p2": point.p2, "K1": case.matching.k1,
+                "K2": case.matching.k2}
+    parameter_names(design_model)  # refuses an unknown model
+    return values
+
+
+def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved",
+                      calibration: Calibration | None = None
+                      ) -> tuple[list[Any], Any, Any]:
+    """``(dx/dt, (tip_behind, tip_below), l)`` of a simple model on CasADi symbols (or
+    numbers): eq. 4 (:func:`theta_acceleration_any`, the kernel's own function) with
+    eq. 21's drag and the model's length.  ``values`` maps :func:`parameter_names` to
+    numbers or symbols: the planner passes the case's values, the FMU export symbols.
+    """
+    v = values
+    drag = 0.5 * v["air_density"] * v["payload_drag_area"] * v["payload_drag_coefficient"]
     speed, theta, rate, big_l, big_ld = (x[i] for i in range(5))
+    extra: list[Any] = []
     if calibration is not None:
         sched = calibration.schedule
         if len(sched.lengths) < 4:
-            raise ValueError("planning on a calibration needs a schedule over lengths")
+            raise ValueError("a calibrated model in CasADi needs a schedule over lengths")
         p1e_fn, p2_fn = (_bspline_2d(s) for s in sched._splines)
         lag = calibration.lag
         uf = x[5] if lag > 0 else speed
@@ -105,26 +155,37 @@ def plan_model(case: Case, design_model: str = "improved",
         p2_dot = p2_grad(ca.vertcat(uf, big_l)) @ ca.vertcat(uf_rate, big_ld)
         length = big_l * (1 + p2)
         ldot = big_ld * (1 + p2) + big_l * p2_dot
-        p1 = p1e_fn(ca.vertcat(uf, big_l)) + length / (calibration.k1 + calibration.k2
-                                                        / length) * rate
+        p1 = p1e_fn(ca.vertcat(uf, big_l)) + length / (v["K1"] + v["K2"] / length) * rate
         extra = [uf_rate] if lag > 0 else []
-        name, states = "calibrated", STATES + (("lagged_speed",) if lag > 0 else ())
+    elif design_model == "improved":
+        length, ldot = (1 + v["p2"]) * big_l, (1 + v["p2"]) * big_ld
+        p1 = v["p1E"] + length / (v["K1"] + v["K2"] / length) * rate
+    elif design_model == "single":
+        length, ldot, p1 = big_l, big_ld, 0.0
     else:
-        lag = 0.0
-        if design_model == "improved":
-            point = matching.match_equilibrium(case)
-            p1e, scale, k1, k2, gain = (point.p1e, 1 + point.p2, case.matching.k1,
-                                        case.matching.k2, 1.0)
-        elif design_model == "single":
-            p1e, scale, k1, k2, gain = 0.0, 1.0, 0.0, 1.0, 0.0
-        else:
-            raise ValueError(f"design_model = {design_model!r}: must be improved or single")
-        length, ldot = scale * big_l, scale * big_ld
-        p1 = p1e + gain * length / (k1 + k2 / length) * rate
-        extra, name, states = [], design_model, STATES
-    acc = theta_acceleration_any(speed, theta, rate, length, ldot, u[0], g,
-                                 drag * (1 + p1), mp + mu * length)
-    f = ca.Function("f", [x, u], [ca.vertcat(u[0], rate, acc, big_ld, u[1], *extra)])
-    tip = ca.Function("tip", [x], [ca.vertcat(length * ca.sin(theta),
-                                              length * ca.cos(theta))])
-    return PlanModel(name, f, tip, states, lag)
+        raise ValueError(f"design_model = {design_model!r}: must be improved or single")
+    acc = theta_acceleration_any(speed, theta, rate, length, ldot, u[0], v["gravity"],
+                                 drag * (1 + p1),
+                                 v["payload_mass"] + v["lumped_mass_per_length"] * length)
+    tip = (length * ca.sin(theta), length * ca.cos(theta))
+    return [u[0], rate, acc, big_ld, u[1], *extra], tip, length
+
+
+def plan_model(case: Case, design_model: str = "improved",
+               calibration: Calibration | None = None) -> PlanModel:
+    """The design model of the plan (``improved``, ``single``, or the calibrated model)."""
+    # The B-spline node of the schedule exists for MX only; SX is faster otherwise.
+    # (CasADi symbols are typed Any: its stubs do not mix SX and MX.)
+    sym: Any = ca.SX if calibration is None else ca.MX
+    lagged = calibration is not None and calibration.lag > 0
+    x: Any = sym.sym("x", 6 if lagged else 5)
+    u: Any = sym.sym("u", 2)
+    values = parameter_values(case, design_model, calibration)
+    rates, tip, _ = model_expressions(x, u, values, design_model, calibration)
+    if calibration is not None:
+        name, lag = "calibrated", calibration.lag
+        states = STATES + (("lagged_speed",) if lagged else ())
+    else:
+        name, lag, states = design_model, 0.0, STATES
+    f = ca.Function("f", [x, u], [ca.vertcat(*rates)])
+    return PlanModel(name, f, ca.Function("tip", [x], [ca.vertcat(*tip)]), states, lag)
