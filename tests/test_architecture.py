@@ -120,3 +120,9 @@ def test_plotting_never_simulates():
 def test_modules_stay_small():
     for path in ALL:
         assert len(path.read_text().splitlines()) < 600, path
+
+
+def test_only_the_fmu_export_imports_fmpy():
+    for path in ALL:
+        if path.name != "fmu.py":
+            assert not any(m.startswith("fmpy") for m in _imports(path)), path
