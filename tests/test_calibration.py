@@ -169,6 +169,12 @@ def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
     result = runner.invoke(app, ["calibrate", "--out", str(path), "--report"])
     assert result.exit_code == 0, result.stderr
     assert "K1 =" in result.stdout and "doublet" in result.stdout
+    import re  # the table fits 80 columns with every cell whole
+
+    assert max(len(line) for line in result.stdout.splitlines()) <= 80
+    rows = [line for line in result.stdout.splitlines() if "%)" in line]
+    assert len(rows) == 4  # one line per maneuver, no cell folded
+    assert all(len(re.findall(r"\d+\.\d \(\d+\.\d\d%\)", line)) == 4 for line in rows)
     out = tmp_path / "run"
     result = runner.invoke(app, ["simulate", "--model", "improved", "--calibration", str(path),
                                  "--out", str(out)])

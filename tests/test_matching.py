@@ -111,6 +111,14 @@ def test_reproduce_cli_writes_every_file(tmp_path):
         assert summary[unit]["simple"] == summary[unit]["single"]
         assert all(set(v) == {"x", "y"} for v in summary[unit].values())
     assert summary["paper_case"] is True
+    # the terminal table fits 80 columns and no cell is split over two lines
+    lines = result.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    for model in ("single", "improved", "exact"):
+        for axis in "xy":
+            row = next(line for line in lines if f"{model} max error {axis}" in line)
+            cells = 2 if model == "exact" else 4  # "742 (49.44%)" per drag law
+            assert len(row.split()) == 4 + cells + (2 if model == "improved" else 1)
     assert summary["paper"]["p2"] == -0.0451
     assert summary["paper"]["max_error_m"]["improved"] == {"x": 39.77, "y": 41.03}
     assert summary["paper"]["max_error_percent_of_length"]["improved"] == {"x": 2.65,

@@ -327,11 +327,11 @@ def _print_validation(rows: Any) -> None:
     names = ("single", "improved", "fitted", "calibrated")
     table = Table(title="Held-out maneuvers: max tip error, m (% of L)", box=box.SIMPLE_HEAD,
                   padding=(0, 1))
-    table.add_column("maneuver", overflow="fold")
+    table.add_column("maneuver", min_width=12)  # wraps between words
     for name in names:
         table.add_column(name, justify="right", no_wrap=True)
     for row in rows:
         table.add_row(escape(row["maneuver"]), *(
-            f"{row[m]['max_error_m']:.2f} ({row[m]['max_error_percent']:.2f}%)"
+            f"{row[m]['max_error_m']:.1f} ({row[m]['max_error_percent']:.2f}%)"
             for m in names))
     out.print(table)
