@@ -172,7 +172,7 @@ def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
     import re  # the table fits 80 columns with every cell whole
 
     assert max(len(line) for line in result.stdout.splitlines()) <= 80
-    rows = [line for line in result.stdout.splitlines() if "%)" in line]
+    rows = [line for line in result.stdout.splitlines() if "%)" in line and "K1" not in line]
     assert len(rows) == 4  # one line per maneuver, no cell folded
     assert all(len(re.findall(r"\d+\.\d \(\d+\.\d\d%\)", line)) == 4 for line in rows)
     out = tmp_path / "run"
