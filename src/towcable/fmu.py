@@ -218,9 +218,9 @@ def _generate(case: Case, model: str, calibration: Calibration | None,
     values = parameter_values(case, model, calibration)
     sym: Any = ca.MX if calibration is not None else ca.SX
     x, u, p = sym.sym("x", len(states)), sym.sym("u", 2), sym.sym("p", len(names))
-    rates, tip, _ = model_expressions(x, u, {n: p[i] for i, n in enumerate(names)},
-                                      model, calibration)
-    xdot, y = ca.vertcat(*rates), ca.vertcat(*tip)
+    e = model_expressions(x, u, {n: p[i] for i, n in enumerate(names)}, model,
+                          calibration)
+    xdot, y = ca.vertcat(*e.rates), ca.vertcat(*e.tip)
     jacobian = ca.jacobian(ca.vertcat(xdot, y), ca.vertcat(x, u))
     functions = [ca.Function("towcable_ode", [x, u, p], [xdot]),
                  ca.Function("towcable_out", [x, u, p], [y]),

@@ -35,6 +35,7 @@ class Status(IntEnum):
     SLACK = -3
     NO_OPERATING_POINT = -4
     CONTROLLER_FAILED = -5
+    MPC_FAILED = -6  # more of the MPC's solves failed than its budget allows
 
 
 #: CSV column of each output, with its unit in the name.

@@ -46,6 +46,42 @@ class Limits(BaseModel):
 
 
 
+class MPCSettings(BaseModel):
+    """The model predictive controller of ``[control] controller = "mpc"``: re-planned
+    every sample on the design model over a receding horizon (docs/control.md)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    horizon: float = Field(40.0, gt=0, description="prediction horizon [s]")
+    intervals: int = Field(20, ge=2, le=400, description="shooting intervals over the "
+                           "horizon (controls constant on each)")
+    substeps: int = Field(2, ge=1, le=20, description="Runge-Kutta steps per interval")
+    error_scale: float | None = Field(None, gt=0, description="tip error scale [m] (not "
+                                      "set: the LQR's control.error_scale)")
+    integral_scale: float | None = Field(
+        None, gt=0, description="scale of the tip error's integral [m s] (not set: no "
+        "integral term; the measured tip's offset from the design model is fed back)")
+    input_rate_scale: tuple[float, float] | None = Field(
+        None, description="scales of the input rates [m/s^3], aircraft and reel (not "
+        "set: input rates are not weighted)")
+    max_overshoot: float | None = Field(None, ge=0, description="largest tip overshoot "
+                                        "beyond the target [m] (a state constraint)")
+    min_tension: float | None = Field(None, gt=0, description="smallest tension of the "
+                                      "design model's link [N] (a state constraint)")
+    solver: Literal["sqp", "ipopt"] = Field(
+        "sqp", description="CasADi's SQP with its qrqp QP solver (5x faster here), or "
+        "IPOPT warm-started")
+    max_failed_fraction: float = Field(0.05, ge=0, lt=1, description="a run fails when "
+                                       "more solves than this fraction fail")
+
+    @model_validator(mode="after")
+    def _rates(self) -> MPCSettings:
+        if self.input_rate_scale is not None and min(self.input_rate_scale) <= 0:
+            raise ValueError(f"input_rate_scale = {list(self.input_rate_scale)}: both "
+                             "must be > 0")
+        return self
+
+
 class ControlSettings(BaseModel):
     """The LQR task of ``towcable control``: raise (or lower) the payload by a step of
     ``tip_below`` at constant tow speed, within :class:`Limits`."""
@@ -64,9 +100,15 @@ class ControlSettings(BaseModel):
     integral_scale: float = Field(50.0, gt=0, description="LQR: acceptable error integral "
                                   "[m s]")
     limits: Limits = Limits()
+    controller: Literal["lqr", "mpc"] = Field("lqr", description="the controller "
+                                              "towcable control designs and flies")
+    mpc: MPCSettings = MPCSettings()
 
     @model_validator(mode="after")
     def _consistent(self) -> ControlSettings:
+        if self.mpc.horizon < self.sample_time:
+            raise ValueError(f"mpc.horizon = {self.mpc.horizon} s is shorter than one "
+                             f"sample (sample_time = {self.sample_time} s)")
         if self.step_time >= self.duration:
             raise ValueError(f"step_time = {self.step_time} s must be before the end of the "
                              f"run (duration = {self.duration} s)")

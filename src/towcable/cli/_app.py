@@ -43,6 +43,7 @@ class ModelChoice(StrEnum):
 class ControllerChoice(StrEnum):
     none = "none"
     lqr = "lqr"
+    mpc = "mpc"
 
 
 class RunFailed(RuntimeError):

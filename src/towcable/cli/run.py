@@ -116,8 +116,9 @@ def simulate(
     calibration: Annotated[Path | None, typer.Option(
         help="improved model: use this calibration (speed-scheduled, fitted K1, K2)")] = None,
     controller: Annotated[ControllerChoice, typer.Option(
-        help="close the loop: 'lqr' is the [control] section's tip-height LQR (designed on "
-             "its design_model), flown on --model for the maneuver's duration")
+        help="close the loop with the [control] section's tip-height task: 'lqr' its LQR, "
+             "'mpc' its model predictive controller ([control.mpc]), each designed on its "
+             "design_model and flown on --model for the maneuver's duration")
     ] = ControllerChoice.none,
     plot: Annotated[bool, typer.Option(
         "--plot/--no-plot", help="write the PNG figures (--no-plot skips matplotlib: a "
@@ -161,12 +162,11 @@ def simulate(
         if cal is not None and controller is ControllerChoice.none:
             cal.check(case)
         law = None
-        if controller is ControllerChoice.lqr:
-            from towcable.control.lqr import TipHeightLQR, design
+        if controller is not ControllerChoice.none:
+            from towcable.control.lqr import design_controller
 
-            c = case.control
-            law = TipHeightLQR(design(case, calibration=cal), c.tip_below_step, c.step_time,
-                               c.limits)
+            flown = case.updated({"control": {"controller": controller.value}})
+            law = design_controller(flown, calibration=cal)
         result = _run_with_progress(
             lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
                                options=options, controller=law),

@@ -59,6 +59,15 @@ def chord_angle(m: Measurement) -> tuple[float, float]:
     return theta, (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
 
 
+class ControllerGaveUp(RuntimeError):
+    """Raised by a controller that cannot go on (an MPC over its failure budget): the run
+    ends as a failed :class:`Result` with this ``status`` and message."""
+
+    def __init__(self, status: Status, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+
+
 class Controller(Protocol):
     """A sampled controller: measurement in, ``(aircraft_acceleration, reel_acceleration)``
     out [m/s^2]."""
@@ -147,6 +156,8 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         try:
             command = controller(measurement)
             u1, u2 = (float(command[0]), float(command[1]))
+        except ControllerGaveUp as exc:
+            return finish(exc.status, f"{exc} (at t = {t0:.4g} s)")
         except Exception as exc:  # a user's controller: report, never crash the run
             return finish(Status.CONTROLLER_FAILED,
                           f"the controller raised {type(exc).__name__} at t = {t0:.4g} s: "

@@ -204,17 +204,26 @@ class ControlStudy:
     designs: dict[str, Design]
     runs: dict[str, dict[str, Result]]  # design -> "predicted" / "truth" -> result
     references: dict[str, dict[str, FloatArray]]
+    #: an MPC's solve statistics per design and run (empty for the LQR)
+    solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         c = self.case.control
         out: dict[str, Any] = {"task": c.model_dump(mode="json"), "designs": {}}
         for name, design_ in self.designs.items():
-            block: dict[str, Any] = {"gains": design_.gains(),
-                                     "closed_loop_poles_abs_max": float(
-                                         np.abs(design_.closed_loop_poles).max())}
+            block: dict[str, Any] = {"controller": c.controller}
+            if isinstance(design_, Design):
+                block.update({"gains": design_.gains(), "closed_loop_poles_abs_max":
+                              float(np.abs(design_.closed_loop_poles).max())})
+            else:  # an MPC: its solves on the truth, each run's in its own block
+                truth = self.solves[name]["truth"]
+                block.update({k: truth[k] for k in ("solve_time_median_s",
+                                                    "solve_time_max_s", "failed_solves")})
+                block["design_model_start_tension_N"] = design_.start_tension
             for kind in ("predicted", "truth"):
                 block[kind] = metrics(self.runs[name][kind], self.references[name][kind],
                                       c.tip_below_step, c.step_time, kind == "truth")
+                block[kind].update(self.solves.get(name, {}).get(kind, {}))
             out["designs"][name] = block
         return out
 
@@ -228,21 +237,53 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
     from towcable.control.state_space import scheduled_state_space
 
     c = case.control
-    designs: dict[str, Design] = {}
+    designs: dict[str, Any] = {}
     runs: dict[str, dict[str, Result]] = {}
     references: dict[str, dict[str, FloatArray]] = {}
+    solves: dict[str, dict[str, dict[str, Any]]] = {}
     first = "improved" if calibration is None else "calibrated"
     for name in (first, "single"):
         base = "single" if name == "single" else "improved"
-        design_ = design(case, base, calibration if name == "calibrated" else None)
-        designs[name] = design_
-        runs[name], references[name] = {}, {}
+        used = calibration if name == "calibrated" else None
+        designs[name] = (design(case, base, used) if c.controller == "lqr"
+                         else _mpc_design(case, base, used))
+        runs[name], references[name], solves[name] = {}, {}, {}
         own: Any = (scheduled_state_space(case, calibration) if name == "calibrated"
                     else make_system(case, "single" if name == "single" else "improved"))
         for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
-            controller = TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
+            controller = controller_for(case, designs[name])
             result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
                                           c.limits)
             runs[name][kind] = result
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
-    return ControlStudy(case, designs, runs, references)
+            if hasattr(controller, "statistics"):
+                solves[name][kind] = controller.statistics()
+    return ControlStudy(case, designs, runs, references, solves)
+
+
+def _mpc_design(case: Case, model: str, calibration: Calibration | None) -> Any:
+    from towcable.control.mpc import design_mpc
+
+    return design_mpc(case, model, calibration)
+
+
+def controller_for(case: Case, design_: Any) -> Any:
+    """A fresh controller of ``case.control``'s task for an LQR :class:`Design` or an
+    :class:`~towcable.control.mpc.MPCDesign`."""
+    c = case.control
+    if isinstance(design_, Design):
+        return TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
+    from towcable.control.mpc import TipHeightMPC
+
+    return TipHeightMPC(design_, c.tip_below_step, c.step_time, c.limits,
+                        samples=round(c.duration / c.sample_time),
+                        max_failed_fraction=c.mpc.max_failed_fraction)
+
+
+def design_controller(case: Case, calibration: Calibration | None = None) -> Any:
+    """A fresh controller of ``case.control`` (its ``controller`` and ``design_model``;
+    the calibrated model with ``calibration``): what ``simulate --controller`` flies."""
+    name = case.control.design_model
+    used = calibration if name == "improved" else None
+    return controller_for(case, design(case, name, used) if case.control.controller == "lqr"
+                          else _mpc_design(case, name, used))

@@ -129,13 +129,28 @@ def parameter_values(case: Case, design_model: str = "improved",
     return values
 
 
+@dataclass(frozen=True)
+class Expressions:
+    """A simple model's expressions (CasADi symbols or numbers): ``rates`` is dx/dt,
+    ``tip`` (behind, below) [m], and the link's tension estimate [N]."""
+
+    rates: list[Any]
+    tip: tuple[Any, Any]
+    length: Any  # the model's l [m]
+    tension: Any  # the link's tension [N]: radial balance of the lumped mass
+
+
 def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved",
-                      calibration: Calibration | None = None
-                      ) -> tuple[list[Any], Any, Any]:
-    """``(dx/dt, (tip_behind, tip_below), l)`` of a simple model on CasADi symbols (or
-    numbers): eq. 4 (:func:`theta_acceleration_any`, the kernel's own function) with
-    eq. 21's drag and the model's length.  ``values`` maps :func:`parameter_names` to
-    numbers or symbols: the planner passes the case's values, the FMU export symbols.
+                      calibration: Calibration | None = None) -> Expressions:
+    """The expressions of a simple model on CasADi symbols (or numbers): eq. 4
+    (:func:`theta_acceleration_any`, the kernel's own function) with eq. 21's drag and
+    the model's length.  ``values`` maps :func:`parameter_names` to numbers or symbols:
+    the planner passes the case's values, the FMU export symbols.
+
+    The tension is the link's pull on the lumped mass from its radial equation,
+    ``T = M (g cos(theta) + u1 sin(theta) + l thetadot^2 - lddot) - D (1 + p1) |V|
+    (ldot - U sin(theta))``; ``lddot`` is ``(1 + p2) u2`` (a calibrated schedule's own
+    second derivative is left out).  In the steady tow it is ``M g / cos(theta)``.
     """
     v = values
     drag = 0.5 * v["air_density"] * v["payload_drag_area"] * v["payload_drag_coefficient"]
@@ -164,11 +179,17 @@ def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved
         length, ldot, p1 = big_l, big_ld, 0.0
     else:
         raise ValueError(f"design_model = {design_model!r}: must be improved or single")
+    mass = v["payload_mass"] + v["lumped_mass_per_length"] * length
     acc = theta_acceleration_any(speed, theta, rate, length, ldot, u[0], v["gravity"],
-                                 drag * (1 + p1),
-                                 v["payload_mass"] + v["lumped_mass_per_length"] * length)
-    tip = (length * ca.sin(theta), length * ca.cos(theta))
-    return [u[0], rate, acc, big_ld, u[1], *extra], tip, length
+                                 drag * (1 + p1), mass)
+    s, c = ca.sin(theta), ca.cos(theta)
+    air = ca.sqrt((speed - ldot * s - length * rate * c) ** 2
+                  + (-ldot * c + length * rate * s) ** 2)
+    lddot = u[1] * (length / big_l)
+    tension = (mass * (v["gravity"] * c + u[0] * s + length * rate**2 - lddot)
+               - drag * (1 + p1) * air * (ldot - speed * s))
+    return Expressions([u[0], rate, acc, big_ld, u[1], *extra], (length * s, length * c),
+                       length, tension)
 
 
 def plan_model(case: Case, design_model: str = "improved",
@@ -181,7 +202,8 @@ def plan_model(case: Case, design_model: str = "improved",
     x: Any = sym.sym("x", 6 if lagged else 5)
     u: Any = sym.sym("u", 2)
     values = parameter_values(case, design_model, calibration)
-    rates, tip, _ = model_expressions(x, u, values, design_model, calibration)
+    e = model_expressions(x, u, values, design_model, calibration)
+    rates, tip = e.rates, e.tip
     if calibration is not None:
         name, lag = "calibrated", calibration.lag
         states = STATES + (("lagged_speed",) if lagged else ())

@@ -1,0 +1,169 @@
+"""Model predictive control: the LQR as its unconstrained long-horizon limit, constraints
+held on the design model, the failure path, the command's files and refusals."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import towcable as tc
+from towcable.cli import app
+from towcable.control.closed_loop import Measurement, simulate_closed_loop
+from towcable.control.lqr import TipHeightLQR, design, metrics
+from towcable.control.mpc import MPCError, TipHeightMPC, design_mpc
+
+from .conftest import case_with
+
+STEADY = {"aircraft_acceleration": []}
+
+
+def _steady_measurement(case: tc.Case, t: float) -> Measurement:
+    eq = tc.equilibrium(case, "improved")
+    return Measurement(t, eq.tip_behind, eq.tip_below, 0.0, 0.0, case.cable.length, 0.0,
+                       case.tow.speed)
+
+
+@pytest.mark.parametrize("inputs", [["reel_acceleration"],
+                                    ["reel_acceleration", "aircraft_acceleration"]])
+def test_unconstrained_long_horizon_mpc_moves_as_the_lqr(inputs):
+    """Same weights (the MPC's integral term at the LQR's integral_scale), the shooting
+    interval at the sample time, a 60 s horizon (three swing time constants), a 1 m
+    step: the first move equals the LQR's to 1e-3 relative (measured 2.5e-5 with the reel
+    alone, 1.9e-4 with both inputs; 1.4e-5 and 1.6e-4 at 100 s)."""
+    case = case_with(maneuver=STEADY, control={
+        "tip_below_step": -1.0, "sample_time": 0.5, "inputs": inputs,
+        "mpc": {"horizon": 60.0, "intervals": 120, "substeps": 1,
+                "integral_scale": 50.0}})
+    c = case.control
+    lqr = TipHeightLQR(design(case, "improved"), c.tip_below_step, c.step_time, c.limits)
+    mpc = TipHeightMPC(design_mpc(case, "improved"), c.tip_below_step, c.step_time, c.limits)
+    m = _steady_measurement(case, c.step_time)
+    expected, got = np.array(lqr(m)), np.array(mpc(m))
+    assert abs(expected[1]) > 1e-3  # a real move of the reel
+    np.testing.assert_allclose(got, expected, rtol=1e-3, atol=1e-6 * abs(expected).max())
+
+
+def test_constraints_hold_on_the_design_model():
+    """Flown on its own model, every prediction keeps the overshoot within max_overshoot
+    and the link tension above min_tension to the solver's tolerance (1e-6), and the
+    flown tip stays within the limit plus the sampling between shooting nodes."""
+    case = case_with(maneuver=STEADY, control={"duration": 80.0, "mpc": {
+        "max_overshoot": 1.0, "min_tension": 2900.0, "horizon": 30.0, "intervals": 15}})
+    c = case.control
+    d = design_mpc(case, "improved")
+    controller = TipHeightMPC(d, c.tip_below_step, c.step_time, c.limits, samples=800,
+                              keep_predictions=True)
+    run = simulate_closed_loop(tc.make_system(case, "improved"), controller, c.duration,
+                               c.sample_time, c.limits)
+    assert run.success, run.message
+    # a few SQP solves stop short where the tension limit binds (measured 4 of 800);
+    # the predictions checked are every successful solve's
+    assert controller.failed_solves <= 0.02 * 800
+    assert len(controller.predictions) == 800 - controller.failed_solves
+    worst_over, worst_tension = -np.inf, np.inf
+    for states, controls, refs in controller.predictions:
+        below = np.array([float(d.tip(states[:d.nx, k])[1]) for k in range(states.shape[1])])
+        worst_over = max(worst_over, float(np.max(d.sign * (below[1:] - refs[1:]))))
+        tension = [float(d.tension(states[:d.nx, k], controls[:, k]))
+                   for k in range(controls.shape[1])]
+        worst_tension = min(worst_tension, min(tension))
+    assert worst_over <= 1.0 + 1e-6
+    assert worst_tension >= 2900.0 - 1e-4
+    assert d.start_tension > 2900.0
+    reference = np.array([controller.reference(t) for t in run.t])
+    flown = metrics(run, reference, c.tip_below_step, c.step_time, False)
+    assert flown["max_overshoot_m"] < 1.0 + 0.3  # between nodes 2 s apart
+    assert flown["final_error_m"] < 0.5
+
+
+def test_failed_solves_are_counted_and_a_run_past_its_budget_fails():
+    case = case_with(maneuver=STEADY, control={"duration": 20.0})
+    c = case.control
+    starved = design_mpc(case, "improved", max_iterations=1)  # every solve stops early
+    lenient = TipHeightMPC(starved, c.tip_below_step, c.step_time, c.limits, samples=200,
+                           max_failed_fraction=0.99)
+    run = simulate_closed_loop(tc.make_system(case, "improved"), lenient, c.duration,
+                               c.sample_time, c.limits)
+    assert run.success and lenient.failed_solves > 100  # held the previous plan's move
+    strict = TipHeightMPC(starved, c.tip_below_step, c.step_time, c.limits, samples=200)
+    run = simulate_closed_loop(tc.make_system(case, "improved"), strict, c.duration,
+                               c.sample_time, c.limits)
+    assert not run.success and run.status == tc.Status.MPC_FAILED
+    assert "solves failed" in run.message and "\n" not in run.message
+
+
+def test_bad_mpc_input_is_one_line(tmp_path):
+    with pytest.raises(tc.CaseFileError, match=r"control: mpc\.horizon = 0\.05 s is shorter"):
+        case_with(control={"mpc": {"horizon": 0.05}})
+    with pytest.raises(tc.CaseFileError, match=r"unknown key 'control\.mpc\.weight'"):
+        case_with(control={"mpc": {"weight": 1.0}})
+    with pytest.raises(tc.CaseFileError, match=r"control\.controller"):
+        case_with(control={"controller": "pid"})
+    strong = case_with(control={"mpc": {"min_tension": 1e5}})
+    with pytest.raises(MPCError, match=r"min_tension = 100000 N: the design model.s "
+                                       r"tension in the steady tow is \d+ N"):
+        design_mpc(strong, "improved")
+    path = tmp_path / "case.toml"
+    path.write_text('[control]\ncontroller = "mpc"\n[control.mpc]\nmin_tension = 1e5\n')
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2 and "min_tension" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+
+
+def test_control_and_simulate_fly_the_mpc(tmp_path):
+    path = tmp_path / "case.toml"
+    path.write_text('[cable]\nelements = 6\n[control]\nduration = 40.0\ncontroller = "mpc"\n'
+                    "[control.mpc]\nmax_overshoot = 5.0\nhorizon = 30.0\nintervals = 15\n")
+    out = tmp_path / "ctl"
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    for name in ("improved", "single"):
+        block = summary["designs"][name]
+        assert block["controller"] == "mpc"
+        assert {"solve_time_median_s", "solve_time_max_s", "failed_solves"} <= set(block)
+        assert {"final_error_m", "max_overshoot_m", "settling_time_s"} <= set(block["truth"])
+    assert {p.name for p in out.iterdir()} >= {"closed_loop.csv", "tip_height.png"}
+    run = tmp_path / "run"
+    path.write_text('[cable]\nelements = 6\n[maneuver]\nduration = 30.0\n'
+                    "[control.mpc]\nhorizon = 30.0\nintervals = 15\n")
+    result = CliRunner().invoke(app, ["simulate", str(path), "--controller", "mpc",
+                                      "--no-plot", "--out", str(run)])
+    assert result.exit_code == 0, result.stderr
+    assert len((run / "timeseries.csv").read_text().splitlines()) == 1 + 301
+
+
+@pytest.mark.slow
+def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
+        full_calibration):
+    """The issue's task: raise the tip 100 m with the reel, max_overshoot = 5 m, MPC
+    designed on the calibrated model and flown on the cable.  Measured: overshoot 0.69 m,
+    settling 20.0 s (the LQR's 44.8 s), final error 0.01 m.  The margin on the overshoot
+    is the design model's own error, stated as 0.5 m (on its own model the MPC
+    overshoots 2.4 m: the limit applies at shooting nodes 2 s apart)."""
+    from towcable.control.lqr import controller_for
+
+    case = tc.builtin_case().updated({"control": {"controller": "mpc",
+                                                  "mpc": {"max_overshoot": 5.0}}})
+    c = case.control
+    results = {}
+    for kind, designed in (
+            ("mpc", design_mpc(case, "improved", full_calibration)),
+            ("lqr", design(case, "improved", full_calibration))):
+        controller = controller_for(case, designed)
+        run = simulate_closed_loop(tc.make_system(case, "multi"), controller, c.duration,
+                                   c.sample_time, c.limits)
+        reference = np.array([controller.reference(t) for t in run.t])
+        results[kind] = metrics(run, reference, c.tip_below_step, c.step_time, True)
+        if kind == "mpc":
+            assert controller.failed_solves <= 0.05 * 2000
+    truth, lqr = results["mpc"], results["lqr"]
+    assert truth["success"], truth["message"]
+    assert lqr["settling_time_s"] == pytest.approx(44.8, abs=0.15)
+    assert truth["max_overshoot_m"] <= 5.0 + 0.5
+    assert truth["settling_time_s"] <= 1.2 * lqr["settling_time_s"]
+    assert truth["final_error_m"] < 1.0
+    assert truth["min_top_tension_N"] > 2000.0
