@@ -61,6 +61,10 @@ class MPCSettings(BaseModel):
     integral_scale: float | None = Field(
         None, gt=0, description="scale of the tip error's integral [m s] (not set: no "
         "integral term; the measured tip's offset from the design model is fed back)")
+    offset_time: float | None = Field(
+        20.0, gt=0, description="time constant [s] with which the tip's remaining steady "
+        "error (within 10 m of the target, slower than 0.2 m/s) moves the reference "
+        "(not set: off)")
     input_rate_scale: tuple[float, float] | None = Field(
         None, description="scales of the input rates [m/s^3], aircraft and reel (not "
         "set: input rates are not weighted)")
@@ -69,8 +73,8 @@ class MPCSettings(BaseModel):
     min_tension: float | None = Field(None, gt=0, description="smallest tension of the "
                                       "design model's link [N] (a state constraint)")
     solver: Literal["sqp", "ipopt"] = Field(
-        "sqp", description="CasADi's SQP with its qrqp QP solver (5x faster here), or "
-        "IPOPT warm-started")
+        "sqp", description="CasADi's SQP with the PIQP QP solver (the fastest measured: "
+        "docs/control.md), or IPOPT warm-started")
     max_failed_fraction: float = Field(0.05, ge=0, lt=1, description="a run fails when "
                                        "more solves than this fraction fail")
 

@@ -20,7 +20,10 @@ steps each), and applies the first control until the next sample.
   :class:`towcable.planning.dynamics.Expressions`).
 * The reference is the commanded tip height as it is at the sample, over the whole
   horizon (no preview of a later step, as for the LQR), less the measured tip's offset
-  from the design model's (offset-free: zero on the design model).
+  from the design model's (zero on the design model), less an integral of the remaining
+  error once the tip is within 10 m of the target and slower than 0.2 m/s
+  (``offset_time``; outside the optimiser, so that it cannot wind up against the
+  overshoot constraint, which is taken from the target itself).
 * The state estimate is the LQR's: the chord angle and rate from the measured tip, the
   deployed length and reel speed, the airspeed; a calibrated model's lagged speed is
   filtered from the measured speed.
@@ -50,6 +53,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 SLACK_WEIGHT = 1e3  # exact penalty per unit of constraint violation (m, or 100 N)
+OFFSET_BAND = 10.0  # [m] the reference's integral shift acts within this of the target
+OFFSET_RATE = 0.2  # [m/s] ... and while the tip moves slower than this (a steady error)
 
 
 class MPCError(ValueError):
@@ -80,7 +85,7 @@ class MPCDesign:
 
 def design_mpc(case: Case, model: str | None = None,
                calibration: Calibration | None = None,
-               max_iterations: int = 100) -> MPCDesign:
+               max_iterations: int = 25) -> MPCDesign:
     """Build the MPC of ``case.control`` on ``model`` (default: ``design_model``; the
     calibrated model with ``calibration``)."""
     case.require_plane("model predictive control")
@@ -121,8 +126,10 @@ def design_mpc(case: Case, model: str | None = None,
     X = sym.sym("X", nx + 1, n + 1)  # the design model's states and the error integral
     U = sym.sym("U", 2, n)
     S = sym.sym("S", 2, n + 1)  # slacks of the overshoot and tension constraints
-    P = sym.sym("P", nx + 1 + (n + 1) + 2)  # start state, reference per node, last input
-    x0, refs, u_last = P[:nx + 1], P[nx + 1:nx + 2 + n], P[nx + 2 + n:]
+    # start state, reference per node, last input, the target the overshoot is taken from
+    P = sym.sym("P", nx + 1 + (n + 1) + 2 + 1)
+    x0, refs = P[:nx + 1], P[nx + 1:nx + 2 + n]
+    u_last, target = P[nx + 2 + n:nx + 4 + n], P[nx + 4 + n]
     cost: Any = 0
     g = [X[:, 0] - x0]
     lbg, ubg = [np.zeros(nx + 1)], [np.zeros(nx + 1)]
@@ -149,7 +156,7 @@ def design_mpc(case: Case, model: str | None = None,
             ubg.append(np.zeros(nx + 1))
         cost += weight * stage + SLACK_WEIGHT * (S[0, k] + S[1, k])
         if m.max_overshoot is not None and k > 0:
-            g.append(sign * (below - refs[k]) - S[0, k])
+            g.append(sign * (below - target) - S[0, k])
             lbg.append(np.array([-np.inf]))
             ubg.append(np.array([m.max_overshoot]))
         if m.min_tension is not None and k < n:
@@ -187,13 +194,11 @@ def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
             jit: bool = False) -> Any:
     compiled = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                 "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
-    if kind == "sqp":
+    if kind == "sqp":  # piqp: an interior-point QP, flat in time when bounds activate
         return ca.nlpsol("mpc", "sqpmethod", problem, {**compiled,
-            "qpsol": "qrqp", "print_header": False, "print_iteration": False,
+            "qpsol": "piqp", "print_header": False, "print_iteration": False,
             "print_time": False, "print_status": False, "max_iter": max_iterations,
-            "qpsol_options": {"print_iter": False, "print_header": False,
-                              "error_on_fail": False},
-            "error_on_fail": False})
+            "qpsol_options": {"error_on_fail": False}, "error_on_fail": False})
     return ca.nlpsol("mpc", "ipopt", problem, {**compiled,
         "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
         "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8,
@@ -219,9 +224,12 @@ class TipHeightMPC:
     predictions: list[tuple[FloatArray, FloatArray, FloatArray]] = field(
         default_factory=list, init=False)
     keep_predictions: bool = False
+    warm_multipliers: bool = True  # False: each solve starts its duals afresh
+    offset_time: float | None = 20.0  # [s] ([control.mpc] offset_time)
     _start_below: float = field(default=0.0, init=False)
     _start_model: float | None = field(default=None, init=False)  # the last bias [m]
     _integral: float = field(default=0.0, init=False)
+    _offset: float = field(default=0.0, init=False)  # the reference's integral shift [m]
     _lagged: float = field(default=0.0, init=False)
     _guess: FloatArray | None = field(default=None, init=False)
     _multipliers: tuple[FloatArray, FloatArray] | None = field(default=None, init=False)
@@ -253,11 +261,12 @@ class TipHeightMPC:
         self._start_model = bias
         # The reference as it is now, over the whole horizon: no preview of a later
         # step (the LQR has none either).
-        refs = np.full(d.intervals + 1, self.reference(m.t) - bias)
-        p = np.concatenate([x, [self._integral], refs, self._last])
+        target = self.reference(m.t) - bias
+        refs = np.full(d.intervals + 1, target - self._offset)
+        p = np.concatenate([x, [self._integral], refs, self._last, [target]])
         started = time.perf_counter()
         kwargs: dict[str, Any] = {"x0": self._shifted(x), "p": p, **d.bounds}
-        if self._multipliers is not None:
+        if self._multipliers is not None and self.warm_multipliers:
             kwargs["lam_x0"], kwargs["lam_g0"] = self._multipliers
         solution = d.solver(**kwargs)
         self.solve_times.append(time.perf_counter() - started)
@@ -271,7 +280,7 @@ class TipHeightMPC:
             u = self._plan[:, 0]
             if self.keep_predictions:  # states, controls and references of the plan
                 self.predictions.append((w[: nx * (n + 1)].reshape(n + 1, nx).T,
-                                         self._plan.copy(), refs.copy()))
+                                         self._plan.copy(), np.full(n + 1, target)))
         else:
             self.failed_solves += 1
             budget = self.max_failed_fraction * max(self.samples, len(self.solve_times))
@@ -285,20 +294,28 @@ class TipHeightMPC:
                 else np.zeros(2)
             self._multipliers = None
         self._last = np.array(u, dtype=float)
-        self._integral += d.sample_time * (m.tip_below - self.reference(m.t))
+        error = m.tip_below - self.reference(m.t)
+        self._integral += d.sample_time * error
+        if (self.offset_time is not None and abs(error) < OFFSET_BAND
+                and abs(m.tip_below_rate) < OFFSET_RATE):
+            # integral action outside the optimiser (no windup in its cost): the design
+            # model's remaining steady error is removed over offset_time
+            self._offset += d.sample_time * error / self.offset_time
         if d.lag > 0:
             self._lagged += d.sample_time * (m.speed - self._lagged) / d.lag
         return float(u[0]), float(u[1])
 
     def _usable(self, solution: Any, w: FloatArray) -> bool:
-        """A converged solve, or SQP's stop on a vanishing step (a warm start already at
-        the optimum) whose constraints hold to 1e-6."""
+        """A converged solve; or SQP's stop on a vanishing step (a warm start already at
+        the optimum) or at its iteration limit (real-time: a feasible, not yet optimal
+        iterate), whose constraints hold to 1e-6."""
         stats = self.design.solver.stats()
         if not np.all(np.isfinite(w)):
             return False
         if stats["success"]:
             return True
-        if stats["return_status"] != "Search_Direction_Becomes_Too_Small":
+        if stats["return_status"] not in ("Search_Direction_Becomes_Too_Small",
+                                          "Maximum_Iterations_Exceeded"):
             return False
         g = np.array(solution["g"]).ravel()
         b = self.design.bounds
