@@ -7,7 +7,8 @@ error, overshoot, settling time (2 m band), the top tension range, the MPC's sol
 (median and largest) and failed solves, and the wall time of the whole 200 s loop.
 
 Then the MPC's solvers raced on the improved design in one process: CasADi's SQP with
-the PIQP QP solver (the default) against IPOPT warm-started from the shifted solution
+the PIQP QP solver (the default) and with qrqp, against IPOPT warm-started from the
+shifted solution
 (mu_init 1e-3, bound pushes 1e-9, multipliers carried over) and IPOPT with the shifted
 primal guess only (no multipliers).
 
@@ -69,7 +70,8 @@ def main() -> None:
                   f"{m['wall_s']:7.1f}")
     print("\nsolvers on the improved design (the same task, flown on the cable):")
     races = {}
-    for label, solver, warm in (("sqp (piqp)", "sqp", True), ("ipopt warm", "ipopt", True),
+    for label, solver, warm in (("sqp (piqp)", "sqp", True), ("sqp (qrqp)", "qrqp", True),
+                                ("ipopt warm", "ipopt", True),
                                 ("ipopt, primal only", "ipopt", False)):
         chosen = case.updated({"control": {"mpc": {"solver": solver}}})
         c = chosen.control

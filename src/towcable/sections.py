@@ -72,9 +72,9 @@ class MPCSettings(BaseModel):
                                         "beyond the target [m] (a state constraint)")
     min_tension: float | None = Field(None, gt=0, description="smallest tension of the "
                                       "design model's link [N] (a state constraint)")
-    solver: Literal["sqp", "ipopt"] = Field(
+    solver: Literal["sqp", "qrqp", "ipopt"] = Field(
         "sqp", description="CasADi's SQP with the PIQP QP solver (the fastest measured: "
-        "docs/control.md), or IPOPT warm-started")
+        "docs/control.md), SQP with qrqp, or IPOPT warm-started")
     max_failed_fraction: float = Field(0.05, ge=0, lt=1, description="a run fails when "
                                        "more solves than this fraction fail")
 

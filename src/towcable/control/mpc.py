@@ -194,11 +194,14 @@ def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
             jit: bool = False) -> Any:
     compiled = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                 "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
-    if kind == "sqp":  # piqp: an interior-point QP, flat in time when bounds activate
-        return ca.nlpsol("mpc", "sqpmethod", problem, {**compiled,
-            "qpsol": "piqp", "print_header": False, "print_iteration": False,
+    if kind in ("sqp", "qrqp"):  # piqp: interior point, flat in time when bounds activate
+        qp = {"qpsol": "piqp", "qpsol_options": {"error_on_fail": False}} if kind == "sqp" \
+            else {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header":
+                                                     False, "error_on_fail": False}}
+        return ca.nlpsol("mpc", "sqpmethod", problem, {
+            **compiled, **qp, "print_header": False, "print_iteration": False,
             "print_time": False, "print_status": False, "max_iter": max_iterations,
-            "qpsol_options": {"error_on_fail": False}, "error_on_fail": False})
+            "error_on_fail": False})
     return ca.nlpsol("mpc", "ipopt", problem, {**compiled,
         "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
         "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8,
