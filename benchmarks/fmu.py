@@ -11,13 +11,12 @@ largest tip difference.
 
 from __future__ import annotations
 
-import statistics
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from _common import write_json
+from _common import median_time, write_json
 from fmpy import simulate_fmu
 
 import towcable as tc
@@ -31,12 +30,7 @@ STEPS = np.array([(0.0, 0.0, 0.0), (10.0, 0.0, 0.0), (10.0, 0.5, 0.0), (30.0, 0.
 
 
 def median_wall(run, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        started = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - started)
-    return statistics.median(times)
+    return median_time(run, repeats)[0]
 
 
 def main() -> None:

@@ -34,6 +34,13 @@ def timeseries_csv(study: CaseStudy) -> str:
     return table_csv(columns)
 
 
+#: The report's links to the case study's figures (Figures 4-7 of the paper).
+FIGURE_LINKS = ("![Figure 4: control](fig4_control.png)",
+                "![Figure 5: tip x](fig5_tip_x.png)",
+                "![Figure 6: tip y](fig6_tip_y.png)",
+                "![Figure 7: p1](fig7_p1.png)")
+
+
 def _fmt(value: float, digits: int = 2) -> str:
     return f"{value:.{digits}f}"
 
@@ -103,10 +110,7 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
         f"| exact replay (eq. 12), max tip error x / y [m] | "
         f"{err_m['exact']['x']:.2e} / {err_m['exact']['y']:.2e} | (identity) |",
         "",
-        "![Figure 4: control](fig4_control.png)",
-        "![Figure 5: tip x](fig5_tip_x.png)",
-        "![Figure 6: tip y](fig6_tip_y.png)",
-        "![Figure 7: p1](fig7_p1.png)",
+        *FIGURE_LINKS,
         "",
         "## Where we differ from the paper, and why",
         "",
@@ -217,10 +221,7 @@ def _own_case_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
         f"| exact replay (eq. 12), max tip error x / y [m] | "
         f"{err_m['exact']['x']:.2e} / {err_m['exact']['y']:.2e} |",
         "",
-        "![Figure 4: control](fig4_control.png)",
-        "![Figure 5: tip x](fig5_tip_x.png)",
-        "![Figure 6: tip y](fig6_tip_y.png)",
-        "![Figure 7: p1](fig7_p1.png)",
+        *FIGURE_LINKS,
         "",
     ]
     if other_law is not None:

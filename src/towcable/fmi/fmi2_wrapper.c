@@ -239,59 +239,25 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
     return fmi2OK;
 }
 
-fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[],
-                          size_t nvr, fmi2Integer value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no Integer variables");
-    return fmi2Error;
-}
+/* This FMU has only Real variables: the other types' getters and setters accept an
+ * empty request and refuse any other. */
+#define NO_VARIABLES(function, kind, value_type)                                        \
+    fmi2Status function(fmi2Component component, const fmi2ValueReference vr[],          \
+                        size_t nvr, value_type value[]) {                                \
+        (void)vr;                                                                        \
+        (void)value;                                                                     \
+        if (nvr == 0) return fmi2OK;                                                     \
+        say((Instance *)component, fmi2Error, "error",                                   \
+            "this FMU has no " kind " variables");                                       \
+        return fmi2Error;                                                                \
+    }
 
-fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[],
-                          size_t nvr, fmi2Boolean value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no Boolean variables");
-    return fmi2Error;
-}
-
-fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[],
-                         size_t nvr, fmi2String value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no String variables");
-    return fmi2Error;
-}
-
-fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[],
-                          size_t nvr, const fmi2Integer value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no Integer variables");
-    return fmi2Error;
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[],
-                          size_t nvr, const fmi2Boolean value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no Boolean variables");
-    return fmi2Error;
-}
-
-fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
-                         size_t nvr, const fmi2String value[]) {
-    (void)vr;
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    say((Instance *)component, fmi2Error, "error", "this FMU has no String variables");
-    return fmi2Error;
-}
+NO_VARIABLES(fmi2GetInteger, "Integer", fmi2Integer)
+NO_VARIABLES(fmi2GetBoolean, "Boolean", fmi2Boolean)
+NO_VARIABLES(fmi2GetString, "String", fmi2String)
+NO_VARIABLES(fmi2SetInteger, "Integer", const fmi2Integer)
+NO_VARIABLES(fmi2SetBoolean, "Boolean", const fmi2Boolean)
+NO_VARIABLES(fmi2SetString, "String", const fmi2String)
 
 /* ---- FMU state: a plain copy of ModelState, serialized as its bytes ----------------- */
 
