@@ -61,10 +61,10 @@ class MPCSettings(BaseModel):
     integral_scale: float | None = Field(
         None, gt=0, description="scale of the tip error's integral [m s] (not set: no "
         "integral term; the measured tip's offset from the design model is fed back)")
-    offset_time: float | None = Field(
-        20.0, gt=0, description="time constant [s] with which the tip's remaining steady "
+    offset_time: float = Field(
+        20.0, ge=0, description="time constant [s] with which the tip's remaining steady "
         "error (within 10 m of the target, slower than 0.2 m/s) moves the reference "
-        "(not set: off)")
+        "(0: off)")
     input_rate_scale: tuple[float, float] | None = Field(
         None, description="scales of the input rates [m/s^3], aircraft and reel (not "
         "set: input rates are not weighted)")

@@ -278,7 +278,7 @@ def controller_for(case: Case, design_: Any) -> Any:
     return TipHeightMPC(design_, c.tip_below_step, c.step_time, c.limits,
                         samples=round(c.duration / c.sample_time),
                         max_failed_fraction=c.mpc.max_failed_fraction,
-                        offset_time=c.mpc.offset_time)
+                        offset_time=c.mpc.offset_time or None)
 
 
 def design_controller(case: Case, calibration: Calibration | None = None) -> Any:
