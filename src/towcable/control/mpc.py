@@ -24,9 +24,10 @@ steps each), and applies the first control until the next sample.
   error once the tip is within 10 m of the target and slower than 0.2 m/s
   (``offset_time``; outside the optimiser, so that it cannot wind up against the
   overshoot constraint, which is taken from the target itself).
-* The state estimate is the LQR's: the chord angle and rate from the measured tip, the
-  deployed length and reel speed, the airspeed; a calibrated model's lagged speed is
-  filtered from the measured speed.
+* The state estimate is the LQR's: the design model's steady tow plus the measured
+  deviation from the start (the chord angle and rate from the measured tip, the deployed
+  length and reel speed, the airspeed; a calibrated model's lagged speed filtered from
+  the measured speed).
 * Warm start: the previous solution shifted by one sample, with its multipliers.  A
   failed solve applies the previous solution's next control and is counted; more than
   ``max_failed_fraction`` of the run's samples failed ends the run with
@@ -77,6 +78,7 @@ class MPCDesign:
     tension: Any  # ca.Function (x, u) -> link tension [N]
     start_tension: float  # the design model's tension estimate in the steady tow [N]
     sign: float  # direction of the step (overshoot is beyond it)
+    start_state: FloatArray  # the design model's steady tow at the case's speed, length
 
     @property
     def n_variables(self) -> int:
@@ -187,13 +189,16 @@ def design_mpc(case: Case, model: str | None = None,
                        f"model's tension in the steady tow is {start_tension:.0f} N, below "
                        "it; the constraint is infeasible from the start")
     return MPCDesign(plan.name, nx, plan.lag, dt, n, c.sample_time, solver, bounds,
-                     plan.tip, tension, start_tension, sign)
+                     plan.tip, tension, start_tension, sign, np.asarray(start, dtype=float))
 
 
 def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
             jit: bool = False) -> Any:
     compiled = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                 "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
+    # a trial step into a singular state (a NaN in a line search) is the solver's to
+    # reject; its warning would reach the user's terminal at every sample
+    compiled["show_eval_warnings"] = False
     if kind in ("sqp", "qrqp"):  # piqp: interior point, flat in time when bounds activate
         qp = {"qpsol": "piqp", "qpsol_options": {"error_on_fail": False}} if kind == "sqp" \
             else {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header":
@@ -230,9 +235,9 @@ class TipHeightMPC:
     warm_multipliers: bool = True  # False: each solve starts its duals afresh
     offset_time: float | None = 20.0  # [s] ([control.mpc] offset_time)
     _start_below: float = field(default=0.0, init=False)
-    _start_model: float | None = field(default=None, init=False)  # the last bias [m]
     _integral: float = field(default=0.0, init=False)
     _offset: float = field(default=0.0, init=False)  # the reference's integral shift [m]
+    _measured_start: FloatArray | None = field(default=None, init=False)
     _lagged: float = field(default=0.0, init=False)
     _guess: FloatArray | None = field(default=None, init=False)
     _multipliers: tuple[FloatArray, FloatArray] | None = field(default=None, init=False)
@@ -253,15 +258,19 @@ class TipHeightMPC:
 
     def __call__(self, m: Measurement) -> tuple[float, float]:
         d = self.design
-        if self._start_model is None:
+        if self._measured_start is None:
             self._lagged = m.speed
-        x = self.estimate(m)
-        if self._start_model is None:
+        measured = self.estimate(m)
+        if self._measured_start is None:
             self._start_below = m.tip_below
+            self._measured_start = measured
+        # As the LQR: the design model's own steady tow plus the measured deviation from
+        # the start, so that a model whose steady angle differs from the cable's chord
+        # (single: 12 deg against 46 deg) is not started off its equilibrium.
+        x = d.start_state + (measured - self._measured_start)
         # Offset-free: the measured tip less the design model's, held over the horizon,
         # moves the reference into the model's coordinates (zero on the design model).
         bias = m.tip_below - float(d.tip(x)[1])
-        self._start_model = bias
         # The reference as it is now, over the whole horizon: no preview of a later
         # step (the LQR has none either).
         target = self.reference(m.t) - bias
