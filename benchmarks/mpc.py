@@ -2,7 +2,7 @@
 
 The [control] task (raise the tip 100 m with the reel at 10 s, 200 s at 0.1 s samples)
 with ``[control.mpc] max_overshoot = 5``: the LQR and the MPC, each designed on the
-improved and on the calibrated model, flown on the 9-element cable.  Prints the final
+improved, the calibrated and the single model, flown on the 9-element cable.  Prints the final
 error, overshoot, settling time (2 m band), the top tension range, the MPC's solve times
 (median and largest) and failed solves, and the wall time of the whole 200 s loop.
 
@@ -51,10 +51,12 @@ def main() -> None:
     rows = {}
     print(f"{'controller':<11}{'design':<11}{'final':>7}{'over':>7}{'settle':>8}"
           f"{'tension [N]':>14}{'median':>9}{'max':>8}{'failed':>7}{'wall':>7}")
-    for design_name, calibration in (("improved", None), ("calibrated", cal)):
+    for design_name, calibration in (("improved", None), ("calibrated", cal),
+                                     ("single", None)):
+        model = "single" if design_name == "single" else "improved"
         started = time.perf_counter()
-        built = {"lqr": design(case, "improved", calibration),
-                 "mpc": design_mpc(case, "improved", calibration)}
+        built = {"lqr": design(case, model, calibration),
+                 "mpc": design_mpc(case, model, calibration)}
         build = time.perf_counter() - started
         for kind, designed in built.items():
             m = fly(case, designed)
