@@ -180,14 +180,14 @@ def design_mpc(case: Case, model: str | None = None,
               "ubx": np.concatenate([hi_x.ravel(order="F"), hi_u.ravel(order="F"),
                                      np.full(2 * (n + 1), np.inf)]),
               "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-    problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": P}
-    solver = _solver(ca, problem, m.solver, max_iterations, jit=calibration is not None)
     start = plan.steady_state(case.tow.speed, case.cable.length)
     start_tension = float(tension(start, [0.0, 0.0]))
     if m.min_tension is not None and start_tension < m.min_tension:
         raise MPCError(f"control.mpc.min_tension = {m.min_tension:g} N: the design "
                        f"model's tension in the steady tow is {start_tension:.0f} N, below "
                        "it; the constraint is infeasible from the start")
+    problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": P}
+    solver = _solver(ca, problem, m.solver, max_iterations, jit=calibration is not None)
     return MPCDesign(plan.name, nx, plan.lag, dt, n, c.sample_time, solver, bounds,
                      plan.tip, tension, start_tension, sign, np.asarray(start, dtype=float))
 
