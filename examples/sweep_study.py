@@ -11,6 +11,7 @@ import csv
 from _common import FAST, output_folder
 
 from towcable import plotting
+from towcable.sweeps.design import quantity_label
 from towcable.sweeps.engine import run_sweep
 
 
@@ -19,8 +20,9 @@ def main() -> None:
     speeds = [35.0, 45.0, 55.0] if FAST else [35.0, 40.0, 45.0, 50.0, 55.0, 60.0]
     masses = [100.0, 300.0] if FAST else [100.0, 200.0, 300.0, 400.0]
     (out / "grid.toml").write_text(f"""
-    [maneuver]
+    [maneuver]                                  # the case study's speed step
     duration = {60.0 if FAST else 300.0}
+    aircraft_acceleration = [[10.0, 30.0, 0.5]]
     [sweep]
     run = "match"
     [sweep.grid]
@@ -28,8 +30,9 @@ def main() -> None:
     "payload.mass" = {masses}
     """)
     (out / "monte_carlo.toml").write_text(f"""
-    [maneuver]
+    [maneuver]                                  # the case study's speed step
     duration = {60.0 if FAST else 300.0}
+    aircraft_acceleration = [[10.0, 30.0, 0.5]]
     [sweep]
     run = "match"
     batch = 5
@@ -43,8 +46,9 @@ def main() -> None:
     workers = 1 if FAST else None  # the test suite runs it serially; here, every core
     for name in ("grid", "monte_carlo"):
         outcome = run_sweep(out / f"{name}.toml", out / name, workers=workers)
-        plotting.save(plotting.sweep_figure(outcome.rows, outcome.keys, outcome.figures),
-                      out / f"{name}.png")
+        labels = {k: quantity_label(k) for k in (*outcome.keys, *outcome.figures)}
+        plotting.save(plotting.sweep_figure(outcome.rows, outcome.keys, outcome.figures,
+                                            labels), out / f"{name}.png")
         print(f"{name}: {len(outcome.rows)} samples, {outcome.failed} failed")
 
     with (out / "grid" / "results.csv").open() as handle:

@@ -19,6 +19,7 @@ GRID = """
 elements = 6
 [maneuver]
 duration = 60.0
+aircraft_acceleration = [[10.0, 30.0, 0.5]]
 [sweep]
 run = "{run}"
 model = "multi"
