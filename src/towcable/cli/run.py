@@ -199,8 +199,10 @@ def simulate(
         written = write_outputs(out_dir, files)
         from towcable.maneuver import describe_maneuver
 
-        out.print(f"maneuver: {describe_maneuver(case.maneuver)}", highlight=False,
-                  markup=False)
+        flew = (describe_maneuver(case.maneuver) if law is None else
+                f"the {controller.value} controller's, {case.maneuver.duration:g} s (the "
+                "schedules are not used)")
+        out.print(f"maneuver: {flew}", highlight=False, markup=False)
         out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
                   f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
 
