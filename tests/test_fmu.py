@@ -285,3 +285,10 @@ def test_the_docs_fmpy_example_runs(tmp_path, monkeypatch):
     namespace: dict[str, object] = {}
     exec(compile(blocks[0], "docs/export.md", "exec"), namespace)
     assert abs(float(namespace["error"])) < 1e-4  # type: ignore[arg-type]
+
+
+def test_a_failing_compiler_is_one_line_and_writes_nothing(tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", shutil.which("false") or "/bin/false")
+    result = CliRunner().invoke(app, ["export", "fmu", "--out", str(tmp_path / "m.fmu")])
+    assert result.exit_code == 2 and "compiling the FMU failed" in result.stderr
+    assert "--sources-only" in result.stderr and not list(tmp_path.iterdir())

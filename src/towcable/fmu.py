@@ -174,7 +174,8 @@ def _compile(cc: str, sources: Path, files: list[str], binary: Path) -> None:
     proc = subprocess.run(command, capture_output=True, text=True)
     if proc.returncode != 0:
         first = (proc.stderr.strip().splitlines() or ["(no message)"])[0]
-        raise RuntimeError(f"compiling the FMU failed ({Path(cc).name}): {first}")
+        raise ChildProcessError(f"compiling the FMU failed ({Path(cc).name}): {first}; "
+                                "--sources-only writes the sources without compiling")
 
 
 def _zip_whole(root: Path, out: Path) -> None:
