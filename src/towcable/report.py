@@ -74,6 +74,15 @@ def drag_law_table(studies: Sequence[CaseStudy]) -> list[str]:
     return lines
 
 
+def sensitivity_table(rows: Sequence[SensitivityRow]) -> list[str]:
+    """Markdown rows: each sensitivity variant's matching point and tip errors."""
+    return ["| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
+            "single max error x / y [% L] |", "|---|---:|---:|---:|---:|---:|",
+            *(f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
+              f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
+              f"{r.single_percent[0]:.1f} / {r.single_percent[1]:.1f} |" for r in rows)]
+
+
 def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
                     readings: Sequence[tuple[str, float, float]] = (),
                     other_law: CaseStudy | None = None) -> str:
@@ -151,18 +160,8 @@ def report_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
             "",
         ]
     if rows:
-        lines += [
-            "## Sensitivity to what the paper leaves open",
-            "",
-            "| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
-            "single max error x / y [% L] |",
-            "|---|---:|---:|---:|---:|---:|",
-        ]
-        for r in rows:
-            lines.append(
-                f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
-                f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
-                f"{r.single_percent[0]:.1f} / {r.single_percent[1]:.1f} |")
+        lines += ["## Sensitivity to what the paper leaves open", "",
+                  *sensitivity_table(rows)]
         improved_max = max(max(r.improved_percent) for r in rows)
         simple_min = min(min(r.single_percent) for r in rows)
         lines += [
@@ -227,13 +226,7 @@ def _own_case_markdown(study: CaseStudy, rows: Sequence[SensitivityRow],
     if other_law is not None:
         lines += ["## Under both drag laws", "", *drag_law_table([study, other_law]), ""]
     if rows:
-        lines += ["## Sensitivity", "",
-                  "| variant | p2 | p1E | theta_E [deg] | improved max error x / y [% L] | "
-                  "single max error x / y [% L] |", "|---|---:|---:|---:|---:|---:|",
-                  *(f"| {r.label} | {r.p2:.4f} | {r.p1e:.3f} | {r.theta_e_deg:.2f} | "
-                    f"{r.improved_percent[0]:.2f} / {r.improved_percent[1]:.2f} | "
-                    f"{r.single_percent[0]:.1f} / {r.single_percent[1]:.1f} |" for r in rows),
-                  ""]
+        lines += ["## Sensitivity", "", *sensitivity_table(rows), ""]
     return "\n".join(lines)
 
 

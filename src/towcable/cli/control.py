@@ -117,6 +117,9 @@ def modes(
                 comparison[name] = {"error": str(exc)}
         data = {"model": "multi", "speed_m_s": lm.operating_point.speed,
                 "modes": [m.to_dict() for m in found[:count]], "swing_comparison": comparison}
+        notes = [f"{name} swing: {describe_text(complex(*entry['eigenvalue']))}"
+                 for name, entry in comparison.items()
+                 if entry is not None and entry.get("eigenvalue") is not None]
         if png is None and not as_json:
             png = Path("towcable-output/modes.png")
         if png is not None:
@@ -126,9 +129,6 @@ def modes(
             x0 = lm.operating_point.state[: 4 * case.cable.elements].reshape(-1, 4)
             behind = [0.0, *(-x0[:, 0])]
             below = [0.0, *(-x0[:, 1])]
-            notes = [f"{name} swing: {describe_text(complex(*entry['eigenvalue']))}"
-                     for name, entry in comparison.items()
-                     if entry is not None and entry.get("eigenvalue") is not None]
             figure = plotting.mode_shapes(behind, below, [(m.label(), m.shape) for m in shown],
                                           scale=0.1 * case.cable.length, notes=notes)
             write_outputs(png.parent, {png.name: lambda p: plotting.save(figure, p)},
@@ -145,9 +145,7 @@ def modes(
             table.add_row(m.kind, f"{m.frequency_hz:.4g}", period, f"{m.damping_ratio:.3f}",
                           tau)
         out.print(table)
-        for line in (f"{name} swing: {describe_text(complex(*e['eigenvalue']))}"
-                     for name, e in comparison.items()
-                     if e is not None and e.get("eigenvalue") is not None):
+        for line in notes:
             out.print(line, highlight=False, markup=False)
         if png is not None:
             out.print(f"wrote {png}")

@@ -80,10 +80,6 @@ class MPCDesign:
     sign: float  # direction of the step (overshoot is beyond it)
     start_state: FloatArray  # the design model's steady tow at the case's speed, length
 
-    @property
-    def n_variables(self) -> int:
-        return int(self.bounds["lbx"].size)
-
 
 def design_mpc(case: Case, model: str | None = None,
                calibration: Calibration | None = None,
@@ -102,8 +98,8 @@ def design_mpc(case: Case, model: str | None = None,
     dt = m.horizon / n
     sym: Any = ca.MX if calibration is not None else ca.SX
     x, u = sym.sym("x", nx), sym.sym("u", 2)
-    e = model_expressions(x, u, parameter_values(case, name, calibration), name,
-                          calibration)
+    values = parameter_values(case, name, calibration)
+    e = model_expressions(x, u, values, name, calibration)
     tension = ca.Function("tension", [x, u], [e.tension])
     f = ca.Function("f", [x, u], [ca.vertcat(*e.rates)])
     h = dt / m.substeps
@@ -121,8 +117,9 @@ def design_mpc(case: Case, model: str | None = None,
     u_max = np.array([lim.aircraft_acceleration, lim.reel_acceleration])
     error_scale = m.error_scale or c.error_scale
     weight = dt / c.sample_time  # the LQR's cost is per sample
-    length_scale = 1.0 if calibration is not None else float(
-        1.0 + parameter_values(case, name)["p2"]) if name == "improved" else 1.0
+    # the LQR weighs the model's length rate (1 + p2) dL/dt; the calibrated model's
+    # length state is the deployed length itself
+    length_scale = 1.0 + values["p2"] if "p2" in values else 1.0
     sign = -1.0 if c.tip_below_step < 0 else 1.0
 
     X = sym.sym("X", nx + 1, n + 1)  # the design model's states and the error integral
