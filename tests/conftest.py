@@ -25,8 +25,10 @@ import os  # noqa: E402
 
 from hypothesis import HealthCheck, settings  # noqa: E402
 
+# database=None: no replay of examples saved by an earlier run, so that a developer's
+# tree draws exactly what CI's fresh clone draws
 settings.register_profile("ci", max_examples=20, deadline=None, derandomize=True,
-                          suppress_health_check=[HealthCheck.too_slow])
+                          database=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("thorough", max_examples=400, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))

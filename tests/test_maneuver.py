@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+import towcable as tc
 from towcable.config import CaseFileError, load_case
 from towcable.maneuver import Maneuver, Segments, Table
 
@@ -59,3 +60,22 @@ def test_bad_segments(segments, message):
 def test_table_must_increase():
     with pytest.raises(ValidationError, match="increasing"):
         Table(time=(0.0, 2.0, 1.0), value=(0.0, 1.0, 0.0))
+
+
+@pytest.mark.parametrize("model", ["single", "multi"])
+def test_a_schedule_ending_within_round_off_of_the_end_runs_through(model):
+    """A segment ending at 119.99999999999999 s of a 120 s run (a hypothesis draw) left
+    a piece of 1.4e-14 s that the integrator could not step to; breakpoints within
+    round-off of each other or of the ends are one instant."""
+    from towcable.maneuver import interior_breakpoints
+
+    case = tc.builtin_case().updated({"maneuver": {
+        "duration": 120.0, "aircraft_acceleration": [[1.1, 119.99999999999999, 1e-5]],
+        "reel_acceleration": [[20.0, 60.0, 2.2e-16], [60.0 + 1e-15, 80.0, 0.01]]}})
+    run = tc.run(case, model)
+    assert run.success, run.message
+    assert run.t[-1] == 120.0
+    np.testing.assert_array_equal(case.profile().breakpoints(), [1.1, 20.0, 60.0, 80.0])
+    np.testing.assert_array_equal(
+        interior_breakpoints(np.array([0.0, 1e-13, 5.0, 5.0 + 1e-12, 10.0 - 1e-13, 10.0]),
+                             10.0), [5.0])

@@ -76,18 +76,21 @@ def valid_case(data: dict[str, Any]) -> tc.Case:
         raise
 
 
-#: The smallest share of drawn cases each model must run through (measured in CI's
-#: profile: single 20/20, improved 16/20, multi 20/20, exact 16/20; improved and exact
-#: refuse cases with no payload drag to match, as they should).
-MIN_SUCCESS = 0.75
+#: The smallest share of the draws a model is defined for (not refused as having no
+#: operating point: improved and exact need payload drag to match) that must run
+#: through.  Which draws come depends on hypothesis's version (6.155 and 6.173 tried):
+#: 17-20 of 20 were defined for each model, and every one of those ran through.  (These
+#: draws found schedule ends one ulp before the run's end, which DOPRI5 could not step
+#: to; such breakpoints are now one instant with the end: test_maneuver.)
+MIN_SUCCESS = 0.9
 
 
 @pytest.mark.parametrize("model", ["single", "improved", "multi", "exact"])
 def test_every_model_succeeds_or_says_why(model):
     """Each model gets its own draws; each draw succeeds with finite outputs or fails
-    with a one-line message, and most draws succeed (a model that fails everything
-    would otherwise pass)."""
-    outcomes: list[bool] = []
+    with a one-line message, and the draws the model is defined for nearly all succeed
+    (a model that fails everything would otherwise pass)."""
+    outcomes: list[tuple[bool, tc.Status]] = []
 
     @given(case_data())
     def check(data: dict[str, Any]) -> None:
@@ -100,12 +103,16 @@ def test_every_model_succeeds_or_says_why(model):
         else:
             assert result.status != tc.Status.SUCCESS
             assert result.message and "\n" not in result.message
-        outcomes.append(result.success)
+        outcomes.append((result.success, result.status))
+        if not result.success:
+            print(f"  {model}: {result.status.name}: {result.message}")
 
     check()
-    print(f"{model}: {sum(outcomes)} of {len(outcomes)} draws ran through")
-    assert len(outcomes) >= 10
-    assert sum(outcomes) >= MIN_SUCCESS * len(outcomes)
+    defined = [ok for ok, status in outcomes if status != tc.Status.NO_OPERATING_POINT]
+    print(f"{model}: {sum(defined)} of {len(defined)} defined draws ran through "
+          f"({len(outcomes)} drawn)")
+    assert len(outcomes) >= 10 and len(defined) >= 5
+    assert sum(defined) >= MIN_SUCCESS * len(defined)
 
 
 @given(case_data())

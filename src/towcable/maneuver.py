@@ -229,6 +229,25 @@ def describe_maneuver(maneuver: Maneuver) -> str:
     return f"{'; '.join(parts) or 'steady tow'}; {maneuver.duration:g} s"
 
 
+#: Breakpoints closer than this times max(1 s, duration) are one instant [-].
+BREAKPOINT_TOLERANCE = 1e-12
+
+
+def interior_breakpoints(t: FloatArray, duration: float) -> FloatArray:
+    """The sorted times ``t`` inside ``(0, duration)``, one per instant [s].
+
+    A breakpoint within round-off of another, of 0 or of the end (a segment ending at
+    119.99999999999999 s of a 120 s run) would leave a piece shorter than any
+    integrator step: it is the same instant, and is dropped.
+    """
+    close = BREAKPOINT_TOLERANCE * max(1.0, duration)
+    kept: list[float] = []
+    for value in t[(t > close) & (t < duration - close)]:
+        if not kept or value - kept[-1] > close:
+            kept.append(float(value))
+    return np.array(kept)
+
+
 #: The case study's maneuver (+0.5 m/s^2 from 10 s to 30 s: 45 -> 55 m/s, then hold to
 #: 300 s): the maneuver of a case with no ``[maneuver]`` section.
 CASE_STUDY_MANEUVER = Maneuver(aircraft_acceleration=Segments(segments=((10.0, 30.0, 0.5),)))
@@ -262,8 +281,9 @@ class InputProfile:
 
     @functools.cached_property
     def _breakpoints(self) -> FloatArray:
-        t = np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x)
-        return t[(t > 0.0) & (t < self.duration)]
+        return interior_breakpoints(
+            np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x),
+            self.duration)
 
     def segments(self) -> list[tuple[float, float]]:
         """The intervals between consecutive breakpoints, covering [0, duration]."""

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case import Case
-from towcable.maneuver import InputProfile, _as_ppoly
+from towcable.maneuver import InputProfile, _as_ppoly, interior_breakpoints
 from towcable.piecewise import Piecewise
 from towcable.wind import wind_pieces
 
@@ -50,7 +50,7 @@ class SpatialProfile(InputProfile):
         for poly in (self.reel_acceleration, self.turn_rate, self.wind_east,
                      self.wind_north, self.wind_up):
             t = np.union1d(t, poly.x)
-        return t[(t > 0.0) & (t < self.duration)]
+        return interior_breakpoints(t, self.duration)
 
     @functools.cached_property
     def _rows(self) -> tuple[Piecewise, ...]:
