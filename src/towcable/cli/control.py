@@ -179,7 +179,7 @@ def control(
         table = Table(title=f"tip_below step {case.control.tip_below_step:g} m at "
                             f"{case.control.step_time:g} s: prediction against truth")
         for name in ("design", "flown on", "final error [m]", "overshoot [m]",
-                     "settling [s]", "top tension [N]"):
+                     "settling [s]", "rms error [m]", "top tension [N]"):
             table.add_column(escape(name), justify="right")
         for name, block in summary.items():
             for kind in ("predicted", "truth"):
@@ -189,8 +189,12 @@ def control(
                            if "max_top_tension_N" in m else "-")
                 table.add_row(name, name if kind == "predicted" else "multi",
                               f"{m['final_error_m']:.2f}", f"{m['max_overshoot_m']:.1f}",
-                              settle, tension)
+                              settle, f"{m['tip_below_rms_error_m']:.2f}", tension)
         out.print(table)
+        gusts = case.environment.turbulence
+        if gusts is not None:
+            out.print(f"flown in {gusts.model} turbulence "
+                      f"({gusts.intensity or 'sigma ' + str(gusts.sigma)}, seed {gusts.seed})")
         out.print(f"wrote closed_loop.csv, summary.json and figures to {out_dir}")
 
 

@@ -18,6 +18,7 @@ can fly any model, its own (the prediction) or the multi-link one (the truth).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -171,7 +172,8 @@ class TipHeightLQR:
 def metrics(result: Result, reference: FloatArray, step: float, step_time: float,
             truth: bool) -> dict[str, Any]:
     """Final error, overshoot past the target, settling time (|error| < 2 m from then on),
-    and for the truth the top tension range."""
+    the RMS tip-height error from the step on (in turbulence: the gust regulation), and
+    for the truth the top tension range."""
     error = result.tip_below - reference
     after = result.t >= step_time
     beyond = np.sign(step) * error[after] if step else np.abs(error[after])
@@ -188,11 +190,14 @@ def metrics(result: Result, reference: FloatArray, step: float, step_time: float
         "final_error_m": float(abs(error[-1])),
         "max_overshoot_m": float(max(0.0, beyond.max(initial=0.0))),
         "settling_time_s": settled,
+        "tip_below_rms_error_m": float(np.sqrt(np.mean(error[after] ** 2)))
+        if after.any() else math.nan,
         "max_reel_rate_m_s": float(np.max(np.abs(result["reel_rate"]))),
     }
     if truth and "top_tension" in result.outputs:
         out["max_top_tension_N"] = float(np.max(result["top_tension"]))
         out["min_top_tension_N"] = float(np.min(result["top_tension"]))
+        out["top_tension_range_N"] = out["max_top_tension_N"] - out["min_top_tension_N"]
     return out
 
 
@@ -209,7 +214,10 @@ class ControlStudy:
 
     def summary(self) -> dict[str, Any]:
         c = self.case.control
-        out: dict[str, Any] = {"task": c.model_dump(mode="json"), "designs": {}}
+        gusts = self.case.environment.turbulence
+        out: dict[str, Any] = {"task": c.model_dump(mode="json"),
+                               "turbulence": None if gusts is None
+                               else gusts.model_dump(mode="json"), "designs": {}}
         for name, design_ in self.designs.items():
             block: dict[str, Any] = {"controller": c.controller}
             if isinstance(design_, Design):
