@@ -17,24 +17,29 @@ from .conftest import case_with
 
 
 def _steady(model: str = "dryden", **turbulence) -> tc.Case:
-    settings = {"model": model, "intensity": "light", "seed": 0, **turbulence}
+    # 25 m layers: between the default 100 m layers the spectrum's long wavelengths are
+    # a few per cent high (docs/turbulence.md), which the single model's payload sees
+    settings = {"model": model, "intensity": "light", "seed": 0, "layer_spacing": 25.0,
+                **turbulence}
     return case_with(tow={"altitude": 3000.0},
                      maneuver={"duration": 1200.0, "aircraft_acceleration": []},
                      environment={"turbulence": settings})
 
 
-@pytest.mark.parametrize("model", ["single", "improved"])
-def test_the_prediction_equals_the_models_own_monte_carlo(model):
+@pytest.mark.parametrize("model", ["single", "improved", "calibrated"])
+def test_the_prediction_equals_the_models_own_monte_carlo(model, request):
     """40 seeds x 1100 s of light Dryden turbulence: the pooled tip-below RMS of the
     nonlinear model is the Lyapunov prediction within 3 standard errors of the Monte
-    Carlo (measured: single 2.1 %, improved 1.9 % above it, about 1.2 errors)."""
+    Carlo (measured at 25 m layers: single 2.3 % above it, improved 2.0 % and calibrated
+    2.1 % below, 1.2, 0.8 and 1.0 errors)."""
     case = _steady()
-    prediction = predict(case, model)
+    cal = request.getfixturevalue("full_calibration") if model == "calibrated" else None
+    prediction = predict(case, model, cal)
     assert prediction.method == "lyapunov"
     variances = []
     for seed in range(40):
         result = tc.run(case.updated({"environment": {"turbulence": {"seed": seed}}}),
-                        model)
+                        "improved" if cal is not None else model, calibration=cal)
         assert result.success
         keep = result.t >= 100.0
         variances.append(np.var(result.tip_below[keep]))
@@ -82,3 +87,60 @@ def test_gusts_writes_its_summary_and_figure(tmp_path):
     again = CliRunner().invoke(app, ["gusts", str(case), "--out", str(out), "--seeds", "2",
                                      "--workers", "1"])
     assert again.exit_code == 0, again.output
+
+
+def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibration):
+    """``--calibration``: the study's models are single, calibrated and multi, in the
+    summary and the results' columns; the folder's fingerprint holds the calibration."""
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    cal = tmp_path / "cal.json"
+    cal.write_text(full_calibration.to_json())
+    case = tmp_path / "case.toml"
+    case.write_text('[tow]\naltitude = 3000.0\n[maneuver]\nduration = 150.0\n'
+                    '[environment.turbulence]\nmodel = "dryden"\nintensity = "light"\n')
+    out = tmp_path / "gusts"
+    result = CliRunner().invoke(app, ["gusts", str(case), "--out", str(out), "--seeds", "1",
+                                      "--workers", "1", "--calibration", str(cal)])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["models"]) == {"single", "calibrated", "multi"}
+    assert set(summary["predicted"]) == {"single", "calibrated"}
+    header = (out / "results.csv").read_text().splitlines()[0].split(",")
+    assert "calibrated_tip_below_var_m2" in header
+    assert not any(name.startswith("improved_") for name in header)
+    # the same folder without the calibration is another study: refused, one line
+    again = CliRunner().invoke(app, ["gusts", str(case), "--out", str(out), "--seeds", "1",
+                                     "--workers", "1"])
+    assert again.exit_code != 0 and "context" in again.output
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("speed", "intensity", "row"), [
+    (45.0, "light", {"single": (5.0, 22.9, 4.9), "improved": (27.8, 26.6, 28.7),
+                     "multi": (23.9, 23.5, 39.0, 2292.0)}),
+    (60.0, "severe", {"single": (27.4, 70.3, 27.6), "improved": (73.6, 42.9, 86.9),
+                      "multi": (64.7, 43.6, 199.0, 3149.0)}),
+])
+def test_the_gust_table_rows(tmp_path, speed, intensity, row):
+    """docs/turbulence.md's first and last rows (Table 1, n = 30, 3000 m, Dryden, 4 seeds
+    x 900 s through the study engine): tip RMS below and behind, the predictions, the
+    tension RMS and peak, to the table's digits."""
+    from towcable.gusts import run_gust_study
+
+    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 30},
+                     maneuver={"duration": 900.0, "aircraft_acceleration": []},
+                     environment={"turbulence": {"model": "dryden", "intensity": intensity}})
+    study = run_gust_study(case, tmp_path / "gusts", 4, workers=1)
+    for model, figures_ in row.items():
+        stats = study.statistics[model]
+        assert stats["tip_below_rms_m"] == pytest.approx(figures_[0], abs=0.051)
+        assert stats["tip_behind_rms_m"] == pytest.approx(figures_[1], abs=0.051)
+        if model != "multi":
+            predicted = study.predictions[model].tip_below_rms
+            assert predicted == pytest.approx(figures_[2], abs=0.051)
+    multi = study.statistics["multi"]
+    assert multi["top_tension_rms_N"] == pytest.approx(row["multi"][2], abs=0.51)
+    assert multi["top_tension_peak_N"] == pytest.approx(row["multi"][3], abs=0.51)

@@ -247,10 +247,21 @@ def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file written by :meth:`Calibration.to_json`."""
     path = Path(path)
     try:
-        data = _CalibrationFile.model_validate(json.loads(path.read_text(encoding="utf-8")))
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise CalibrationError(f"{path}: calibration file not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CalibrationError(f"{path}: not a readable calibration file ({exc})") from None
+    return calibration_from_json(text, str(path))
+
+
+def calibration_from_json(text: str, source: str = "calibration") -> Calibration:
+    """A calibration from the text :meth:`Calibration.to_json` writes (``source`` names
+    it in errors)."""
+    path = source
+    try:
+        data = _CalibrationFile.model_validate(json.loads(text))
+    except json.JSONDecodeError as exc:
         raise CalibrationError(f"{path}: not a readable calibration file ({exc})") from None
     except ValidationError as exc:
         err = exc.errors()[0]

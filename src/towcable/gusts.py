@@ -21,16 +21,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case import Case
 
+if TYPE_CHECKING:
+    from towcable.calibration import Calibration
+
 FloatArray = NDArray[np.float64]
 
-#: The models a gust study flies (the simple ones against the truth).
+#: The models a gust study flies (the simple ones against the truth); with a
+#: calibration, ``calibrated`` in place of ``improved``.
 STUDY_MODELS = ("single", "improved", "multi")
 #: Tip deviations whose exceedance probability a study reports [m].
 EXCEEDANCE_LEVELS = (1.0, 2.0, 5.0, 10.0)
@@ -56,14 +60,30 @@ class GustPrediction:
                 "theta_rms_deg": math.degrees(self.theta_rms), "method": self.method}
 
 
-def _linear_swing(case: Case, model: str) -> tuple[FloatArray, FloatArray, float, float]:
-    """``A`` (2 x 2), ``B`` (2 x 2: gust u, w) of the swing, the link length and the
-    steady angle, by complex steps of eq. 4 in a gust."""
+def study_models(calibrated: bool = False) -> tuple[str, ...]:
+    """The models a gust study flies, by their names in its files."""
+    return ("single", "calibrated", "multi") if calibrated else STUDY_MODELS
+
+
+def _system(case: Case, model: str, calibration: Calibration | None) -> Any:
     from towcable.api import make_system
+
+    if model == "calibrated":
+        if calibration is None:
+            raise ValueError("model 'calibrated' needs a calibration")
+        return make_system(case, "improved", calibration=calibration)
+    return make_system(case, model)  # type: ignore[arg-type]
+
+
+def _linear_swing(case: Case, model: str, calibration: Calibration | None = None
+                  ) -> tuple[FloatArray, FloatArray, float, float]:
+    """``A`` (2 x 2), ``B`` (2 x 2: gust u, w) of the swing, the link length and the
+    steady angle, by complex steps of eq. 4 in a gust (the calibrated model's p1 and
+    l are those of its schedule at the steady tow)."""
     from towcable.models.single_link import theta_acceleration_in_gust_any
 
     still = case.updated({"environment": {"turbulence": None}})
-    system: Any = make_system(still, model)  # type: ignore[arg-type]
+    system: Any = _system(still, model, calibration)
     q = system.initial_state()
     c = still
     length = float(q[4])
@@ -106,8 +126,10 @@ def _gust_filters(sigma: FloatArray, scale: FloatArray, speed: float
     return af, bf, cf
 
 
-def predict(case: Case, model: str = "improved") -> GustPrediction:
-    """The linear prediction of ``model`` (single or improved) in the case's turbulence."""
+def predict(case: Case, model: str = "improved", calibration: Calibration | None = None
+            ) -> GustPrediction:
+    """The linear prediction of ``model`` (single, improved, or calibrated with
+    ``calibration``) in the case's turbulence."""
     from scipy.linalg import solve_continuous_lyapunov
 
     from towcable.turbulence import standard_forms, unit_spectrum
@@ -115,11 +137,11 @@ def predict(case: Case, model: str = "improved") -> GustPrediction:
     settings = case.environment.turbulence
     if settings is None:
         raise ValueError("the gust response needs [environment.turbulence]")
-    if model not in ("single", "improved"):
+    if model not in ("single", "improved", "calibrated"):
         raise ValueError(f"model = {model!r}: the prediction is on a simple model "
-                         "(single or improved)")
+                         "(single, improved or calibrated)")
     assert case.tow.altitude is not None
-    a, b, length, theta = _linear_swing(case, model)
+    a, b, length, theta = _linear_swing(case, model, calibration)
     height = case.tow.altitude - length * math.cos(theta)
     sigma, scale = (v[0] for v in standard_forms(settings, np.array([height])))
     speed = case.tow.speed
@@ -149,7 +171,8 @@ def predict(case: Case, model: str = "improved") -> GustPrediction:
                           method, frequency, below_gain**2 * theta_psd * 2 * math.pi)
 
 
-def gust_sample(case: Case, settle: float) -> dict[str, Any]:
+def gust_sample(case: Case, settle: float, calibration: Calibration | None = None
+                ) -> dict[str, Any]:
     """One seed of a gust study: every study model's tip and tension statistics after
     ``settle`` seconds, and its tip-below PSD (lists, for the figure)."""
     from scipy.signal import welch
@@ -157,8 +180,9 @@ def gust_sample(case: Case, settle: float) -> dict[str, Any]:
     from towcable import api
 
     row: dict[str, Any] = {}
-    for model in STUDY_MODELS:
-        result = api.run(case, model)  # type: ignore[arg-type]
+    for model in study_models(calibration is not None):
+        result = api.run(case, "improved" if model == "calibrated" else model,  # type: ignore[arg-type]
+                         calibration=calibration if model == "calibrated" else None)
         if not result.success:
             raise RuntimeError(f"{model}: {result.message}")
         keep = result.t >= settle
@@ -182,10 +206,10 @@ def gust_sample(case: Case, settle: float) -> dict[str, Any]:
     return row
 
 
-def figures() -> tuple[str, ...]:
+def figures(models: tuple[str, ...] = STUDY_MODELS) -> tuple[str, ...]:
     """The scalar columns of a gust study's results (one row per seed)."""
     out: list[str] = []
-    for model in STUDY_MODELS:
+    for model in models:
         out += [f"{model}_tip_behind_var_m2", f"{model}_tip_below_var_m2"]
         out += [f"{model}_exceed_{level:g}m" for level in EXCEEDANCE_LEVELS]
     out += ["multi_top_tension_var_N2", "multi_top_tension_peak_N",
@@ -210,10 +234,11 @@ class GustStudy:
                 "predicted": {m: p.summary() for m, p in self.predictions.items()}}
 
 
-def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = None
-                   ) -> GustStudy:
+def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = None,
+                   calibration: Calibration | None = None) -> GustStudy:
     """Seeds ``0 .. seeds - 1`` of the case's turbulence on every study model, on the
-    sweep engine (Dask; a folder it began resumes), pooled."""
+    sweep engine (Dask; a folder it began resumes), pooled.  With ``calibration`` the
+    calibrated model flies in place of improved."""
     from towcable.sweeps.design import SweepSettings
     from towcable.sweeps.engine import run_design
 
@@ -221,16 +246,20 @@ def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = N
         raise ValueError("towcable gusts needs [environment.turbulence] (and tow.altitude)")
     if case.spatial:
         case.require_plane("the gust study")
+    if calibration is not None:
+        calibration.check(case)
+    models = study_models(calibration is not None)
     settings = SweepSettings(run="gusts", batch=1,
                              grid={"environment.turbulence.seed": list(range(seeds))})
-    outcome = run_design(case, settings, out_dir, workers=workers)
+    context = None if calibration is None else {"calibration": calibration.to_json()}
+    outcome = run_design(case, settings, out_dir, workers=workers, context=context)
     rows = [r for r in (outcome.records or {}).values() if r.get("success")]
     if not rows:
         raise RuntimeError("every seed of the gust study failed: "
                            + next(iter((outcome.records or {}).values()))["message"])
     statistics: dict[str, dict[str, float]] = {}
     psd: dict[str, FloatArray] = {}
-    for model in STUDY_MODELS:
+    for model in models:
         below = np.array([r[f"{model}_tip_below_var_m2"] for r in rows])
         behind = np.array([r[f"{model}_tip_behind_var_m2"] for r in rows])
         stats = {"tip_behind_rms_m": float(np.sqrt(behind.mean())),
@@ -252,6 +281,6 @@ def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = N
                 [r[f"{model}_top_tension_mean_N"] for r in rows]))
         statistics[model] = stats
         psd[model] = np.mean([r[f"{model}_psd"] for r in rows], axis=0)
-    predictions = {m: predict(case, m) for m in ("single", "improved")}
+    predictions = {m: predict(case, m, calibration) for m in models if m != "multi"}
     return GustStudy(len(outcome.rows), outcome.failed, statistics, predictions,
                      np.asarray(rows[0]["psd_frequency"]), psd)

@@ -10,7 +10,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from towcable.cli._app import CaseArg, _case, _guard, app, out
+from towcable.cli._app import CaseArg, _calibration, _case, _guard, app, out
 
 
 @app.command()
@@ -22,17 +22,19 @@ def gusts(
     workers: Annotated[int | None, typer.Option(
         min=1, help="local worker processes (default: one per core; 1: serial, here)")
     ] = None,
+    calibration: Annotated[Path | None, typer.Option(
+        help="fly this calibration's model (calibrated) in place of improved")] = None,
 ) -> None:
-    """Fly the case's turbulence on single, improved and multi for every seed; write
-    summary.json (tip RMS behind and below, tension RMS and peak, exceedance) and
-    gusts.png (tip PSDs), beside the sweep's results.csv."""
+    """Fly the case's turbulence on single, improved (or calibrated) and multi for every
+    seed; write summary.json (tip RMS behind and below, tension RMS and peak, exceedance)
+    and gusts.png (tip PSDs), beside the sweep's results.csv."""
     with _guard():
         from towcable import plotting
         from towcable.gusts import run_gust_study
         from towcable.result import json_text, write_outputs
 
         case = _case(case_file)
-        study = run_gust_study(case, out_dir, seeds, workers)
+        study = run_gust_study(case, out_dir, seeds, workers, _calibration(calibration))
         predicted = {m: (p.frequency, p.tip_below_psd) for m, p in study.predictions.items()}
         figure = plotting.gust_psd(study.frequency, study.psd, predicted)
         write_outputs(out_dir, {"summary.json": json_text(study.summary()),

@@ -174,10 +174,14 @@ def load_sweep(path: str | Path) -> tuple[Case, SweepSettings, str]:
     return base, settings, text
 
 
-def fingerprint(base: Case, settings: SweepSettings) -> dict[str, Any]:
-    """What a results folder belongs to: the base case and the sweep, with a hash."""
-    content = {"case": base.model_dump(mode="json"),
-               "sweep": settings.model_dump(mode="json")}
+def fingerprint(base: Case, settings: SweepSettings,
+                context: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """What a results folder belongs to: the base case and the sweep (and the tasks'
+    context, if any), with a hash."""
+    content: dict[str, Any] = {"case": base.model_dump(mode="json"),
+                               "sweep": settings.model_dump(mode="json")}
+    if context:
+        content["context"] = dict(context)
     digest = hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
     return {"sha256": digest, **content}
 

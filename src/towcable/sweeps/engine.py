@@ -24,7 +24,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,7 +40,7 @@ from towcable.sweeps.design import (
     sample_case,
     samples,
 )
-from towcable.sweeps.tasks import FIGURES, run_batch
+from towcable.sweeps.tasks import figure_names, run_batch
 
 Progress = Callable[[int, int], None]
 RETRIES = 2
@@ -81,9 +81,9 @@ def _append(path: Path, rows: Sequence[dict[str, Any]]) -> None:
         os.fsync(handle.fileno())
 
 
-def _failure_rows(batch: Sequence[tuple[int, Any]], run: str, message: str
+def _failure_rows(batch: Sequence[tuple[int, Any]], figures: Sequence[str], message: str
                   ) -> list[dict[str, Any]]:
-    return [{"sample_id": i, **{k: math.nan for k in FIGURES[run]}, "success": False,
+    return [{"sample_id": i, **{k: math.nan for k in figures}, "success": False,
              "message": message, "task_time_s": math.nan} for i, _ in batch]
 
 
@@ -134,10 +134,12 @@ def run_sweep(path: str | Path, out_dir: str | Path, workers: int | None = None,
 def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
                workers: int | None = None, scheduler: str | None = None,
                progress: Progress | None = None, stop_after: int | None = None,
-               client: Any | None = None) -> SweepOutcome:
+               client: Any | None = None, context: Mapping[str, str] | None = None
+               ) -> SweepOutcome:
     """Run (or resume) the samples of ``settings`` on ``base`` into ``out_dir`` (what
     :func:`run_sweep` does once the file is read; studies such as ``towcable gusts``
-    build their own)."""
+    build their own).  ``context`` goes to every task beside its case (a gust study's
+    calibration) and into the folder's fingerprint."""
     _require("pyarrow")
     if not (workers == 1 and scheduler is None and client is None):
         _require("distributed")
@@ -146,7 +148,8 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
     keys = tuple(dict.fromkeys(k for s in design for k in s))
     folder = Path(out_dir)
     meta = folder / "sweep.json"
-    stamp = fingerprint(base, settings)
+    stamp = fingerprint(base, settings, context)
+    figures = figure_names(settings.run, context)
     if meta.exists():
         old = json.loads(meta.read_text(encoding="utf-8"))
         if old.get("sha256") != stamp["sha256"]:
@@ -171,7 +174,7 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
         for n, batch in enumerate(batches):
             if stop_after is not None and n >= stop_after:
                 break
-            rows = run_batch(batch, settings.run, settings.model)
+            rows = run_batch(batch, settings.run, settings.model, context)
             _append(journal, rows)
             done.update({r["sample_id"]: r for r in rows})
             computed += len(rows)
@@ -187,7 +190,7 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
         active: Any = client
         try:
             futures = active.map(run_batch, batches, run=settings.run, model=settings.model,
-                                 retries=RETRIES, pure=False)
+                                 context=context, retries=RETRIES, pure=False)
             owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
             for n, future in enumerate(as_completed(futures)):
                 if stop_after is not None and n >= stop_after:
@@ -195,7 +198,7 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
                 try:
                     rows = future.result()
                 except Exception as exc:  # the task failed past Dask's retries
-                    rows = _failure_rows(owner[future.key], settings.run,
+                    rows = _failure_rows(owner[future.key], figures,
                                          f"worker failed: {type(exc).__name__}: {exc}"
                                          .splitlines()[0])
                 _append(journal, rows)
@@ -208,16 +211,16 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
                 active.close()
                 if cluster is not None:
                     cluster.close()
-    rows = [{"sample_id": i, **design[i], **_figures_only(done[i], settings.run)}
+    rows = [{"sample_id": i, **design[i], **_figures_only(done[i], figures)}
             for i in sorted(done)]
     if len(done) == total:
-        _write_results(folder, rows, keys, FIGURES[settings.run])
-    return SweepOutcome(folder, rows, keys, FIGURES[settings.run], computed,
+        _write_results(folder, rows, keys, figures)
+    return SweepOutcome(folder, rows, keys, figures, computed,
                         sum(1 for r in rows if not r["success"]), dict(done))
 
 
-def _figures_only(row: dict[str, Any], run: str) -> dict[str, Any]:
-    return {**{k: row.get(k, math.nan) for k in FIGURES[run]}, "success": row["success"],
+def _figures_only(row: dict[str, Any], figures: Sequence[str]) -> dict[str, Any]:
+    return {**{k: row.get(k, math.nan) for k in figures}, "success": row["success"],
             "message": row["message"]}
 
 

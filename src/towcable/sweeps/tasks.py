@@ -8,9 +8,10 @@ exception that stops the sweep.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 FIGURES = {
@@ -28,20 +29,40 @@ FIGURES = {
 }
 
 
+def figure_names(run: str, context: Mapping[str, str] | None = None) -> tuple[str, ...]:
+    """The figures of ``run``; a gust study with a calibration flies ``calibrated`` in
+    place of ``improved``."""
+    if run == "gusts" and context and "calibration" in context:
+        from towcable.gusts import figures, study_models
+
+        return figures(study_models(calibrated=True))
+    return FIGURES[run]
+
+
 def gust_settle(duration: float) -> float:
     """The start a gust study leaves out of its statistics [s]: the first fifth of the
     run, at most 100 s (the payload's swing forgets its calm start)."""
     return min(100.0, 0.2 * duration)
 
 
-def _figures(case: Any, run: str, model: Any) -> dict[str, Any]:
+@functools.lru_cache(maxsize=4)
+def _calibration(text: str) -> Any:
+    from towcable.calibration import calibration_from_json
+
+    return calibration_from_json(text)
+
+
+def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None = None
+             ) -> dict[str, Any]:
     from towcable import api
     from towcable.equilibria import Equilibrium
 
     if run == "gusts":
         from towcable.gusts import gust_sample
 
-        return gust_sample(case, gust_settle(case.maneuver.duration))
+        text = (context or {}).get("calibration")
+        return gust_sample(case, gust_settle(case.maneuver.duration),
+                           calibration=None if text is None else _calibration(text))
 
     if run == "equilibrium":
         eq = api.equilibrium(case, model)
@@ -72,26 +93,28 @@ def _figures(case: Any, run: str, model: Any) -> dict[str, Any]:
             "single_max_error_y_percent": pct["single"]["y"]}
 
 
-def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str
-               ) -> dict[str, Any]:
-    """One row: ``sample_id``, the figures of ``run``, ``success``, ``message``."""
+def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str,
+               context: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """One row: ``sample_id``, the figures of ``run``, ``success``, ``message``
+    (``context``: what the run needs beside the case, e.g. a gust study's calibration
+    as JSON text)."""
     from towcable.case import validate_case
 
     started = time.perf_counter()
     row: dict[str, Any] = {"sample_id": sample_id}
     try:
         case = validate_case(case_data)
-        row.update(_figures(case, run, model))
+        row.update(_figures(case, run, model, context))
         row.update(success=True, message="")
     except Exception as exc:  # recorded, the sweep goes on
-        row.update({k: math.nan for k in FIGURES[run]})
+        row.update({k: math.nan for k in figure_names(run, context)})
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         row.update(success=False, message=f"{type(exc).__name__}: {text}")
     row["task_time_s"] = time.perf_counter() - started
     return row
 
 
-def run_batch(batch: Sequence[tuple[int, dict[str, Any]]], run: str, model: str
-              ) -> list[dict[str, Any]]:
+def run_batch(batch: Sequence[tuple[int, dict[str, Any]]], run: str, model: str,
+              context: Mapping[str, str] | None = None) -> list[dict[str, Any]]:
     """Several samples in one task (keeps the scheduler's overhead per sample small)."""
-    return [run_sample(sample_id, data, run, model) for sample_id, data in batch]
+    return [run_sample(sample_id, data, run, model, context) for sample_id, data in batch]
