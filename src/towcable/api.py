@@ -14,7 +14,8 @@ Models:
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal, get_args
+import math
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from towcable.errors import OperatingPointError
 from towcable.result import Result, Status
@@ -128,6 +129,32 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
         return single_link_equilibrium(case, point.speed, p1=point.p1e, p2=point.p2,
                                        model=model)
     raise _unknown(model)
+
+
+def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
+                 ) -> dict[str, Any]:
+    """The steady orbit of ``model`` with its stability (``equilibrium --json`` on a
+    circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` [re, im] [1/s] and
+    ``neutral_states`` (:mod:`towcable.control.stability`); for ``multi`` also
+    ``branches``, every orbit at this radius with its own verdict."""
+    from towcable.control.stability import orbit_stability
+    from towcable.equilibria import Equilibrium
+    from towcable.spatial.orbit import orbit_branches
+
+    eq = equilibrium(case, model, branch=branch)
+    data = eq.to_dict()
+    orbit = eq if model == "multi" and not isinstance(eq, Equilibrium) else None
+    data.update(orbit_stability(case, model, orbit=orbit).to_dict())
+    if model == "multi":
+        rows = []
+        for other in orbit_branches(case):
+            verdict = orbit_stability(case, "multi", orbit=other)
+            rows.append({"branch": other.branch, "payload_radius_m": other.payload_radius,
+                         "payload_phase_deg": math.degrees(other.payload_phase),
+                         "payload_depth_m": other.payload_depth,
+                         "top_tension_N": other.top_tension, **verdict.to_dict()})
+        data["branches"] = rows
+    return data
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,

@@ -42,8 +42,11 @@ def linearize(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     mat_file: Annotated[Path | None, typer.Option("--out", help="also write a MATLAB .mat")
                         ] = None,
+    branch: Annotated[int, typer.Option(
+        min=0, help="circle, multi: which steady orbit (as equilibrium --branch)")] = 0,
 ) -> None:
-    """State-space model (A, B, C, D) at a steady tow; exact derivatives."""
+    """State-space model (A, B, C, D) at a steady tow (on a circle: about the steady
+    orbit, in the turning frame); exact derivatives."""
     with _guard():
         from towcable.control.linearize import linearize as linear_model
         from towcable.result import json_text, write_file
@@ -52,7 +55,7 @@ def linearize(
         if mat_file is not None and mat_file.suffix != ".mat":
             raise CaseFileError(f"--out {mat_file}: must name a .mat file")
         lm = linear_model(case, model.value, cable_length=cable_length,
-                          calibration=_calibration(calibration))
+                          calibration=_calibration(calibration), branch=branch)
         if mat_file is not None:
             import io
 
@@ -90,8 +93,11 @@ def modes(
     count: Annotated[int, typer.Option(min=1, max=10000, help="modes listed")] = 12,
     calibration: Annotated[Path | None, typer.Option(
         help="add the calibrated model's swing to the comparison")] = None,
+    branch: Annotated[int, typer.Option(
+        min=0, help="circle: which steady orbit (as equilibrium --branch)")] = 0,
 ) -> None:
-    """The multi-link cable's modes at a steady tow, and the simple models' swing."""
+    """The multi-link cable's modes at a steady tow (on a circle: about its orbit, in the
+    turning frame), and the simple models' swing."""
     with _guard():
         from towcable.control.linearize import linearize as linear_model
         from towcable.control.modes import cable_modes, describe_text, simple_swing
@@ -101,7 +107,7 @@ def modes(
         cal = _calibration(calibration)
         if cal is not None:
             cal.check(case)
-        found, lm = cable_modes(case)
+        found, lm = cable_modes(case, branch=branch)
         swing = next((m for m in found if m.kind == "swing"), None)
         comparison: dict[str, Any] = {
             "multi": None if swing is None else {
@@ -115,7 +121,8 @@ def modes(
                     case, "improved" if used is not None else name, calibration=used))
             except ValueError as exc:  # e.g. no payload drag to match
                 comparison[name] = {"error": str(exc)}
-        data = {"model": "multi", "speed_m_s": lm.operating_point.speed,
+        data = {"model": "multi", "speed_m_s": lm.operating_point.speed, "frame": lm.frame,
+                **({"turn_radius_m": lm.turn_radius} if lm.turn_radius is not None else {}),
                 "modes": [m.to_dict() for m in found[:count]], "swing_comparison": comparison}
         notes = [f"{name} swing: {describe_text(complex(*entry['eigenvalue']))}"
                  for name, entry in comparison.items()
@@ -126,10 +133,14 @@ def modes(
             from towcable import plotting
 
             shown = [m for m in found if m.kind != "axial"][:4]
-            x0 = lm.operating_point.state[: 4 * case.cable.elements].reshape(-1, 4)
+            dims = 3 if lm.frame == "turning" else 2
+            x0 = lm.operating_point.state[: 2 * dims * case.cable.elements].reshape(
+                -1, 2 * dims)
             behind = [0.0, *(-x0[:, 0])]
-            below = [0.0, *(-x0[:, 1])]
-            figure = plotting.mode_shapes(behind, below, [(m.label(), m.shape) for m in shown],
+            below = [0.0, *(-x0[:, dims - 1])]
+            # a 3-D shape is drawn in its behind-below projection
+            figure = plotting.mode_shapes(behind, below,
+                                          [(m.label(), m.shape[:, [0, -1]]) for m in shown],
                                           scale=0.1 * case.cable.length, notes=notes)
             write_outputs(png.parent, {png.name: lambda p: plotting.save(figure, p)},
                           run_folder=False)

@@ -60,22 +60,34 @@ def equilibrium(
         from towcable.result import json_text
 
         case = _case(case_file, speed)
-        eq = api.equilibrium(case, model.value, branch=branch)
-        if as_json:
-            sys.stdout.write(json_text(eq.to_dict()))
-            return
-        if not isinstance(eq, Equilibrium):
-            orbit = Table(title=f"{model.value} steady orbit, R = {eq.turn_radius:g} m at "
-                          f"{eq.speed:g} m/s")
+        if case.tow.circling:
+            data = api.orbit_report(case, model.value, branch=branch)
+            if as_json:
+                sys.stdout.write(json_text(data))
+                return
+            orbit = Table(title=f"{model.value} steady orbit, R = {data['turn_radius_m']:g} "
+                          f"m at {data['speed_m_s']:g} m/s")
             orbit.add_column("quantity")
             orbit.add_column("value", justify="right")
-            data = eq.to_dict()
             for key in ("payload_radius_m", "payload_phase_deg", "payload_depth_m",
                         "top_tension_N", "tip_behind_m", "tip_lateral_m", "branch",
                         "residual_N"):
                 orbit.add_row(escape(key), f"{data[key]:.6g}")
+            lead = data["leading_eigenvalue"]
+            orbit.add_row("stable", f"{data['stable']} (leading {lead[0]:.4g} "
+                          f"{lead[1]:+.4g}i 1/s)")
             out.print(orbit)
+            for row in data.get("branches", []):
+                out.print(f"branch {row['branch']}: payload radius "
+                          f"{row['payload_radius_m']:.1f} m, depth "
+                          f"{row['payload_depth_m']:.1f} m, "
+                          f"{'stable' if row['stable'] else 'unstable'}", highlight=False)
             return
+        eq = api.equilibrium(case, model.value, branch=branch)
+        if as_json:
+            sys.stdout.write(json_text(eq.to_dict()))
+            return
+        assert isinstance(eq, Equilibrium)
         table = Table(title=f"{model.value} equilibrium at {eq.speed:g} m/s")
         table.add_column("quantity")
         table.add_column("value", justify="right")

@@ -81,6 +81,11 @@ class LinearModel:
     operating_point: OperatingPoint
     nonlinear: VectorField = field(repr=False, compare=False)
     output_map: Callable[[Any], Any] = field(repr=False, compare=False)
+    #: "plane" (about the straight tow) or "turning" (about a steady orbit, in the
+    #: heading frame: :mod:`towcable.control.turning`)
+    frame: str = "plane"
+    turn_radius: float | None = None  # [m], signed (positive left); turning frame only
+    orbit: Any = field(default=None, repr=False, compare=False)  # its OrbitEquilibrium
 
     def eigenvalues(self) -> NDArray[np.complex128]:
         """Eigenvalues of A [1/s], sorted by magnitude."""
@@ -113,6 +118,8 @@ class LinearModel:
             "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
             "D": self.D.tolist(),
             "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+            "frame": self.frame,
+            **({"turn_radius_m": self.turn_radius} if self.turn_radius is not None else {}),
         }
 
     def mat_dict(self) -> dict[str, Any]:
@@ -139,14 +146,22 @@ def complex_step_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
-              cable_length: float | None = None, calibration: Calibration | None = None
-              ) -> LinearModel:
+              cable_length: float | None = None, calibration: Calibration | None = None,
+              branch: int = 0) -> LinearModel:
     """The linear model of ``model`` at the steady tow (see the module docstring).
+
+    On a circle case the turning-frame model about the steady orbit instead
+    (:func:`towcable.control.turning.linearize_orbit`, ``branch`` picks the cable's
+    orbit).
 
     Raises :class:`~towcable.errors.OperatingPointError` when the model has no steady tow
     there, ``ValueError`` for an unknown model or a calibration with another model.
     """
-    case.require_plane("linearisation")
+    if case.tow.circling and calibration is None:
+        from towcable.control.turning import linearize_orbit
+
+        return linearize_orbit(case, model, speed, cable_length, branch)
+    case.require_plane("linearisation (a circle case linearises about its orbit)")
     u = case.tow.speed if speed is None else float(speed)
     length = case.cable.length if cable_length is None else float(cable_length)
     if not (u > 0 and math.isfinite(u)):

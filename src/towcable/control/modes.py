@@ -35,7 +35,7 @@ class Mode:
     frequency_hz: float
     damping_ratio: float
     kind: str  # "swing", "transverse" or "axial"
-    shape: FloatArray  # (n + 1, 2): behind, below displacement per node, aircraft first
+    shape: FloatArray  # (n + 1, 2) behind, below per node, aircraft first; 3-D (n + 1, 3)
     axial_fraction: float
 
     @property
@@ -55,7 +55,7 @@ class Mode:
     def to_dict(self) -> dict[str, Any]:
         return {**eigen_dict(self.eigenvalue), "kind": self.kind,
                 "axial_fraction": self.axial_fraction,
-                "shape": [[float(a), float(b)] for a, b in self.shape]}
+                "shape": [[float(a) for a in row] for row in self.shape]}
 
 
 def time_constant(eigenvalue: complex) -> float | None:
@@ -92,15 +92,28 @@ def describe(eigenvalue: complex) -> tuple[float, float]:
 
 
 def cable_modes(case: Case, speed: float | None = None,
-                linear: LinearModel | None = None) -> tuple[list[Mode], LinearModel]:
+                linear: LinearModel | None = None, branch: int = 0
+                ) -> tuple[list[Mode], LinearModel]:
     """Every mode of the multi-link cable at the steady tow (one per conjugate pair),
-    sorted by ``|lambda|``; also returns the linear model they come from."""
-    case.require_plane("the modal analysis")
-    lm = linear if linear is not None else linearize(case, "multi", speed=speed)
+    sorted by ``|lambda|``; also returns the linear model they come from.
+
+    On a circle case, the modes of the steady orbit (``branch``) in the turning frame
+    (:mod:`towcable.control.turning`): shapes are ``[behind, lateral, below]`` per node;
+    a transverse mode is ``lateral`` when more than three quarters of its motion is
+    across the flight path (heading-frame y), ``whirl`` when more than a quarter is
+    (the frame's rotation couples the two), else ``transverse``; the slowest
+    non-axial, non-lateral mode is the ``swing``, the slowest lateral one the
+    ``lateral_swing``."""
+    if not case.tow.circling:
+        case.require_plane("the modal analysis (a circle case: about its orbit)")
+    lm = linear if linear is not None else linearize(case, "multi", speed=speed,
+                                                    branch=branch)
     n = case.cable.elements
-    values, vectors = np.linalg.eig(lm.A[: 4 * n, : 4 * n])
-    x0 = lm.operating_point.state[: 4 * n]
-    nodes = np.vstack([[0.0, 0.0], x0.reshape(n, 4)[:, :2]])
+    dims = 3 if lm.frame == "turning" else 2
+    size = 2 * dims * n
+    values, vectors = np.linalg.eig(lm.A[:size, :size])
+    x0 = lm.operating_point.state[:size]
+    nodes = np.vstack([np.zeros(dims), x0.reshape(n, 2 * dims)[:, :dims]])
     seg = np.diff(nodes, axis=0)
     tangent = seg / np.linalg.norm(seg, axis=1)[:, None]
     # Node tangents: mean of the adjacent elements' (the payload: its element's).
@@ -111,24 +124,29 @@ def cable_modes(case: Case, speed: float | None = None,
         lam = complex(values[k])
         if lam.imag < -1e-12 * max(abs(lam), 1.0):
             continue  # the conjugate of one kept
-        disp = vectors[:, k].reshape(n, 4)[:, :2]
+        disp = vectors[:, k].reshape(n, 2 * dims)[:, :dims]
         big = np.argmax(np.abs(disp))
         disp = disp * np.exp(-1j * np.angle(disp.flat[big]))
         shape = np.real(disp)
         along = np.sum(np.abs(np.sum(disp * node_t, axis=1)) ** 2)
         total = np.sum(np.abs(disp) ** 2)
         fraction = float(along / total) if total > 0 else 0.0
+        kind = "axial" if fraction > 0.5 else "transverse"
+        if dims == 3 and kind == "transverse":  # across the flight path: heading y
+            lateral = float(np.sum(np.abs(disp[:, 1]) ** 2) / total)
+            kind = "lateral" if lateral > 0.75 else "whirl" if lateral > 0.25 else kind
         scale = float(np.max(np.abs(shape))) or 1.0
         frequency, ratio = describe(lam)
-        # aircraft-relative x forward, z up -> behind, below
-        shape_out = np.vstack([[0.0, 0.0], -shape / scale])
-        modes.append(Mode(lam, frequency, ratio, "axial" if fraction > 0.5 else "transverse",
-                          shape_out, fraction))
-    transverse = [m for m in modes if m.kind == "transverse"]
-    if transverse:
-        swing = min(transverse, key=lambda m: abs(m.eigenvalue))
-        modes = [Mode(m.eigenvalue, m.frequency_hz, m.damping_ratio, "swing", m.shape,
-                      m.axial_fraction) if m is swing else m for m in modes]
+        # aircraft-relative x forward, (y left,) z up -> behind, (lateral right,) below
+        shape_out = np.vstack([np.zeros(dims), -shape / scale])
+        modes.append(Mode(lam, frequency, ratio, kind, shape_out, fraction))
+    renamed: dict[int, str] = {}
+    for kinds, label in ((("transverse", "whirl"), "swing"), (("lateral",), "lateral_swing")):
+        candidates = [m for m in modes if m.kind in kinds]
+        if candidates:
+            renamed[id(min(candidates, key=lambda m: abs(m.eigenvalue)))] = label
+    modes = [Mode(m.eigenvalue, m.frequency_hz, m.damping_ratio, renamed[id(m)], m.shape,
+                  m.axial_fraction) if id(m) in renamed else m for m in modes]
     return modes, lm
 
 

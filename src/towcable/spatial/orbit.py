@@ -353,6 +353,24 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
     return _result(case, problem, x, target, v, radius, branch, radii, norm)
 
 
+def orbit_branches(case: Case, turn_radius: float | None = None,
+                   speed: float | None = None) -> list[OrbitEquilibrium]:
+    """Every steady orbit the continuation from the straight tow meets at this radius
+    (to 1.5 times its ``L / R``), numbered as :func:`orbit_equilibrium`'s branches."""
+    radius = turn_radius if turn_radius is not None else case.tow.turn_radius
+    if radius is None or radius == 0.0 or not math.isfinite(radius):
+        raise OrbitError(f"turn_radius = {radius}: a steady orbit needs a finite non-zero "
+                         "radius [m]")
+    v = float(speed if speed is not None else case.tow.speed)
+    problem, x0 = _problem(case, v)
+    target = case.cable.length / abs(radius)
+    solutions = _trace(problem, x0, target, 10**6)
+    radii = tuple(_polar(x.reshape(-1, 3)[-1] * case.cable.length, abs(radius))[0]
+                  for x, _ in solutions)
+    return [_result(case, problem, x, target, v, radius, k, radii, norm)
+            for k, (x, norm) in enumerate(solutions)]
+
+
 def _trace(problem: _Problem, x0: FloatArray, target: float, wanted: int
            ) -> list[tuple[FloatArray, float]]:
     """Continue from ``mu = 0`` past ``target``; every crossing solved exactly."""
