@@ -8,6 +8,7 @@ aircraft's (constant) altitude.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from matplotlib.figure import Figure
 
@@ -15,6 +16,7 @@ from towcable.plotting import _colour, _label, _style
 from towcable.result import Result
 
 AIRCRAFT = "#000000"
+BRANCH_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 
 def top_view(results: Sequence[Result]) -> Figure:
@@ -72,4 +74,45 @@ def tip_components(results: Sequence[Result]) -> Figure:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     axes[0].legend()
+    return fig
+
+
+def branch_diagram(parameter_label: str, parameter_column: str,
+                   branches: dict[int, list[Any]], folds: Sequence[float],
+                   log_x: bool = False) -> Figure:
+    """Payload radius, phase, depth and top tension of every orbit against the swept
+    parameter (``towcable orbits``): each branch a colour, stable parts solid, unstable
+    dashed; folds marked by vertical dotted lines.  ``branches`` are
+    :class:`towcable.orbits.OrbitPoint` lists in parameter order."""
+    fig = Figure(figsize=(10, 7), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True)
+    panels = (("payload_radius_m", "payload radius [m]"),
+              ("payload_phase_deg", "payload phase [deg]"),
+              ("payload_depth_m", "payload depth [m]"),
+              ("top_tension_N", "top tension [N]"))
+    for ax, (key, label) in zip(axes.flat, panels, strict=True):
+        for number, points in sorted(branches.items()):
+            x = [getattr(p, parameter_column) for p in points]
+            y = [getattr(p, key) for p in points]
+            stable = [p.stable for p in points]
+            colour = BRANCH_COLOURS[number % len(BRANCH_COLOURS)]
+            # runs of equal stability, joined at their ends so the line is unbroken
+            start = 0
+            for k in range(1, len(points) + 1):
+                if k == len(points) or stable[k] != stable[start]:
+                    end = min(k + 1, len(points))
+                    ax.plot(x[start:end], y[start:end], color=colour,
+                            linestyle="-" if stable[start] else "--",
+                            label=f"branch {number}" if start == 0 else None)
+                    start = k
+        for value in folds:
+            ax.axvline(abs(value), color="grey", linestyle=":", linewidth=1)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        if log_x:
+            ax.set_xscale("log")
+    for ax in axes[1]:
+        ax.set_xlabel(parameter_label)
+    axes[0, 0].legend(fontsize="small", title="solid: stable, dashed: unstable")
+    fig.suptitle("steady orbits" + (f" ({len(folds)} fold(s), dotted)" if folds else ""))
     return fig

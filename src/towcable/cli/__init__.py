@@ -6,7 +6,7 @@ non-zero: 2 for bad input, 1 for a run that failed numerically.  No traceback.
 
 from __future__ import annotations
 
-from towcable.cli import control, data, gusts, plan, run, sweep  # noqa: F401  (registers them)
+from towcable.cli import control, data, gusts, orbits, plan, run, sweep  # noqa: F401
 from towcable.cli._app import app, err
 
 __all__ = ["app", "main"]

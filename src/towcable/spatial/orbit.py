@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -163,6 +163,14 @@ def _polar(point: FloatArray, radius: float) -> tuple[float, float]:
     return rho, phase
 
 
+class OrbitEquations(Protocol):
+    """What the continuation needs: ``G(x, p)`` and its banded Jacobian in ``x``."""
+
+    def residual(self, x: FloatArray, mu: float) -> FloatArray: ...
+
+    def jacobian(self, x: FloatArray, mu: float, g0: FloatArray) -> FloatArray: ...
+
+
 @dataclass(frozen=True)
 class _Problem:
     """``G(X, mu)``: the net force on each node of a cable at rest, scaled by the weight
@@ -246,7 +254,7 @@ def _newton(problem: _Problem, x: FloatArray, mu: float, iterations: int = 30
     return best, best_norm
 
 
-def _tangent(problem: _Problem, x: FloatArray, mu: float, previous: FloatArray | None
+def _tangent(problem: OrbitEquations, x: FloatArray, mu: float, previous: FloatArray | None
              ) -> FloatArray:
     """Unit tangent of the solution curve at ``(x, mu)``, oriented like ``previous``."""
     g = problem.residual(x, mu)
@@ -261,7 +269,7 @@ def _tangent(problem: _Problem, x: FloatArray, mu: float, previous: FloatArray |
     return t
 
 
-def _corrector(problem: _Problem, z: FloatArray, tangent: FloatArray, base: FloatArray,
+def _corrector(problem: OrbitEquations, z: FloatArray, tangent: FloatArray, base: FloatArray,
                ds: float, iterations: int = 12) -> tuple[FloatArray, bool, int]:
     """Newton on ``G = 0`` with the arclength condition, by bordering."""
     for it in range(iterations):

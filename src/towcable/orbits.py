@@ -1,0 +1,293 @@
+"""Branch diagrams of the steady circular tow, and orbit design.
+
+**Branch diagram** (:func:`branch_diagram`, ``towcable orbits``): the cable's steady
+orbits over a range of the aircraft's turn radius, airspeed or cable length, each with
+its stability (:mod:`towcable.control.stability`), by one pseudo-arclength continuation
+of the orbit equations (:mod:`towcable.spatial.orbit`) in that parameter, which passes
+folds.  A fold is where the parameter turns back along the curve; it is placed where the
+tangent's parameter component, linear between the two points that straddle it, is zero.
+The curve's pieces between folds are its branches, numbered from the start (the straight
+tow for the radius).  At one radius, ``equilibrium --branch k`` counts the crossings
+along the same curve, so its numbers are the pieces' order there, not their numbers.
+Orbits on another curve (isolated ones) are not found.
+
+**Orbit design** (:func:`design_orbit`, ``[tow] payload_radius``): the aircraft turn
+radius that puts the payload on an orbit of a given radius, by a bracketed root of the
+payload radius along each branch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from towcable.case import Case
+from towcable.control.stability import orbit_stability
+from towcable.spatial.orbit import OrbitEquilibrium, OrbitError, orbit_branches
+
+Parameter = Literal["turn_radius", "speed", "cable_length"]
+#: Each parameter's case key and its column in orbits.csv.
+PARAMETERS: dict[str, tuple[str, str, str]] = {
+    "turn_radius": ("tow", "turn_radius", "turn_radius_m"),
+    "speed": ("tow", "speed", "speed_m_s"),
+    "cable_length": ("cable", "length", "cable_length_m"),
+}
+COLUMNS = ("turn_radius_m", "speed_m_s", "cable_length_m", "payload_radius_m",
+           "payload_phase_deg", "payload_depth_m", "top_tension_N", "stable", "branch",
+           "leading_real_1_s")
+
+
+@dataclass(frozen=True)
+class OrbitPoint:
+    """One orbit of the diagram (SI; the CSV's columns)."""
+
+    turn_radius_m: float
+    speed_m_s: float
+    cable_length_m: float
+    payload_radius_m: float
+    payload_phase_deg: float
+    payload_depth_m: float
+    top_tension_N: float
+    stable: bool
+    branch: int
+    leading_real_1_s: float
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A turning point of the curve at ``value`` of the parameter, where branch
+    ``from_branch`` turns back into ``from_branch + 1``."""
+
+    value: float
+    from_branch: int
+
+
+@dataclass(frozen=True)
+class BranchDiagram:
+    """The orbits over a parameter range (see the module docstring)."""
+
+    parameter: str
+    values: tuple[float, ...]
+    points: tuple[OrbitPoint, ...]
+    folds: tuple[Fold, ...]
+    failed: tuple[tuple[float, str], ...]  # samples with no orbit: (value, why)
+
+    def rows(self) -> list[dict[str, Any]]:
+        return [asdict(p) for p in self.points]
+
+    def summary(self) -> dict[str, Any]:
+        column = PARAMETERS[self.parameter][2]
+        return {"parameter": column, "samples": len(self.values),
+                "orbits": len(self.points),
+                "most_branches": max((p.branch for p in self.points), default=-1) + 1,
+                "unstable_orbits": sum(1 for p in self.points if not p.stable),
+                "folds": [{column: f.value, "from_branch": f.from_branch,
+                           "to_branch": f.from_branch + 1} for f in self.folds],
+                "failed": [{column: v, "message": m} for v, m in self.failed]}
+
+
+def _at(case: Case, parameter: str, value: float) -> Case:
+    section, key, _ = PARAMETERS[parameter]
+    changes: dict[str, Any] = {section: {key: value}}
+    if parameter == "turn_radius" or not case.tow.circling:
+        changes.setdefault("tow", {})["path"] = "circle"
+    return case.updated(changes)
+
+
+def _point(case: Case, orbit: OrbitEquilibrium) -> OrbitPoint:
+    verdict = orbit_stability(case, orbit=orbit)
+    return OrbitPoint(orbit.turn_radius, orbit.speed, case.cable.length,
+                      orbit.payload_radius, math.degrees(orbit.payload_phase),
+                      orbit.payload_depth, orbit.top_tension, verdict.stable, orbit.branch,
+                      verdict.leading_eigenvalue.real)
+
+
+def check_range(name: str, low: float, high: float) -> None:
+    """One line naming the option when a range is empty, reversed or not positive."""
+    for label, v in ((f"--{name}-min", low), (f"--{name}-max", high)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{label} = {v:g}: must be a finite number > 0")
+    if low > high:
+        raise ValueError(f"--{name}-min = {low:g} > --{name}-max = {high:g}: the range is "
+                         "reversed")
+    if low == high:
+        raise ValueError(f"--{name}-min = --{name}-max = {low:g}: the range is empty")
+
+
+class _Family:
+    """The orbit equations ``G(x, p) = 0`` along one parameter, for the continuation
+    functions of :mod:`towcable.spatial.orbit` (they call only ``residual`` and
+    ``jacobian``).  ``p`` is the parameter over its reference value, so that its steps
+    weigh like the node positions' (which are in cable lengths)."""
+
+    def __init__(self, case: Case, parameter: str, reference: float) -> None:
+        self.case, self.parameter, self.reference = case, parameter, reference
+        self._cache: dict[float, tuple[Any, float]] = {}
+        self._fixed: Any = None  # the radius family's one problem
+
+    def value(self, p: float) -> float:
+        """The parameter's value [SI] at ``p`` (the turn radius: positive)."""
+        if self.parameter == "turn_radius":  # p = mu / mu_ref, mu = L / R
+            return self.case.cable.length / (p * self.reference)
+        return p * self.reference
+
+    def problem(self, p: float) -> tuple[Any, float]:
+        from towcable.spatial import orbit as ob
+
+        hit = self._cache.get(p)
+        if hit is not None:
+            return hit
+        case, radius = self.case, abs(self.case.tow.turn_radius or 0.0)
+        if self.parameter == "turn_radius":
+            if self._fixed is None:
+                self._fixed = ob._problem(case, case.tow.speed)[0]
+            made = (self._fixed, p * self.reference)
+        elif self.parameter == "speed":
+            problem = ob._problem(case, case.tow.speed)[0]
+            from dataclasses import replace
+
+            made = (replace(problem, speed=p * self.reference), case.cable.length / radius)
+        else:
+            length = p * self.reference
+            at = case.updated({"cable": {"length": length}})
+            made = (ob._problem(at, case.tow.speed)[0], length / radius)
+        if len(self._cache) > 64:
+            self._cache.clear()
+        self._cache[p] = made
+        return made
+
+    def residual(self, x: Any, p: float) -> Any:
+        problem, mu = self.problem(float(p))
+        return problem.residual(x, mu)
+
+    def jacobian(self, x: Any, p: float, g0: Any) -> Any:
+        problem, mu = self.problem(float(p))
+        return problem.jacobian(x, mu, g0)
+
+
+def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
+                   samples: int = 40, progress: Callable[[int, int], None] | None = None
+                   ) -> BranchDiagram:
+    """The orbits from ``low`` to ``high`` of ``parameter`` by one pseudo-arclength
+    continuation, each with its stability, and its folds (see the module docstring).
+
+    The turn radius is continued from the straight tow (``L / R = 0``), the airspeed or
+    cable length from the case's first orbit (branch 0) at ``low``.  At most one step
+    in ``samples`` of the range; ``branch`` is the piece of the curve between folds,
+    counted from the start.  A turn radius keeps the sign of the case's.
+    """
+    from towcable.spatial import orbit as ob
+
+    if parameter not in PARAMETERS:
+        raise ValueError(f"parameter = {parameter!r}: must be one of {', '.join(PARAMETERS)}")
+    check_range(parameter.replace("turn_", "").replace("cable_", ""), low, high)
+    if samples < 2:
+        raise ValueError(f"samples = {samples}: at least 2")
+    if parameter != "turn_radius" and not case.tow.circling:
+        raise ValueError("a speed or cable-length diagram needs a circle case "
+                         "(tow.path = \"circle\", tow.turn_radius)")
+    side = -1.0 if (case.tow.turn_radius or 1.0) < 0 else 1.0
+    base = case if case.tow.circling else case.updated(
+        {"tow": {"path": "circle", "turn_radius": side * high}})
+    if parameter == "turn_radius":
+        reference = case.cable.length / low  # p = 1 at the smallest radius
+        family = _Family(base, parameter, reference)
+        lo_p, hi_p = low / high, 1.0  # in mu / mu_ref
+        problem, x0 = ob._problem(base, base.tow.speed)
+        x, norm = ob._newton(problem, x0, 0.0)
+        if norm > ob.ACCEPT_TOL:
+            raise OrbitError("the straight-tow statics do not solve the 3-D equations")
+        z = np.append(x, 0.0)
+    else:
+        reference = low
+        family = _Family(base, parameter, reference)
+        lo_p, hi_p = 1.0, high / low
+        start = orbit_branches(_at(base, parameter, low))[0]
+        scaled = start.positions[1:].copy() / (start.unstrained.sum())
+        scaled[:, 1] *= side
+        z = np.append(scaled.ravel(), 1.0)
+    tangent = ob._tangent(family, z[:-1], float(z[-1]), _unit_last(z.size))
+    span = hi_p - lo_p
+    ds_max = span / samples
+    ds = min(ds_max, 0.05)
+    curve: list[tuple[np.ndarray, float]] = []  # (z, dp/ds)
+    for _ in range(20 * samples + ob.MAX_CONTINUATION_STEPS):
+        trial, ok, iterations = ob._corrector(family, z + ds * tangent, tangent, z, ds)
+        if not ok:
+            ds *= 0.5
+            if ds < 1e-9 * span:
+                break
+            continue
+        z = trial
+        tangent = ob._tangent(family, z[:-1], float(z[-1]), tangent)
+        p = float(z[-1])
+        inside = lo_p * (1 - 1e-9) <= p <= hi_p * (1 + 1e-9)
+        if inside:
+            curve.append((z.copy(), float(tangent[-1])))
+        elif curve and (p > hi_p or p < lo_p):
+            break
+        ds = min(ds * (1.6 if iterations <= 3 else 1.0 if iterations <= 6 else 0.6), ds_max)
+    if not curve:
+        raise OrbitError(f"the continuation did not reach the range {low:g}..{high:g}")
+    points: list[OrbitPoint] = []
+    folds: list[Fold] = []
+    piece = 0
+    for k, (zk, slope) in enumerate(curve):
+        if k > 0 and np.sign(slope) != np.sign(curve[k - 1][1]) and slope != 0.0:
+            folds.append(Fold(family.value(_vertex(curve, k)), piece))
+            piece += 1
+        value = family.value(float(zk[-1]))
+        at = _at(base, parameter, side * value if parameter == "turn_radius" else value)
+        problem, mu = family.problem(float(zk[-1]))
+        x, norm = ob._newton(problem, zk[:-1], mu)  # the corrector stops at 1e-9
+        orbit = ob._result(at, problem, x, mu, at.tow.speed,
+                           float(at.tow.turn_radius or 0.0), piece, (), norm)
+        points.append(_point(at, orbit))
+        if progress is not None:
+            progress(k + 1, len(curve))
+    return BranchDiagram(parameter, tuple(family.value(float(zk[-1])) for zk, _ in curve),
+                         tuple(points), tuple(folds), ())
+
+
+def _unit_last(size: int) -> np.ndarray:
+    t = np.zeros(size)
+    t[-1] = 1.0
+    return t
+
+
+def _vertex(curve: list[tuple[np.ndarray, float]], k: int) -> float:
+    """The parameter at the fold between points ``k - 1`` and ``k``: where the slope
+    ``dp/ds``, linear between them, vanishes (the extreme of ``p``)."""
+    (za, sa), (zb, sb) = curve[k - 1], curve[k]
+    pa, pb = float(za[-1]), float(zb[-1])
+    # p(s) quadratic with p'(0) = sa, p'(h) = sb; h from p(h) - p(0) = h (sa + sb) / 2
+    if sa == sb:
+        return 0.5 * (pa + pb)
+    extreme = max(pa, pb) if sa > 0 else min(pa, pb)
+    if sa + sb == 0.0:
+        return extreme
+    h = 2.0 * (pb - pa) / (sa + sb)
+    at = h * sa / (sa - sb)
+    value = pa + sa * at + 0.5 * (sb - sa) / h * at * at if h > 0 else extreme
+    return value if math.isfinite(value) else extreme
+
+
+def csv_text(diagram: BranchDiagram) -> str:
+    """orbits.csv: :data:`COLUMNS`, one orbit per row."""
+    lines = [",".join(COLUMNS)]
+    for row in diagram.rows():
+        lines.append(",".join(str(row[c]).lower() if isinstance(row[c], bool)
+                              else repr(row[c]) for c in COLUMNS))
+    return "\n".join(lines) + "\n"
+
+
+def by_branch(points: Sequence[OrbitPoint]) -> dict[int, list[OrbitPoint]]:
+    """The diagram's orbits grouped by branch, each in parameter order."""
+    out: dict[int, list[OrbitPoint]] = {}
+    for p in points:
+        out.setdefault(p.branch, []).append(p)
+    return out
