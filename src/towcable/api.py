@@ -141,6 +141,8 @@ def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
     from towcable.equilibria import Equilibrium
     from towcable.spatial.orbit import orbit_branches
 
+    if case.tow.designing:
+        return _design_report(case, model)
     eq = equilibrium(case, model, branch=branch)
     data = eq.to_dict()
     orbit = eq if model == "multi" and not isinstance(eq, Equilibrium) else None
@@ -155,6 +157,22 @@ def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
                          "top_tension_N": other.top_tension, **verdict.to_dict()})
         data["branches"] = rows
     return data
+
+
+def _design_report(case: Case, model: ModelName) -> dict[str, Any]:
+    """``equilibrium --json`` of an orbit-design case: every solution
+    (:func:`towcable.orbit_design.design_orbit`)."""
+    from towcable.orbit_design import design_orbit, search_range
+
+    if model != "multi":
+        raise ValueError(f"model = {model!r}: an orbit design (tow.payload_radius) is "
+                         "solved on the cable, model multi")
+    solutions = design_orbit(case)
+    low, high = search_range(case)
+    return {"model": model, "payload_radius_target_m": case.tow.payload_radius,
+            "speed_m_s": case.tow.speed, "cable_length_m": case.cable.length,
+            "turn_radius_searched_m": [low, high],
+            "solutions": [s.to_dict() for s in solutions]}
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,

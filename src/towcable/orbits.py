@@ -169,16 +169,45 @@ class _Family:
         return problem.jacobian(x, mu, g0)
 
 
-def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
-                   samples: int = 40, progress: Callable[[int, int], None] | None = None
-                   ) -> BranchDiagram:
-    """The orbits from ``low`` to ``high`` of ``parameter`` by one pseudo-arclength
-    continuation, each with its stability, and its folds (see the module docstring).
+@dataclass(frozen=True)
+class Curve:
+    """A traced solution curve: the family, the accepted points ``(z, dp/ds)`` inside
+    the range, the case it belongs to and the turn's side (+1 left, -1 right)."""
+
+    family: _Family
+    points: tuple[tuple[np.ndarray, float], ...]
+    base: Case
+    side: float
+    parameter: str
+
+    def value(self, k: int) -> float:
+        return self.family.value(float(self.points[k][0][-1]))
+
+    def case_at(self, value: float) -> Case:
+        return _at(self.base, self.parameter,
+                   self.side * value if self.parameter == "turn_radius" else value)
+
+    def orbit(self, k: int, piece: int = 0) -> OrbitEquilibrium:
+        """Point ``k`` as an orbit, Newton-polished at its parameter (the corrector
+        stops at 1e-9)."""
+        from towcable.spatial import orbit as ob
+
+        z = self.points[k][0]
+        at = self.case_at(self.value(k))
+        problem, mu = self.family.problem(float(z[-1]))
+        x, norm = ob._newton(problem, z[:-1], mu)
+        return ob._result(at, problem, x, mu, at.tow.speed, float(at.tow.turn_radius or 0.0),
+                          piece, (), norm)
+
+
+def trace(case: Case, parameter: Parameter, low: float, high: float, samples: int = 40
+          ) -> Curve:
+    """The solution curve from ``low`` to ``high`` of ``parameter`` by one
+    pseudo-arclength continuation, at most one step in ``samples`` of the range.
 
     The turn radius is continued from the straight tow (``L / R = 0``), the airspeed or
-    cable length from the case's first orbit (branch 0) at ``low``.  At most one step
-    in ``samples`` of the range; ``branch`` is the piece of the curve between folds,
-    counted from the start.  A turn radius keeps the sign of the case's.
+    cable length from the case's first orbit (branch 0) at ``low``.  A turn radius keeps
+    the sign of the case's (a case with none turns left).
     """
     from towcable.spatial import orbit as ob
 
@@ -187,34 +216,34 @@ def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
     check_range(parameter.replace("turn_", "").replace("cable_", ""), low, high)
     if samples < 2:
         raise ValueError(f"samples = {samples}: at least 2")
-    if parameter != "turn_radius" and not case.tow.circling:
+    if parameter != "turn_radius" and not (case.tow.circling and case.tow.turn_radius):
         raise ValueError("a speed or cable-length diagram needs a circle case "
                          "(tow.path = \"circle\", tow.turn_radius)")
     side = -1.0 if (case.tow.turn_radius or 1.0) < 0 else 1.0
-    base = case if case.tow.circling else case.updated(
-        {"tow": {"path": "circle", "turn_radius": side * high}})
+    base = case.updated({"tow": {"path": "circle", "turn_radius": case.tow.turn_radius
+                                 or side * high, "payload_radius": None}})
     if parameter == "turn_radius":
-        reference = case.cable.length / low  # p = 1 at the smallest radius
-        family = _Family(base, parameter, reference)
-        lo_p, hi_p = low / high, 1.0  # in mu / mu_ref
+        family = _Family(base, parameter, case.cable.length / low)
+        lo_p, hi_p = low / high, 1.0  # in mu / mu_ref, mu = L / R
         problem, x0 = ob._problem(base, base.tow.speed)
         x, norm = ob._newton(problem, x0, 0.0)
         if norm > ob.ACCEPT_TOL:
             raise OrbitError("the straight-tow statics do not solve the 3-D equations")
         z = np.append(x, 0.0)
     else:
-        reference = low
-        family = _Family(base, parameter, reference)
+        family = _Family(base, parameter, low)
         lo_p, hi_p = 1.0, high / low
         start = orbit_branches(_at(base, parameter, low))[0]
-        scaled = start.positions[1:].copy() / (start.unstrained.sum())
+        scaled = start.positions[1:].copy() / start.unstrained.sum()
         scaled[:, 1] *= side
         z = np.append(scaled.ravel(), 1.0)
     tangent = ob._tangent(family, z[:-1], float(z[-1]), _unit_last(z.size))
     span = hi_p - lo_p
     ds_max = span / samples
     ds = min(ds_max, 0.05)
-    curve: list[tuple[np.ndarray, float]] = []  # (z, dp/ds)
+    curve: list[tuple[np.ndarray, float]] = []
+    if parameter != "turn_radius":
+        curve.append((z.copy(), float(tangent[-1])))
     for _ in range(20 * samples + ob.MAX_CONTINUATION_STEPS):
         trial, ok, iterations = ob._corrector(family, z + ds * tangent, tangent, z, ds)
         if not ok:
@@ -222,35 +251,55 @@ def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
             if ds < 1e-9 * span:
                 break
             continue
-        z = trial
-        tangent = ob._tangent(family, z[:-1], float(z[-1]), tangent)
-        p = float(z[-1])
+        p0, p = float(z[-1]), float(trial[-1])
+        if not curve and p0 < lo_p <= p:  # entering (the radius): a point on the edge
+            _edge(family, z, tangent, lo_p, curve)
         inside = lo_p * (1 - 1e-9) <= p <= hi_p * (1 + 1e-9)
+        if curve and not inside:  # leaving: a point on the edge it crosses, and stop
+            _edge(family, z, tangent, hi_p if p > hi_p else lo_p, curve)
+            break
+        z = trial
+        tangent = ob._tangent(family, z[:-1], p, tangent)
         if inside:
             curve.append((z.copy(), float(tangent[-1])))
-        elif curve and (p > hi_p or p < lo_p):
-            break
         ds = min(ds * (1.6 if iterations <= 3 else 1.0 if iterations <= 6 else 0.6), ds_max)
     if not curve:
         raise OrbitError(f"the continuation did not reach the range {low:g}..{high:g}")
+    return Curve(family, tuple(curve), base, side, parameter)
+
+
+def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
+                   samples: int = 40, progress: Callable[[int, int], None] | None = None
+                   ) -> BranchDiagram:
+    """Every orbit of :func:`trace`'s curve with its stability, and the curve's folds
+    (see the module docstring); ``branch`` is the piece of the curve between folds,
+    counted from the start."""
+    curve = trace(case, parameter, low, high, samples)
     points: list[OrbitPoint] = []
     folds: list[Fold] = []
     piece = 0
-    for k, (zk, slope) in enumerate(curve):
-        if k > 0 and np.sign(slope) != np.sign(curve[k - 1][1]) and slope != 0.0:
-            folds.append(Fold(family.value(_vertex(curve, k)), piece))
+    for k, (_, slope) in enumerate(curve.points):
+        if k > 0 and np.sign(slope) != np.sign(curve.points[k - 1][1]) and slope != 0.0:
+            folds.append(Fold(curve.family.value(_vertex(list(curve.points), k)), piece))
             piece += 1
-        value = family.value(float(zk[-1]))
-        at = _at(base, parameter, side * value if parameter == "turn_radius" else value)
-        problem, mu = family.problem(float(zk[-1]))
-        x, norm = ob._newton(problem, zk[:-1], mu)  # the corrector stops at 1e-9
-        orbit = ob._result(at, problem, x, mu, at.tow.speed,
-                           float(at.tow.turn_radius or 0.0), piece, (), norm)
-        points.append(_point(at, orbit))
+        orbit = curve.orbit(k, piece)
+        points.append(_point(curve.case_at(curve.value(k)), orbit))
         if progress is not None:
-            progress(k + 1, len(curve))
-    return BranchDiagram(parameter, tuple(family.value(float(zk[-1])) for zk, _ in curve),
-                         tuple(points), tuple(folds), ())
+            progress(k + 1, len(curve.points))
+    values = tuple(curve.value(k) for k in range(len(curve.points)))
+    return BranchDiagram(parameter, values, tuple(points), tuple(folds), ())
+
+
+def _edge(family: _Family, z: np.ndarray, tangent: np.ndarray, edge: float,
+          curve: list[tuple[np.ndarray, float]]) -> None:
+    """Append the curve's point at the range's ``edge`` (solved from ``z``)."""
+    from towcable.spatial import orbit as ob
+
+    found = ob._solve_at(family, z, tangent, edge)  # type: ignore[arg-type]
+    if found is not None:
+        point = np.append(found[0], edge)
+        slope = ob._tangent(family, found[0], edge, tangent)
+        curve.append((point, float(slope[-1])))
 
 
 def _unit_last(size: int) -> np.ndarray:

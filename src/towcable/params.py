@@ -181,17 +181,33 @@ class Tow(_Frozen):
     turn_radius: float | None = Field(
         None, description="circle radius in the air mass [m], positive for a left "
         "(counter-clockwise) turn; only with path = circle")
+    payload_radius: float | None = Field(
+        None, gt=0, description="orbit design: the payload's distance from the orbit's "
+        "axis [m], in place of turn_radius (towcable equilibrium solves the left turn "
+        "radius that gives it)")
 
     @model_validator(mode="after")
     def _radius_with_circle(self) -> Tow:
         if self.path == "circle":
-            if self.turn_radius is None or self.turn_radius == 0.0:
+            if self.turn_radius is not None and self.payload_radius is not None:
+                raise ValueError(f"turn_radius = {self.turn_radius} and payload_radius = "
+                                 f"{self.payload_radius}: give one or the other")
+            if self.payload_radius is None and (self.turn_radius is None
+                                                or self.turn_radius == 0.0):
                 raise ValueError(f"turn_radius = {self.turn_radius}: path = circle needs a "
-                                 "non-zero turn radius [m] (positive: left turn)")
-        elif self.turn_radius is not None:
-            raise ValueError(f"turn_radius = {self.turn_radius}: only with path = "
+                                 "non-zero turn radius [m] (positive: left turn), or a "
+                                 "payload_radius to design for")
+        elif self.turn_radius is not None or self.payload_radius is not None:
+            name = "turn_radius" if self.turn_radius is not None else "payload_radius"
+            raise ValueError(f"{name} = {getattr(self, name)}: only with path = "
                              "\"circle\" (path is \"straight\")")
         return self
+
+    @property
+    def designing(self) -> bool:
+        """True for an orbit-design case: a payload radius asked for, the turn radius to
+        be solved (:func:`towcable.orbits.design_orbit`)."""
+        return self.payload_radius is not None
 
     @property
     def circling(self) -> bool:

@@ -65,6 +65,22 @@ def equilibrium(
             if as_json:
                 sys.stdout.write(json_text(data))
                 return
+            if "solutions" in data:  # an orbit design
+                design = Table(title=f"turn radii putting the payload "
+                               f"{data['payload_radius_target_m']:g} m from the axis at "
+                               f"{data['speed_m_s']:g} m/s, L = {data['cable_length_m']:g} m")
+                for name in ("branch", "turn radius [m]", "payload radius [m]",
+                             "depth [m]", "payload speed [m/s]", "top tension [N]",
+                             "stable"):
+                    design.add_column(escape(name), justify="right")
+                for row in data["solutions"]:
+                    design.add_row(str(row["branch"]), f"{row['turn_radius_m']:.3f}",
+                                   f"{row['payload_radius_m']:.3f}",
+                                   f"{row['payload_depth_m']:.1f}",
+                                   f"{row['payload_speed_m_s']:.2f}",
+                                   f"{row['top_tension_N']:.0f}", str(row["stable"]))
+                out.print(design)
+                return
             orbit = Table(title=f"{model.value} steady orbit, R = {data['turn_radius_m']:g} "
                           f"m at {data['speed_m_s']:g} m/s")
             orbit.add_column("quantity")

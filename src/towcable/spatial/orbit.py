@@ -333,9 +333,7 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
         If the continuation or Newton fails, or there is no such branch.
     """
     radius = turn_radius if turn_radius is not None else case.tow.turn_radius
-    if radius is None or radius == 0.0 or not math.isfinite(radius):
-        raise OrbitError(f"turn_radius = {radius}: a steady orbit needs a finite non-zero "
-                         "radius [m]")
+    radius = _check_radius(case, radius)
     v = float(speed if speed is not None else case.tow.speed)
     problem, x0 = _problem(case, v)
     side = 1.0 if radius > 0 else -1.0
@@ -361,14 +359,23 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
     return _result(case, problem, x, target, v, radius, branch, radii, norm)
 
 
+def _check_radius(case: Case, radius: float | None) -> float:
+    if radius is None and case.tow.payload_radius is not None:
+        from towcable.spatial.path import DESIGN_ONLY
+
+        raise OrbitError(DESIGN_ONLY)
+    if radius is None or radius == 0.0 or not math.isfinite(radius):
+        raise OrbitError(f"turn_radius = {radius}: a steady orbit needs a finite non-zero "
+                         "radius [m]")
+    return float(radius)
+
+
 def orbit_branches(case: Case, turn_radius: float | None = None,
                    speed: float | None = None) -> list[OrbitEquilibrium]:
     """Every steady orbit the continuation from the straight tow meets at this radius
     (to 1.5 times its ``L / R``), numbered as :func:`orbit_equilibrium`'s branches."""
     radius = turn_radius if turn_radius is not None else case.tow.turn_radius
-    if radius is None or radius == 0.0 or not math.isfinite(radius):
-        raise OrbitError(f"turn_radius = {radius}: a steady orbit needs a finite non-zero "
-                         "radius [m]")
+    radius = _check_radius(case, radius)
     v = float(speed if speed is not None else case.tow.speed)
     problem, x0 = _problem(case, v)
     target = case.cable.length / abs(radius)

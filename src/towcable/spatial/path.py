@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case import Case
+from towcable.errors import CaseFileError
 from towcable.maneuver import InputProfile, _as_ppoly, interior_breakpoints
 from towcable.piecewise import Piecewise
 from towcable.wind import wind_pieces
@@ -118,11 +119,18 @@ class SpatialProfile(InputProfile):
         return (self.wind_east.antiderivative()(t), self.wind_north.antiderivative()(t))
 
 
+#: What a run of an orbit-design case says (it has a payload radius, no turn radius yet).
+DESIGN_ONLY = ("tow.payload_radius is an orbit-design target: towcable equilibrium solves "
+               "the turn radius that gives it; set tow.turn_radius to the solution to fly it")
+
+
 def flight_profile(case: Case) -> SpatialProfile:
     """The case's inputs with its path and wind (:class:`SpatialProfile`)."""
     base = case.profile()
     if case.tow.circling:
-        radius = float(case.tow.turn_radius)  # type: ignore[arg-type]
+        if case.tow.turn_radius is None:
+            raise CaseFileError(DESIGN_ONLY)
+        radius = float(case.tow.turn_radius)
         turn_rate = Piecewise(base.speed.c / radius, base.speed.x)
     else:
         degrees = _as_ppoly(case.maneuver.turn_rate, case.maneuver.duration)

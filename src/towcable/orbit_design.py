@@ -1,0 +1,140 @@
+"""Orbit design: the aircraft's turn radius that puts the payload where it is wanted.
+
+``[tow] payload_radius = rho`` (in place of ``turn_radius``) asks for every left turn
+radius ``R`` whose steady cable orbit has the payload ``rho`` from the orbit's axis.  The
+solution curve is traced in ``R`` from the straight tow (:func:`towcable.orbits.trace`)
+over ``DESIGN_RANGE``; each crossing of ``|payload radius| = rho`` between two points of
+the curve is solved to round-off by a bracketed root in ``R`` (Brent), Newton solving
+the orbit at each trial radius from the two points' interpolation.  Solutions are
+numbered in the order met along the curve.  Each is reported with the branch that
+``towcable equilibrium`` gives it at the solved radius, its stability, and the payload's
+speed over the air ``|Omega| |rho|`` (the steady orbit turns rigidly with the aircraft).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from towcable.case import Case
+from towcable.control.stability import OrbitStability, orbit_stability
+from towcable.errors import OperatingPointError
+from towcable.orbits import trace
+from towcable.spatial.orbit import OrbitEquilibrium, orbit_branches
+
+#: Turn radii searched: from the radius of a 75 deg bank turn, ``V^2 / (g tan 75 deg)``,
+#: to 100 cable lengths.
+MAX_BANK_DEG = 75.0
+LONGEST = 100.0
+SAMPLES = 400
+
+
+class DesignError(OperatingPointError):
+    """No orbit puts the payload at the asked radius."""
+
+
+@dataclass(frozen=True)
+class DesignSolution:
+    """One turn radius that gives the asked payload radius."""
+
+    number: int
+    orbit: OrbitEquilibrium
+    equilibrium_branch: int
+    stability: OrbitStability
+
+    @property
+    def payload_speed(self) -> float:
+        """The payload's speed over the air [m/s]."""
+        return abs(self.orbit.turn_rate) * abs(self.orbit.payload_radius)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = {k: v for k, v in self.orbit.to_dict().items() if not k.startswith("nodes_")}
+        data.pop("branches_payload_radius_m", None)
+        data.update({"branch": self.number, "equilibrium_branch": self.equilibrium_branch,
+                     "payload_speed_m_s": self.payload_speed, **self.stability.to_dict()})
+        return data
+
+
+def search_range(case: Case) -> tuple[float, float]:
+    """The turn radii searched [m] (see :data:`MAX_BANK_DEG`)."""
+    g = case.environment.gravity
+    low = case.tow.speed**2 / (g * math.tan(math.radians(MAX_BANK_DEG)))
+    return low, LONGEST * case.cable.length
+
+
+def design_orbit(case: Case, payload_radius: float | None = None) -> list[DesignSolution]:
+    """Every left turn radius (in :func:`search_range`) whose cable orbit has the payload
+    ``payload_radius`` [m] (default: ``tow.payload_radius``) from the axis.
+
+    Raises
+    ------
+    DesignError
+        No orbit reaches it; the message gives the payload radii that orbits reach.
+    """
+    from scipy.optimize import brentq
+
+    from towcable.spatial import orbit as ob
+
+    target = payload_radius if payload_radius is not None else case.tow.payload_radius
+    if target is None or not target > 0:
+        raise ValueError(f"payload_radius = {target}: must be a number > 0 [m]")
+    low, high = search_range(case)
+    curve = trace(case.updated({"tow": {"path": "circle", "payload_radius": None,
+                                        "turn_radius": high}}),
+                  "turn_radius", low, high, SAMPLES)
+    length = case.cable.length
+    family = curve.family
+
+    def radius_of(x: np.ndarray, turn: float) -> float:
+        return abs(ob._polar(x.reshape(-1, 3)[-1] * length, turn)[0])
+
+    misses = np.array([radius_of(z[:-1], curve.value(k)) - target
+                       for k, (z, _) in enumerate(curve.points)])
+    reached = misses + target
+    solutions: list[DesignSolution] = []
+    for k in range(1, len(curve.points)):
+        if misses[k - 1] == 0.0 or np.sign(misses[k - 1]) == np.sign(misses[k]):
+            continue
+        (za, _), (zb, _) = curve.points[k - 1], curve.points[k]
+        pa, pb = float(za[-1]), float(zb[-1])
+        problem = family.problem(pa)[0]
+        state = {"x": za[:-1]}
+
+        def miss(turn: float, za: np.ndarray = za, zb: np.ndarray = zb, pa: float = pa,
+                 pb: float = pb, problem: Any = problem, state: dict[str, Any] = state
+                 ) -> float:
+            mu = length / turn
+            p = mu / family.reference
+            t = (p - pa) / (pb - pa) if pb != pa else 0.0
+            x, _ = ob._newton(problem, (1 - t) * za[:-1] + t * zb[:-1], mu)
+            state["x"] = x
+            return radius_of(x, turn) - target
+
+        ra, rb = curve.value(k - 1), curve.value(k)
+        turn = float(brentq(miss, min(ra, rb), max(ra, rb), xtol=1e-10 * max(ra, rb),
+                            rtol=1e-13))
+        miss(turn)
+        at = curve.case_at(turn)
+        x, norm = ob._newton(problem, state["x"], length / turn)
+        orbit = ob._result(at, problem, x, length / turn, at.tow.speed, turn,
+                           len(solutions), (), norm)
+        solutions.append(DesignSolution(len(solutions), orbit, _equilibrium_branch(at, orbit),
+                                        orbit_stability(at, orbit=orbit)))
+    if not solutions:
+        raise DesignError(
+            f"tow.payload_radius = {target:g} m: no orbit reaches it at {case.tow.speed:g} "
+            f"m/s with {length:g} m of cable; the payload's radius runs "
+            f"{reached.min():.4g}..{reached.max():.4g} m for turn radii "
+            f"{low:.4g}..{high:.4g} m")
+    return solutions
+
+
+def _equilibrium_branch(case: Case, orbit: OrbitEquilibrium) -> int:
+    """The ``equilibrium --branch`` number of ``orbit`` at its radius (the nearest of the
+    crossings there)."""
+    found = orbit_branches(case)
+    gaps = [float(np.max(np.abs(o.positions - orbit.positions))) for o in found]
+    return int(np.argmin(gaps)) if gaps else 0
