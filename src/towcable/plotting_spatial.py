@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from towcable.plotting import _colour, _label, _style
@@ -80,20 +81,33 @@ def tip_components(results: Sequence[Result]) -> Figure:
 def branch_diagram(parameter_label: str, parameter_column: str,
                    branches: dict[int, list[Any]], folds: Sequence[float],
                    log_x: bool = False) -> Figure:
-    """Payload radius, phase, depth and top tension of every orbit against the swept
-    parameter (``towcable orbits``): each branch a colour, stable parts solid, unstable
-    dashed; folds marked by vertical dotted lines.  ``branches`` are
+    """Payload distance from the axis, phase, depth and top tension of every orbit
+    against the swept parameter (``towcable orbits``): each branch a colour, stable parts
+    solid, unstable dashed; folds marked by vertical dotted lines.  ``branches`` are
     :class:`towcable.orbits.OrbitPoint` lists in parameter order."""
     fig = Figure(figsize=(10, 7), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True)
-    panels = (("payload_radius_m", "payload radius [m]"),
-              ("payload_phase_deg", "payload phase [deg]"),
+    # Drawn as the payload's distance from the axis and its phase over the full circle
+    # (the CSV's signed radius and phase within +-90 deg jump where the phase passes 90)
+    panels = (("distance", "payload distance from the axis [m]"),
+              ("phase", "payload phase, full circle [deg]"),
               ("payload_depth_m", "payload depth [m]"),
               ("top_tension_N", "top tension [N]"))
+
+    def shown(p: Any, key: str) -> float:
+        if key == "distance":
+            return float(abs(p.payload_radius_m))
+        if key == "phase":
+            full = p.payload_phase_deg + (180.0 if p.payload_radius_m < 0 else 0.0)
+            return float((full + 180.0) % 360.0 - 180.0)
+        return float(getattr(p, key))
+
     for ax, (key, label) in zip(axes.flat, panels, strict=True):
         for number, points in sorted(branches.items()):
             x = [getattr(p, parameter_column) for p in points]
-            y = [getattr(p, key) for p in points]
+            y = [shown(p, key) for p in points]
+            if key == "phase":  # continuous along the branch
+                y = list(np.degrees(np.unwrap(np.radians(y))))
             stable = [p.stable for p in points]
             colour = BRANCH_COLOURS[number % len(BRANCH_COLOURS)]
             # runs of equal stability, joined at their ends so the line is unbroken
@@ -105,8 +119,8 @@ def branch_diagram(parameter_label: str, parameter_column: str,
                             linestyle="-" if stable[start] else "--",
                             label=f"branch {number}" if start == 0 else None)
                     start = k
-        for value in folds:
-            ax.axvline(abs(value), color="grey", linestyle=":", linewidth=1)
+        for fold in folds:
+            ax.axvline(abs(fold), color="grey", linestyle=":", linewidth=1)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         if log_x:
