@@ -7,42 +7,18 @@ the aerial-recovery design chart (docs/orbits.md).
 from __future__ import annotations
 
 import json
-import math
 
 from _common import FAST, output_folder
 
 import towcable as tc
 from towcable import plotting
 from towcable.api import orbit_report
-from towcable.control.stability import orbit_stability
+from towcable.orbit_design import recovery_chart
 from towcable.orbits import PARAMETERS, branch_diagram, by_branch
 from towcable.plotting_spatial import branch_diagram as diagram_figure
-from towcable.spatial.orbit import orbit_equilibrium
 
 #: The design chart's bank-angle limit: the tightest turn is V^2 / (g tan 45 deg).
 BANK_DEG = 45.0
-
-
-def design_chart(speeds: tuple[float, ...], lengths: tuple[float, ...], elements: int
-                 ) -> list[dict[str, float | bool]]:
-    """At the tightest turn of the bank limit (where the payload is closest to the axis:
-    its radius falls monotonically as the turn tightens), the payload's orbit."""
-    rows = []
-    for speed in speeds:
-        for length in lengths:
-            case = tc.Case().updated({"tow": {"speed": speed},
-                                      "cable": {"length": length, "elements": elements}})
-            radius = speed**2 / (case.environment.gravity * math.tan(math.radians(BANK_DEG)))
-            at = case.updated({"tow": {"path": "circle", "turn_radius": radius}})
-            orbit = orbit_equilibrium(at)
-            verdict = orbit_stability(at, orbit=orbit)
-            rows.append({"speed_m_s": speed, "cable_length_m": length,
-                         "turn_radius_m": radius,
-                         "payload_radius_m": abs(orbit.payload_radius),
-                         "payload_speed_m_s": abs(orbit.turn_rate * orbit.payload_radius),
-                         "payload_depth_m": orbit.payload_depth,
-                         "top_tension_N": orbit.top_tension, "stable": verdict.stable})
-    return rows
 
 
 def main() -> None:
@@ -82,8 +58,9 @@ def main() -> None:
     plotting.save(figure, out / "orbits_thin_air.png")
     summary["thin air folds"] = [f.value for f in diagram.folds]
     print("thin air (0.01 kg/m^3) folds at R =", [round(f.value, 1) for f in diagram.folds])
-    chart = design_chart((45.0,) if FAST else (40.0, 45.0, 60.0),
-                         (1500.0,) if FAST else (1500.0, 3000.0, 4500.0), elements)
+    chart = recovery_chart(tc.Case().updated({"cable": {"elements": elements}}),
+                           (45.0,) if FAST else (40.0, 45.0, 60.0),
+                           (1500.0,) if FAST else (1500.0, 3000.0, 4500.0), BANK_DEG)
     summary["design chart"] = chart
     print(f"design chart (bank {BANK_DEG:g} deg): V, L, R, payload radius, payload speed, "
           "depth, top tension, stable")

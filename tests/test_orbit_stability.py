@@ -10,15 +10,16 @@ import math
 import numpy as np
 import pytest
 
+from towcable.api import linearize as any_linearize
 from towcable.api import make_system
 from towcable.constants import CableConstants
 from towcable.control.linearize import linearize
-from towcable.control.stability import orbit_stability
-from towcable.control.turning import linearize_orbit
 from towcable.models import multi_link_numpy
 from towcable.models.multi_link_3d import rhs_3d
 from towcable.simulation import SimulationOptions, simulate
 from towcable.spatial.orbit import orbit_branches, orbit_equilibrium
+from towcable.spatial.stability import orbit_stability
+from towcable.spatial.turning import linearize_orbit
 
 from .conftest import case_with
 from .test_modes import hanging_chain_frequencies
@@ -102,8 +103,8 @@ def test_as_the_radius_grows_the_orbit_modes_tend_to_the_plane_ones_and_lateral_
     flat = np.linalg.eigvals(linearize(plane, "multi").A[:4 * n, :4 * n])
     misses = []
     for radius in (1e4, 1e5, 1e6):
-        lm = linearize(plane.updated({"tow": {"path": "circle", "turn_radius": radius}}),
-                       "multi")
+        lm = any_linearize(plane.updated({"tow": {"path": "circle",
+                                                  "turn_radius": radius}}), "multi")
         turning = list(np.linalg.eigvals(lm.A[:6 * n, :6 * n]))
         worst = 0.0
         for e in flat:

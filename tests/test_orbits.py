@@ -153,3 +153,40 @@ def test_orbits_writes_its_csv_figure_and_summary(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["parameter"] == "speed_m_s" and summary["orbits"] == len(lines) - 1
     assert (out / "orbits.png").stat().st_size > 10_000
+
+
+def test_a_slow_turn_rate_sweep_jumps_between_branches_with_hysteresis():
+    """Thin air, n = 10: the turn tightened from R = 800 m to 300 m over 8000 s and
+    opened again flies the 3-D cable.  At R = 480 m (between the folds) it is on the
+    outer orbit going in (3054 m from the axis against the orbit's 3060 m) and on the
+    inner one coming out (318 m against 328 m); it leaves the outer orbit past the fold
+    at 394 m (measured at 377 m) and the inner one past the fold at 576 m (at 602 m)."""
+    from towcable import api
+    from towcable.maneuver import Table
+
+    speed, sweep = 45.0, 8000.0
+    wide, tight = np.degrees(speed / 800.0), np.degrees(speed / 300.0)
+    times = [0.0, 200.0, 400.0, 400.0 + sweep, 400.0 + 2 * sweep, 600.0 + 2 * sweep]
+    case = case_with(cable={"elements": 10, "length": 3000.0},
+                     environment={"air_density": 0.01},
+                     maneuver={"duration": times[-1], "aircraft_acceleration": [],
+                               "turn_rate": Table(time=times, value=[0.0, wide, wide, tight,
+                                                                     wide, wide])})
+    run = api.run(case, "multi")
+    assert run.success, run.message
+    radius = speed / np.maximum(run["turn_rate"], 1e-9)  # turn_rate [rad/s]
+    # the payload's distance from the turn's centre, (0, R) in the heading frame
+    distance = np.hypot(-run.tip_behind, -run["tip_lateral"] - radius)
+    going_in = (run.t > 400.0) & (run.t < 400.0 + sweep)
+    coming_out = (run.t > 400.0 + sweep) & (run.t < 400.0 + 2 * sweep)
+    at_480 = case.updated({"tow": {"path": "circle", "turn_radius": 480.0},
+                           "maneuver": {"turn_rate": Table(time=[0.0, 1.0],
+                                                           value=[0.0, 0.0])}})
+    outer, _, inner = (abs(o.payload_radius) for o in orbit_branches(at_480))
+    k_in = np.flatnonzero(going_in & (radius <= 480.0))[0]
+    k_out = np.flatnonzero(coming_out & (radius >= 480.0))[0]
+    assert distance[k_in] == pytest.approx(outer, rel=0.01)
+    assert distance[k_out] == pytest.approx(inner, rel=0.1)
+    jump_in = radius[np.flatnonzero(going_in & (distance < 2000.0))[0]]
+    jump_out = radius[np.flatnonzero(coming_out & (distance > 2000.0))[0]]
+    assert 350.0 < jump_in < 394.3 and 575.7 < jump_out < 630.0

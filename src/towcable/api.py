@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from towcable.calibration import Calibration
     from towcable.case import Case
     from towcable.control.closed_loop import Controller
+    from towcable.control.linearize import LinearModel
     from towcable.equilibria import Equilibrium
     from towcable.spatial.orbit import OrbitEquilibrium
     from towcable.systems import System
@@ -78,7 +79,6 @@ def _spatial_system(case: Case, model: ModelName, calibration: Calibration | Non
                     ) -> System:
     from towcable.spatial import matching as spatial_matching
     from towcable.spatial.multi import SpatialMultiLinkSystem
-    from towcable.spatial.pendulum import SphericalPendulumSystem
 
     if model == "exact" or calibration is not None:
         what = "model 'exact'" if model == "exact" else "a calibration"
@@ -86,14 +86,8 @@ def _spatial_system(case: Case, model: ModelName, calibration: Calibration | Non
                          "maneuver.turn_rate or environment.wind)")
     if model == "multi":
         return SpatialMultiLinkSystem.from_case(case)
-    if model == "single":
-        return SphericalPendulumSystem(case)
-    if model == "improved":
-        if case.tow.circling:
-            params = spatial_matching.orbit_match(case).parameters
-        else:
-            params = spatial_matching.straight_match(case)
-        return SphericalPendulumSystem(case, params, name="improved")
+    if model in ("single", "improved"):
+        return spatial_matching.simple_system(case, model)
     raise _unknown(model)
 
 
@@ -131,15 +125,31 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
     raise _unknown(model)
 
 
+def linearize(case: Case, model: str = "improved", speed: float | None = None,
+              cable_length: float | None = None, calibration: Calibration | None = None,
+              branch: int = 0) -> LinearModel:
+    """The linear model of ``model`` at the case's steady state: about the straight tow
+    (:func:`towcable.control.linearize.linearize`), or on a circle about the steady
+    orbit in the turning frame (:func:`towcable.spatial.turning.linearize_orbit`;
+    ``branch`` picks the cable's orbit)."""
+    if case.tow.circling and calibration is None:
+        from towcable.spatial.turning import linearize_orbit
+
+        return linearize_orbit(case, model, speed, cable_length, branch)
+    from towcable.control.linearize import linearize as plane
+
+    return plane(case, model, speed, cable_length, calibration)
+
+
 def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
                  ) -> dict[str, Any]:
     """The steady orbit of ``model`` with its stability (``equilibrium --json`` on a
     circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` [re, im] [1/s] and
-    ``neutral_states`` (:mod:`towcable.control.stability`); for ``multi`` also
+    ``neutral_states`` (:mod:`towcable.spatial.stability`); for ``multi`` also
     ``branches``, every orbit at this radius with its own verdict."""
-    from towcable.control.stability import orbit_stability
     from towcable.equilibria import Equilibrium
     from towcable.spatial.orbit import orbit_branches
+    from towcable.spatial.stability import orbit_stability
 
     if case.tow.designing:
         return _design_report(case, model)

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from towcable.case import Case
-from towcable.control.stability import OrbitStability, orbit_stability
 from towcable.errors import OperatingPointError
 from towcable.orbits import trace
 from towcable.spatial.orbit import OrbitEquilibrium, orbit_branches
+from towcable.spatial.stability import OrbitStability, orbit_stability
 
 #: Turn radii searched: from the radius of a 75 deg bank turn, ``V^2 / (g tan 75 deg)``,
 #: to 100 cable lengths.
@@ -138,3 +138,32 @@ def _equilibrium_branch(case: Case, orbit: OrbitEquilibrium) -> int:
     found = orbit_branches(case)
     gaps = [float(np.max(np.abs(o.positions - orbit.positions))) for o in found]
     return int(np.argmin(gaps)) if gaps else 0
+
+
+def recovery_chart(case: Case, speeds: tuple[float, ...], lengths: tuple[float, ...],
+                   bank_deg: float = 45.0) -> list[dict[str, float | bool]]:
+    """The aerial-recovery design chart: at each speed and cable length, the payload's
+    orbit at the tightest turn a bank of ``bank_deg`` allows, ``R = V^2 / (g tan
+    bank)``.  The payload's distance from the axis falls as the turn tightens (on every
+    diagram of docs/orbits.md), so that is the smallest payload orbit the bank limit
+    reaches; ``stable`` says whether it is a stable one."""
+    from towcable.spatial.orbit import orbit_equilibrium
+
+    rows: list[dict[str, float | bool]] = []
+    for speed in speeds:
+        for length in lengths:
+            at = case.updated({"tow": {"speed": speed, "path": "circle",
+                                       "payload_radius": None,
+                                       "turn_radius": speed**2 / (
+                                           case.environment.gravity
+                                           * math.tan(math.radians(bank_deg)))},
+                               "cable": {"length": length}})
+            orbit = orbit_equilibrium(at)
+            rows.append({"speed_m_s": speed, "cable_length_m": length,
+                         "turn_radius_m": orbit.turn_radius,
+                         "payload_radius_m": abs(orbit.payload_radius),
+                         "payload_speed_m_s": abs(orbit.turn_rate * orbit.payload_radius),
+                         "payload_depth_m": orbit.payload_depth,
+                         "top_tension_N": orbit.top_tension,
+                         "stable": orbit_stability(at, orbit=orbit).stable})
+    return rows

@@ -2,7 +2,7 @@
 
 **Branch diagram** (:func:`branch_diagram`, ``towcable orbits``): the cable's steady
 orbits over a range of the aircraft's turn radius, airspeed or cable length, each with
-its stability (:mod:`towcable.control.stability`), by one pseudo-arclength continuation
+its stability (:mod:`towcable.spatial.stability`), by one pseudo-arclength continuation
 of the orbit equations (:mod:`towcable.spatial.orbit`) in that parameter, which passes
 folds.  A fold is where the parameter turns back along the curve; it is placed where the
 tangent's parameter component, linear between the two points that straddle it, is zero.
@@ -26,8 +26,8 @@ from typing import Any, Literal
 import numpy as np
 
 from towcable.case import Case
-from towcable.control.stability import orbit_stability
 from towcable.spatial.orbit import OrbitEquilibrium, OrbitError, orbit_branches
+from towcable.spatial.stability import orbit_stability
 
 Parameter = Literal["turn_radius", "speed", "cable_length"]
 #: Each parameter's case key and its column in orbits.csv.

@@ -48,7 +48,7 @@ def linearize(
     """State-space model (A, B, C, D) at a steady tow (on a circle: about the steady
     orbit, in the turning frame); exact derivatives."""
     with _guard():
-        from towcable.control.linearize import linearize as linear_model
+        from towcable.api import linearize as linear_model
         from towcable.result import json_text, write_file
 
         case = _case(case_file, speed)
@@ -99,7 +99,7 @@ def modes(
     """The multi-link cable's modes at a steady tow (on a circle: about its orbit, in the
     turning frame), and the simple models' swing."""
     with _guard():
-        from towcable.control.linearize import linearize as linear_model
+        from towcable.api import linearize as linear_model
         from towcable.control.modes import cable_modes, describe_text, simple_swing
         from towcable.result import json_text, write_outputs
 
@@ -107,7 +107,8 @@ def modes(
         cal = _calibration(calibration)
         if cal is not None:
             cal.check(case)
-        found, lm = cable_modes(case, branch=branch)
+        found, lm = cable_modes(case, linear=linear_model(case, "multi", branch=branch)
+                                if case.tow.circling else None)
         swing = next((m for m in found if m.kind == "swing"), None)
         comparison: dict[str, Any] = {
             "multi": None if swing is None else {

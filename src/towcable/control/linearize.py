@@ -82,7 +82,7 @@ class LinearModel:
     nonlinear: VectorField = field(repr=False, compare=False)
     output_map: Callable[[Any], Any] = field(repr=False, compare=False)
     #: "plane" (about the straight tow) or "turning" (about a steady orbit, in the
-    #: heading frame: :mod:`towcable.control.turning`)
+    #: heading frame: :mod:`towcable.spatial.turning`)
     frame: str = "plane"
     turn_radius: float | None = None  # [m], signed (positive left); turning frame only
     orbit: Any = field(default=None, repr=False, compare=False)  # its OrbitEquilibrium
@@ -146,21 +146,17 @@ def complex_step_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
-              cable_length: float | None = None, calibration: Calibration | None = None,
-              branch: int = 0) -> LinearModel:
+              cable_length: float | None = None, calibration: Calibration | None = None
+              ) -> LinearModel:
     """The linear model of ``model`` at the steady tow (see the module docstring).
 
-    On a circle case the turning-frame model about the steady orbit instead
-    (:func:`towcable.control.turning.linearize_orbit`, ``branch`` picks the cable's
-    orbit).
+    Plane cases only; a circle case's orbit linearises in the turning frame
+    (:func:`towcable.spatial.turning.linearize_orbit`; :func:`towcable.api.linearize`
+    picks the one that applies).
 
     Raises :class:`~towcable.errors.OperatingPointError` when the model has no steady tow
     there, ``ValueError`` for an unknown model or a calibration with another model.
     """
-    if case.tow.circling and calibration is None:
-        from towcable.control.turning import linearize_orbit
-
-        return linearize_orbit(case, model, speed, cable_length, branch)
     case.require_plane("linearisation (a circle case linearises about its orbit)")
     u = case.tow.speed if speed is None else float(speed)
     length = case.cable.length if cable_length is None else float(cable_length)

@@ -92,22 +92,21 @@ def describe(eigenvalue: complex) -> tuple[float, float]:
 
 
 def cable_modes(case: Case, speed: float | None = None,
-                linear: LinearModel | None = None, branch: int = 0
-                ) -> tuple[list[Mode], LinearModel]:
+                linear: LinearModel | None = None) -> tuple[list[Mode], LinearModel]:
     """Every mode of the multi-link cable at the steady tow (one per conjugate pair),
     sorted by ``|lambda|``; also returns the linear model they come from.
 
-    On a circle case, the modes of the steady orbit (``branch``) in the turning frame
-    (:mod:`towcable.control.turning`): shapes are ``[behind, lateral, below]`` per node;
+    On a circle case, ``linear`` is the orbit's turning-frame model
+    (:func:`towcable.spatial.turning.linearize_orbit`, or :func:`towcable.api.linearize`),
+    and the modes are the orbit's: shapes are ``[behind, lateral, below]`` per node;
     a transverse mode is ``lateral`` when more than three quarters of its motion is
     across the flight path (heading-frame y), ``whirl`` when more than a quarter is
     (the frame's rotation couples the two), else ``transverse``; the slowest
     non-axial, non-lateral mode is the ``swing``, the slowest lateral one the
     ``lateral_swing``."""
-    if not case.tow.circling:
-        case.require_plane("the modal analysis (a circle case: about its orbit)")
-    lm = linear if linear is not None else linearize(case, "multi", speed=speed,
-                                                    branch=branch)
+    if linear is None or linear.frame != "turning":
+        case.require_plane("the modal analysis (a circle case: pass its orbit's model)")
+    lm = linear if linear is not None else linearize(case, "multi", speed=speed)
     n = case.cable.elements
     dims = 3 if lm.frame == "turning" else 2
     size = 2 * dims * n

@@ -101,3 +101,14 @@ def matched_system(case: Case, parameters: PendulumParameters, name: str
                    ) -> SphericalPendulumSystem:
     """The pendulum of ``case`` with ``parameters``."""
     return SphericalPendulumSystem(case, parameters, name=name)
+
+
+def simple_system(case: Case, model: str) -> SphericalPendulumSystem:
+    """The 3-D simple model ``single`` (the unadjusted pendulum) or ``improved`` (matched
+    to the steady orbit on a circle, to the straight tow otherwise)."""
+    if model == "single":
+        return SphericalPendulumSystem(case)
+    if model != "improved":
+        raise ValueError(f"model = {model!r}: the 3-D simple models are single, improved")
+    params = orbit_match(case).parameters if case.tow.circling else straight_match(case)
+    return SphericalPendulumSystem(case, params, name="improved")

@@ -96,10 +96,10 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         field_, output, x0, names = _multi(at, eq)
         jacobian = complex_step_jacobian
     elif model in ("single", "improved"):
-        from towcable.api import make_system
+        from towcable.spatial.matching import simple_system
         from towcable.spatial.pendulum import pendulum_orbit
 
-        system: Any = make_system(at, model)  # type: ignore[arg-type]
+        system: Any = simple_system(at, model)
         eq = pendulum_orbit(system)
         field_, output, x0, names = _pendulum(at, system, eq)
         jacobian = _central_jacobian

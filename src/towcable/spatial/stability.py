@@ -1,6 +1,6 @@
 """Stability of a steady orbit, from its turning-frame linearisation.
 
-An orbit is a rest point in the heading frame (:mod:`towcable.control.turning`); it is
+An orbit is a rest point in the heading frame (:mod:`towcable.spatial.turning`); it is
 **stable** when every eigenvalue of the model at fixed speed, deployed length and turn
 rate has a negative real part.  The linear model's speed, cable-length and reel-rate
 states only integrate the inputs (three zero eigenvalues, whatever the orbit), so they
@@ -21,8 +21,8 @@ from numpy.typing import NDArray
 
 from towcable.case import Case
 from towcable.control.linearize import LinearModel
-from towcable.control.turning import INPUT_STATES, linearize_orbit
 from towcable.spatial.orbit import OrbitEquilibrium
+from towcable.spatial.turning import INPUT_STATES, linearize_orbit
 
 #: Real parts within this of zero, relative to the largest |eigenvalue|, are marginal:
 #: round-off of an undamped (vacuum) orbit; marginal is not stable.
