@@ -62,8 +62,8 @@ def test_the_diagrams_orbits_are_the_exact_orbits():
 
 
 def test_a_designed_turn_radius_gives_the_payload_radius(tmp_path):
-    """payload_radius = 150 m at 50 m/s with 3000 m of cable: one solution, R = 489.36 m,
-    stable; equilibrium at the solved radius confirms the payload radius to 0.01 m."""
+    """payload_radius = 150 m at 50 m/s with 3000 m of cable (n = 10): one solution,
+    R = 486.81 m, stable; equilibrium at the solved radius confirms the payload radius to 0.01 m."""
     from typer.testing import CliRunner
 
     from towcable.cli import app
@@ -75,6 +75,7 @@ def test_a_designed_turn_radius_gives_the_payload_radius(tmp_path):
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     (solution,) = data["solutions"]
+    assert solution["turn_radius_m"] == pytest.approx(486.81, abs=0.01)  # n = 10
     assert abs(solution["payload_radius_m"]) == pytest.approx(150.0, abs=1e-6)
     assert solution["stable"] is True
     assert solution["payload_speed_m_s"] == pytest.approx(
@@ -190,3 +191,111 @@ def test_a_slow_turn_rate_sweep_jumps_between_branches_with_hysteresis():
     jump_in = radius[np.flatnonzero(going_in & (distance < 2000.0))[0]]
     jump_out = radius[np.flatnonzero(coming_out & (distance > 2000.0))[0]]
     assert 350.0 < jump_in < 394.3 and 575.7 < jump_out < 630.0
+
+
+def test_the_orbit_at_500_m_of_docs_orbits_md():
+    """R = 500 m, 50 m/s, L = 3000 m, n = 30: the cable's one orbit is stable (leading
+    -0.02528 + 0.09720i 1/s), the unadjusted pendulum's too (-0.01774 + 0.14928i), the
+    turn-matched pendulum's is not (+0.575, real); at 45 m/s that pendulum has no orbit
+    there at all."""
+    from towcable.api import orbit_report
+    from towcable.errors import OperatingPointError
+
+    case = case_with(tow={"path": "circle", "turn_radius": 500.0, "speed": 50.0},
+                     cable={"elements": 30, "length": 3000.0})
+    multi = orbit_report(case, "multi")
+    assert multi["stable"] and len(multi["branches"]) == 1
+    np.testing.assert_allclose(multi["leading_eigenvalue"], [-0.02528, 0.09720], atol=1e-5)
+    assert multi["payload_radius_m"] == pytest.approx(-157.27, abs=0.01)
+    single = orbit_report(case, "single")
+    assert single["stable"]
+    np.testing.assert_allclose(single["leading_eigenvalue"], [-0.01774, 0.14928], atol=1e-5)
+    improved = orbit_report(case, "improved")
+    assert not improved["stable"]
+    assert improved["leading_eigenvalue"] == pytest.approx([0.575, 0.0], abs=1e-3)
+    with pytest.raises(OperatingPointError, match="no pendulum matches the orbit"):
+        orbit_report(case.updated({"tow": {"speed": 45.0}}), "improved")
+
+
+CHART = [  # docs/orbits.md: V, L, payload radius [m], payload speed [m/s], depth, tension
+    (40.0, 1500.0, 19.21, 4.71, 1489, 2103), (40.0, 3000.0, 5.97, 1.46, 2996, 2227),
+    (40.0, 4500.0, 2.83, 0.69, 4506, 2361), (45.0, 1500.0, 31.96, 6.97, 1477, 2110),
+    (45.0, 3000.0, 9.58, 2.09, 2985, 2224), (45.0, 4500.0, 4.39, 0.96, 4495, 2357),
+    (60.0, 1500.0, 117.22, 19.17, 1399, 2175), (60.0, 3000.0, 33.11, 5.41, 2916, 2219),
+    (60.0, 4500.0, 14.01, 2.29, 4430, 2344),
+]
+
+
+def test_the_recovery_chart_of_docs_orbits_md():
+    """The 45 deg bank chart (n = 30): every cell's payload radius, speed, depth and top
+    tension to the table's digits, every orbit stable; and the payload is farther from
+    the axis at 1.5 and 3 times the chart's turn radius (it falls as the turn
+    tightens)."""
+    from towcable.orbit_design import recovery_chart
+    from towcable.spatial.orbit import orbit_equilibrium
+
+    base = case_with(cable={"elements": 30})
+    rows = recovery_chart(base, (40.0, 45.0, 60.0), (1500.0, 3000.0, 4500.0), 45.0)
+    for row, (speed, length, radius, speed_p, depth, tension) in zip(rows, CHART,
+                                                                     strict=True):
+        assert (row["speed_m_s"], row["cable_length_m"]) == (speed, length)
+        assert row["turn_radius_m"] == pytest.approx(speed**2 / 9.81, rel=1e-3)
+        assert row["payload_radius_m"] == pytest.approx(radius, abs=0.006)
+        assert row["payload_speed_m_s"] == pytest.approx(speed_p, abs=0.006)
+        assert row["payload_depth_m"] == pytest.approx(depth, abs=0.51)
+        assert row["top_tension_N"] == pytest.approx(tension, abs=0.51)
+        assert row["stable"]
+        wider = [abs(orbit_equilibrium(base.updated(
+            {"tow": {"path": "circle", "speed": speed,
+                     "turn_radius": factor * row["turn_radius_m"]},
+             "cable": {"length": length}})).payload_radius) for factor in (1.5, 3.0)]
+        assert row["payload_radius_m"] < wider[0] < wider[1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("length", "orbits"), [(1500.0, 267), (3000.0, 299)])
+def test_the_table1_diagrams_have_one_stable_branch(length, orbits):
+    """docs/orbits.md: Table 1 at 45 m/s, n = 30, R from 0.1 L to 3 L in 60 steps: one
+    branch, no fold, every orbit stable."""
+    case = case_with(tow={"path": "circle", "turn_radius": 1000.0},
+                     cable={"elements": 30, "length": length})
+    diagram = branch_diagram(case, "turn_radius", 0.1 * length, 3.0 * length, 60)
+    assert len(diagram.points) == orbits
+    assert not diagram.folds and all(p.stable for p in diagram.points)
+    assert {p.branch for p in diagram.points} == {0}
+
+
+@pytest.mark.parametrize(("unknown", "solved"), [("cable_length", (451.39, 2603.99)),
+                                                 ("speed", (783.76, 96.35))])
+def test_a_depth_design_solves_the_second_unknown(unknown, solved):
+    """payload 150 m from the axis and 2500 m down at 50 m/s, 3000 m of cable as the
+    first guess (n = 10): the turn radius with the cable length (R = 451.39 m,
+    L = 2603.99 m) or with the speed (R = 783.76 m, 96.35 m/s); the orbit solved anew at
+    the solution has both to 0.01 m."""
+    from towcable.api import orbit_report
+
+    case = case_with(tow={"path": "circle", "payload_radius": 150.0, "payload_depth": 2500.0,
+                          "speed": 50.0, "design_unknown": unknown},
+                     cable={"elements": 10, "length": 3000.0})
+    report = orbit_report(case)
+    assert report["design_unknown"] == unknown
+    (solution,) = report["solutions"]
+    value = solution["cable_length_m"] if unknown == "cable_length" else solution["speed_m_s"]
+    assert (solution["turn_radius_m"], value) == pytest.approx(solved, abs=0.01)
+    changes = {"tow": {"payload_radius": None, "payload_depth": None,
+                       "turn_radius": solution["turn_radius_m"]}}
+    if unknown == "speed":
+        changes["tow"]["speed"] = value
+    else:
+        changes["cable"] = {"length": value}
+    check = orbit_branches(case.updated(changes))[solution["equilibrium_branch"]]
+    assert abs(check.payload_radius) == pytest.approx(150.0, abs=0.01)
+    assert check.payload_depth == pytest.approx(2500.0, abs=0.01)
+
+
+def test_a_depth_without_a_payload_radius_is_refused():
+    from towcable.errors import CaseFileError
+
+    with pytest.raises(CaseFileError, match="payload_depth = 2500.0: only with "
+                                            "payload_radius"):
+        case_with(tow={"path": "circle", "turn_radius": 500.0, "payload_depth": 2500.0})

@@ -179,6 +179,16 @@ def test_every_output_key_is_in_the_table_of_output_keys(tmp_path):
                 keys |= set(next(csv.reader(handle)))
             eq = runner.invoke(app, ["equilibrium", str(case), "--model", model, "--json"])
             keys |= set(json.loads(eq.stdout))
+    for command in (["linearize", str(circle), "--model", "multi", "--json"],
+                    ["modes", str(circle), "--json"]):
+        keys |= set(json.loads(runner.invoke(app, command).stdout)) - {
+            "A", "B", "C", "D", "states", "inputs", "outputs", "eigenvalues", "modes",
+            "swing_comparison", "model", "cable_length_m"}
+    design = tmp_path / "design.toml"
+    design.write_text('[tow]\npath = "circle"\npayload_radius = 500.0\n'
+                      '[cable]\nelements = 4\n')
+    designed = json.loads(runner.invoke(app, ["equilibrium", str(design), "--json"]).stdout)
+    keys |= set(designed) | set(designed["solutions"][0])
     modes = json.loads(runner.invoke(app, ["modes", "--json"]).stdout)
     keys |= set(modes["modes"][0]) - {"shape", "kind", "axial_fraction"}
     keys |= set(modes["swing_comparison"]["single"]) - {"theta_eigenvalues"}

@@ -172,14 +172,17 @@ def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
 def _design_report(case: Case, model: ModelName) -> dict[str, Any]:
     """``equilibrium --json`` of an orbit-design case: every solution
     (:func:`towcable.orbit_design.design_orbit`)."""
-    from towcable.orbit_design import design_orbit, search_range
+    from towcable.orbit_design import design_orbit, design_with_depth, search_range
 
     if model != "multi":
         raise ValueError(f"model = {model!r}: an orbit design (tow.payload_radius) is "
                          "solved on the cable, model multi")
-    solutions = design_orbit(case)
+    depth = case.tow.payload_depth
+    solutions = design_orbit(case) if depth is None else design_with_depth(case)
     low, high = search_range(case)
     return {"model": model, "payload_radius_target_m": case.tow.payload_radius,
+            **({"payload_depth_target_m": depth, "design_unknown": case.tow.design_unknown}
+               if depth is not None else {}),
             "speed_m_s": case.tow.speed, "cable_length_m": case.cable.length,
             "turn_radius_searched_m": [low, high],
             "solutions": [s.to_dict() for s in solutions]}

@@ -44,6 +44,7 @@ class DesignSolution:
     orbit: OrbitEquilibrium
     equilibrium_branch: int
     stability: OrbitStability
+    cable_length: float  # [m]
 
     @property
     def payload_speed(self) -> float:
@@ -54,6 +55,7 @@ class DesignSolution:
         data = {k: v for k, v in self.orbit.to_dict().items() if not k.startswith("nodes_")}
         data.pop("branches_payload_radius_m", None)
         data.update({"branch": self.number, "equilibrium_branch": self.equilibrium_branch,
+                     "cable_length_m": self.cable_length,
                      "payload_speed_m_s": self.payload_speed, **self.stability.to_dict()})
         return data
 
@@ -83,7 +85,7 @@ def design_orbit(case: Case, payload_radius: float | None = None) -> list[Design
         raise ValueError(f"payload_radius = {target}: must be a number > 0 [m]")
     low, high = search_range(case)
     curve = trace(case.updated({"tow": {"path": "circle", "payload_radius": None,
-                                        "turn_radius": high}}),
+                                        "payload_depth": None, "turn_radius": high}}),
                   "turn_radius", low, high, SAMPLES)
     length = case.cable.length
     family = curve.family
@@ -122,7 +124,7 @@ def design_orbit(case: Case, payload_radius: float | None = None) -> list[Design
         orbit = ob._result(at, problem, x, length / turn, at.tow.speed, turn,
                            len(solutions), (), norm)
         solutions.append(DesignSolution(len(solutions), orbit, _equilibrium_branch(at, orbit),
-                                        orbit_stability(at, orbit=orbit)))
+                                        orbit_stability(at, orbit=orbit), length))
     if not solutions:
         raise DesignError(
             f"tow.payload_radius = {target:g} m: no orbit reaches it at {case.tow.speed:g} "
@@ -130,6 +132,121 @@ def design_orbit(case: Case, payload_radius: float | None = None) -> list[Design
             f"{reached.min():.4g}..{reached.max():.4g} m for turn radii "
             f"{low:.4g}..{high:.4g} m")
     return solutions
+
+
+def design_with_depth(case: Case) -> list[DesignSolution]:
+    """``tow.payload_radius`` and ``tow.payload_depth`` together: the turn radius and
+    ``tow.design_unknown`` (the cable length or the airspeed) that put the payload there.
+
+    Newton on the two unknowns (forward differences, each orbit solved by Newton from
+    the last one's shape, steps halved until the miss falls), started from every
+    solution of the radius alone at the case's length and speed
+    (:func:`design_orbit`); the distinct solutions it converges to are returned.  A
+    solution not connected to one of those starts is not found.
+
+    Raises
+    ------
+    DesignError
+        No start converges (the message says which targets were missed by how much).
+    """
+    tow = case.tow
+    rho, depth = tow.payload_radius, tow.payload_depth
+    if rho is None or depth is None:
+        raise ValueError("a depth design needs tow.payload_radius and tow.payload_depth")
+    unknown = tow.design_unknown
+    seeds = design_orbit(case)
+    found: list[tuple[float, float, OrbitEquilibrium]] = []
+    misses: list[float] = []
+    for seed in seeds:
+        result = _newton_2d(case, unknown, rho, depth, seed.orbit)
+        if isinstance(result, float):
+            misses.append(result)
+            continue
+        radius, value, orbit = result
+        if not any(abs(radius - r) < 1e-6 * radius and abs(value - v) < 1e-6 * value
+                   for r, v, _ in found):
+            found.append((radius, value, orbit))
+    if not found:
+        raise DesignError(
+            f"tow.payload_depth = {depth:g} m with payload_radius = {rho:g} m: Newton on "
+            f"the turn radius and {unknown} did not converge from the "
+            f"{len(seeds)} radius-only solution(s) (closest miss {min(misses):.3g} m)")
+    out = []
+    for k, (radius, value, orbit) in enumerate(found):
+        at = _design_case(case, unknown, radius, value)
+        out.append(DesignSolution(k, orbit, _equilibrium_branch(at, orbit),
+                                  orbit_stability(at, orbit=orbit), at.cable.length))
+    return out
+
+
+def _design_case(case: Case, unknown: str, radius: float, value: float) -> Case:
+    changes: dict[str, Any] = {"tow": {"path": "circle", "turn_radius": radius,
+                                       "payload_radius": None, "payload_depth": None}}
+    if unknown == "speed":
+        changes["tow"]["speed"] = value
+    else:
+        changes["cable"] = {"length": value}
+    return case.updated(changes)
+
+
+def _newton_2d(case: Case, unknown: str, rho: float, depth: float,
+               start: OrbitEquilibrium, iterations: int = 40
+               ) -> tuple[float, float, OrbitEquilibrium] | float:
+    """``(turn radius, unknown, orbit)`` hitting both targets to 1e-6 m, or the smallest
+    miss [m] if Newton fails."""
+    from towcable.spatial import orbit as ob
+
+    def solve(radius: float, value: float, guess: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, OrbitEquilibrium] | None:
+        if not (radius > 0 and value > 0):
+            return None
+        at = _design_case(case, unknown, radius, value)
+        problem, _ = ob._problem(at, at.tow.speed)
+        x, norm = ob._newton(problem, guess, at.cable.length / radius)
+        if norm > ob.ACCEPT_TOL:
+            return None
+        orbit = ob._result(at, problem, x, at.cable.length / radius, at.tow.speed, radius,
+                           0, (), norm)
+        miss = np.array([abs(orbit.payload_radius) - rho, orbit.payload_depth - depth])
+        return x, miss, orbit
+
+    length = case.cable.length
+    guess = (start.positions[1:] / length).ravel()
+    u = np.array([start.turn_radius, case.tow.speed if unknown == "speed" else length])
+    first = solve(u[0], u[1], guess)
+    if first is None:
+        return math.inf
+    x, miss, orbit = first
+    best = float(np.max(np.abs(miss)))
+    for _ in range(iterations):
+        if best < 1e-6:
+            return float(u[0]), float(u[1]), orbit
+        jac = np.empty((2, 2))
+        for j in range(2):
+            step = 1e-6 * u[j]
+            v = u.copy()
+            v[j] += step
+            moved = solve(v[0], v[1], x)
+            if moved is None:
+                return best
+            jac[:, j] = (moved[1] - miss) / step
+        try:
+            delta = np.linalg.solve(jac, -miss)
+        except np.linalg.LinAlgError:
+            return best
+        scale = 1.0
+        for _ in range(12):  # halve until the miss falls (and the unknowns stay > 0)
+            moved_u = u + scale * delta
+            trial = solve(float(moved_u[0]), float(moved_u[1]), x)
+            if trial is not None and float(np.max(np.abs(trial[1]))) < best:
+                break
+            scale *= 0.5
+        else:
+            return best
+        u = u + scale * delta
+        x, miss, orbit = trial
+        best = float(np.max(np.abs(miss)))
+    return best if best >= 1e-6 else (float(u[0]), float(u[1]), orbit)
 
 
 def _equilibrium_branch(case: Case, orbit: OrbitEquilibrium) -> int:
@@ -153,7 +270,7 @@ def recovery_chart(case: Case, speeds: tuple[float, ...], lengths: tuple[float, 
     for speed in speeds:
         for length in lengths:
             at = case.updated({"tow": {"speed": speed, "path": "circle",
-                                       "payload_radius": None,
+                                       "payload_radius": None, "payload_depth": None,
                                        "turn_radius": speed**2 / (
                                            case.environment.gravity
                                            * math.tan(math.radians(bank_deg)))},

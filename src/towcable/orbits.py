@@ -221,7 +221,8 @@ def trace(case: Case, parameter: Parameter, low: float, high: float, samples: in
                          "(tow.path = \"circle\", tow.turn_radius)")
     side = -1.0 if (case.tow.turn_radius or 1.0) < 0 else 1.0
     base = case.updated({"tow": {"path": "circle", "turn_radius": case.tow.turn_radius
-                                 or side * high, "payload_radius": None}})
+                                 or side * high, "payload_radius": None,
+                                 "payload_depth": None}})
     if parameter == "turn_radius":
         family = _Family(base, parameter, case.cable.length / low)
         lo_p, hi_p = low / high, 1.0  # in mu / mu_ref, mu = L / R

@@ -185,6 +185,12 @@ class Tow(_Frozen):
         None, gt=0, description="orbit design: the payload's distance from the orbit's "
         "axis [m], in place of turn_radius (towcable equilibrium solves the left turn "
         "radius that gives it)")
+    payload_depth: float | None = Field(
+        None, gt=0, description="orbit design, with payload_radius: the payload's depth "
+        "below the aircraft [m]; design_unknown is solved with the turn radius")
+    design_unknown: Literal["cable_length", "speed"] = Field(
+        "cable_length", description="orbit design with payload_depth: the second unknown "
+        "(cable.length or tow.speed; the case's value is the first guess)")
 
     @model_validator(mode="after")
     def _radius_with_circle(self) -> Tow:
@@ -197,6 +203,9 @@ class Tow(_Frozen):
                 raise ValueError(f"turn_radius = {self.turn_radius}: path = circle needs a "
                                  "non-zero turn radius [m] (positive: left turn), or a "
                                  "payload_radius to design for")
+            if self.payload_depth is not None and self.payload_radius is None:
+                raise ValueError(f"payload_depth = {self.payload_depth}: only with "
+                                 "payload_radius (an orbit design)")
         elif self.turn_radius is not None or self.payload_radius is not None:
             name = "turn_radius" if self.turn_radius is not None else "payload_radius"
             raise ValueError(f"{name} = {getattr(self, name)}: only with path = "
