@@ -11,6 +11,8 @@ that module's docstring.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -37,16 +39,13 @@ def _norm(v: FloatArray) -> FloatArray:
     return np.sqrt(np.sum(v * v, axis=1, keepdims=True))
 
 
-def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
-        payload_mass: float, mass_per_length: float, axial_stiffness: float, damping: float,
-        air_density: float, diameter: float, cn: float, ct: float, payload_drag: float,
-        gravity: float, evaluation: int, magnitude: int) -> FloatArray:
-    """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``); the arguments
-    are those of :func:`towcable.models.multi_link.rhs`."""
+def _specific_forces(r: Any, v: Any, air: Any, unstrained: FloatArray, top_rate: Any,
+                     payload_mass: float, mass_per_length: float, axial_stiffness: float,
+                     damping: float, air_density: float, diameter: float, cn: float,
+                     ct: float, payload_drag: float, evaluation: int, magnitude: int) -> Any:
+    """Tension and drag per node mass, nodes 1..n: ``r``, ``v`` and the air velocities
+    ``air`` are rows from the aircraft (row 0) down, in 2 or 3 dimensions."""
     n = unstrained.shape[0]
-    nodes = y.reshape(n, 4)
-    r = np.vstack([np.zeros((1, 2), dtype=y.dtype), nodes[:, :2]])  # aircraft first
-    v = np.vstack([np.zeros((1, 2), dtype=y.dtype), nodes[:, 2:]])
     d = np.diff(r, axis=0)
     length = _norm(d)[:, 0]
     t = d / length[:, None]
@@ -55,11 +54,10 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
     tension = axial_stiffness * (length - unstrained) / unstrained + damping * rate
     taut = (np.real(length) > np.real(unstrained)) & (np.real(tension) > 0.0)
     tension = np.where(taut, tension, 0.0)
-    force = np.zeros((n + 1, 2), dtype=np.result_type(y, unstrained, top_rate, xdot, u1))
+    force = np.zeros((n + 1, r.shape[1]), dtype=np.result_type(r, v, air, unstrained))
     pull = tension[:, None] * t
     force[:-1] += pull
     force[1:] -= pull
-    air = v + np.array([xdot, 0.0 * xdot])
     air_args = (air_density, diameter, cn, ct, magnitude)
     if evaluation == NODES:
         s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
@@ -74,7 +72,25 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
     force[-1] -= payload_drag * np.sqrt(np.sum(tip * tip)) * tip
     mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
     mass[-1] += payload_mass
-    accel = force[1:] / mass[:, None] - np.array([u1, gravity + 0.0 * u1])
+    return force[1:] / mass[:, None]
+
+
+def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
+        payload_mass: float, mass_per_length: float, axial_stiffness: float, damping: float,
+        air_density: float, diameter: float, cn: float, ct: float, payload_drag: float,
+        gravity: float, evaluation: int, magnitude: int) -> FloatArray:
+    """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``); the arguments
+    are those of :func:`towcable.models.multi_link.rhs`."""
+    n = unstrained.shape[0]
+    kind = np.result_type(y, unstrained, top_rate, xdot, u1)
+    nodes = y.reshape(n, 4)
+    r = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, :2]])  # aircraft first
+    v = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, 2:]])
+    air = v + np.array([xdot, 0.0 * xdot])
+    accel = _specific_forces(r, v, air, unstrained, top_rate, payload_mass, mass_per_length,
+                             axial_stiffness, damping, air_density, diameter, cn, ct,
+                             payload_drag, evaluation, magnitude) \
+        - np.array([u1, gravity + 0.0 * u1])
     return np.hstack([nodes[:, 2:], accel]).ravel()
 
 
@@ -94,34 +110,8 @@ def rhs_3d(y: FloatArray, unstrained: FloatArray, top_rate: float, airspeed: flo
     nodes = y.reshape(n, 6)
     r = np.vstack([np.zeros((1, 3), dtype=kind), nodes[:, :3]])  # aircraft first
     v = np.vstack([np.zeros((1, 3), dtype=kind), nodes[:, 3:]])
-    d = np.diff(r, axis=0)
-    length = _norm(d)[:, 0]
-    t = d / length[:, None]
-    rate = np.sum(t * np.diff(v, axis=0), axis=1)
-    rate[0] = rate[0] - top_rate
-    tension = axial_stiffness * (length - unstrained) / unstrained + damping * rate
-    taut = (np.real(length) > np.real(unstrained)) & (np.real(tension) > 0.0)
-    tension = np.where(taut, tension, 0.0)
-    force = np.zeros((n + 1, 3), dtype=kind)
-    pull = tension[:, None] * t
-    force[:-1] += pull
-    force[1:] -= pull
     spin = np.stack([-turn_rate * r[:, 1], turn_rate * r[:, 0], 0.0 * r[:, 0]], axis=1)
     air = v + spin + np.array([airspeed, 0.0 * airspeed, -wind_up + 0.0 * airspeed])
-    air_args = (air_density, diameter, cn, ct, magnitude)
-    if evaluation == NODES:
-        s = np.vstack([d[:-1] + d[1:], d[-1:]])  # tangent through neighbours
-        tangent = s / _norm(s)
-        half = 0.5 * np.append(unstrained[:-1] + unstrained[1:], unstrained[-1])
-        force[1:] += _crossflow(air[1:], tangent, half, *air_args)
-    else:
-        drag = _crossflow(0.5 * (air[:-1] + air[1:]), t, length, *air_args)
-        force[:-1] += 0.5 * drag
-        force[1:] += 0.5 * drag
-    tip = air[-1]
-    force[-1] -= payload_drag * np.sqrt(np.sum(tip * tip)) * tip
-    mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
-    mass[-1] += payload_mass
     rn, vn = nodes[:, :3], nodes[:, 3:]
     w = turn_rate
     frame = np.stack([
@@ -129,5 +119,7 @@ def rhs_3d(y: FloatArray, unstrained: FloatArray, top_rate: float, airspeed: flo
         airspeed * w + wind_ay + 2.0 * w * vn[:, 0] + turn_acceleration * rn[:, 0]
         - w * w * rn[:, 1],
         gravity + 0.0 * rn[:, 2]], axis=1)
-    accel = force[1:] / mass[:, None] - frame
+    accel = _specific_forces(r, v, air, unstrained, top_rate, payload_mass, mass_per_length,
+                             axial_stiffness, damping, air_density, diameter, cn, ct,
+                             payload_drag, evaluation, magnitude) - frame
     return np.hstack([vn, accel]).ravel()
