@@ -225,7 +225,11 @@ def _closed_loop(case: Case, model: ModelName, controller: Controller,
                  ) -> Result:
     from towcable.control.closed_loop import simulate_closed_loop
 
-    case.require_plane("closed-loop control")
+    if case.spatial and model not in ("single", "improved", "multi"):
+        raise ValueError(f"model = {model!r}: a 3-D closed loop flies single, improved "
+                         "or multi")
+    if case.spatial and calibration is not None:
+        case.require_plane("a calibrated closed loop")
     if model == "exact":
         raise ValueError("model 'exact' replays a recorded multi-link run; it cannot be "
                          "flown by a controller")

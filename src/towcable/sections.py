@@ -24,6 +24,8 @@ class Limits(BaseModel):
     reel_acceleration: float = Field(0.5, gt=0, description="|u2| limit [m/s^2]")
     reel_rate: float = Field(10.0, gt=0, description="|reel speed| limit [m/s]")
     speed: tuple[float, float] = Field((20.0, 100.0), description="airspeed range [m/s]")
+    turn_rate: float = Field(6.0, gt=0, description="largest |turn rate| [deg/s] a 3-D "
+                             "closed loop may command")
 
     @model_validator(mode="after")
     def _ordered(self) -> Limits:

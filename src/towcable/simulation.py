@@ -156,10 +156,14 @@ def simulate(
                 # Inputs from inside this segment, also at its ends (one-sided limits).
                 chunk_rhs = getattr(system, "chunk_rhs", None)
                 fun = chunk_rhs(t0, t1) if chunk_rhs is not None else system.rhs
+                # The segment's end is evaluated too, whether or not it is a sample: the
+                # next segment starts from the state there, not at the last sample.
+                ends = samples.size and samples[-1] >= t1
+                evaluate = samples if ends else np.append(samples, t1)
                 sol = solve_ivp(
-                    fun, (t0, t1), y, method=method,
-                    t_eval=samples if samples.size else None, rtol=opts.rtol, atol=opts.atol,
-                    max_step=max_step, **_jacobian_options(system, method, y.size),
+                    fun, (t0, t1), y, method=method, t_eval=evaluate, rtol=opts.rtol,
+                    atol=opts.atol, max_step=max_step,
+                    **_jacobian_options(system, method, y.size),
                 )
                 counters["nfev"] += int(sol.nfev)
                 if not sol.success:
@@ -167,7 +171,8 @@ def simulate(
                     return finish(Status.INTEGRATOR_FAILED,
                                   f"integrator {method} failed at t = {reached:.6g} s: "
                                   f"{sol.message}")
-                sol_t, sol_y, y = sol.t, sol.y, sol.y[:, -1]
+                kept = samples.size
+                sol_t, sol_y, y = sol.t[:kept], sol.y[:, :kept], sol.y[:, -1]
             if not (np.all(np.isfinite(sol_y)) and np.all(np.isfinite(y))):
                 return finish(Status.NON_FINITE,
                               f"the state became non-finite before t = {t1:.6g} s")

@@ -49,6 +49,11 @@ class Measurement:
     cable_length: float
     reel_rate: float
     speed: float
+    #: 3-D runs: the tip to the right of the flight path and its rate [m, m/s], the turn
+    #: rate held over the last sample [rad/s] (positive left); 0 in the plane
+    tip_lateral: float = 0.0
+    tip_lateral_rate: float = 0.0
+    turn_rate: float = 0.0
 
 
 def chord_angle(m: Measurement) -> tuple[float, float]:
@@ -70,9 +75,11 @@ class ControllerGaveUp(RuntimeError):
 
 class Controller(Protocol):
     """A sampled controller: measurement in, ``(aircraft_acceleration, reel_acceleration)``
-    out [m/s^2]."""
+    out [m/s^2]; on a 3-D system it may add a third command, the turn rate [rad/s]
+    (positive left; without it the aircraft flies the case's path: a circle's radius, or
+    the scheduled turn rate)."""
 
-    def __call__(self, measurement: Measurement, /) -> tuple[float, float]: ...
+    def __call__(self, measurement: Measurement, /) -> tuple[float, ...]: ...
 
 
 def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rate: float,
@@ -95,12 +102,13 @@ def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rat
 
 
 def _measure(t: float, outputs: dict[str, FloatArray], speed: float, length: float,
-             reel_rate: float) -> Measurement:
+             reel_rate: float, turn_rate: float) -> Measurement:
     def last(name: str) -> float:
-        return float(outputs[name][-1])
+        return float(outputs[name][-1]) if name in outputs else 0.0
 
     return Measurement(t, last("tip_behind"), last("tip_below"), last("tip_behind_rate"),
-                       last("tip_below_rate"), length, reel_rate, speed)
+                       last("tip_below_rate"), length, reel_rate, speed,
+                       last("tip_lateral"), last("tip_lateral_rate"), turn_rate)
 
 
 def _record(outputs: dict[str, FloatArray], u1: float, u2: float, reel_rate: float
@@ -118,12 +126,15 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
                          duration: float, sample_time: float = 0.1,
                          limits: Limits | None = None,
                          options: SimulationOptions | None = None) -> Result:
-    """Fly ``system`` (a single-link or multi-link system) under ``controller``.
+    """Fly ``system`` (a single-link or multi-link system, plane or 3-D) under
+    ``controller``.
 
     Starts from the system's equilibrium; every ``sample_time`` [s] the controller gets a
     :class:`Measurement` and its saturated command is held until the next sample.  The
     result's samples are the sample instants; ``aircraft_acceleration`` and
-    ``reel_acceleration`` are the commands applied.
+    ``reel_acceleration`` are the commands applied.  A 3-D system also turns: at the
+    commanded turn rate (within ``limits.turn_rate``) or along the case's path, with the
+    velocities relative to the heading frame stepped where the turn rate changes.
     """
     if not (sample_time > 0 and math.isfinite(sample_time)):
         raise ValueError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
@@ -136,7 +147,17 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     base = system.profile
     speed, length, reel_rate = float(base.speed(0.0)), float(base.length(0.0)), 0.0
     distance = 0.0
-    current = system.driven(interval_profile(0.0, sample_time, speed, length, 0.0, 0.0, 0.0))
+    spatial = hasattr(system, "hold")  # a 3-D system: it also turns
+    turn = system.path_turn_rate(0.0, speed) if spatial else 0.0
+    heading = east = north = 0.0
+
+    def held(t0: float, t1: float, u1: float, u2: float, omega: float) -> Any:
+        if spatial:
+            return system.hold(t0, t1, speed, length, reel_rate, u1, u2, omega, heading,
+                               distance, east, north)
+        return interval_profile(t0, t1, speed, length, reel_rate, u1, u2, distance)
+
+    current = system.driven(held(0.0, sample_time, 0.0, 0.0, turn))
     times: list[float] = []
     chunks: list[dict[str, float]] = []
     counters = {"nfev": 0}
@@ -155,10 +176,11 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     outputs = current.outputs(np.array([0.0]), y[:, None])
     for k in range(steps):
         t0, t1 = k * sample_time, min((k + 1) * sample_time, duration)
-        measurement = _measure(t0, outputs, speed, length, reel_rate)
+        measurement = _measure(t0, outputs, speed, length, reel_rate, turn)
         try:
             command = controller(measurement)
             u1, u2 = (float(command[0]), float(command[1]))
+            commanded = float(command[2]) if spatial and len(command) > 2 else None
         except ControllerGaveUp as exc:
             return finish(exc.status, f"{exc} (at t = {t0:.4g} s)")
         except Exception as exc:  # a user's controller: report, never crash the run
@@ -170,14 +192,29 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
                           f"the controller returned ({u1}, {u2}) at t = {t0:.4g} s; "
                           "commands must be finite")
         u1, u2 = lim.saturate(u1, u2, speed, reel_rate, t1 - t0)
+        omega = turn
+        if spatial:
+            if commanded is not None and not math.isfinite(commanded):
+                return finish(Status.CONTROLLER_FAILED, f"the controller returned turn "
+                              f"rate {commanded} at t = {t0:.4g} s; it must be finite")
+            omega = (commanded if commanded is not None
+                     else system.path_turn_rate(t0, speed))
+            top = math.radians(lim.turn_rate)
+            omega = min(max(omega, -top), top)
+            if omega != turn:  # the heading frame's rotation changes at once
+                y = current.turn_jump(y, omega - turn)
         times.append(t0)
         chunks.append(_record(outputs, u1, u2, reel_rate))
-        profile = interval_profile(t0, t1, speed, length, reel_rate, u1, u2, distance)
+        profile = held(t0, t1, u1, u2, omega)
         current = current.driven(profile)
         t = t0
+        # a 3-D hold is also cut where the wind's pieces meet (a gust table's knots)
+        knots = profile.breakpoints() if spatial else np.empty(0)
+        knots = knots[(knots > t0) & (knots < t1)]
         while t < t1 - 1e-12:
             due = current.next_rebuild(t)
-            cut = min(t1, due)
+            later = knots[knots > t + 1e-12]
+            cut = min(t1, due, float(later[0]) if later.size else math.inf)
             piece = current.integrate_compiled(t, cut, y, np.array([cut]), opts.rtol,
                                                opts.atol, max_step, h_next)
             counters["nfev"] += piece.nfev
@@ -195,6 +232,11 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         # The hold's exact polynomials at its end, by Horner's rule as Piecewise does.
         hold = t1 - t0
         distance = float(profile.distance(t1))
+        if spatial:
+            track_east, track_north = profile.air_track(np.array([t1]))
+            east, north = float(track_east[0]), float(track_north[0])
+            heading = omega * hold + heading
+            turn = omega
         speed = u1 * hold + speed
         length = (0.5 * u2 * hold + reel_rate) * hold + length
         reel_rate = u2 * hold + reel_rate

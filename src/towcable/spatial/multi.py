@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from towcable.models import multi_link_3d as ml3
 from towcable.models import multi_link_solver as solver
 from towcable.spatial.orbit import orbit_equilibrium
-from towcable.spatial.path import SpatialProfile, flight_profile
+from towcable.spatial.path import HeldInputs, SpatialProfile, flight_profile
 from towcable.systems.multi import MultiLinkSystem
 
 FloatArray = NDArray[np.float64]
@@ -50,7 +50,7 @@ SPATIAL_OUTPUTS = {
 
 
 @dataclass(frozen=True)
-class SpatialMultiLinkSystem(MultiLinkSystem):
+class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
     """The lumped-mass cable in 3-D; see the module docstring."""
 
     dims: ClassVar[int] = 3
@@ -171,8 +171,13 @@ class SpatialMultiLinkSystem(MultiLinkSystem):
         times, jumps = self.spatial_profile.turn_rate_jumps()
         hit = np.flatnonzero(np.abs(times - t) <= 1e-9 * max(1.0, t))
         if hit.size:
-            y = y.copy()
-            jump = float(jumps[hit[0]])
-            y[3::6] += jump * y[1::6]
-            y[4::6] -= jump * y[0::6]
+            y = self.turn_jump(y, float(jumps[hit[0]]))
         return super().rebuild(t, y)
+
+    def turn_jump(self, y: FloatArray, jump: float) -> FloatArray:
+        """The state after the turn rate jumps by ``jump`` [rad/s]: velocities relative to
+        the heading frame change by ``-(jump) e_z x r``."""
+        y = np.array(y, dtype=float)
+        y[3::6] += jump * y[1::6]
+        y[4::6] -= jump * y[0::6]
+        return y

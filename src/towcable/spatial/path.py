@@ -45,6 +45,9 @@ class SpatialProfile(InputProfile):
     wind_east: Piecewise = field(kw_only=True)
     wind_north: Piecewise = field(kw_only=True)
     wind_up: Piecewise = field(kw_only=True)
+    #: where the air-mass track starts: ``(t, east, north)`` [s, m, m] (a closed loop's
+    #: hold starts where the last one ended; a whole run at the origin at t = 0)
+    track_start: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0), kw_only=True)
 
     def breakpoints(self) -> FloatArray:
         t = self.aircraft_acceleration.x
@@ -85,14 +88,16 @@ class SpatialProfile(InputProfile):
     def _track_table(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The air-mass track at knots over ``[0, duration]`` (every breakpoint, at most
         1 s apart), integrated once: ``(knots, east, north)``."""
-        edges = np.concatenate([[0.0], self.breakpoints(), [self.duration]])
+        t0, east0, north0 = self.track_start
+        inside = self.breakpoints()
+        edges = np.concatenate([[t0], inside[inside > t0], [max(self.duration, t0)]])
         fine = [edges[:1]]
         for a, b in itertools.pairwise(edges):
             fine.append(np.linspace(a, b, max(1, math.ceil(b - a)) + 1)[1:])
         knots = np.concatenate(fine)
         east, north = self._track_pieces(knots[:-1], knots[1:])
-        return (knots, np.concatenate([[0.0], np.cumsum(east)]),
-                np.concatenate([[0.0], np.cumsum(north)]))
+        return (knots, np.concatenate([[east0], east0 + np.cumsum(east)]),
+                np.concatenate([[north0], north0 + np.cumsum(north)]))
 
     def _track_pieces(self, a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``integral_a^b V (cos psi, sin psi) dt`` for each pair, no breakpoint inside
@@ -117,6 +122,55 @@ class SpatialProfile(InputProfile):
     def drift(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """How far the air mass has moved east and north since ``t = 0`` [m] (exact)."""
         return (self.wind_east.antiderivative()(t), self.wind_north.antiderivative()(t))
+
+
+def hold_profile(base: SpatialProfile, t0: float, t1: float, speed: float, length: float,
+                 reel_rate: float, u1: float, u2: float, turn_rate: float, heading: float,
+                 distance: float, east: float, north: float) -> SpatialProfile:
+    """A closed loop's hold over ``[t0, t1]``: constant accelerations ``u1``, ``u2``
+    [m/s^2] and turn rate [rad/s] from the state at ``t0`` (speed, deployed length, reel
+    speed, heading, distance flown and air-mass position), in ``base``'s wind."""
+    x = np.array([float(t0), float(t1)])
+    line = Piecewise.unchecked
+    return SpatialProfile(
+        float(t1), line(np.array([[float(u1)]]), x),
+        line(np.array([[float(u1)], [float(speed)]]), x),
+        line(np.array([[float(u2)]]), x), line(np.array([[float(u2)], [float(reel_rate)]]), x),
+        line(np.array([[0.5 * u2], [float(reel_rate)], [float(length)]]), x),
+        distance_start=float(distance),
+        turn_rate=line(np.array([[float(turn_rate)]]), x),
+        heading=line(np.array([[float(turn_rate)], [float(heading)]]), x),
+        wind_east=base.wind_east, wind_north=base.wind_north, wind_up=base.wind_up,
+        track_start=(float(t0), float(east), float(north)))
+
+
+class HeldInputs:
+    """What a 3-D system offers a closed loop (:mod:`towcable.control.closed_loop`): its
+    inputs over a hold, and the turn rate its path asks for when the controller does
+    not command one.  Mixed into the 3-D systems, which have ``case`` and ``profile``."""
+
+    case: Case
+    profile: InputProfile
+
+    def hold(self, t0: float, t1: float, speed: float, length: float, reel_rate: float,
+             u1: float, u2: float, turn_rate: float, heading: float, distance: float,
+             east: float, north: float) -> SpatialProfile:
+        assert isinstance(self.profile, SpatialProfile)
+        return hold_profile(self.profile, t0, t1, speed, length, reel_rate, u1, u2,
+                            turn_rate, heading, distance, east, north)
+
+    def path_turn_rate(self, t: float, speed: float) -> float:
+        """The turn rate [rad/s] of the case's path at ``t`` and airspeed ``speed``: a
+        circle's ``V / R``, or the scheduled turn rate."""
+        if self.case.tow.circling:
+            return speed / float(self.case.tow.turn_radius)  # type: ignore[arg-type]
+        return float(_scheduled_turn(self.case)(t))
+
+
+@functools.lru_cache(maxsize=32)
+def _scheduled_turn(case: Case) -> Piecewise:
+    degrees = _as_ppoly(case.maneuver.turn_rate, case.maneuver.duration)
+    return Piecewise(degrees.c * (math.pi / 180.0), degrees.x)
 
 
 #: What a run of an orbit-design case says (it has a payload radius, no turn radius yet).

@@ -23,7 +23,7 @@ from towcable.case import Case
 from towcable.errors import OperatingPointError
 from towcable.models import spherical_pendulum as sp
 from towcable.models.gust_field import still_air
-from towcable.spatial.path import SpatialProfile, flight_profile
+from towcable.spatial.path import HeldInputs, SpatialProfile, flight_profile
 from towcable.turbulence import GustField, case_field, gust_outputs
 from towcable.wind import initial_wind_up
 
@@ -54,7 +54,7 @@ def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[float,
 
 
 @dataclass(frozen=True)
-class SphericalPendulumSystem:
+class SphericalPendulumSystem(HeldInputs):
     """The 3-D simple model of one case (see the module docstring)."""
 
     case: Case
@@ -149,16 +149,45 @@ class SphericalPendulumSystem:
         hit = np.flatnonzero(np.abs(times - t) <= 1e-9 * max(1.0, t))
         if not hit.size:
             return self, y
-        jump = float(jumps[hit[0]])
+        return self, self.turn_jump(y, float(jumps[hit[0]]), t)
+
+    def turn_jump(self, y: FloatArray, jump: float, t: float | None = None) -> FloatArray:
+        """The state after the turn rate jumps by ``jump`` [rad/s] at ``t`` (default: the
+        profile's end, where a closed loop's hold ends)."""
+        at = self.profile.duration if t is None else t
         theta, phi = float(y[0]), float(y[2])
-        length = (1.0 + self.parameters.p2) * float(self.profile.length(t))
+        length = (1.0 + self.parameters.p2) * float(self.profile.length(at))
         ux, uy, _ = sp.direction(theta, phi)
         dvx, dvy = jump * length * uy, -jump * length * ux
         st, ct, s_, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
         out = np.array(y, dtype=float)
         out[1] += (-ct * cp * dvx) / (length * cp * cp)
         out[3] += (st * s_ * dvx + cp * dvy) / length
-        return self, out
+        return out
+
+    def driven(self, profile: SpatialProfile) -> SphericalPendulumSystem:
+        """The same pendulum with its inputs from ``profile`` (a closed loop's hold)."""
+        twin = object.__new__(type(self))
+        twin.__dict__.update(self.__dict__)
+        object.__setattr__(twin, "profile", profile)
+        return twin
+
+    def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
+                           rtol: float, atol: float, max_step: float, h0: float,
+                           method: str | None = None) -> Any:
+        """DOP853 from ``t0`` to ``t1`` (no input breakpoint inside), as a run's segment;
+        the result has the fields of a compiled piece (``success``, ``y_end``, ...)."""
+        from scipy.integrate import solve_ivp
+
+        from towcable.systems.multi import CompiledSolution
+
+        sol = solve_ivp(self.chunk_rhs(t0, t1), (t0, t1), np.asarray(y0, dtype=float),
+                        method="DOP853", rtol=rtol, atol=atol, t_eval=t_eval,
+                        max_step=max_step if math.isfinite(max_step) else np.inf)
+        y_end = sol.y[:, -1] if sol.y.size else np.asarray(y0, dtype=float)
+        return CompiledSolution(sol.t, sol.y, y_end, 0 if sol.success else -1, sol.message,
+                                int(sol.nfev), 0, 0, h0,
+                                float(sol.t[-1]) if sol.t.size else t0)
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
         phi = outputs["phi"]
