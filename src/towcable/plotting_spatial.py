@@ -130,3 +130,22 @@ def branch_diagram(parameter_label: str, parameter_column: str,
     axes[0, 0].legend(fontsize="small", title="solid: stable, dashed: unstable")
     fig.suptitle("steady orbits" + (f" ({len(folds)} fold(s), dotted)" if folds else ""))
     return fig
+
+
+def orbit_hold(series: dict[str, tuple[Any, Any, Any]]) -> Figure:
+    """The payload's orbit-radius and depth errors against time (``towcable control``
+    on a circle): ``series`` maps a label to ``(t, radius error, depth error)`` [s, m]."""
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    styles = ("-", "--", "-.", ":")
+    for k, (label, (t, radius, depth)) in enumerate(series.items()):
+        top.plot(t, radius, linestyle=styles[k % 4], label=label)
+        bottom.plot(t, depth, linestyle=styles[k % 4], label=label)
+    top.set_ylabel("payload orbit radius error [m]")
+    bottom.set_ylabel("payload depth error [m]")
+    bottom.set_xlabel("time [s]")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+    top.legend(fontsize="small")
+    fig.suptitle("holding the payload on its orbit")
+    return fig

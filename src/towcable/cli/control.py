@@ -172,12 +172,21 @@ def control(
         help="design the improved LQR on this calibration's scheduled model")] = None,
 ) -> None:
     """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
-    the multi-link model: closed_loop.csv, PNGs, summary.json."""
+    the multi-link model: closed_loop.csv, PNGs, summary.json.  On a circle case: the
+    orbit-holding LQR (turn rate, speed, reel) designed on the turn-matched model, flown
+    on it and on the 3-D cable in the case's wind and turbulence: summary.json and
+    orbit_hold.png."""
     with _guard():
         from towcable.control import files
         from towcable.control.lqr import run_study
 
         case = _case(case_file)
+        if case.tow.circling:
+            if calibration is not None:
+                raise CaseFileError("--calibration: the orbit-holding study designs on the "
+                                    "turn-matched model (no calibration on a circle)")
+            _orbit_hold(case, out_dir)
+            return
         cal = _calibration(calibration)
         with err.status("designing and flying the LQR..."):
             study = run_study(case, calibration=cal)
@@ -210,3 +219,40 @@ def control(
         out.print(f"wrote closed_loop.csv, summary.json and figures to {out_dir}")
 
 
+
+
+def _orbit_hold(case: Any, out_dir: Path) -> None:
+    from towcable import plotting
+    from towcable.plotting_spatial import orbit_hold
+    from towcable.result import json_text, write_outputs
+    from towcable.spatial.orbit_hold import orbit_errors, run_orbit_hold_study
+
+    with err.status("designing and flying the orbit-holding LQR..."):
+        study = run_orbit_hold_study(case)
+    failed = [f"{kind} {name}: {r.message}" for kind, pair in study.runs.items()
+              for name, r in pair.items() if not r.success]
+    if failed:
+        raise RunFailed("closed-loop run failed: " + "; ".join(failed)
+                        + " (nothing was written)")
+    d = study.design
+    series = {}
+    for kind, pair in study.runs.items():
+        for name, result in pair.items():
+            label = f"{'truth (multi)' if kind == 'truth' else d.model} {name}"
+            series[label] = (result.t, *orbit_errors(result, d.payload_radius,
+                                                     d.payload_depth))
+    figure = orbit_hold(series)
+    write_outputs(out_dir, {"summary.json": json_text(study.summary()),
+                            "orbit_hold.png": lambda p: plotting.save(figure, p)},
+                  run_folder=False)
+    table = Table(title=f"holding the payload {d.payload_radius:.1f} m from the axis, "
+                        f"{d.payload_depth:.1f} m down (R = {d.linear.turn_radius:g} m)")
+    for name in ("flown on", "control", "max radius error [m]", "max depth error [m]"):
+        table.add_column(escape(name), justify="right")
+    for block in study.summary()["runs"].values():
+        for name in ("open_loop", "lqr"):
+            table.add_row(block["model"], name.replace("_", " "),
+                          f"{block[name]['max_radius_error_m']:.2f}",
+                          f"{block[name]['max_depth_error_m']:.2f}")
+    out.print(table)
+    out.print(f"wrote summary.json and orbit_hold.png to {out_dir}")

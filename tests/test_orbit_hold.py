@@ -1,0 +1,91 @@
+"""Holding the payload on its orbit: the LQR designed in the turning frame on the
+turn-matched pendulum, flown on it and on the 3-D cable through a crosswind gust and in
+moderate turbulence (docs/orbits.md)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import towcable as tc
+from towcable.spatial.orbit_hold import (
+    OrbitHoldLQR,
+    design_orbit_hold,
+    orbit_errors,
+    run_orbit_hold_study,
+)
+from towcable.wind import WindTable
+
+from .conftest import case_with
+
+#: 10 m/s across the orbit (north) for 30 s, with 2 s ramps.
+CROSSWIND = WindTable(time=(0.0, 50.0, 52.0, 80.0, 82.0, 400.0), east=(0.0,) * 6,
+                      north=(0.0, 0.0, 10.0, 10.0, 0.0, 0.0), up=(0.0,) * 6)
+
+
+def _circle(**sections) -> tc.Case:
+    return case_with(tow={"path": "circle", "turn_radius": 2000.0, **sections.pop("tow", {})},
+                     maneuver={"duration": 300.0, "aircraft_acceleration": [],
+                               **sections.pop("maneuver", {})},
+                     control={"sample_time": 0.5}, **sections)
+
+
+def test_in_still_air_the_held_orbit_does_not_move():
+    """No disturbance: the LQR started on the cable's orbit commands nothing that moves
+    it (radius and depth within 1e-6 m over 60 s)."""
+    case = _circle(maneuver={"duration": 60.0})
+    design = design_orbit_hold(case)
+    run = tc.run(case, "multi", controller=OrbitHoldLQR(design, case.control.limits))
+    assert run.success, run.message
+    radius, depth = orbit_errors(run, design.payload_radius, design.payload_depth)
+    assert np.max(np.abs(radius)) < 1e-6 and np.max(np.abs(depth)) < 1e-6
+
+
+FIGURES = {  # docs/orbits.md: max |radius error|, max |depth error| [m]
+    "crosswind": {"predicted": {"open_loop": (23.82, 14.28), "lqr": (14.54, 5.85)},
+                  "truth": {"open_loop": (33.54, 16.36), "lqr": (16.24, 5.65)}},
+    "turbulence": {"predicted": {"open_loop": (52.85, 60.93), "lqr": (15.18, 10.21)},
+                   "truth": {"open_loop": (64.25, 57.89), "lqr": (10.44, 20.93)}},
+}
+
+
+@pytest.mark.parametrize("air", ["crosswind", "turbulence"])
+def test_the_orbit_holding_lqr_of_docs_orbits_md(air):
+    """Table 1 at R = 2000 m, 45 m/s (n = 9): the largest payload orbit-radius and depth
+    errors over 300 s, each model with and without the LQR, to the docs' digits; on the
+    cable the LQR at least halves the radius error."""
+    sections = ({"environment": {"wind": CROSSWIND}} if air == "crosswind" else
+                {"tow": {"altitude": 3000.0},
+                 "environment": {"turbulence": {"model": "dryden", "intensity": "moderate",
+                                                "seed": 1}}})
+    summary = run_orbit_hold_study(_circle(**sections)).summary()
+    for kind, pair in FIGURES[air].items():
+        for name, (radius, depth) in pair.items():
+            block = summary["runs"][kind][name]
+            assert block["success"]
+            assert block["max_radius_error_m"] == pytest.approx(radius, abs=0.006)
+            assert block["max_depth_error_m"] == pytest.approx(depth, abs=0.006)
+    truth = summary["runs"]["truth"]
+    assert truth["lqr"]["max_radius_error_m"] < 0.5 * truth["open_loop"]["max_radius_error_m"]
+
+
+def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    path = tmp_path / "circle.toml"
+    path.write_text('[tow]\npath = "circle"\nturn_radius = 2000.0\n[cable]\nelements = 5\n'
+                    "[maneuver]\nduration = 20.0\n[control]\nsample_time = 0.5\n")
+    out = tmp_path / "hold"
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["runs"]) == {"predicted", "truth"}
+    assert summary["design"]["model"] == "improved"
+    assert (out / "orbit_hold.png").stat().st_size > 10_000
+    cal = CliRunner().invoke(app, ["control", str(path), "--out", str(tmp_path / "x"),
+                                   "--calibration", str(path)])
+    assert cal.exit_code == 2 and "no calibration on a circle" in cal.output
