@@ -89,3 +89,37 @@ def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path):
     cal = CliRunner().invoke(app, ["control", str(path), "--out", str(tmp_path / "x"),
                                    "--calibration", str(path)])
     assert cal.exit_code == 2 and "no calibration on a circle" in cal.output
+
+
+def test_simulate_flies_the_orbit_holding_lqr_on_a_circle(tmp_path):
+    """``simulate --controller lqr`` on a circle flies the same controller as the study
+    (the gust run's largest radius error, 16.24 m); other controllers are refused."""
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = _circle(environment={"wind": CROSSWIND})
+    path = tmp_path / "circle.toml"
+    path.write_text('[tow]\npath = "circle"\nturn_radius = 2000.0\n[maneuver]\n'
+                    'duration = 300.0\n[control]\nsample_time = 0.5\n'
+                    '[environment.wind]\ntime = [0.0, 50.0, 52.0, 80.0, 82.0, 400.0]\n'
+                    'east = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n'
+                    'north = [0.0, 0.0, 10.0, 10.0, 0.0, 0.0]\n'
+                    'up = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n')
+    out = tmp_path / "run"
+    runner = CliRunner()
+    result = runner.invoke(app, ["simulate", str(path), "--controller", "lqr", "--out",
+                                 str(out), "--no-plot"])
+    assert result.exit_code == 0, result.output
+    import csv
+
+    with (out / "timeseries.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    column = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    centre = column["speed_m_s"] / np.radians(column["turn_rate_deg_s"])
+    rho = np.hypot(column["tip_behind_m"], centre + column["tip_lateral_m"])
+    design = design_orbit_hold(case)
+    assert np.max(np.abs(rho - design.payload_radius)) == pytest.approx(16.24, abs=0.01)
+    mpc = runner.invoke(app, ["simulate", str(path), "--controller", "mpc", "--out",
+                              str(tmp_path / "m"), "--no-plot"])
+    assert mpc.exit_code == 2 and "orbit-holding LQR" in mpc.output

@@ -190,7 +190,15 @@ def simulate(
         if cal is not None and controller is ControllerChoice.none:
             cal.check(case)
         law = None
-        if controller is not ControllerChoice.none:
+        if controller is not ControllerChoice.none and case.tow.circling:
+            if controller is not ControllerChoice.lqr or cal is not None:
+                raise CaseFileError("a circle flies the orbit-holding LQR: --controller "
+                                    "lqr, no --calibration")
+            from towcable.spatial.orbit_hold import OrbitHoldLQR, design_orbit_hold
+
+            law = OrbitHoldLQR(design_orbit_hold(case, "improved", case.control.sample_time,
+                                                 case.control.limits), case.control.limits)
+        elif controller is not ControllerChoice.none:
             from towcable.control.lqr import design_controller
 
             flown = case.updated({"control": {"controller": controller.value}})
