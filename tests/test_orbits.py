@@ -299,3 +299,31 @@ def test_a_depth_without_a_payload_radius_is_refused():
     with pytest.raises(CaseFileError, match=r"payload_depth = 2500\.0: only with "
                                             "payload_radius"):
         case_with(tow={"path": "circle", "turn_radius": 500.0, "payload_depth": 2500.0})
+
+
+def test_a_right_turn_diagram_mirrors_the_left_one(tmp_path):
+    """R = -500 m: the same orbits as R = +500 m (radius, depth, tension, stability),
+    and the figure draws the radii by size on its log axis (no warning)."""
+    import warnings
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    left = case_with(tow={"path": "circle", "turn_radius": 500.0}, cable={"elements": 6})
+    right = case_with(tow={"path": "circle", "turn_radius": -500.0}, cable={"elements": 6})
+    a = branch_diagram(left, "turn_radius", 400.0, 800.0, 8)
+    b = branch_diagram(right, "turn_radius", 400.0, 800.0, 8)
+    assert len(a.points) == len(b.points)
+    for p, q in zip(a.points, b.points, strict=True):
+        assert q.turn_radius_m == pytest.approx(-p.turn_radius_m)
+        assert q.payload_radius_m == pytest.approx(p.payload_radius_m, abs=1e-6)
+        assert q.payload_depth_m == pytest.approx(p.payload_depth_m, abs=1e-6)
+        assert q.stable == p.stable
+    path = tmp_path / "right.toml"
+    path.write_text('[tow]\npath = "circle"\nturn_radius = -500.0\n[cable]\nelements = 6\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = CliRunner().invoke(app, ["orbits", str(path), "--out", str(tmp_path / "o"),
+                                          "--points", "6"])
+    assert result.exit_code == 0, result.output

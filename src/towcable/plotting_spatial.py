@@ -104,7 +104,9 @@ def branch_diagram(parameter_label: str, parameter_column: str,
 
     for ax, (key, label) in zip(axes.flat, panels, strict=True):
         for number, points in sorted(branches.items()):
-            x = [getattr(p, parameter_column) for p in points]
+            # a right turn's radii are negative: drawn by size on the log axis
+            x = [abs(getattr(p, parameter_column)) if log_x else getattr(p, parameter_column)
+                 for p in points]
             y = [shown(p, key) for p in points]
             if key == "phase":  # continuous along the branch
                 y = list(np.degrees(np.unwrap(np.radians(y))))
