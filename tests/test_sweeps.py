@@ -7,8 +7,10 @@ import signal
 import subprocess
 import sys
 
+import pytest
 from typer.testing import CliRunner
 
+import towcable as tc
 from towcable.cli import app
 from towcable.sweeps.design import SweepSettings, samples
 from towcable.sweeps.engine import run_sweep
@@ -141,3 +143,27 @@ def test_bad_sweeps_are_refused_before_any_work(tmp_path):
                                  "--scheduler", "tcp://127.0.0.1:9"])
     assert result.exit_code == 2 and "cannot reach a Dask scheduler" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_match_sweep_on_a_circle_matches_the_orbits(tmp_path):
+    """``run = "match"`` on a circle base case sweeps the orbit matching: its columns are
+    the turn-matched pendulum's parameters and the orbit, each row what orbit_match
+    gives for that sample."""
+    from towcable.spatial.matching import orbit_match
+    from towcable.sweeps.tasks import ORBIT_MATCH_FIGURES
+
+    path = tmp_path / "orbits.toml"
+    path.write_text('[tow]\npath = "circle"\nturn_radius = 2000.0\n[cable]\nelements = 6\n'
+                    '[sweep]\nrun = "match"\n[sweep.grid]\n'
+                    '"tow.turn_radius" = [1000.0, 4000.0]\n')
+    outcome = run_sweep(path, tmp_path / "out", workers=1)
+    assert outcome.figures == ORBIT_MATCH_FIGURES
+    for row in outcome.rows:
+        assert row["success"], row["message"]
+        case = tc.Case().updated({"tow": {"path": "circle",
+                                          "turn_radius": row["tow.turn_radius"]},
+                                  "cable": {"elements": 6}})
+        match = orbit_match(case)
+        assert row["turn_drag_fraction"] == pytest.approx(
+            match.parameters.turn_drag_fraction, rel=1e-12)
+        assert row["p2"] == pytest.approx(match.parameters.p2, rel=1e-12)

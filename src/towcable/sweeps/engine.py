@@ -148,6 +148,8 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
     keys = tuple(dict.fromkeys(k for s in design for k in s))
     folder = Path(out_dir)
     meta = folder / "sweep.json"
+    if settings.run == "match" and base.tow.circling:
+        context = {**(context or {}), "match": "orbit"}
     stamp = fingerprint(base, settings, context)
     figures = figure_names(settings.run, context)
     if meta.exists():

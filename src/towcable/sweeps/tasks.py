@@ -29,9 +29,18 @@ FIGURES = {
 }
 
 
+#: A ``match`` sweep on a circle: the turn-matched pendulum's parameters
+#: (:func:`towcable.spatial.matching.orbit_match`) and the cable orbit they match.
+ORBIT_MATCH_FIGURES = ("p1", "p1_gain", "p2", "turn_drag_fraction", "payload_radius_m",
+                       "payload_depth_m", "top_tension_N")
+
+
 def figure_names(run: str, context: Mapping[str, str] | None = None) -> tuple[str, ...]:
     """The figures of ``run``; a gust study with a calibration flies ``calibrated`` in
-    place of ``improved``."""
+    place of ``improved``; a match sweep on a circle (``context["match"] = "orbit"``)
+    matches the orbit."""
+    if run == "match" and context and context.get("match") == "orbit":
+        return ORBIT_MATCH_FIGURES
     if run == "gusts" and context and "calibration" in context:
         from towcable.gusts import figures, study_models
 
@@ -81,6 +90,15 @@ def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None 
             raise RuntimeError(result.message)
         summary = result.summary()
         return {k: float(summary.get(k, math.nan)) for k in FIGURES["simulate"]}
+    if case.tow.circling:  # the orbit matching (docs/spatial.md)
+        from towcable.spatial.matching import orbit_match
+
+        match = orbit_match(case)
+        p, orbit = match.parameters, match.orbit
+        return {"p1": p.p1, "p1_gain": p.p1_gain, "p2": p.p2,
+                "turn_drag_fraction": p.turn_drag_fraction,
+                "payload_radius_m": orbit.payload_radius,
+                "payload_depth_m": orbit.payload_depth, "top_tension_N": orbit.top_tension}
     from towcable.reproduce import run_case_study
 
     study = run_case_study(case)
