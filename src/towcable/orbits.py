@@ -74,7 +74,6 @@ class BranchDiagram:
     values: tuple[float, ...]
     points: tuple[OrbitPoint, ...]
     folds: tuple[Fold, ...]
-    failed: tuple[tuple[float, str], ...]  # samples with no orbit: (value, why)
 
     def rows(self) -> list[dict[str, Any]]:
         return [asdict(p) for p in self.points]
@@ -86,8 +85,7 @@ class BranchDiagram:
                 "most_branches": max((p.branch for p in self.points), default=-1) + 1,
                 "unstable_orbits": sum(1 for p in self.points if not p.stable),
                 "folds": [{column: f.value, "from_branch": f.from_branch,
-                           "to_branch": f.from_branch + 1} for f in self.folds],
-                "failed": [{column: v, "message": m} for v, m in self.failed]}
+                           "to_branch": f.from_branch + 1} for f in self.folds]}
 
 
 def _at(case: Case, parameter: str, value: float) -> Case:
@@ -288,7 +286,7 @@ def branch_diagram(case: Case, parameter: Parameter, low: float, high: float,
         if progress is not None:
             progress(k + 1, len(curve.points))
     values = tuple(curve.value(k) for k in range(len(curve.points)))
-    return BranchDiagram(parameter, values, tuple(points), tuple(folds), ())
+    return BranchDiagram(parameter, values, tuple(points), tuple(folds))
 
 
 def _edge(family: _Family, z: np.ndarray, tangent: np.ndarray, edge: float,

@@ -51,8 +51,6 @@ def orbits(
         with err.status("continuing the orbits..."):
             diagram = diagram_module.branch_diagram(case, parameter,  # type: ignore[arg-type]
                                                     low, high, points)
-        if not diagram.points:
-            raise CaseFileError(f"no steady orbit in the range: {diagram.failed[0][1]}")
         column = diagram_module.PARAMETERS[parameter][2]
         figure = branch_diagram(column.replace("_m_s", " [m/s]").replace("_m", " [m]")
                                 .replace("_", " "), column,
