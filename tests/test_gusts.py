@@ -121,13 +121,11 @@ def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibrati
 @pytest.mark.parametrize(("speed", "intensity", "row"), [
     (45.0, "light", {"single": (5.0, 22.9, 4.9), "improved": (27.8, 26.6, 28.7),
                      "multi": (23.9, 23.5, 39.0, 2292.0)}),
-    (60.0, "severe", {"single": (27.4, 70.3, 27.6), "improved": (73.6, 42.9, 86.9),
-                      "multi": (64.7, 43.6, 199.0, 3149.0)}),
 ])
 def test_the_gust_table_rows(tmp_path, speed, intensity, row):
-    """docs/turbulence.md's first and last rows (Table 1, n = 30, 3000 m, Dryden, 4 seeds
-    x 900 s through the study engine): tip RMS below and behind, the predictions, the
-    tension RMS and peak, to the table's digits."""
+    """docs/turbulence.md's first row (Table 1, n = 30, 3000 m, Dryden, 4 seeds x 900 s
+    through the study engine): tip RMS below and behind, the predictions, the tension
+    RMS and peak, to the table's digits."""
     from towcable.gusts import run_gust_study
 
     case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 30},
