@@ -151,3 +151,21 @@ def orbit_hold(series: dict[str, tuple[Any, Any, Any]]) -> Figure:
     top.legend(fontsize="small")
     fig.suptitle("holding the payload on its orbit")
     return fig
+
+
+def turn_plan_errors(series: dict[str, tuple[Any, Any]], plan_end: float) -> Figure:
+    """The cable's tip distance from the target orbit's tip against time
+    (``towcable plan`` with a turn target); the plan's end dotted."""
+    fig = Figure(figsize=(8, 4.5), layout="constrained")
+    ax = fig.subplots()
+    styles = ("-", "--", "-.", ":")
+    for k, (label, (t, error)) in enumerate(series.items()):
+        ax.plot(t, error, linestyle=styles[k % 4], label=label)
+    ax.axvline(plan_end, color="grey", linestyle=":", linewidth=1)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("tip distance from the target orbit [m]")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.suptitle("turn entry flown on the cable")
+    return fig

@@ -139,9 +139,34 @@ class PlanTarget(_Frozen):
     tip_below: float | None = Field(None, gt=0, description="final tip below the aircraft [m]")
     at_rest: bool = Field(True, description="end at rest (theta_rate and reel rate zero, "
                           "the steady angle)")
+    turn_radius: float | None = Field(
+        None, description="3-D: end on the steady orbit of this turn radius [m] (positive "
+        "left) at the case's speed and length")
+    payload_radius: float | None = Field(
+        None, gt=0, description="3-D: end on the orbit that puts the payload this far from "
+        "the axis [m] (its first solution, towcable equilibrium's design)")
+
+    @property
+    def turning(self) -> bool:
+        """A 3-D target: a turn radius or a payload orbit."""
+        return self.turn_radius is not None or self.payload_radius is not None
 
     @model_validator(mode="after")
     def _one_kind(self) -> PlanTarget:
+        if self.turning:
+            if self.turn_radius is not None and self.payload_radius is not None:
+                raise ValueError(f"turn_radius = {self.turn_radius} and payload_radius = "
+                                 f"{self.payload_radius}: give one turn target, not both")
+            if self.turn_radius == 0.0:
+                raise ValueError("turn_radius = 0.0: a turn target needs a non-zero radius "
+                                 "[m] (positive: left)")
+            others = [k for k in ("speed", "cable_length", "tip_behind", "tip_below")
+                      if getattr(self, k) is not None]
+            if others:
+                kind = "turn_radius" if self.turn_radius is not None else "payload_radius"
+                raise ValueError(f"a turn target ({kind}) flies at the case's speed and "
+                                 f"length: drop {', '.join(others)}")
+            return self
         tip = (self.tip_behind is not None, self.tip_below is not None)
         if any(tip) and not all(tip):
             raise ValueError("a tip target needs both tip_behind and tip_below")
@@ -162,6 +187,9 @@ class PlanBounds(_Frozen):
     reel_rate: tuple[float, float] = Field((-10.0, 10.0), description="reel speed [m/s]")
     reel_acceleration: tuple[float, float] = Field((-0.5, 0.5), description="[m/s^2]")
     cable_length: tuple[float, float] = Field((1000.0, 1500.0), description="deployed [m]")
+    turn_rate: tuple[float, float] = Field((-3.0, 3.0), description="3-D: turn rate [deg/s]")
+    turn_acceleration: tuple[float, float] = Field(
+        (-0.5, 0.5), description="3-D: turn acceleration [deg/s^2], a roll-rate proxy")
 
     @model_validator(mode="after")
     def _ordered(self) -> PlanBounds:

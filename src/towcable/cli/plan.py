@@ -9,7 +9,17 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from towcable.cli._app import CaseArg, RunFailed, _calibration, _case, _guard, app, err, out
+from towcable.cli._app import (
+    CaseArg,
+    CaseFileError,
+    RunFailed,
+    _calibration,
+    _case,
+    _guard,
+    app,
+    err,
+    out,
+)
 
 
 @app.command()
@@ -29,6 +39,12 @@ def plan(
         from towcable.planning.study import read_warm_start, run_plan_study, write_plan_study
 
         case = _case(case_file)
+        if case.plan.target.turning:
+            if calibration is not None or warm_start is not None:
+                raise CaseFileError("a turn target plans on the turn-matched pendulum: no "
+                                    "--calibration or --warm-start")
+            _turn_plan(case, out_dir)
+            return
         cal = _calibration(calibration)
         name = "calibrated" if cal is not None else case.plan.design_model
         start = read_warm_start(warm_start, name) if warm_start is not None else None
@@ -53,3 +69,38 @@ def plan(
         out.print(table)
         out.print(f"top tension {s['truth_min_top_tension_N']:.0f}.."
                   f"{s['truth_max_top_tension_N']:.0f} N; wrote {out_dir}")
+
+
+def _turn_plan(case: object, out_dir: Path) -> None:
+    from towcable import plotting
+    from towcable.planning.ocp import PlanningError
+    from towcable.plotting_spatial import turn_plan_errors
+    from towcable.result import json_text, write_outputs
+    from towcable.spatial.turn_plan_study import run_turn_plan_study
+
+    try:
+        with err.status("planning the turn and flying it..."):
+            study = run_turn_plan_study(case)  # type: ignore[arg-type]
+    except PlanningError as exc:
+        raise RunFailed(f"{exc} (nothing was written)") from None
+    failed = [f"{name}: {r.message}" for name, r in study.runs.items() if not r.success]
+    if failed:
+        raise RunFailed("a flight on the cable failed: " + "; ".join(failed)
+                        + " (nothing was written)")
+    figure = turn_plan_errors({name.replace("_", " "): (r.t, study.errors(name))
+                               for name, r in study.runs.items()}, study.plan.duration)
+    write_outputs(out_dir, {"summary.json": json_text(study.summary()),
+                            "turn_plan.png": lambda p: plotting.save(figure, p)},
+                  run_folder=False)
+    s = study.summary()
+    table = Table(title=f"into R = {s['target_turn_radius_m']:g} m: {s['duration_s']:.1f} s "
+                        f"planned, solved in {s['solve_time_s']:.2f} s ({s['iterations']} its)")
+    for name in ("flown on the cable", "tip error at the end [m]", "largest after [m]"):
+        table.add_column(escape(name), justify="right")
+    for label, key in (("plan, open loop", "truth_open_loop"),
+                       ("plan, tracking LQR", "truth_closed_loop"),
+                       ("plain ramp", "ramp")):
+        table.add_row(label, f"{s[key + '_final_tip_error_m']:.2f}",
+                      f"{s[key + '_settle_max_tip_error_m']:.2f}")
+    out.print(table)
+    out.print(f"wrote summary.json and turn_plan.png to {out_dir}")

@@ -27,8 +27,11 @@ coefficient passed as ``ct`` (``C_t`` or ``pi C_t``) by the caller.
 from __future__ import annotations
 
 import math
+from typing import Any
 
+import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 CROSSFLOW = 0
 FULL_SPEED = 1
@@ -93,15 +96,19 @@ def crossflow_drag(
     return fx, fz
 
 
-@njit(cache=True)
-def body_drag_3d(vx: float, vy: float, vz: float, drag_factor: float
-                 ) -> tuple[float, float, float]:
+@register_jitable
+def body_drag_3d_any(vx: Any, vy: Any, vz: Any, drag_factor: Any) -> tuple[Any, Any, Any]:
     """Quadratic drag ``-0.5 rho A C_d |V| V`` on a bluff body in 3-D [N].
 
-    ``drag_factor`` is ``0.5 rho A C_d`` [kg/m].
+    ``drag_factor`` is ``0.5 rho A C_d`` [kg/m].  Compiled inside the kernels that call
+    it, plain Python (on floats or CasADi symbols) outside them.
     """
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    speed = np.sqrt(vx * vx + vy * vy + vz * vz)
     return -drag_factor * speed * vx, -drag_factor * speed * vy, -drag_factor * speed * vz
+
+
+#: :func:`body_drag_3d_any` compiled, for callers from Python on floats.
+body_drag_3d = njit(cache=True)(body_drag_3d_any)
 
 
 @njit(cache=True)

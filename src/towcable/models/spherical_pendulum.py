@@ -30,13 +30,14 @@ acceleration east and north, vertical wind; the link is ``l = (1 + p2) L``.
 
 from __future__ import annotations
 
-import math
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 from numpy.typing import NDArray
 
-from towcable.models.drag import body_drag_3d
+from towcable.models.drag import body_drag_3d_any
 from towcable.models.gust_field import gust_at
 from towcable.models.multi_link_solver import SPATIAL_DISTANCE_ROW, spatial_inputs
 
@@ -51,31 +52,36 @@ def _distance(t: float, inputs: FloatArray, lefts: FloatArray) -> float:
     return acc
 
 
-@njit(cache=True)
-def direction(theta: float, phi: float) -> tuple[float, float, float]:
+# direction, specific_force and angular_acceleration are compiled inside pendulum_rhs and
+# plain Python outside it, on floats or on CasADi symbols (the planner writes the model
+# once): hence numpy's functions, which CasADi's numpy mode maps onto its own.
+
+
+@register_jitable
+def direction(theta: Any, phi: Any) -> tuple[Any, Any, Any]:
     """Unit vector from the aircraft to the tip, heading frame."""
-    return (-math.sin(theta) * math.cos(phi), math.sin(phi), -math.cos(theta) * math.cos(phi))
+    return (-np.sin(theta) * np.cos(phi), np.sin(phi), -np.cos(theta) * np.cos(phi))
 
 
-@njit(cache=True)
-def specific_force(q: FloatArray, length: float, length_rate: float, airspeed: float,
-                   u1: float, omega: float, omega_rate: float, wind_ax: float,
-                   wind_ay: float, wind_up: float, mass: float, drag: float,
-                   turn_drag_fraction: float, gravity: float, gust_x: float = 0.0,
-                   gust_y: float = 0.0, gust_z: float = 0.0
-                   ) -> tuple[float, float, float, float, float, float]:
+@register_jitable
+def specific_force(q: Any, length: Any, length_rate: Any, airspeed: Any,
+                   u1: Any, omega: Any, omega_rate: Any, wind_ax: Any,
+                   wind_ay: Any, wind_up: Any, mass: Any, drag: Any,
+                   turn_drag_fraction: Any, gravity: Any, gust_x: Any = 0.0,
+                   gust_y: Any = 0.0, gust_z: Any = 0.0
+                   ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """``A`` of the module docstring and the tip velocity ``pdot`` relative to the frame;
     ``gust_*``: the turbulence at the tip in the heading frame (forward, left, up) [m/s]."""
     th, thd, ph, phd = q[0], q[1], q[2], q[3]
     ux, uy, uz = direction(th, ph)
-    st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
+    st, ct, sp, cp = np.sin(th), np.cos(th), np.sin(ph), np.cos(ph)
     # pdot = ldot u + l (u_theta thetadot + u_phi phidot)
     vx = length_rate * ux + length * (-ct * cp * thd + st * sp * phd)
     vy = length_rate * uy + length * (cp * phd)
     vz = length_rate * uz + length * (st * cp * thd + ct * sp * phd)
     px, py, _pz = length * ux, length * uy, length * uz
     s = turn_drag_fraction
-    fx, fy, fz = body_drag_3d(airspeed + vx - s * omega * py - gust_x,
+    fx, fy, fz = body_drag_3d_any(airspeed + vx - s * omega * py - gust_x,
                               vy + s * omega * px - gust_y, vz - wind_up - gust_z, drag)
     ax = fx / mass - (u1 + wind_ax) + 2.0 * omega * vy + omega_rate * py + omega * omega * px
     ay = fy / mass - (airspeed * omega + wind_ay) - 2.0 * omega * vx - omega_rate * px \
@@ -84,12 +90,12 @@ def specific_force(q: FloatArray, length: float, length_rate: float, airspeed: f
     return ax, ay, az, vx, vy, vz
 
 
-@njit(cache=True)
-def angular_acceleration(q: FloatArray, length: float, length_rate: float, ax: float,
-                         ay: float, az: float) -> tuple[float, float]:
+@register_jitable
+def angular_acceleration(q: Any, length: Any, length_rate: Any, ax: Any,
+                         ay: Any, az: Any) -> tuple[Any, Any]:
     """``(thetaddot, phiddot)`` from the specific force ``A`` (module docstring)."""
     th, thd, ph, phd = q[0], q[1], q[2], q[3]
-    st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
+    st, ct, sp, cp = np.sin(th), np.cos(th), np.sin(ph), np.cos(ph)
     a_theta = -ct * cp * ax + st * cp * az
     a_phi = st * sp * ax + cp * ay + ct * sp * az
     thdd = a_theta / (length * cp * cp) - 2.0 * length_rate * thd / length \

@@ -1,0 +1,73 @@
+"""The 3-D simple model as a CasADi function, for planning turns.
+
+State ``x = (V, theta, theta_rate, phi, phi_rate, L, L_rate, omega)``: airspeed, the
+pendulum's in-plane and lateral angles and their rates, deployed length and reel speed,
+and the turn rate [rad/s]; input ``u = (u1, u2, omegadot)``: aircraft and reel
+acceleration [m/s^2] and the turn acceleration [rad/s^2] (a roll-rate proxy).  The
+right-hand side is the compiled kernel's own functions
+(:func:`~towcable.models.spherical_pendulum.specific_force`,
+:func:`~towcable.models.spherical_pendulum.angular_acceleration`) evaluated on CasADi
+symbols, so the equations are written once; the parameters are the pendulum's
+(:class:`~towcable.spatial.pendulum.PendulumParameters`), e.g. turn-matched to the
+target orbit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from towcable.case import Case
+from towcable.models import spherical_pendulum as sp
+from towcable.spatial.pendulum import PendulumParameters, kernel_constants
+from towcable.wind import initial_wind_up
+
+try:  # casadi-aware numpy functions on symbols
+    ca.GlobalOptions.setNumpyMode(1)
+except AttributeError:  # pragma: no cover - older casadi
+    pass
+
+STATES = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate",
+          "turn_rate")
+INPUTS = ("aircraft_acceleration", "reel_acceleration", "turn_acceleration")
+
+
+@dataclass(frozen=True)
+class TurnModel:
+    """``f(x, u)`` and the tip ``(behind, lateral, below)`` as CasADi functions."""
+
+    name: str
+    parameters: PendulumParameters
+    f: Any  # ca.Function (x, u) -> dx/dt
+    tip: Any  # ca.Function x -> (behind, lateral, below) [m]
+
+
+def turn_model(case: Case, parameters: PendulumParameters, name: str = "improved"
+               ) -> TurnModel:
+    """The spherical pendulum of ``case`` with ``parameters`` (see the module
+    docstring), in still air or the case's vertical wind."""
+    payload, mu, drag, gravity, p1, gain, p2, s = kernel_constants(case, parameters)
+    wind_up = initial_wind_up(case.environment.wind)
+    x = ca.SX.sym("x", len(STATES))
+    u = ca.SX.sym("u", len(INPUTS))
+    big_u, th, thd, ph, phd, big_l, big_ld, omega = (x[k] for k in range(len(STATES)))
+    q = ca.vertcat(th, thd, ph, phd)
+    length, rate = (1.0 + p2) * big_l, (1.0 + p2) * big_ld
+    mass = payload + mu * length
+    ax, ay, az, _, _, _ = sp.specific_force(q, length, rate, big_u, u[0], omega, u[2], 0.0,
+                                            0.0, wind_up, mass, drag * (1.0 + p1 + gain * thd),
+                                            s, gravity)
+    thdd, phdd = sp.angular_acceleration(q, length, rate, ax, ay, az)
+    dx = ca.vertcat(u[0], thd, thdd, phd, phdd, big_ld, u[1], u[2])
+    ux, uy, uz = sp.direction(th, ph)
+    tip = ca.vertcat(-length * ux, -length * uy, -length * uz)
+    return TurnModel(name, parameters, ca.Function("f", [x, u], [dx]),
+                     ca.Function("tip", [x], [tip]))
+
+
+def evaluate(model: TurnModel, x: Any, u: Any) -> np.ndarray:
+    """``f(x, u)`` as a numpy vector (for tests and replays)."""
+    return np.array(model.f(x, u)).ravel()

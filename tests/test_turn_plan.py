@@ -1,0 +1,118 @@
+"""Turn entries planned on the turn-matched pendulum (CasADi, IPOPT) and flown on the 3-D
+cable: the CasADi model is the kernel's, the tracking LQR puts the cable on the target
+orbit, and bad input is one line (docs/planning.md)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from towcable.models import spherical_pendulum as sp
+from towcable.planning.ocp import PlanningError
+from towcable.spatial.matching import orbit_match
+from towcable.spatial.pendulum import SphericalPendulumSystem
+from towcable.spatial.turn_model import evaluate, turn_model
+from towcable.spatial.turn_plan import plan_turn
+from towcable.spatial.turn_plan_study import run_turn_plan_study
+
+from .conftest import case_with
+
+
+def _turn_case(**plan) -> object:
+    target = {"turn_radius": 2000.0, "speed": None, "cable_length": None,
+              **plan.pop("target", {})}
+    return case_with(maneuver={"aircraft_acceleration": []},
+                     plan={"settle": 120.0, "target": target, **plan})
+
+
+def test_the_casadi_turn_model_is_the_kernels_pendulum():
+    """f(x, u) on CasADi symbols equals pendulum_rhs (the compiled kernel) to round-off,
+    with the turn rate and its rate, the reel and a speed change."""
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0})
+    params = orbit_match(case).parameters
+    model = turn_model(case, params)
+    kernel = SphericalPendulumSystem(case, params, name="improved").kernel_constants()
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = np.array([45.0 + rng.normal(), 0.5 + 0.1 * rng.normal(), 0.01 * rng.normal(),
+                      0.1 * rng.normal(), 0.01 * rng.normal(), 1500.0 + rng.normal(), 0.3,
+                      0.02])
+        u = np.array([0.1, -0.2, 0.001])
+        rows = np.zeros((10, 4))
+        for row, value in ((0, x[0]), (1, u[0]), (2, x[5]), (3, x[6]), (4, x[7])):
+            rows[row, -1] = value
+        rows[4, -2] = u[2]  # the turn rate's rate
+        expected = sp.pendulum_rhs(0.0, x[[1, 2, 3, 4]], rows, np.zeros(10), *kernel)
+        got = evaluate(model, x, u)[[1, 2, 3, 4]]
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_the_planned_entry_into_2000_m_puts_the_cable_on_the_orbit():
+    """docs/planning.md, straight tow at 45 m/s into R = 2000 m in minimum time (60
+    intervals): a 20.72 s plan; on the cable the tracking LQR ends 1.83 m from the target
+    orbit's tip and stays within 2.03 m over the next 120 s, against 173.04 m for the
+    plain ramp of the turn rate over the same 20.72 s (the issue asks for under 5 m and a
+    quarter of the ramp's); open loop the cable ends 66.24 m off."""
+    summary = run_turn_plan_study(_turn_case()).summary()
+    assert summary["duration_s"] == pytest.approx(20.72, abs=0.01)
+    assert summary["predicted_final_tip_error_m"] < 1e-6
+    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(1.83, abs=0.01)
+    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(2.03,
+                                                                                abs=0.01)
+    assert summary["ramp_settle_max_tip_error_m"] == pytest.approx(173.04, abs=0.01)
+    assert summary["truth_open_loop_final_tip_error_m"] == pytest.approx(66.24, abs=0.01)
+    assert summary["truth_closed_loop_final_tip_error_m"] < 5.0
+    assert (summary["truth_closed_loop_settle_max_tip_error_m"]
+            < 0.25 * summary["ramp_settle_max_tip_error_m"])
+
+
+def test_a_turn_plan_refuses_bad_input_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+    from towcable.errors import CaseFileError
+
+    with pytest.raises(CaseFileError, match="give one turn target, not both"):
+        _turn_case(target={"payload_radius": 150.0})
+    with pytest.raises(CaseFileError, match="drop speed"):
+        _turn_case(target={"speed": 50.0})
+    with pytest.raises(PlanningError, match=r"the start's turn rate 0 deg/s lies outside "
+                                            r"plan\.bounds\.turn_rate"):
+        plan_turn(_turn_case(), 2000.0, bounds=_turn_case(
+            bounds={"turn_rate": [0.5, 3.0]}).plan.bounds)
+    with pytest.raises(ValueError, match="turn-matched pendulum"):
+        run_turn_plan_study(_turn_case(design_model="single"))
+    path = tmp_path / "turn.toml"
+    path.write_text("[plan.target]\nturn_radius = 2000.0\n")
+    runner = CliRunner()
+    for args in (["--calibration", str(path)], ["--warm-start", str(path)]):
+        bad = runner.invoke(app, ["plan", str(path), "--out", str(tmp_path / "o"), *args])
+        assert bad.exit_code == 2 and "turn-matched pendulum" in bad.output, bad.output
+    narrow = tmp_path / "narrow.toml"
+    narrow.write_text("[plan.target]\nturn_radius = 2000.0\n"
+                      "[plan.bounds]\nturn_rate = [-1.0, 1.0]\n")
+    out = runner.invoke(app, ["plan", str(narrow), "--out", str(tmp_path / "o")])
+    assert out.exit_code == 1 and "target's turn rate 1.289 deg/s" in out.output, out.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_plan_with_a_turn_target_writes_its_summary(tmp_path):
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    path = tmp_path / "turn.toml"
+    path.write_text('[cable]\nelements = 5\n[plan]\nobjective = "effort"\nhorizon = 60.0\n'
+                    "intervals = 20\nsettle = 20.0\n[plan.target]\nturn_radius = 2000.0\n")
+    out = tmp_path / "plan"
+    result = CliRunner().invoke(app, ["plan", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("truth_open_loop_settle_max_tip_error_m",
+                "truth_closed_loop_settle_max_tip_error_m", "ramp_settle_max_tip_error_m",
+                "solve_time_s", "target_tip_lateral_m"):
+        assert key in summary
+    assert summary["duration_s"] == 60.0
+    assert (out / "turn_plan.png").stat().st_size > 10_000
