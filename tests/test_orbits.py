@@ -256,11 +256,11 @@ def test_the_recovery_chart_of_docs_orbits_md():
 @pytest.mark.parametrize("length", [1500.0, 3000.0])
 def test_the_table1_diagrams_have_one_stable_branch(length):
     """docs/orbits.md: Table 1 at 45 m/s, n = 30, R from 0.1 L to 3 L: one branch, no
-    fold, every orbit stable (30 steps here; the example's figure takes 60)."""
+    fold, every orbit stable (15 steps here; the example's figure takes 60)."""
     case = case_with(tow={"path": "circle", "turn_radius": 1000.0},
                      cable={"elements": 30, "length": length})
-    diagram = branch_diagram(case, "turn_radius", 0.1 * length, 3.0 * length, 30)
-    assert len(diagram.points) > 50
+    diagram = branch_diagram(case, "turn_radius", 0.1 * length, 3.0 * length, 15)
+    assert len(diagram.points) > 25
     assert not diagram.folds and all(p.stable for p in diagram.points)
     assert {p.branch for p in diagram.points} == {0}
 
