@@ -116,3 +116,19 @@ def test_plan_with_a_turn_target_writes_its_summary(tmp_path):
         assert key in summary
     assert summary["duration_s"] == 60.0
     assert (out / "turn_plan.png").stat().st_size > 10_000
+
+
+def test_a_payload_orbit_target_plans_into_its_designed_turn_radius():
+    """``payload_radius = 1000`` (Table 1, 45 m/s): the plan's target is the orbit design's
+    turn radius (1106.32 m), and the tracking LQR ends on it (1.01 m; least swing, 90 s)."""
+    from towcable.orbit_design import design_orbit
+
+    case = _turn_case(objective="effort", horizon=90.0, settle=60.0,
+                      target={"turn_radius": None, "payload_radius": 1000.0})
+    summary = run_turn_plan_study(case).summary()
+    designed = design_orbit(case.updated({"tow": {"path": "circle",
+                                                  "payload_radius": 1000.0}}))[0]
+    assert summary["target_turn_radius_m"] == pytest.approx(designed.orbit.turn_radius,
+                                                            rel=1e-12)
+    assert summary["target_turn_radius_m"] == pytest.approx(1106.32, abs=0.01)
+    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(1.01, abs=0.01)

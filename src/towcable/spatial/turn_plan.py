@@ -74,6 +74,8 @@ def _rest(model: TurnModel, speed: float, length: float, omega: float,
         f = np.array(model.f(x, np.zeros(3))).ravel()[[2, 4]]
         if np.max(np.abs(f)) < 1e-13:
             break
+        if not np.all(np.isfinite(f)):
+            break
         h = 1e-7
         jac = np.empty((2, 2))
         for j, k in enumerate((1, 3)):
@@ -82,7 +84,13 @@ def _rest(model: TurnModel, speed: float, length: float, omega: float,
             jac[:, j] = (np.array(model.f(xp, np.zeros(3))).ravel()[[2, 4]] - f) / h
         step = np.linalg.solve(jac, -f)
         theta, phi = theta + float(step[0]), phi + float(step[1])
-    return np.array([speed, theta, 0.0, phi, 0.0, length, 0.0, omega])
+    x = np.array([speed, theta, 0.0, phi, 0.0, length, 0.0, omega])
+    f = np.array(model.f(x, np.zeros(3))).ravel()[[2, 4]]
+    if not (np.all(np.isfinite(f)) and np.max(np.abs(f)) < 1e-9 and abs(phi) < 1.4):
+        raise PlanningError(f"no plan: the design model has no steady orbit at turn rate "
+                            f"{math.degrees(omega):.4g} deg/s (Newton from the straight tow "
+                            "did not converge)")
+    return x
 
 
 def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"] = "time",
