@@ -339,13 +339,24 @@ def calibrate(
         "towcable-output/calibration.json"),
     report: Annotated[bool, typer.Option(
         "--report", help="print the held-out validation table")] = False,
+    turn_radii: Annotated[str | None, typer.Option(
+        help="turns: training radii [m], comma-separated (default on a circle case: "
+             "1000,2000,4000,8000)")] = None,
+    held_out: Annotated[str | None, typer.Option(
+        help="turns: held-out radii [m], comma-separated (default 1500,3000)")] = None,
 ) -> None:
-    """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file."""
+    """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file.
+    On a circle case (or with --turn-radii): the turn calibration, p1 and the turn-drag
+    fraction scheduled over turn radius with a fitted eq. 21 gain, validated on held-out
+    turns."""
     with _guard():
         from towcable import calibration as calib
         from towcable.result import write_file
 
         case = _case(case_file)
+        if case.tow.circling or turn_radii is not None:
+            _turn_calibration(case, out_file, turn_radii, held_out)
+            return
         with err.status("calibrating...") as status:
             result = calib.calibrate(case, progress=lambda m: status.update(m))
         write_file(out_file, result.to_json())
@@ -373,3 +384,42 @@ def _print_validation(rows: Any) -> None:
             f"{row[m]['max_error_m']:.1f} ({row[m]['max_error_percent']:.2f}%)"
             for m in names))
     out.print(table)
+
+
+def _radii(text: str | None, option: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    if text is None:
+        return default
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise CaseFileError(f"{option} = {text!r}: must be radii [m], comma-separated, "
+                            "e.g. 1000,2000,4000") from None
+    if not values or any(not v > 0 for v in values):
+        raise CaseFileError(f"{option} = {text!r}: must be radii > 0 [m]")
+    return values
+
+
+def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
+                      held_out: str | None) -> None:
+    from towcable.result import write_file
+    from towcable.spatial.turn_calibration import (
+        TRAINING_RADII,
+        VALIDATION_RADII,
+        calibrate_turns,
+    )
+
+    training = _radii(turn_radii, "--turn-radii", TRAINING_RADII)
+    validation = _radii(held_out, "--held-out", VALIDATION_RADII)
+    with err.status("calibrating over turn radius..."):
+        result = calibrate_turns(case, training, validation)
+    write_file(out_file, result.to_json())
+    table = Table(title="largest tip error into and out of a turn, against the 3-D cable [m]")
+    for name in ("turn radius [m]", "", "turn-matched", "calibrated"):
+        table.add_column(escape(name), justify="right")
+    for kind, rows in (("training", result.training), ("held out", result.validation)):
+        for row in rows:
+            table.add_row(f"{row['turn_radius_m']:g}", kind,
+                          f"{row['turn_matched_max_tip_error_m']:.2f}",
+                          f"{row['calibrated_max_tip_error_m']:.2f}")
+    out.print(table)
+    out.print(f"eq. 21 gain x {result.gain_factor:.3f}; wrote {out_file}")

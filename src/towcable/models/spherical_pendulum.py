@@ -108,7 +108,8 @@ def angular_acceleration(q: Any, length: Any, length_rate: Any, ax: Any,
 def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
                  payload_mass: float, lumped_mass_per_length: float, drag_factor: float,
                  gravity: float, p1: float, p1_gain: float, p2: float,
-                 turn_drag_fraction: float, field: tuple) -> FloatArray:
+                 turn_drag_fraction: float, schedule: FloatArray, field: tuple
+                 ) -> FloatArray:
     """``dq/dt`` of ``q = (theta, thetadot, phi, phidot)``.
 
     ``field`` is the turbulence (:mod:`towcable.models.gust_field`, no layers in still
@@ -116,13 +117,23 @@ def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
     distance flown through the air mass.
 
     ``drag_factor`` is the unadjusted ``D = 0.5 rho A C_d`` [kg/m]; the model uses
-    ``D (1 + p1 + p1_gain thetadot)`` and the link ``l = (1 + p2) L``.
+    ``D (1 + p1 + p1_gain thetadot)`` and the link ``l = (1 + p2) L``.  ``schedule``
+    ``(2, k)``, if not empty, replaces ``p1`` and the turn-drag fraction by the even
+    polynomials ``c0 + c1 mu^2 + ...`` of ``mu = L omega / V`` in its rows (a turn
+    calibration, :mod:`towcable.spatial.turn_calibration`).
     """
     airspeed, u1, deployed, reel_rate, omega, omega_rate, wind_ax, wind_ay, wind_up = \
         spatial_inputs(t, inputs, lefts)
     length = (1.0 + p2) * deployed
     length_rate = (1.0 + p2) * reel_rate
     mass = payload_mass + lumped_mass_per_length * length
+    if schedule.shape[1] > 0:  # p1 and s scheduled: even polynomials of L omega / V
+        mu2 = (deployed * omega / airspeed) ** 2
+        p1 = 0.0
+        turn_drag_fraction = 0.0
+        for k in range(schedule.shape[1] - 1, -1, -1):
+            p1 = p1 * mu2 + schedule[0, k]
+            turn_drag_fraction = turn_drag_fraction * mu2 + schedule[1, k]
     drag = drag_factor * (1.0 + p1 + p1_gain * q[1])
     gx = gy = gz = 0.0
     if field[1].shape[0] > 0:

@@ -42,6 +42,16 @@ class PendulumParameters:
     p1_gain: float = 0.0
     p2: float = 0.0
     turn_drag_fraction: float = 1.0
+    #: p1 and s scheduled over the turn (:mod:`towcable.spatial.turn_calibration`):
+    #: the coefficients of even polynomials ``c0 + c1 mu^2 + ...`` of ``mu = L omega / V``;
+    #: empty: the constants above
+    schedule: tuple[tuple[float, ...], ...] = ()
+
+    def schedule_array(self) -> NDArray[np.float64]:
+        """The schedule as the kernel reads it, ``(2, k)`` (``(2, 0)``: none)."""
+        if not self.schedule:
+            return np.zeros((2, 0))
+        return np.array(self.schedule, dtype=float)
 
 
 def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[float, ...]:
@@ -73,7 +83,8 @@ class SphericalPendulumSystem(HeldInputs):
         """The trailing arguments of :func:`~towcable.models.spherical_pendulum.pendulum_rhs`
         (the constants, then the gust field)."""
         field_ = self.gust_field.kernel() if self.gust_field is not None else still_air()
-        return (*kernel_constants(self.case, self.parameters), field_)
+        return (*kernel_constants(self.case, self.parameters), self.parameters.schedule_array(),
+                field_)
 
     def initial_state(self) -> FloatArray:
         theta, phi = steady_angles(self, 0.0)
