@@ -336,10 +336,10 @@ def test_plane_only_commands_refuse_a_3d_case_in_one_line(tmp_path, command):
     from towcable.cli import app
 
     case = tmp_path / "circle.toml"
-    # linearize, modes and control take a circle (about its orbit); a scheduled turn has no
+    # linearize, modes, control and calibrate take a circle; a scheduled turn has no
     # steady state to linearise about
     case.write_text('[maneuver]\nturn_rate = [[10.0, 20.0, 1.0]]\n'
-                    if command[0] in ("linearize", "modes", "control")
+                    if command[0] in ("linearize", "modes", "control", "calibrate")
                     else '[tow]\npath = "circle"\nturn_radius = 800.0\n')
     result = CliRunner().invoke(app, [*command, str(case), "--out", str(tmp_path / "o")]
                                 if command[0] in ("control", "plan", "calibrate", "reproduce")
