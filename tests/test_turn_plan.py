@@ -27,11 +27,17 @@ def _turn_case(**plan) -> object:
                      plan={"settle": 120.0, "target": target, **plan})
 
 
-def test_the_casadi_turn_model_is_the_kernels_pendulum():
+@pytest.mark.parametrize("scheduled", [False, True])
+def test_the_casadi_turn_model_is_the_kernels_pendulum(scheduled):
     """f(x, u) on CasADi symbols equals pendulum_rhs (the compiled kernel) to round-off,
-    with the turn rate and its rate, the reel and a speed change."""
+    with the turn rate and its rate, the reel and a speed change; also with p1 and s
+    scheduled over L omega / V (a turn calibration)."""
+    from dataclasses import replace
+
     case = case_with(tow={"path": "circle", "turn_radius": 2000.0})
     params = orbit_match(case).parameters
+    if scheduled:
+        params = replace(params, schedule=((3.9, 0.2, -0.01), (0.81, 0.01, 0.002)))
     model = turn_model(case, params)
     kernel = SphericalPendulumSystem(case, params, name="improved").kernel_constants()
     rng = np.random.default_rng(0)
@@ -87,9 +93,10 @@ def test_a_turn_plan_refuses_bad_input_in_one_line(tmp_path):
     path = tmp_path / "turn.toml"
     path.write_text("[plan.target]\nturn_radius = 2000.0\n")
     runner = CliRunner()
-    for args in (["--calibration", str(path)], ["--warm-start", str(path)]):
+    for args, message in ((["--calibration", str(path)], "not a readable turn calibration"),
+                          (["--warm-start", str(path)], "no --warm-start")):
         bad = runner.invoke(app, ["plan", str(path), "--out", str(tmp_path / "o"), *args])
-        assert bad.exit_code == 2 and "turn-matched pendulum" in bad.output, bad.output
+        assert bad.exit_code == 2 and message in bad.output, bad.output
     narrow = tmp_path / "narrow.toml"
     narrow.write_text("[plan.target]\nturn_radius = 2000.0\n"
                       "[plan.bounds]\nturn_rate = [-1.0, 1.0]\n")
@@ -132,3 +139,19 @@ def test_a_payload_orbit_target_plans_into_its_designed_turn_radius():
                                                             rel=1e-12)
     assert summary["target_turn_radius_m"] == pytest.approx(1106.32, abs=0.01)
     assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(1.01, abs=0.01)
+
+
+def test_a_turn_plan_on_the_calibrated_turn_model(tmp_path):
+    """``plan --calibration turns.json`` with a turn target plans on the turn
+    calibration's scheduled model (``calibrated``): into R = 2000 m in minimum time
+    (21.31 s) the tracking LQR ends 0.70 m from the orbit and stays within 1.17 m (the
+    turn-matched model's plan: 1.83 m and 2.03 m)."""
+    from towcable.spatial.turn_calibration import calibrate_turns
+
+    turns = calibrate_turns(case_with(), (1000.0, 2000.0, 4000.0), (3000.0,))
+    summary = run_turn_plan_study(_turn_case(), turns).summary()
+    assert summary["design_model"] == "calibrated"
+    assert summary["duration_s"] == pytest.approx(21.31, abs=0.01)
+    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(0.70, abs=0.01)
+    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(1.17,
+                                                                                abs=0.01)

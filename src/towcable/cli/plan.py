@@ -28,7 +28,8 @@ def plan(
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
         "towcable-output/plan"),
     calibration: Annotated[Path | None, typer.Option(
-        help="plan on this calibration's speed-scheduled model")] = None,
+        help="plan on this calibration's speed-scheduled model (a turn target: a turn "
+             "calibration's model)")] = None,
     warm_start: Annotated[Path | None, typer.Option(
         help="plan.json of an earlier plan of the same size (IPOPT starts there)")] = None,
 ) -> None:
@@ -40,10 +41,15 @@ def plan(
 
         case = _case(case_file)
         if case.plan.target.turning:
-            if calibration is not None or warm_start is not None:
-                raise CaseFileError("a turn target plans on the turn-matched pendulum: no "
-                                    "--calibration or --warm-start")
-            _turn_plan(case, out_dir)
+            if warm_start is not None:
+                raise CaseFileError("a turn target plans on the turn-matched pendulum or a "
+                                    "turn calibration's model: no --warm-start")
+            turns = None
+            if calibration is not None:
+                from towcable.spatial.turn_calibration import load_turn_calibration
+
+                turns = load_turn_calibration(calibration)
+            _turn_plan(case, out_dir, turns)
             return
         cal = _calibration(calibration)
         name = "calibrated" if cal is not None else case.plan.design_model
@@ -71,7 +77,7 @@ def plan(
                   f"{s['truth_max_top_tension_N']:.0f} N; wrote {out_dir}")
 
 
-def _turn_plan(case: object, out_dir: Path) -> None:
+def _turn_plan(case: object, out_dir: Path, calibration: object = None) -> None:
     from towcable import plotting
     from towcable.planning.ocp import PlanningError
     from towcable.plotting_spatial import turn_plan_errors
@@ -80,7 +86,7 @@ def _turn_plan(case: object, out_dir: Path) -> None:
 
     try:
         with err.status("planning the turn and flying it..."):
-            study = run_turn_plan_study(case)  # type: ignore[arg-type]
+            study = run_turn_plan_study(case, calibration)  # type: ignore[arg-type]
     except PlanningError as exc:
         raise RunFailed(f"{exc} (nothing was written)") from None
     failed = [f"{name}: {r.message}" for name, r in study.runs.items() if not r.success]

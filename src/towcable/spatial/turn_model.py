@@ -57,9 +57,17 @@ def turn_model(case: Case, parameters: PendulumParameters, name: str = "improved
     q = ca.vertcat(th, thd, ph, phd)
     length, rate = (1.0 + p2) * big_l, (1.0 + p2) * big_ld
     mass = payload + mu * length
+    p1_now: Any = p1
+    s_now: Any = s
+    if parameters.schedule:  # a turn calibration: p1 and s even polynomials of L omega / V
+        mu2 = (big_l * omega / big_u) ** 2
+        p1_now, s_now = 0.0, 0.0
+        for c_p1, c_s in reversed(list(zip(*parameters.schedule, strict=True))):
+            p1_now, s_now = p1_now * mu2 + c_p1, s_now * mu2 + c_s
     ax, ay, az, _, _, _ = sp.specific_force(q, length, rate, big_u, u[0], omega, u[2], 0.0,
-                                            0.0, wind_up, mass, drag * (1.0 + p1 + gain * thd),
-                                            s, gravity)
+                                            0.0, wind_up, mass,
+                                            drag * (1.0 + p1_now + gain * thd), s_now,
+                                            gravity)
     thdd, phdd = sp.angular_acceleration(q, length, rate, ax, ay, az)
     dx = ca.vertcat(u[0], thd, thdd, phd, phdd, big_ld, u[1], u[2])
     ux, uy, uz = sp.direction(th, ph)

@@ -28,6 +28,7 @@ from towcable.case import Case
 from towcable.planning.ocp import PlanningError, _collocation
 from towcable.sections import PlanBounds
 from towcable.spatial.matching import orbit_match
+from towcable.spatial.pendulum import PendulumParameters
 from towcable.spatial.turn_model import STATES, TurnModel, turn_model
 
 FloatArray = NDArray[np.float64]
@@ -95,11 +96,13 @@ def _rest(model: TurnModel, speed: float, length: float, omega: float,
 
 def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"] = "time",
               horizon: float = 120.0, intervals: int = 40, degree: int = 3,
-              bounds: PlanBounds | None = None, start_radius: float | None = None
+              bounds: PlanBounds | None = None, start_radius: float | None = None,
+              parameters: PendulumParameters | None = None, name: str = "improved"
               ) -> TurnPlan:
     """The turn entry onto the steady orbit of ``turn_radius`` [m] (positive left) at
     the case's speed and length, from the straight tow or from the orbit of
-    ``start_radius`` (see the module docstring).
+    ``start_radius`` (see the module docstring).  ``parameters`` are the design model's
+    (default: turn-matched to the target orbit; a turn calibration's, named ``name``).
 
     Raises
     ------
@@ -110,7 +113,8 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
     lim = bounds or PlanBounds()
     target_case = case.updated({"tow": {"path": "circle", "turn_radius": turn_radius,
                                         "payload_radius": None, "payload_depth": None}})
-    model = turn_model(case, orbit_match(target_case).parameters)
+    model = turn_model(case, parameters if parameters is not None
+                       else orbit_match(target_case).parameters, name)
     speed, length = case.tow.speed, case.cable.length
     omega = speed / turn_radius
     omega0 = speed / start_radius if start_radius else 0.0

@@ -11,7 +11,7 @@ its terminal gain).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,6 +21,9 @@ from towcable.control.closed_loop import simulate_closed_loop
 from towcable.result import Result
 from towcable.spatial.orbit import orbit_equilibrium
 from towcable.spatial.turn_plan import TurnPlan, TurnTracker, plan_turn
+
+if TYPE_CHECKING:
+    from towcable.spatial.turn_calibration import TurnCalibration
 
 FloatArray = NDArray[np.float64]
 #: The closed loop's sample time [s].
@@ -81,20 +84,25 @@ def target_radius(case: Case) -> float:
     return float(design_orbit(at)[0].orbit.turn_radius)
 
 
-def run_turn_plan_study(case: Case) -> TurnPlanStudy:
-    """Plan ``case.plan`` (a turn target) and fly it (see the module docstring)."""
+def run_turn_plan_study(case: Case, calibration: TurnCalibration | None = None
+                        ) -> TurnPlanStudy:
+    """Plan ``case.plan`` (a turn target) and fly it (see the module docstring); with a
+    turn ``calibration`` the plan is made on its scheduled model (``calibrated``)."""
     from towcable.spatial.multi import SpatialMultiLinkSystem
 
     settings = case.plan
     if settings.design_model != "improved":
         raise ValueError(f"plan.design_model = {settings.design_model!r}: a turn is "
-                         "planned on the turn-matched pendulum (improved)")
+                         "planned on the turn-matched pendulum (improved) or a turn "
+                         "calibration's model")
     radius = target_radius(case)
     start = case.tow.turn_radius if case.tow.circling else None
     # "effort" over a fixed horizon is, for a turn, the least swing (turn_plan.py)
     objective: Literal["time", "swing"] = "time" if settings.objective == "time" else "swing"
     plan = plan_turn(case, radius, objective, settings.horizon, settings.intervals,
-                     settings.degree, settings.bounds, start)
+                     settings.degree, settings.bounds, start,
+                     None if calibration is None else calibration.parameters,
+                     "improved" if calibration is None else "calibrated")
     length = plan.duration + settings.settle
     flown = case.updated({"maneuver": {"duration": length, "aircraft_acceleration": [],
                                        "reel_acceleration": [], "turn_rate": []}})
