@@ -20,57 +20,35 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
 
-@njit(cache=True)
-def theta_acceleration(
-    xdot: float,
-    theta: float,
-    thetadot: float,
-    length: float,
-    ldot: float,
-    u1: float,
-    gravity: float,
-    drag_factor: float,
-    mass: float,
-) -> float:
-    """Angular acceleration thetaddot of eq. 4 [rad/s^2]; ``mass`` is M [kg].
+@register_jitable
+def theta_acceleration_in_gust_any(
+    xdot: Any,
+    theta: Any,
+    thetadot: Any,
+    length: Any,
+    ldot: Any,
+    u1: Any,
+    gravity: Any,
+    drag_factor: Any,
+    mass: Any,
+    gust_u: Any,
+    gust_w: Any,
+) -> Any:
+    """Angular acceleration thetaddot of eq. 4 [rad/s^2] with the payload in a gust
+    ``(gust_u forward, gust_w up)`` [m/s]; ``mass`` is M [kg].
 
-    Written with numpy functions so that the same formula, uncompiled
-    (:func:`theta_acceleration_any`), also takes arrays and complex numbers (complex-step
-    derivatives in the linearisation).
+    The drag acts on the payload's velocity relative to the moving air, ``v - gust``,
+    so its moment about the aircraft gains ``gust_u cos theta - gust_w sin theta`` in
+    the bracket (docs/turbulence.md).  Compiled inside the kernels; plain Python outside
+    them, on floats, arrays, complex numbers (complex-step derivatives) or CasADi
+    symbols (the planner), hence numpy's functions.
     """
-    s = np.sin(theta)
-    c = np.cos(theta)
-    vx = xdot - ldot * s - length * thetadot * c
-    vy = -ldot * c + length * thetadot * s
-    air_speed = np.sqrt(vx * vx + vy * vy)
-    return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
-        length * mass
-    ) * (length * thetadot - xdot * c) * air_speed
-
-
-@njit(cache=True)
-def theta_acceleration_in_gust(
-    xdot: float,
-    theta: float,
-    thetadot: float,
-    length: float,
-    ldot: float,
-    u1: float,
-    gravity: float,
-    drag_factor: float,
-    mass: float,
-    gust_u: float,
-    gust_w: float,
-) -> float:
-    """Eq. 4 with the payload in a gust ``(gust_u forward, gust_w up)`` [m/s]: the drag
-    acts on the payload's velocity relative to the moving air, ``v - gust``, so its
-    moment about the aircraft gains ``gust_u cos theta - gust_w sin theta`` in the
-    bracket (docs/turbulence.md); no gust is :func:`theta_acceleration`."""
     s = np.sin(theta)
     c = np.cos(theta)
     vx = xdot - ldot * s - length * thetadot * c - gust_u
@@ -79,6 +57,19 @@ def theta_acceleration_in_gust(
     return (-2.0 * ldot * thetadot + u1 * c - gravity * s) / length - drag_factor / (
         length * mass
     ) * (length * thetadot - xdot * c + gust_u * c - gust_w * s) * air_speed
+
+
+@register_jitable
+def theta_acceleration_any(xdot: Any, theta: Any, thetadot: Any, length: Any, ldot: Any,
+                           u1: Any, gravity: Any, drag_factor: Any, mass: Any) -> Any:
+    """Eq. 4 in still air: :func:`theta_acceleration_in_gust_any` with no gust."""
+    return theta_acceleration_in_gust_any(xdot, theta, thetadot, length, ldot, u1, gravity,
+                                          drag_factor, mass, 0.0, 0.0)
+
+
+#: Eq. 4, compiled, for callers from Python on floats (the kernels inline the above).
+theta_acceleration = njit(cache=True)(theta_acceleration_any)
+theta_acceleration_in_gust = njit(cache=True)(theta_acceleration_in_gust_any)
 
 
 @njit(cache=True)
@@ -125,8 +116,3 @@ def tip_position(theta: FloatArray, length: FloatArray) -> tuple[FloatArray, Flo
     """Tip behind and below the aircraft, ``(l sin theta, l cos theta)`` [m] (eq. 8)."""
     return length * np.sin(theta), length * np.cos(theta)
 
-
-#: Eq. 4 uncompiled (the kernel's own Python function): numpy arrays and complex numbers.
-theta_acceleration_any: Any = theta_acceleration.py_func
-#: Eq. 4 in a gust, uncompiled (complex-step derivatives with respect to the gust).
-theta_acceleration_in_gust_any: Any = theta_acceleration_in_gust.py_func
