@@ -36,6 +36,8 @@ PARAMETERS: dict[str, tuple[str, str, str]] = {
     "speed": ("tow", "speed", "speed_m_s"),
     "cable_length": ("cable", "length", "cable_length_m"),
 }
+#: Each parameter's command-line name: ``--radius-min`` ...
+OPTIONS = {"turn_radius": "radius", "speed": "speed", "cable_length": "length"}
 COLUMNS = ("turn_radius_m", "speed_m_s", "cable_length_m", "payload_radius_m",
            "payload_phase_deg", "payload_depth_m", "top_tension_N", "stable", "branch",
            "leading_real_1_s")
@@ -211,7 +213,7 @@ def trace(case: Case, parameter: Parameter, low: float, high: float, samples: in
 
     if parameter not in PARAMETERS:
         raise ValueError(f"parameter = {parameter!r}: must be one of {', '.join(PARAMETERS)}")
-    check_range(parameter.replace("turn_", "").replace("cable_", ""), low, high)
+    check_range(OPTIONS[parameter], low, high)
     if samples < 2:
         raise ValueError(f"samples = {samples}: at least 2")
     if parameter != "turn_radius" and not (case.tow.circling and case.tow.turn_radius):

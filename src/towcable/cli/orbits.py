@@ -23,8 +23,8 @@ def orbits(
     length_max: Annotated[float | None, typer.Option(help="longest cable [m]")] = None,
     points: Annotated[int, typer.Option(min=2, max=2000, help="samples of the range")] = 40,
 ) -> None:
-    """Every steady orbit over a range of turn radius (default: a decade below and above
-    the case's), airspeed or cable length, with its stability: orbits.csv, orbits.png
+    """Every steady orbit over a range of turn radius (default: a third of the case's to
+    three times it), airspeed or cable length, with its stability: orbits.csv, orbits.png
     (stable solid, unstable dashed, folds dotted) and summary.json."""
     with _guard():
         from towcable import orbits as diagram_module
@@ -37,14 +37,13 @@ def orbits(
             ("turn_radius", radius_min, radius_max), ("speed", speed_min, speed_max),
             ("cable_length", length_min, length_max)) if lo is not None or hi is not None}
         if len(given) > 1:
-            named = " and ".join(f"--{n.replace('turn_', '').replace('cable_', '')}-*"
-                                 for n in given)
+            named = " and ".join(f"--{diagram_module.OPTIONS[n]}-*" for n in given)
             raise CaseFileError("give one range: --radius-*, --speed-* or --length-*, "
                                 f"not {named}")
         parameter, (low, high) = next(iter(given.items()), ("turn_radius", (None, None)))
         if low is None or high is None:
             if given:
-                short = parameter.replace("turn_", "").replace("cable_", "")
+                short = diagram_module.OPTIONS[parameter]
                 raise CaseFileError(f"give both --{short}-min and --{short}-max")
             radius = abs(case.tow.turn_radius or 0.0) or 2.0 * case.cable.length
             low, high = radius / 3.0, radius * 3.0

@@ -86,6 +86,8 @@ class LinearModel:
     frame: str = "plane"
     turn_radius: float | None = None  # [m], signed (positive left); turning frame only
     orbit: Any = field(default=None, repr=False, compare=False)  # its OrbitEquilibrium
+    #: turning frame: ``E = df/d(omegadot)``, the states' shift ``z = x - E domega``
+    turn_shift: Any = field(default=None, repr=False, compare=False)
 
     def eigenvalues(self) -> NDArray[np.complex128]:
         """Eigenvalues of A [1/s], sorted by magnitude."""

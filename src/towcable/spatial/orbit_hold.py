@@ -109,21 +109,26 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
     if not np.all(np.abs(poles) < 1.0):
         raise ValueError(f"the orbit-holding LQR on {model} is unstable: closed-loop pole "
                          f"at |z| = {np.abs(poles).max():.4g}")
-    euler = _euler(case, model, lm)
+    euler = np.asarray(lm.turn_shift)
     p = lm.orbit.payload
     rho = math.hypot(float(p[0]), lm.orbit.turn_radius - float(p[1]))
     return OrbitHoldDesign(model, lm, np.asarray(gain), euler, sample_time, omega, rho,
                            lm.orbit.payload_depth, poles)
 
 
-def _euler(case: Case, model: str, lm: LinearModel) -> FloatArray:
-    """``E = df/d(omegadot)`` of the linear model's states (see turning.py): the shift of
-    the rates for a turn-rate change."""
-    from towcable.spatial.turning import _central_jacobian
-
-    x0 = lm.operating_point.state
-    return _central_jacobian(lambda v: lm.nonlinear(x0, np.array([0.0, 0.0, 0.0, v[0]])),
-                             np.zeros(1))[:, 0]
+def chord_state(m: Measurement) -> FloatArray:
+    """The pendulum's state (speed, theta, its rate, phi, its rate, deployed length,
+    reel rate) from a measurement: the angles of the measured chord and their rates."""
+    x, y, z = -m.tip_behind, -m.tip_lateral, -m.tip_below
+    vx, vy, vz = -m.tip_behind_rate, -m.tip_lateral_rate, -m.tip_below_rate
+    r = math.sqrt(x * x + y * y + z * z)
+    theta = math.atan2(-x, -z)
+    theta_rate = (vx * z - x * vz) / (x * x + z * z)
+    phi = math.asin(max(-1.0, min(1.0, y / r)))
+    r_rate = (x * vx + y * vy + z * vz) / r
+    phi_rate = (vy * r - y * r_rate) / (r * r * math.cos(phi))
+    return np.array([m.speed, theta, theta_rate, phi, phi_rate, m.cable_length,
+                     m.reel_rate])
 
 
 @dataclass
@@ -142,18 +147,8 @@ class OrbitHoldLQR:
         return math.hypot(m.tip_behind, radius + m.tip_lateral), m.tip_below
 
     def estimate(self, m: Measurement) -> FloatArray:
-        """The design model's state (speed, theta, its rate, phi, its rate, deployed
-        length, reel rate) from the measured chord."""
-        x, y, z = -m.tip_behind, -m.tip_lateral, -m.tip_below
-        vx, vy, vz = -m.tip_behind_rate, -m.tip_lateral_rate, -m.tip_below_rate
-        r = math.sqrt(x * x + y * y + z * z)
-        theta = math.atan2(-x, -z)
-        theta_rate = (vx * z - x * vz) / (x * x + z * z)
-        phi = math.asin(max(-1.0, min(1.0, y / r)))
-        r_rate = (x * vx + y * vy + z * vz) / r
-        phi_rate = (vy * r - y * r_rate) / (r * r * math.cos(phi))
-        return np.array([m.speed, theta, theta_rate, phi, phi_rate, m.cable_length,
-                         m.reel_rate])
+        """The design model's state from a measurement (:func:`chord_state`)."""
+        return chord_state(m)
 
     def __call__(self, m: Measurement) -> tuple[float, float, float]:
         d = self.design

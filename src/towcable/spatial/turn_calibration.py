@@ -87,7 +87,7 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
                                   "payload_radius": None},
                           "maneuver": {"aircraft_acceleration": [], "reel_acceleration": [],
                                        "turn_rate": []}})
-    length, speed = plain.cable.length, plain.tow.speed
+    length = plain.cable.length
     straight = straight_match(plain)
     matches = {r: orbit_match(plain.updated({"tow": {"path": "circle", "turn_radius": r}}))
                .parameters for r in training}
@@ -99,7 +99,6 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
     s_fit = np.linalg.lstsq(basis, np.array([matches[r].turn_drag_fraction
                                              for r in training]), rcond=None)[0]
     schedule = (tuple(float(c) for c in p1_fit), tuple(float(c) for c in s_fit))
-    del speed
 
     def parameters(factor: float) -> PendulumParameters:
         return PendulumParameters(p1=float(p1_fit[0]), p1_gain=factor * straight.p1_gain,

@@ -28,6 +28,7 @@ from towcable.case import Case
 from towcable.planning.ocp import PlanningError, _collocation
 from towcable.sections import PlanBounds
 from towcable.spatial.matching import orbit_match
+from towcable.spatial.orbit_hold import chord_state
 from towcable.spatial.pendulum import PendulumParameters
 from towcable.spatial.turn_model import STATES, TurnModel, turn_model
 
@@ -265,13 +266,10 @@ class TurnTracker:
 
     def __init__(self, plan: TurnPlan, sample_time: float, bounds: PlanBounds | None = None,
                  closed: bool = True) -> None:
-        from towcable.spatial.orbit_hold import OrbitHoldLQR
-
         self.plan, self.ts, self.closed = plan, sample_time, closed
         self.bounds = bounds or PlanBounds()
         self.gains, self.terminal = tracking_gains(plan, sample_time, self.bounds) \
             if closed else (np.zeros((1, 3, 8)), np.zeros((3, 8)))
-        self._estimate = OrbitHoldLQR.estimate
         self.turn = float(plan.states[7, 0])
         self._times = np.linspace(0.0, plan.duration, plan.intervals + 1)
 
@@ -287,7 +285,7 @@ class TurnTracker:
         x_ref, u_ref = self.reference(m.t)
         command = u_ref.copy()
         if self.closed:
-            x = np.append(self._estimate(None, m), self.turn)  # type: ignore[arg-type]
+            x = np.append(chord_state(m), self.turn)
             k = int(m.t / self.ts + 1e-9)
             gain = self.gains[k] if k < self.gains.shape[0] else self.terminal
             command = command - gain @ (x - x_ref)

@@ -122,7 +122,8 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     point = OperatingPoint(eq.speed, at.cable.length, x0, _chord_angle(eq), eq.tip_behind,
                            eq.payload_depth, eq.top_tension)
     return LinearModel(model, a, b, c, d, names, TURN_INPUTS, TURN_OUTPUTS, point, field_,
-                       output, frame="turning", turn_radius=eq.turn_radius, orbit=eq)
+                       output, frame="turning", turn_radius=eq.turn_radius, orbit=eq,
+                       turn_shift=euler)
 
 
 def _chord_angle(eq: OrbitEquilibrium) -> float:

@@ -148,10 +148,8 @@ def run_design(base: Case, settings: SweepSettings, out_dir: str | Path,
     keys = tuple(dict.fromkeys(k for s in design for k in s))
     folder = Path(out_dir)
     meta = folder / "sweep.json"
-    if settings.run == "match" and base.tow.circling:
-        context = {**(context or {}), "match": "orbit"}
     stamp = fingerprint(base, settings, context)
-    figures = figure_names(settings.run, context)
+    figures = figure_names(settings.run, context, base.tow.circling)
     if meta.exists():
         old = json.loads(meta.read_text(encoding="utf-8"))
         if old.get("sha256") != stamp["sha256"]:

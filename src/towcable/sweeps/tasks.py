@@ -35,11 +35,12 @@ ORBIT_MATCH_FIGURES = ("p1", "p1_gain", "p2", "turn_drag_fraction", "payload_rad
                        "payload_depth_m", "top_tension_N")
 
 
-def figure_names(run: str, context: Mapping[str, str] | None = None) -> tuple[str, ...]:
+def figure_names(run: str, context: Mapping[str, str] | None = None,
+                 circling: bool = False) -> tuple[str, ...]:
     """The figures of ``run``; a gust study with a calibration flies ``calibrated`` in
-    place of ``improved``; a match sweep on a circle (``context["match"] = "orbit"``)
-    matches the orbit."""
-    if run == "match" and context and context.get("match") == "orbit":
+    place of ``improved``; a match sweep of a circle case (``circling``) matches the
+    orbit."""
+    if run == "match" and circling:
         return ORBIT_MATCH_FIGURES
     if run == "gusts" and context and "calibration" in context:
         from towcable.gusts import figures, study_models
@@ -125,7 +126,8 @@ def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str,
         row.update(_figures(case, run, model, context))
         row.update(success=True, message="")
     except Exception as exc:  # recorded, the sweep goes on
-        row.update({k: math.nan for k in figure_names(run, context)})
+        circling = (case_data.get("tow") or {}).get("path") == "circle"
+        row.update({k: math.nan for k in figure_names(run, context, circling)})
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         row.update(success=False, message=f"{type(exc).__name__}: {text}")
     row["task_time_s"] = time.perf_counter() - started
