@@ -142,3 +142,19 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row):
     multi = study.statistics["multi"]
     assert multi["top_tension_rms_N"] == pytest.approx(row["multi"][2], abs=0.51)
     assert multi["top_tension_peak_N"] == pytest.approx(row["multi"][3], abs=0.51)
+
+
+def test_between_the_default_layers_the_long_wavelengths_are_a_few_per_cent_high():
+    """docs/turbulence.md: the single model's payload sits a third of the way between
+    two 100 m layers and weights long wavelengths, where the layer mix is a few per cent
+    strong; over 80 seeds x 1100 s its tip RMS is 3.96 % above the linear prediction at
+    100 m layers and 0.94 % at 25 m."""
+    excess = {}
+    for spacing in (100.0, 25.0):
+        case = _steady(layer_spacing=spacing)
+        prediction = predict(case, "single").tip_below_rms
+        variances = [np.var(tc.run(case.updated({"environment": {"turbulence": {
+            "seed": seed}}}), "single").tip_below[100 * 2:]) for seed in range(80)]
+        excess[spacing] = 100.0 * (math.sqrt(np.mean(variances)) / prediction - 1.0)
+    assert excess[100.0] == pytest.approx(3.96, abs=0.01)
+    assert excess[25.0] == pytest.approx(0.94, abs=0.01)
