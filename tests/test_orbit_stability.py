@@ -78,7 +78,8 @@ def test_the_pendulums_orbit_eigenvalues_are_the_conical_pendulums():
     case = _circle(radius, speed=omega * radius, environment={"air_density": 0.0})
     lm = linearize_orbit(case, "single")
     swing = [lm.states.index(s) for s in ("theta", "theta_rate", "phi", "phi_rate")]
-    got = np.sort_complex(np.linalg.eigvals(lm.A[np.ix_(swing, swing)]))
+    got = np.linalg.eigvals(lm.A[np.ix_(swing, swing)])
+    got = got[np.argsort(got.imag)]  # by frequency: the real parts are round-off
     p = lm.orbit.payload
     length, g = float(np.linalg.norm(p)), case.environment.gravity
     rho = math.hypot(p[0], p[1] - radius)  # payload from the axis
@@ -89,7 +90,8 @@ def test_the_pendulums_orbit_eigenvalues_are_the_conical_pendulums():
         [math.cos(alpha) ** 2, 1.0])
     gyro = 2 * length**2 * omega * math.cos(alpha) * np.array([[0.0, 1.0], [-1.0, 0.0]])
     a = np.block([[np.zeros((2, 2)), np.eye(2)], [-k / length**2, gyro / length**2]])
-    expected = np.sort_complex(np.linalg.eigvals(a))
+    expected = np.linalg.eigvals(a)
+    expected = expected[np.argsort(expected.imag)]
     np.testing.assert_allclose(got.imag, expected.imag, rtol=1e-7)
     assert np.max(np.abs(got.real)) < 1e-9
 

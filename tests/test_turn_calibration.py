@@ -1,13 +1,23 @@
-"""The turn calibration: p1 and the turn-drag fraction scheduled over turn radius, the
-eq. 21 gain fitted over training turns, validated on a held-out turn (docs/calibration.md)."""
+"""The turn calibration: p1, its gain, p2 and the turn-drag fraction scheduled over speed,
+length and turn radius, the gain factor and swing-drag fraction fitted over training
+turns, validated on held-out turns (docs/calibration.md)."""
 
 from __future__ import annotations
 
 import json
+import math
 
+import numpy as np
 import pytest
 
 from towcable.case import builtin_case
+from towcable.models import spherical_pendulum as sp
+from towcable.spatial.pendulum import (
+    PendulumParameters,
+    SphericalPendulumSystem,
+    TurnSchedule,
+    pendulum_orbit,
+)
 from towcable.spatial.turn_calibration import calibrate_turns, load_turn_calibration
 
 
@@ -16,20 +26,69 @@ def turns():
     return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))
 
 
-def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_a_held_out_turn(turns):
-    """Into and out of a 3000 m turn (not trained on), the largest tip error against the
-    3-D cable: calibrated 23.57 m, the pendulum turn-matched to that very orbit 23.98 m;
-    on the training turns 66.51, 34.96, 17.75 m against 78.56, 36.28, 17.93 m; the
-    fitted gain is 1.929 times eq. 21's."""
-    (held,) = turns.validation
-    assert held["calibrated_max_tip_error_m"] == pytest.approx(23.57, abs=0.01)
-    assert held["turn_matched_max_tip_error_m"] == pytest.approx(23.98, abs=0.01)
-    assert held["calibrated_max_tip_error_m"] < held["turn_matched_max_tip_error_m"]
-    for row, (calibrated, matched) in zip(turns.training, ((66.51, 78.56), (34.96, 36.28),
-                                                           (17.75, 17.93)), strict=True):
-        assert row["calibrated_max_tip_error_m"] == pytest.approx(calibrated, abs=0.01)
-        assert row["turn_matched_max_tip_error_m"] == pytest.approx(matched, abs=0.01)
-    assert turns.gain_factor == pytest.approx(1.929, abs=0.002)
+def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_held_out_turns(turns):
+    """docs/calibration.md: into and out of a turn, the largest tip error against the 3-D
+    cable; held out: 3000 m at the case's 45 m/s and 1500 m, calibrated 2.25 m against
+    23.98 m for the pendulum turn-matched to that very orbit, and 3000 m at 49.5 m/s and
+    1312.5 m (off the schedule's grid) 2.14 m against 19.36 m; the calibrated model's
+    steady orbit there is 0.19 m from the cable's.  Training turns (1000, 2000, 4000 m):
+    16.98, 4.92, 1.28 m against 78.56, 36.28, 17.93 m.  Fitted: the gain 0.665 times
+    eq. 21's, the swing-drag fraction 0.816."""
+    rows = [(r["calibrated_max_tip_error_m"], r["turn_matched_max_tip_error_m"],
+             r["calibrated_orbit_tip_error_m"]) for r in turns.validation]
+    for got, want in zip(rows, [(2.25, 23.98, 0.02), (2.14, 19.36, 0.19)], strict=True):
+        assert got == pytest.approx(want, abs=0.01)
+        assert got[0] < 0.15 * got[1]
+    assert [(r["speed_m_s"], r["cable_length_m"], r["turn_radius_m"])
+            for r in turns.validation] == pytest.approx([(45.0, 1500.0, 3000.0),
+                                                         (49.5, 1312.5, 3000.0)])
+    for row, want in zip(turns.training, ((16.98, 78.56), (4.92, 36.28), (1.28, 17.93)),
+                         strict=True):
+        assert (row["calibrated_max_tip_error_m"], row["turn_matched_max_tip_error_m"]) \
+            == pytest.approx(want, abs=0.01)
+    assert turns.gain_factor == pytest.approx(0.665, abs=0.002)
+    assert turns.parameters.swing_drag_fraction == pytest.approx(0.816, abs=0.002)
+
+
+def test_the_scheduled_link_rate_is_the_time_derivative_of_its_length(turns):
+    """The link's ldot (chain rule through p2's schedule) against a central difference
+    of its l along a path of speed, deployed length and turn rate: to 1e-7 relative."""
+    system = SphericalPendulumSystem(builtin_case(), turns.parameters)
+
+    def inputs(t: float) -> tuple[float, ...]:
+        return (45.0 + 2.0 * math.sin(0.1 * t), 0.2 * math.cos(0.1 * t),
+                1500.0 + 30.0 * math.sin(0.05 * t), 1.5 * math.cos(0.05 * t),
+                0.03 * math.sin(0.07 * t), 0.0021 * math.cos(0.07 * t))
+
+    for t in (3.0, 11.0, 25.0):
+        h = 1e-4
+        rate = system.link(*inputs(t))[4]
+        numeric = (system.link(*inputs(t + h))[3] - system.link(*inputs(t - h))[3]) / (2 * h)
+        assert rate == pytest.approx(numeric, rel=1e-7)
+
+
+def test_the_swing_drag_fraction_leaves_the_steady_orbit_alone():
+    """s_v scales only the swing's velocity, zero at rest: the same orbit to 1e-9 m."""
+    case = builtin_case().updated({"tow": {"path": "circle", "turn_radius": 2000.0}})
+    orbits = [pendulum_orbit(SphericalPendulumSystem(
+        case, PendulumParameters(p1=3.9, p2=-0.02, turn_drag_fraction=0.81,
+                                 swing_drag_fraction=sv))).payload for sv in (1.0, 0.7)]
+    np.testing.assert_allclose(orbits[0], orbits[1], atol=1e-9)
+
+
+def test_a_schedule_of_constants_is_the_constant_model():
+    """A schedule whose only coefficients are c[0, 0, 0] = (p1, gain, p2, s) gives the
+    right-hand side of the unscheduled pendulum to round-off, and its link."""
+    case = builtin_case().updated({"tow": {"path": "circle", "turn_radius": 1500.0}})
+    plain = PendulumParameters(p1=3.9, p1_gain=40.0, p2=-0.02, turn_drag_fraction=0.81)
+    c = np.zeros((4, 1, 1, 1))
+    c[:, 0, 0, 0] = 3.9, 40.0, -0.02, 0.81
+    scheduled = PendulumParameters(schedule=TurnSchedule.from_array(45.0, 1500.0, c))
+    q = np.array([0.6, 0.01, 0.2, -0.02])
+    rhs = [SphericalPendulumSystem(case, p).rhs(1.0, q) for p in (plain, scheduled)]
+    np.testing.assert_allclose(rhs[0], rhs[1], rtol=1e-14)
+    assert sp.link(c, np.array([45.0, 1500.0]), 0.0, 0.0, 0.0, 0.0, 45.0, 0.0, 1500.0, 0.0,
+                   0.03, 0.0)[3] == pytest.approx(0.98 * 1500.0, rel=1e-15)
 
 
 def test_a_turn_calibration_file_round_trips(turns, tmp_path):
@@ -54,7 +113,7 @@ def test_calibrate_on_a_circle_writes_the_turn_calibration(tmp_path):
     assert result.exit_code == 0, result.output
     data = json.loads(out.read_text())
     assert data["format"] == "towcable-turn-calibration"
-    assert len(data["parameters"]["schedule"]) == 2
+    assert np.array(data["parameters"]["schedule"]["coefficients"]).shape == (4, 3, 3, 3)
     for args, message in ((["--turn-radii", "1000,x"], "must be radii"),
                           (["--turn-radii", "1000,2000"], "at least three"),
                           (["--turn-radii", "1000,2000,3000", "--held-out", "3000"],

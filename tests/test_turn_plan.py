@@ -30,14 +30,24 @@ def _turn_case(**plan) -> object:
 @pytest.mark.parametrize("scheduled", [False, True])
 def test_the_casadi_turn_model_is_the_kernels_pendulum(scheduled):
     """f(x, u) on CasADi symbols equals pendulum_rhs (the compiled kernel) to round-off,
-    with the turn rate and its rate, the reel and a speed change; also with p1 and s
-    scheduled over L omega / V (a turn calibration)."""
+    with the turn rate and its rate, the reel and a speed change; also with p1, its gain,
+    p2 and s scheduled over speed, length and L omega / V and a swing-drag fraction (a
+    turn calibration), the scheduled link's length and rate included."""
     from dataclasses import replace
+
+    from towcable.spatial.pendulum import TurnSchedule
 
     case = case_with(tow={"path": "circle", "turn_radius": 2000.0})
     params = orbit_match(case).parameters
     if scheduled:
-        params = replace(params, schedule=((3.9, 0.2, -0.01), (0.81, 0.01, 0.002)))
+        coefficients = np.zeros((4, 2, 2, 3))
+        coefficients[:, 0, 0, 0] = params.p1, params.p1_gain, params.p2, 0.81
+        coefficients[:, 1, 0, 0] = -0.5, 3.0, 0.01, 0.02
+        coefficients[:, 0, 1, 0] = 0.3, 10.0, -0.004, 0.01
+        coefficients[:, 1, 1, 1] = 0.1, 1.0, 0.002, 0.003
+        coefficients[:, 0, 0, 1:] = [[0.2, -0.01], [2.0, 0.1], [-0.01, 0.001], [0.01, 0.002]]
+        params = replace(params, swing_drag_fraction=0.8, schedule=TurnSchedule.from_array(
+            40.0, 1400.0, coefficients))
     model = turn_model(case, params)
     kernel = SphericalPendulumSystem(case, params, name="improved").kernel_constants()
     rng = np.random.default_rng(0)
@@ -53,6 +63,11 @@ def test_the_casadi_turn_model_is_the_kernels_pendulum(scheduled):
         expected = sp.pendulum_rhs(0.0, x[[1, 2, 3, 4]], rows, np.zeros(10), *kernel)
         got = evaluate(model, x, u)[[1, 2, 3, 4]]
         np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
+        system = SphericalPendulumSystem(case, params)
+        length = system.link(x[0], u[0], x[5], x[6], x[7], u[2])[3]
+        ux, uy, uz = sp.direction(x[1], x[3])
+        np.testing.assert_allclose(np.array(model.tip(x)).ravel(),
+                                   [-length * ux, -length * uy, -length * uz], rtol=1e-13)
 
 
 def test_the_planned_entry_into_2000_m_puts_the_cable_on_the_orbit():
@@ -144,14 +159,16 @@ def test_a_payload_orbit_target_plans_into_its_designed_turn_radius():
 def test_a_turn_plan_on_the_calibrated_turn_model(tmp_path):
     """``plan --calibration turns.json`` with a turn target plans on the turn
     calibration's scheduled model (``calibrated``): into R = 2000 m in minimum time
-    (21.31 s) the tracking LQR ends 0.70 m from the orbit and stays within 1.17 m (the
-    turn-matched model's plan: 1.83 m and 2.03 m)."""
+    (21.36 s) open loop the cable ends 10.34 m from the orbit (the turn-matched model's
+    plan: 66.24 m); the tracking LQR ends 2.31 m off and stays within 2.96 m (the
+    turn-matched model's: 1.83 m and 2.03 m)."""
     from towcable.spatial.turn_calibration import calibrate_turns
 
     turns = calibrate_turns(case_with(), (1000.0, 2000.0, 4000.0), (3000.0,))
     summary = run_turn_plan_study(_turn_case(), turns).summary()
     assert summary["design_model"] == "calibrated"
-    assert summary["duration_s"] == pytest.approx(21.31, abs=0.01)
-    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(0.70, abs=0.01)
-    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(1.17,
+    assert summary["duration_s"] == pytest.approx(21.36, abs=0.01)
+    assert summary["truth_open_loop_final_tip_error_m"] == pytest.approx(10.34, abs=0.01)
+    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(2.31, abs=0.01)
+    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(2.96,
                                                                                 abs=0.01)

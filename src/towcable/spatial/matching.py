@@ -83,13 +83,18 @@ def orbit_match(case: Case, turn_radius: float | None = None, speed: float | Non
     def residual(unknown: FloatArray) -> FloatArray:
         trial = PendulumParameters(p1=float(unknown[0]), p2=p2,
                                    turn_drag_fraction=float(unknown[1]))
-        thdd, phdd, _ = steady_balance(case, trial, theta, phi, l_e, orbit.speed,
-                                       orbit.turn_rate)
+        thdd, phdd, _, _ = steady_balance(case, trial, theta, phi, orbit.speed,
+                                          orbit.turn_rate)
         return np.array([thdd, phdd])
 
-    root, _, ok, message = fsolve(residual, np.array([start.p1, 1.0]), full_output=True,
-                                  xtol=1e-13)
-    if ok != 1 or float(np.max(np.abs(residual(root)))) > 1e-9:
+    # s is weakly determined on wide turns (it scales the small Omega x p), where fsolve
+    # from the rigid link's s = 1 can stall; the cable's s lies near 0.8 (Table 1)
+    for s_start in (1.0, 0.8, 0.6):
+        root, _, ok, message = fsolve(residual, np.array([start.p1, s_start]),
+                                      full_output=True, xtol=1e-13)
+        if ok == 1 and float(np.max(np.abs(residual(root)))) <= 1e-9:
+            break
+    else:
         raise OperatingPointError(f"no pendulum matches the orbit at R = {orbit.turn_radius} m"
                                   f": {message}")
     params = PendulumParameters(p1=float(root[0]), p1_gain=eq21_gain(case, l_e), p2=p2,

@@ -34,33 +34,64 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+class TurnSchedule:
+    """A turn calibration's schedule (:mod:`towcable.spatial.turn_calibration`): ``p1``,
+    ``p1_gain``, ``p2`` and ``s`` as tensor polynomials
+    ``sum c[a][b][k] x^a y^b mu^(2k)`` of ``x = V / reference_speed - 1``,
+    ``y = L / reference_length - 1`` and ``mu = L omega / V``
+    (:func:`~towcable.models.spherical_pendulum.link`)."""
+
+    reference_speed: float  # [m/s]
+    reference_length: float  # [m]
+    #: ``[row][a][b][k]``, rows p1, p1_gain [s], p2, s
+    coefficients: tuple[tuple[tuple[tuple[float, ...], ...], ...], ...]
+
+    def array(self) -> FloatArray:
+        return np.array(self.coefficients, dtype=float)
+
+    @classmethod
+    def from_array(cls, reference_speed: float, reference_length: float,
+                   coefficients: FloatArray) -> TurnSchedule:
+        return cls(float(reference_speed), float(reference_length),
+                   tuple(tuple(tuple(tuple(float(c) for c in k) for k in b) for b in a)
+                         for a in np.asarray(coefficients, dtype=float)))
+
+
+@dataclass(frozen=True)
 class PendulumParameters:
-    """The simple model's adjustments: eq. 9 (``p1``, ``p1_gain``), eq. 10 (``p2``) and
-    the turn-drag fraction ``s``."""
+    """The simple model's adjustments: eq. 9 (``p1``, ``p1_gain``), eq. 10 (``p2``), the
+    turn-drag fraction ``s`` and the swing-drag fraction ``s_v``; a turn calibration's
+    ``schedule`` replaces the first four."""
 
     p1: float = 0.0
     p1_gain: float = 0.0
     p2: float = 0.0
     turn_drag_fraction: float = 1.0
-    #: p1 and s scheduled over the turn (:mod:`towcable.spatial.turn_calibration`):
-    #: the coefficients of even polynomials ``c0 + c1 mu^2 + ...`` of ``mu = L omega / V``;
-    #: empty: the constants above
-    schedule: tuple[tuple[float, ...], ...] = ()
+    swing_drag_fraction: float = 1.0
+    schedule: TurnSchedule | None = None
 
-    def schedule_array(self) -> NDArray[np.float64]:
-        """The schedule as the kernel reads it, ``(2, k)`` (``(2, 0)``: none)."""
-        if not self.schedule:
-            return np.zeros((2, 0))
-        return np.array(self.schedule, dtype=float)
+    def schedule_array(self) -> FloatArray:
+        """The schedule as the kernel reads it, ``(4, na, nb, nc)`` (``na = 0``: none)."""
+        if self.schedule is None:
+            return np.zeros((4, 0, 1, 1))
+        return self.schedule.array()
+
+    def reference_array(self) -> FloatArray:
+        """``(V_ref, L_ref)`` of the schedule (ones without one)."""
+        if self.schedule is None:
+            return np.ones(2)
+        return np.array([self.schedule.reference_speed, self.schedule.reference_length])
 
 
-def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[float, ...]:
-    """``m_p, mu, D, g, p1, p1_gain, p2, s`` for the pendulum kernel [SI]."""
+def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[Any, ...]:
+    """``m_p, mu, D, g, p1, p1_gain, p2, s, s_v, schedule, reference`` for the pendulum
+    kernel (:func:`~towcable.models.spherical_pendulum.tip_accelerations`) [SI]."""
     drag = 0.5 * case.environment.air_density * case.payload.drag_area \
         * case.payload.drag_coefficient
     p = parameters
     return (case.payload.mass, case.lumped_mass_per_length, drag, case.environment.gravity,
-            p.p1, p.p1_gain, p.p2, p.turn_drag_fraction)
+            p.p1, p.p1_gain, p.p2, p.turn_drag_fraction, p.swing_drag_fraction,
+            p.schedule_array(), p.reference_array())
 
 
 @dataclass(frozen=True)
@@ -83,8 +114,7 @@ class SphericalPendulumSystem(HeldInputs):
         """The trailing arguments of :func:`~towcable.models.spherical_pendulum.pendulum_rhs`
         (the constants, then the gust field)."""
         field_ = self.gust_field.kernel() if self.gust_field is not None else still_air()
-        return (*kernel_constants(self.case, self.parameters), self.parameters.schedule_array(),
-                field_)
+        return (*kernel_constants(self.case, self.parameters), field_)
 
     def initial_state(self) -> FloatArray:
         theta, phi = steady_angles(self, 0.0)
@@ -92,6 +122,15 @@ class SphericalPendulumSystem(HeldInputs):
 
     def max_step(self) -> float:
         return math.inf
+
+    def link(self, airspeed: Any, u1: Any, deployed: Any, reel_rate: Any, omega: Any,
+             omega_rate: Any) -> tuple[Any, Any, Any, Any, Any]:
+        """``(p1, p1_gain, s, l, ldot)`` at the inputs (floats or arrays;
+        :func:`~towcable.models.spherical_pendulum.link`)."""
+        p = self.parameters
+        return sp.link(p.schedule_array(), p.reference_array(), p.p1, p.p1_gain, p.p2,
+                       p.turn_drag_fraction, airspeed, u1, deployed, reel_rate, omega,
+                       omega_rate)
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         coef, lefts = self.profile.pieces(t, t)
@@ -121,8 +160,7 @@ class SphericalPendulumSystem(HeldInputs):
             c = np.polyder(coef[row], nu) if nu else coef[row]
             return np.polyval(c, t - lefts[row])
 
-        scale = 1.0 + self.parameters.p2
-        length, length_rate = scale * ev(2), scale * ev(3)
+        _, _, _, length, length_rate = self.link(ev(0), ev(1), ev(2), ev(3), ev(4), ev(4, 1))
         theta, thd, phi, phd = y
         st, ct, s_, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
         fwd, left, up = -st * cp * length, s_ * length, -ct * cp * length
@@ -167,7 +205,10 @@ class SphericalPendulumSystem(HeldInputs):
         profile's end, where a closed loop's hold ends)."""
         at = self.profile.duration if t is None else t
         theta, phi = float(y[0]), float(y[2])
-        length = (1.0 + self.parameters.p2) * float(self.profile.length(at))
+        coef, lefts = self.profile.pieces(at, at)
+        v = [float(np.polyval(np.polyder(coef[row], nu) if nu else coef[row], at - lefts[row]))
+             for row, nu in ((0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (4, 1))]
+        length = float(self.link(*v)[3])
         ux, uy, _ = sp.direction(theta, phi)
         dvx, dvy = jump * length * uy, -jump * length * ux
         st, ct, s_, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
@@ -259,10 +300,10 @@ def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
                                          system.parameters, name=system.name)
         case = system.case
     theta, phi = steady_angles(system, 0.0)
-    length = (1.0 + system.parameters.p2) * case.cable.length
     v = case.tow.speed
     omega = v / float(case.tow.turn_radius)  # type: ignore[arg-type]
-    thdd, phdd, tension = steady_balance(case, system.parameters, theta, phi, length, v, omega)
+    thdd, phdd, tension, length = steady_balance(case, system.parameters, theta, phi, v,
+                                                 omega)
     ux, uy, uz = sp.direction(theta, phi)
     mass = case.payload.mass + case.lumped_mass_per_length * length
     positions = np.array([[0.0, 0.0, 0.0], [length * ux, length * uy, length * uz]])
@@ -272,16 +313,15 @@ def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
 
 
 def steady_balance(case: Case, parameters: PendulumParameters, theta: float, phi: float,
-                   length: float, speed: float, omega: float) -> tuple[float, float, float]:
-    """At rest in a frame turning steadily at ``omega``: ``(thetaddot, phiddot, tension)``
-    [rad/s^2, rad/s^2, N] of the pendulum held at ``(theta, phi)`` with link ``length``
-    (the steady state makes the first two zero)."""
+                   speed: float, omega: float) -> tuple[float, float, float, float]:
+    """At rest in a frame turning steadily at ``omega``: ``(thetaddot, phiddot, tension,
+    l)`` [rad/s^2, rad/s^2, N, m] of the pendulum held at ``(theta, phi)`` at the case's
+    deployed length (the steady state makes the first two zero)."""
     q = np.array([theta, 0.0, phi, 0.0])
-    payload, mu, drag, gravity, p1, _, _, s = kernel_constants(case, parameters)
-    mass = payload + mu * length
-    ax, ay, az, _, _, _ = sp.specific_force(
-        q, length, 0.0, speed, 0.0, omega, 0.0, 0.0, 0.0,
-        initial_wind_up(case.environment.wind), mass, drag * (1.0 + p1), s, gravity)
-    thdd, phdd = sp.angular_acceleration(q, length, 0.0, ax, ay, az)
+    constants = kernel_constants(case, parameters)
+    thdd, phdd, ax, ay, az, length = sp.tip_accelerations(
+        q, speed, 0.0, case.cable.length, 0.0, omega, 0.0, 0.0, 0.0,
+        initial_wind_up(case.environment.wind), *constants)
     ux, uy, uz = sp.direction(theta, phi)
-    return thdd, phdd, mass * (ux * ax + uy * ay + uz * az)
+    mass = case.payload.mass + case.lumped_mass_per_length * length
+    return thdd, phdd, mass * (ux * ax + uy * ay + uz * az), length

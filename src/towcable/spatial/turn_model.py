@@ -49,26 +49,18 @@ def turn_model(case: Case, parameters: PendulumParameters, name: str = "improved
                ) -> TurnModel:
     """The spherical pendulum of ``case`` with ``parameters`` (see the module
     docstring), in still air or the case's vertical wind."""
-    payload, mu, drag, gravity, p1, gain, p2, s = kernel_constants(case, parameters)
+    constants = kernel_constants(case, parameters)
     wind_up = initial_wind_up(case.environment.wind)
     x = ca.SX.sym("x", len(STATES))
     u = ca.SX.sym("u", len(INPUTS))
     big_u, th, thd, ph, phd, big_l, big_ld, omega = (x[k] for k in range(len(STATES)))
     q = ca.vertcat(th, thd, ph, phd)
-    length, rate = (1.0 + p2) * big_l, (1.0 + p2) * big_ld
-    mass = payload + mu * length
-    p1_now: Any = p1
-    s_now: Any = s
-    if parameters.schedule:  # a turn calibration: p1 and s even polynomials of L omega / V
-        mu2 = (big_l * omega / big_u) ** 2
-        p1_now, s_now = 0.0, 0.0
-        for c_p1, c_s in reversed(list(zip(*parameters.schedule, strict=True))):
-            p1_now, s_now = p1_now * mu2 + c_p1, s_now * mu2 + c_s
-    ax, ay, az, _, _, _ = sp.specific_force(q, length, rate, big_u, u[0], omega, u[2], 0.0,
-                                            0.0, wind_up, mass,
-                                            drag * (1.0 + p1_now + gain * thd), s_now,
-                                            gravity)
-    thdd, phdd = sp.angular_acceleration(q, length, rate, ax, ay, az)
+    thdd, phdd, _, _, _, _ = sp.tip_accelerations(q, big_u, u[0], big_l, big_ld, omega, u[2],
+                                                  0.0, 0.0, wind_up, *constants)
+    # the link length (a turn calibration's follows V, L and omega; not u)
+    p = parameters
+    length = sp.link(p.schedule_array(), p.reference_array(), p.p1, p.p1_gain, p.p2,
+                     p.turn_drag_fraction, big_u, 0.0, big_l, big_ld, omega, 0.0)[3]
     dx = ca.vertcat(u[0], thd, thdd, phd, phdd, big_ld, u[1], u[2])
     ux, uy, uz = sp.direction(th, ph)
     tip = ca.vertcat(-length * ux, -length * uy, -length * uz)

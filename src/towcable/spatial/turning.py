@@ -20,7 +20,8 @@ and ``turn_rate`` [rad/s] (positive left), a change of the turn rate at constant
 frame's Euler term ``-Omegadot x r``; so that a step of turn rate is a step and not an
 impulse, the states are ``z = x - E domega`` with ``E = df/d(omegadot)`` (only rates
 move: the node velocities are then relative to the frame turning at the orbit's rate),
-which gives ``B = B_x + A E`` and ``D = C E`` (zero: the outputs are positions).
+which gives ``B = B_x + A E`` and ``D = C E + dy/domega`` (zero unless a turn
+calibration's link length follows the turn rate: the outputs are positions).
 Outputs: ``tip_behind``, ``tip_below``, ``cable_length`` and ``tip_lateral`` [m]
 (positive to the right).
 """
@@ -60,7 +61,8 @@ FD_STEP = 1e-6
 
 def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None,
                     cable_length: float | None = None, branch: int = 0,
-                    orbit: OrbitEquilibrium | None = None) -> LinearModel:
+                    orbit: OrbitEquilibrium | None = None,
+                    parameters: Any = None) -> LinearModel:
     """The turning-frame linear model of ``model`` about the case's steady orbit.
 
     Parameters
@@ -68,13 +70,16 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     case : Case
         A circle case (``tow.path = "circle"``, ``tow.turn_radius``).
     model : str
-        ``multi``, ``single`` or ``improved``.
+        ``multi``, ``single``, ``improved`` or, with ``parameters``, any name of a
+        pendulum (``calibrated``: a turn calibration's).
     speed, cable_length : float, optional
         Airspeed [m/s] and deployed length [m] (default: the case's).
     branch : int
         Which cable orbit (``multi``), as :func:`~towcable.spatial.orbit.orbit_equilibrium`.
     orbit : OrbitEquilibrium, optional
         The cable's orbit, already solved (``multi``; overrides ``branch``).
+    parameters : PendulumParameters, optional
+        The pendulum's parameters in place of ``model``'s own (a turn calibration's).
 
     Raises
     ------
@@ -95,13 +100,17 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         eq = orbit if orbit is not None else orbit_equilibrium(at, branch=branch)
         field_, output, x0, names = _multi(at, eq)
         jacobian = complex_step_jacobian
-    elif model in ("single", "improved"):
-        from towcable.spatial.matching import simple_system
-        from towcable.spatial.pendulum import pendulum_orbit
 
-        system: Any = simple_system(at, model)
+        def output_turn(x: FloatArray) -> FloatArray:
+            return np.zeros(len(TURN_OUTPUTS))
+    elif model in ("single", "improved") or parameters is not None:
+        from towcable.spatial.matching import simple_system
+        from towcable.spatial.pendulum import SphericalPendulumSystem, pendulum_orbit
+
+        system: Any = (simple_system(at, model) if parameters is None
+                       else SphericalPendulumSystem(at, parameters, name=model))
         eq = pendulum_orbit(system)
-        field_, output, x0, names = _pendulum(at, system, eq)
+        field_, output, x0, names, output_turn = _pendulum(at, system, eq)
         jacobian = _central_jacobian
     else:
         raise ValueError(f"model = {model!r}: must be one of single, improved, multi")
@@ -113,7 +122,8 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     b = bu[:, :3].copy()
     b[:, 2] += a @ euler
     d = np.zeros((len(TURN_OUTPUTS), 3))
-    d[:, 2] = c @ euler
+    # a turn calibration's link length follows the turn rate at once
+    d[:, 2] = c @ euler + output_turn(x0)
     residual = float(np.max(np.abs(np.real(field_(x0, u0)))))
     floor = 64 * np.finfo(float).eps * np.abs(a).max() * max(np.abs(x0).max(), 1.0)
     if not residual < max(1e-6, floor):
@@ -162,36 +172,38 @@ def _multi(case: Case, eq: OrbitEquilibrium) -> tuple[VectorField, Any, FloatArr
 
 
 def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium
-              ) -> tuple[VectorField, Any, FloatArray, tuple[str, ...]]:
+              ) -> tuple[VectorField, Any, FloatArray, tuple[str, ...], Any]:
     from towcable.spatial.pendulum import kernel_constants
 
-    payload, mu, drag, gravity, p1, gain, p2, s = kernel_constants(case, system.parameters)
+    constants = kernel_constants(case, system.parameters)
     omega0 = eq.turn_rate
     wind_up = initial_wind_up(case.environment.wind)
 
     def f(x: Any, v: Any) -> Any:
         big_u, th, thd, ph, phd, big_l, big_ld = (float(a) for a in x)
         q = np.array([th, thd, ph, phd])
-        length, rate = (1.0 + p2) * big_l, (1.0 + p2) * big_ld
-        mass = payload + mu * length
-        ax, ay, az, _, _, _ = sp.specific_force(
-            q, length, rate, big_u, float(v[0]), omega0 + float(v[2]), float(v[3]), 0.0, 0.0,
-            wind_up, mass, drag * (1.0 + p1 + gain * thd), s, gravity)
-        thdd, phdd = sp.angular_acceleration(q, length, rate, ax, ay, az)
+        thdd, phdd, _, _, _, _ = sp.tip_accelerations(
+            q, big_u, float(v[0]), big_l, big_ld, omega0 + float(v[2]), float(v[3]), 0.0,
+            0.0, wind_up, *constants)
         return np.array([float(v[0]), thd, thdd, phd, phdd, big_ld, float(v[1])])
 
-    def y_out(x: Any) -> Any:
-        length = (1.0 + p2) * float(x[5])
+    def y_out(x: Any, turn: float = 0.0) -> Any:
+        length = float(system.link(float(x[0]), 0.0, float(x[5]), float(x[6]),
+                                   omega0 + turn, 0.0)[3])
         ux, uy, uz = sp.direction(float(x[1]), float(x[3]))
         return np.array([-length * ux, -length * uz, float(x[5]), -length * uy])
 
+    def y_turn(x: FloatArray) -> FloatArray:  # d(outputs)/d(turn rate) at the state
+        h = FD_STEP * max(abs(omega0), 1e-3)
+        return np.asarray((y_out(x, h) - y_out(x, -h)) / (2.0 * h))
+
     p = eq.payload
-    length = (1.0 + p2) * case.cable.length
+    length = float(np.linalg.norm(p))
     theta = math.atan2(-float(p[0]), -float(p[2]))
     phi = math.asin(max(-1.0, min(1.0, float(p[1]) / length)))
     x0 = np.array([eq.speed, theta, 0.0, phi, 0.0, case.cable.length, 0.0])
     names = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate")
-    return f, y_out, x0, names
+    return f, y_out, x0, names, y_turn
 
 
 def _central_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray:
