@@ -39,9 +39,9 @@ def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_held_out_turns(
     for got, want in zip(rows, [(2.25, 23.98, 0.02), (2.14, 19.36, 0.19)], strict=True):
         assert got == pytest.approx(want, abs=0.01)
         assert got[0] < 0.15 * got[1]
-    assert [(r["speed_m_s"], r["cable_length_m"], r["turn_radius_m"])
-            for r in turns.validation] == pytest.approx([(45.0, 1500.0, 3000.0),
-                                                         (49.5, 1312.5, 3000.0)])
+    np.testing.assert_allclose([(r["speed_m_s"], r["cable_length_m"], r["turn_radius_m"])
+                                for r in turns.validation],
+                               [(45.0, 1500.0, 3000.0), (49.5, 1312.5, 3000.0)], rtol=1e-12)
     for row, want in zip(turns.training, ((16.98, 78.56), (4.92, 36.28), (1.28, 17.93)),
                          strict=True):
         assert (row["calibrated_max_tip_error_m"], row["turn_matched_max_tip_error_m"]) \
