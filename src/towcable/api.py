@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
+from typing_extensions import TypeIs
+
 from towcable.errors import OperatingPointError
 from towcable.result import Result, Status
 from towcable.simulation import ProgressCallback, SimulationOptions, simulate
@@ -30,10 +32,22 @@ if TYPE_CHECKING:
     from towcable.control.linearize import LinearModel
     from towcable.equilibria import Equilibrium
     from towcable.spatial.orbit import OrbitEquilibrium
+    from towcable.spatial.turn_calibration import TurnCalibration
     from towcable.systems import System
+
+    AnyCalibration = Calibration | TurnCalibration
 
 ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
+
+
+def _turns(calibration: object) -> TypeIs[TurnCalibration]:
+    """Whether ``calibration`` is a turn calibration (imported only when one is given)."""
+    if calibration is None:
+        return False
+    from towcable.spatial.turn_calibration import TurnCalibration
+
+    return isinstance(calibration, TurnCalibration)
 
 
 def _unknown(model: str) -> ValueError:
@@ -41,16 +55,23 @@ def _unknown(model: str) -> ValueError:
 
 
 def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,
-                calibration: Calibration | None = None) -> System:
+                calibration: AnyCalibration | None = None) -> System:
     """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``;
     ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains.
 
     A 3-D case (:attr:`Case.spatial`: a circle, a scheduled turn or wind) gets the 3-D
     models of :mod:`towcable.spatial`: the 3-D cable, the spherical pendulum, and the
-    pendulum matched to the steady orbit (circle) or the straight tow (otherwise).
+    pendulum matched to the steady orbit (circle) or the straight tow (otherwise);
+    ``improved`` with a turn calibration
+    (:class:`~towcable.spatial.turn_calibration.TurnCalibration`) is its scheduled
+    pendulum, named ``calibrated``.
     """
     if case.spatial:
         return _spatial_system(case, model, calibration)
+    if _turns(calibration):
+        raise ValueError("a turn calibration flies 3-D cases (tow.path = \"circle\", "
+                         "maneuver.turn_rate or environment.wind); this case stays in the "
+                         "plane: use a plane calibration")
     if model == "single":
         from towcable.systems.single import SingleLinkSystem
 
@@ -75,11 +96,17 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     raise _unknown(model)
 
 
-def _spatial_system(case: Case, model: ModelName, calibration: Calibration | None
+def _spatial_system(case: Case, model: ModelName, calibration: AnyCalibration | None
                     ) -> System:
     from towcable.spatial import matching as spatial_matching
     from towcable.spatial.multi import SpatialMultiLinkSystem
+    from towcable.spatial.pendulum import SphericalPendulumSystem
 
+    if _turns(calibration):
+        if model != "improved":
+            raise ValueError(f"model = {model!r}: a turn calibration adjusts improved")
+        calibration.check(case)
+        return SphericalPendulumSystem(case, calibration.parameters, name="calibrated")
     if model == "exact" or calibration is not None:
         what = "model 'exact'" if model == "exact" else "a calibration"
         raise ValueError(f"{what} is plane-only; this case leaves the plane (tow.path, "
@@ -126,12 +153,24 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
-              cable_length: float | None = None, calibration: Calibration | None = None,
+              cable_length: float | None = None, calibration: AnyCalibration | None = None,
               branch: int = 0) -> LinearModel:
     """The linear model of ``model`` at the case's steady state: about the straight tow
     (:func:`towcable.control.linearize.linearize`), or on a circle about the steady
     orbit in the turning frame (:func:`towcable.spatial.turning.linearize_orbit`;
-    ``branch`` picks the cable's orbit)."""
+    ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
+    scheduled pendulum, named ``calibrated``)."""
+    if _turns(calibration):
+        from towcable.spatial.turning import linearize_orbit
+
+        if model != "improved":
+            raise ValueError(f"model = {model!r}: a turn calibration adjusts improved")
+        if not case.tow.circling:
+            raise ValueError("a turn calibration linearises about a circle (tow.path = "
+                             "\"circle\")")
+        calibration.check(case)
+        return linearize_orbit(case, "calibrated", speed, cable_length, branch,
+                               parameters=calibration.parameters)
     if case.tow.circling and calibration is None:
         from towcable.spatial.turning import linearize_orbit
 
@@ -189,7 +228,7 @@ def _design_report(case: Case, model: ModelName) -> dict[str, Any]:
 
 
 def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
-        progress: ProgressCallback | None = None, calibration: Calibration | None = None,
+        progress: ProgressCallback | None = None, calibration: AnyCalibration | None = None,
         controller: Controller | None = None) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium.
 
@@ -221,25 +260,26 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
 
 
 def _closed_loop(case: Case, model: ModelName, controller: Controller,
-                 options: SimulationOptions | None, calibration: Calibration | None
+                 options: SimulationOptions | None, calibration: AnyCalibration | None
                  ) -> Result:
     from towcable.control.closed_loop import simulate_closed_loop
 
+    turns = _turns(calibration)
     if case.spatial and model not in ("single", "improved", "multi"):
         raise ValueError(f"model = {model!r}: a 3-D closed loop flies single, improved "
                          "or multi")
-    if case.spatial and calibration is not None:
+    if case.spatial and calibration is not None and not turns:
         case.require_plane("a calibrated closed loop")
     if model == "exact":
         raise ValueError("model 'exact' replays a recorded multi-link run; it cannot be "
                          "flown by a controller")
     try:
-        if model == "improved" and calibration is not None:
+        if model == "improved" and calibration is not None and not turns:
             from towcable.control.state_space import scheduled_state_space
 
             system: System | object = scheduled_state_space(case, calibration)
         else:
-            system = make_system(case, model)
+            system = make_system(case, model, calibration=calibration)
         return simulate_closed_loop(system, controller, case.maneuver.duration,
                                     case.control.sample_time, case.control.limits, options)
     except OperatingPointError as exc:

@@ -179,6 +179,20 @@ def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
             for section, keys in FINGERPRINT_KEYS.items()}
 
 
+def check_fingerprint(stored: dict[str, dict[str, Any]], case: Case) -> None:
+    """Refuse a case whose cable, payload, air or drag law differ from ``stored``."""
+    ours = fingerprint(case)
+    for section, values in stored.items():
+        for key, value in values.items():
+            have = ours[section][key]
+            same = (math.isclose(have, value, rel_tol=1e-9)
+                    if isinstance(value, float) else have == value)
+            if not same:
+                raise CalibrationError(
+                    f"the calibration was made for {section}.{key} = {value!r}, but this "
+                    f"case has {have!r}; calibrate this case first (towcable calibrate)")
+
+
 class _CalibrationFile(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
@@ -210,16 +224,7 @@ class Calibration:
     def check(self, case: Case) -> None:
         """Refuse a case whose cable, payload, air or drag law differ from the calibration's,
         or whose cable length or speeds leave the calibrated table."""
-        ours = fingerprint(case)
-        for section, values in self.fingerprint.items():
-            for key, value in values.items():
-                have = ours[section][key]
-                same = (math.isclose(have, value, rel_tol=1e-9)
-                        if isinstance(value, float) else have == value)
-                if not same:
-                    raise CalibrationError(
-                        f"the calibration was made for {section}.{key} = {value!r}, but this "
-                        f"case has {have!r}; calibrate this case first (towcable calibrate)")
+        check_fingerprint(self.fingerprint, case)
         try:
             scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
         except ValueError as exc:

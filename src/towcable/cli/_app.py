@@ -111,11 +111,31 @@ ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which mode
 
 
 
-def _calibration(path: Path | None) -> Any:
+def _is_turn_calibration(calibration: Any) -> bool:
+    from towcable.spatial.turn_calibration import TurnCalibration
+
+    return isinstance(calibration, TurnCalibration)
+
+
+def _calibration(path: Path | None, turns_allowed: bool = True) -> Any:
+    """A plane calibration or, if the file is one (and ``turns_allowed``), a turn
+    calibration."""
     if path is None:
         return None
     from towcable.calibration import load_calibration
 
+    try:
+        turns = '"towcable-turn-calibration"' in path.read_text(encoding="utf-8")[:200]
+    except (OSError, UnicodeDecodeError):
+        turns = False  # load_calibration says why, in one line
+    if turns and not turns_allowed:
+        raise CaseFileError(f"--calibration {path}: a turn calibration; this command's "
+                            "plane model takes a plane calibration (towcable calibrate on "
+                            "a straight case)")
+    if turns:
+        from towcable.spatial.turn_calibration import load_turn_calibration
+
+        return load_turn_calibration(path)
     return load_calibration(path)
 
 

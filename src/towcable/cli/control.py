@@ -18,6 +18,7 @@ from towcable.cli._app import (
     _calibration,
     _case,
     _guard,
+    _is_turn_calibration,
     app,
     out,
 )
@@ -169,7 +170,8 @@ def control(
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
         "towcable-output/control"),
     calibration: Annotated[Path | None, typer.Option(
-        help="design the improved LQR on this calibration's scheduled model")] = None,
+        help="design the improved LQR on this calibration's scheduled model (a circle: a "
+             "turn calibration's)")] = None,
 ) -> None:
     """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
     the multi-link model: closed_loop.csv, PNGs, summary.json.  On a circle case: the
@@ -182,12 +184,14 @@ def control(
 
         case = _case(case_file)
         if case.tow.circling:
-            if calibration is not None:
-                raise CaseFileError("--calibration: the orbit-holding study designs on the "
-                                    "turn-matched model (no calibration on a circle)")
-            _orbit_hold(case, out_dir)
+            turns = _calibration(calibration)
+            if turns is not None and not _is_turn_calibration(turns):
+                raise CaseFileError(f"--calibration {calibration}: a plane calibration; "
+                                    "on a circle the LQR designs on a turn calibration's "
+                                    "model (towcable calibrate circle.toml)")
+            _orbit_hold(case, out_dir, turns)
             return
-        cal = _calibration(calibration)
+        cal = _calibration(calibration, turns_allowed=False)
         with err.status("designing and flying the LQR..."):
             study = run_study(case, calibration=cal)
         failed = [f"{name} {kind}: {r.message}" for name, runs in study.runs.items()
@@ -221,14 +225,14 @@ def control(
 
 
 
-def _orbit_hold(case: Any, out_dir: Path) -> None:
+def _orbit_hold(case: Any, out_dir: Path, calibration: Any = None) -> None:
     from towcable import plotting
     from towcable.plotting_spatial import orbit_hold
     from towcable.result import json_text, write_outputs
     from towcable.spatial.orbit_hold import orbit_errors, run_orbit_hold_study
 
     with err.status("designing and flying the orbit-holding LQR..."):
-        study = run_orbit_hold_study(case)
+        study = run_orbit_hold_study(case, calibration=calibration)
     failed = [f"{kind} {name}: {r.message}" for kind, pair in study.runs.items()
               for name, r in pair.items() if not r.success]
     if failed:

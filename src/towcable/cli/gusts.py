@@ -34,7 +34,8 @@ def gusts(
         from towcable.result import json_text, write_outputs
 
         case = _case(case_file)
-        study = run_gust_study(case, out_dir, seeds, workers, _calibration(calibration))
+        study = run_gust_study(case, out_dir, seeds, workers,
+                               _calibration(calibration, turns_allowed=False))
         predicted = {m: (p.frequency, p.tip_below_psd) for m, p in study.predictions.items()}
         figure = plotting.gust_psd(study.frequency, study.psd, predicted)
         write_outputs(out_dir, {"summary.json": json_text(study.summary()),

@@ -51,7 +51,7 @@ def plan(
                 turns = load_turn_calibration(calibration)
             _turn_plan(case, out_dir, turns)
             return
-        cal = _calibration(calibration)
+        cal = _calibration(calibration, turns_allowed=False)
         name = "calibrated" if cal is not None else case.plan.design_model
         start = read_warm_start(warm_start, name) if warm_start is not None else None
         try:

@@ -22,6 +22,7 @@ from towcable.cli._app import (
     _calibration,
     _case,
     _guard,
+    _is_turn_calibration,
     app,
     err,
     out,
@@ -191,13 +192,17 @@ def simulate(
             cal.check(case)
         law = None
         if controller is not ControllerChoice.none and case.tow.circling:
-            if controller is not ControllerChoice.lqr or cal is not None:
+            if controller is not ControllerChoice.lqr:
                 raise CaseFileError("a circle flies the orbit-holding LQR: --controller "
-                                    "lqr, no --calibration")
+                                    "lqr")
+            if cal is not None and not _is_turn_calibration(cal):
+                raise CaseFileError(f"--calibration {calibration}: a plane calibration; a "
+                                    "circle's LQR designs on a turn calibration's model")
             from towcable.spatial.orbit_hold import OrbitHoldLQR, design_orbit_hold
 
             law = OrbitHoldLQR(design_orbit_hold(case, "improved", case.control.sample_time,
-                                                 case.control.limits), case.control.limits)
+                                                 case.control.limits, cal),
+                               case.control.limits)
         elif controller is not ControllerChoice.none:
             from towcable.control.lqr import design_controller
 
@@ -344,19 +349,29 @@ def calibrate(
              "1000,2000,4000,8000)")] = None,
     held_out: Annotated[str | None, typer.Option(
         help="turns: held-out radii [m], comma-separated (default 1500,3000)")] = None,
+    turn_speeds: Annotated[str | None, typer.Option(
+        help="turns: the schedule's speeds [m/s], comma-separated (default 0.8, 1 and "
+             "1.25 times the case's)")] = None,
+    turn_lengths: Annotated[str | None, typer.Option(
+        help="turns: the schedule's cable lengths [m], comma-separated (default 0.75, 1 "
+             "and 1.25 times the case's)")] = None,
 ) -> None:
     """Fit K1, K2 and the speed schedule against multi-link runs; write a calibration file.
-    On a circle case (or with --turn-radii): the turn calibration, p1 and the turn-drag
-    fraction scheduled over turn radius with a fitted eq. 21 gain, validated on held-out
-    turns."""
+    On a circle case (or with --turn-radii): the turn calibration, p1, its gain, p2 and
+    the turn-drag fraction scheduled over speed, length and turn radius with a fitted
+    gain factor and swing-drag fraction, validated on held-out turns."""
     with _guard():
         from towcable import calibration as calib
         from towcable.result import write_file
 
         case = _case(case_file)
         if case.tow.circling or turn_radii is not None:
-            _turn_calibration(case, out_file, turn_radii, held_out)
+            _turn_calibration(case, out_file, turn_radii, held_out, turn_speeds,
+                              turn_lengths)
             return
+        if turn_speeds is not None or turn_lengths is not None:
+            raise CaseFileError("--turn-speeds and --turn-lengths set a turn calibration's "
+                                "grid: give a circle case or --turn-radii")
         with err.status("calibrating...") as status:
             result = calib.calibrate(case, progress=lambda m: status.update(m))
         write_file(out_file, result.to_json())
@@ -386,21 +401,24 @@ def _print_validation(rows: Any) -> None:
     out.print(table)
 
 
-def _radii(text: str | None, option: str, default: tuple[float, ...]) -> tuple[float, ...]:
+def _radii(text: str | None, option: str, default: tuple[float, ...] | None,
+           what: str = "radii [m]", example: str = "1000,2000,4000"
+           ) -> tuple[float, ...] | None:
     if text is None:
         return default
     try:
         values = tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
-        raise CaseFileError(f"{option} = {text!r}: must be radii [m], comma-separated, "
-                            "e.g. 1000,2000,4000") from None
+        raise CaseFileError(f"{option} = {text!r}: must be {what}, comma-separated, "
+                            f"e.g. {example}") from None
     if not values or any(not v > 0 for v in values):
-        raise CaseFileError(f"{option} = {text!r}: must be radii > 0 [m]")
+        raise CaseFileError(f"{option} = {text!r}: must be {what} > 0")
     return values
 
 
 def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
-                      held_out: str | None) -> None:
+                      held_out: str | None, turn_speeds: str | None,
+                      turn_lengths: str | None) -> None:
     from towcable.result import write_file
     from towcable.spatial.turn_calibration import (
         TRAINING_RADII,
@@ -408,18 +426,25 @@ def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
         calibrate_turns,
     )
 
-    training = _radii(turn_radii, "--turn-radii", TRAINING_RADII)
-    validation = _radii(held_out, "--held-out", VALIDATION_RADII)
-    with err.status("calibrating over turn radius..."):
-        result = calibrate_turns(case, training, validation)
+    training = _radii(turn_radii, "--turn-radii", None) or TRAINING_RADII
+    validation = _radii(held_out, "--held-out", None) or VALIDATION_RADII
+    speeds = _radii(turn_speeds, "--turn-speeds", None, "speeds [m/s]", "36,45,56")
+    lengths = _radii(turn_lengths, "--turn-lengths", None, "lengths [m]", "1125,1500,1875")
+    with err.status("calibrating over speed, length and turn radius..."):
+        result = calibrate_turns(case, training, validation, speeds, lengths)
     write_file(out_file, result.to_json())
     table = Table(title="largest tip error into and out of a turn, against the 3-D cable [m]")
-    for name in ("turn radius [m]", "", "turn-matched", "calibrated"):
+    for name in ("speed [m/s]", "length [m]", "radius [m]", "", "turn-matched",
+                 "calibrated", "orbit"):
         table.add_column(escape(name), justify="right")
     for kind, rows in (("training", result.training), ("held out", result.validation)):
         for row in rows:
-            table.add_row(f"{row['turn_radius_m']:g}", kind,
+            table.add_row(f"{row['speed_m_s']:.4g}", f"{row['cable_length_m']:.5g}",
+                          f"{row['turn_radius_m']:g}", kind,
                           f"{row['turn_matched_max_tip_error_m']:.2f}",
-                          f"{row['calibrated_max_tip_error_m']:.2f}")
+                          f"{row['calibrated_max_tip_error_m']:.2f}",
+                          f"{row['calibrated_orbit_tip_error_m']:.2f}")
     out.print(table)
-    out.print(f"eq. 21 gain x {result.gain_factor:.3f}; wrote {out_file}")
+    out.print(f"gain x {result.gain_factor:.3f} of eq. 21's, swing-drag fraction "
+              f"{result.parameters.swing_drag_fraction:.3f}; 'orbit': the calibrated "
+              f"steady orbit's tip from the cable's; wrote {out_file}")

@@ -75,13 +75,21 @@ def _orbit_outputs(lm: LinearModel, turn_rate: float) -> tuple[FloatArray, Float
 
 
 def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 0.5,
-                      limits: Limits | None = None) -> OrbitHoldDesign:
+                      limits: Limits | None = None, calibration: Any = None
+                      ) -> OrbitHoldDesign:
     """The orbit-holding LQR of the case's circle on ``model`` (see the module
-    docstring)."""
+    docstring); with a turn ``calibration``
+    (:class:`~towcable.spatial.turn_calibration.TurnCalibration`) on its scheduled
+    pendulum, ``calibrated``."""
     import control
 
     lim = limits or case.control.limits
-    lm = linearize_orbit(case, model)
+    if calibration is not None:
+        calibration.check(case)
+        model = "calibrated"
+        lm = linearize_orbit(case, model, parameters=calibration.parameters)
+    else:
+        lm = linearize_orbit(case, model)
     omega = lm.orbit.turn_rate
     c_y, d_y = _orbit_outputs(lm, omega)
     n = lm.A.shape[0]
@@ -210,21 +218,23 @@ class OrbitHoldStudy:
         return out
 
 
-def run_orbit_hold_study(case: Case, model: str = "improved") -> OrbitHoldStudy:
-    """Design on ``model`` at the case's orbit, fly for ``maneuver.duration`` in the
-    case's wind and turbulence on ``model`` and on the cable, with and without the LQR."""
+def run_orbit_hold_study(case: Case, model: str = "improved", calibration: Any = None
+                         ) -> OrbitHoldStudy:
+    """Design on ``model`` (on a turn ``calibration``'s model, ``calibrated``) at the
+    case's orbit, fly for ``maneuver.duration`` in the case's wind and turbulence on that
+    model and on the cable, with and without the LQR."""
     from towcable import api
 
     if not case.tow.circling:
         raise ValueError("the orbit-holding study needs a circle case (tow.path = "
                          "\"circle\", tow.turn_radius)")
     c = case.control
-    design_ = design_orbit_hold(case, model, c.sample_time, c.limits)
+    design_ = design_orbit_hold(case, model, c.sample_time, c.limits, calibration)
     runs: dict[str, dict[str, Any]] = {}
-    for kind, flown in (("predicted", model), ("truth", "multi")):
+    for kind, flown, used in (("predicted", model, calibration), ("truth", "multi", None)):
         runs[kind] = {
-            "open_loop": api.run(case, flown),  # type: ignore[arg-type]
-            "lqr": api.run(case, flown,  # type: ignore[arg-type]
+            "open_loop": api.run(case, flown, calibration=used),  # type: ignore[arg-type]
+            "lqr": api.run(case, flown, calibration=used,  # type: ignore[arg-type]
                            controller=OrbitHoldLQR(design_, c.limits)),
         }
     return OrbitHoldStudy(case, design_, runs)

@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -77,9 +77,35 @@ class TurnCalibration:
     training_radii: tuple[float, ...]  # [m]
     training: tuple[dict[str, float], ...]  # per training turn: both models' errors
     validation: tuple[dict[str, float], ...]  # per held-out turn
+    fingerprint: dict[str, dict[str, Any]] = field(default_factory=dict, compare=False)
+
+    def check(self, case: Case) -> None:
+        """Refuse a case of another cable, payload, air or drag law, a plane case, or one
+        whose speed, length or (on a circle) ``L / R`` leave the calibrated grid."""
+        from towcable.calibration import check_fingerprint
+        from towcable.errors import CalibrationError
+
+        check_fingerprint(self.fingerprint, case)
+        if not case.spatial:
+            raise CalibrationError("a turn calibration flies 3-D cases (a circle, "
+                                   "maneuver.turn_rate or wind); this case stays in the plane")
+        for name, value, grid, unit in (("tow.speed", case.tow.speed, self.speeds, "m/s"),
+                                        ("cable.length", case.cable.length, self.lengths,
+                                         "m")):
+            if not min(grid) * (1 - 1e-9) <= value <= max(grid) * (1 + 1e-9):
+                raise CalibrationError(f"{name} = {value:g} {unit}: outside the calibrated "
+                                       f"{min(grid):g}..{max(grid):g} {unit}")
+        if case.tow.circling and case.tow.turn_radius is not None:
+            tightest = max(self.lengths) / min(self.training_radii)
+            if case.cable.length / case.tow.turn_radius > tightest * (1 + 1e-9):
+                raise CalibrationError(
+                    f"tow.turn_radius = {case.tow.turn_radius:g} m: L / R = "
+                    f"{case.cable.length / case.tow.turn_radius:.3g} is beyond the "
+                    f"calibrated {tightest:.3g}")
 
     def to_json(self) -> str:
         return json.dumps({"format": FORMAT, "version": VERSION,
+                           "fingerprint": self.fingerprint,
                            "parameters": asdict(self.parameters),
                            "gain_factor": self.gain_factor,
                            "speeds_m_s": list(self.speeds),
@@ -214,8 +240,11 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
                 "calibrated_orbit_tip_error_m": float(np.linalg.norm(
                     own.payload - matched.orbit.payload))}
 
+    from towcable.calibration import fingerprint
+
     return TurnCalibration(fitted, factor, grid_v, grid_l, tuple(float(r) for r in training),
-                           tuple(row(t) for t in turns), tuple(row(t) for t in held))
+                           tuple(row(t) for t in turns), tuple(row(t) for t in held),
+                           fingerprint(plain))
 
 
 def load_turn_calibration(path: str | Path) -> TurnCalibration:
@@ -236,7 +265,7 @@ def load_turn_calibration(path: str | Path) -> TurnCalibration:
         return TurnCalibration(PendulumParameters(**p), float(data["gain_factor"]),
                                tuple(data["speeds_m_s"]), tuple(data["lengths_m"]),
                                tuple(data["training_radii_m"]), tuple(data["training"]),
-                               tuple(data["validation"]))
+                               tuple(data["validation"]), dict(data["fingerprint"]))
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise CalibrationError(f"{path}: not a readable turn calibration ({exc})") from None
 
