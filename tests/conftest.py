@@ -41,3 +41,12 @@ def full_calibration():
     from towcable import calibration as cb
 
     return cb.calibrate(builtin_case())
+
+
+@pytest.fixture(scope="session")
+def turn_calibration():
+    """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about 6 s):
+    the one docs/calibration.md, orbits.md and planning.md quote."""
+    from towcable.spatial.turn_calibration import calibrate_turns
+
+    return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))

@@ -71,7 +71,32 @@ def test_the_orbit_holding_lqr_of_docs_orbits_md(air):
     assert truth["lqr"]["max_radius_error_m"] < 0.5 * truth["open_loop"]["max_radius_error_m"]
 
 
-def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path):
+def test_the_orbit_holding_lqr_on_the_calibrated_turn_model(turn_calibration):
+    """docs/orbits.md: designed on the turn calibration's model through the crosswind
+    gust, the LQR's predicted largest radius and depth errors (16.87, 5.47 m) are within
+    0.8 m of the cable's (17.26, 6.21 m); the turn-matched design's prediction
+    (14.54, 5.85 m) is 1.7 m short of its cable's 16.24 m.  Open loop the calibrated
+    model predicts 26.97, 16.77 m for the cable's 33.54, 16.36 m."""
+    study = run_orbit_hold_study(_circle(environment={"wind": CROSSWIND}),
+                                 calibration=turn_calibration)
+    summary = study.summary()
+    assert study.design.model == "calibrated" and summary["runs"]["predicted"]["model"] \
+        == "calibrated"
+    expected = {"predicted": {"open_loop": (26.97, 16.77), "lqr": (16.87, 5.47)},
+                "truth": {"open_loop": (33.54, 16.36), "lqr": (17.26, 6.21)}}
+    for kind, pair in expected.items():
+        for name, (radius, depth) in pair.items():
+            block = summary["runs"][kind][name]
+            assert block["success"]
+            assert (block["max_radius_error_m"], block["max_depth_error_m"]) \
+                == pytest.approx((radius, depth), abs=0.006)
+    predicted, truth = summary["runs"]["predicted"]["lqr"], summary["runs"]["truth"]["lqr"]
+    for key in ("max_radius_error_m", "max_depth_error_m"):
+        assert abs(predicted[key] - truth[key]) < 0.8
+
+
+def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path, turn_calibration,
+                                                            full_calibration):
     from typer.testing import CliRunner
 
     from towcable.cli import app
@@ -86,9 +111,21 @@ def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path):
     assert set(summary["runs"]) == {"predicted", "truth"}
     assert summary["design"]["model"] == "improved"
     assert (out / "orbit_hold.png").stat().st_size > 10_000
-    cal = CliRunner().invoke(app, ["control", str(path), "--out", str(tmp_path / "x"),
-                                   "--calibration", str(path)])
-    assert cal.exit_code == 2 and "no calibration on a circle" in cal.output
+    turns, plane = tmp_path / "turns.json", tmp_path / "plane.json"
+    turns.write_text(turn_calibration.to_json())
+    plane.write_text(full_calibration.to_json())
+    for file, message in ((turns, "made for cable.elements = 9, but this case has 5"),
+                          (plane, "a plane calibration; on a circle the LQR designs on a "
+                                  "turn calibration's model")):
+        cal = CliRunner().invoke(app, ["control", str(path), "--out", str(tmp_path / "x"),
+                                       "--calibration", str(file)])
+        assert cal.exit_code == 2 and message in cal.output, cal.output
+    assert not (tmp_path / "x").exists()
+    path.write_text(path.read_text().replace("elements = 5", "elements = 9"))
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out),
+                                      "--calibration", str(turns)])
+    assert result.exit_code == 0, result.output
+    assert json.loads((out / "summary.json").read_text())["design"]["model"] == "calibrated"
 
 
 def test_simulate_flies_the_orbit_holding_lqr_on_a_circle(tmp_path):

@@ -18,12 +18,12 @@ from towcable.spatial.pendulum import (
     TurnSchedule,
     pendulum_orbit,
 )
-from towcable.spatial.turn_calibration import calibrate_turns, load_turn_calibration
+from towcable.spatial.turn_calibration import load_turn_calibration
 
 
-@pytest.fixture(scope="module")
-def turns():
-    return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))
+@pytest.fixture
+def turns(turn_calibration):
+    return turn_calibration
 
 
 def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_held_out_turns(turns):
@@ -117,8 +117,37 @@ def test_calibrate_on_a_circle_writes_the_turn_calibration(tmp_path):
     for args, message in ((["--turn-radii", "1000,x"], "must be radii"),
                           (["--turn-radii", "1000,2000"], "at least three"),
                           (["--turn-radii", "1000,2000,3000", "--held-out", "3000"],
-                           "both a training and a held-out radius")):
+                           "both a training and a held-out radius"),
+                          (["--turn-speeds", "40,x"], "must be speeds [m/s], comma-separated"),
+                          (["--turn-lengths", "0,1500"], "must be lengths [m] > 0")):
         bad = runner.invoke(app, ["calibrate", str(case), "--out", str(tmp_path / "x.json"),
                                   *args])
         assert bad.exit_code == 2 and message in bad.output, bad.output
     assert not (tmp_path / "x.json").exists()
+
+
+def test_the_api_flies_a_turn_calibration_on_3d_cases_only(turn_calibration):
+    """``run(case, "improved", calibration=turns)`` on a circle is the scheduled pendulum
+    (``calibrated``), which starts on its own steady orbit; a plane case, another model,
+    a speed off the grid and an orbit tighter than the calibrated ``L / R`` are refused
+    in one line each."""
+    import towcable as tc
+    from towcable.errors import CalibrationError
+
+    circle = builtin_case().updated({"tow": {"path": "circle", "turn_radius": 2000.0},
+                                     "maneuver": {"duration": 20.0,
+                                                  "aircraft_acceleration": []}})
+    run = tc.run(circle, "improved", calibration=turn_calibration)
+    assert run.success and run.model == "calibrated"
+    assert np.ptp(run["tip_lateral"]) < 1e-6  # at rest on its orbit
+    with pytest.raises(ValueError, match="this case stays in the plane"):
+        tc.run(builtin_case(), "improved", calibration=turn_calibration)
+    with pytest.raises(ValueError, match="a turn calibration adjusts improved"):
+        tc.run(circle, "single", calibration=turn_calibration)
+    with pytest.raises(CalibrationError, match="tow.speed = 80 m/s: outside the calibrated "
+                                               "36..56.25 m/s"):
+        tc.run(circle.updated({"tow": {"speed": 80.0}}), "improved",
+               calibration=turn_calibration)
+    with pytest.raises(CalibrationError, match="beyond the calibrated 1.88"):
+        tc.run(circle.updated({"tow": {"turn_radius": 700.0}}), "improved",
+               calibration=turn_calibration)
