@@ -46,6 +46,8 @@ def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_held_out_turns(
                          strict=True):
         assert (row["calibrated_max_tip_error_m"], row["turn_matched_max_tip_error_m"]) \
             == pytest.approx(want, abs=0.01)
+    assert [round(r["calibrated_orbit_tip_error_m"], 2) for r in turns.training] \
+        == [0.0, 0.0, 0.01]
     assert turns.gain_factor == pytest.approx(0.665, abs=0.002)
     assert turns.parameters.swing_drag_fraction == pytest.approx(0.816, abs=0.002)
 
