@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -146,10 +147,10 @@ def test_the_api_flies_a_turn_calibration_on_3d_cases_only(turn_calibration):
         tc.run(builtin_case(), "improved", calibration=turn_calibration)
     with pytest.raises(ValueError, match="a turn calibration adjusts improved"):
         tc.run(circle, "single", calibration=turn_calibration)
-    with pytest.raises(CalibrationError, match="tow.speed = 80 m/s: outside the calibrated "
-                                               "36..56.25 m/s"):
+    with pytest.raises(CalibrationError, match=re.escape(
+            "tow.speed = 80 m/s: outside the calibrated 36..56.25 m/s")):
         tc.run(circle.updated({"tow": {"speed": 80.0}}), "improved",
                calibration=turn_calibration)
-    with pytest.raises(CalibrationError, match="beyond the calibrated 1.88"):
+    with pytest.raises(CalibrationError, match=re.escape("beyond the calibrated 1.88")):
         tc.run(circle.updated({"tow": {"turn_radius": 700.0}}), "improved",
                calibration=turn_calibration)
