@@ -179,13 +179,13 @@ def test_linearize_modes_and_equilibrium_on_a_circle(tmp_path):
     from towcable.cli import app
 
     path = tmp_path / "circle.toml"
-    path.write_text('[tow]\npath = "circle"\nturn_radius = 500.0\nspeed = 50.0\n'
+    path.write_text('[tow]\npath = "circle"\nturn_radius = 1500.0\nspeed = 50.0\n'
                     '[cable]\nlength = 3000.0\nelements = 8\n')
     runner = CliRunner()
     lin = runner.invoke(app, ["linearize", str(path), "--model", "multi", "--json"])
     assert lin.exit_code == 0, lin.output
     data = json.loads(lin.stdout)
-    assert data["frame"] == "turning" and data["turn_radius_m"] == 500.0
+    assert data["frame"] == "turning" and data["turn_radius_m"] == 1500.0
     assert data["inputs"] == ["aircraft_acceleration", "reel_acceleration", "turn_rate"]
     assert data["outputs"][-1] == "tip_lateral"
     assert np.array(data["A"]).shape == (6 * 8 + 3,) * 2

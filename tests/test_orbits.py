@@ -5,6 +5,7 @@ designed turn radius gives the asked payload radius."""
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -195,9 +196,9 @@ def test_a_slow_turn_rate_sweep_jumps_between_branches_with_hysteresis():
 
 def test_the_orbit_at_500_m_of_docs_orbits_md():
     """R = 500 m, 50 m/s, L = 3000 m, n = 30: the cable's one orbit is stable (leading
-    -0.02528 + 0.09720i 1/s), the unadjusted pendulum's too (-0.01774 + 0.14928i), the
-    turn-matched pendulum's is not (+0.575, real); at 45 m/s that pendulum has no orbit
-    there at all."""
+    -0.02528 + 0.09720i 1/s), the unadjusted pendulum's too (-0.01774 + 0.14928i); no
+    turn-matched pendulum exists (the only root has a negative drag, p1 = -34.98), nor
+    at 45 m/s."""
     from towcable.api import orbit_report
     from towcable.errors import OperatingPointError
 
@@ -210,9 +211,10 @@ def test_the_orbit_at_500_m_of_docs_orbits_md():
     single = orbit_report(case, "single")
     assert single["stable"]
     np.testing.assert_allclose(single["leading_eigenvalue"], [-0.01774, 0.14928], atol=1e-5)
-    improved = orbit_report(case, "improved")
-    assert not improved["stable"]
-    assert improved["leading_eigenvalue"] == pytest.approx([0.575, 0.0], abs=1e-3)
+    with pytest.raises(OperatingPointError, match=re.escape(
+            "no pendulum matches the orbit at R = 500.0 m: the only root found has a "
+            "negative drag (p1 = -34.98)")):
+        orbit_report(case, "improved")
     with pytest.raises(OperatingPointError, match="no pendulum matches the orbit"):
         orbit_report(case.updated({"tow": {"speed": 45.0}}), "improved")
 

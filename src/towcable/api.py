@@ -186,26 +186,24 @@ def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
     circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` [re, im] [1/s] and
     ``neutral_states`` (:mod:`towcable.spatial.stability`); for ``multi`` also
     ``branches``, every orbit at this radius with its own verdict."""
-    from towcable.equilibria import Equilibrium
-    from towcable.spatial.orbit import orbit_branches
+    from towcable.spatial.orbit import missing_branch, orbit_branches
     from towcable.spatial.stability import orbit_stability
 
     if case.tow.designing:
         return _design_report(case, model)
-    eq = equilibrium(case, model, branch=branch)
-    data = eq.to_dict()
-    orbit = eq if model == "multi" and not isinstance(eq, Equilibrium) else None
-    data.update(orbit_stability(case, model, orbit=orbit).to_dict())
-    if model == "multi":
-        rows = []
-        for other in orbit_branches(case):
-            verdict = orbit_stability(case, "multi", orbit=other)
-            rows.append({"branch": other.branch, "payload_radius_m": other.payload_radius,
-                         "payload_phase_deg": math.degrees(other.payload_phase),
-                         "payload_depth_m": other.payload_depth,
-                         "top_tension_N": other.top_tension, **verdict.to_dict()})
-        data["branches"] = rows
-    return data
+    if model != "multi":
+        eq = equilibrium(case, model, branch=branch)
+        return {**eq.to_dict(), **orbit_stability(case, model).to_dict()}
+    # one continuation gives every branch; each orbit's verdict is computed once
+    branches = orbit_branches(case)
+    if branch >= len(branches):
+        raise missing_branch(branch, len(branches))
+    verdicts = [orbit_stability(case, "multi", orbit=other).to_dict() for other in branches]
+    rows = [{"branch": other.branch, "payload_radius_m": other.payload_radius,
+             "payload_phase_deg": math.degrees(other.payload_phase),
+             "payload_depth_m": other.payload_depth, "top_tension_N": other.top_tension,
+             **verdict} for other, verdict in zip(branches, verdicts, strict=True)]
+    return {**branches[branch].to_dict(), **verdicts[branch], "branches": rows}
 
 
 def _design_report(case: Case, model: ModelName) -> dict[str, Any]:

@@ -88,12 +88,15 @@ def orbit_match(case: Case, turn_radius: float | None = None, speed: float | Non
         return np.array([thdd, phdd])
 
     # s is weakly determined on wide turns (it scales the small Omega x p), where fsolve
-    # from the rigid link's s = 1 can stall; the cable's s lies near 0.8 (Table 1)
+    # from the rigid link's s = 1 can stall; the cable's s lies near 0.8 (Table 1).  A
+    # root with a negative lumped drag (1 + p1 <= 0) is no match.
     for s_start in (1.0, 0.8, 0.6):
         root, _, ok, message = fsolve(residual, np.array([start.p1, s_start]),
                                       full_output=True, xtol=1e-13)
         if ok == 1 and float(np.max(np.abs(residual(root)))) <= 1e-9:
-            break
+            if 1.0 + float(root[0]) > 0.0:
+                break
+            message = f"the only root found has a negative drag (p1 = {root[0]:.4g})"
     else:
         raise OperatingPointError(f"no pendulum matches the orbit at R = {orbit.turn_radius} m"
                                   f": {message}")

@@ -349,14 +349,18 @@ def orbit_equilibrium(case: Case, turn_radius: float | None = None,
         return _result(case, problem, x, target, v, radius, branch, (), norm)
     solutions = _trace(problem, x0, target, branch)
     if branch >= len(solutions):
-        raise OrbitError(f"branch = {branch}: {len(solutions)} steady orbit(s) found along "
-                         "the continuation from the straight tow "
-                         f"(branches 0..{len(solutions) - 1})")
+        raise missing_branch(branch, len(solutions))
     # solved as a left turn; the mirror image has the same radius
     radii = tuple(_polar(x.reshape(-1, 3)[-1] * case.cable.length, abs(radius))[0]
                   for x, _ in solutions)
     x, norm = solutions[branch]
     return _result(case, problem, x, target, v, radius, branch, radii, norm)
+
+
+def missing_branch(branch: int, count: int) -> OrbitError:
+    """The error for a ``branch`` beyond the ``count`` orbits found."""
+    return OrbitError(f"branch = {branch}: {count} steady orbit(s) found along the "
+                      f"continuation from the straight tow (branches 0..{count - 1})")
 
 
 def _check_radius(case: Case, radius: float | None) -> float:
