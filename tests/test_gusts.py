@@ -13,7 +13,7 @@ import towcable as tc
 from towcable.gusts import figures, predict
 from towcable.sweeps.tasks import FIGURES
 
-from .conftest import case_with
+from .conftest import case_with, study_rows
 
 
 def _steady(model: str = "dryden", **turbulence) -> tc.Case:
@@ -117,15 +117,31 @@ def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibrati
     assert again.exit_code != 0 and "context" in again.output
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("speed", "intensity", "row"), [
+#: docs/turbulence.md's gust table: per model, tip RMS below and behind [m] and the
+#: prediction below (simple models), or the tension RMS and peak [N] (multi).
+GUST_ROWS = [
     (45.0, "light", {"single": (5.0, 22.9, 4.9), "improved": (27.8, 26.6, 28.7),
                      "multi": (23.9, 23.5, 39.0, 2292.0)}),
-])
+    (45.0, "moderate", {"single": (7.3, 33.3, 7.1), "improved": (41.8, 39.8, 42.7),
+                        "multi": (36.2, 35.3, 59.0, 2367.0)}),
+    (45.0, "severe", {"single": (17.2, 73.3, 15.8), "improved": (97.6, 90.5, 97.8),
+                      "multi": (86.6, 80.1, 146.0, 2726.0)}),
+    (60.0, "light", {"single": (8.2, 21.5, 8.5), "improved": (22.4, 13.3, 24.8),
+                     "multi": (18.1, 13.0, 53.0, 2467.0)}),
+    (60.0, "moderate", {"single": (12.0, 31.5, 12.4), "improved": (33.3, 19.8, 37.3),
+                        "multi": (27.4, 19.5, 80.0, 2573.0)}),
+    (60.0, "severe", {"single": (27.4, 70.3, 27.6), "improved": (73.6, 42.9, 86.9),
+                      "multi": (64.7, 43.6, 199.0, 3149.0)}),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("speed", "intensity", "row"), study_rows(GUST_ROWS))
 def test_the_gust_table_rows(tmp_path, speed, intensity, row):
-    """docs/turbulence.md's first row (Table 1, n = 30, 3000 m, Dryden, 4 seeds x 900 s
+    """docs/turbulence.md's table (Table 1, n = 30, 3000 m, Dryden, 4 seeds x 900 s
     through the study engine): tip RMS below and behind, the predictions, the tension
-    RMS and peak, to the table's digits."""
+    RMS and peak, to the table's digits; the first row in CI, every row with
+    ``TOWCABLE_FULL=1``."""
     from towcable.gusts import run_gust_study
 
     case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 30},

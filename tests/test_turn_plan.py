@@ -17,7 +17,7 @@ from towcable.spatial.turn_model import evaluate, turn_model
 from towcable.spatial.turn_plan import plan_turn
 from towcable.spatial.turn_plan_study import run_turn_plan_study
 
-from .conftest import case_with
+from .conftest import case_with, study_rows
 
 
 def _turn_case(**plan) -> object:
@@ -68,6 +68,41 @@ def test_the_casadi_turn_model_is_the_kernels_pendulum(scheduled):
         ux, uy, uz = sp.direction(x[1], x[3])
         np.testing.assert_allclose(np.array(model.tip(x)).ravel(),
                                    [-length * ux, -length * uy, -length * uz], rtol=1e-13)
+
+
+#: docs/planning.md's table after its first row: (start radius, target radius,
+#: objective, horizon) -> plan [s], open loop at the end, LQR at the end, LQR's largest
+#: after, the ramp's largest after [m].  The short form (CI) flies the first, the
+#: quickest.
+PLAN_ROWS = [
+    ((2000.0, 1000.0, "time", 120.0), (35.1, 38.37, 2.60, 2.87, 111.61)),
+    ((None, 2000.0, "effort", 90.0), (90.0, 11.90, 0.13, 0.13, 48.55)),
+    ((None, 1000.0, "time", 120.0), (46.2, 61.51, 2.14, 2.57, 179.17)),
+    ((None, 1000.0, "effort", 90.0), (90.0, 27.63, 1.34, 1.34, 93.68)),
+    ((2000.0, 1000.0, "effort", 90.0), (90.0, 11.12, 0.67, 0.67, 44.41)),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("scenario", "figures"), study_rows(PLAN_ROWS),
+                         ids=lambda v: "-".join(map(str, v)) if len(v) == 4 else None)
+def test_the_turn_plan_table_rows(scenario, figures):
+    """docs/planning.md: the rows of the turn-plan table (Table 1 at 45 m/s, n = 9, 60
+    intervals, settle 120 s), to the table's digits (``TOWCABLE_FULL=1``: every row);
+    each closed loop at most a quarter of the ramp's largest error."""
+    start, radius, objective, horizon = scenario
+    tow = {"speed": 45.0} if start is None else {"path": "circle", "turn_radius": start}
+    case = case_with(tow=tow, maneuver={"aircraft_acceleration": []},
+                     plan={"objective": objective, "horizon": horizon, "settle": 120.0,
+                           "target": {"turn_radius": radius, "speed": None,
+                                      "cable_length": None}})
+    s = run_turn_plan_study(case).summary()
+    duration, open_end, lqr_end, lqr_max, ramp_max = figures
+    assert s["duration_s"] == pytest.approx(duration, abs=0.051)
+    got = (s["truth_open_loop_final_tip_error_m"], s["truth_closed_loop_final_tip_error_m"],
+           s["truth_closed_loop_settle_max_tip_error_m"], s["ramp_settle_max_tip_error_m"])
+    assert got == pytest.approx((open_end, lqr_end, lqr_max, ramp_max), abs=0.006)
+    assert got[2] <= 0.25 * got[3]
 
 
 def test_the_planned_entry_into_2000_m_puts_the_cable_on_the_orbit():
