@@ -244,7 +244,7 @@ def simulate(
                 f"the {controller.value} controller's, {case.maneuver.duration:g} s (the "
                 "schedules are not used)")
         out.print(f"maneuver: {flew}", highlight=False, markup=False)
-        out.print(f"{model.value}: final tip {result.tip_behind[-1]:.2f} m behind, "
+        out.print(f"{result.model}: final tip {result.tip_behind[-1]:.2f} m behind, "
                   f"{result.tip_below[-1]:.2f} m below; wrote {len(written)} files to {out_dir}")
 
 
@@ -434,9 +434,8 @@ def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
         result = calibrate_turns(case, training, validation, speeds, lengths)
     write_file(out_file, result.to_json())
     table = Table(title="largest tip error into and out of a turn, against the 3-D cable [m]")
-    for name in ("speed [m/s]", "length [m]", "radius [m]", "", "turn-matched",
-                 "calibrated", "orbit"):
-        table.add_column(escape(name), justify="right")
+    for name in ("V [m/s]", "L [m]", "R [m]", "", "turn-matched", "calibrated", "orbit"):
+        table.add_column(escape(name), justify="right", no_wrap=True)
     for kind, rows in (("training", result.training), ("held out", result.validation)):
         for row in rows:
             table.add_row(f"{row['speed_m_s']:.4g}", f"{row['cable_length_m']:.5g}",
