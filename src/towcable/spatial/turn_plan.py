@@ -98,12 +98,14 @@ def _rest(model: TurnModel, speed: float, length: float, omega: float,
 def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"] = "time",
               horizon: float = 120.0, intervals: int = 40, degree: int = 3,
               bounds: PlanBounds | None = None, start_radius: float | None = None,
-              parameters: PendulumParameters | None = None, name: str = "improved"
-              ) -> TurnPlan:
+              parameters: PendulumParameters | None = None, name: str = "improved",
+              expanded: bool = False) -> TurnPlan:
     """The turn entry onto the steady orbit of ``turn_radius`` [m] (positive left) at
     the case's speed and length, from the straight tow or from the orbit of
     ``start_radius`` (see the module docstring).  ``parameters`` are the design model's
     (default: turn-matched to the target orbit; a turn calibration's, named ``name``).
+    ``expanded`` builds the whole NLP in SX instead (slower to build and to solve; kept
+    for the benchmark's comparison).
 
     Raises
     ------
@@ -143,7 +145,10 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
     started = time.perf_counter()
     n, nx, nu = intervals, len(STATES), 3
     c_mat, d_vec = _collocation(degree)
-    sym: Any = ca.SX  # the pendulum is cheap: SX expands the NLP for IPOPT
+    # One interval in SX (cheap to evaluate), mapped over the grid in MX: CasADi then
+    # differentiates one interval, not the whole grid's expanded graph (with a turn
+    # calibration's schedule this halves the solve, building included)
+    sym: Any = ca.SX
     x0, xc, u, h = sym.sym("x0", nx), sym.sym("xc", nx, degree), sym.sym("u", nu), sym.sym("h")
     defects = []
     swing = 0.0
@@ -160,8 +165,9 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
         x_end = x_end + d_vec[r + 1] * xc[:, r]
     interval = ca.Function("interval", [x0, xc, u, h], [ca.vertcat(*defects), x_end, swing])
     grid = interval.map(n, "serial")
-    X, XC, U = sym.sym("X", nx, n + 1), sym.sym("XC", nx, n * degree), sym.sym("U", nu, n)
-    T = sym.sym("T") if objective == "time" else None
+    outer: Any = ca.SX if expanded else ca.MX
+    X, XC, U = outer.sym("X", nx, n + 1), outer.sym("XC", nx, n * degree), outer.sym("U", nu, n)
+    T = outer.sym("T") if objective == "time" else None
     duration = T if T is not None else horizon
     step = duration / n
     coll, ends, swings = grid(X[:, :n], XC, U, ca.repmat(step, 1, n))

@@ -84,10 +84,11 @@ def target_radius(case: Case) -> float:
     return float(design_orbit(at)[0].orbit.turn_radius)
 
 
-def run_turn_plan_study(case: Case, calibration: TurnCalibration | None = None
-                        ) -> TurnPlanStudy:
+def run_turn_plan_study(case: Case, calibration: TurnCalibration | None = None,
+                        expanded: bool = False) -> TurnPlanStudy:
     """Plan ``case.plan`` (a turn target) and fly it (see the module docstring); with a
-    turn ``calibration`` the plan is made on its scheduled model (``calibrated``)."""
+    turn ``calibration`` the plan is made on its scheduled model (``calibrated``);
+    ``expanded``: as :func:`~towcable.spatial.turn_plan.plan_turn`'s."""
     from towcable.spatial.multi import SpatialMultiLinkSystem
 
     settings = case.plan
@@ -102,7 +103,7 @@ def run_turn_plan_study(case: Case, calibration: TurnCalibration | None = None
     plan = plan_turn(case, radius, objective, settings.horizon, settings.intervals,
                      settings.degree, settings.bounds, start,
                      None if calibration is None else calibration.parameters,
-                     "improved" if calibration is None else "calibrated")
+                     "improved" if calibration is None else "calibrated", expanded)
     length = plan.duration + settings.settle
     flown = case.updated({"maneuver": {"duration": length, "aircraft_acceleration": [],
                                        "reel_acceleration": [], "turn_rate": []}})
