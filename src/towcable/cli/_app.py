@@ -9,7 +9,7 @@ bad option answer at once and a run pays only for what it uses.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
@@ -48,6 +48,13 @@ class ControllerChoice(StrEnum):
 
 class RunFailed(RuntimeError):
     """A run that did not succeed (integrator, slack cable, non-finite state)."""
+
+
+def _require_all(what: str, runs: Iterable[tuple[str, Any]]) -> None:
+    """Raise :class:`RunFailed` naming every ``(label, result)`` that failed."""
+    failed = [f"{label}: {r.message}" for label, r in runs if not r.success]
+    if failed:
+        raise RunFailed(f"{what} failed: " + "; ".join(failed) + " (nothing was written)")
 
 
 def _fail(message: str, code: int) -> NoReturn:

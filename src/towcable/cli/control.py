@@ -14,11 +14,11 @@ from rich.table import Table
 from towcable.cli._app import (
     CaseArg,
     CaseFileError,
-    RunFailed,
     _calibration,
     _case,
     _guard,
     _is_turn_calibration,
+    _require_all,
     app,
     out,
 )
@@ -194,11 +194,9 @@ def control(
         cal = _calibration(calibration, turns_allowed=False)
         with err.status("designing and flying the LQR..."):
             study = run_study(case, calibration=cal)
-        failed = [f"{name} {kind}: {r.message}" for name, runs in study.runs.items()
-                  for kind, r in runs.items() if not r.success]
-        if failed:
-            raise RunFailed("closed-loop run failed: " + "; ".join(failed)
-                            + " (nothing was written)")
+        _require_all("closed-loop run", ((f"{name} {kind}", r)
+                                         for name, runs in study.runs.items()
+                                         for kind, r in runs.items()))
         files.write_control_study(study, out_dir)
         summary = study.summary()["designs"]
         table = Table(title=f"tip_below step {case.control.tip_below_step:g} m at "
@@ -233,11 +231,8 @@ def _orbit_hold(case: Any, out_dir: Path, calibration: Any = None) -> None:
 
     with err.status("designing and flying the orbit-holding LQR..."):
         study = run_orbit_hold_study(case, calibration=calibration)
-    failed = [f"{kind} {name}: {r.message}" for kind, pair in study.runs.items()
-              for name, r in pair.items() if not r.success]
-    if failed:
-        raise RunFailed("closed-loop run failed: " + "; ".join(failed)
-                        + " (nothing was written)")
+    _require_all("closed-loop run", ((f"{kind} {name}", r) for kind, pair in study.runs.items()
+                                     for name, r in pair.items()))
     d = study.design
     series = {}
     for kind, pair in study.runs.items():

@@ -16,6 +16,7 @@ from towcable.cli._app import (
     _calibration,
     _case,
     _guard,
+    _require_all,
     app,
     err,
     out,
@@ -89,10 +90,7 @@ def _turn_plan(case: object, out_dir: Path, calibration: object = None) -> None:
             study = run_turn_plan_study(case, calibration)  # type: ignore[arg-type]
     except PlanningError as exc:
         raise RunFailed(f"{exc} (nothing was written)") from None
-    failed = [f"{name}: {r.message}" for name, r in study.runs.items() if not r.success]
-    if failed:
-        raise RunFailed("a flight on the cable failed: " + "; ".join(failed)
-                        + " (nothing was written)")
+    _require_all("a flight on the cable", study.runs.items())
     figure = turn_plan_errors({name.replace("_", " "): (r.t, study.errors(name))
                                for name, r in study.runs.items()}, study.plan.duration)
     write_outputs(out_dir, {"summary.json": json_text(study.summary()),
