@@ -41,13 +41,21 @@ ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
 
 
-def _turns(calibration: object) -> TypeIs[TurnCalibration]:
+def is_turn_calibration(calibration: object) -> TypeIs[TurnCalibration]:
     """Whether ``calibration`` is a turn calibration (imported only when one is given)."""
     if calibration is None:
         return False
     from towcable.spatial.turn_calibration import TurnCalibration
 
     return isinstance(calibration, TurnCalibration)
+
+
+def _turn_parameters(case: Case, model: str, calibration: TurnCalibration) -> Any:
+    """The turn calibration's pendulum parameters, once the model and case are checked."""
+    if model != "improved":
+        raise ValueError(f"model = {model!r}: a turn calibration adjusts improved")
+    calibration.check(case)
+    return calibration.parameters
 
 
 def _unknown(model: str) -> ValueError:
@@ -68,7 +76,7 @@ def make_system(case: Case, model: ModelName = "single", reference: Result | Non
     """
     if case.spatial:
         return _spatial_system(case, model, calibration)
-    if _turns(calibration):
+    if is_turn_calibration(calibration):
         raise ValueError("a turn calibration flies 3-D cases (tow.path = \"circle\", "
                          "maneuver.turn_rate or environment.wind); this case stays in the "
                          "plane: use a plane calibration")
@@ -102,11 +110,9 @@ def _spatial_system(case: Case, model: ModelName, calibration: AnyCalibration | 
     from towcable.spatial.multi import SpatialMultiLinkSystem
     from towcable.spatial.pendulum import SphericalPendulumSystem
 
-    if _turns(calibration):
-        if model != "improved":
-            raise ValueError(f"model = {model!r}: a turn calibration adjusts improved")
-        calibration.check(case)
-        return SphericalPendulumSystem(case, calibration.parameters, name="calibrated")
+    if is_turn_calibration(calibration):
+        return SphericalPendulumSystem(case, _turn_parameters(case, model, calibration),
+                                       name="calibrated")
     if model == "exact" or calibration is not None:
         what = "model 'exact'" if model == "exact" else "a calibration"
         raise ValueError(f"{what} is plane-only; this case leaves the plane (tow.path, "
@@ -160,17 +166,14 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     orbit in the turning frame (:func:`towcable.spatial.turning.linearize_orbit`;
     ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
     scheduled pendulum, named ``calibrated``)."""
-    if _turns(calibration):
+    if is_turn_calibration(calibration):
         from towcable.spatial.turning import linearize_orbit
 
-        if model != "improved":
-            raise ValueError(f"model = {model!r}: a turn calibration adjusts improved")
         if not case.tow.circling:
             raise ValueError("a turn calibration linearises about a circle (tow.path = "
                              "\"circle\")")
-        calibration.check(case)
         return linearize_orbit(case, "calibrated", speed, cable_length, branch,
-                               parameters=calibration.parameters)
+                               parameters=_turn_parameters(case, model, calibration))
     if case.tow.circling and calibration is None:
         from towcable.spatial.turning import linearize_orbit
 
@@ -262,7 +265,7 @@ def _closed_loop(case: Case, model: ModelName, controller: Controller,
                  ) -> Result:
     from towcable.control.closed_loop import simulate_closed_loop
 
-    turns = _turns(calibration)
+    turns = is_turn_calibration(calibration)
     if case.spatial and model not in ("single", "improved", "multi"):
         raise ValueError(f"model = {model!r}: a 3-D closed loop flies single, improved "
                          "or multi")

@@ -118,22 +118,20 @@ ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which mode
 
 
 
-def _is_turn_calibration(calibration: Any) -> bool:
-    from towcable.spatial.turn_calibration import TurnCalibration
-
-    return isinstance(calibration, TurnCalibration)
-
-
 def _calibration(path: Path | None, turns_allowed: bool = True) -> Any:
     """A plane calibration or, if the file is one (and ``turns_allowed``), a turn
     calibration."""
     if path is None:
         return None
+    import json
+
     from towcable.calibration import load_calibration
+    from towcable.spatial.turn_calibration import FORMAT
 
     try:
-        turns = '"towcable-turn-calibration"' in path.read_text(encoding="utf-8")[:200]
-    except (OSError, UnicodeDecodeError):
+        data = json.loads(path.read_text(encoding="utf-8"))
+        turns = isinstance(data, dict) and data.get("format") == FORMAT
+    except (OSError, UnicodeDecodeError, ValueError):
         turns = False  # load_calibration says why, in one line
     if turns and not turns_allowed:
         raise CaseFileError(f"--calibration {path}: a turn calibration; this command's "

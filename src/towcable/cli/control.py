@@ -17,7 +17,6 @@ from towcable.cli._app import (
     _calibration,
     _case,
     _guard,
-    _is_turn_calibration,
     _require_all,
     app,
     out,
@@ -184,12 +183,7 @@ def control(
 
         case = _case(case_file)
         if case.tow.circling:
-            turns = _calibration(calibration)
-            if turns is not None and not _is_turn_calibration(turns):
-                raise CaseFileError(f"--calibration {calibration}: a plane calibration; "
-                                    "on a circle the LQR designs on a turn calibration's "
-                                    "model (towcable calibrate circle.toml)")
-            _orbit_hold(case, out_dir, turns)
+            _orbit_hold(case, out_dir, _calibration(calibration))
             return
         cal = _calibration(calibration, turns_allowed=False)
         with err.status("designing and flying the LQR..."):

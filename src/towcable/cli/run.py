@@ -22,7 +22,6 @@ from towcable.cli._app import (
     _calibration,
     _case,
     _guard,
-    _is_turn_calibration,
     app,
     err,
     out,
@@ -195,9 +194,6 @@ def simulate(
             if controller is not ControllerChoice.lqr:
                 raise CaseFileError("a circle flies the orbit-holding LQR: --controller "
                                     "lqr")
-            if cal is not None and not _is_turn_calibration(cal):
-                raise CaseFileError(f"--calibration {calibration}: a plane calibration; a "
-                                    "circle's LQR designs on a turn calibration's model")
             from towcable.spatial.orbit_hold import OrbitHoldLQR, design_orbit_hold
 
             law = OrbitHoldLQR(design_orbit_hold(case, "improved", case.control.sample_time,

@@ -85,6 +85,13 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
 
     lim = limits or case.control.limits
     if calibration is not None:
+        from towcable.errors import CalibrationError
+        from towcable.spatial.turn_calibration import TurnCalibration
+
+        if not isinstance(calibration, TurnCalibration):
+            raise CalibrationError("a plane calibration; on a circle the LQR designs on a "
+                                   "turn calibration's model (towcable calibrate "
+                                   "circle.toml)")
         calibration.check(case)
         model = "calibrated"
         lm = linearize_orbit(case, model, parameters=calibration.parameters)

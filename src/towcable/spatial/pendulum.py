@@ -104,17 +104,20 @@ class SphericalPendulumSystem(HeldInputs):
     default_method: str = "DOP853"
     profile: SpatialProfile = field(init=False, repr=False, compare=False)
     gust_field: GustField | None = field(init=False, repr=False, compare=False)
+    _constants: tuple[Any, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "profile", flight_profile(self.case))
         field_ = case_field(self.case, self.profile)
         object.__setattr__(self, "gust_field", field_)
+        kernel = field_.kernel() if field_ is not None else still_air()
+        object.__setattr__(self, "_constants",
+                           (*kernel_constants(self.case, self.parameters), kernel))
 
     def kernel_constants(self) -> tuple[Any, ...]:
         """The trailing arguments of :func:`~towcable.models.spherical_pendulum.pendulum_rhs`
-        (the constants, then the gust field)."""
-        field_ = self.gust_field.kernel() if self.gust_field is not None else still_air()
-        return (*kernel_constants(self.case, self.parameters), field_)
+        (the constants, then the gust field), built once."""
+        return self._constants
 
     def initial_state(self) -> FloatArray:
         theta, phi = steady_angles(self, 0.0)
@@ -127,10 +130,19 @@ class SphericalPendulumSystem(HeldInputs):
              omega_rate: Any) -> tuple[Any, Any, Any, Any, Any]:
         """``(p1, p1_gain, s, l, ldot)`` at the inputs (floats or arrays;
         :func:`~towcable.models.spherical_pendulum.link`)."""
-        p = self.parameters
-        return sp.link(p.schedule_array(), p.reference_array(), p.p1, p.p1_gain, p.p2,
-                       p.turn_drag_fraction, airspeed, u1, deployed, reel_rate, omega,
-                       omega_rate)
+        _, _, _, _, p1, p1_gain, p2, s, _, schedule, reference = self._constants[:11]
+        return sp.link(schedule, reference, p1, p1_gain, p2, s, airspeed, u1, deployed,
+                       reel_rate, omega, omega_rate)
+
+    def link_at(self, t: Any) -> tuple[Any, Any, Any, Any, Any]:
+        """:meth:`link` at time(s) ``t`` [s] of the profile (one piece)."""
+        t_arr = np.asarray(t, dtype=float)
+        coef, lefts = self.profile.pieces(float(t_arr.min()), float(t_arr.max()))
+
+        def ev(row: int, nu: int = 0) -> Any:
+            return np.polyval(np.polyder(coef[row], nu) if nu else coef[row], t - lefts[row])
+
+        return self.link(ev(0), ev(1), ev(2), ev(3), ev(4), ev(4, 1))
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         coef, lefts = self.profile.pieces(t, t)
@@ -160,7 +172,7 @@ class SphericalPendulumSystem(HeldInputs):
             c = np.polyder(coef[row], nu) if nu else coef[row]
             return np.polyval(c, t - lefts[row])
 
-        _, _, _, length, length_rate = self.link(ev(0), ev(1), ev(2), ev(3), ev(4), ev(4, 1))
+        _, _, _, length, length_rate = self.link_at(t)
         theta, thd, phi, phd = y
         st, ct, s_, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
         fwd, left, up = -st * cp * length, s_ * length, -ct * cp * length
@@ -205,10 +217,7 @@ class SphericalPendulumSystem(HeldInputs):
         profile's end, where a closed loop's hold ends)."""
         at = self.profile.duration if t is None else t
         theta, phi = float(y[0]), float(y[2])
-        coef, lefts = self.profile.pieces(at, at)
-        v = [float(np.polyval(np.polyder(coef[row], nu) if nu else coef[row], at - lefts[row]))
-             for row, nu in ((0, 0), (1, 0), (2, 0), (3, 0), (4, 0), (4, 1))]
-        length = float(self.link(*v)[3])
+        length = float(self.link_at(at)[3])
         ux, uy, _ = sp.direction(theta, phi)
         dvx, dvy = jump * length * uy, -jump * length * ux
         st, ct, s_, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)

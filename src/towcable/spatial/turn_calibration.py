@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from towcable.case import Case
 from towcable.result import Result
 from towcable.simulation import SimulationOptions, simulate
-from towcable.spatial.matching import orbit_match, straight_match
+from towcable.spatial.matching import OrbitMatch, orbit_match, straight_match
 from towcable.spatial.multi import SpatialMultiLinkSystem
 from towcable.spatial.pendulum import (
     PendulumParameters,
@@ -129,12 +129,15 @@ def _degrees(count: int) -> int:
 
 
 def fit_schedule(plain: Case, speeds: Sequence[float], lengths: Sequence[float],
-                 radii: Sequence[float]) -> TurnSchedule:
+                 radii: Sequence[float]
+                 ) -> tuple[TurnSchedule, dict[tuple[float, float, float], OrbitMatch]]:
     """The schedule through the straight and orbit matches on the grid (module
-    docstring), referred to the case's speed and length."""
+    docstring), referred to the case's speed and length; and the orbit matches, by
+    ``(speed, length, radius)``."""
     v_ref, l_ref = plain.tow.speed, plain.cable.length
     na, nb = _degrees(len(speeds)), _degrees(len(lengths))
     points: list[tuple[float, float, float, tuple[float, float, float, float]]] = []
+    matches: dict[tuple[float, float, float], OrbitMatch] = {}
     for length in lengths:
         for speed in speeds:
             at = plain.updated({"tow": {"speed": speed}, "cable": {"length": length}})
@@ -143,6 +146,7 @@ def fit_schedule(plain: Case, speeds: Sequence[float], lengths: Sequence[float],
                                                 math.nan)))
             for r in radii:
                 match = orbit_match(at.updated({"tow": {"path": "circle", "turn_radius": r}}))
+                matches[(speed, length, r)] = match
                 p = match.parameters
                 points.append((speed, length, (length / r) ** 2,
                                (p.p1, p.p1_gain, p.p2, p.turn_drag_fraction)))
@@ -158,7 +162,7 @@ def fit_schedule(plain: Case, speeds: Sequence[float], lengths: Sequence[float],
         fit = np.linalg.lstsq(basis[use], values[use, row], rcond=None)[0]
         for (a, b, k), c in zip(powers, fit, strict=True):
             coefficients[row, a, b, k] = c
-    return TurnSchedule.from_array(v_ref, l_ref, coefficients)
+    return TurnSchedule.from_array(v_ref, l_ref, coefficients), matches
 
 
 def _scaled_gain(schedule: TurnSchedule, factor: float) -> TurnSchedule:
@@ -199,7 +203,7 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
                                       else [f * v0 for f in SPEED_FACTORS]))
     grid_l = tuple(float(v) for v in (lengths if lengths is not None
                                       else [f * l0 for f in LENGTH_FACTORS]))
-    schedule = fit_schedule(plain, grid_v, grid_l, training)
+    schedule, matches = fit_schedule(plain, grid_v, grid_l, training)
 
     def parameters(factor: float, swing: float) -> PendulumParameters:
         return PendulumParameters(swing_drag_fraction=swing,
@@ -230,7 +234,7 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
         speed, length, r = t
         circle = _at(plain, speed, length).updated(
             {"tow": {"path": "circle", "turn_radius": r}})
-        matched = orbit_match(circle)
+        matched = matches.get(t) or orbit_match(circle)
         own = pendulum_orbit(SphericalPendulumSystem(circle, fitted, name="calibrated"))
         return {"speed_m_s": speed, "cable_length_m": length, "turn_radius_m": r,
                 "turn_matched_max_tip_error_m": _largest_error(

@@ -100,9 +100,7 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         eq = orbit if orbit is not None else orbit_equilibrium(at, branch=branch)
         field_, output, x0, names = _multi(at, eq)
         jacobian = complex_step_jacobian
-
-        def output_turn(x: FloatArray) -> FloatArray:
-            return np.zeros(len(TURN_OUTPUTS))
+        output_turn = None  # the cable's outputs do not depend on the turn rate
     elif model in ("single", "improved") or parameters is not None:
         from towcable.spatial.matching import simple_system
         from towcable.spatial.pendulum import SphericalPendulumSystem, pendulum_orbit
@@ -122,8 +120,9 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     b = bu[:, :3].copy()
     b[:, 2] += a @ euler
     d = np.zeros((len(TURN_OUTPUTS), 3))
-    # a turn calibration's link length follows the turn rate at once
-    d[:, 2] = c @ euler + output_turn(x0)
+    d[:, 2] = c @ euler
+    if output_turn is not None:  # a turn calibration's link follows the turn rate at once
+        d[:, 2] += output_turn(x0)
     residual = float(np.max(np.abs(np.real(field_(x0, u0)))))
     floor = 64 * np.finfo(float).eps * np.abs(a).max() * max(np.abs(x0).max(), 1.0)
     if not residual < max(1e-6, floor):
