@@ -42,17 +42,9 @@ from numpy.typing import NDArray
 
 from towcable.models.drag import body_drag_3d_any
 from towcable.models.gust_field import gust_at
-from towcable.models.multi_link_solver import SPATIAL_DISTANCE_ROW, spatial_inputs
+from towcable.models.multi_link_solver import SPATIAL_DISTANCE_ROW, _poly, spatial_inputs
 
 FloatArray = NDArray[np.float64]
-
-
-@njit(cache=True)
-def _distance(t: float, inputs: FloatArray, lefts: FloatArray) -> float:
-    acc = 0.0
-    for c in inputs[SPATIAL_DISTANCE_ROW]:
-        acc = acc * (t - lefts[SPATIAL_DISTANCE_ROW]) + c
-    return acc
 
 
 # direction, specific_force and angular_acceleration are compiled inside pendulum_rhs and
@@ -206,7 +198,8 @@ def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
         _, _, _, length, _ = link(schedule, reference, p1, p1_gain, p2, turn_drag_fraction,
                                   airspeed, u1, deployed, reel_rate, omega, omega_rate)
         ux, _, uz = direction(q[0], q[2])
-        gu, gv, gw = gust_at(field, _distance(t, inputs, lefts) + length * ux,
+        distance = _poly(inputs[SPATIAL_DISTANCE_ROW], t - lefts[SPATIAL_DISTANCE_ROW])
+        gu, gv, gw = gust_at(field, distance + length * ux,
                              field[0][4] + length * uz)
         gx, gy, gz = gu, -gv, gw  # heading frame: y is to the left
     thdd, phdd, _, _, _, _ = tip_accelerations(
