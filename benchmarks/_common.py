@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from towcable.case import Case
-from towcable.result import Result
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import Case
+from towcable.simulation.result import Result
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 HERE = Path(__file__).parent

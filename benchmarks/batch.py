@@ -2,7 +2,7 @@
 
 Per run, Table 1 case study (300 s): the bare compiled kernels in one call, integration
 and the exact outputs at the 601 samples (the floor; integration alone is also shown),
-``towcable.run`` through the API, and ``towcable.batch.run_batch`` over 200 parameter sets
+``towcable.run`` through the API, and ``towcable.analysis.batch.run_batch`` over 200 parameter sets
 (one compiled loop) and over 50 input histories (one compiled call each).
 Overhead is the time per run above the floor, as a share of it: for ``tc.run`` the
 kernels with outputs, for ``run_batch`` (which returns states, not accelerations) the
@@ -20,8 +20,8 @@ import numpy as np
 from _common import write_json
 
 import towcable as tc
-from towcable.batch import run_batch
-from towcable.models import single_link_solver as solver
+from towcable.analysis.batch import run_batch
+from towcable.kernels import single_link_solver as solver
 
 
 def timed(run, repeats=41):

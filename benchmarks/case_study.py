@@ -19,10 +19,10 @@ import numpy as np
 from _common import median_time, peak_rss_mb, reference_run, row, tip_error, write_json
 from scipy.integrate import solve_ivp
 
-from towcable.case import builtin_case
-from towcable.crosscheck import moordyn_available, run_moordyn
-from towcable.models import multi_link_numpy
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.kernels import multi_link_numpy
+from towcable.output.crosscheck import moordyn_available, run_moordyn
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 

@@ -21,7 +21,7 @@ from _common import write_json
 
 import towcable as tc
 import towcable.control.closed_loop as loop
-from towcable.case import builtin_case
+from towcable.case.case import builtin_case
 from towcable.control.lqr import TipHeightLQR, design
 from towcable.systems.multi import MultiLinkSystem
 

@@ -20,8 +20,8 @@ from _common import median_time, write_json
 from fmpy import simulate_fmu
 
 import towcable as tc
-from towcable import calibration as cb
-from towcable.fmu import export_fmu
+from towcable.matching import calibration as cb
+from towcable.output.fmu import export_fmu
 
 STEPS = np.array([(0.0, 0.0, 0.0), (10.0, 0.0, 0.0), (10.0, 0.5, 0.0), (30.0, 0.5, 0.0),
                   (30.0, 0.0, 0.0), (300.0, 0.0, 0.0)],

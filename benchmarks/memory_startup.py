@@ -29,8 +29,8 @@ from _common import write_json
 
 LONG_RUN = """
 import json, resource, time
-from towcable.case import builtin_case
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 case = builtin_case().updated({"cable": {"elements": 500}, "maneuver": {"duration": 3600.0}})
 started = time.perf_counter()

@@ -23,9 +23,9 @@ import sys
 import numpy as np
 from _common import median_time, row, tip_error, write_json
 
-from towcable.case import builtin_case
-from towcable.crosscheck import MOORDYN_SCHEMES, moordyn_available, run_moordyn
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.output.crosscheck import MOORDYN_SCHEMES, moordyn_available, run_moordyn
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 DOUBLET = [[10.0, 20.0, 0.5], [20.0, 40.0, -0.5], [40.0, 50.0, 0.5]]

@@ -23,10 +23,11 @@ import numpy as np
 from _common import write_json
 
 import towcable as tc
-from towcable import calibration as cb
 from towcable.control.closed_loop import simulate_closed_loop
-from towcable.control.lqr import controller_for, design, metrics
+from towcable.control.lqr import controller_for, design
 from towcable.control.mpc import TipHeightMPC, design_mpc
+from towcable.matching import calibration as cb
+from towcable.studies.control import metrics
 
 
 def fly(case: tc.Case, designed) -> dict:

@@ -17,9 +17,9 @@ from typing import Any
 from _common import write_json
 
 import towcable as tc
-from towcable.orbits import branch_diagram
-from towcable.spatial.orbit import orbit_equilibrium
-from towcable.spatial.stability import orbit_stability
+from towcable.analysis.branches import branch_diagram
+from towcable.control.stability import orbit_stability
+from towcable.statics.orbit import orbit_equilibrium
 
 
 def best(job: Callable[[], Any], repeats: int = 3) -> tuple[float, Any]:

@@ -18,10 +18,10 @@ import statistics
 from _common import write_json
 
 import towcable as tc
-from towcable import calibration as cb
-from towcable.planning.dynamics import plan_model
+from towcable.matching import calibration as cb
 from towcable.planning.ocp import PlanningError, solve_plan
-from towcable.planning.study import run_plan_study
+from towcable.studies.plan import run_plan_study
+from towcable.symbolic.plane import plan_model
 
 PROBLEMS = {
     "speed 45 -> 55 m/s": {},

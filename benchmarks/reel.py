@@ -16,7 +16,7 @@ import time
 from _common import write_json
 
 import towcable as tc
-from towcable.case import builtin_case
+from towcable.case.case import builtin_case
 
 PULSE = [[100.0, 110.0, 0.5], [110.0, 120.0, -0.5]]
 REEL_IN = [[100.0, 110.0, -0.5], [110.0, 120.0, 0.5]]

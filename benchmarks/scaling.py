@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 from _common import median_time, peak_rss_mb, row, tip_error, write_json
 
-from towcable.case import builtin_case
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 ELEMENTS = (9, 36, 144, 500)

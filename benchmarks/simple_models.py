@@ -13,10 +13,10 @@ from __future__ import annotations
 
 from _common import median_time, peak_rss_mb, row, tip_error, write_json
 
-from towcable import matching
-from towcable.case import builtin_case
-from towcable.schedule import scheduled_system, tabulate
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.matching import plane as matching
+from towcable.matching.schedule import scheduled_system, tabulate
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 

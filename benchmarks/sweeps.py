@@ -41,7 +41,7 @@ def main() -> None:
                       dashboard_address=None, host="127.0.0.1", silence_logs=50,
                       env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}) as cluster, \
             Client(cluster) as client:
-        from towcable.case import builtin_case
+        from towcable.case.case import builtin_case
 
         data = builtin_case().model_dump(mode="json")
         run_sample(0, data, "simulate", "multi")  # warm this process

@@ -17,9 +17,9 @@ import time
 from _common import write_json
 
 import towcable as tc
-from towcable.case import builtin_case
-from towcable.params import Turbulence
-from towcable.turbulence import generate
+from towcable.case.case import builtin_case
+from towcable.case.params import Turbulence
+from towcable.case.turbulence import generate
 
 DURATION = 600.0
 

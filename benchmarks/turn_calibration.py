@@ -18,14 +18,14 @@ import time
 import numpy as np
 from _common import median_time, write_json
 
-from towcable.case import builtin_case
-from towcable.models import spherical_pendulum as sp
-from towcable.simulation import SimulationOptions, simulate
-from towcable.spatial.matching import orbit_match
-from towcable.spatial.multi import SpatialMultiLinkSystem
-from towcable.spatial.pendulum import SphericalPendulumSystem
-from towcable.spatial.study import turn_case
-from towcable.spatial.turn_calibration import calibrate_turns
+from towcable.case.case import builtin_case
+from towcable.kernels import spherical_pendulum as sp
+from towcable.matching.orbit import orbit_match
+from towcable.matching.turn_calibration import calibrate_turns
+from towcable.matching.turn_study import turn_case
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.systems.multi_3d import SpatialMultiLinkSystem
+from towcable.systems.pendulum_3d import SphericalPendulumSystem
 
 KEYS = ("tip_behind", "tip_lateral", "tip_below")
 

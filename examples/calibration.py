@@ -9,9 +9,9 @@ from __future__ import annotations
 from _common import FAST, duration, output_folder
 
 import towcable as tc
-from towcable import calibration as cb
-from towcable import plotting
-from towcable.matching import max_errors
+from towcable.matching import calibration as cb
+from towcable.matching.plane import max_errors
+from towcable.output import plotting
 
 out = output_folder("calibration")
 case = tc.builtin_case()

@@ -8,7 +8,7 @@ from __future__ import annotations
 from _common import duration, output_folder
 
 import towcable as tc
-from towcable import plotting
+from towcable.output import plotting
 
 out = output_folder("case_study")
 case = tc.builtin_case().updated({"maneuver": {"duration": duration(300.0, 60.0)}})

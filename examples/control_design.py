@@ -9,11 +9,11 @@ from __future__ import annotations
 from _common import duration, output_folder
 
 import towcable as tc
-from towcable import plotting
 from towcable.control.closed_loop import simulate_closed_loop
 from towcable.control.linearize import linearize
 from towcable.control.lqr import TipHeightLQR, design
 from towcable.control.modes import cable_modes
+from towcable.output import plotting
 
 out = output_folder("control_design")
 case = tc.builtin_case().updated({"control": {"duration": duration(200.0, 60.0)}})

@@ -9,8 +9,8 @@ from __future__ import annotations
 from _common import FAST, output_folder
 
 import towcable as tc
-from towcable import plotting
-from towcable.planning.study import run_plan_study
+from towcable.output import plotting
+from towcable.studies.plan import run_plan_study
 
 out = output_folder("motion_planning")
 case = tc.builtin_case().updated({"plan": {"intervals": 20 if FAST else 60,

@@ -11,11 +11,11 @@ import json
 from _common import FAST, output_folder
 
 import towcable as tc
-from towcable import plotting
+from towcable.analysis.branches import PARAMETERS, branch_diagram, by_branch
+from towcable.analysis.orbit_design import recovery_chart
 from towcable.api import orbit_report
-from towcable.orbit_design import recovery_chart
-from towcable.orbits import PARAMETERS, branch_diagram, by_branch
-from towcable.plotting_spatial import branch_diagram as diagram_figure
+from towcable.output import plotting
+from towcable.output.plotting_3d import branch_diagram as diagram_figure
 
 #: The design chart's bank-angle limit: the tightest turn is V^2 / (g tan 45 deg).
 BANK_DEG = 45.0

@@ -9,7 +9,7 @@ from __future__ import annotations
 from _common import duration, output_folder
 
 import towcable as tc
-from towcable import plotting
+from towcable.output import plotting
 
 out = output_folder("own_case")
 case = tc.builtin_case().updated({

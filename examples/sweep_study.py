@@ -10,7 +10,7 @@ import csv
 
 from _common import FAST, output_folder
 
-from towcable import plotting
+from towcable.output import plotting
 from towcable.sweeps.design import quantity_label
 from towcable.sweeps.engine import run_sweep
 

@@ -11,9 +11,10 @@ import json
 from _common import FAST, output_folder
 
 import towcable as tc
-from towcable import plotting, plotting_spatial
-from towcable.spatial.orbit import orbit_equilibrium
-from towcable.spatial.study import run_turn_study, turn_errors
+from towcable.matching.turn_study import run_turn_study, turn_errors
+from towcable.output import plotting
+from towcable.output import plotting_3d as plotting_spatial
+from towcable.statics.orbit import orbit_equilibrium
 
 
 def main() -> None:

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from towcable.case import Case, builtin_case
+from towcable.case.case import Case, builtin_case
 
 
 def case_with(**sections: dict[str, Any]) -> Case:
@@ -47,7 +47,7 @@ def study_rows(rows: list[Any], short: int = 1) -> list[Any]:
 def full_calibration():
     """``towcable calibrate`` of Table 1 with its defaults (about 4 s): the calibration
     the docs quote (docs/calibration.md, control.md, planning.md)."""
-    from towcable import calibration as cb
+    from towcable.matching import calibration as cb
 
     return cb.calibrate(builtin_case())
 
@@ -56,6 +56,6 @@ def full_calibration():
 def turn_calibration():
     """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about 6 s):
     the one docs/calibration.md, orbits.md and planning.md quote."""
-    from towcable.spatial.turn_calibration import calibrate_turns
+    from towcable.matching.turn_calibration import calibrate_turns
 
     return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))

@@ -1,8 +1,17 @@
-"""The layering the design promises: imports point one way, cli -> api -> models."""
+"""The layering the design promises: folders by role, imports one way, no private names.
+
+``lint-imports`` (the contract in pyproject.toml) holds the layers in CI; these tests
+read the same order from pyproject.toml and check what import-linter does not: every
+spelling of an import resolves (``from towcable import api`` is ``towcable.api``, and a
+relative import is resolved against its package), no module uses another module's
+private name, the CLI stays thin, and files stay small.
+"""
 
 from __future__ import annotations
 
 import ast
+import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -10,119 +19,167 @@ import pytest
 import towcable
 
 PACKAGE = Path(towcable.__file__).parent
+ROOT = PACKAGE.parent.parent
+SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 
-def _imports(path: Path) -> set[str]:
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in SOURCES}
+
+
+def _imports(path: Path, top_level_only: bool = False, package: str | None = None
+             ) -> list[tuple[str, str | None]]:
+    """Every ``(module, name)`` that ``path`` imports; ``name`` is None for a module
+    imported whole.  ``from towcable import api`` gives ``("towcable.api", None)``;
+    relative imports resolve against ``package`` (default: the file's own)."""
     tree = ast.parse(path.read_text())
-    names: set[str] = set()
-    for node in ast.walk(tree):
+    if package is None:
+        own = _module_name(path)
+        package = own if path.name == "__init__.py" else own.rpartition(".")[0]
+    nodes = tree.body if top_level_only else list(ast.walk(tree))
+    out: list[tuple[str, str | None]] = []
+    for node in nodes:
         if isinstance(node, ast.Import):
-            names |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module)
-    return names
+            out += [(a.name, None) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            for alias in node.names:
+                full = f"{module}.{alias.name}"
+                out.append((full, None) if full in MODULES else (module, alias.name))
+    return out
 
 
-def _modules(folder: str = "") -> list[Path]:
-    return sorted((PACKAGE / folder).glob("*.py"))
+def _ours(path: Path, top_level_only: bool = False) -> set[str]:
+    return {m for m, _ in _imports(path, top_level_only) if m.split(".")[0] == "towcable"}
 
 
-@pytest.mark.parametrize("path", _modules("models"), ids=lambda p: p.name)
-def test_kernels_import_only_kernels(path):
-    """Physics kernels are pure functions on floats and arrays: no object layer above."""
-    ours = {m for m in _imports(path) if m.startswith("towcable")}
-    assert all(m.startswith("towcable.models") for m in ours), ours
+def test_the_resolver_sees_every_spelling(tmp_path):
+    """The checks below are only as good as this: a package import, a relative import and
+    a dotted import all resolve to the module."""
+    probe = tmp_path / "probe.py"
+    probe.write_text("from towcable import api\nfrom .. import registry\nfrom . import gusts\n"
+                     "import towcable.output.plotting\nfrom towcable.case.case import Case\n")
+    resolved = {m for m, _ in _imports(probe, package="towcable.analysis")}
+    assert resolved == {"towcable.api", "towcable.registry", "towcable.analysis.gusts",
+                        "towcable.output.plotting", "towcable.case.case"}
 
 
-ALL = (_modules() + _modules("models") + _modules("systems") + _modules("control")
-       + _modules("planning") + _modules("sweeps") + _modules("spatial") + _modules("cli"))
+def _layers() -> list[str]:
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    (contract,) = config["tool"]["importlinter"]["contracts"]
+    return list(reversed(contract["layers"]))  # bottom first
 
 
-def _top_level_imports(path: Path) -> set[str]:
-    """The modules a file imports when it is imported (not inside functions)."""
-    tree = ast.parse(path.read_text())
-    names: set[str] = set()
-    for node in tree.body:
-        if isinstance(node, ast.Import):
-            names |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module)
-    return names
+def _layer(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else None
 
 
-NOT_CLI = [p for p in ALL if p.parent.name != "cli"]
-
-
-@pytest.mark.parametrize("path", NOT_CLI, ids=lambda p: f"{p.parent.name}/{p.name}")
-def test_nothing_imports_the_cli_and_only_the_cli_imports_typer(path):
-    imports = _imports(path)
-    assert "towcable.cli" not in imports and not any(
-        m.startswith("towcable.cli.") for m in imports)
-    assert "typer" not in imports and not any(m.startswith("rich") for m in imports)
-
-
-@pytest.mark.parametrize("path", _modules("cli"), ids=lambda p: p.name)
-def test_the_cli_is_thin_glue_that_loads_its_layers_when_a_command_runs(path):
-    """A CLI module imports, at its top, only typer, rich, the standard library, its own
-    siblings and errors.py; the API and numerical layers come inside each command."""
-    import sys
-
-    ours = {m for m in _top_level_imports(path) if m.split(".")[0] not in
-            sys.stdlib_module_names | {"__future__"}}
-    allowed = {"typer", "towcable.errors", "towcable.cli"}
-    stray = {m for m in ours if m not in allowed and not m.startswith(("rich",
-                                                                        "towcable.cli."))}
+def test_every_module_sits_in_a_layer():
+    layers = set(_layers())
+    stray = {m for m in MODULES if m != "towcable" and _layer(m) not in layers}
     assert not stray, stray
 
 
-#: The case and its sections: plain validated data at the bottom of the object layer.
-CASE_LAYER = ("case.py", "params.py", "maneuver.py", "sections.py", "wind.py",
-              "piecewise.py", "errors.py", "config.py")
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: _module_name(p))
+def test_imports_point_down_the_layers(path):
+    """The contract, checked with every spelling resolved (import-linter does too; this
+    also guards the resolver's own blind spots)."""
+    order = _layers()
+    own = _layer(_module_name(path))
+    if own is None:  # towcable/__init__.py re-exports the API
+        return
+    above = {m for m in _ours(path)
+             if _layer(m) in order and order.index(_layer(m)) > order.index(own)}
+    assert not above, above
 
 
-@pytest.mark.parametrize("name", CASE_LAYER)
-def test_the_case_layer_imports_nothing_above_it(name):
-    """A case section's schema lives beside the other sections (sections.py holds
-    [control] and [plan]), so the case imports no layer that uses it."""
-    above = ("towcable.control", "towcable.planning", "towcable.spatial", "towcable.sweeps",
-             "towcable.api", "towcable.cli", "towcable.systems", "towcable.simulation")
-    ours = {m for m in _imports(PACKAGE / name) if m.startswith("towcable")}
-    assert not {m for m in ours if m.startswith(above)}, ours
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: _module_name(p))
+def test_no_module_uses_another_modules_private_names(path):
+    """Neither ``from towcable.x import _y`` nor ``x._y`` on an imported module."""
+    own = _module_name(path)
+    tree = ast.parse(path.read_text())
+    bad = [f"{m}.{n}" for m, n in _imports(path)
+           if m.startswith("towcable") and m != own and n is not None
+           and n.startswith("_") and not n.startswith("__")]
+    aliases = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom | ast.Import):
+            for alias in node.names:
+                module = (f"{node.module}.{alias.name}" if isinstance(node, ast.ImportFrom)
+                          and node.module else alias.name)
+                if module.startswith("towcable") and module != own:
+                    aliases[alias.asname or alias.name.split(".")[0]] = module
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                and node.value.id in aliases and node.attr.startswith("_")
+                and not node.attr.startswith("__")):
+            bad.append(f"{aliases[node.value.id]}.{node.attr}")
+    assert not bad, bad
 
 
-@pytest.mark.parametrize("path", _modules("control"), ids=lambda p: p.name)
-def test_control_sits_above_the_models(path):
-    """control/ builds on systems, simulation and matching; nothing below imports it
-    except the case's settings (plain validated data)."""
-    for below in _modules("models") + _modules("systems"):
-        assert not any(m.startswith("towcable.control") for m in _imports(below)), below
-    assert "towcable.cli" not in _imports(path)
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: _module_name(p))
+def test_kernels_import_only_kernels(path):
+    """Physics kernels are pure functions on floats and arrays: no object layer above."""
+    if _layer(_module_name(path)) == "kernels":
+        assert all(m.startswith("towcable.kernels") for m in _ours(path)), _ours(path)
 
 
-@pytest.mark.parametrize("path", _modules("spatial"), ids=lambda p: p.name)
-def test_spatial_sits_above_the_models_and_below_the_api(path):
-    """spatial/ builds on kernels, systems, statics and matching; nothing below it (nor
-    control or planning) imports it, and it imports neither the API nor the CLI."""
-    for below in (_modules("models") + _modules("systems") + _modules("control")
-                  + _modules("planning")):
-        assert not any(m.startswith("towcable.spatial") for m in _imports(below)), below
-    assert not _imports(path) & {"towcable.api", "towcable.cli"}
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: _module_name(p))
+def test_only_the_cli_imports_typer_and_rich(path):
+    if _layer(_module_name(path)) != "cli":
+        roots = {m.split(".")[0] for m, _ in _imports(path)}
+        assert not roots & {"typer", "rich"}, path
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "cli").glob("*.py")), ids=lambda p: p.name)
+def test_the_cli_is_thin_glue_that_loads_its_layers_when_a_command_runs(path):
+    """A CLI module imports, at its top, only typer, rich, the standard library, its own
+    siblings and the error types; the API and numerical layers come inside each command."""
+    ours = {m for m, _ in _imports(path, top_level_only=True)
+            if m.split(".")[0] not in sys.stdlib_module_names | {"__future__"}}
+    stray = {m for m in ours if m not in {"typer", "towcable.case.errors", "towcable.cli"}
+             and not m.startswith(("rich", "towcable.cli."))}
+    assert not stray, stray
 
 
 def test_plotting_never_simulates():
-    imports = (_imports(PACKAGE / "plotting.py") | _imports(PACKAGE / "report.py")
-               | _imports(PACKAGE / "plotting_spatial.py")
-               | _imports(PACKAGE / "control" / "files.py"))
-    assert not imports & {"towcable.simulation", "towcable.systems", "towcable.api",
-                          "scipy.integrate"}
+    plotting = [p for p in SOURCES if _module_name(p).startswith("towcable.output.")
+                and p.stem in ("plotting", "plotting_3d", "report", "control_files",
+                               "plan_files")]
+    assert len(plotting) == 5
+    for path in plotting:
+        imports = {m for m, _ in _imports(path)}
+        assert not {m for m in imports if m.startswith(("towcable.simulation.simulate",
+                                                        "towcable.systems",
+                                                        "towcable.registry", "towcable.api",
+                                                        "scipy.integrate"))}, path
 
 
-def test_modules_stay_small():
-    for path in ALL:
-        assert len(path.read_text().splitlines()) < 600, path
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: _module_name(p))
+def test_modules_stay_small(path):
+    assert len(path.read_text().splitlines()) < 400, path
 
 
 def test_only_the_fmu_export_imports_fmpy():
-    for path in ALL:
+    for path in SOURCES:
         if path.name != "fmu.py":
-            assert not any(m.startswith("fmpy") for m in _imports(path)), path
+            assert not any(m.startswith("fmpy") for m, _ in _imports(path)), path
+
+
+@pytest.mark.parametrize("folder", sorted(p.parent for p in PACKAGE.glob("*/__init__.py")),
+                         ids=lambda p: p.name)
+def test_each_folder_says_what_it_owns(folder):
+    """Each folder's docstring names every module in it (its plane and turning files)."""
+    doc = ast.get_docstring(ast.parse((folder / "__init__.py").read_text())) or ""
+    missing = [p.stem for p in folder.glob("*.py")
+               if p.stem != "__init__" and f"{p.stem}" not in doc]
+    assert not missing, missing

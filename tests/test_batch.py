@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.batch import run_batch
+from towcable.analysis.batch import run_batch
 
 from .conftest import case_with
 
@@ -63,7 +63,7 @@ def test_whole_run_in_one_call_equals_the_segment_by_segment_run(model):
     """The one-call path of the simple models (no Python between segments) is the
     segment-by-segment loop step for step: same RHS count, same samples, same outputs
     (the loop is forced by asking for node histories, which a single link has none of)."""
-    from towcable.simulation import SimulationOptions, simulate
+    from towcable.simulation.simulate import SimulationOptions, simulate
 
     case = tc.builtin_case().updated({"maneuver": {
         "reel_acceleration": [[50.0, 60.0, 0.4], [60.0, 70.0, -0.4]]}})

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from towcable import calibration as cb
-from towcable import matching
 from towcable.cli import app
-from towcable.schedule import scheduled_system, tabulate
-from towcable.simulation import SimulationOptions, simulate
+from towcable.matching import calibration as cb
+from towcable.matching import plane as matching
+from towcable.matching.schedule import scheduled_system, tabulate
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

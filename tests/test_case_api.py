@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.config import parse_case
-from towcable.maneuver import Segments, Table
+from towcable.case.config import parse_case
+from towcable.case.maneuver import Segments, Table
 
 
 def test_schedule_as_list_matches_toml():
@@ -59,7 +59,7 @@ def test_public_functions_are_not_shadowed_by_modules():
     import subprocess
     import sys
 
-    script = ("import towcable.equilibria, towcable.simulation, towcable.api\n"
+    script = ("import towcable.statics.equilibria, towcable.simulation.simulate, towcable.api\n"
               "import towcable as tc\n"
               "assert callable(tc.equilibrium) and callable(tc.simulate), "
               "(tc.equilibrium, tc.simulate)\n"
@@ -75,7 +75,7 @@ def test_public_functions_are_not_shadowed_by_modules():
 def test_a_maneuver_section_flies_only_what_it_names():
     """A file's [maneuver] starts from no schedules; the case study's speed step applies
     only to a case with no [maneuver] at all, and updated() still changes key by key."""
-    from towcable.maneuver import CASE_STUDY_MANEUVER, describe_maneuver
+    from towcable.case.maneuver import CASE_STUDY_MANEUVER, describe_maneuver
 
     reel_only = parse_case("[maneuver]\nreel_acceleration = [[10.0, 20.0, 0.1]]\n")
     assert reel_only.maneuver.aircraft_acceleration == Segments()

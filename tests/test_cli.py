@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from towcable.cli import app
-from towcable.result import MANIFEST, write_outputs
+from towcable.simulation.result import MANIFEST, write_outputs
 
 runner = CliRunner()
 

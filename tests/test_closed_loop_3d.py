@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.result import Status
-from towcable.simulation import SimulationOptions
-from towcable.wind import WindTable
+from towcable.case.wind import WindTable
+from towcable.simulation.result import Status
+from towcable.simulation.simulate import SimulationOptions
 
 from .conftest import case_with
 

@@ -10,8 +10,9 @@ import pytest
 
 import towcable as tc
 from towcable.control.closed_loop import Limits, simulate_closed_loop
-from towcable.control.lqr import DesignError, TipHeightLQR, design, run_study
-from towcable.result import MANIFEST
+from towcable.control.lqr import DesignError, TipHeightLQR, design
+from towcable.simulation.result import MANIFEST
+from towcable.studies.control import run_study
 
 from .conftest import case_with
 
@@ -187,8 +188,8 @@ def test_the_calibrated_design_of_docs_control_md(full_calibration):
 def test_scheduled_model_flies_in_closed_loop_as_it_runs_open_loop():
     """The calibrated model's vector field, driven by a replay of a schedule, follows the
     scheduled SingleLinkSystem through the same schedule."""
-    from towcable import calibration as cb
     from towcable.control.state_space import scheduled_state_space
+    from towcable.matching import calibration as cb
 
     case = case_with(maneuver={"duration": 60.0, "aircraft_acceleration": [[5.0, 15.0, 0.3]]})
     cal = cb.calibrate(tc.builtin_case(), training_lengths=(1000.0, 2000.0),

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy.optimize import root
 
-from towcable import matching
-from towcable.models.drag import CROSSFLOW, FULL_SPEED, crossflow_drag
+from towcable.kernels.drag import CROSSFLOW, FULL_SPEED, crossflow_drag
+from towcable.matching import plane as matching
 
 from .conftest import case_with
 

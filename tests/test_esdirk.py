@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from towcable.case import builtin_case
-from towcable.models.esdirk import TABLEAUX
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.case import builtin_case
+from towcable.kernels.esdirk import TABLEAUX
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 A, C, E, ALPHA, GAMMA, EMBEDDED = TABLEAUX["ESDIRK43"]

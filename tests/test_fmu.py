@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 import towcable as tc
 from towcable.cli import app
-from towcable.fmu import export_fmu, fmi_headers
+from towcable.output.fmu import export_fmu, fmi_headers
 
 fmpy = pytest.importorskip("fmpy", reason="FMU tests need FMPy (pip install 'towcable[fmu]')")
 
@@ -280,7 +280,7 @@ def test_the_docs_fmpy_example_runs(tmp_path, monkeypatch):
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     assert blocks, "docs/export.md has no python example"
     monkeypatch.chdir(tmp_path)
-    result = CliRunner().invoke(app, ["export", "fmu", "--out", "towcable.fmu"])
+    result = CliRunner().invoke(app, ["export", "fmu", "--out", "towcable.output.fmu"])
     assert result.exit_code == 0, result.stderr
     namespace: dict[str, object] = {}
     exec(compile(blocks[0], "docs/export.md", "exec"), namespace)

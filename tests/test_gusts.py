@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.gusts import figures, predict
+from towcable.analysis.gusts import figures, predict
 from towcable.sweeps.tasks import FIGURES
 
 from .conftest import case_with, study_rows
@@ -142,7 +142,7 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row):
     through the study engine): tip RMS below and behind, the predictions, the tension
     RMS and peak, to the table's digits; the first row in CI, every row with
     ``TOWCABLE_FULL=1``."""
-    from towcable.gusts import run_gust_study
+    from towcable.sweeps.gust_study import run_gust_study
 
     case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 30},
                      maneuver={"duration": 900.0, "aircraft_acceleration": []},

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import towcable as tc
+from towcable.case.errors import OperatingPointError
 from towcable.control.linearize import linearize
-from towcable.errors import OperatingPointError
-from towcable.models import single_link as sl
-from towcable.simulation import SimulationOptions
+from towcable.kernels import single_link as sl
+from towcable.simulation.simulate import SimulationOptions
 
 from .conftest import case_with
 
@@ -36,7 +36,7 @@ def test_complex_safe_eq4_equals_the_compiled_kernel():
 
 @pytest.fixture(scope="module")
 def calibration():
-    from towcable import calibration as cb
+    from towcable.matching import calibration as cb
 
     return cb.calibrate(tc.builtin_case(), training_lengths=(1000.0, 2000.0),
                         maneuvers={"step": cb.TRAINING_MANEUVERS["step +10 m/s"]})
@@ -61,7 +61,7 @@ def test_jacobians_equal_central_differences(model, calibration):
 
 def test_multi_link_jacobian_equals_the_compiled_kernels_fd():
     """The linear model's cable block is the compiled integrator's coloured Jacobian."""
-    from towcable.models import multi_link_solver as solver
+    from towcable.kernels import multi_link_solver as solver
     from towcable.systems.multi import MultiLinkSystem
 
     case = case_with(cable={"elements": 8}, maneuver={"aircraft_acceleration": []})

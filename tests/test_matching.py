@@ -10,12 +10,12 @@ import pytest
 from typer.testing import CliRunner
 
 import towcable as tc
-from towcable import matching
 from towcable.cli import app
-from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
-from towcable.reproduce import run_case_study
-from towcable.result import MANIFEST
-from towcable.simulation import SimulationOptions, simulate
+from towcable.matching import plane as matching
+from towcable.simulation.result import MANIFEST
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.statics.equilibria import multi_link_equilibrium, single_link_equilibrium
+from towcable.studies.case_study import run_case_study
 from towcable.systems.single import ConstantP1, SingleLinkSystem
 
 from .conftest import case_with
@@ -163,7 +163,7 @@ def test_reproduce_on_a_users_own_case_leaves_the_paper_out(tmp_path):
 
 
 def test_the_paper_case_ignores_element_count_drag_law_and_duration():
-    from towcable.reproduce import is_paper_case
+    from towcable.studies.case_study import is_paper_case
 
     base = tc.builtin_case()
     assert is_paper_case(base)

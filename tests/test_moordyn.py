@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from towcable.crosscheck import moordyn_available, moordyn_input, run_moordyn
-from towcable.simulation import SimulationOptions, simulate
+from towcable.output.crosscheck import moordyn_available, moordyn_input, run_moordyn
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with
@@ -61,7 +61,7 @@ def test_input_file_translation():
 def test_turn_matches_moordyn():
     """Into a 2000 m turn: MoorDyn's coupled point flies the circle in its inertial
     frame; towcable's 3-D cable flies it in the turning heading frame."""
-    from towcable.spatial.multi import SpatialMultiLinkSystem
+    from towcable.systems.multi_3d import SpatialMultiLinkSystem
 
     rate = math.degrees(45.0 / 2000.0)
     case = case_with(multilink=MOORDYN_LAW).updated({"maneuver": {

@@ -12,8 +12,9 @@ from typer.testing import CliRunner
 import towcable as tc
 from towcable.cli import app
 from towcable.control.closed_loop import Measurement, simulate_closed_loop
-from towcable.control.lqr import TipHeightLQR, design, metrics
+from towcable.control.lqr import TipHeightLQR, design
 from towcable.control.mpc import MPCError, TipHeightMPC, design_mpc
+from towcable.studies.control import metrics
 
 from .conftest import case_with
 
@@ -167,3 +168,27 @@ def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
     assert truth["settling_time_s"] <= 1.2 * lqr["settling_time_s"]
     assert truth["final_error_m"] < 1.0
     assert truth["min_top_tension_N"] > 2000.0
+
+
+def test_the_calibrated_mpc_compiles_in_a_temporary_folder_it_removes(full_calibration,
+                                                                       tmp_path, monkeypatch):
+    """The calibrated MPC is JIT-compiled (CasADi's shell compiler): its C source and
+    library go to a temporary folder, removed with the solver; the folder the user runs
+    in stays empty."""
+    import gc
+    import tempfile
+    from pathlib import Path
+
+    here = tmp_path / "cwd"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    before = set(Path(tempfile.gettempdir()).glob("towcable-jit-*"))
+    case = case_with(maneuver=STEADY, control={"controller": "mpc"})
+    mpc = design_mpc(case, "improved", full_calibration)
+    made = set(Path(tempfile.gettempdir()).glob("towcable-jit-*")) - before
+    assert len(made) == 1 and any(next(iter(made)).iterdir())  # the JIT's files are there
+    assert list(here.iterdir()) == []
+    del mpc
+    gc.collect()
+    assert not next(iter(made)).exists()
+    assert list(here.iterdir()) == []

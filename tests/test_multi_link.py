@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from towcable.constants import CableConstants
-from towcable.equilibria import multi_link_equilibrium
-from towcable.models import multi_link as ml
-from towcable.simulation import SimulationOptions, simulate
+from towcable.case.constants import CableConstants
+from towcable.kernels import multi_link as ml
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.statics.equilibria import multi_link_equilibrium
 from towcable.systems.multi import MultiLinkSystem
 from towcable.systems.single import SingleLinkSystem
 
@@ -203,7 +203,7 @@ def test_kernel_constants_follow_drag_options():
 @pytest.mark.parametrize("magnitude", ["normal", "full"])
 def test_compiled_kernel_equals_numpy_reference(evaluation, magnitude):
     """The numba kernel and the independent vectorised numpy version agree to round-off."""
-    from towcable.models import multi_link_numpy
+    from towcable.kernels import multi_link_numpy
 
     case = case_with(cable={"elements": 12}, multilink={"drag_evaluation": evaluation,
                                                         "tangential_area": "perimeter",

@@ -10,13 +10,9 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.spatial.orbit_hold import (
-    OrbitHoldLQR,
-    design_orbit_hold,
-    orbit_errors,
-    run_orbit_hold_study,
-)
-from towcable.wind import WindTable
+from towcable.case.wind import WindTable
+from towcable.control.orbit_hold import OrbitHoldLQR, design_orbit_hold
+from towcable.studies.orbit_hold import orbit_errors, run_orbit_hold_study
 
 from .conftest import case_with
 

@@ -12,14 +12,14 @@ import pytest
 
 from towcable.api import linearize as any_linearize
 from towcable.api import make_system
-from towcable.constants import CableConstants
+from towcable.case.constants import CableConstants
 from towcable.control.linearize import linearize
-from towcable.models import multi_link_numpy
-from towcable.models.multi_link_3d import rhs_3d
-from towcable.simulation import SimulationOptions, simulate
-from towcable.spatial.orbit import orbit_branches, orbit_equilibrium
-from towcable.spatial.stability import orbit_stability
-from towcable.spatial.turning import linearize_orbit
+from towcable.control.stability import orbit_stability
+from towcable.control.turning import linearize_orbit
+from towcable.kernels import multi_link_numpy
+from towcable.kernels.multi_link_3d import rhs_3d
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.statics.orbit import orbit_branches, orbit_equilibrium
 
 from .conftest import case_with
 from .test_modes import hanging_chain_frequencies

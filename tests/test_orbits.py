@@ -10,9 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from towcable.orbit_design import DesignError, design_orbit
-from towcable.orbits import COLUMNS, branch_diagram, check_range
-from towcable.spatial.orbit import orbit_branches
+from towcable.analysis.branches import COLUMNS, branch_diagram, check_range
+from towcable.analysis.orbit_design import DesignError, design_orbit
+from towcable.statics.orbit import orbit_branches
 
 from .conftest import case_with
 
@@ -164,7 +164,7 @@ def test_a_slow_turn_rate_sweep_jumps_between_branches_with_hysteresis():
     inner one coming out (318 m against 328 m); it leaves the outer orbit past the fold
     at 394 m (measured at 377 m) and the inner one past the fold at 576 m (at 602 m)."""
     from towcable import api
-    from towcable.maneuver import Table
+    from towcable.case.maneuver import Table
 
     speed, sweep = 45.0, 8000.0
     wide, tight = np.degrees(speed / 800.0), np.degrees(speed / 300.0)
@@ -200,7 +200,7 @@ def test_the_orbit_at_500_m_of_docs_orbits_md():
     turn-matched pendulum exists (the only root has a negative drag, p1 = -34.98), nor
     at 45 m/s."""
     from towcable.api import orbit_report
-    from towcable.errors import OperatingPointError
+    from towcable.case.errors import OperatingPointError
 
     case = case_with(tow={"path": "circle", "turn_radius": 500.0, "speed": 50.0},
                      cable={"elements": 30, "length": 3000.0})
@@ -233,8 +233,8 @@ def test_the_recovery_chart_of_docs_orbits_md():
     tension to the table's digits, every orbit stable; and the payload is farther from
     the axis at 1.5 and 3 times the chart's turn radius (it falls as the turn
     tightens)."""
-    from towcable.orbit_design import recovery_chart
-    from towcable.spatial.orbit import orbit_equilibrium
+    from towcable.analysis.orbit_design import recovery_chart
+    from towcable.statics.orbit import orbit_equilibrium
 
     base = case_with(cable={"elements": 30})
     rows = recovery_chart(base, (40.0, 45.0, 60.0), (1500.0, 3000.0, 4500.0), 45.0)
@@ -296,7 +296,7 @@ def test_a_depth_design_solves_the_second_unknown(unknown, solved):
 
 
 def test_a_depth_without_a_payload_radius_is_refused():
-    from towcable.errors import CaseFileError
+    from towcable.case.errors import CaseFileError
 
     with pytest.raises(CaseFileError, match=r"payload_depth = 2500\.0: only with "
                                             "payload_radius"):

@@ -11,8 +11,8 @@ import pytest
 from typer.testing import CliRunner
 
 import towcable as tc
-from towcable.animate import cable_animation, frame_indices
 from towcable.cli import app
+from towcable.output.animate import cable_animation, frame_indices
 
 from .conftest import case_with
 
@@ -71,7 +71,7 @@ def test_animate_command_from_a_case_and_from_a_run_folder(tmp_path):
 
 
 def test_netcdf_round_trips_exactly_and_needs_no_towcable(tmp_path):
-    from towcable.export import write_netcdf
+    from towcable.output.export import write_netcdf
 
     case = case_with(cable={"elements": 40}, maneuver={
         **SHORT, "reel_acceleration": [[20.0, 30.0, 1.0], [30.0, 40.0, -1.0]]})  # 100 m out
@@ -120,11 +120,12 @@ def test_moordyn_export_command(tmp_path):
     assert "note: MoorDyn lumps drag at nodes" in result.stderr  # Table 1 uses midpoints
 
 
-@pytest.mark.skipif(not __import__("towcable.crosscheck", fromlist=["x"]).moordyn_available(),
-                    reason="moordyn is not installed")
+@pytest.mark.skipif(
+    not __import__("towcable.output.crosscheck", fromlist=["x"]).moordyn_available(),
+    reason="moordyn is not installed")
 def test_moordyn_reads_the_export_and_matches_the_statics():
-    from towcable.crosscheck import run_moordyn
-    from towcable.export import moordyn_file
+    from towcable.output.crosscheck import run_moordyn
+    from towcable.output.export import moordyn_file
 
     case = case_with(multilink={"drag_evaluation": "nodes", "tangential_area": "perimeter"},
                      maneuver={"duration": 1.0, "aircraft_acceleration": []})

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import PPoly
 
-from towcable.piecewise import Piecewise, linear_through
+from towcable.case.piecewise import Piecewise, linear_through
 
 
 @pytest.fixture
@@ -50,7 +50,7 @@ def test_linear_interpolant_and_shift():
 def test_hermite_matches_scipy():
     from scipy.interpolate import CubicHermiteSpline
 
-    from towcable.piecewise import hermite
+    from towcable.case.piecewise import hermite
 
     t = np.array([0.0, 0.5, 2.0, 2.2, 4.0])
     y = np.sin(t)
@@ -70,7 +70,7 @@ def test_hermite_matches_scipy():
 def test_brent_matches_scipy(f, a, b):
     from scipy.optimize import brentq
 
-    from towcable.roots import brent
+    from towcable.statics.roots import brent
 
     ref = brentq(f, a, b, xtol=1e-15, rtol=8.881784197001252e-16)
     assert brent(f, a, b) == pytest.approx(ref, abs=2e-15 + 1e-14 * abs(ref))

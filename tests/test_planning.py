@@ -10,11 +10,11 @@ import pytest
 from typer.testing import CliRunner
 
 import towcable as tc
-from towcable.models import single_link as sl
+from towcable.kernels import single_link as sl
 from towcable.planning import fly as fl
-from towcable.planning.dynamics import plan_model
 from towcable.planning.ocp import PlanningError, solve_plan
-from towcable.result import MANIFEST
+from towcable.simulation.result import MANIFEST
+from towcable.symbolic.plane import plan_model
 
 from .conftest import case_with
 
@@ -23,7 +23,7 @@ TIP = {"speed": None, "cable_length": None, "tip_behind": 909.0, "tip_below": 81
 
 @pytest.fixture(scope="module")
 def calibration():
-    from towcable import calibration as cb
+    from towcable.matching import calibration as cb
 
     return cb.calibrate(tc.builtin_case(), training_lengths=(1000.0, 2000.0),
                         maneuvers={"step": cb.TRAINING_MANEUVERS["step +10 m/s"]})
@@ -176,7 +176,7 @@ def test_calibrated_plans_on_the_cable_within_their_documented_error(full_calibr
     """README and docs/planning.md: planned on the calibrated model, the cable ends
     within 1.5 m of the target open loop for the speed change (measured 1.45 m; 1.34 m
     tracked) and within 0.8 m tracked for the tip move (measured 0.77 m)."""
-    from towcable.planning.study import run_plan_study
+    from towcable.studies.plan import run_plan_study
 
     speed = run_plan_study(tc.builtin_case(), full_calibration).summary()
     assert speed["truth_open_loop_final_tip_error_m"] < 1.5

@@ -16,12 +16,12 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import towcable as tc
-from towcable.config import case_to_toml, parse_case
-from towcable.constants import CableConstants
-from towcable.equilibria import multi_link_equilibrium, single_link_equilibrium
-from towcable.models import multi_link as ml
-from towcable.models import single_link as sl
-from towcable.simulation import SimulationOptions
+from towcable.case.config import case_to_toml, parse_case
+from towcable.case.constants import CableConstants
+from towcable.kernels import multi_link as ml
+from towcable.kernels import single_link as sl
+from towcable.simulation.simulate import SimulationOptions
+from towcable.statics.equilibria import multi_link_equilibrium, single_link_equilibrium
 
 RUN = SimulationOptions(rtol=1e-6, atol=1e-6, output_interval=2.0)
 DURATION = 120.0

@@ -1,5 +1,5 @@
 """Regression on counts (not wall time): a reel payout costs about what the same maneuver
-without the reel costs, because a re-mesh does not kick the cable (systems/multi.py)."""
+without the reel costs, because a re-mesh does not kick the cable (systems/remesh.py)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.simulation import SimulationOptions, simulate
-from towcable.systems import multi
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.systems import remesh
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with
@@ -24,19 +24,19 @@ def _cost_of(n: int, reel: tuple[tuple[float, ...], ...], matched: int) -> int:
     case = case_with(cable={"elements": n}, maneuver={
         "duration": 140.0, "aircraft_acceleration": PULSE,
         "reel_acceleration": [list(row) for row in reel]})
-    saved = multi.RATE_MATCHED_NODES
-    multi.RATE_MATCHED_NODES = matched
+    saved = remesh.RATE_MATCHED_NODES
+    remesh.RATE_MATCHED_NODES = matched
     try:
         result = tc.run(case, "multi")
     finally:
-        multi.RATE_MATCHED_NODES = saved
+        remesh.RATE_MATCHED_NODES = saved
     assert result.success
     return result.nfev
 
 
 def _cost(n: int, reel: list[list[float]], matched: int | None = None) -> int:
     return _cost_of(n, tuple(tuple(row) for row in reel),
-                    multi.RATE_MATCHED_NODES if matched is None else matched)
+                    remesh.RATE_MATCHED_NODES if matched is None else matched)
 
 
 @pytest.mark.parametrize("n", [9, 36, 144])

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from towcable.equilibria import single_link_equilibrium
-from towcable.simulation import SimulationOptions, simulate
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.statics.equilibria import single_link_equilibrium
 from towcable.systems.single import SingleLinkSystem
 
 from .conftest import case_with

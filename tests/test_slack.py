@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.models import multi_link as ml
+from towcable.kernels import multi_link as ml
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from towcable.models import block_tridiagonal as bt
-from towcable.models import multi_link_solver as solver
-from towcable.simulation import SimulationOptions, simulate
+from towcable.kernels import block_tridiagonal as bt
+from towcable.kernels import multi_link_solver as solver
+from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi import MultiLinkSystem
 
 from .conftest import case_with
@@ -175,7 +175,7 @@ def test_trbdf2_refuses_single_link():
 def test_simple_model_methods_meet_their_stated_error(method, tol, stated):
     """Every integrator of the improved model against DOP853 at 1e-12 over the case study
     (stated errors from benchmarks/simple_models.py: DOPRI5 ~0.15 mm at 1e-8)."""
-    from towcable import matching
+    from towcable.matching import plane as matching
 
     system = matching.improved_system(case_with())
     reference = simulate(system, options=SimulationOptions(method="DOP853", rtol=1e-12,

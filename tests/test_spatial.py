@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 import towcable as tc
-from towcable.errors import CaseFileError, OperatingPointError
-from towcable.models import multi_link as ml
-from towcable.models import multi_link_3d as ml3
-from towcable.simulation import SimulationOptions, simulate
-from towcable.spatial.matching import orbit_match, straight_match
-from towcable.spatial.multi import SpatialMultiLinkSystem
-from towcable.spatial.orbit import orbit_equilibrium
-from towcable.spatial.pendulum import SphericalPendulumSystem, pendulum_orbit
+from towcable.case.errors import CaseFileError, OperatingPointError
+from towcable.kernels import multi_link as ml
+from towcable.kernels import multi_link_3d as ml3
+from towcable.matching.orbit import orbit_match, straight_match
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.statics.orbit import orbit_equilibrium
 from towcable.systems.multi import MultiLinkSystem
+from towcable.systems.multi_3d import SpatialMultiLinkSystem
+from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
 
 from .conftest import case_with
 
@@ -259,7 +259,7 @@ def test_case_file_errors_name_the_key():
 
 
 def test_turn_matched_model_follows_the_cable_through_a_turn_better():
-    from towcable.spatial.study import run_turn_study, turn_errors
+    from towcable.matching.turn_study import run_turn_study, turn_errors
 
     errors = turn_errors(run_turn_study(tc.Case(), 2000.0))
     steady = {name: max(row[f"{k}_steady_turn_m"] for k in ("tip_behind", "tip_lateral",
@@ -355,7 +355,7 @@ def test_each_cable_compiles_its_own_right_hand_side():
     ``evaluate`` picks the right-hand side from the arguments' type (a plane run never
     compiles the 3-D one): the same plane state gives the plane rate through the plane
     arguments and, embedded in 3-D, the same numbers through the 3-D ones."""
-    from towcable.models import multi_link_solver as solver
+    from towcable.kernels import multi_link_solver as solver
 
     case = case_with(tow={"altitude": 3000.0}, environment={"turbulence": {
         "model": "dryden", "intensity": "moderate", "seed": 3}})

@@ -58,7 +58,7 @@ def test_dask_equals_a_serial_loop_exactly(tmp_path):
     header = (tmp_path / "dask" / "results.csv").read_text().splitlines()[0].split(",")
     assert header == list(table)
     # A loop over the same samples, written out here, gives the same figures.
-    from towcable.case import builtin_case
+    from towcable.case.case import builtin_case
     from towcable.sweeps.design import load_sweep, sample_case
 
     base, settings, _ = load_sweep(path)
@@ -149,7 +149,7 @@ def test_a_match_sweep_on_a_circle_matches_the_orbits(tmp_path):
     """``run = "match"`` on a circle base case sweeps the orbit matching: its columns are
     the turn-matched pendulum's parameters and the orbit, each row what orbit_match
     gives for that sample."""
-    from towcable.spatial.matching import orbit_match
+    from towcable.matching.orbit import orbit_match
     from towcable.sweeps.tasks import ORBIT_MATCH_FIGURES
 
     path = tmp_path / "orbits.toml"

@@ -10,9 +10,9 @@ import pytest
 from scipy.signal import welch
 
 import towcable as tc
-from towcable.errors import CaseFileError
-from towcable.params import Turbulence
-from towcable.turbulence import (
+from towcable.case.errors import CaseFileError
+from towcable.case.params import Turbulence
+from towcable.case.turbulence import (
     FOOT,
     SHORTEST_WAVELENGTH_SAMPLES,
     generate,

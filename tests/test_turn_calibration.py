@@ -11,15 +11,15 @@ import re
 import numpy as np
 import pytest
 
-from towcable.case import builtin_case
-from towcable.models import spherical_pendulum as sp
-from towcable.spatial.pendulum import (
+from towcable.case.case import builtin_case
+from towcable.kernels import spherical_pendulum as sp
+from towcable.matching.turn_calibration import load_turn_calibration
+from towcable.systems.pendulum_3d import (
     PendulumParameters,
     SphericalPendulumSystem,
     TurnSchedule,
     pendulum_orbit,
 )
-from towcable.spatial.turn_calibration import load_turn_calibration
 
 
 @pytest.fixture
@@ -135,7 +135,7 @@ def test_the_api_flies_a_turn_calibration_on_3d_cases_only(turn_calibration):
     a speed off the grid and an orbit tighter than the calibrated ``L / R`` are refused
     in one line each."""
     import towcable as tc
-    from towcable.errors import CalibrationError
+    from towcable.case.errors import CalibrationError
 
     circle = builtin_case().updated({"tow": {"path": "circle", "turn_radius": 2000.0},
                                      "maneuver": {"duration": 20.0,

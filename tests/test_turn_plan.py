@@ -9,13 +9,13 @@ import json
 import numpy as np
 import pytest
 
-from towcable.models import spherical_pendulum as sp
+from towcable.kernels import spherical_pendulum as sp
+from towcable.matching.orbit import orbit_match
 from towcable.planning.ocp import PlanningError
-from towcable.spatial.matching import orbit_match
-from towcable.spatial.pendulum import SphericalPendulumSystem
-from towcable.spatial.turn_model import evaluate, turn_model
-from towcable.spatial.turn_plan import plan_turn
-from towcable.spatial.turn_plan_study import run_turn_plan_study
+from towcable.planning.turn_plan import plan_turn
+from towcable.studies.turn_plan import run_turn_plan_study
+from towcable.symbolic.pendulum_3d import evaluate, turn_model
+from towcable.systems.pendulum_3d import SphericalPendulumSystem
 
 from .conftest import case_with, study_rows
 
@@ -35,7 +35,7 @@ def test_the_casadi_turn_model_is_the_kernels_pendulum(scheduled):
     turn calibration), the scheduled link's length and rate included."""
     from dataclasses import replace
 
-    from towcable.spatial.pendulum import TurnSchedule
+    from towcable.systems.pendulum_3d import TurnSchedule
 
     case = case_with(tow={"path": "circle", "turn_radius": 2000.0})
     params = orbit_match(case).parameters
@@ -127,8 +127,8 @@ def test_the_planned_entry_into_2000_m_puts_the_cable_on_the_orbit():
 def test_a_turn_plan_refuses_bad_input_in_one_line(tmp_path):
     from typer.testing import CliRunner
 
+    from towcable.case.errors import CaseFileError
     from towcable.cli import app
-    from towcable.errors import CaseFileError
 
     with pytest.raises(CaseFileError, match="give one turn target, not both"):
         _turn_case(target={"payload_radius": 150.0})
@@ -178,7 +178,7 @@ def test_plan_with_a_turn_target_writes_its_summary(tmp_path):
 def test_a_payload_orbit_target_plans_into_its_designed_turn_radius():
     """``payload_radius = 1000`` (Table 1, 45 m/s): the plan's target is the orbit design's
     turn radius (1106.32 m), and the tracking LQR ends on it (1.01 m; least swing, 90 s)."""
-    from towcable.orbit_design import design_orbit
+    from towcable.analysis.orbit_design import design_orbit
 
     case = _turn_case(objective="effort", horizon=90.0, settle=60.0,
                       target={"turn_radius": None, "payload_radius": 1000.0})

@@ -14,28 +14,29 @@ See the README for the command line and docs/ for validation and calibration.
 from __future__ import annotations
 
 import importlib
+from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
 #: Public name -> the module that defines it.  Loaded on first use (PEP 562), so that
 #: ``import towcable.cli`` pays only for what a command needs.
 _EXPORTS = {
     "MODEL_NAMES": "api", "equilibrium": "api", "make_system": "api", "run": "api",
-    "Calibration": "calibration", "calibrate": "calibration",
-    "load_calibration": "calibration",
-    "Case": "case", "builtin_case": "case",
-    "CaseFileError": "config", "case_to_toml": "config", "load_case": "config",
-    "parse_case": "config",
-    "Equilibrium": "equilibria",
-    "Maneuver": "maneuver", "Segments": "maneuver", "Table": "maneuver",
-    "match_equilibrium": "matching",
-    "Cable": "params", "Environment": "params", "Matching": "params",
-    "MultiLinkOptions": "params", "Payload": "params", "SystemParameters": "params",
-    "Tow": "params", "table1": "params",
-    "run_case_study": "reproduce",
-    "Result": "result", "Status": "result",
-    "EquilibriumSchedule": "schedule", "scheduled_system": "schedule",
-    "tabulate": "schedule",
-    "SimulationOptions": "simulation", "simulate": "simulation",
+    "Calibration": "matching.calibration", "calibrate": "matching.calibration",
+    "load_calibration": "matching.calibration",
+    "Case": "case.case", "builtin_case": "case.case",
+    "CaseFileError": "case.config", "case_to_toml": "case.config", "load_case": "case.config",
+    "parse_case": "case.config",
+    "Equilibrium": "statics.equilibria",
+    "Maneuver": "case.maneuver", "Segments": "case.maneuver", "Table": "case.maneuver",
+    "match_equilibrium": "matching.plane",
+    "Cable": "case.params", "Environment": "case.params", "Matching": "case.params",
+    "MultiLinkOptions": "case.params", "Payload": "case.params", "SystemParameters": "case.params",
+    "Tow": "case.params", "table1": "case.params",
+    "run_case_study": "studies.case_study",
+    "Result": "simulation.result", "Status": "simulation.result",
+    "EquilibriumSchedule": "matching.schedule", "scheduled_system": "matching.schedule",
+    "tabulate": "matching.schedule",
+    "SimulationOptions": "simulation.simulate", "simulate": "simulation.simulate",
 }
 
 
@@ -54,13 +55,10 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from towcable.api import MODEL_NAMES, equilibrium, make_system, run
-    from towcable.calibration import Calibration, calibrate, load_calibration
-    from towcable.case import Case, builtin_case
-    from towcable.config import CaseFileError, case_to_toml, load_case, parse_case
-    from towcable.equilibria import Equilibrium
-    from towcable.maneuver import Maneuver, Segments, Table
-    from towcable.matching import match_equilibrium
-    from towcable.params import (
+    from towcable.case.case import Case, builtin_case
+    from towcable.case.config import CaseFileError, case_to_toml, load_case, parse_case
+    from towcable.case.maneuver import Maneuver, Segments, Table
+    from towcable.case.params import (
         Cable,
         Environment,
         Matching,
@@ -70,12 +68,18 @@ if TYPE_CHECKING:
         Tow,
         table1,
     )
-    from towcable.reproduce import run_case_study
-    from towcable.result import Result, Status
-    from towcable.schedule import EquilibriumSchedule, scheduled_system, tabulate
-    from towcable.simulation import SimulationOptions, simulate
+    from towcable.matching.calibration import Calibration, calibrate, load_calibration
+    from towcable.matching.plane import match_equilibrium
+    from towcable.matching.schedule import EquilibriumSchedule, scheduled_system, tabulate
+    from towcable.simulation.result import Result, Status
+    from towcable.simulation.simulate import SimulationOptions, simulate
+    from towcable.statics.equilibria import Equilibrium
+    from towcable.studies.case_study import run_case_study
 
-__version__ = "0.1.0"
+try:
+    __version__ = version("towcable")
+except PackageNotFoundError:  # run from a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "MODEL_NAMES", "Cable", "Calibration", "Case", "CaseFileError", "Environment",

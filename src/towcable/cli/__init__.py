@@ -2,12 +2,16 @@
 
 Every failure the user can cause prints one line (``error: ...``) on stderr and exits
 non-zero: 2 for bad input, 1 for a run that failed numerically.  No traceback.
+
+``common`` holds the app and its shared glue; one module per group of commands: ``run``
+(params, equilibrium, simulate), ``matching`` (reproduce, calibrate), ``control``, ``plan``,
+``gusts``, ``orbits``, ``sweep``, ``data`` (export); ``__main__`` runs it.
 """
 
 from __future__ import annotations
 
-from towcable.cli import control, data, gusts, orbits, plan, run, sweep  # noqa: F401
-from towcable.cli._app import app, err
+from towcable.cli import control, data, gusts, matching, orbits, plan, run, sweep  # noqa: F401
+from towcable.cli.common import app, err
 
 __all__ = ["app", "main"]
 

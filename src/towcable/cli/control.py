@@ -11,15 +11,15 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from towcable.cli._app import (
+from towcable.cli.common import (
     CaseArg,
     CaseFileError,
-    _calibration,
-    _case,
-    _guard,
-    _require_all,
     app,
+    guard,
+    load_calibration_option,
+    load_case_arg,
     out,
+    require_all,
 )
 from towcable.cli.run import err
 
@@ -47,15 +47,15 @@ def linearize(
 ) -> None:
     """State-space model (A, B, C, D) at a steady tow (on a circle: about the steady
     orbit, in the turning frame); exact derivatives."""
-    with _guard():
+    with guard():
         from towcable.api import linearize as linear_model
-        from towcable.result import json_text, write_file
+        from towcable.simulation.result import json_text, write_file
 
-        case = _case(case_file, speed)
+        case = load_case_arg(case_file, speed)
         if mat_file is not None and mat_file.suffix != ".mat":
             raise CaseFileError(f"--out {mat_file}: must name a .mat file")
         lm = linear_model(case, model.value, cable_length=cable_length,
-                          calibration=_calibration(calibration), branch=branch)
+                          calibration=load_calibration_option(calibration), branch=branch)
         if mat_file is not None:
             import io
 
@@ -98,13 +98,13 @@ def modes(
 ) -> None:
     """The multi-link cable's modes at a steady tow (on a circle: about its orbit, in the
     turning frame), and the simple models' swing."""
-    with _guard():
+    with guard():
         from towcable.api import linearize as linear_model
         from towcable.control.modes import cable_modes, describe_text, simple_swing
-        from towcable.result import json_text, write_outputs
+        from towcable.simulation.result import json_text, write_outputs
 
-        case = _case(case_file, speed)
-        cal = _calibration(calibration)
+        case = load_case_arg(case_file, speed)
+        cal = load_calibration_option(calibration)
         if cal is not None:
             cal.check(case)
         found, lm = cable_modes(case, linear=linear_model(case, "multi", branch=branch)
@@ -131,7 +131,7 @@ def modes(
         if png is None and not as_json:
             png = Path("towcable-output/modes.png")
         if png is not None:
-            from towcable import plotting
+            from towcable.output import plotting
 
             shown = [m for m in found if m.kind != "axial"][:4]
             dims = 3 if lm.frame == "turning" else 2
@@ -177,18 +177,18 @@ def control(
     orbit-holding LQR (turn rate, speed, reel) designed on the turn-matched model, flown
     on it and on the 3-D cable in the case's wind and turbulence: summary.json and
     orbit_hold.png."""
-    with _guard():
-        from towcable.control import files
-        from towcable.control.lqr import run_study
+    with guard():
+        from towcable.output import control_files as files
+        from towcable.studies.control import run_study
 
-        case = _case(case_file)
+        case = load_case_arg(case_file)
         if case.tow.circling:
-            _orbit_hold(case, out_dir, _calibration(calibration))
+            _orbit_hold(case, out_dir, load_calibration_option(calibration))
             return
-        cal = _calibration(calibration, turns_allowed=False)
+        cal = load_calibration_option(calibration, turns_allowed=False)
         with err.status("designing and flying the LQR..."):
             study = run_study(case, calibration=cal)
-        _require_all("closed-loop run", ((f"{name} {kind}", r)
+        require_all("closed-loop run", ((f"{name} {kind}", r)
                                          for name, runs in study.runs.items()
                                          for kind, r in runs.items()))
         files.write_control_study(study, out_dir)
@@ -218,14 +218,14 @@ def control(
 
 
 def _orbit_hold(case: Any, out_dir: Path, calibration: Any = None) -> None:
-    from towcable import plotting
-    from towcable.plotting_spatial import orbit_hold
-    from towcable.result import json_text, write_outputs
-    from towcable.spatial.orbit_hold import orbit_errors, run_orbit_hold_study
+    from towcable.output import plotting
+    from towcable.output.plotting_3d import orbit_hold
+    from towcable.simulation.result import json_text, write_outputs
+    from towcable.studies.orbit_hold import orbit_errors, run_orbit_hold_study
 
     with err.status("designing and flying the orbit-holding LQR..."):
         study = run_orbit_hold_study(case, calibration=calibration)
-    _require_all("closed-loop run", ((f"{kind} {name}", r) for kind, pair in study.runs.items()
+    require_all("closed-loop run", ((f"{kind} {name}", r) for kind, pair in study.runs.items()
                                      for name, r in pair.items()))
     d = study.design
     series = {}

@@ -8,10 +8,19 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from towcable.cli._app import CaseArg, CaseFileError, RunFailed, _case, _guard, app, err, out
+from towcable.cli.common import (
+    CaseArg,
+    CaseFileError,
+    RunFailed,
+    app,
+    err,
+    guard,
+    load_case_arg,
+    out,
+)
 
 if TYPE_CHECKING:
-    from towcable.case import Case
+    from towcable.case.case import Case
 
 export_app = typer.Typer(no_args_is_help=True, help="Write a case or a run for other tools.")
 app.add_typer(export_app, name="export")
@@ -19,7 +28,7 @@ app.add_typer(export_app, name="export")
 
 def _run_folder(folder: Path) -> tuple[Case, Any]:
     """The case and node histories of a folder written by ``simulate --nodes``."""
-    from towcable.case import validate_case
+    from towcable.case.case import validate_case
 
     summary_path = folder / "summary.json"
     netcdf = folder / "nodes.nc"
@@ -61,17 +70,17 @@ def animate(
         "--simple/--no-simple", help="draw the single and improved models' links")] = True,
 ) -> None:
     """Animate the multi-link cable in the aircraft's frame (side view)."""
-    with _guard():
+    with guard():
         from towcable import api
-        from towcable.animate import cable_animation, check_target
-        from towcable.simulation import SimulationOptions
+        from towcable.output.animate import cable_animation, check_target
+        from towcable.simulation.simulate import SimulationOptions
 
         check_target(out_file)
         sampling = SimulationOptions(output_interval=0.5, store_nodes=True)
         if source is not None and source.is_dir():
             case, data = _run_folder(source)
         else:
-            case = _case(source)
+            case = load_case_arg(source)
             run = api.run(case, "multi", options=sampling)
             if not run.success:
                 raise RunFailed(f"multi run failed: {run.message} (nothing was written)")
@@ -102,15 +111,15 @@ def export_moordyn(
     scheme: Annotated[str, typer.Option(help="MoorDyn tScheme")] = "RK2",
 ) -> None:
     """The case's cable in air as a MoorDyn v2 input file (aircraft a coupled point)."""
-    with _guard():
-        from towcable.crosscheck import MOORDYN_SCHEMES
-        from towcable.export import moordyn_file
-        from towcable.result import write_file
+    with guard():
+        from towcable.output.crosscheck import MOORDYN_SCHEMES
+        from towcable.output.export import moordyn_file
+        from towcable.simulation.result import write_file
 
         if scheme.lower() not in {s.lower() for s in MOORDYN_SCHEMES}:
             raise CaseFileError(f"--scheme {scheme!r}: must be one of "
                                 f"{', '.join(MOORDYN_SCHEMES)}")
-        case = _case(case_file)
+        case = load_case_arg(case_file)
         write_file(out_file, moordyn_file(case, time_step, scheme))
         law = case.multilink
         if (law.drag_evaluation, law.tangential_area, law.drag_magnitude) != (
@@ -129,19 +138,19 @@ def export_fmu(
     calibration: Annotated[Path | None, typer.Option(
         help="export the calibrated model of this calibration file")] = None,
     out_file: Annotated[Path, typer.Option("--out", "-o", help="the FMU file (.fmu)")] = Path(
-        "towcable-output/towcable.fmu"),
+        "towcable-output/towcable.output.fmu"),
     sources_only: Annotated[bool, typer.Option(
         "--sources-only", help="write C sources only (no compiler needed; FMPy's or "
                                "Simulink's compile step builds them)")] = False,
 ) -> None:
     """The case's simple model as an FMI 2.0 FMU (Model Exchange and Co-Simulation, C
     sources and a Linux binary) for Simulink, OpenModelica, Dymola and FMPy."""
-    with _guard():
-        from towcable.cli._app import _calibration
-        from towcable.fmu import export_fmu as write
+    with guard():
+        from towcable.cli.common import load_calibration_option
+        from towcable.output.fmu import export_fmu as write
 
-        case = _case(case_file)
-        result = write(case, model, out_file, calibration=_calibration(calibration),
+        case = load_case_arg(case_file)
+        result = write(case, model, out_file, calibration=load_calibration_option(calibration),
                        sources_only=sources_only)
         kind = "compiled for linux64" if result.compiled else "sources only"
         out.print(f"wrote {result.path} ({result.model_identifier}, Model Exchange and "

@@ -10,7 +10,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from towcable.cli._app import CaseArg, _calibration, _case, _guard, app, out
+from towcable.cli.common import CaseArg, app, guard, load_calibration_option, load_case_arg, out
 
 
 @app.command()
@@ -28,14 +28,14 @@ def gusts(
     """Fly the case's turbulence on single, improved (or calibrated) and multi for every
     seed; write summary.json (tip RMS behind and below, tension RMS and peak, exceedance)
     and gusts.png (tip PSDs), beside the sweep's results.csv."""
-    with _guard():
-        from towcable import plotting
-        from towcable.gusts import run_gust_study
-        from towcable.result import json_text, write_outputs
+    with guard():
+        from towcable.output import plotting
+        from towcable.simulation.result import json_text, write_outputs
+        from towcable.sweeps.gust_study import run_gust_study
 
-        case = _case(case_file)
+        case = load_case_arg(case_file)
         study = run_gust_study(case, out_dir, seeds, workers,
-                               _calibration(calibration, turns_allowed=False))
+                               load_calibration_option(calibration, turns_allowed=False))
         predicted = {m: (p.frequency, p.tip_below_psd) for m, p in study.predictions.items()}
         figure = plotting.gust_psd(study.frequency, study.psd, predicted)
         write_outputs(out_dir, {"summary.json": json_text(study.summary()),

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from towcable.cli._app import CaseArg, CaseFileError, _case, _guard, app, err, out
+from towcable.cli.common import CaseArg, CaseFileError, app, err, guard, load_case_arg, out
 
 
 @app.command()
@@ -26,13 +26,13 @@ def orbits(
     """Every steady orbit over a range of turn radius (default: a third of the case's to
     three times it), airspeed or cable length, with its stability: orbits.csv, orbits.png
     (stable solid, unstable dashed, folds dotted) and summary.json."""
-    with _guard():
-        from towcable import orbits as diagram_module
-        from towcable import plotting
-        from towcable.plotting_spatial import branch_diagram
-        from towcable.result import json_text, write_outputs
+    with guard():
+        from towcable.analysis import branches as diagram_module
+        from towcable.output import plotting
+        from towcable.output.plotting_3d import branch_diagram
+        from towcable.simulation.result import json_text, write_outputs
 
-        case = _case(case_file)
+        case = load_case_arg(case_file)
         given = {name: (lo, hi) for name, lo, hi in (
             ("turn_radius", radius_min, radius_max), ("speed", speed_min, speed_max),
             ("cable_length", length_min, length_max)) if lo is not None or hi is not None}

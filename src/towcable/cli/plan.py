@@ -9,17 +9,17 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from towcable.cli._app import (
+from towcable.cli.common import (
     CaseArg,
     CaseFileError,
     RunFailed,
-    _calibration,
-    _case,
-    _guard,
-    _require_all,
     app,
     err,
+    guard,
+    load_calibration_option,
+    load_case_arg,
     out,
+    require_all,
 )
 
 
@@ -36,23 +36,24 @@ def plan(
 ) -> None:
     """Plan the [plan] section's maneuver (CasADi, IPOPT), fly it on the multi-link cable
     open loop and with a tracking LQR: plan.csv, flown.csv, PNGs, summary.json."""
-    with _guard():
+    with guard():
+        from towcable.output.plan_files import read_warm_start, write_plan_study
         from towcable.planning.ocp import PlanningError
-        from towcable.planning.study import read_warm_start, run_plan_study, write_plan_study
+        from towcable.studies.plan import run_plan_study
 
-        case = _case(case_file)
+        case = load_case_arg(case_file)
         if case.plan.target.turning:
             if warm_start is not None:
                 raise CaseFileError("a turn target plans on the turn-matched pendulum or a "
                                     "turn calibration's model: no --warm-start")
             turns = None
             if calibration is not None:
-                from towcable.spatial.turn_calibration import load_turn_calibration
+                from towcable.matching.turn_calibration import load_turn_calibration
 
                 turns = load_turn_calibration(calibration)
             _turn_plan(case, out_dir, turns)
             return
-        cal = _calibration(calibration, turns_allowed=False)
+        cal = load_calibration_option(calibration, turns_allowed=False)
         name = "calibrated" if cal is not None else case.plan.design_model
         start = read_warm_start(warm_start, name) if warm_start is not None else None
         try:
@@ -79,18 +80,18 @@ def plan(
 
 
 def _turn_plan(case: object, out_dir: Path, calibration: object = None) -> None:
-    from towcable import plotting
+    from towcable.output import plotting
+    from towcable.output.plotting_3d import turn_plan_errors
     from towcable.planning.ocp import PlanningError
-    from towcable.plotting_spatial import turn_plan_errors
-    from towcable.result import json_text, write_outputs
-    from towcable.spatial.turn_plan_study import run_turn_plan_study
+    from towcable.simulation.result import json_text, write_outputs
+    from towcable.studies.turn_plan import run_turn_plan_study
 
     try:
         with err.status("planning the turn and flying it..."):
             study = run_turn_plan_study(case, calibration)  # type: ignore[arg-type]
     except PlanningError as exc:
         raise RunFailed(f"{exc} (nothing was written)") from None
-    _require_all("a flight on the cable", study.runs.items())
+    require_all("a flight on the cable", study.runs.items())
     figure = turn_plan_errors({name.replace("_", " "): (r.t, study.errors(name))
                                for name, r in study.runs.items()}, study.plan.duration)
     write_outputs(out_dir, {"summary.json": json_text(study.summary()),

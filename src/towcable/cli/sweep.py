@@ -8,7 +8,8 @@ from typing import Annotated
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from towcable.cli._app import _guard, app, err, out
+from towcable.case.errors import InputError
+from towcable.cli.common import app, err, guard, out
 
 
 @app.command()
@@ -25,11 +26,11 @@ def sweep(
 ) -> None:
     """Run every sample of the sweep (resuming a folder it already began) and write
     results.parquet and results.csv."""
-    with _guard():
+    with guard():
         from towcable.sweeps.engine import run_sweep
 
         if workers is not None and scheduler is not None:
-            raise ValueError("--workers and --scheduler exclude each other: the cluster "
+            raise InputError("--workers and --scheduler exclude each other: the cluster "
                              "behind a scheduler has its own workers")
         with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(),
                       TimeRemainingColumn(), console=err, transient=True,
@@ -39,8 +40,8 @@ def sweep(
                                 progress=lambda n, total: bar.update(task, completed=n,
                                                                      total=total))
         if plot:
-            from towcable import plotting
-            from towcable.result import write_outputs
+            from towcable.output import plotting
+            from towcable.simulation.result import write_outputs
             from towcable.sweeps.design import quantity_label
 
             labels = {k: quantity_label(k) for k in (*outcome.keys, *outcome.figures)}

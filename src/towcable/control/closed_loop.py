@@ -13,7 +13,7 @@ and their rates, the deployed cable length and reel speed, the airspeed.  For a 
 model with ``p2`` (the improved model) the deployed length is ``l / (1 + p2)``.
 
 A controller that raises or returns a non-finite command ends the run as a failed
-:class:`~towcable.result.Result` naming the cause; so does the integrator giving up or a
+:class:`~towcable.simulation.result.Result` naming the cause; so does the integrator giving up or a
 slack cable.
 """
 
@@ -28,11 +28,12 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.maneuver import InputProfile
-from towcable.piecewise import Piecewise
-from towcable.result import Result, Status
-from towcable.sections import Limits
-from towcable.simulation import SimulationOptions, _assemble
+from towcable.case.errors import InputError, RunError
+from towcable.case.maneuver import InputProfile
+from towcable.case.piecewise import Piecewise
+from towcable.case.sections import Limits
+from towcable.simulation.result import Result, Status
+from towcable.simulation.simulate import SimulationOptions, assemble_result
 
 FloatArray = NDArray[np.float64]
 
@@ -64,7 +65,7 @@ def chord_angle(m: Measurement) -> tuple[float, float]:
     return theta, (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
 
 
-class ControllerGaveUp(RuntimeError):
+class ControllerGaveUp(RunError):
     """Raised by a controller that cannot go on (an MPC over its failure budget): the run
     ends as a failed :class:`Result` with this ``status`` and message."""
 
@@ -87,7 +88,7 @@ def interval_profile(t0: float, t1: float, speed: float, length: float, reel_rat
     """Constant accelerations held over ``[t0, t1]``, with their exact integrals;
     ``distance`` flown through the air mass at ``t0`` [m]."""
     if not t1 >= t0:
-        raise ValueError(f"interval [{t0}, {t1}]: must not end before it starts")
+        raise InputError(f"interval [{t0}, {t1}]: must not end before it starts")
     x = np.array([float(t0), float(t1)])
     line = Piecewise.unchecked  # exact pieces in layout, built at every sample
     return InputProfile(
@@ -137,9 +138,9 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     velocities relative to the heading frame stepped where the turn rate changes.
     """
     if not (sample_time > 0 and math.isfinite(sample_time)):
-        raise ValueError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
+        raise InputError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
     if not (duration > 0 and math.isfinite(duration)):
-        raise ValueError(f"duration = {duration}: must be a finite number > 0 [s]")
+        raise InputError(f"duration = {duration}: must be a finite number > 0 [s]")
     opts = options or SimulationOptions()
     lim = limits or Limits()
     started = time.perf_counter()
@@ -170,7 +171,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
             return Result.failure(system.name, status, message)
         keys = [key for key in chunks[0] if all(key in c for c in chunks)]
         columns = {key: np.array([c[key] for c in chunks]) for key in keys}
-        return _assemble(system.name, [np.array(times)], [columns], [], status, message,
+        return assemble_result(system.name, [np.array(times)], [columns], [], status, message,
                          counters["nfev"], time.perf_counter() - started, y)
 
     outputs = current.outputs(np.array([0.0]), y[:, None])

@@ -20,8 +20,8 @@ States:
 Derivatives are complex-step (Squire and Trapp 1998): ``f'(x) = Im f(x + i h) / h`` with
 ``h = 1e-30`` has no subtractive cancellation, so A, B, C are exact to round-off.  The
 right-hand sides differentiated are the complex-safe forms of eq. 4
-(:func:`~towcable.models.single_link.theta_acceleration_any`) and of the multi-link
-kernel (:mod:`towcable.models.multi_link_numpy`), which the tests hold to the compiled
+(:func:`~towcable.kernels.single_link.theta_acceleration_any`) and of the multi-link
+kernel (:mod:`towcable.kernels.multi_link_numpy`), which the tests hold to the compiled
 kernels; the schedule's splines enter through their analytic derivatives.
 """
 
@@ -35,16 +35,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable import matching
-from towcable.case import Case
-from towcable.constants import CableConstants
-from towcable.errors import OperatingPointError
-from towcable.models import multi_link_numpy
-from towcable.models import single_link as sl
-from towcable.statics import static_shape
+from towcable.case.case import Case
+from towcable.case.constants import CableConstants
+from towcable.case.errors import InputError, OperatingPointError
+from towcable.kernels import multi_link_numpy
+from towcable.kernels import single_link as sl
+from towcable.matching import plane as matching
+from towcable.statics.shape import static_shape
 
 if TYPE_CHECKING:
-    from towcable.calibration import Calibration
+    from towcable.matching.calibration import Calibration
 
 FloatArray = NDArray[np.float64]
 STEP = 1e-30
@@ -82,7 +82,7 @@ class LinearModel:
     nonlinear: VectorField = field(repr=False, compare=False)
     output_map: Callable[[Any], Any] = field(repr=False, compare=False)
     #: "plane" (about the straight tow) or "turning" (about a steady orbit, in the
-    #: heading frame: :mod:`towcable.spatial.turning`)
+    #: heading frame: :mod:`towcable.control.turning`)
     frame: str = "plane"
     turn_radius: float | None = None  # [m], signed (positive left); turning frame only
     orbit: Any = field(default=None, repr=False, compare=False)  # its OrbitEquilibrium
@@ -153,21 +153,21 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     """The linear model of ``model`` at the steady tow (see the module docstring).
 
     Plane cases only; a circle case's orbit linearises in the turning frame
-    (:func:`towcable.spatial.turning.linearize_orbit`; :func:`towcable.api.linearize`
+    (:func:`towcable.control.turning.linearize_orbit`; :func:`towcable.api.linearize`
     picks the one that applies).
 
-    Raises :class:`~towcable.errors.OperatingPointError` when the model has no steady tow
+    Raises :class:`~towcable.case.errors.OperatingPointError` when the model has no steady tow
     there, ``ValueError`` for an unknown model or a calibration with another model.
     """
     case.require_plane("linearisation (a circle case linearises about its orbit)")
     u = case.tow.speed if speed is None else float(speed)
     length = case.cable.length if cable_length is None else float(cable_length)
     if not (u > 0 and math.isfinite(u)):
-        raise ValueError(f"speed = {u}: must be a finite number > 0 [m/s]")
+        raise InputError(f"speed = {u}: must be a finite number > 0 [m/s]")
     if not (length > 0 and math.isfinite(length)):
-        raise ValueError(f"cable_length = {length}: must be a finite number > 0 [m]")
+        raise InputError(f"cable_length = {length}: must be a finite number > 0 [m]")
     if calibration is not None and model != "improved":
-        raise ValueError(f"a calibration applies to model 'improved', not {model!r}")
+        raise InputError(f"a calibration applies to model 'improved', not {model!r}")
     at = case if cable_length is None else case.updated({"cable": {"length": length}})
     if model == "multi":
         field_, output, x0, point, names = _multi(at, u)
@@ -176,7 +176,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     elif model in ("single", "improved"):
         field_, output, x0, point, names = _single(at, u, model)
     else:
-        raise ValueError(f"model = {model!r}: must be one of single, improved, multi")
+        raise InputError(f"model = {model!r}: must be one of single, improved, multi")
     u0 = np.zeros(2)
     a = complex_step_jacobian(lambda x: field_(x, u0.astype(complex)), x0)
     b = complex_step_jacobian(lambda v: field_(x0.astype(complex), v), u0)
@@ -243,7 +243,7 @@ def _spline(fn: Callable[..., Any], speed: Any, length: Any, du: int = 0, dl: in
 
 def _scheduled(case: Case, speed: float, calibration: Calibration
                ) -> tuple[VectorField, Any, FloatArray, OperatingPoint, tuple[str, ...]]:
-    from towcable.errors import CalibrationError
+    from towcable.case.errors import CalibrationError
 
     sched = calibration.schedule
     problem = sched.covers((speed, speed), (case.cable.length, case.cable.length))

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case import Case
+from towcable.case.case import Case
 from towcable.control.linearize import LinearModel, linearize
 
 FloatArray = NDArray[np.float64]
@@ -97,7 +97,7 @@ def cable_modes(case: Case, speed: float | None = None,
     sorted by ``|lambda|``; also returns the linear model they come from.
 
     On a circle case, ``linear`` is the orbit's turning-frame model
-    (:func:`towcable.spatial.turning.linearize_orbit`, or :func:`towcable.api.linearize`),
+    (:func:`towcable.control.turning.linearize_orbit`, or :func:`towcable.api.linearize`),
     and the modes are the orbit's: shapes are ``[behind, lateral, below]`` per node;
     a transverse mode is ``lateral`` when more than three quarters of its motion is
     across the flight path (heading-frame y), ``whirl`` when more than a quarter is

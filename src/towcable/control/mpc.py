@@ -1,7 +1,7 @@
 """Model predictive control of the tip height, designed on a simple model, flown on any.
 
 Every sample the controller solves, on the design model (``improved``, ``single`` or the
-calibrated model: :func:`towcable.planning.dynamics.plan_model`'s equations), an optimal
+calibrated model: :func:`towcable.symbolic.plane.plan_model`'s equations), an optimal
 control problem over a receding horizon of ``[control.mpc] horizon`` seconds, by multiple
 shooting on ``intervals`` intervals (controls constant on each, ``substeps`` Runge-Kutta
 steps each), and applies the first control until the next sample.
@@ -17,7 +17,7 @@ steps each), and applies the first control until the next sample.
 * State constraints, each with an exact-penalty slack so that a disturbed start never
   makes the problem infeasible: the tip's overshoot beyond the target (``max_overshoot``)
   and the design model's link tension (``min_tension``, the estimate of
-  :class:`towcable.planning.dynamics.Expressions`).
+  :class:`towcable.symbolic.plane.Expressions`).
 * The reference is the commanded tip height as it is at the sample, over the whole
   horizon (no preview of a later step, as for the LQR), less the measured tip's offset
   from the design model's (zero on the design model), less an integral of the remaining
@@ -31,26 +31,32 @@ steps each), and applies the first control until the next sample.
 * Warm start: the previous solution shifted by one sample, with its multipliers.  A
   failed solve applies the previous solution's next control and is counted; more than
   ``max_failed_fraction`` of the run's samples failed ends the run with
-  :attr:`~towcable.result.Status.MPC_FAILED`.
+  :attr:`~towcable.simulation.result.Status.MPC_FAILED`.
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
 import statistics
+import tempfile
 import time
+import weakref
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case import Case
+from towcable.case.case import Case
+from towcable.case.errors import InputError
+from towcable.case.sections import Limits
 from towcable.control.closed_loop import ControllerGaveUp, Measurement, chord_angle
-from towcable.result import Status
-from towcable.sections import Limits
+from towcable.simulation.result import Status
 
 if TYPE_CHECKING:
-    from towcable.calibration import Calibration
+    from towcable.matching.calibration import Calibration
 
 FloatArray = NDArray[np.float64]
 SLACK_WEIGHT = 1e3  # exact penalty per unit of constraint violation (m, or 100 N)
@@ -58,7 +64,7 @@ OFFSET_BAND = 10.0  # [m] the reference's integral shift acts within this of the
 OFFSET_RATE = 0.2  # [m/s] ... and while the tip moves slower than this (a steady error)
 
 
-class MPCError(ValueError):
+class MPCError(InputError):
     """An MPC that cannot be designed for this case; one line for the user."""
 
 
@@ -89,7 +95,7 @@ def design_mpc(case: Case, model: str | None = None,
     case.require_plane("model predictive control")
     import casadi as ca
 
-    from towcable.planning.dynamics import model_expressions, parameter_values, plan_model
+    from towcable.symbolic.plane import model_expressions, parameter_values, plan_model
 
     c, m = case.control, case.control.mpc
     name = model or c.design_model
@@ -191,8 +197,34 @@ def design_mpc(case: Case, model: str | None = None,
 
 def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
             jit: bool = False) -> Any:
-    compiled = {"jit": True, "compiler": "shell", "jit_cleanup": True,
-                "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
+    """The NLP solver of the MPC; with ``jit`` its C code is compiled in a temporary folder
+    that is removed when the solver goes (nothing is written where the user runs)."""
+    if not jit:
+        return _nlpsol(ca, problem, kind, max_iterations, {})
+    folder = tempfile.mkdtemp(prefix="towcable-jit-")
+    previous = ca.GlobalOptions.getTempWorkDir()
+    ca.GlobalOptions.setTempWorkDir(folder + os.sep)
+    try:
+        # CasADi writes the generated C in the working folder whatever its temporary one
+        with contextlib.chdir(folder):
+            solver = _nlpsol(ca, problem, kind, max_iterations, JIT_OPTIONS)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
+    finally:
+        ca.GlobalOptions.setTempWorkDir(previous)
+    weakref.finalize(solver, shutil.rmtree, folder, True)
+    return solver
+
+
+#: CasADi's shell JIT; its folder (the generated C, the library) goes with the solver.
+JIT_OPTIONS = {"jit": True, "compiler": "shell", "jit_cleanup": False,
+               "jit_options": {"flags": ["-O2"], "verbose": False}}
+
+
+def _nlpsol(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
+            jit_options: dict[str, Any]) -> Any:
+    compiled = dict(jit_options)
     # a trial step into a singular state (a NaN in a line search) is the solver's to
     # reject; its warning would reach the user's terminal at every sample
     compiled["show_eval_warnings"] = False

@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case.maneuver import InputProfile
 from towcable.control.linearize import LinearModel
-from towcable.maneuver import InputProfile
 from towcable.systems.multi import CompiledSolution
 
 FloatArray = NDArray[np.float64]

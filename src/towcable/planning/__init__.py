@@ -1,12 +1,6 @@
-"""Motion planning on the simple models (CasADi, IPOPT), flown on the multi-link cable.
+"""Optimal maneuvers planned on the simple model by collocation, flown on the cable.
 
-* :mod:`~towcable.sections` — the ``[plan]`` section (plain validated data, beside the
-  other case sections);
-* :mod:`~towcable.planning.dynamics` — the simple model's equations as CasADi functions
-  (eq. 4 is the same function the compiled kernel runs);
-* :mod:`~towcable.planning.ocp` — direct collocation, minimum time or minimum effort;
-* :mod:`~towcable.planning.fly` — the plan replayed on the truth, open loop and with a
-  time-varying LQR along it.
-
-CasADi is imported only by the planning modules.
+* ``ocp``: the plane plan (speed and tip targets) by Radau collocation;
+* ``turn_plan``: turn entries on the turn-matched pendulum on the same transcription;
+* ``fly``: a plan replayed open loop and with a time-varying LQR along it.
 """

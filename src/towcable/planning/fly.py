@@ -24,11 +24,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import expm, solve_discrete_are
 
-from towcable.case import Case
+from towcable.case.case import Case
+from towcable.case.sections import Limits
 from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
 from towcable.planning.ocp import Plan
-from towcable.result import Result
-from towcable.sections import Limits
+from towcable.simulation.result import Result
 
 FloatArray = NDArray[np.float64]
 STATE_SCALES = (1.0, 0.01, 0.01, 5.0, 1.0, 1.0)  # speed, theta, rate, L, L rate, U_f
@@ -130,7 +130,7 @@ def fly(plan: Plan, system: Any, controller: Any, case: Case) -> Result:
 def target_tip(case: Case) -> FloatArray:
     """Where the tip must end: the given point, or the multi-link cable's steady tip at the
     target speed and length (the truth's, not the design model's)."""
-    from towcable.equilibria import multi_link_equilibrium
+    from towcable.statics.equilibria import multi_link_equilibrium
 
     t = case.plan.target
     if t.tip_behind is not None and t.tip_below is not None:

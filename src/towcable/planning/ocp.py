@@ -21,13 +21,14 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case import Case
-from towcable.planning.dynamics import PlanModel
+from towcable.case.case import Case
+from towcable.case.errors import RunError
+from towcable.symbolic.plane import PlanModel
 
 FloatArray = NDArray[np.float64]
 
 
-class PlanningError(RuntimeError):
+class PlanningError(RunError):
     """The optimiser found no plan (infeasible bounds or target, or it gave up)."""
 
 
@@ -72,7 +73,7 @@ class Plan:
                           for k in range(self.states.shape[1])])
 
 
-def _collocation(degree: int) -> tuple[FloatArray, FloatArray]:
+def radau_collocation(degree: int) -> tuple[FloatArray, FloatArray]:
     """Radau points' derivative matrix ``C`` (d+1 x d+1) and end weights ``D``."""
     tau = np.append(0.0, ca.collocation_points(degree, "radau"))
     c = np.zeros((degree + 1, degree + 1))
@@ -98,7 +99,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     bounds = settings.bounds
     n, degree, nx = settings.intervals, settings.degree, model.nx
     started = time.perf_counter()
-    c_mat, d_vec = _collocation(degree)
+    c_mat, d_vec = radau_collocation(degree)
     sym: Any = ca.MX  # (CasADi symbols are typed Any: its stubs are too strict here)
     x0 = sym.sym("x0", nx)
     xc = sym.sym("xc", nx, degree)

@@ -33,8 +33,8 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from towcable.case import Case, validate_case
-from towcable.errors import CaseFileError, describe_error
+from towcable.case.case import Case, validate_case
+from towcable.case.errors import CaseFileError, InputError, describe_error
 
 
 class _Frozen(BaseModel):
@@ -55,7 +55,7 @@ class Uniform(_Frozen):
     @model_validator(mode="after")
     def _ordered(self) -> Uniform:
         if not self.low < self.high:
-            raise ValueError(f"low = {self.low} must be below high = {self.high}")
+            raise InputError(f"low = {self.low} must be below high = {self.high}")
         return self
 
 
@@ -74,18 +74,18 @@ class RandomDesign(BaseModel):
         out: dict[str, Normal | Uniform] = {}
         for key, value in (self.model_extra or {}).items():
             if not isinstance(value, Mapping):
-                raise ValueError(f"'{key}' must be a table such as {{ distribution = "
+                raise InputError(f"'{key}' must be a table such as {{ distribution = "
                                  "\"normal\", mean = ..., std = ... }")
             kind = value.get("distribution")
             if kind not in ("normal", "uniform"):
-                raise ValueError(f"'{key}'.distribution = {kind!r}: must be normal or uniform")
+                raise InputError(f"'{key}'.distribution = {kind!r}: must be normal or uniform")
             try:
                 out[key] = (Normal.model_validate(value, strict=True) if kind == "normal"
                             else Uniform.model_validate(value, strict=True))
             except ValidationError as exc:
-                raise ValueError(f"'{key}': {describe_error(exc)}") from None
+                raise InputError(f"'{key}': {describe_error(exc)}") from None
         if not out:
-            raise ValueError("no keys to sample: add e.g. \"payload.mass\" = "
+            raise InputError("no keys to sample: add e.g. \"payload.mass\" = "
                              "{ distribution = \"uniform\", low = 150.0, high = 250.0 }")
         return out
 
@@ -100,10 +100,10 @@ class SweepSettings(_Frozen):
     @model_validator(mode="after")
     def _something(self) -> SweepSettings:
         if not self.grid and self.random is None:
-            raise ValueError("nothing to sweep: give [sweep.grid] and/or [sweep.random]")
+            raise InputError("nothing to sweep: give [sweep.grid] and/or [sweep.random]")
         for key, values in self.grid.items():
             if not values:
-                raise ValueError(f"grid '{key}' is empty")
+                raise InputError(f"grid '{key}' is empty")
         return self
 
 
@@ -155,7 +155,7 @@ def sample_case(base: Case, sample: Mapping[str, Any], sample_id: int) -> Case:
 
 def load_sweep(path: str | Path) -> tuple[Case, SweepSettings, str]:
     """The base case, the sweep and its text (for the fingerprint) of a sweep file."""
-    from towcable.config import read_toml
+    from towcable.case.config import read_toml
 
     path = Path(path)
     text, data = read_toml(path, "sweep file")

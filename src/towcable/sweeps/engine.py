@@ -29,9 +29,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from towcable.case import Case
-from towcable.errors import CaseFileError
-from towcable.result import write_file, write_outputs
+from towcable.case.case import Case
+from towcable.case.errors import CaseFileError, InputError, RunError
+from towcable.simulation.result import write_file, write_outputs
 from towcable.sweeps.design import (
     SweepSettings,
     differences,
@@ -103,7 +103,7 @@ def _client(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
                                env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
                                     "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
     except RuntimeError as exc:
-        raise RuntimeError(
+        raise RunError(
             "could not start local Dask workers; a Python script that runs a sweep must "
             "do it under `if __name__ == \"__main__\":` (the workers import the script), "
             f"or use workers=1 ({exc})") from None
@@ -114,7 +114,7 @@ def _require(module: str) -> None:
     try:
         __import__(module)
     except ImportError:
-        raise ValueError(f"sweeps need the 'sweep' extra ({module} is missing): "
+        raise InputError(f"sweeps need the 'sweep' extra ({module} is missing): "
                          "pip install 'towcable[sweep]'") from None
 
 

@@ -14,6 +14,8 @@ import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from towcable.case.errors import RunError
+
 FIGURES = {
     "equilibrium": ("tip_behind_m", "tip_below_m", "theta_deg", "top_tension_N"),
     "simulate": ("final_tip_behind_m", "final_tip_below_m", "initial_tip_behind_m",
@@ -30,7 +32,7 @@ FIGURES = {
 
 
 #: A ``match`` sweep on a circle: the turn-matched pendulum's parameters
-#: (:func:`towcable.spatial.matching.orbit_match`) and the cable orbit they match.
+#: (:func:`towcable.matching.orbit.orbit_match`) and the cable orbit they match.
 ORBIT_MATCH_FIGURES = ("p1", "p1_gain", "p2", "turn_drag_fraction", "payload_radius_m",
                        "payload_depth_m", "top_tension_N")
 
@@ -43,7 +45,7 @@ def figure_names(run: str, context: Mapping[str, str] | None = None,
     if run == "match" and circling:
         return ORBIT_MATCH_FIGURES
     if run == "gusts" and context and "calibration" in context:
-        from towcable.gusts import figures, study_models
+        from towcable.analysis.gusts import figures, study_models
 
         return figures(study_models(calibrated=True))
     return FIGURES[run]
@@ -57,25 +59,25 @@ def gust_settle(duration: float) -> float:
 
 @functools.lru_cache(maxsize=4)
 def _calibration(text: str) -> Any:
-    from towcable.calibration import calibration_from_json
+    from towcable.matching.calibration import calibration_from_json
 
     return calibration_from_json(text)
 
 
 def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None = None
              ) -> dict[str, Any]:
-    from towcable import api
-    from towcable.equilibria import Equilibrium
+    from towcable import registry
+    from towcable.statics.equilibria import Equilibrium
 
     if run == "gusts":
-        from towcable.gusts import gust_sample
+        from towcable.analysis.gusts import gust_sample
 
         text = (context or {}).get("calibration")
         return gust_sample(case, gust_settle(case.maneuver.duration),
                            calibration=None if text is None else _calibration(text))
 
     if run == "equilibrium":
-        eq = api.equilibrium(case, model)
+        eq = registry.equilibrium(case, model)
         if not isinstance(eq, Equilibrium):  # a steady orbit (tow.path = "circle")
             return {"tip_behind_m": eq.tip_behind, "tip_below_m": eq.payload_depth,
                     "tip_lateral_m": eq.tip_lateral, "payload_radius_m": eq.payload_radius,
@@ -86,13 +88,13 @@ def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None 
             out["top_tension_N"] = eq.shape.top_tension
         return out
     if run == "simulate":
-        result = api.run(case, model)
+        result = registry.run(case, model)
         if not result.success:
-            raise RuntimeError(result.message)
+            raise RunError(result.message)
         summary = result.summary()
         return {k: float(summary.get(k, math.nan)) for k in FIGURES["simulate"]}
     if case.tow.circling:  # the orbit matching (docs/spatial.md)
-        from towcable.spatial.matching import orbit_match
+        from towcable.matching.orbit import orbit_match
 
         match = orbit_match(case)
         p, orbit = match.parameters, match.orbit
@@ -100,7 +102,7 @@ def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None 
                 "turn_drag_fraction": p.turn_drag_fraction,
                 "payload_radius_m": orbit.payload_radius,
                 "payload_depth_m": orbit.payload_depth, "top_tension_N": orbit.top_tension}
-    from towcable.reproduce import run_case_study
+    from towcable.studies.case_study import run_case_study
 
     study = run_case_study(case)
     s = study.summary()
@@ -117,7 +119,7 @@ def run_sample(sample_id: int, case_data: dict[str, Any], run: str, model: str,
     """One row: ``sample_id``, the figures of ``run``, ``success``, ``message``
     (``context``: what the run needs beside the case, e.g. a gust study's calibration
     as JSON text)."""
-    from towcable.case import validate_case
+    from towcable.case.case import validate_case
 
     started = time.perf_counter()
     row: dict[str, Any] = {"sample_id": sample_id}

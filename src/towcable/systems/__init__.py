@@ -1,10 +1,15 @@
-"""ODE systems built from a case: what :func:`towcable.simulation.simulate` integrates.
+"""ODE systems built from a case: what :func:`towcable.simulation.simulate.simulate` integrates.
 
 A system is immutable.  It knows its initial state, its right-hand side, how the
 integrator should treat it (default method, Jacobian sparsity), the named outputs of a
 batch of states, and the times at which it must be rebuilt (the multi-link cable
 re-meshes when the reel moves).  Every output is in SI units, named from the physics:
 ``tip_behind`` and ``tip_below`` are metres behind and below the aircraft.
+
+Plane and 3-D side by side: ``single`` (the single-link model, plane) and
+``pendulum_3d`` (the spherical pendulum, 3-D); ``multi`` (the lumped-mass cable, plane;
+``remesh`` settles it after the reel splits or merges an element) and ``multi_3d`` (the
+3-D cable along the case's path).
 """
 
 from __future__ import annotations

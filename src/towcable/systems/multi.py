@@ -21,28 +21,30 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case import Case
+from towcable.case.case import Case
+from towcable.case.errors import InputError
 
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
-from towcable.constants import CableConstants
-from towcable.maneuver import InputProfile
-from towcable.models import esdirk
-from towcable.models import multi_link as ml
-from towcable.models import multi_link_run as run
-from towcable.models import multi_link_solver as solver
-from towcable.models.gust_field import node_gusts, still_air
-from towcable.statics import StaticShape, static_shape
-from towcable.turbulence import GustField, case_field, gust_outputs
+from towcable.case.constants import CableConstants
+from towcable.case.maneuver import InputProfile
+from towcable.case.turbulence import GustField, case_field, gust_outputs
+from towcable.kernels import esdirk, step_control, trbdf2
+from towcable.kernels import multi_link as ml
+from towcable.kernels import multi_link_run as run
+from towcable.kernels import multi_link_solver as solver
+from towcable.kernels.gust_field import node_gusts, still_air
+from towcable.statics.shape import StaticShape, static_shape
+from towcable.systems.remesh import jerk, settle_with_rates
 
 FloatArray = NDArray[np.float64]
 
 
 SOLVER_MESSAGES = {
-    solver.SUCCESS: "ok",
-    solver.STEP_TOO_SMALL: "the step size fell below round-off (stiffness or a singularity)",
-    solver.NON_FINITE: "the state became non-finite",
-    solver.SINGULAR: "the Newton matrix became singular",
+    step_control.SUCCESS: "ok",
+    step_control.STEP_TOO_SMALL: "the step size fell below round-off (stiffness or a singularity)",
+    step_control.NON_FINITE: "the state became non-finite",
+    step_control.SINGULAR: "the Newton matrix became singular",
 }
 
 
@@ -63,7 +65,7 @@ class CompiledSolution:
 
     @property
     def success(self) -> bool:
-        return self.status == solver.SUCCESS
+        return self.status == step_control.SUCCESS
 
 
 @dataclass(frozen=True)
@@ -75,18 +77,18 @@ class MultiLinkSystem:
     below_top: FloatArray
     name: str = "multi"
     default_method: str = "ESDIRK43"
-    #: the compiled integrators of this model (:mod:`towcable.models.esdirk`,
-    #: :mod:`towcable.models.multi_link_solver`)
+    #: the compiled integrators of this model (:mod:`towcable.kernels.esdirk`,
+    #: :mod:`towcable.kernels.multi_link_solver`)
     compiled_methods: ClassVar[tuple[str, ...]] = ("ESDIRK43", "TRBDF2")
     #: its kernels estimate their first step after a breakpoint when given ``h0 <= 0``
     estimates_restart_step: ClassVar[bool] = True
-    #: positions per node (the 3-D cable, :mod:`towcable.spatial.multi`, has 3)
+    #: positions per node (the 3-D cable, :mod:`towcable.systems.multi_3d`, has 3)
     dims: ClassVar[int] = 2
 
     constants: CableConstants = field(init=False, repr=False, compare=False)
     profile: InputProfile = field(init=False, repr=False, compare=False)
     _args: tuple[Any, ...] = field(init=False, repr=False, compare=False)
-    #: the turbulence it flies through (:mod:`towcable.turbulence`), None in still air
+    #: the turbulence it flies through (:mod:`towcable.case.turbulence`), None in still air
     gust_field: GustField | None = field(init=False, repr=False, compare=False)
     _lengths: FloatArray = field(init=False, repr=False, compare=False)
     _sum_below: float = field(init=False, repr=False, compare=False)
@@ -165,7 +167,7 @@ class MultiLinkSystem:
         lengths = self._lengths.copy()
         method = method or self.default_method
         if method == "TRBDF2":
-            y, samples, h_next, status, nfev, steps, rejected, reached = solver.integrate(
+            y, samples, h_next, status, nfev, steps, rejected, reached = trbdf2.integrate(
                 y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef, lefts, lengths,
                 self._sum_below, self._args)
         elif method in esdirk.TABLEAUX:
@@ -174,7 +176,7 @@ class MultiLinkSystem:
                                         lefts, lengths, self._sum_below, self._args,
                                         *esdirk.TABLEAUX[method])
         else:
-            raise ValueError(f"method = {method!r}: the multi-link model's compiled "
+            raise InputError(f"method = {method!r}: the multi-link model's compiled "
                              f"integrators are {', '.join(self.compiled_methods)}")
         return CompiledSolution(t_eval[: samples.shape[0]], samples.T, y, status,
                                 SOLVER_MESSAGES.get(status, "unknown status"),
@@ -183,7 +185,7 @@ class MultiLinkSystem:
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
                         atol: float, max_step: float, h0: float, method: str | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int] | None:
-        """The whole run in one compiled call (:mod:`towcable.models.multi_link_run`):
+        """The whole run in one compiled call (:mod:`towcable.kernels.multi_link_run`):
         every segment ``[edges[i], edges[i + 1]]``, sampled on ``grid``, with the
         outputs.  Step for step the segment-by-segment run; ``None`` for the 3-D cable
         (whose outputs need Python), which then runs segment by segment.
@@ -247,7 +249,7 @@ class MultiLinkSystem:
                 ) -> dict[str, FloatArray]:
         """Tip position, rates and accelerations (exact, from the right-hand side), top
         tension, smallest strain and the inputs at samples ``t`` of one segment;
-        ``extra``: the whole-run kernel's :data:`~towcable.models.multi_link_run.OUTPUT_ROWS`
+        ``extra``: the whole-run kernel's :data:`~towcable.kernels.multi_link_run.OUTPUT_ROWS`
         if already computed (then ``t`` may span segments)."""
         n = self.elements
         k = 4 * (n - 1)
@@ -327,9 +329,10 @@ class MultiLinkSystem:
         steps of a fraction of a millisecond for minutes.  Re-lumping mass and drag onto
         a new (or one fewer) node changes the forces on the nodes around it, so after the
         re-mesh every node is moved (by millimetres) until its acceleration is what it was
-        before, and the new node's is the cable material's there (:func:`_settle`).  The
-        new node's velocity is the material's too: cable leaves the aircraft at the reel
-        speed along the top element and moves with the node below at its end.
+        before, and the new node's is the cable material's there
+        (:func:`towcable.systems.remesh.settle`).  The new node's velocity is the
+        material's too: cable leaves the aircraft at the reel speed along the top element
+        and moves with the node below at its end.
         """
         top = float(self.profile.length(t)) - self._sum_below
         nominal = self.nominal_element
@@ -355,15 +358,15 @@ class MultiLinkSystem:
                                  before.reshape(-1, 2 * d)[:, d:]])
             system = type(self)(self.case, np.concatenate([[nominal], self._lengths[1:]]))
             system = system.driven(self.profile)
-            jerks = _jerk(self, t, y, f=before).reshape(-1, 2 * d)[:, d:]
+            jerks = jerk(self, t, y, f=before).reshape(-1, 2 * d)[:, d:]
             jerk_targets = np.vstack([(1.0 - fraction) * stretch * reel_jerk * chord
                                       + fraction * jerks[0], jerks])
-            return system, _settle_with_rates(system, t, np.concatenate([new_node, y]),
+            return system, settle_with_rates(system, t, np.concatenate([new_node, y]),
                                               targets, jerk_targets)
         if self.elements > 1 and top <= self.case.multilink.merge_ratio * nominal + tol:
             system = type(self)(self.case, self._lengths[2:].copy()).driven(self.profile)
-            jerks = _jerk(self, t, y, f=before).reshape(-1, 2 * d)[1:, d:]
-            return system, _settle_with_rates(system, t, y[2 * d:].copy(),
+            jerks = jerk(self, t, y, f=before).reshape(-1, 2 * d)[1:, d:]
+            return system, settle_with_rates(system, t, y[2 * d:].copy(),
                                               before.reshape(-1, 2 * d)[1:, d:], jerks)
         return self, y
 
@@ -376,126 +379,3 @@ class MultiLinkSystem:
             return (f"an element went slack (strain {strain[i]:.3g}) at t = {t[i]:.4g} s; "
                     "multilink.slack = \"fail\" stops here (\"continue\" flies through)")
         return ""
-
-
-#: Nodes at the top whose velocities are adjusted after a re-mesh so that their jerks
-#: are the cable's before it (the new node and the one below; the kick is there).
-RATE_MATCHED_NODES = 2
-
-
-def _jerk(system: MultiLinkSystem, t: float, y: FloatArray, eps: float = 1e-5,
-          f: FloatArray | None = None) -> FloatArray:
-    """Time derivative of the right-hand side along the motion, ``d f(t, y(t)) / dt``, by
-    central differences (second order; an error of ~1e-7 of the accelerations' rates);
-    ``f`` is the right-hand side at ``(t, y)`` if already known."""
-    if f is None:
-        f = system.rhs(t, y)
-    return (system.rhs(t + eps, y + eps * f) - system.rhs(t - eps, y - eps * f)) / (2 * eps)
-
-
-def _settle_with_rates(system: MultiLinkSystem, t: float, y: FloatArray,
-                       targets: FloatArray, jerk_targets: FloatArray) -> FloatArray:
-    """A re-mesh that rings the cable as little as it can: positions settled to the
-    accelerations ``targets`` (:func:`_settle`), then the velocities of the top
-    :data:`RATE_MATCHED_NODES` nodes set so that their jerks are ``jerk_targets`` (a
-    small Newton solve), then the positions settled again.
-
-    Matching accelerations alone leaves the re-lumped top element's tension rate wrong,
-    and the jerks of the top nodes off by 10^2-10^4 times their size.  Resolving the
-    ring that starts to rtol 1e-8 made a payout at n = 500 cost 3.3 times the same
-    maneuver without the reel.  The correction is local: it pushes part of the mismatch
-    to the next node down (the final position settle undoes some of it), but what is left
-    rings far less.  Payout alone at n = 500 went from 259 000 to 93 000 right-hand
-    sides (68 000 with no re-meshing at all); benchmarks/reel.py has the table.
-    """
-    d = system.dims
-    state = _settle(system, t, y, targets)
-    if RATE_MATCHED_NODES == 0:
-        return state
-    rows = slice(0, RATE_MATCHED_NODES)
-    speeds = np.concatenate([[2 * d * j + d + c for c in range(d)]
-                             for j in range(RATE_MATCHED_NODES)])
-    goal = jerk_targets[rows].ravel()
-
-    def residual(z: FloatArray) -> FloatArray:
-        return _jerk(system, t, z).reshape(-1, 2 * d)[rows, d:].ravel() - goal
-
-    r = residual(state)
-    start = float(np.max(np.abs(r)))
-    h = 1e-6
-    for _ in range(4):
-        jac = np.empty((speeds.size, speeds.size))
-        for col, k in enumerate(speeds):
-            perturbed = state.copy()
-            perturbed[k] += h
-            jac[:, col] = (residual(perturbed) - r) / h
-        try:
-            step = np.linalg.solve(jac, -r)
-        except np.linalg.LinAlgError:
-            break
-        trial = state.copy()
-        trial[speeds] += step
-        r_trial = residual(trial)
-        if not np.all(np.isfinite(r_trial)) or np.max(np.abs(r_trial)) >= np.max(np.abs(r)):
-            break
-        state, r = trial, r_trial
-    if float(np.max(np.abs(r))) >= start:
-        return state
-    # The velocity change moved the accelerations a little (damping, drag): settle again.
-    return _settle(system, t, state, targets)
-
-
-def _settle(system: MultiLinkSystem, t: float, y: FloatArray, targets: FloatArray,
-            iterations: int = 8) -> FloatArray:
-    """Move every node so that its acceleration is ``targets[j]`` [m/s^2], velocities kept.
-
-    Newton on the positions: the accelerations depend on the positions of a node and its
-    two neighbours only, so the Jacobian (d x d blocks, block-tridiagonal, d = 2 or 3
-    positions per node) takes 3 d coloured finite-difference right-hand sides and a
-    banded solve, O(n) per iteration.
-    The moves are the sags the re-distributed weight and drag call for (millimetres to
-    centimetres for Table 1).  Returns the iterate with the smallest residual (the state
-    as given if none improves on it).
-    """
-    from scipy.linalg import solve_banded  # only when the reel re-meshes
-
-    d = system.dims
-    nodes = y.size // (2 * d)
-    pos = np.concatenate([[2 * d * j + c for c in range(d)] for j in range(nodes)])
-    goal = targets.ravel()
-    h = 1e-8 * max(1.0, float(np.max(np.abs(y[pos]))))
-    state = y.copy()
-    width = 2 * d - 1  # sub- and super-diagonals of d x d block-tridiagonal
-
-    def residual(z: FloatArray) -> FloatArray:
-        return system.rhs(t, z)[pos + d] - goal
-
-    r = residual(state)
-    best, best_norm = y.copy(), float(np.max(np.abs(r)))
-    for _ in range(iterations):
-        band = np.zeros((2 * width + 1, d * nodes))  # solve_banded layout
-        for colour in range(3):
-            for comp in range(d):
-                perturbed = state.copy()
-                columns = [d * j + comp for j in range(colour, nodes, 3)]
-                perturbed[pos[columns]] += h
-                dr = (residual(perturbed) - r) / h
-                for col in columns:
-                    j = col // d
-                    for row in range(max(0, d * j - d), min(d * nodes, d * j + 2 * d)):
-                        band[width + row - col, col] = dr[row]
-        try:
-            step = solve_banded((width, width), band, -r)
-        except (np.linalg.LinAlgError, ValueError):
-            break
-        if not np.all(np.isfinite(step)):
-            break
-        state[pos] += step
-        r = residual(state)
-        norm = float(np.max(np.abs(r)))
-        if not np.isfinite(norm) or norm >= best_norm:
-            break  # no longer improving: round-off or finite-difference floor
-        best, best_norm = state.copy(), norm
-        if norm <= 1e-9 * (1.0 + float(np.max(np.abs(goal)))):
-            break
-    return best

@@ -17,17 +17,19 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case.errors import InputError
+
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
 
-from towcable.case import Case
-from towcable.maneuver import InputProfile
-from towcable.models import single_link as sl
-from towcable.models import single_link_solver as solver
-from towcable.models.gust_field import still_air
-from towcable.piecewise import Piecewise, concatenate, constant, hermite, linear_through
+from towcable.case.case import Case
+from towcable.case.maneuver import InputProfile
+from towcable.case.piecewise import Piecewise, concatenate, constant, hermite, linear_through
+from towcable.case.turbulence import GustField, case_field, gust_outputs
+from towcable.kernels import single_link as sl
+from towcable.kernels import single_link_solver as solver
+from towcable.kernels.gust_field import still_air
 from towcable.systems.multi import CompiledSolution
-from towcable.turbulence import GustField, case_field, gust_outputs
 
 FloatArray = NDArray[np.float64]
 
@@ -171,7 +173,7 @@ class SingleLinkSystem:
 
     # Derived once; not part of the identity.
     profile: InputProfile = field(init=False, repr=False, compare=False)
-    #: the turbulence its payload flies through (:mod:`towcable.turbulence`), or None
+    #: the turbulence its payload flies through (:mod:`towcable.case.turbulence`), or None
     gust_field: GustField | None = field(init=False, repr=False, compare=False)
     _base_drag: float = field(init=False, repr=False, compare=False)
 
@@ -267,7 +269,7 @@ class SingleLinkSystem:
         """Dormand-Prince 5(4) from ``t0`` to ``t1`` (no input breakpoint inside), in numba
         (``method``, if given, must be ``"DOPRI5"``)."""
         if method not in (None, "DOPRI5"):
-            raise ValueError(f"method = {method!r}: the single-link model's compiled "
+            raise InputError(f"method = {method!r}: the single-link model's compiled "
                              "integrator is DOPRI5")
         polys, consts = self.compiled_inputs()
         y, samples, h_next, status, nfev, reached = solver.integrate(
@@ -294,7 +296,7 @@ class SingleLinkSystem:
                 ) -> dict[str, FloatArray]:
         """Tip position, rates and accelerations (exact, from the right-hand side) and
         the inputs at the samples ``t``; ``extra`` is the kernel's
-        :data:`~towcable.models.single_link_solver.OUTPUT_ROWS` if already computed."""
+        :data:`~towcable.kernels.single_link_solver.OUTPUT_ROWS` if already computed."""
         if extra is None:
             polys, consts = self.compiled_inputs()
             extra = solver.sample_outputs(np.ascontiguousarray(t, dtype=float),
@@ -326,7 +328,7 @@ class SingleLinkSystem:
         """The same model with its inputs from ``profile`` (closed loop: one sample's
         inputs); its length must follow the reel, not a prescribed law."""
         if self.length_law is not None:
-            raise ValueError(f"the {self.name} model prescribes its cable length; a "
+            raise InputError(f"the {self.name} model prescribes its cable length; a "
                              "controller cannot drive it")
         twin = copy.copy(self)
         object.__setattr__(twin, "profile", profile)

@@ -1,0 +1,10 @@
+"""The input language: a case's sections as immutable, validated data, and TOML.
+
+* ``params`` (payload, cable, air, tow, drag law), ``maneuver`` (inputs over time as exact
+  pieces, on ``piecewise``), ``sections`` (``[control]``, ``[plan]``), ``wind`` (the wind
+  table), ``turbulence`` (the standards' forms and the seeded frozen field);
+* ``path``: the aircraft's path (straight or turning) and the wind over time;
+* ``case`` (:class:`~towcable.case.case.Case`, Table 1), ``config`` (TOML in and out),
+  ``constants`` (the floats the kernels take), ``errors`` (:class:`TowcableError` and the
+  one-line wording of a bad key).
+"""

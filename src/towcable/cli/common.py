@@ -1,0 +1,170 @@
+"""Shared glue of the command line: the app, the consoles, one-line errors, case
+loading.
+
+Importing the command modules costs only typer and rich: each command imports the
+numerical layers (numpy, numba, pydantic, matplotlib) in its body, so ``--help`` and a
+bad option answer at once and a run pays only for what it uses.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterable, Iterator
+from enum import StrEnum
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
+
+import typer
+from rich.console import Console
+
+from towcable.case.errors import (
+    CaseFileError,
+    RunError,
+    TowcableError,
+    describe_error,
+)
+
+if TYPE_CHECKING:
+    from towcable.case.case import Case
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help text is plain: "[m/s]" and "[plan]" must show as written
+    help="Aerial towed-cable models: single-link, multi-link, matching and the paper's case.",
+)
+out = Console()
+err = Console(stderr=True)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        out.print(f"towcable {version('towcable')}", highlight=False)
+        raise typer.Exit()
+
+
+@app.callback()
+def options(version: Annotated[bool, typer.Option(
+        "--version", callback=_print_version, is_eager=True,
+        help="print the installed version and exit")] = False) -> None:
+    """Aerial towed-cable models: single-link, multi-link, matching and the paper's case."""
+
+
+class ModelChoice(StrEnum):
+    single = "single"
+    multi = "multi"
+    improved = "improved"
+    exact = "exact"
+
+
+class ControllerChoice(StrEnum):
+    none = "none"
+    lqr = "lqr"
+    mpc = "mpc"
+
+
+class RunFailed(RunError):
+    """A run that did not succeed (integrator, slack cable, non-finite state)."""
+
+
+def require_all(what: str, runs: Iterable[tuple[str, Any]]) -> None:
+    """Raise :class:`RunFailed` naming every ``(label, result)`` that failed."""
+    failed = [f"{label}: {r.message}" for label, r in runs if not r.success]
+    if failed:
+        raise RunFailed(f"{what} failed: " + "; ".join(failed) + " (nothing was written)")
+
+
+def _fail(message: str, code: int) -> NoReturn:
+    err.print(f"error: {message}", highlight=False, markup=False, soft_wrap=True)
+    raise typer.Exit(code)
+
+
+def _one_line(exc: Exception) -> tuple[str, int]:
+    """The message and exit code of a failure: 1 a run that failed (a
+    :class:`~towcable.case.errors.RunError`), 2 bad input (every other
+    :class:`~towcable.case.errors.TowcableError`, a model with no operating point included),
+    3 a bug (still one line, never a traceback)."""
+    from pydantic import ValidationError  # on the error path only (it subclasses ValueError)
+
+    if isinstance(exc, RunError):
+        return _first_line(exc), 1
+    if isinstance(exc, ValidationError):
+        return describe_error(exc), 2
+    if isinstance(exc, TowcableError | ValueError | OSError):
+        return _first_line(exc), 2
+    return f"internal error ({type(exc).__name__}: {exc}); please report it", 3
+
+
+def _first_line(exc: Exception) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+@contextlib.contextmanager
+def guard() -> Iterator[None]:
+    """Turn every expected failure into one line and an exit code."""
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except KeyboardInterrupt:
+        _fail("interrupted; nothing was written", 130)
+    except Exception as exc:
+        _fail(*_one_line(exc))
+
+
+def load_case_arg(path: Path | None, speed: float | None = None, duration: float | None = None
+          ) -> Case:
+    """The built-in or file case, with command-line overrides validated like the file."""
+    from pydantic import ValidationError
+
+    from towcable.case.case import builtin_case
+    from towcable.case.config import load_case
+
+    case = builtin_case() if path is None else load_case(path)
+    overrides = (("--speed", "tow", "speed", speed),
+                 ("--duration", "maneuver", "duration", duration))
+    for option, section, key, value in overrides:
+        if value is not None:
+            try:
+                case = case.updated({section: {key: value}})
+            except ValidationError as exc:
+                raise CaseFileError(f"{option}: {describe_error(exc)}") from None
+    return case
+
+
+CaseArg = Annotated[
+    Path | None, typer.Argument(help="TOML case file (default: the paper's Table 1 case)")
+]
+ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which model")]
+
+
+
+def load_calibration_option(path: Path | None, turns_allowed: bool = True) -> Any:
+    """A plane calibration or, if the file is one (and ``turns_allowed``), a turn
+    calibration."""
+    if path is None:
+        return None
+    import json
+
+    from towcable.matching.calibration import load_calibration
+    from towcable.matching.turn_calibration import FORMAT
+
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        turns = isinstance(data, dict) and data.get("format") == FORMAT
+    except (OSError, UnicodeDecodeError, ValueError):
+        turns = False  # load_calibration says why, in one line
+    if turns and not turns_allowed:
+        raise CaseFileError(f"--calibration {path}: a turn calibration; this command's "
+                            "plane model takes a plane calibration (towcable calibrate on "
+                            "a straight case)")
+    if turns:
+        from towcable.matching.turn_calibration import load_turn_calibration
+
+        return load_turn_calibration(path)
+    return load_calibration(path)
+
+

@@ -1,0 +1,219 @@
+"""Linear models of a steady circular orbit, in the frame turning with the aircraft.
+
+In the heading frame of :mod:`towcable.kernels.multi_link_3d` (x forward, y left, z up,
+turning at ``omega = V / R``) a steady orbit is a rest point, so each 3-D model
+linearises about it as the plane models do about the straight tow
+(:mod:`towcable.control.linearize`):
+
+* ``multi``: the 3-D cable, states ``(x, y, z, vx, vy, vz)`` of nodes 1..n, then speed,
+  deployed length and reel rate (6 n + 3); derivatives by complex step of the numpy
+  right-hand side (:func:`towcable.kernels.multi_link_numpy.rhs_3d`, which the tests hold
+  to the compiled kernel), exact to round-off;
+* ``single`` and ``improved``: the spherical pendulum (the turn-matched one for
+  ``improved``, :mod:`towcable.matching.orbit`), states speed, theta, theta_rate, phi,
+  phi_rate, deployed length and reel rate; central differences of the compiled kernel
+  (step 1e-6 of each state's scale, relative error about 1e-10).
+
+Inputs are ``aircraft_acceleration`` and ``reel_acceleration`` [m/s^2] as on the plane,
+and ``turn_rate`` [rad/s] (positive left), a change of the turn rate at constant airspeed
+(so the turn radius changes with the speed).  The turn rate's derivative enters the
+frame's Euler term ``-Omegadot x r``; so that a step of turn rate is a step and not an
+impulse, the states are ``z = x - E domega`` with ``E = df/d(omegadot)`` (only rates
+move: the node velocities are then relative to the frame turning at the orbit's rate),
+which gives ``B = B_x + A E`` and ``D = C E + dy/domega`` (zero unless a turn
+calibration's link length follows the turn rate: the outputs are positions).
+Outputs: ``tip_behind``, ``tip_below``, ``cable_length`` and ``tip_lateral`` [m]
+(positive to the right).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case.case import Case
+from towcable.case.constants import CableConstants
+from towcable.case.errors import InputError, OperatingPointError
+from towcable.case.wind import initial_wind_up
+from towcable.control.linearize import (
+    LinearModel,
+    OperatingPoint,
+    VectorField,
+    complex_step_jacobian,
+)
+from towcable.kernels import multi_link_numpy
+from towcable.kernels import spherical_pendulum as sp
+from towcable.statics.orbit import OrbitEquilibrium, orbit_equilibrium
+
+FloatArray = NDArray[np.float64]
+
+TURN_INPUTS = ("aircraft_acceleration", "reel_acceleration", "turn_rate")
+TURN_OUTPUTS = ("tip_behind", "tip_below", "cable_length", "tip_lateral")
+#: The states that only integrate inputs (zero eigenvalues whatever the orbit): left
+#: out of a stability verdict, which is about the cable at fixed speed, length and turn.
+INPUT_STATES = ("speed", "cable_length", "reel_rate")
+FD_STEP = 1e-6
+
+
+def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None,
+                    cable_length: float | None = None, branch: int = 0,
+                    orbit: OrbitEquilibrium | None = None,
+                    parameters: Any = None) -> LinearModel:
+    """The turning-frame linear model of ``model`` about the case's steady orbit.
+
+    Parameters
+    ----------
+    case : Case
+        A circle case (``tow.path = "circle"``, ``tow.turn_radius``).
+    model : str
+        ``multi``, ``single``, ``improved`` or, with ``parameters``, any name of a
+        pendulum (``calibrated``: a turn calibration's).
+    speed, cable_length : float, optional
+        Airspeed [m/s] and deployed length [m] (default: the case's).
+    branch : int
+        Which cable orbit (``multi``), as :func:`~towcable.statics.orbit.orbit_equilibrium`.
+    orbit : OrbitEquilibrium, optional
+        The cable's orbit, already solved (``multi``; overrides ``branch``).
+    parameters : PendulumParameters, optional
+        The pendulum's parameters in place of ``model``'s own (a turn calibration's).
+
+    Raises
+    ------
+    OperatingPointError
+        No such orbit, or the orbit found is not a rest point of the linearised field.
+    """
+    if not case.tow.circling:
+        raise InputError("a turning-frame linearisation needs tow.path = \"circle\"")
+    at = case
+    changes: dict[str, Any] = {}
+    if speed is not None:
+        changes["tow"] = {"speed": float(speed)}
+    if cable_length is not None:
+        changes["cable"] = {"length": float(cable_length)}
+    if changes:
+        at = case.updated(changes)
+    if model == "multi":
+        eq = orbit if orbit is not None else orbit_equilibrium(at, branch=branch)
+        field_, output, x0, names = _multi(at, eq)
+        jacobian = complex_step_jacobian
+        output_turn = None  # the cable's outputs do not depend on the turn rate
+    elif model in ("single", "improved") or parameters is not None:
+        from towcable.matching.orbit import simple_system
+        from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
+
+        system: Any = (simple_system(at, model) if parameters is None
+                       else SphericalPendulumSystem(at, parameters, name=model))
+        eq = pendulum_orbit(system)
+        field_, output, x0, names, output_turn = _pendulum(at, system, eq)
+        jacobian = _central_jacobian
+    else:
+        raise InputError(f"model = {model!r}: must be one of single, improved, multi")
+    u0 = np.zeros(4)
+    a = jacobian(lambda x: field_(x, u0.astype(x.dtype)), x0)
+    bu = jacobian(lambda v: field_(x0.astype(v.dtype), v), u0)
+    c = jacobian(output, x0)
+    euler = bu[:, 3]
+    b = bu[:, :3].copy()
+    b[:, 2] += a @ euler
+    d = np.zeros((len(TURN_OUTPUTS), 3))
+    d[:, 2] = c @ euler
+    if output_turn is not None:  # a turn calibration's link follows the turn rate at once
+        d[:, 2] += output_turn(x0)
+    residual = float(np.max(np.abs(np.real(field_(x0, u0)))))
+    floor = 64 * np.finfo(float).eps * np.abs(a).max() * max(np.abs(x0).max(), 1.0)
+    if not residual < max(1e-6, floor):
+        raise OperatingPointError(f"the steady orbit of {model} at R = {eq.turn_radius:g} m "
+                                  f"is not a rest point (residual {residual:.3g})")
+    point = OperatingPoint(eq.speed, at.cable.length, x0, _chord_angle(eq), eq.tip_behind,
+                           eq.payload_depth, eq.top_tension)
+    return LinearModel(model, a, b, c, d, names, TURN_INPUTS, TURN_OUTPUTS, point, field_,
+                       output, frame="turning", turn_radius=eq.turn_radius, orbit=eq,
+                       turn_shift=euler)
+
+
+def _chord_angle(eq: OrbitEquilibrium) -> float:
+    """The chord's angle from the downward vertical [rad]."""
+    p = eq.payload
+    return math.atan2(math.hypot(float(p[0]), float(p[1])), -float(p[2]))
+
+
+def _multi(case: Case, eq: OrbitEquilibrium) -> tuple[VectorField, Any, FloatArray,
+                                                      tuple[str, ...]]:
+    n = case.cable.elements
+    constants = CableConstants.from_params(case)
+    args = constants.kernel_args()
+    below = np.asarray(eq.unstrained[1:], dtype=float)
+    omega0 = eq.turn_rate
+    wind_up = initial_wind_up(case.environment.wind)
+
+    def unstrained(big_l: Any) -> Any:
+        return np.concatenate([[big_l - below.sum()], below.astype(np.result_type(big_l))])
+
+    def f(x: Any, v: Any) -> Any:
+        y = x[:6 * n]
+        big_u, big_l, big_ld = x[6 * n], x[6 * n + 1], x[6 * n + 2]
+        rates = multi_link_numpy.rhs_3d(y, unstrained(big_l), big_ld, big_u, v[0],
+                                        omega0 + v[2], v[3], 0.0, 0.0, wind_up, *args)
+        return np.concatenate([rates, [v[0], big_ld, v[1]]])
+
+    def y_out(x: Any) -> Any:
+        i = 6 * (n - 1)
+        return np.array([-x[i], -x[i + 2], x[6 * n + 1], -x[i + 1]])
+
+    x0 = np.concatenate([eq.state(), [eq.speed, case.cable.length, 0.0]])
+    nodes = (f"node{j}_{c}" for j in range(1, n + 1)
+             for c in ("x", "y", "z", "vx", "vy", "vz"))
+    return f, y_out, x0, (*nodes, *INPUT_STATES)
+
+
+def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium
+              ) -> tuple[VectorField, Any, FloatArray, tuple[str, ...], Any]:
+    from towcable.systems.pendulum_3d import kernel_constants
+
+    constants = kernel_constants(case, system.parameters)
+    omega0 = eq.turn_rate
+    wind_up = initial_wind_up(case.environment.wind)
+
+    def f(x: Any, v: Any) -> Any:
+        big_u, th, thd, ph, phd, big_l, big_ld = (float(a) for a in x)
+        q = np.array([th, thd, ph, phd])
+        thdd, phdd, _, _, _, _ = sp.tip_accelerations(
+            q, big_u, float(v[0]), big_l, big_ld, omega0 + float(v[2]), float(v[3]), 0.0,
+            0.0, wind_up, *constants)
+        return np.array([float(v[0]), thd, thdd, phd, phdd, big_ld, float(v[1])])
+
+    def y_out(x: Any, turn: float = 0.0) -> Any:
+        length = float(system.link(float(x[0]), 0.0, float(x[5]), float(x[6]),
+                                   omega0 + turn, 0.0)[3])
+        ux, uy, uz = sp.direction(float(x[1]), float(x[3]))
+        return np.array([-length * ux, -length * uz, float(x[5]), -length * uy])
+
+    def y_turn(x: FloatArray) -> FloatArray:  # d(outputs)/d(turn rate) at the state
+        h = FD_STEP * max(abs(omega0), 1e-3)
+        return np.asarray((y_out(x, h) - y_out(x, -h)) / (2.0 * h))
+
+    p = eq.payload
+    length = float(np.linalg.norm(p))
+    theta = math.atan2(-float(p[0]), -float(p[2]))
+    phi = math.asin(max(-1.0, min(1.0, float(p[1]) / length)))
+    x0 = np.array([eq.speed, theta, 0.0, phi, 0.0, case.cable.length, 0.0])
+    names = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate")
+    return f, y_out, x0, names, y_turn
+
+
+def _central_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray:
+    """``df/dx`` by central differences, steps ``FD_STEP`` times each component's scale."""
+    x0 = np.asarray(x0, dtype=float)
+    f0 = np.asarray(f(x0))
+    jac = np.empty((f0.size, x0.size))
+    for j in range(x0.size):
+        h = FD_STEP * max(1.0, abs(float(x0[j])))
+        up, down = x0.copy(), x0.copy()
+        up[j] += h
+        down[j] -= h
+        jac[:, j] = (np.asarray(f(up)) - np.asarray(f(down))) / (2.0 * h)
+    return jac

@@ -1,0 +1,365 @@
+"""Calibration without trial and error: fit K1, K2 of eq. 21 and schedule p1E, p2.
+
+* :func:`fit_gains` — least squares (:func:`scipy.optimize.least_squares`) of the improved
+  model's tip against multi-link runs, with 95 % confidence intervals from the Jacobian.
+  At one cable length eq. 21 depends on ``K1 + K2 / l_E`` only, so K1 and K2 can be told
+  apart only from runs at two or more lengths; the fit says so when they cannot.
+* :func:`calibrate` — tabulate the schedule, run the training maneuvers, fit, validate on
+  held-out maneuvers; the result is a :class:`Calibration`, saved as JSON.
+* :func:`validate` — max tip error of the ``single`` (unadjusted), ``improved`` (the
+  paper's K1 = 29, K2 = 3e4), ``fitted`` (fitted K1, K2, no schedule) and ``calibrated``
+  (fitted and speed-scheduled) models on maneuvers not used in fitting.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, ValidationError
+from scipy.optimize import least_squares
+
+from towcable.case.case import Case
+from towcable.case.errors import CalibrationError, RunError
+from towcable.case.maneuver import Maneuver, Segments
+from towcable.matching import plane as matching
+from towcable.matching.schedule import EquilibriumSchedule, scheduled_system, tabulate
+from towcable.simulation.result import Result, json_text
+from towcable.simulation.simulate import SimulationOptions, simulate
+from towcable.systems import System
+from towcable.systems.multi import MultiLinkSystem
+from towcable.systems.single import SingleLinkSystem
+
+FloatArray = NDArray[np.float64]
+PAPER_GAINS = (29.0, 3.0e4)
+FIT_OPTIONS = SimulationOptions(output_interval=1.0)
+#: Tighter runs inside the fit: finite-difference derivatives need residuals that are
+#: smooth in the parameters, i.e. far above the integrator's error.
+FIT_INNER_OPTIONS = SimulationOptions(rtol=1e-10, atol=1e-10, output_interval=1.0)
+#: Relative finite-difference step of the fit's Jacobian.
+FIT_DIFF_STEP = 1e-4
+#: Relative singular value below which K1 and K2 count as not separately identifiable.
+IDENTIFIABILITY_THRESHOLD = 1e-4
+
+
+def _steps(*segments: tuple[float, float, float], duration: float = 300.0) -> Maneuver:
+    return Maneuver(duration=duration, aircraft_acceleration=Segments(segments=segments))
+
+
+#: Training maneuvers: a step up and a slow ramp down (none of the held-out ones below).
+TRAINING_MANEUVERS: dict[str, Maneuver] = {
+    "step +10 m/s": _steps((10.0, 30.0, 0.5)),
+    "ramp -8 m/s": _steps((10.0, 50.0, -0.2)),
+}
+#: Held-out maneuvers: a deceleration, a larger step, a doublet and a reel payout.
+VALIDATION_MANEUVERS: dict[str, Maneuver] = {
+    "deceleration -10 m/s": _steps((10.0, 30.0, -0.5)),
+    "large step +20 m/s": _steps((10.0, 30.0, 1.0)),
+    "doublet +-5 m/s": _steps((10.0, 20.0, 0.5), (20.0, 40.0, -0.5), (40.0, 50.0, 0.5)),
+    "reel payout 100 m": Maneuver(duration=300.0, aircraft_acceleration=Segments(),
+                                  reel_acceleration=Segments(segments=((10.0, 30.0, 0.25),
+                                                                       (30.0, 50.0, -0.25)))),
+}
+DEFAULT_LENGTH_FACTORS = (2 / 3, 5 / 6, 1.0, 7 / 6, 4 / 3)
+
+
+@dataclass(frozen=True)
+class GainFit:
+    """K1, K2 of eq. 21 (and the schedule's lag) from least squares, with what the data can
+    and cannot say."""
+
+    k1: float
+    k2: float
+    lag: float  # [s]; 0 when not fitted
+    k1_interval: tuple[float, float] | None  # 95 %; None when not identifiable
+    k2_interval: tuple[float, float] | None
+    lag_interval: tuple[float, float] | None
+    identifiable: bool
+    message: str
+    cost: float  # 0.5 sum of squared tip residuals [m^2]
+    rms_m: float
+    residuals: int
+    evaluations: int
+    lengths: tuple[float, ...]
+    paper: tuple[float, float] = PAPER_GAINS
+
+
+Builder = Callable[[float, float, float], System]
+
+
+def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
+              chord_lengths: Sequence[float], cable_lengths: Sequence[float] | None = None,
+              start: tuple[float, float] = PAPER_GAINS, fit_lag: bool = False,
+              lag_start: float = 10.0,
+              options: SimulationOptions = FIT_INNER_OPTIONS) -> GainFit:
+    """Fit K1, K2 (and optionally the schedule lag) so the models' tips follow the targets.
+
+    ``models[i](k1, k2, lag)`` builds the simple model for training run ``i``;
+    ``targets[i]`` is its multi-link run, sampled as ``options`` samples.
+    ``chord_lengths`` are the l_E the runs sit at (to state the identifiable combination
+    when there is one); ``cable_lengths`` the deployed lengths, for the message.
+    """
+    scale = np.array([max(abs(start[0]), 1.0), max(abs(start[1]), 1.0), max(lag_start, 1.0)])
+    n_par = 3 if fit_lag else 2
+
+    def unpack(x: FloatArray) -> tuple[float, float, float]:
+        v = x * scale[:n_par]
+        return float(v[0]), float(v[1]), float(v[2]) if fit_lag else 0.0
+
+    def residuals(x: FloatArray) -> FloatArray:
+        parts = []
+        for build, target in zip(models, targets, strict=True):
+            run = simulate(build(*unpack(x)), options=options)
+            if not run.success:
+                return np.full(sum(2 * t.t.size for t in targets), 1e6)
+            parts += [run.tip_behind - target.tip_behind, run.tip_below - target.tip_below]
+        return np.concatenate(parts)
+
+    x0 = np.array([*start, lag_start][:n_par]) / scale[:n_par]
+    lower = np.array([-np.inf, -np.inf, 0.0][:n_par])
+    upper = np.array([np.inf, np.inf, 300.0 / scale[2]][:n_par])
+    sol = least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac", method="trf",
+                        diff_step=FIT_DIFF_STEP, xtol=1e-10, ftol=1e-10, gtol=1e-10,
+                        max_nfev=300)
+    k1, k2, lag = unpack(sol.x)
+    jac = sol.jac / scale[:n_par]  # d r / d parameter
+    m = sol.fun.size
+    shown = sorted({round(v) for v in (cable_lengths or chord_lengths)})
+    # K1 and K2 enter through K1 + K2 / l_E only: with one length their columns are
+    # proportional.  Judge on relative sensitivities.
+    gains = jac[:, :2] * np.array([max(abs(k1), 1e-6), max(abs(k2), 1e-6)])
+    sv = np.linalg.svd(gains, compute_uv=False)
+    identifiable = bool(sv[-1] > IDENTIFIABILITY_THRESHOLD * sv[0])
+    rms = float(np.sqrt(np.mean(sol.fun**2)))
+    intervals: list[tuple[float, float] | None] = [None, None, None]
+    if identifiable:
+        s2 = 2 * sol.cost / max(m - n_par, 1)
+        cov = s2 * np.linalg.pinv(jac.T @ jac)
+        half = 1.96 * np.sqrt(np.abs(np.diag(cov)))
+        values = (k1, k2, lag)
+        for i in range(n_par):
+            intervals[i] = (values[i] - half[i], values[i] + half[i])
+        message = (f"K1 = {k1:.4g} +- {half[0]:.2g}, K2 = {k2:.4g} +- {half[1]:.2g}"
+                   + (f", lag = {lag:.3g} +- {half[2]:.2g} s" if fit_lag else "")
+                   + f" (95 %), from {len(targets)} runs at cable lengths "
+                   + ", ".join(f"{v:g}" for v in shown) + " m")
+    else:
+        l_ref = float(np.mean(chord_lengths))
+        message = (f"K1 and K2 are not separately identifiable from runs at one length "
+                   f"(l_E = {l_ref:.1f} m): the data fix only K1 + K2 / l_E = "
+                   f"{k1 + k2 / l_ref:.4g}; train at two or more lengths to separate them")
+    return GainFit(k1, k2, lag, intervals[0], intervals[1], intervals[2], identifiable,
+                   message, float(sol.cost), rms, m, int(sol.nfev),
+                   tuple(float(v) for v in shown))
+
+
+#: Parameters a calibration belongs to; the cable length may vary within the table.
+FINGERPRINT_KEYS = {
+    "payload": ("mass", "drag_area", "drag_coefficient"),
+    "cable": ("diameter", "density", "youngs_modulus", "damping", "normal_drag_coefficient",
+              "tangential_drag_coefficient", "elements"),
+    "environment": ("air_density", "gravity"),
+    "singlelink": ("cable_mass",),
+    "multilink": ("drag_evaluation", "tangential_area", "drag_magnitude"),
+}
+#: Version 2: the simple model lumps half the cable mass (eq. 4 as printed) and the
+#: fingerprint names the simple model's mass and the drag magnitude law.  Version 1 files
+#: were made with the whole cable mass and are refused.
+CALIBRATION_VERSION = 2
+
+
+def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
+    return {section: {key: getattr(getattr(case, section), key) for key in keys}
+            for section, keys in FINGERPRINT_KEYS.items()}
+
+
+def check_fingerprint(stored: dict[str, dict[str, Any]], case: Case) -> None:
+    """Refuse a case whose cable, payload, air or drag law differ from ``stored``."""
+    ours = fingerprint(case)
+    for section, values in stored.items():
+        for key, value in values.items():
+            have = ours[section][key]
+            same = (math.isclose(have, value, rel_tol=1e-9)
+                    if isinstance(value, float) else have == value)
+            if not same:
+                raise CalibrationError(
+                    f"the calibration was made for {section}.{key} = {value!r}, but this "
+                    f"case has {have!r}; calibrate this case first (towcable calibrate)")
+
+
+class _CalibrationFile(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    format: str
+    version: int
+    fingerprint: dict[str, dict[str, Any]]
+    schedule: dict[str, Any]
+    k1: float
+    k2: float
+    lag_s: float
+    fit: dict[str, Any]
+    training: list[dict[str, Any]]
+    validation: list[dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A fitted, scheduled improved model for one cable and payload."""
+
+    schedule: EquilibriumSchedule
+    k1: float
+    k2: float
+    lag: float
+    fit: GainFit
+    fingerprint: dict[str, dict[str, Any]]
+    training: tuple[dict[str, Any], ...]
+    validation: tuple[dict[str, Any], ...] = ()
+
+    def check(self, case: Case) -> None:
+        """Refuse a case whose cable, payload, air or drag law differ from the calibration's,
+        or whose cable length or speeds leave the calibrated table."""
+        check_fingerprint(self.fingerprint, case)
+        try:
+            scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
+        except ValueError as exc:
+            raise CalibrationError(f"this case: {exc}") from None
+
+    def system(self, case: Case) -> SingleLinkSystem:
+        """The speed-scheduled improved model with the fitted gains, for ``case``."""
+        self.check(case)
+        return scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
+
+    def to_json(self) -> str:
+        s = self.schedule
+        return json_text({
+            "format": "towcable-calibration", "version": CALIBRATION_VERSION,
+            "fingerprint": self.fingerprint,
+            "schedule": {"speeds_m_s": list(s.speeds), "lengths_m": list(s.lengths),
+                         "p1E": [list(r) for r in s.p1e], "p2": [list(r) for r in s.p2]},
+            "k1": self.k1, "k2": self.k2, "lag_s": self.lag,
+            "fit": {k: v for k, v in asdict(self.fit).items()},
+            "training": list(self.training), "validation": list(self.validation),
+        })
+
+
+def load_calibration(path: str | Path) -> Calibration:
+    """Read a calibration file written by :meth:`Calibration.to_json`."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CalibrationError(f"{path}: calibration file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CalibrationError(f"{path}: not a readable calibration file ({exc})") from None
+    return calibration_from_json(text, str(path))
+
+
+def calibration_from_json(text: str, source: str = "calibration") -> Calibration:
+    """A calibration from the text :meth:`Calibration.to_json` writes (``source`` names
+    it in errors)."""
+    path = source
+    try:
+        data = _CalibrationFile.model_validate(json.loads(text))
+    except json.JSONDecodeError as exc:
+        raise CalibrationError(f"{path}: not a readable calibration file ({exc})") from None
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        key = ".".join(str(p) for p in err["loc"])
+        raise CalibrationError(f"{path}: {key}: {err['msg']}") from None
+    if data.format != "towcable-calibration" or data.version != CALIBRATION_VERSION:
+        raise CalibrationError(
+            f"{path}: format {data.format!r} version {data.version} is not a towcable "
+            f"calibration of version {CALIBRATION_VERSION}; recalibrate (towcable calibrate)")
+    try:
+        sched = data.schedule
+        schedule = EquilibriumSchedule(
+            tuple(sched["speeds_m_s"]), tuple(sched["lengths_m"]),
+            tuple(tuple(r) for r in sched["p1E"]), tuple(tuple(r) for r in sched["p2"]))
+        fit = dict(data.fit)
+        for key in ("k1_interval", "k2_interval", "lag_interval"):
+            fit[key] = tuple(fit[key]) if fit.get(key) is not None else None
+        fit["lengths"] = tuple(fit["lengths"])
+        fit["paper"] = tuple(fit["paper"])
+        gain_fit = GainFit(**fit)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CalibrationError(f"{path}: damaged schedule or fit ({exc})") from None
+    validation = tuple({RENAMED_MODELS.get(k, k): v for k, v in row.items()}
+                       for row in data.validation)
+    return Calibration(schedule, data.k1, data.k2, data.lag_s, gain_fit, data.fingerprint,
+                       tuple(data.training), validation)
+
+
+#: The 0.2 names of the validation rows' models, read from older calibration files.
+RENAMED_MODELS = {"unadjusted": "single", "paper": "improved", "scheduled": "calibrated"}
+
+
+def _multi(case: Case) -> Result:
+    run = simulate(MultiLinkSystem.from_case(case), options=FIT_OPTIONS)
+    if not run.success:
+        raise RunError(f"multi-link training run failed: {run.message}")
+    return run
+
+
+def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTORS,
+              training_lengths: Sequence[float] | None = None,
+              maneuvers: dict[str, Maneuver] | None = None,
+              progress: Callable[[str], None] | None = None) -> Calibration:
+    """Tabulate, train across lengths, fit K1 and K2, validate on held-out maneuvers."""
+    case.require_plane("the calibration")
+    say = progress or (lambda _: None)
+    base = case.cable.length
+    lengths = tuple(sorted(base * f for f in length_factors))
+    train_at = tuple(training_lengths) if training_lengths is not None else (
+        lengths[0], base, lengths[-1])
+    say(f"tabulating equilibria over {len(lengths)} lengths")
+    schedule = tabulate(case, lengths=lengths)
+    runs = []
+    for length in train_at:
+        for name, maneuver in (maneuvers or TRAINING_MANEUVERS).items():
+            train = case.updated({"cable": {"length": length}, "maneuver": maneuver})
+            say(f"multi-link training run: {name} at L = {length:.0f} m")
+            runs.append((name, train, _multi(train)))
+    builders = [lambda k1, k2, lag, c=c: scheduled_system(c, schedule, k1, k2, lag)
+                for _, c, _ in runs]
+    chords = [float(np.mean(r["chord_length"])) for _, _, r in runs]
+    say("fitting K1, K2 and the schedule lag")
+    fit = fit_gains(builders, [r for _, _, r in runs], chords,
+                    [c.cable.length for _, c, _ in runs], fit_lag=True)
+    training = tuple({"name": n, "cable_length_m": c.cable.length,
+                      "maneuver": c.maneuver.model_dump(mode="json")} for n, c, _ in runs)
+    calibration = Calibration(schedule, fit.k1, fit.k2, fit.lag, fit, fingerprint(case),
+                              training)
+    say("validating on held-out maneuvers")
+    return replace(calibration, validation=tuple(validate(calibration, case)))
+
+
+def validate(calibration: Calibration, case: Case,
+             maneuvers: dict[str, Maneuver] | None = None) -> list[dict[str, Any]]:
+    """Max tip error [m, % of L] of each simple model on each held-out maneuver."""
+    rows = []
+    for name, maneuver in (maneuvers or VALIDATION_MANEUVERS).items():
+        held = case.updated({"maneuver": maneuver})
+        multi = _multi(held)
+        point = matching.match_equilibrium(held)
+        models: dict[str, System] = {
+            "single": SingleLinkSystem(held),
+            "improved": matching.improved_system(held, point, *PAPER_GAINS),
+            "fitted": matching.improved_system(held, point, calibration.k1, calibration.k2),
+            "calibrated": calibration.system(held),
+        }
+        row: dict[str, Any] = {"maneuver": name}
+        for label, system in models.items():
+            run = simulate(system, options=FIT_OPTIONS)
+            err = matching.max_errors(run, multi, held.cable.length)
+            row[label] = {"max_error_m": max(err["m"].values()),
+                          "max_error_percent": max(err["percent"].values()),
+                          "final_error_m": float(np.hypot(run.tip_behind[-1] - multi.tip_behind[-1],
+                                                          run.tip_below[-1] - multi.tip_below[-1]))}
+        rows.append(row)
+    return rows

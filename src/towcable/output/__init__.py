@@ -1,0 +1,9 @@
+"""Output: figures, reports, files and hand-over formats; nothing here simulates.
+
+* ``plotting`` (plane) and ``plotting_3d`` (turning): figures from results;
+  ``animate``: the cable animation;
+* ``report``: the case study's files; ``control_files``: the control study's;
+  ``plan_files``: a plan's;
+* ``export`` (NetCDF, MoorDyn), ``crosscheck`` (MoorDyn runs), ``fmu`` (FMI 2.0 FMUs, with
+  the C wrapper in ``fmi/``).
+"""

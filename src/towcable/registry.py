@@ -1,0 +1,242 @@
+"""The registry: every model by name, built for a case, at rest, linearised and flown.
+
+One home for the model names and for the system a case and a calibration give; every
+layer that flies models (planning, analysis, studies, sweeps) builds them here, and
+:mod:`towcable.api` re-exports it.
+
+Models:
+
+* ``single``: the paper's simple model, unadjusted (eqs. 1-8);
+* ``multi``: the flexible lumped-mass cable (the "truth");
+* ``improved``: the simple model with ``l = l_E`` (eq. 11) and p1 from eq. 21;
+* ``exact``: the simple model replaying ``l_E(t)`` and p1(t) of eq. 12 from a multi-link
+  run of the same case (an identity check of the matching equations).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal, get_args
+
+from typing_extensions import TypeIs
+
+from towcable.case.errors import InputError, OperatingPointError
+from towcable.simulation.result import Result, Status
+from towcable.simulation.simulate import ProgressCallback, SimulationOptions, simulate
+
+# Each model's modules are imported by the call that needs them: a multi-link run from the
+# command line should not pay for the matching, the simple models or the control layer.
+if TYPE_CHECKING:
+    from towcable.case.case import Case
+    from towcable.control.closed_loop import Controller
+    from towcable.control.linearize import LinearModel
+    from towcable.matching.calibration import Calibration
+    from towcable.matching.turn_calibration import TurnCalibration
+    from towcable.statics.equilibria import Equilibrium
+    from towcable.statics.orbit import OrbitEquilibrium
+    from towcable.systems import System
+
+    AnyCalibration = Calibration | TurnCalibration
+
+ModelName = Literal["single", "multi", "improved", "exact"]
+MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
+
+
+def is_turn_calibration(calibration: object) -> TypeIs[TurnCalibration]:
+    """Whether ``calibration`` is a turn calibration (imported only when one is given)."""
+    if calibration is None:
+        return False
+    from towcable.matching.turn_calibration import TurnCalibration
+
+    return isinstance(calibration, TurnCalibration)
+
+
+def _turn_parameters(case: Case, model: str, calibration: TurnCalibration) -> Any:
+    """The turn calibration's pendulum parameters, once the model and case are checked."""
+    if model != "improved":
+        raise InputError(f"model = {model!r}: a turn calibration adjusts improved")
+    calibration.check(case)
+    return calibration.parameters
+
+
+def _unknown(model: str) -> ValueError:
+    return ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
+
+
+def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,
+                calibration: AnyCalibration | None = None) -> System:
+    """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``;
+    ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains.
+
+    A 3-D case (:attr:`Case.spatial`: a circle, a scheduled turn or wind) gets the 3-D
+    models of :mod:`towcable.spatial`: the 3-D cable, the spherical pendulum, and the
+    pendulum matched to the steady orbit (circle) or the straight tow (otherwise);
+    ``improved`` with a turn calibration
+    (:class:`~towcable.matching.turn_calibration.TurnCalibration`) is its scheduled
+    pendulum, named ``calibrated``.
+    """
+    if case.spatial:
+        return _spatial_system(case, model, calibration)
+    if is_turn_calibration(calibration):
+        raise InputError("a turn calibration flies 3-D cases (tow.path = \"circle\", "
+                         "maneuver.turn_rate or environment.wind); this case stays in the "
+                         "plane: use a plane calibration")
+    if model == "single":
+        from towcable.systems.single import SingleLinkSystem
+
+        return SingleLinkSystem(case)
+    if model == "multi":
+        from towcable.systems.multi import MultiLinkSystem
+
+        return MultiLinkSystem.from_case(case)
+    from towcable.matching import plane as matching
+
+    if model == "improved":
+        if calibration is not None:
+            return calibration.system(case)
+        return matching.improved_system(case)
+    if model == "exact":
+        if case.environment.turbulence is not None:
+            raise InputError("model 'exact' inverts eq. 4 in still air; with "
+                             "environment.turbulence use single, improved or multi")
+        if reference is None:
+            raise InputError("model 'exact' replays a multi-link run: pass reference=")
+        return matching.exact_system(case, reference)
+    raise _unknown(model)
+
+
+def _spatial_system(case: Case, model: ModelName, calibration: AnyCalibration | None
+                    ) -> System:
+    from towcable.matching import orbit as spatial_matching
+    from towcable.systems.multi_3d import SpatialMultiLinkSystem
+    from towcable.systems.pendulum_3d import SphericalPendulumSystem
+
+    if is_turn_calibration(calibration):
+        return SphericalPendulumSystem(case, _turn_parameters(case, model, calibration),
+                                       name="calibrated")
+    if model == "exact" or calibration is not None:
+        what = "model 'exact'" if model == "exact" else "a calibration"
+        raise InputError(f"{what} is plane-only; this case leaves the plane (tow.path, "
+                         "maneuver.turn_rate or environment.wind)")
+    if model == "multi":
+        return SpatialMultiLinkSystem.from_case(case)
+    if model in ("single", "improved"):
+        return spatial_matching.simple_system(case, model)
+    raise _unknown(model)
+
+
+def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None,
+                branch: int = 0) -> Equilibrium | OrbitEquilibrium:
+    """Steady tow of ``model`` at ``speed`` (default: the case's tow speed).
+
+    On a circle (``tow.path = "circle"``) the steady orbit instead
+    (:class:`~towcable.statics.orbit.OrbitEquilibrium`); ``branch`` picks one of several
+    cable orbits (:func:`towcable.statics.orbit.orbit_equilibrium`).
+    """
+    if case.tow.circling:
+        from towcable.statics.orbit import orbit_equilibrium
+        from towcable.systems.pendulum_3d import pendulum_orbit
+
+        if model == "multi":
+            return orbit_equilibrium(case, speed=speed, branch=branch)
+        if model in ("single", "improved"):
+            system = make_system(case, model)
+            return pendulum_orbit(system, speed)  # type: ignore[arg-type]
+        raise InputError(f"model {model!r} has no steady orbit; use single, improved or "
+                         "multi")
+    from towcable.matching import plane as matching
+    from towcable.statics.equilibria import multi_link_equilibrium, single_link_equilibrium
+
+    if model == "single":
+        return single_link_equilibrium(case, speed)
+    if model == "multi":
+        return multi_link_equilibrium(case, speed)
+    if model in ("improved", "exact"):
+        # Matched at this speed, so the tip coincides with the multi-link one (eqs. 11, 19).
+        point = matching.match_equilibrium(case, speed)
+        return single_link_equilibrium(case, point.speed, p1=point.p1e, p2=point.p2,
+                                       model=model)
+    raise _unknown(model)
+
+
+def linearize(case: Case, model: str = "improved", speed: float | None = None,
+              cable_length: float | None = None, calibration: AnyCalibration | None = None,
+              branch: int = 0) -> LinearModel:
+    """The linear model of ``model`` at the case's steady state: about the straight tow
+    (:func:`towcable.control.linearize.linearize`), or on a circle about the steady
+    orbit in the turning frame (:func:`towcable.control.turning.linearize_orbit`;
+    ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
+    scheduled pendulum, named ``calibrated``)."""
+    if is_turn_calibration(calibration):
+        from towcable.control.turning import linearize_orbit
+
+        if not case.tow.circling:
+            raise InputError("a turn calibration linearises about a circle (tow.path = "
+                             "\"circle\")")
+        return linearize_orbit(case, "calibrated", speed, cable_length, branch,
+                               parameters=_turn_parameters(case, model, calibration))
+    if case.tow.circling and calibration is None:
+        from towcable.control.turning import linearize_orbit
+
+        return linearize_orbit(case, model, speed, cable_length, branch)
+    from towcable.control.linearize import linearize as plane
+
+    return plane(case, model, speed, cable_length, calibration)
+
+
+def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
+        progress: ProgressCallback | None = None, calibration: AnyCalibration | None = None,
+        controller: Controller | None = None) -> Result:
+    """Simulate ``model`` through the case's maneuver from its equilibrium.
+
+    With a ``controller`` (see :mod:`towcable.control.closed_loop`) the loop is closed
+    instead: the controller commands both inputs every ``case.control.sample_time``
+    seconds within ``case.control.limits``, for ``case.maneuver.duration`` seconds (the
+    maneuver's schedules are not used).
+
+    Never raises for the physics: a case with no operating point for ``model`` (no static
+    shape, no payload drag to match) gives a failed :class:`Result` with status
+    ``NO_OPERATING_POINT`` and the reason; integrator failures, non-finite states, slack
+    cables and failing controllers are failed results too.
+    """
+    if model not in MODEL_NAMES:
+        raise _unknown(model)
+    if controller is not None:
+        return _closed_loop(case, model, controller, options, calibration)
+    try:
+        if model == "exact":
+            reference = simulate(make_system(case, "multi"), options=options,
+                                 progress=progress)
+            if not reference.success:
+                return reference
+            return simulate(make_system(case, "exact", reference), options=options)
+        return simulate(make_system(case, model, calibration=calibration), options=options,
+                        progress=progress)
+    except OperatingPointError as exc:
+        return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))
+
+
+def _closed_loop(case: Case, model: ModelName, controller: Controller,
+                 options: SimulationOptions | None, calibration: AnyCalibration | None
+                 ) -> Result:
+    from towcable.control.closed_loop import simulate_closed_loop
+
+    turns = is_turn_calibration(calibration)
+    if case.spatial and model not in ("single", "improved", "multi"):
+        raise InputError(f"model = {model!r}: a 3-D closed loop flies single, improved "
+                         "or multi")
+    if case.spatial and calibration is not None and not turns:
+        case.require_plane("a calibrated closed loop")
+    if model == "exact":
+        raise InputError("model 'exact' replays a recorded multi-link run; it cannot be "
+                         "flown by a controller")
+    try:
+        if model == "improved" and calibration is not None and not turns:
+            from towcable.control.state_space import scheduled_state_space
+
+            system: System | object = scheduled_state_space(case, calibration)
+        else:
+            system = make_system(case, model, calibration=calibration)
+        return simulate_closed_loop(system, controller, case.maneuver.duration,
+                                    case.control.sample_time, case.control.limits, options)
+    except OperatingPointError as exc:
+        return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))

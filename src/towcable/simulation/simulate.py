@@ -1,0 +1,274 @@
+"""The one place that integrates: any :class:`~towcable.systems.System` through its case.
+
+The run is cut at every time an input is not smooth (segment ends, table points) and at
+every time the system must be rebuilt (multi-link re-meshing), and the integrator is
+restarted there, so no step straddles a discontinuity.  Samples are taken on a uniform
+grid (``output_interval``) plus the final time; outputs are computed from the state and
+the right-hand side at each sample (tip velocities and accelerations are exact, not
+finite differences).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field
+
+from towcable.case.errors import InputError
+from towcable.simulation.result import NodeHistory, Result, Status
+from towcable.systems import System
+
+FloatArray = NDArray[np.float64]
+Method = Literal["ESDIRK43", "TRBDF2", "DOPRI5", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
+#: towcable's own compiled integrators, and the model each serves.
+COMPILED_METHODS = {"ESDIRK43": "multi-link", "TRBDF2": "multi-link",
+                    "DOPRI5": "single-link"}
+
+ProgressCallback = Callable[[float], None]
+
+#: The status a one-call run (``integrate_whole``) reports on success.
+WHOLE_RUN_SUCCESS = 0
+
+#: Samples integrated and reduced per piece of a long run (bounds memory).
+PIECE_SAMPLES = 2000
+
+
+class SimulationOptions(BaseModel):
+    """How to integrate; ``None`` means the model's own default."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    method: Method | None = Field(
+        None, description="ESDIRK43 or TRBDF2 (compiled, multi-link), DOPRI5 (compiled, "
+        "single-link) or a solve_ivp method; None: the model's default (ESDIRK43, DOPRI5)")
+    rtol: float = Field(1e-8, gt=0, lt=1, description="relative tolerance")
+    atol: float = Field(1e-8, gt=0, description="absolute tolerance [SI of each state]")
+    output_interval: float = Field(0.5, gt=0, description="sample spacing [s]")
+    max_step: float | None = Field(None, gt=0, description="largest step [s] (None: model's)")
+    store_nodes: bool = Field(False, description="keep every node's position, velocity and "
+                              "element tension (multi-link)")
+
+
+def simulate(
+    system: System,
+    duration: float | None = None,
+    options: SimulationOptions | None = None,
+    progress: ProgressCallback | None = None,
+) -> Result:
+    """Integrate ``system`` from its initial state.
+
+    Parameters
+    ----------
+    system : System
+        A single-link or multi-link system (see :mod:`towcable.systems`).
+    duration : float, optional
+        Simulated time [s]; default: the case's maneuver duration.
+    options : SimulationOptions, optional
+        Method and tolerances.
+    progress : callable, optional
+        Called with the simulated time reached after each piece of the run.
+
+    Returns
+    -------
+    Result
+        With ``success`` False (and the samples so far) when the integrator gives up, the
+        state turns non-finite or a cable element goes slack.
+    """
+    opts = options or SimulationOptions()
+    case = getattr(system, "case", None)
+    end = duration if duration is not None else float(case.maneuver.duration) if case else 0.0
+    if not end > 0:
+        raise InputError(f"duration = {end}: must be > 0")
+    method = opts.method or system.default_method
+    compiled = getattr(system, "compiled_methods", (system.default_method,))
+    if method in COMPILED_METHODS and method not in compiled:
+        raise InputError(f"method {method} is towcable's compiled integrator for the "
+                         f"{COMPILED_METHODS[method]} model, not for {system.name}")
+    max_step = opts.max_step if opts.max_step is not None else system.max_step()
+    grid = np.append(np.arange(0.0, end, opts.output_interval), end)
+    cuts = _cuts(system, end)
+
+    started = time.perf_counter()
+    if (method in compiled and grid.size <= PIECE_SAMPLES
+            and not opts.store_nodes and hasattr(system, "integrate_whole")
+            and math.isinf(system.next_rebuild(0.0))):
+        whole = _simulate_whole(system, method, grid, cuts, opts, max_step, started)
+        if whole is not None:
+            if progress is not None:
+                progress(end)
+            return whole
+    y = system.initial_state()
+    times: list[FloatArray] = []
+    chunks: list[dict[str, FloatArray]] = []
+    nodes: list[dict[str, FloatArray]] = []
+    counters = {"nfev": 0}
+    h_next = 1e-2
+    # A kernel that estimates its first step (h0 <= 0) gets one at each breakpoint.
+    estimates_restart = getattr(system, "estimates_restart_step", False)
+
+    def record(sys: System, t: FloatArray, states: FloatArray) -> str:
+        outputs = sys.outputs(t, states)
+        times.append(t)
+        chunks.append(outputs)
+        node_states = getattr(sys, "node_states", None)
+        if opts.store_nodes and node_states is not None:
+            nodes.append(node_states(t, states))
+        return sys.check(t, outputs)
+
+    def finish(status: Status, message: str) -> Result:
+        wall = time.perf_counter() - started
+        return assemble_result(system.name, times, chunks, nodes, status, message,
+                         counters["nfev"], wall, y)
+
+    problem = record(system, np.array([0.0]), y[:, None])
+    if problem:
+        return finish(Status.SLACK, problem)
+    t0 = 0.0
+    while t0 < end:
+        if (estimates_restart and t0 > 0.0
+                and np.any(np.abs(cuts - t0) <= 1e-12 * max(1.0, t0))):
+            h_next = -1.0  # the inputs' derivatives jump here: the kernel estimates h
+        rebuild_at = system.next_rebuild(t0)
+        t_cut = min(end, rebuild_at, _next_cut(cuts, t0))
+        # Long stretches go in pieces of at most PIECE_SAMPLES samples, so that memory
+        # stays bounded whatever the duration (outputs are reduced piece by piece).
+        inside = grid[(grid > t0) & (grid <= t_cut)]
+        pieces = [inside[i:i + PIECE_SAMPLES] for i in range(0, inside.size, PIECE_SAMPLES)]
+        for k, samples in enumerate(pieces or [inside]):
+            t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
+            if method in COMPILED_METHODS:
+                piece = system.integrate_compiled(  # type: ignore[attr-defined]
+                    t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next, method)
+                counters["nfev"] += piece.nfev
+                h_next = piece.h_next
+                if not piece.success:
+                    return finish(Status.INTEGRATOR_FAILED,
+                                  f"integrator {method} failed at t = {piece.t_reached:.6g} "
+                                  f"s: {piece.message}")
+                sol_t, sol_y, y = piece.t, piece.y, piece.y_end
+            else:
+                from scipy.integrate import solve_ivp  # only for the scipy methods
+
+                # Inputs from inside this segment, also at its ends (one-sided limits).
+                chunk_rhs = getattr(system, "chunk_rhs", None)
+                fun = chunk_rhs(t0, t1) if chunk_rhs is not None else system.rhs
+                # The segment's end is evaluated too, whether or not it is a sample: the
+                # next segment starts from the state there, not at the last sample.
+                ends = samples.size and samples[-1] >= t1
+                evaluate = samples if ends else np.append(samples, t1)
+                sol = solve_ivp(
+                    fun, (t0, t1), y, method=method, t_eval=evaluate, rtol=opts.rtol,
+                    atol=opts.atol, max_step=max_step,
+                    **_jacobian_options(system, method, y.size),
+                )
+                counters["nfev"] += int(sol.nfev)
+                if not sol.success:
+                    reached = float(sol.t[-1]) if len(sol.t) else t0
+                    return finish(Status.INTEGRATOR_FAILED,
+                                  f"integrator {method} failed at t = {reached:.6g} s: "
+                                  f"{sol.message}")
+                kept = samples.size
+                sol_t, sol_y, y = sol.t[:kept], sol.y[:, :kept], sol.y[:, -1]
+            if not (np.all(np.isfinite(sol_y)) and np.all(np.isfinite(y))):
+                return finish(Status.NON_FINITE,
+                              f"the state became non-finite before t = {t1:.6g} s")
+            if samples.size:
+                problem = record(system, sol_t, sol_y)
+                if problem:
+                    return finish(Status.SLACK, problem)
+            t0 = t1
+        if t0 < end and t_cut == rebuild_at:
+            system, y = system.rebuild(t0, y)
+        if progress is not None:
+            progress(t0)
+    return finish(Status.SUCCESS, "The run reached the end of the maneuver.")
+
+
+def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatArray,
+                    opts: SimulationOptions, max_step: float, started: float
+                    ) -> Result | None:
+    """A short run of a system that integrates all its segments in one compiled call
+    (the simple models, the plane cable without re-meshing): no Python between segments
+    or samples.  Step for step the segment-by-segment run; ``None`` (run that way
+    instead, for its failure report) if the integrator fails or the state turns
+    non-finite, or if the system has no one-call run for this case."""
+    edges = np.concatenate([[0.0], cuts])
+    whole = system.integrate_whole(  # type: ignore[attr-defined]
+        edges, grid, opts.rtol, opts.atol, max_step, 1e-2, method)
+    if whole is None:
+        return None
+    states, extra, status, nfev = whole
+    if status != WHOLE_RUN_SUCCESS or not np.all(np.isfinite(states)):
+        return None
+    outputs = system.outputs(grid, states, extra)  # type: ignore[call-arg]
+    problem = system.check(grid, outputs)
+    if problem:
+        return None
+    return Result(model=system.name, t=grid, outputs=outputs, success=True,
+                  status=Status.SUCCESS, message="The run reached the end of the maneuver.",
+                  nfev=nfev, wall_time=time.perf_counter() - started, nodes=None,
+                  final_state=states[:, -1].copy())
+
+
+def _cuts(system: System, end: float) -> FloatArray:
+    profile = getattr(system, "profile", None)
+    if profile is None:
+        return np.array([end])
+    cuts = profile.breakpoints()
+    return np.append(cuts[cuts < end], end)
+
+
+def _next_cut(cuts: FloatArray, t: float) -> float:
+    later = cuts[cuts > t + 1e-12]
+    return float(later[0]) if later.size else math.inf
+
+
+def _jacobian_options(system: System, method: str, size: int) -> dict[str, object]:
+    if method == "LSODA":
+        band = system.banded()
+        if band is None:
+            return {}
+        return {"lband": min(band[0], size - 1), "uband": min(band[1], size - 1)}
+    if method in ("BDF", "Radau"):
+        sparsity = system.jacobian_sparsity()
+        return {"jac_sparsity": sparsity} if sparsity is not None else {}
+    return {}
+
+
+def assemble_result(
+    model: str,
+    times: list[FloatArray],
+    chunks: list[dict[str, FloatArray]],
+    nodes: list[dict[str, FloatArray]],
+    status: Status,
+    message: str,
+    nfev: int,
+    wall: float,
+    final_state: FloatArray,
+) -> Result:
+    t = np.concatenate(times)
+    keys = [k for k in chunks[0] if all(k in c for c in chunks)]
+    outputs = {k: np.concatenate([np.atleast_1d(c[k]) for c in chunks]) for k in keys}
+    history = None
+    if nodes:
+        width = max(block["behind"].shape[0] for block in nodes)
+        history = NodeHistory(**{
+            key: np.concatenate([_pad(block[key], width - (key == "tension")) for block in nodes])
+            for key in nodes[0]})
+    return Result(
+        model=model, t=t, outputs=outputs, success=status == Status.SUCCESS, status=status,
+        message=message, nfev=nfev, wall_time=wall, nodes=history,
+        final_state=final_state,
+    )
+
+
+def _pad(block: FloatArray, width: int) -> FloatArray:
+    """(n_nodes, n_t) -> (n_t, width), NaN beyond the nodes this block has."""
+    out = np.full((block.shape[1], width), np.nan)
+    out[:, : block.shape[0]] = block.T
+    return out

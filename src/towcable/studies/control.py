@@ -1,0 +1,122 @@
+"""The tip-height control study: each design flown on its own model (the prediction) and
+on the multi-link cable (the truth), with the step metrics of each run."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case.case import Case
+from towcable.control.closed_loop import simulate_closed_loop
+from towcable.control.lqr import Design, controller_for, design, mpc_design
+from towcable.simulation.result import Result
+
+if TYPE_CHECKING:
+    from towcable.matching.calibration import Calibration
+
+FloatArray = NDArray[np.float64]
+SETTLE_BAND = 2.0  # m
+
+
+def metrics(result: Result, reference: FloatArray, step: float, step_time: float,
+            truth: bool) -> dict[str, Any]:
+    """Final error, overshoot past the target, settling time (|error| < 2 m from then on),
+    the RMS tip-height error from the step on (in turbulence: the gust regulation), and
+    for the truth the top tension range."""
+    error = result.tip_below - reference
+    after = result.t >= step_time
+    beyond = np.sign(step) * error[after] if step else np.abs(error[after])
+    outside = np.flatnonzero(np.abs(error) >= SETTLE_BAND)
+    settled: float | None
+    if outside.size == 0:
+        settled = 0.0
+    elif outside[-1] == error.size - 1:
+        settled = None  # still outside the band at the end
+    else:
+        settled = float(result.t[outside[-1] + 1] - step_time)
+    out: dict[str, Any] = {
+        "success": result.success, "message": result.message,
+        "final_error_m": float(abs(error[-1])),
+        "max_overshoot_m": float(max(0.0, beyond.max(initial=0.0))),
+        "settling_time_s": settled,
+        "tip_below_rms_error_m": float(np.sqrt(np.mean(error[after] ** 2)))
+        if after.any() else math.nan,
+        "max_reel_rate_m_s": float(np.max(np.abs(result["reel_rate"]))),
+    }
+    if truth and "top_tension" in result.outputs:
+        out["max_top_tension_N"] = float(np.max(result["top_tension"]))
+        out["min_top_tension_N"] = float(np.min(result["top_tension"]))
+        out["top_tension_range_N"] = out["max_top_tension_N"] - out["min_top_tension_N"]
+    return out
+
+
+@dataclass(frozen=True)
+class ControlStudy:
+    """Each design flown on its own model (prediction) and on the multi-link model."""
+
+    case: Case
+    designs: dict[str, Design]
+    runs: dict[str, dict[str, Result]]  # design -> "predicted" / "truth" -> result
+    references: dict[str, dict[str, FloatArray]]
+    #: an MPC's solve statistics per design and run (empty for the LQR)
+    solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        c = self.case.control
+        gusts = self.case.environment.turbulence
+        out: dict[str, Any] = {"task": c.model_dump(mode="json"),
+                               "turbulence": None if gusts is None
+                               else gusts.model_dump(mode="json"), "designs": {}}
+        for name, design_ in self.designs.items():
+            block: dict[str, Any] = {"controller": c.controller}
+            if isinstance(design_, Design):
+                block.update({"gains": design_.gains(), "closed_loop_poles_abs_max":
+                              float(np.abs(design_.closed_loop_poles).max())})
+            else:  # an MPC: its solves on the truth, each run's in its own block
+                truth = self.solves[name]["truth"]
+                block.update({k: truth[k] for k in ("solve_time_median_s",
+                                                    "solve_time_max_s", "failed_solves")})
+                block["design_model_start_tension_N"] = design_.start_tension
+            for kind in ("predicted", "truth"):
+                block[kind] = metrics(self.runs[name][kind], self.references[name][kind],
+                                      c.tip_below_step, c.step_time, kind == "truth")
+                block[kind].update(self.solves.get(name, {}).get(kind, {}))
+            out["designs"][name] = block
+        return out
+
+
+def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
+    """Design on ``improved`` (on ``calibrated``, the speed-scheduled model, when
+    ``calibration`` is given) and on ``single``; fly each on itself and on the truth.
+    The study's keys are those model names."""
+    case.require_plane("the control study")
+    from towcable.control.state_space import scheduled_state_space
+    from towcable.registry import make_system
+
+    c = case.control
+    designs: dict[str, Any] = {}
+    runs: dict[str, dict[str, Result]] = {}
+    references: dict[str, dict[str, FloatArray]] = {}
+    solves: dict[str, dict[str, dict[str, Any]]] = {}
+    first = "improved" if calibration is None else "calibrated"
+    for name in (first, "single"):
+        base = "single" if name == "single" else "improved"
+        used = calibration if name == "calibrated" else None
+        designs[name] = (design(case, base, used) if c.controller == "lqr"
+                         else mpc_design(case, base, used))
+        runs[name], references[name], solves[name] = {}, {}, {}
+        own: Any = (scheduled_state_space(case, calibration) if name == "calibrated"
+                    else make_system(case, "single" if name == "single" else "improved"))
+        for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
+            controller = controller_for(case, designs[name])
+            result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
+                                          c.limits)
+            runs[name][kind] = result
+            references[name][kind] = np.array([controller.reference(t) for t in result.t])
+            if hasattr(controller, "statistics"):
+                solves[name][kind] = controller.statistics()
+    return ControlStudy(case, designs, runs, references, solves)

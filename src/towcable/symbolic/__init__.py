@@ -1,0 +1,5 @@
+"""CasADi forms of the simple models (plans, MPC and FMUs share them).
+
+* ``plane``: the single-link model's equations (eq. 4 is the kernel's own function);
+* ``pendulum_3d``: the spherical pendulum (turning), the kernel's own equations.
+"""
