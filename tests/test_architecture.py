@@ -183,3 +183,28 @@ def test_each_folder_says_what_it_owns(folder):
     missing = [p.stem for p in folder.glob("*.py")
                if p.stem != "__init__" and f"{p.stem}" not in doc]
     assert not missing, missing
+
+
+def test_every_error_towcable_defines_is_a_towcable_error():
+    """One base class under every error raised on purpose (the CLI's one line, exit 2 or 1
+    for a failed run), and no bare ``raise ValueError`` outside the kernels (which import
+    nothing above them)."""
+    import importlib
+    import inspect
+
+    from towcable.case.errors import TowcableError
+
+    errors = []
+    for name in MODULES:
+        if name.endswith("__main__"):
+            continue  # running it is the command
+        module = importlib.import_module(name)
+        errors += [obj for _, obj in inspect.getmembers(module, inspect.isclass)
+                   if issubclass(obj, BaseException) and obj.__module__ == name]
+    assert len(errors) >= 10
+    assert all(issubclass(e, TowcableError) for e in errors), [
+        e for e in errors if not issubclass(e, TowcableError)]
+    for path in SOURCES:
+        if _layer(_module_name(path)) != "kernels":
+            text = path.read_text()
+            assert "raise ValueError(" not in text and "raise RuntimeError(" not in text, path

@@ -93,7 +93,7 @@ def test_esdirk_is_more_accurate_than_trbdf2_for_a_third_of_the_work():
 
 @pytest.mark.parametrize("method", ["ESDIRK43", "TRBDF2"])
 def test_one_call_run_is_the_segment_by_segment_run_bit_for_bit(method):
-    """The plane cable's whole-run kernel (models/multi_link_run.py) against the Python
+    """The plane cable's whole-run kernel (kernels/multi_link_run.py) against the Python
     loop over segments (which storing node histories selects): same steps, same bits."""
     case = builtin_case().updated({"cable": {"elements": 9},
                                    "maneuver": {"duration": 60.0,

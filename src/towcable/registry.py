@@ -17,9 +17,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
-from typing_extensions import TypeIs
-
 from towcable.case.errors import InputError, OperatingPointError
+from towcable.matching.calibrations import is_turn_calibration
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import ProgressCallback, SimulationOptions, simulate
 
@@ -39,15 +38,6 @@ if TYPE_CHECKING:
 
 ModelName = Literal["single", "multi", "improved", "exact"]
 MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
-
-
-def is_turn_calibration(calibration: object) -> TypeIs[TurnCalibration]:
-    """Whether ``calibration`` is a turn calibration (imported only when one is given)."""
-    if calibration is None:
-        return False
-    from towcable.matching.turn_calibration import TurnCalibration
-
-    return isinstance(calibration, TurnCalibration)
 
 
 def _turn_parameters(case: Case, model: str, calibration: TurnCalibration) -> Any:

@@ -143,28 +143,14 @@ ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which mode
 
 
 def load_calibration_option(path: Path | None, turns_allowed: bool = True) -> Any:
-    """A plane calibration or, if the file is one (and ``turns_allowed``), a turn
-    calibration."""
+    """The ``--calibration`` file: a plane or (if ``turns_allowed``) a turn calibration."""
     if path is None:
         return None
-    import json
+    from towcable.matching.calibrations import is_turn_calibration, read_calibration
 
-    from towcable.matching.calibration import load_calibration
-    from towcable.matching.turn_calibration import FORMAT
-
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        turns = isinstance(data, dict) and data.get("format") == FORMAT
-    except (OSError, UnicodeDecodeError, ValueError):
-        turns = False  # load_calibration says why, in one line
-    if turns and not turns_allowed:
+    calibration = read_calibration(path)
+    if is_turn_calibration(calibration) and not turns_allowed:
         raise CaseFileError(f"--calibration {path}: a turn calibration; this command's "
                             "plane model takes a plane calibration (towcable calibrate on "
                             "a straight case)")
-    if turns:
-        from towcable.matching.turn_calibration import load_turn_calibration
-
-        return load_turn_calibration(path)
-    return load_calibration(path)
-
-
+    return calibration

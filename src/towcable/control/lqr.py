@@ -64,8 +64,6 @@ def design(case: Case, model: str | None = None,
            calibration: Calibration | None = None) -> Design:
     """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``)."""
     case.require_plane("control design")
-    import control
-
     settings = case.control
     name = model or settings.design_model
     lm = linearize(case, name, calibration=calibration)
@@ -75,36 +73,66 @@ def design(case: Case, model: str | None = None,
     a = lm.A[np.ix_(keep, keep)]
     b = lm.B[np.ix_(keep, used)]
     c_y = lm.C[1, list(keep)]
-    ts = settings.sample_time
-    plant = control.sample_system(control.ss(a, b, c_y[None, :], np.zeros((1, len(used)))),
-                                  ts, method="zoh")
-    n = len(keep)
-    ad = np.block([[np.asarray(plant.A), np.zeros((n, 1))], [ts * c_y[None, :], np.eye(1)]])
-    bd = np.vstack([np.asarray(plant.B), np.zeros((1, len(used)))])
     lim = settings.limits
-    q = np.zeros((n + 1, n + 1))
-    q[:n, :n] = np.outer(c_y, c_y) / settings.error_scale**2
-    q[n, n] = 1.0 / settings.integral_scale**2
+    extra = np.zeros(len(keep))
     for i, k in enumerate(keep):
         if lm.states[k] in ("model_length_rate", "reel_rate"):
-            q[i, i] += 1.0 / lim.reel_rate**2
+            extra[i] += 1.0 / lim.reel_rate**2
         if lm.states[k] == "speed":
-            q[i, i] += 1.0 / 2.0**2  # hold the tow speed to a couple of m/s
-    r = np.diag([1.0 / (lim.aircraft_acceleration if j == 0 else lim.reel_acceleration) ** 2
-                 for j in used])
-    try:
-        gain, _, poles = control.dlqr(ad, bd, q, r)
-    except Exception as exc:  # python-control: not stabilisable / no Riccati solution
-        raise DesignError(f"LQR design on {name} failed: {exc}".splitlines()[0]) from None
-    poles = np.asarray(poles, dtype=complex)
-    if not np.all(np.abs(poles) < 1.0):
-        raise DesignError(f"LQR design on {name} is unstable: closed-loop pole at "
-                          f"|z| = {np.abs(poles).max():.4g}")
+            extra[i] += 1.0 / 2.0**2  # hold the tow speed to a couple of m/s
+    ts = settings.sample_time
+    gain, poles = integral_lqr(
+        a, b, c_y[None, :], np.zeros((1, len(used))), ts, extra, settings.error_scale,
+        settings.integral_scale,
+        np.array([1.0 / (lim.aircraft_acceleration if j == 0 else lim.reel_acceleration) ** 2
+                  for j in used]), f"LQR design on {name}")
     shift = _set_point_shift(a, c_y, [lm.states[k] for k in keep])
     # The model's own length l = L (1 + p2) over the deployed L; the scheduled model's
     # length state is the deployed length itself.
     scale = 1.0 if calibration is not None else lm.operating_point.state[3] / case.cable.length
-    return Design(lm.model, lm, keep, used, np.asarray(gain), ts, shift, scale, poles)
+    return Design(lm.model, lm, keep, used, gain, ts, shift, scale, poles)
+
+
+def integral_lqr(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray,
+                 sample_time: float, state_weights: FloatArray, error_scale: float,
+                 integral_scale: float, input_weights: FloatArray, what: str
+                 ) -> tuple[FloatArray, NDArray[np.complex128]]:
+    """The discrete LQR with integral action that every design here uses (plane and orbit).
+
+    The plant ``x' = A x + B u`` is sampled with a zero-order hold at ``sample_time``; the
+    outputs ``e = C x + D u`` (deviations to hold at zero) are integrated by the rectangle
+    rule, ``z+ = z + T e``.  Bryson-style weights: ``e^T e / error_scale^2`` on the
+    outputs (with its cross term through ``D``), ``z^T z / integral_scale^2`` on their
+    integrals, ``diag(state_weights)`` on the states and ``diag(input_weights)`` on the
+    inputs.  Gain (python-control's ``dlqr``) on ``[x, z]``, and the closed-loop poles.
+
+    Raises
+    ------
+    DesignError
+        If no stabilising gain exists, or the loop is unstable; ``what`` names the design.
+    """
+    import control
+
+    n, outputs = a.shape[0], c.shape[0]
+    plant = control.sample_system(control.ss(a, b, c, d), sample_time, method="zoh")
+    ad = np.block([[np.asarray(plant.A), np.zeros((n, outputs))],
+                   [sample_time * c, np.eye(outputs)]])
+    bd = np.vstack([np.asarray(plant.B), sample_time * d])
+    q = np.zeros((n + outputs, n + outputs))
+    q[:n, :n] = c.T @ c / error_scale**2 + np.diag(state_weights)
+    q[n:, n:] = np.eye(outputs) / integral_scale**2
+    r = np.diag(input_weights) + d.T @ d / error_scale**2
+    cross = np.zeros((n + outputs, b.shape[1]))
+    cross[:n] = c.T @ d / error_scale**2
+    try:
+        gain, _, poles = control.dlqr(ad, bd, q, r, cross)
+    except Exception as exc:  # python-control: not stabilisable / no Riccati solution
+        raise DesignError(f"{what} failed: {exc}".splitlines()[0]) from None
+    poles = np.asarray(poles, dtype=complex)
+    if not np.all(np.abs(poles) < 1.0):
+        raise DesignError(f"{what} is unstable: closed-loop pole at "
+                          f"|z| = {np.abs(poles).max():.4g}")
+    return np.asarray(gain), poles
 
 
 def _set_point_shift(a: FloatArray, c_y: FloatArray, names: list[str]) -> FloatArray:

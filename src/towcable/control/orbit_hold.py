@@ -27,10 +27,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
-from towcable.case.errors import InputError
 from towcable.case.sections import Limits
 from towcable.control.closed_loop import Measurement
 from towcable.control.linearize import LinearModel
+from towcable.control.lqr import integral_lqr
 from towcable.control.turning import linearize_orbit
 
 FloatArray = NDArray[np.float64]
@@ -82,8 +82,6 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
     docstring); with a turn ``calibration``
     (:class:`~towcable.matching.turn_calibration.TurnCalibration`) on its scheduled
     pendulum, ``calibrated``."""
-    import control
-
     lim = limits or case.control.limits
     if calibration is not None:
         from towcable.case.errors import CalibrationError
@@ -100,35 +98,22 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
         lm = linearize_orbit(case, model)
     omega = lm.orbit.turn_rate
     c_y, d_y = _orbit_outputs(lm, omega)
-    n = lm.A.shape[0]
-    plant = control.sample_system(control.ss(lm.A, lm.B, c_y, d_y), sample_time,
-                                  method="zoh")
-    ad = np.block([[np.asarray(plant.A), np.zeros((n, 2))],
-                   [sample_time * c_y, np.eye(2)]])
-    bd = np.vstack([np.asarray(plant.B), sample_time * d_y])
-    q = np.zeros((n + 2, n + 2))
-    q[:n, :n] = c_y.T @ c_y / ERROR_SCALE**2
-    q[n:, n:] = np.eye(2) / INTEGRAL_SCALE**2
+    weights = np.zeros(lm.A.shape[0])
     for i, name in enumerate(lm.states):
         if name == "speed":
-            q[i, i] += 1.0 / SPEED_SCALE**2
+            weights[i] += 1.0 / SPEED_SCALE**2
         if name == "reel_rate":
-            q[i, i] += 1.0 / lim.reel_rate**2
-    # inputs in the linear model's order: aircraft, reel, turn rate
-    r = np.diag([1.0 / lim.aircraft_acceleration**2, 1.0 / lim.reel_acceleration**2,
-                 1.0 / math.radians(TURN_RATE_SCALE) ** 2])
-    s = np.zeros((n + 2, 3))
-    s[:n] = c_y.T @ d_y / ERROR_SCALE**2  # the turn rate moves rho at once
-    r = r + d_y.T @ d_y / ERROR_SCALE**2
-    gain, _, poles = control.dlqr(ad, bd, q, r, s)
-    poles = np.asarray(poles, dtype=complex)
-    if not np.all(np.abs(poles) < 1.0):
-        raise InputError(f"the orbit-holding LQR on {model} is unstable: closed-loop pole "
-                         f"at |z| = {np.abs(poles).max():.4g}")
+            weights[i] += 1.0 / lim.reel_rate**2
+    # inputs in the linear model's order: aircraft, reel, turn rate (which moves rho at once)
+    gain, poles = integral_lqr(
+        lm.A, lm.B, c_y, d_y, sample_time, weights, ERROR_SCALE, INTEGRAL_SCALE,
+        np.array([1.0 / lim.aircraft_acceleration**2, 1.0 / lim.reel_acceleration**2,
+                  1.0 / math.radians(TURN_RATE_SCALE) ** 2]),
+        f"the orbit-holding LQR on {model}")
     euler = np.asarray(lm.turn_shift)
     p = lm.orbit.payload
     rho = math.hypot(float(p[0]), lm.orbit.turn_radius - float(p[1]))
-    return OrbitHoldDesign(model, lm, np.asarray(gain), euler, sample_time, omega, rho,
+    return OrbitHoldDesign(model, lm, gain, euler, sample_time, omega, rho,
                            lm.orbit.payload_depth, poles)
 
 

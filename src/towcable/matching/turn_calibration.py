@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError
+from towcable.matching.calibrations import TURN_FORMAT
 from towcable.matching.orbit import OrbitMatch, orbit_match, straight_match
 from towcable.matching.turn_study import turn_case
 from towcable.simulation.result import Result
@@ -61,7 +62,7 @@ SPEED_FACTORS = (0.8, 1.0, 1.25)
 LENGTH_FACTORS = (0.75, 1.0, 1.25)
 #: The held-out turn off the grid: speed and length factors, at the last held-out radius.
 OFF_GRID = (1.1, 0.875)
-FORMAT = "towcable-turn-calibration"
+FORMAT = TURN_FORMAT
 VERSION = 2
 KEYS = ("tip_behind", "tip_lateral", "tip_below")
 MU_DEGREE = 2  # in mu^2
