@@ -172,8 +172,8 @@ def control(
         help="design the improved LQR on this calibration's scheduled model (a circle: a "
              "turn calibration's)")] = None,
 ) -> None:
-    """Tip-height LQR designed on the improved and unadjusted models, flown on each and on
-    the multi-link model: closed_loop.csv, PNGs, summary.json.  On a circle case: the
+    """Tip-height LQR designed on improved (calibrated with --calibration) and on single,
+    flown on each and on the multi-link model: closed_loop.csv, PNGs, summary.json.  On a circle case: the
     orbit-holding LQR (turn rate, speed, reel) designed on the turn-matched model, flown
     on it and on the 3-D cable in the case's wind and turbulence: summary.json and
     orbit_hold.png."""
