@@ -174,9 +174,9 @@ def control(
 ) -> None:
     """Tip-height LQR designed on improved (calibrated with --calibration) and on single,
     flown on each and on the multi-link model: closed_loop.csv, PNGs, summary.json.  On a
-    circle case: the orbit-holding LQR (turn rate, speed, reel) designed on the turn-matched model, flown
-    on it and on the 3-D cable in the case's wind and turbulence: summary.json and
-    orbit_hold.png."""
+    circle case: the orbit-holding LQR (turn rate, speed, reel) designed on the
+    turn-matched model, flown on it and on the 3-D cable in the case's wind and
+    turbulence: summary.json and orbit_hold.png."""
     with guard():
         from towcable.output import control_files as files
         from towcable.studies.control import run_study
