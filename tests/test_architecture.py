@@ -18,8 +18,11 @@ import pytest
 
 import towcable
 
-PACKAGE = Path(towcable.__file__).parent
-ROOT = PACKAGE.parent.parent
+ROOT = Path(__file__).resolve().parent.parent
+#: The source tree checked (the installed copy when the tests run on an installed package
+#: outside a checkout); module names are resolved against it.
+PACKAGE = (ROOT / "src" / "towcable" if (ROOT / "src" / "towcable").is_dir()
+           else Path(towcable.__file__).parent)
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 
