@@ -191,7 +191,7 @@ def test_each_folder_says_what_it_owns(folder):
 def test_every_error_towcable_defines_is_a_towcable_error():
     """One base class under every error raised on purpose (the CLI's one line, exit 2 or 1
     for a failed run), and no bare ``raise ValueError`` outside the kernels (which import
-    nothing above them)."""
+    nothing above them): the errors raised are the named ones."""
     import importlib
     import inspect
 
@@ -210,4 +210,4 @@ def test_every_error_towcable_defines_is_a_towcable_error():
     for path in SOURCES:
         if _layer(_module_name(path)) != "kernels":
             text = path.read_text()
-            assert "raise ValueError(" not in text and "raise RuntimeError(" not in text, path
+            assert "ValueError(" not in text and "RuntimeError(" not in text, path

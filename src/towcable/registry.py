@@ -48,8 +48,8 @@ def _turn_parameters(case: Case, model: str, calibration: TurnCalibration) -> An
     return calibration.parameters
 
 
-def _unknown(model: str) -> ValueError:
-    return ValueError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
+def _unknown(model: str) -> InputError:
+    return InputError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
 
 
 def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,

@@ -32,7 +32,6 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,  # help text is plain: "[m/s]" and "[plan]" must show as written
-    help="Aerial towed-cable models: single-link, multi-link, matching and the paper's case.",
 )
 out = Console()
 err = Console(stderr=True)
@@ -115,8 +114,8 @@ def guard() -> Iterator[None]:
         _fail(*_one_line(exc))
 
 
-def load_case_arg(path: Path | None, speed: float | None = None, duration: float | None = None
-          ) -> Case:
+def load_case_arg(path: Path | None, speed: float | None = None,
+                  duration: float | None = None) -> Case:
     """The built-in or file case, with command-line overrides validated like the file."""
     from pydantic import ValidationError
 
