@@ -40,7 +40,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         for name, model, calibration in (("single", "single", None),
                                          ("improved", "improved", None),
-                                         ("calibrated", "improved", cal)):
+                                         ("calibrated", "calibrated", cal)):
             path = Path(folder) / f"{name}.fmu"
             compiled = median_wall(lambda m=model, p=path, c=calibration: export_fmu(
                 case, m, p, calibration=c))

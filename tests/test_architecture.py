@@ -146,10 +146,12 @@ def test_only_the_cli_imports_typer_and_rich(path):
 @pytest.mark.parametrize("path", sorted((PACKAGE / "cli").glob("*.py")), ids=lambda p: p.name)
 def test_the_cli_is_thin_glue_that_loads_its_layers_when_a_command_runs(path):
     """A CLI module imports, at its top, only typer, rich, the standard library, its own
-    siblings and the error types; the API and numerical layers come inside each command."""
+    siblings, the error types and the model names (modules that import nothing); the API
+    and numerical layers come inside each command."""
     ours = {m for m, _ in _imports(path, top_level_only=True)
             if m.split(".")[0] not in sys.stdlib_module_names | {"__future__"}}
-    stray = {m for m in ours if m not in {"typer", "towcable.case.errors", "towcable.cli"}
+    stray = {m for m in ours if m not in {"typer", "towcable.case.errors", "towcable.case.names",
+                                           "towcable.cli"}
              and not m.startswith(("rich", "towcable.cli."))}
     assert not stray, stray
 

@@ -176,17 +176,17 @@ def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
     assert len(rows) == 4  # one line per maneuver, no cell folded
     assert all(len(re.findall(r"\d+\.\d \(\d+\.\d\d%\)", line)) == 4 for line in rows)
     out = tmp_path / "run"
-    result = runner.invoke(app, ["simulate", "--model", "improved", "--calibration", str(path),
+    result = runner.invoke(app, ["simulate", "--model", "calibrated", "--calibration", str(path),
                                  "--out", str(out)])
     assert result.exit_code == 0, result.stderr
     assert (out / "timeseries.csv").exists()
     other = tmp_path / "other.toml"
     other.write_text("[payload]\nmass = 150.0\n")
-    result = runner.invoke(app, ["simulate", str(other), "--model", "improved",
+    result = runner.invoke(app, ["simulate", str(other), "--model", "calibrated",
                                  "--calibration", str(path), "--out", str(tmp_path / "x")])
     assert result.exit_code == 2 and "payload.mass" in result.stderr
     result = runner.invoke(app, ["simulate", "--model", "multi", "--calibration", str(path)])
-    assert result.exit_code == 2 and "--model improved" in result.stderr
+    assert result.exit_code == 2 and "--model calibrated" in result.stderr
 
 
 def test_scheduled_model_starts_on_the_multi_link_equilibrium():
@@ -196,3 +196,39 @@ def test_scheduled_model_starts_on_the_multi_link_equilibrium():
     eq = matching.match_equilibrium(case).equilibrium
     assert abs(start.tip_behind[0] - eq.tip_behind) < 1e-6
     assert abs(start.tip_below[0] - eq.tip_below) < 1e-6
+
+
+def test_the_calibrated_model_is_one_name_on_every_command(full_calibration, tmp_path):
+    """``--model calibrated --calibration F`` on simulate, equilibrium, linearize and
+    export fmu; ``--model improved --calibration F`` and a calibrated model without its
+    file are refused in one line.  The calibrated steady tow at the case's own speed and
+    length (a node of the schedule's grid) is the multi-link statics' tip (eqs. 11, 19)."""
+    import json
+
+    from towcable.case.case import builtin_case
+    from towcable.statics.equilibria import multi_link_equilibrium
+
+    path = tmp_path / "cal.json"
+    path.write_text(full_calibration.to_json())
+    runner = CliRunner()
+    for command in (["simulate"], ["equilibrium"], ["linearize"],
+                    ["export", "fmu", "--sources-only", "--out", str(tmp_path / "m.fmu")]):
+        wrong = runner.invoke(app, [*command, "--model", "improved", "--calibration",
+                                    str(path)])
+        assert wrong.exit_code == 2, wrong.stderr
+        assert "--model calibrated --calibration" in wrong.stderr
+        assert len(wrong.stderr.strip().splitlines()) == 1 and "Traceback" not in wrong.stderr
+        missing = runner.invoke(app, [*command, "--model", "calibrated"])
+        assert missing.exit_code == 2 and "needs --calibration" in missing.stderr
+    result = runner.invoke(app, ["equilibrium", "--model", "calibrated", "--calibration",
+                                 str(path), "--json"])
+    assert result.exit_code == 0, result.stderr
+    calibrated = json.loads(result.stdout)
+    truth = multi_link_equilibrium(builtin_case())
+    assert calibrated["model"] == "calibrated"
+    assert calibrated["tip_behind_m"] == pytest.approx(truth.tip_behind, abs=1e-6)
+    assert calibrated["tip_below_m"] == pytest.approx(truth.tip_below, abs=1e-6)
+    result = runner.invoke(app, ["linearize", "--model", "calibrated", "--calibration",
+                                 str(path), "--json"])
+    assert result.exit_code == 0, result.stderr
+    assert json.loads(result.stdout)["model"] == "calibrated"

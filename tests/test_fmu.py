@@ -34,7 +34,7 @@ def fmus(tmp_path_factory, full_calibration):
     return {
         "single": (export_fmu(case, "single", folder / "single.fmu").path, None),
         "improved": (export_fmu(case, "improved", folder / "improved.fmu").path, None),
-        "calibrated": (export_fmu(case, "improved", folder / "calibrated.fmu",
+        "calibrated": (export_fmu(case, "calibrated", folder / "calibrated.fmu",
                                   calibration=full_calibration).path, full_calibration),
     }
 
@@ -280,7 +280,7 @@ def test_the_docs_fmpy_example_runs(tmp_path, monkeypatch):
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     assert blocks, "docs/export.md has no python example"
     monkeypatch.chdir(tmp_path)
-    result = CliRunner().invoke(app, ["export", "fmu", "--out", "towcable.output.fmu"])
+    result = CliRunner().invoke(app, ["export", "fmu", "--out", "towcable.fmu"])
     assert result.exit_code == 0, result.stderr
     namespace: dict[str, object] = {}
     exec(compile(blocks[0], "docs/export.md", "exec"), namespace)

@@ -15,9 +15,10 @@ Models:
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, get_args
+from typing import TYPE_CHECKING, Any, cast
 
 from towcable.case.errors import InputError, OperatingPointError
+from towcable.case.names import MODEL_NAMES, ModelName
 from towcable.matching.calibrations import is_turn_calibration
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import ProgressCallback, SimulationOptions, simulate
@@ -36,8 +37,19 @@ if TYPE_CHECKING:
 
     AnyCalibration = Calibration | TurnCalibration
 
-ModelName = Literal["single", "multi", "improved", "exact"]
-MODEL_NAMES: tuple[str, ...] = get_args(ModelName)
+
+
+def _resolve(model: str, calibration: object) -> ModelName:
+    """The model a name builds: ``calibrated`` is ``improved`` with a calibration (which
+    it needs); ``improved`` given a calibration is the same model."""
+    if model not in MODEL_NAMES:
+        raise _unknown(model)
+    if model == "calibrated":
+        if calibration is None:
+            raise InputError("model 'calibrated' needs a calibration (calibration=...; "
+                             "towcable calibrate writes one)")
+        return "improved"
+    return cast(ModelName, model)
 
 
 def _turn_parameters(case: Case, model: str, calibration: TurnCalibration) -> Any:
@@ -52,18 +64,20 @@ def _unknown(model: str) -> InputError:
     return InputError(f"model = {model!r}: must be one of {', '.join(MODEL_NAMES)}")
 
 
-def make_system(case: Case, model: ModelName = "single", reference: Result | None = None,
+def make_system(case: Case, model: str = "single", reference: Result | None = None,
                 calibration: AnyCalibration | None = None) -> System:
     """The ODE system of ``model`` for ``case``; ``exact`` needs the multi-link ``reference``;
-    ``improved`` with a ``calibration`` is the speed-scheduled model with fitted gains.
+    ``calibrated`` (``improved`` with a ``calibration``) is the speed-scheduled model with
+    fitted gains.
 
     A 3-D case (:attr:`Case.spatial`: a circle, a scheduled turn or wind) gets the 3-D
-    models of :mod:`towcable.spatial`: the 3-D cable, the spherical pendulum, and the
+    models: the 3-D cable, the spherical pendulum, and the
     pendulum matched to the steady orbit (circle) or the straight tow (otherwise);
     ``improved`` with a turn calibration
     (:class:`~towcable.matching.turn_calibration.TurnCalibration`) is its scheduled
     pendulum, named ``calibrated``.
     """
+    model = _resolve(model, calibration)
     if case.spatial:
         return _spatial_system(case, model, calibration)
     if is_turn_calibration(calibration):
@@ -114,14 +128,23 @@ def _spatial_system(case: Case, model: ModelName, calibration: AnyCalibration | 
     raise _unknown(model)
 
 
-def equilibrium(case: Case, model: ModelName = "single", speed: float | None = None,
-                branch: int = 0) -> Equilibrium | OrbitEquilibrium:
+def equilibrium(case: Case, model: str = "single", speed: float | None = None,
+                branch: int = 0, calibration: AnyCalibration | None = None
+                ) -> Equilibrium | OrbitEquilibrium:
     """Steady tow of ``model`` at ``speed`` (default: the case's tow speed).
 
     On a circle (``tow.path = "circle"``) the steady orbit instead
     (:class:`~towcable.statics.orbit.OrbitEquilibrium`); ``branch`` picks one of several
-    cable orbits (:func:`towcable.statics.orbit.orbit_equilibrium`).
+    cable orbits (:func:`towcable.statics.orbit.orbit_equilibrium`).  ``calibrated``
+    rests on its calibration's schedule: p1E and p2 at this speed and length (plane),
+    the scheduled pendulum's orbit (circle).
     """
+    name, model = model, _resolve(model, calibration)
+    if calibration is not None and model != "improved":
+        raise InputError(f"model = {name!r}: a calibration adjusts improved (model "
+                         "'calibrated')")
+    if calibration is not None:
+        return _calibrated_equilibrium(case, speed, calibration)
     if case.tow.circling:
         from towcable.statics.orbit import orbit_equilibrium
         from towcable.systems.pendulum_3d import pendulum_orbit
@@ -148,6 +171,26 @@ def equilibrium(case: Case, model: ModelName = "single", speed: float | None = N
     raise _unknown(model)
 
 
+def _calibrated_equilibrium(case: Case, speed: float | None,
+                            calibration: AnyCalibration) -> Equilibrium | OrbitEquilibrium:
+    if case.tow.circling or is_turn_calibration(calibration):
+        from towcable.systems.pendulum_3d import pendulum_orbit
+
+        if not case.tow.circling:
+            raise InputError("a turn calibration's steady state is an orbit: a circle case "
+                             "(tow.path = \"circle\")")
+        system = make_system(case, "calibrated", calibration=calibration)
+        return pendulum_orbit(system, speed)  # type: ignore[arg-type]
+    from towcable.statics.equilibria import single_link_equilibrium
+
+    calibration.check(case)
+    v = case.tow.speed if speed is None else speed
+    length = case.cable.length
+    return single_link_equilibrium(case, v, p1=float(calibration.schedule.p1e_at(v, length)),
+                                   p2=float(calibration.schedule.p2_at(v, length)),
+                                   model="calibrated")
+
+
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
               cable_length: float | None = None, calibration: AnyCalibration | None = None,
               branch: int = 0) -> LinearModel:
@@ -156,6 +199,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     orbit in the turning frame (:func:`towcable.control.turning.linearize_orbit`;
     ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
     scheduled pendulum, named ``calibrated``)."""
+    model = _resolve(model, calibration)
     if is_turn_calibration(calibration):
         from towcable.control.turning import linearize_orbit
 
@@ -173,7 +217,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     return plane(case, model, speed, cable_length, calibration)
 
 
-def run(case: Case, model: ModelName = "single", options: SimulationOptions | None = None,
+def run(case: Case, model: str = "single", options: SimulationOptions | None = None,
         progress: ProgressCallback | None = None, calibration: AnyCalibration | None = None,
         controller: Controller | None = None) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium.
@@ -188,8 +232,7 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
     ``NO_OPERATING_POINT`` and the reason; integrator failures, non-finite states, slack
     cables and failing controllers are failed results too.
     """
-    if model not in MODEL_NAMES:
-        raise _unknown(model)
+    name, model = model, _resolve(model, calibration)
     if controller is not None:
         return _closed_loop(case, model, controller, options, calibration)
     try:
@@ -202,7 +245,7 @@ def run(case: Case, model: ModelName = "single", options: SimulationOptions | No
         return simulate(make_system(case, model, calibration=calibration), options=options,
                         progress=progress)
     except OperatingPointError as exc:
-        return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))
+        return Result.failure(name, Status.NO_OPERATING_POINT, str(exc))
 
 
 def _closed_loop(case: Case, model: ModelName, controller: Controller,

@@ -73,7 +73,7 @@ def _system(case: Case, model: str, calibration: Calibration | None) -> Any:
         if calibration is None:
             raise InputError("model 'calibrated' needs a calibration")
         return make_system(case, "improved", calibration=calibration)
-    return make_system(case, model)  # type: ignore[arg-type]
+    return make_system(case, model)
 
 
 def _linear_swing(case: Case, model: str, calibration: Calibration | None = None
@@ -182,7 +182,7 @@ def gust_sample(case: Case, settle: float, calibration: Calibration | None = Non
 
     row: dict[str, Any] = {}
     for model in study_models(calibration is not None):
-        result = registry.run(case, "improved" if model == "calibrated" else model,  # type: ignore[arg-type]
+        result = registry.run(case, "improved" if model == "calibrated" else model,
                          calibration=calibration if model == "calibrated" else None)
         if not result.success:
             raise RunError(f"{model}: {result.message}")

@@ -11,26 +11,28 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from towcable.case.errors import InputError
-from towcable.registry import ModelName, equilibrium
+from towcable.registry import equilibrium, linearize
 
 if TYPE_CHECKING:
     from towcable.case.case import Case
 
 
-def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
-                 ) -> dict[str, Any]:
+def orbit_report(case: Case, model: str = "multi", branch: int = 0,
+                 calibration: Any = None) -> dict[str, Any]:
     """The steady orbit of ``model`` with its stability (``equilibrium --json`` on a
     circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` [re, im] [1/s] and
     ``neutral_states`` (:mod:`towcable.control.stability`); for ``multi`` also
-    ``branches``, every orbit at this radius with its own verdict."""
-    from towcable.control.stability import orbit_stability
+    ``branches``, every orbit at this radius with its own verdict; ``calibrated`` with a
+    turn ``calibration``: its scheduled pendulum's orbit."""
+    from towcable.control.stability import orbit_stability, verdict
     from towcable.statics.orbit import missing_branch, orbit_branches
 
     if case.tow.designing:
         return _design_report(case, model)
     if model != "multi":
-        eq = equilibrium(case, model, branch=branch)
-        return {**eq.to_dict(), **orbit_stability(case, model).to_dict()}
+        eq = equilibrium(case, model, branch=branch, calibration=calibration)
+        linear = linearize(case, model, calibration=calibration)
+        return {**eq.to_dict(), **verdict(linear).to_dict()}
     # one continuation gives every branch; each orbit's verdict is computed once
     branches = orbit_branches(case)
     if branch >= len(branches):
@@ -43,7 +45,7 @@ def orbit_report(case: Case, model: ModelName = "multi", branch: int = 0
     return {**branches[branch].to_dict(), **verdicts[branch], "branches": rows}
 
 
-def _design_report(case: Case, model: ModelName) -> dict[str, Any]:
+def _design_report(case: Case, model: str) -> dict[str, Any]:
     """``equilibrium --json`` of an orbit-design case: every solution
     (:func:`towcable.analysis.orbit_design.design_orbit`)."""
     from towcable.analysis.orbit_design import design_orbit, design_with_depth, search_range

@@ -23,6 +23,7 @@ from towcable.case.errors import (
     TowcableError,
     describe_error,
 )
+from towcable.case.names import LINEAR_MODEL_NAMES, MODEL_NAMES
 
 if TYPE_CHECKING:
     from towcable.case.case import Case
@@ -52,11 +53,11 @@ def options(version: Annotated[bool, typer.Option(
     """Aerial towed-cable models: single-link, multi-link, matching and the paper's case."""
 
 
-class ModelChoice(StrEnum):
-    single = "single"
-    multi = "multi"
-    improved = "improved"
-    exact = "exact"
+#: ``--model``: every model name (:mod:`towcable.case.names`, defined there once).
+ModelChoice = StrEnum("ModelChoice", [(name, name) for name in MODEL_NAMES])  # type: ignore[misc]
+#: ``--model`` of the commands that linearise (``exact`` has no linearisation).
+LinearModelChoice = StrEnum(  # type: ignore[misc]
+    "LinearModelChoice", [(name, name) for name in LINEAR_MODEL_NAMES])
 
 
 class ControllerChoice(StrEnum):
@@ -153,3 +154,21 @@ def load_calibration_option(path: Path | None, turns_allowed: bool = True) -> An
                             "plane model takes a plane calibration (towcable calibrate on "
                             "a straight case)")
     return calibration
+
+
+def model_and_calibration(model: str, path: Path | None, turns_allowed: bool = True
+                          ) -> tuple[str, Any]:
+    """``--model`` and ``--calibration`` as the registry takes them: ``calibrated`` needs
+    the file, and a file flies only ``calibrated`` (``--model improved --calibration F``
+    says so in one line)."""
+    if model == "calibrated":
+        if path is None:
+            raise CaseFileError("--model calibrated needs --calibration FILE (towcable "
+                                "calibrate writes one)")
+        return model, load_calibration_option(path, turns_allowed)
+    if path is not None:
+        if model == "improved":
+            raise CaseFileError(f"--model improved --calibration {path}: the calibrated "
+                                f"model is --model calibrated --calibration {path}")
+        raise CaseFileError(f"--calibration flies --model calibrated, not --model {model}")
+    return model, None

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -14,31 +13,31 @@ from rich.table import Table
 from towcable.cli.common import (
     CaseArg,
     CaseFileError,
+    LinearModelChoice,
     app,
     guard,
     load_calibration_option,
     load_case_arg,
+    model_and_calibration,
     out,
     require_all,
 )
 from towcable.cli.run import err
 
-
-class LinearModelChoice(StrEnum):
-    single = "single"
-    multi = "multi"
-    improved = "improved"
+#: the default ``--model`` of linearize
+IMPROVED = LinearModelChoice("improved")
 
 
 @app.command()
 def linearize(
     case_file: CaseArg = None,
     model: Annotated[LinearModelChoice, typer.Option("--model", "-m", help="which model")
-                     ] = LinearModelChoice.improved,
+                     ] = IMPROVED,
     speed: Annotated[float | None, typer.Option(help="steady tow speed [m/s]")] = None,
     cable_length: Annotated[float | None, typer.Option(help="deployed length [m]")] = None,
     calibration: Annotated[Path | None, typer.Option(
-        help="improved model: the speed-scheduled model of this calibration")] = None,
+        help="with --model calibrated: its calibration (speed-scheduled; a turn "
+             "calibration on a circle)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     mat_file: Annotated[Path | None, typer.Option("--out", help="also write a MATLAB .mat")
                         ] = None,
@@ -54,8 +53,9 @@ def linearize(
         case = load_case_arg(case_file, speed)
         if mat_file is not None and mat_file.suffix != ".mat":
             raise CaseFileError(f"--out {mat_file}: must name a .mat file")
-        lm = linear_model(case, model.value, cable_length=cable_length,
-                          calibration=load_calibration_option(calibration), branch=branch)
+        name, cal = model_and_calibration(model.value, calibration)
+        lm = linear_model(case, name, cable_length=cable_length, calibration=cal,
+                          branch=branch)
         if mat_file is not None:
             import io
 

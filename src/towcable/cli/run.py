@@ -22,10 +22,13 @@ from towcable.cli.common import (
     app,
     err,
     guard,
-    load_calibration_option,
     load_case_arg,
+    model_and_calibration,
     out,
 )
+
+#: the default ``--model``
+MULTI = ModelChoice("multi")
 
 if TYPE_CHECKING:
     from towcable.simulation.result import Result
@@ -46,11 +49,14 @@ def params(case_file: CaseArg = None) -> None:
 def equilibrium(
     case_file: CaseArg = None,
     speed: Annotated[float | None, typer.Option(help="tow speed [m/s]")] = None,
-    model: ModelOpt = ModelChoice.multi,
+    model: ModelOpt = MULTI,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     branch: Annotated[int, typer.Option(
         min=0, help="circle, multi-link: which steady orbit, counted along the continuation "
                     "from the straight tow (0: the first)")] = 0,
+    calibration: Annotated[Path | None, typer.Option(
+        help="with --model calibrated: its calibration (a turn calibration on a circle)")
+    ] = None,
 ) -> None:
     """Steady-tow equilibrium: cable angle, tip behind and below, chord length (on a
     circle: the steady orbit, payload radius, phase, depth and top tension)."""
@@ -60,8 +66,9 @@ def equilibrium(
         from towcable.statics.equilibria import Equilibrium
 
         case = load_case_arg(case_file, speed)
+        name, cal = model_and_calibration(model.value, calibration)
         if case.tow.circling:
-            data = api.orbit_report(case, model.value, branch=branch)
+            data = api.orbit_report(case, name, branch=branch, calibration=cal)
             if as_json:
                 sys.stdout.write(json_text(data))
                 return
@@ -99,7 +106,7 @@ def equilibrium(
                           f"{row['payload_depth_m']:.1f} m, "
                           f"{'stable' if row['stable'] else 'unstable'}", highlight=False)
             return
-        eq = api.equilibrium(case, model.value, branch=branch)
+        eq = api.equilibrium(case, name, branch=branch, calibration=cal)
         if as_json:
             sys.stdout.write(json_text(eq.to_dict()))
             return
@@ -135,14 +142,15 @@ def simulate(
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path(
         "towcable-output/simulate"
     ),
-    model: ModelOpt = ModelChoice.multi,
+    model: ModelOpt = MULTI,
     nodes: Annotated[bool, typer.Option(help="multi-link: keep every node (CSV columns, or "
                                         "nodes.nc with --format netcdf)")] = False,
     data_format: Annotated[str, typer.Option(
         "--format", help="node histories as csv (columns of timeseries.csv) or netcdf "
                          "(nodes.nc)")] = "csv",
     calibration: Annotated[Path | None, typer.Option(
-        help="improved model: use this calibration (speed-scheduled, fitted K1, K2)")] = None,
+        help="with --model calibrated: the calibration it flies (speed-scheduled, fitted K1, "
+             "K2; a turn calibration on a 3-D case)")] = None,
     controller: Annotated[ControllerChoice, typer.Option(
         help="close the loop with the [control] section's tip-height task: 'lqr' its LQR, "
              "'mpc' its model predictive controller ([control.mpc]), each designed on its "
@@ -183,10 +191,7 @@ def simulate(
         if output_interval > case.maneuver.duration:
             raise CaseFileError(f"--output-interval = {output_interval:g} s: must be at most "
                                 f"the maneuver's duration ({case.maneuver.duration:g} s)")
-        if calibration is not None and model is not ModelChoice.improved:
-            raise CaseFileError(f"--calibration applies to --model improved, not "
-                                f"--model {model.value}")
-        cal = load_calibration_option(calibration)
+        name, cal = model_and_calibration(model.value, calibration)
         if cal is not None and controller is ControllerChoice.none:
             cal.check(case)
         law = None
@@ -205,7 +210,7 @@ def simulate(
             flown = case.updated({"control": {"controller": controller.value}})
             law = design_controller(flown, calibration=cal)
         result = _run_with_progress(
-            lambda cb: api.run(case, model.value, progress=cb, calibration=cal,
+            lambda cb: api.run(case, name, progress=cb, calibration=cal,
                                options=options, controller=law),
             case.maneuver.duration, f"simulating {model.value}",
         )

@@ -42,15 +42,15 @@ if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration
 
 #: Models that can be exported, and why the others cannot.
-EXPORTABLE = ("single", "improved")
+EXPORTABLE = ("single", "improved", "calibrated")
 REFUSED = {
     "multi": "the multi-link cable is not exported as an FMU: its stiff lumped-mass "
              "equations and reel re-meshing need towcable's implicit integrator, which an "
              "FMU host would replace; export a simple model (--model single or improved) "
              "or hand the cable to MoorDyn (towcable export moordyn)",
     "exact": "the exact model replays a multi-link run (eq. 12) and has no equations of "
-             "its own to export; export --model improved (with --calibration for the "
-             "calibrated model)",
+             "its own to export; export --model improved (or --model calibrated with "
+             "--calibration)",
 }
 
 STATE_UNITS = {"speed": ("m/s", "m/s2", "airspeed U"),
@@ -119,16 +119,18 @@ def check_exportable(case: Case, model: str) -> None:
 def export_fmu(case: Case, model: str, out: str | Path,
                calibration: Calibration | None = None, sources_only: bool = False,
                compiler: str | None = None) -> FmuExport:
-    """Write ``case``'s ``model`` (``single`` or ``improved``; ``improved`` with
-    ``calibration`` is the calibrated model) as an FMI 2.0 FMU at ``out``, whole or not
+    """Write ``case``'s ``model`` (``single``, ``improved``, or ``calibrated`` with its
+    ``calibration``) as an FMI 2.0 FMU at ``out``, whole or not
     at all.  Compiled with ``compiler`` (default ``$CC``, else ``cc`` or ``gcc``) unless
     ``sources_only``."""
     started = time.perf_counter()
     check_exportable(case, model)
+    if (model == "calibrated") != (calibration is not None):
+        raise CaseFileError("--model calibrated exports its --calibration; a calibration "
+                            f"exports only --model calibrated (here --model {model})")
     if calibration is not None:
-        if model != "improved":
-            raise CaseFileError(f"--calibration applies to --model improved, not {model}")
         calibration.check(case)
+        model = "improved"  # the calibrated model is improved on the calibration's schedule
     out = Path(out)
     if out.suffix != ".fmu":
         raise CaseFileError(f"--out {out}: an FMU's file name ends in .fmu")

@@ -67,8 +67,8 @@ def run_orbit_hold_study(case: Case, model: str = "improved", calibration: Any =
     runs: dict[str, dict[str, Any]] = {}
     for kind, flown, used in (("predicted", model, calibration), ("truth", "multi", None)):
         runs[kind] = {
-            "open_loop": run(case, flown, calibration=used),  # type: ignore[arg-type]
-            "lqr": run(case, flown, calibration=used,  # type: ignore[arg-type]
+            "open_loop": run(case, flown, calibration=used),
+            "lqr": run(case, flown, calibration=used,
                            controller=OrbitHoldLQR(design_, c.limits)),
         }
     return OrbitHoldStudy(case, design_, runs)

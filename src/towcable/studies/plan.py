@@ -72,7 +72,7 @@ def run_plan_study(case: Case, calibration: Calibration | None = None,
     model = plan_model(case, name, calibration)
     plan = solve_plan(case, model, warm_start)
     own: Any = (scheduled_state_space(case, calibration) if calibration is not None
-                else make_system(case, name))  # type: ignore[arg-type]
+                else make_system(case, name))
     gains = fl.tracking_gains(plan, fl.limits_of(case))
     return PlanStudy(case, plan, fl.fly(plan, own, fl.OpenLoop(plan), case),
                      fl.fly(plan, make_system(case, "multi"), fl.OpenLoop(plan), case),
