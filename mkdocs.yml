@@ -6,7 +6,7 @@ theme:
   name: material
   features: [navigation.sections, content.code.copy]
 hooks:
-  - docs/hooks/docstrings.py
+  - docs/hooks/site.py
 plugins:
   - search
   - mkdocstrings:
@@ -23,6 +23,8 @@ plugins:
 exclude_docs: |
   hooks/
 nav:
+  - Home: index.md
+  - Usage: usage.md
   - Architecture: architecture.md
   - Equations: equations.md
   - Outputs: outputs.md

@@ -213,3 +213,34 @@ def test_every_error_towcable_defines_is_a_towcable_error():
         if _layer(_module_name(path)) != "kernels":
             text = path.read_text()
             assert "ValueError(" not in text and "RuntimeError(" not in text, path
+
+
+def test_every_system_says_all_the_simulator_uses():
+    """The System protocol lists everything the simulator and the closed loop use, every
+    model offers all of it (a turning one TurningSystem's too), and neither probes a
+    system with hasattr/getattr."""
+    from towcable.control.state_space import VectorFieldSystem
+    from towcable.systems import System, TurningSystem
+    from towcable.systems.multi import MultiLinkSystem
+    from towcable.systems.multi_3d import SpatialMultiLinkSystem
+    from towcable.systems.pendulum_3d import SphericalPendulumSystem
+    from towcable.systems.single import SingleLinkSystem
+
+    def members(protocol: type) -> set[str]:
+        return {name for klass in protocol.__mro__ if klass not in (object,)
+                and getattr(klass, "_is_protocol", False)
+                for name in vars(klass) if not name.startswith("_")} | set(
+                    getattr(protocol, "__annotations__", {}))
+
+    models = (SingleLinkSystem, MultiLinkSystem, SpatialMultiLinkSystem,
+              SphericalPendulumSystem, VectorFieldSystem)
+    for model in models:
+        fields = {f for f in getattr(model, "__dataclass_fields__", {})}
+        missing = {m for m in members(System) if not hasattr(model, m) and m not in fields}
+        assert not missing, (model.__name__, missing)
+        if model.turns:
+            assert all(hasattr(model, m) for m in members(TurningSystem)), model
+    assert {m.__name__ for m in models if m.turns} == {"SpatialMultiLinkSystem",
+                                                        "SphericalPendulumSystem"}
+    for path in (PACKAGE / "simulation" / "simulate.py", PACKAGE / "control" / "closed_loop.py"):
+        assert "hasattr(" not in path.read_text() and "getattr(" not in path.read_text(), path

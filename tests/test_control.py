@@ -157,7 +157,7 @@ def test_control_command_writes_the_study(tmp_path):
 
 @pytest.mark.slow
 def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
-    """The case study of docs/control.md and the README: designed on improved, the
+    """The case study of docs/control.md and docs/usage.md: designed on improved, the
     predicted settling (59.7 s) is within 15 % of the cable's (51.4 s); designed on
     single, the prediction (58.5 s) is almost three times too optimistic (167.6 s)."""
     summary = run_study(tc.builtin_case()).summary()["designs"]

@@ -67,7 +67,7 @@ def test_a_schedule_ending_within_round_off_of_the_end_runs_through(model):
     """A segment ending at 119.99999999999999 s of a 120 s run (a hypothesis draw) left
     a piece of 1.4e-14 s that the integrator could not step to; breakpoints within
     round-off of each other or of the ends are one instant."""
-    from towcable.case.maneuver import interior_breakpoints
+    from towcable.case.profile import interior_breakpoints
 
     case = tc.builtin_case().updated({"maneuver": {
         "duration": 120.0, "aircraft_acceleration": [[1.1, 119.99999999999999, 1e-5]],

@@ -200,3 +200,27 @@ def test_every_output_key_is_in_the_table_of_output_keys(tmp_path):
     assert orbit["nodes_behind_m"][-1] == pytest.approx(orbit["tip_behind_m"], abs=1e-9)
     assert orbit["nodes_lateral_m"][-1] == pytest.approx(orbit["tip_lateral_m"], abs=1e-9)
     assert orbit["nodes_below_m"][-1] == pytest.approx(orbit["tip_below_m"], abs=1e-9)
+
+
+def test_the_frames_docs_outputs_states():
+    """docs/outputs.md's frames: heading from east, counter-clockwise, so a left turn
+    (positive radius) heads north of east after t = 0; lateral positive to the right, so
+    the payload trailing inside a left turn (its orbit radius below the aircraft's) has
+    tip_lateral < 0: -227.9 m for Table 1 at R = 3000 m, as the docs print."""
+    import math
+
+    from towcable.case.path import flight_profile
+    from towcable.statics.orbit import orbit_equilibrium
+
+    circle = tc.builtin_case().updated({"tow": {"path": "circle", "turn_radius": 3000.0}})
+    profile = flight_profile(circle)
+    t = 10.0
+    assert float(profile.heading(t)) == pytest.approx(45.0 * t / 3000.0, rel=1e-9)
+    east, north = profile.air_track(np.array([t]))
+    # a chord of the circle through the angle heading(t): to the north-east of the start
+    assert north[0] > 0 and east[0] > 0
+    assert math.hypot(east[0], north[0]) == pytest.approx(
+        2 * 3000.0 * math.sin(45.0 * t / 3000.0 / 2), rel=1e-9)
+    orbit = orbit_equilibrium(circle)
+    assert abs(orbit.payload_radius) < 3000.0 and orbit.tip_lateral < 0.0
+    assert orbit.tip_lateral == pytest.approx(-227.9, abs=0.05)

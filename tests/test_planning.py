@@ -173,7 +173,7 @@ def test_a_fixed_reel_is_a_plan_without_a_winch():
 
 @pytest.mark.slow
 def test_calibrated_plans_on_the_cable_within_their_documented_error(full_calibration):
-    """README and docs/planning.md: planned on the calibrated model, the cable ends
+    """docs/usage.md and docs/planning.md: planned on the calibrated model, the cable ends
     within 1.5 m of the target open loop for the speed change (measured 1.45 m; 1.34 m
     tracked) and within 0.8 m tracked for the tip move (measured 0.77 m)."""
     from towcable.studies.plan import run_plan_study

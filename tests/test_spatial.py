@@ -268,7 +268,7 @@ def test_turn_matched_model_follows_the_cable_through_a_turn_better():
     whole = {name: max(row[f"{k}_max_m"] for k in ("tip_behind", "tip_lateral",
                                                     "tip_below"))
              for name, row in errors.items()}
-    # measured (README, docs/spatial.md): in the held turn single 600 m, improved 71 m,
+    # measured (docs/usage.md, docs/spatial.md): in the held turn single 600 m, improved 71 m,
     # turn-matched 2.0 m; over the whole maneuver turn-matched 11.6-36.3 m by axis
     assert steady["turn-matched"] < 2.2
     assert steady["improved"] == pytest.approx(71.0, abs=0.5)
@@ -441,7 +441,7 @@ def _orbit_residual(r: np.ndarray, n: int, speed: float, radius: float) -> np.nd
 
 
 def test_the_r2000_orbit_against_statics_written_out_here():
-    """README and docs/spatial.md: Table 1 at R = 2000 m, 45 m/s: payload radius
+    """docs/usage.md and docs/spatial.md: Table 1 at R = 2000 m, 45 m/s: payload radius
     1932.17 m, phase -30.19 deg, depth 1043.05 m, top tension 2138.13 N, here from a
     force balance in the turning frame solved by scipy from the straight-tow shape."""
     from scipy.optimize import root

@@ -50,6 +50,7 @@ class BatchResult:
 
     @property
     def success(self) -> NDArray[np.bool_]:
+        """Whether every run reached its end."""
         return self.status == solver.SUCCESS
 
 

@@ -94,9 +94,11 @@ class BranchDiagram:
     folds: tuple[Fold, ...]
 
     def rows(self) -> list[dict[str, Any]]:
+        """One dict per orbit of the diagram (its CSV rows)."""
         return [asdict(p) for p in self.points]
 
     def summary(self) -> dict[str, Any]:
+        """The diagram's parameter, range, folds and counts for ``summary.json``."""
         column = PARAMETERS[self.parameter][2]
         return {"parameter": column, "samples": len(self.values),
                 "orbits": len(self.points),
@@ -195,9 +197,11 @@ class Curve:
     parameter: str
 
     def value(self, k: int) -> float:
+        """The parameter's value [SI] at point ``k``."""
         return self.family.value(float(self.points[k][0][-1]))
 
     def case_at(self, value: float) -> Case:
+        """The base case with the traced parameter set to ``value`` [SI]."""
         return _at(self.base, self.parameter,
                    self.side * value if self.parameter == "turn_radius" else value)
 

@@ -56,6 +56,7 @@ class GustPrediction:
     tip_below_psd: FloatArray  # one-sided [m^2/Hz]
 
     def summary(self) -> dict[str, Any]:
+        """The prediction's RMS figures for ``summary.json``."""
         return {"tip_behind_rms_m": self.tip_behind_rms,
                 "tip_below_rms_m": self.tip_below_rms,
                 "theta_rms_deg": math.degrees(self.theta_rms), "method": self.method}

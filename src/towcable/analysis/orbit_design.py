@@ -60,6 +60,7 @@ class DesignSolution:
         return abs(self.orbit.turn_rate) * abs(self.orbit.payload_radius)
 
     def to_dict(self) -> dict[str, Any]:
+        """The solution's turn radius, orbit and stability as JSON keys."""
         data = {k: v for k, v in self.orbit.to_dict().items() if not k.startswith("nodes_")}
         data.pop("branches_payload_radius_m", None)
         data.update({"branch": self.number, "equilibrium_branch": self.equilibrium_branch,

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 def orbit_report(case: Case, model: str = "multi", branch: int = 0,
                  calibration: Any = None) -> dict[str, Any]:
     """The steady orbit of ``model`` with its stability (``equilibrium --json`` on a
-    circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` [re, im] [1/s] and
+    circle): the orbit's keys, ``stable``, ``leading_eigenvalue`` (re, im) [1/s] and
     ``neutral_states`` (:mod:`towcable.control.stability`); for ``multi`` also
     ``branches``, every orbit at this radius with its own verdict; ``calibrated`` with a
     turn ``calibration``: its scheduled pendulum's orbit."""

@@ -4,8 +4,8 @@
   pieces, on ``piecewise``), ``sections`` (``[control]``, ``[plan]``), ``wind`` (the wind
   table), ``turbulence`` (the standards' forms and the seeded frozen field);
 * ``path``: the aircraft's path (straight or turning) and the wind over time;
-* ``case`` (:class:`~towcable.case.case.Case`, Table 1), ``config`` (TOML in and out),
-  ``constants`` (the floats the kernels take), ``names`` (the model names,
-  once), ``errors`` (:class:`TowcableError` and the
-  one-line wording of a bad key).
+* ``profile`` (the inputs as exact pieces), ``case``
+  (:class:`~towcable.case.case.Case`, Table 1), ``config`` (TOML in and out),
+  ``constants`` (the floats the kernels take), ``names`` (the model names, once),
+  ``errors`` (:class:`TowcableError` and the one-line wording of a bad key).
 """

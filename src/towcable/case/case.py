@@ -15,8 +15,9 @@ import numpy as np
 from pydantic import BaseModel, ValidationError, model_validator
 
 from towcable.case.errors import CaseFileError, InputError, describe_error
-from towcable.case.maneuver import CASE_STUDY_MANEUVER, InputProfile, Maneuver
+from towcable.case.maneuver import CASE_STUDY_MANEUVER, Maneuver
 from towcable.case.params import SystemParameters
+from towcable.case.profile import InputProfile
 from towcable.case.sections import ControlSettings, PlanSettings
 
 #: The shortest deployed length a reel maneuver may leave, as a fraction of L.

@@ -32,6 +32,7 @@ class CableConstants:
 
     @classmethod
     def from_params(cls, p: SystemParameters) -> CableConstants:
+        """The kernel constants of ``case``'s cable, payload and air."""
         ratio = math.pi if p.multilink.tangential_area == "perimeter" else 1.0
         return cls(
             payload_mass=p.payload.mass,

@@ -8,16 +8,14 @@ value [m/s^2]; relative to the case file, or to the working directory from code)
 :class:`Segments` / :class:`Table` object.  Both become exact piecewise polynomials
 (:class:`towcable.case.piecewise.Piecewise`), so speed and deployed length are their exact
 integrals, and the integrator can be told where the inputs are not smooth
-(:meth:`InputProfile.breakpoints`).
+(:meth:`towcable.case.profile.InputProfile.breakpoints`).
 """
 
 from __future__ import annotations
 
 import csv
 import functools
-import itertools
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -35,6 +33,7 @@ from pydantic import (
 
 from towcable.case.errors import InputError
 from towcable.case.piecewise import Piecewise
+from towcable.case.profile import InputProfile, integral
 
 FloatArray = NDArray[np.float64]
 
@@ -69,6 +68,7 @@ class Segments(_Frozen):
 
     @property
     def end_time(self) -> float:
+        """The time [s] at which the last segment ends."""
         return max((end for _, end, _ in self.segments), default=0.0)
 
 
@@ -94,6 +94,7 @@ class Table(_Frozen):
 
     @property
     def end_time(self) -> float:
+        """The table's last time [s]."""
         return self.time[-1]
 
 
@@ -230,25 +231,6 @@ def describe_maneuver(maneuver: Maneuver) -> str:
     return f"{'; '.join(parts) or 'steady tow'}; {maneuver.duration:g} s"
 
 
-#: Breakpoints closer than this times max(1 s, duration) are one instant [-].
-BREAKPOINT_TOLERANCE = 1e-12
-
-
-def interior_breakpoints(t: FloatArray, duration: float) -> FloatArray:
-    """The sorted times ``t`` inside ``(0, duration)``, one per instant [s].
-
-    A breakpoint within round-off of another, of 0 or of the end (a segment ending at
-    119.99999999999999 s of a 120 s run) would leave a piece shorter than any
-    integrator step: it is the same instant, and is dropped.
-    """
-    close = BREAKPOINT_TOLERANCE * max(1.0, duration)
-    kept: list[float] = []
-    for value in t[(t > close) & (t < duration - close)]:
-        if not kept or value - kept[-1] > close:
-            kept.append(float(value))
-    return np.array(kept)
-
-
 #: The case study's maneuver (+0.5 m/s^2 from 10 s to 30 s: 45 -> 55 m/s, then hold to
 #: 300 s): the maneuver of a case with no ``[maneuver]`` section.
 CASE_STUDY_MANEUVER = Maneuver(aircraft_acceleration=Segments(segments=((10.0, 30.0, 0.5),)))
@@ -259,115 +241,10 @@ def _profile(maneuver: Maneuver, initial_speed: float, initial_length: float
              ) -> InputProfile:
     u1 = as_ppoly(maneuver.aircraft_acceleration, maneuver.duration)
     u2 = as_ppoly(maneuver.reel_acceleration, maneuver.duration)
-    speed = _integral(u1, initial_speed)
-    reel_rate = _integral(u2, 0.0)
-    length = _integral(reel_rate, initial_length)
+    speed = integral(u1, initial_speed)
+    reel_rate = integral(u2, 0.0)
+    length = integral(reel_rate, initial_length)
     return InputProfile(maneuver.duration, u1, speed, u2, reel_rate, length)
-
-
-@dataclass(frozen=True)
-class InputProfile:
-    """Exact piecewise-polynomial inputs: u1, speed, u2, ldot and l over [0, duration];
-    ``distance_start`` is the distance flown through the air mass at the profile's start
-    [m] (a closed loop's hold starts where the last one ended)."""
-
-    duration: float
-    aircraft_acceleration: Piecewise
-    speed: Piecewise
-    reel_acceleration: Piecewise
-    reel_rate: Piecewise
-    length: Piecewise
-    distance_start: float = 0.0
-
-    @functools.cached_property
-    def distance(self) -> Piecewise:
-        """Distance flown through the (mean) air mass, the integral of the airspeed [m]:
-        where the aircraft is in the frozen turbulence field."""
-        return _integral(self.speed, self.distance_start)
-
-    def breakpoints(self) -> FloatArray:
-        """Times in (0, duration) where an input is not smooth [s]."""
-        return self._breakpoints.copy()
-
-    @functools.cached_property
-    def _breakpoints(self) -> FloatArray:
-        return interior_breakpoints(
-            np.union1d(self.aircraft_acceleration.x, self.reel_acceleration.x),
-            self.duration)
-
-    def segments(self) -> list[tuple[float, float]]:
-        """The intervals between consecutive breakpoints, covering [0, duration]."""
-        edges = np.concatenate([[0.0], self.breakpoints(), [self.duration]])
-        return [(float(a), float(b)) for a, b in itertools.pairwise(edges)]
-
-    def pieces(self, t0: float, t1: float) -> tuple[FloatArray, FloatArray]:
-        """The single polynomial pieces valid on a segment [t0, t1] (no breakpoint inside).
-
-        Returns ``(coef, lefts)``: rows speed, aircraft acceleration, deployed length, reel
-        speed, distance flown; coefficients highest power first (padded to cubics), each in
-        ``t - lefts[row]``.  Evaluating them at a segment end gives the one-sided limit
-        from inside the segment.
-        """
-        key = (t0, t1)
-        cache = self._piece_cache
-        if key not in cache:
-            mid = 0.5 * (t0 + t1)
-            polys = self._rows
-            coef = np.zeros((len(polys), 4))
-            lefts = np.zeros(len(polys))
-            for row, poly in enumerate(polys):
-                pieces = poly.c.shape[1]  # one piece only (a closed-loop hold): no search
-                k = 0 if pieces == 1 else min(max(int(np.searchsorted(poly.x, mid)) - 1, 0),
-                                              pieces - 1)
-                coef[row, 4 - poly.c.shape[0]:] = poly.c[:, k]
-                lefts[row] = poly.x[k]
-            if len(cache) > 4096:  # a long closed loop asks for many segments
-                cache.clear()
-            cache[key] = (coef, lefts)
-        return cache[key]
-
-    @functools.cached_property
-    def _rows(self) -> tuple[Piecewise, ...]:
-        """The polynomials behind the rows of :meth:`pieces` (a subclass adds rows)."""
-        return (self.speed, self.aircraft_acceleration, self.length, self.reel_rate,
-                self.distance)
-
-    @functools.cached_property
-    def _piece_cache(self) -> dict[tuple[float, float], tuple[FloatArray, FloatArray]]:
-        """Memo of :meth:`pieces` (a run asks for each segment's twice: to integrate and
-        to sample); the arrays are shared, so never modify them."""
-        return {}
-
-    def length_crossings(self, level: float) -> FloatArray:
-        """Times in [0, duration] when the deployed length equals ``level`` [s]
-        (memoised: the reel's re-mesh asks at every segment)."""
-        cache = self._crossing_cache
-        if level not in cache:
-            cache[level] = self.length.solve(level, extrapolate=False)
-        return cache[level]
-
-    @functools.cached_property
-    def _crossing_cache(self) -> dict[float, FloatArray]:
-        return {}
-
-    def one_sided(self, t: FloatArray, t0: float, t1: float) -> dict[str, FloatArray]:
-        """Speed, u1 and its slope, length and its two rates on [t0, t1], from inside."""
-        coef, lefts = self.pieces(t0, t1)
-
-        def ev(row: int, nu: int = 0) -> FloatArray:
-            return np.polyval(np.polyder(coef[row], nu) if nu else coef[row], t - lefts[row])
-
-        return {"speed": ev(0), "u1": ev(1), "jerk": ev(1, 1), "length": ev(2),
-                "reel_rate": ev(3), "reel_acceleration": ev(3, 1)}
-
-    def minimum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
-        """Exact minimum of speed or length over [0, duration]: ``(value, time)``."""
-        poly: Piecewise = getattr(self, name)
-        candidates = np.concatenate([poly.x, poly.derivative().roots(extrapolate=False)])
-        candidates = candidates[(candidates >= 0.0) & (candidates <= self.duration)]
-        values = poly(candidates)
-        k = int(np.argmin(values))
-        return float(values[k]), float(candidates[k])
 
 
 def as_ppoly(schedule: Segments | Table, duration: float) -> Piecewise:
@@ -392,7 +269,3 @@ def as_ppoly(schedule: Segments | Table, duration: float) -> Piecewise:
         level = np.where(inside, np.interp(left, t, v), 0.0)
         slope = np.where(inside, np.diff(np.interp(breaks, t, v)) / np.diff(breaks), 0.0)
     return Piecewise(np.vstack([slope, level]), breaks)
-
-
-def _integral(poly: Piecewise, initial: float) -> Piecewise:
-    return poly.antiderivative().shifted(initial)

@@ -221,6 +221,7 @@ class Tow(_Frozen):
 
     @property
     def circling(self) -> bool:
+        """Whether the aircraft flies a circle (``path = "circle"``)."""
         return self.path == "circle"
 
 

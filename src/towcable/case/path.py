@@ -19,14 +19,16 @@ import functools
 import itertools
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import CaseFileError
-from towcable.case.maneuver import InputProfile, as_ppoly, interior_breakpoints
+from towcable.case.maneuver import as_ppoly
 from towcable.case.piecewise import Piecewise
+from towcable.case.profile import InputProfile, interior_breakpoints
 from towcable.case.wind import wind_pieces
 
 FloatArray = NDArray[np.float64]
@@ -37,7 +39,7 @@ _GAUSS = np.polynomial.legendre.leggauss(6)
 
 @dataclass(frozen=True)
 class SpatialProfile(InputProfile):
-    """:class:`~towcable.case.maneuver.InputProfile` plus turn rate [rad/s], heading [rad] and
+    """:class:`~towcable.case.profile.InputProfile` plus turn rate [rad/s], heading [rad] and
     the wind east, north, up [m/s]."""
 
     turn_rate: Piecewise = field(kw_only=True)
@@ -50,6 +52,7 @@ class SpatialProfile(InputProfile):
     track_start: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0), kw_only=True)
 
     def breakpoints(self) -> FloatArray:
+        """The times [s] where an input or the wind is not smooth."""
         t = self.aircraft_acceleration.x
         for poly in (self.reel_acceleration, self.turn_rate, self.wind_east,
                      self.wind_north, self.wind_up):
@@ -151,10 +154,13 @@ class HeldInputs:
 
     case: Case
     profile: InputProfile
+    #: it turns: a closed loop holds its turn rate too (:class:`~towcable.systems.TurningSystem`)
+    turns: ClassVar[bool] = True
 
     def hold(self, t0: float, t1: float, speed: float, length: float, reel_rate: float,
              u1: float, u2: float, turn_rate: float, heading: float, distance: float,
              east: float, north: float) -> SpatialProfile:
+        """The inputs over a closed loop's hold ``[t0, t1]`` at the given commands."""
         assert isinstance(self.profile, SpatialProfile)
         return hold_profile(self.profile, t0, t1, speed, length, reel_rate, u1, u2,
                             turn_rate, heading, distance, east, north)

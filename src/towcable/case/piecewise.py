@@ -59,6 +59,7 @@ class Piecewise:
         return out
 
     def derivative(self, nu: int = 1) -> Piecewise:
+        """The ``nu``-th derivative as a piecewise polynomial."""
         c = self.c
         for _ in range(nu):
             k = c.shape[0]
@@ -117,6 +118,7 @@ class Piecewise:
         return np.unique(np.asarray(found, dtype=float))
 
     def roots(self, extrapolate: bool = False) -> FloatArray:
+        """The times where the function equals ``level``."""
         return self.solve(0.0)
 
 

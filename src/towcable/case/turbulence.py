@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case.maneuver import InputProfile
 from towcable.case.params import SystemParameters, Turbulence
+from towcable.case.profile import InputProfile
 
 FloatArray = NDArray[np.float64]
 

@@ -61,6 +61,7 @@ LinearModelChoice = StrEnum(  # type: ignore[misc]
 
 
 class ControllerChoice(StrEnum):
+    """``--controller``: none, the case's LQR or its MPC."""
     none = "none"
     lqr = "lqr"
     mpc = "mpc"

@@ -29,8 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.errors import InputError, RunError
-from towcable.case.maneuver import InputProfile
 from towcable.case.piecewise import Piecewise
+from towcable.case.profile import InputProfile
 from towcable.case.sections import Limits
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import SimulationOptions, assemble_result
@@ -148,7 +148,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     base = system.profile
     speed, length, reel_rate = float(base.speed(0.0)), float(base.length(0.0)), 0.0
     distance = 0.0
-    spatial = hasattr(system, "hold")  # a 3-D system: it also turns
+    spatial = system.turns  # a 3-D system (TurningSystem): it also turns
     turn = system.path_turn_rate(0.0, speed) if spatial else 0.0
     heading = east = north = 0.0
 

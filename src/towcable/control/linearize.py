@@ -211,7 +211,7 @@ def _single(case: Case, speed: float, model: str) -> tuple[VectorField, Any, Flo
 
     def f(x: Any, v: Any) -> Any:
         speed_, theta, rate, length, ldot = x
-        p1 = p1e + gain * length / (k1 + k2 / length) * rate
+        p1 = p1e + gain * sl.eq21_gain(length, k1, k2) * rate
         acc = sl.theta_acceleration_any(speed_, theta, rate, length, ldot, v[0], g,
                                         drag * (1.0 + p1), mp + mu * length)
         return np.array([v[0], rate, acc, ldot, scale * v[1]])
@@ -266,7 +266,7 @@ def _scheduled(case: Case, speed: float, calibration: Calibration
         length = big_l * scale
         ldot = big_ld * scale + big_l * (p2(uf, big_l, 1, 0) * uf_rate
                                          + p2(uf, big_l, 0, 1) * big_ld)
-        p1 = _spline(sched.p1e_at, uf, big_l) + length / (k1 + k2 / length) * rate
+        p1 = sl.matched_p1(_spline(sched.p1e_at, uf, big_l), length, rate, k1, k2)
         acc = sl.theta_acceleration_any(speed_, theta, rate, length, ldot, v[0], g,
                                         drag * (1.0 + p1), mp + mu * length)
         out = [v[0], rate, acc, big_ld, v[1]]

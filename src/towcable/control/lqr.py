@@ -55,6 +55,7 @@ class Design:
     closed_loop_poles: NDArray[np.complex128]
 
     def gains(self) -> dict[str, Any]:
+        """The gains by input and state (``summary.json``'s ``gains``)."""
         names = [self.linear.states[i] for i in self.keep] + ["tip_below_error_integral"]
         return {self.linear.inputs[j]: dict(zip(names, map(float, self.gain[r]), strict=True))
                 for r, j in enumerate(self.inputs)}
@@ -171,6 +172,10 @@ class TipHeightLQR:
                   "lagged_speed": m.speed}
         states = self.design.linear.states
         return np.array([values[states[k]] for k in self.design.keep])
+
+    def statistics(self) -> dict[str, Any]:
+        """Run-time solve statistics (the MPC's); an LQR solves nothing: none."""
+        return {}
 
     def reference(self, t: float) -> float:
         """The commanded tip_below at ``t`` [m] (after the first call)."""

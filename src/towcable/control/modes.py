@@ -40,6 +40,7 @@ class Mode:
 
     @property
     def period_s(self) -> float | None:
+        """The period [s] of an oscillatory mode (None if real)."""
         return 1.0 / self.frequency_hz if self.frequency_hz > 0 else None
 
     @property
@@ -53,6 +54,7 @@ class Mode:
         return f"{self.kind} {describe_text(self.eigenvalue)}"
 
     def to_dict(self) -> dict[str, Any]:
+        """The mode's kind, eigenvalue, damping and shape as JSON keys."""
         return {**eigen_dict(self.eigenvalue), "kind": self.kind,
                 "axial_fraction": self.axial_fraction,
                 "shape": [[float(a) for a in row] for row in self.shape]}
@@ -75,7 +77,7 @@ def describe_text(eigenvalue: complex) -> str:
 
 def eigen_dict(eigenvalue: complex) -> dict[str, Any]:
     """The JSON keys of one eigenvalue, the same for every mode and model:
-    ``eigenvalue`` [re, im] [1/s], ``frequency_hz``, ``period_s``, ``damping_ratio``,
+    ``eigenvalue`` (re, im) [1/s], ``frequency_hz``, ``period_s``, ``damping_ratio``,
     ``time_constant_s``."""
     frequency, ratio = describe(eigenvalue)
     return {"eigenvalue": [eigenvalue.real, eigenvalue.imag], "frequency_hz": frequency,

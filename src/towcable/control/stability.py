@@ -41,6 +41,7 @@ class OrbitStability:
 
     @property
     def orbit(self) -> OrbitEquilibrium:
+        """The verdict's keys for ``equilibrium --json``."""
         return self.linear.orbit
 
     def to_dict(self) -> dict[str, Any]:

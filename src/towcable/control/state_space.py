@@ -11,22 +11,22 @@ It offers what :func:`~towcable.control.closed_loop.simulate_closed_loop` uses.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case.maneuver import InputProfile
+from towcable.case.errors import InputError
+from towcable.case.profile import InputProfile
 from towcable.control.linearize import LinearModel
-from towcable.systems.multi import CompiledSolution
+from towcable.systems import CompiledSolution, SystemBase
 
 FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class VectorFieldSystem:
+class VectorFieldSystem(SystemBase):
     """The nonlinear model behind a :class:`LinearModel`, started at its operating point."""
 
     linear: LinearModel
@@ -39,19 +39,28 @@ class VectorFieldSystem:
         object.__setattr__(self, "_index", {s: i for i, s in enumerate(self.linear.states)})
 
     def driven(self, profile: InputProfile) -> VectorFieldSystem:
+        """The same model under other inputs."""
         return VectorFieldSystem(self.linear, profile, self.name)
 
     def initial_state(self) -> FloatArray:
+        """The operating point's state."""
         return self.linear.operating_point.state.copy()
 
     def max_step(self) -> float:
+        """No step limit: the model is not stiff."""
         return math.inf
+
+    def maneuver_duration(self) -> float:
+        """None: a closed loop gives its own duration."""
+        raise InputError("the calibrated state-space model flies a closed loop's duration; "
+                         "pass duration=")
 
     def _inputs(self, t: float) -> FloatArray:
         return np.array([float(self.profile.aircraft_acceleration(t)),
                          float(self.profile.reel_acceleration(t))])
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dx/dt = f(x, u)`` with the inputs at ``t``."""
         return np.real(np.asarray(self.linear.nonlinear(y.astype(complex),
                                                         self._inputs(t).astype(complex))))
 
@@ -69,6 +78,7 @@ class VectorFieldSystem:
                                 0, 0, h0, float(sol.t[-1]) if sol.t.size else t0)
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        """Tip position and rates (complex step along the motion), angle, lengths and inputs."""
         out: dict[str, list[float]] = {k: [] for k in (
             "tip_behind", "tip_below", "tip_behind_rate", "tip_below_rate", "theta",
             "chord_length", "cable_length", "speed", "aircraft_acceleration",
@@ -92,15 +102,6 @@ class VectorFieldSystem:
             out["aircraft_acceleration"].append(u[0])
             out["reel_acceleration"].append(u[1])
         return {k: np.asarray(v, dtype=float) for k, v in out.items()}
-
-    def next_rebuild(self, t: float) -> float:
-        return math.inf
-
-    def rebuild(self, t: float, y: FloatArray) -> tuple[VectorFieldSystem, FloatArray]:
-        return self, y
-
-    def check(self, t: FloatArray, outputs: Mapping[str, Any]) -> str:
-        return ""
 
 
 def scheduled_state_space(case: Any, calibration: Any) -> VectorFieldSystem:

@@ -67,6 +67,7 @@ def invert_small(a: FloatArray, out: FloatArray, work: FloatArray, m: int) -> bo
 @njit(cache=True)
 def factor_blocks(lower: FloatArray, diag: FloatArray, upper: FloatArray, scale: float,
             inv: FloatArray, gain: FloatArray, b: int) -> bool:
+    """Block LU of ``I - scale J`` for any block size ``b`` (see :func:`factor`)."""
     literally(b)
     nb = diag.shape[0]
     s = np.empty((b, b))
@@ -98,6 +99,7 @@ def factor_blocks(lower: FloatArray, diag: FloatArray, upper: FloatArray, scale:
 @njit(cache=True)
 def solve_blocks(lower: FloatArray, scale: float, inv: FloatArray, gain: FloatArray,
            rhs: FloatArray, b: int) -> None:
+    """Solve with :func:`factor_blocks`' factor, in place (any block size)."""
     literally(b)
     nb = inv.shape[0]
     z = np.empty(b)

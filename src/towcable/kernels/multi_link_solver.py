@@ -29,6 +29,7 @@ FloatArray = NDArray[np.float64]
 
 @njit(cache=True)
 def horner(coef: FloatArray, x: float) -> float:
+    """A polynomial piece ``coef`` (highest power first) at ``x``, by Horner's rule."""
     acc = 0.0
     for c in coef:
         acc = acc * x + c

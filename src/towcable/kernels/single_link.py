@@ -27,6 +27,20 @@ FloatArray = NDArray[np.float64]
 
 
 @register_jitable
+def eq21_gain(length: Any, k1: Any, k2: Any) -> Any:
+    """Eq. 21's gain ``l / (K1 + K2 / l)`` [s] (plain arithmetic: compiled, complex-step
+    and CasADi callers share it)."""
+    return length / (k1 + k2 / length)
+
+
+@register_jitable
+def matched_p1(p1e: Any, length: Any, theta_rate: Any, k1: Any, k2: Any) -> Any:
+    """Eq. 21: ``p1 = p1E + l / (K1 + K2 / l) * thetadot``, the improved model's drag
+    adjustment from its own swing rate [rad/s] and length [m]."""
+    return p1e + eq21_gain(length, k1, k2) * theta_rate
+
+
+@register_jitable
 def theta_acceleration_in_gust_any(
     xdot: Any,
     theta: Any,

@@ -26,7 +26,11 @@ from numpy.typing import NDArray
 
 from towcable.kernels.dense_output import hermite_fill
 from towcable.kernels.gust_field import gust_at
-from towcable.kernels.single_link import theta_acceleration, theta_acceleration_in_gust
+from towcable.kernels.single_link import (
+    matched_p1,
+    theta_acceleration,
+    theta_acceleration_in_gust,
+)
 from towcable.kernels.step_control import NON_FINITE, STEP_TOO_SMALL, SUCCESS
 
 FloatArray = NDArray[np.float64]
@@ -88,7 +92,7 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
         u2 = length_scale * ppoly(u2x, u2c, t, t_end, 0)
     p1 = ppoly(p1x, p1c, t, t_end, 0)
     if gain_on:
-        p1 += y[4] / (k1 + k2 / y[4]) * y[3]
+        p1 = matched_p1(p1, y[4], y[3], k1, k2)
     mass = payload_mass + lumped_mass_per_length * y[4]
     out = np.empty(6)
     out[0] = y[1]

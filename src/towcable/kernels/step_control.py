@@ -19,6 +19,7 @@ SINGULAR = -3
 
 @njit(cache=True)
 def wrms_norm(v: FloatArray, y0: FloatArray, y1: FloatArray, rtol: float, atol: float) -> float:
+    """The weighted RMS norm of ``v`` with the scale ``atol + rtol max(|y0|, |y1|)``."""
     acc = 0.0
     for k in range(v.shape[0]):
         sc = atol + rtol * max(abs(y0[k]), abs(y1[k]))
@@ -56,6 +57,7 @@ def clamp_step(t: float, h: float, t1: float) -> float:
 
 @njit(cache=True)
 def step_too_small(t: float, h: float) -> bool:
+    """Whether ``h`` [s] is below round-off at ``t``."""
     return h < 1e-12 * max(1.0, abs(t))
 
 

@@ -175,6 +175,7 @@ CALIBRATION_VERSION = 2
 
 
 def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
+    """The case keys a calibration is valid for (cable, payload, air, drag law)."""
     return {section: {key: getattr(getattr(case, section), key) for key in keys}
             for section, keys in FINGERPRINT_KEYS.items()}
 
@@ -236,6 +237,7 @@ class Calibration:
         return scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
 
     def to_json(self) -> str:
+        """The calibration as the JSON file ``towcable calibrate`` writes."""
         s = self.schedule
         return json_text({
             "format": "towcable-calibration", "version": CALIBRATION_VERSION,

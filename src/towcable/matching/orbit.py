@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError, OperatingPointError
+from towcable.kernels.single_link import eq21_gain
 from towcable.matching.plane import match_equilibrium
 from towcable.statics.orbit import OrbitEquilibrium, orbit_equilibrium
 from towcable.systems.pendulum_3d import (
@@ -40,16 +41,12 @@ from towcable.systems.pendulum_3d import (
 FloatArray = NDArray[np.float64]
 
 
-def eq21_gain(case: Case, chord_length: float) -> float:
-    """``l_E / (K1 + K2 / l_E)`` of eq. 21 [s]."""
-    return chord_length / (case.matching.k1 + case.matching.k2 / chord_length)
-
-
 def straight_match(case: Case, speed: float | None = None) -> PendulumParameters:
     """The paper's improved model (eqs. 11, 19, 21) at the straight tow, ``s = 1``."""
     point = match_equilibrium(case, speed)
     l_e = (1.0 + point.p2) * case.cable.length
-    return PendulumParameters(p1=point.p1e, p1_gain=eq21_gain(case, l_e), p2=point.p2,
+    gain = eq21_gain(l_e, case.matching.k1, case.matching.k2)
+    return PendulumParameters(p1=point.p1e, p1_gain=gain, p2=point.p2,
                               turn_drag_fraction=1.0)
 
 
@@ -100,7 +97,8 @@ def orbit_match(case: Case, turn_radius: float | None = None, speed: float | Non
     else:
         raise OperatingPointError(f"no pendulum matches the orbit at R = {orbit.turn_radius} m"
                                   f": {message}")
-    params = PendulumParameters(p1=float(root[0]), p1_gain=eq21_gain(case, l_e), p2=p2,
+    gain = eq21_gain(l_e, case.matching.k1, case.matching.k2)
+    params = PendulumParameters(p1=float(root[0]), p1_gain=gain, p2=p2,
                                 turn_drag_fraction=float(root[1]))
     return OrbitMatch(params, orbit, theta, phi)
 

@@ -24,8 +24,9 @@ from scipy.interpolate import CubicSpline, RectBivariateSpline
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError
-from towcable.case.maneuver import InputProfile
 from towcable.case.piecewise import Piecewise, concatenate, hermite
+from towcable.case.profile import InputProfile
+from towcable.kernels.single_link import matched_p1
 from towcable.matching.plane import match_equilibrium
 from towcable.systems.single import SingleLinkSystem, TimeForm, hermite_in_time
 
@@ -156,9 +157,10 @@ class ScheduledP1:
     def __call__(self, t: float, q: FloatArray) -> float:
         length = q[4]
         base = float(self.schedule.p1e_at(self.speed(t), float(self.profile.length(t))))
-        return base + length / (self.k1 + self.k2 / length) * q[3]
+        return matched_p1(base, length, q[3], self.k1, self.k2)
 
     def time_form(self, profile: InputProfile) -> TimeForm:
+        """The law in the compiled kernel's form along ``profile``."""
         s = self.schedule
 
         def values(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
@@ -205,6 +207,7 @@ class ScheduledLength:
         return length, rate, accel
 
     def time_form(self, profile: InputProfile) -> Piecewise:
+        """The scheduled length along ``profile`` as exact pieces."""
         def values(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
             u = self.speed
             speed, u1, jerk = ((u(x["t"]), u(x["t"], 1), u(x["t"], 2)) if u.lag > 0

@@ -106,6 +106,7 @@ class TurnCalibration:
                     f"calibrated {tightest:.3g}")
 
     def to_json(self) -> str:
+        """The turn calibration as the JSON file ``towcable calibrate`` writes on a circle."""
         return json.dumps({"format": FORMAT, "version": VERSION,
                            "fingerprint": self.fingerprint,
                            "parameters": asdict(self.parameters),
@@ -277,6 +278,7 @@ def load_turn_calibration(path: str | Path) -> TurnCalibration:
 
 
 def summary(calibration: TurnCalibration) -> dict[str, Any]:
+    """The calibration's fitted values and validation for ``summary.json``."""
     schedule = calibration.parameters.schedule
     return {"gain_factor": calibration.gain_factor,
             "swing_drag_fraction": calibration.parameters.swing_drag_fraction,

@@ -42,6 +42,7 @@ AIRCRAFT_DEPTH = 10.0  # the aircraft flies 10 m below MoorDyn's "surface" [m]
 
 
 def moordyn_available() -> bool:
+    """Whether the ``moordyn`` package (the crosscheck extra) imports."""
     try:
         import moordyn  # noqa: F401
     except ImportError:

@@ -17,6 +17,7 @@ from towcable.studies.plan import PlanStudy
 
 
 def plan_csv(plan: Plan) -> str:
+    """``plan.csv``: the planned controls, states and tip."""
     tip = plan.tip()
     controls = np.hstack([plan.controls, np.zeros((2, 1))])  # none after the plan
     columns = [("t_s", plan.times), ("aircraft_acceleration_m_s2", controls[0]),
@@ -35,6 +36,7 @@ def _padded(values: Any, size: int) -> np.ndarray:
 
 
 def flown_csv(study: PlanStudy) -> str:
+    """``flown.csv``: the three flights on one time grid (NaN after a failed one ends)."""
     columns: list[tuple[str, np.ndarray]] = [("t_s", study.closed_loop.t)]
     size = study.closed_loop.t.size
     for name, run in (("predicted", study.predicted), ("truth_open_loop", study.open_loop),
@@ -53,6 +55,7 @@ def flown_csv(study: PlanStudy) -> str:
 
 
 def warm_start_json(plan: Plan) -> str:
+    """``plan.json``: the solution and multipliers, a warm start for the next plan."""
     return json.dumps({"format": "towcable-plan", "version": 1, "model": plan.model.name,
                        "solution": plan.solution.tolist(),
                        "multipliers_x": plan.multipliers[0].tolist(),
@@ -78,6 +81,7 @@ def read_warm_start(path: Path, model_name: str) -> Plan:
 
 
 def write_plan_study(study: PlanStudy, out_dir: str | Path) -> list[Path]:
+    """Write the plan study's files into ``out_dir``, whole or not at all."""
     runs = [("planned (design model)", study.predicted),
             ("multi-link, open loop", study.open_loop),
             ("multi-link, tracking LQR", study.closed_loop)]

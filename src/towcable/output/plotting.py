@@ -28,14 +28,17 @@ MODEL_LABELS = {"single": "single (unadjusted single-link)",
 
 
 def model_colour(name: str) -> str:
+    """The model's colour in every figure."""
     return MODEL_COLOURS.get(name, "grey")
 
 
 def model_label(name: str) -> str:
+    """The model's legend label."""
     return MODEL_LABELS.get(name, name)
 
 
 def model_style(name: str) -> object:
+    """The model's line style."""
     return MODEL_STYLES.get(name, "-")
 
 

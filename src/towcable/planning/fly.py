@@ -36,6 +36,7 @@ TIP_SCALE = 3.0  # m
 
 
 def limits_of(case: Case) -> Limits:
+    """The tracking LQR's limits from the plan's bounds."""
     b = case.plan.bounds
     return Limits(aircraft_acceleration=max(abs(v) for v in b.aircraft_acceleration),
                   reel_acceleration=max(abs(v) for v in b.reel_acceleration),
@@ -142,6 +143,7 @@ def target_tip(case: Case) -> FloatArray:
 
 
 def tip_errors(result: Result, target: FloatArray) -> FloatArray:
+    """The tip's distance from the target over a flight [m]."""
     return np.hypot(result.tip_behind - target[0], result.tip_below - target[1])
 
 

@@ -50,14 +50,17 @@ class Plan:
 
     @property
     def intervals(self) -> int:
+        """The number of collocation intervals."""
         return self.controls.shape[1]
 
     @property
     def step(self) -> float:
+        """The interval length [s]."""
         return self.duration / self.intervals
 
     @property
     def times(self) -> FloatArray:
+        """The interval ends [s]."""
         return np.linspace(0.0, self.duration, self.intervals + 1)
 
     def control_at(self, t: float) -> tuple[float, float]:

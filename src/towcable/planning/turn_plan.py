@@ -50,6 +50,7 @@ class TurnPlan:
 
     @property
     def intervals(self) -> int:
+        """The number of collocation intervals."""
         return self.controls.shape[1]
 
     def turn_rate(self, t: float) -> float:

@@ -80,12 +80,11 @@ def simulate(
         state turns non-finite or a cable element goes slack.
     """
     opts = options or SimulationOptions()
-    case = getattr(system, "case", None)
-    end = duration if duration is not None else float(case.maneuver.duration) if case else 0.0
+    end = duration if duration is not None else system.maneuver_duration()
     if not end > 0:
         raise InputError(f"duration = {end}: must be > 0")
     method = opts.method or system.default_method
-    compiled = getattr(system, "compiled_methods", (system.default_method,))
+    compiled = system.compiled_methods
     if method in COMPILED_METHODS and method not in compiled:
         raise InputError(f"method {method} is towcable's compiled integrator for the "
                          f"{COMPILED_METHODS[method]} model, not for {system.name}")
@@ -95,7 +94,7 @@ def simulate(
 
     started = time.perf_counter()
     if (method in compiled and grid.size <= PIECE_SAMPLES
-            and not opts.store_nodes and hasattr(system, "integrate_whole")
+            and not opts.store_nodes
             and math.isinf(system.next_rebuild(0.0))):
         whole = _simulate_whole(system, method, grid, cuts, opts, max_step, started)
         if whole is not None:
@@ -109,15 +108,15 @@ def simulate(
     counters = {"nfev": 0}
     h_next = 1e-2
     # A kernel that estimates its first step (h0 <= 0) gets one at each breakpoint.
-    estimates_restart = getattr(system, "estimates_restart_step", False)
+    estimates_restart = system.estimates_restart_step
 
     def record(sys: System, t: FloatArray, states: FloatArray) -> str:
         outputs = sys.outputs(t, states)
         times.append(t)
         chunks.append(outputs)
-        node_states = getattr(sys, "node_states", None)
-        if opts.store_nodes and node_states is not None:
-            nodes.append(node_states(t, states))
+        block = sys.node_states(t, states) if opts.store_nodes else None
+        if block is not None:
+            nodes.append(block)
         return sys.check(t, outputs)
 
     def finish(status: Status, message: str) -> Result:
@@ -142,7 +141,7 @@ def simulate(
         for k, samples in enumerate(pieces or [inside]):
             t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
             if method in COMPILED_METHODS:
-                piece = system.integrate_compiled(  # type: ignore[attr-defined]
+                piece = system.integrate_compiled(
                     t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next, method)
                 counters["nfev"] += piece.nfev
                 h_next = piece.h_next
@@ -155,8 +154,7 @@ def simulate(
                 from scipy.integrate import solve_ivp  # only for the scipy methods
 
                 # Inputs from inside this segment, also at its ends (one-sided limits).
-                chunk_rhs = getattr(system, "chunk_rhs", None)
-                fun = chunk_rhs(t0, t1) if chunk_rhs is not None else system.rhs
+                fun = system.chunk_rhs(t0, t1)
                 # The segment's end is evaluated too, whether or not it is a sample: the
                 # next segment starts from the state there, not at the last sample.
                 ends = samples.size and samples[-1] >= t1
@@ -198,7 +196,7 @@ def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatAr
     instead, for its failure report) if the integrator fails or the state turns
     non-finite, or if the system has no one-call run for this case."""
     edges = np.concatenate([[0.0], cuts])
-    whole = system.integrate_whole(  # type: ignore[attr-defined]
+    whole = system.integrate_whole(
         edges, grid, opts.rtol, opts.atol, max_step, 1e-2, method)
     if whole is None:
         return None
@@ -216,10 +214,7 @@ def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatAr
 
 
 def _cuts(system: System, end: float) -> FloatArray:
-    profile = getattr(system, "profile", None)
-    if profile is None:
-        return np.array([end])
-    cuts = profile.breakpoints()
+    cuts = system.breakpoints()
     return np.append(cuts[cuts < end], end)
 
 
@@ -251,6 +246,7 @@ def assemble_result(
     wall: float,
     final_state: FloatArray,
 ) -> Result:
+    """A :class:`Result` from the recorded pieces (outputs every piece has)."""
     t = np.concatenate(times)
     keys = [k for k in chunks[0] if all(k in c for c in chunks)]
     outputs = {k: np.concatenate([np.atleast_1d(c[k]) for c in chunks]) for k in keys}

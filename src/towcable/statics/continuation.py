@@ -30,9 +30,13 @@ RESIDUAL_TOL = 1e-13
 class Equations(Protocol):
     """What the continuation needs: ``G(x, p)`` and its banded Jacobian in ``x``."""
 
-    def residual(self, x: FloatArray, mu: float) -> FloatArray: ...
+    def residual(self, x: FloatArray, mu: float) -> FloatArray:
+        """``G(x, p)``."""
+        ...
 
-    def jacobian(self, x: FloatArray, mu: float, g0: FloatArray) -> FloatArray: ...
+    def jacobian(self, x: FloatArray, mu: float, g0: FloatArray) -> FloatArray:
+        """``dG/dx`` at ``(x, p)`` in banded layout (``g0`` is ``G(x, p)``)."""
+        ...
 
 
 class ContinuationStalled(OperatingPointError):

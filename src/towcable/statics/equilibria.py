@@ -39,6 +39,7 @@ class Equilibrium:
 
     @property
     def theta_deg(self) -> float:
+        """The cable angle from the vertical [deg]."""
         return math.degrees(self.theta)
 
     def to_dict(self) -> dict[str, Any]:

@@ -81,6 +81,7 @@ class OrbitEquilibrium:
 
     @property
     def payload(self) -> FloatArray:
+        """The payload's position in the heading frame [m]."""
         return self.positions[-1]
 
     @property
@@ -103,10 +104,12 @@ class OrbitEquilibrium:
 
     @property
     def top_tension(self) -> float:
+        """The tension at the aircraft [N]."""
         return float(self.tensions[0])
 
     @property
     def tip_behind(self) -> float:
+        """The payload behind the aircraft [m]."""
         return float(-self.payload[0])
 
     @property
@@ -116,6 +119,7 @@ class OrbitEquilibrium:
 
     @property
     def chord_length(self) -> float:
+        """The aircraft-payload distance [m]."""
         return float(np.linalg.norm(self.payload))
 
     def state(self) -> FloatArray:
@@ -181,6 +185,7 @@ class OrbitProblem:
     weight: float
 
     def residual(self, x: FloatArray, mu: float) -> FloatArray:
+        """The scaled net force on every node of the cable at rest at ``mu = L / R``."""
         n = self.unstrained.shape[0]
         y = np.zeros(6 * n)
         pos = x.reshape(n, 3) * self.length_scale

@@ -47,10 +47,12 @@ class StaticShape:
 
     @property
     def tip_behind(self) -> float:
+        """The payload behind the aircraft [m]."""
         return float(-self.node_x[-1])
 
     @property
     def tip_below(self) -> float:
+        """The payload below the aircraft [m]."""
         return float(-self.node_z[-1])
 
     @property
@@ -65,6 +67,7 @@ class StaticShape:
 
     @property
     def top_tension(self) -> float:
+        """The tension at the aircraft [N]."""
         return float(self.tensions[0])
 
     def state(self) -> FloatArray:

@@ -66,6 +66,7 @@ class ControlStudy:
     solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
+        """Each design's gains or solve times and its metrics, predicted and on the truth."""
         c = self.case.control
         gusts = self.case.environment.turbulence
         out: dict[str, Any] = {"task": c.model_dump(mode="json"),
@@ -117,6 +118,5 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
                                           c.limits)
             runs[name][kind] = result
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
-            if hasattr(controller, "statistics"):
-                solves[name][kind] = controller.statistics()
+            solves[name][kind] = controller.statistics()
     return ControlStudy(case, designs, runs, references, solves)

@@ -35,6 +35,7 @@ class OrbitHoldStudy:
     runs: dict[str, dict[str, Any]]  # "predicted" / "truth" -> "open_loop" / "lqr" -> Result
 
     def summary(self) -> dict[str, Any]:
+        """The design and each run's largest and final radius and depth errors."""
         out: dict[str, Any] = {"design": summary(self.design), "runs": {}}
         for kind, pair in self.runs.items():
             block: dict[str, Any] = {"model": self.design.model if kind == "predicted"

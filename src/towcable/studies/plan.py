@@ -31,6 +31,7 @@ class PlanStudy:
     target: np.ndarray  # tip (behind, below) [m]
 
     def summary(self) -> dict[str, Any]:
+        """The plan and its three flights' figures for ``summary.json``."""
         p = self.plan
         at_end = int(np.searchsorted(self.closed_loop.t, p.duration - 1e-9))
 

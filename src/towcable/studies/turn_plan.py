@@ -42,11 +42,13 @@ class TurnPlanStudy:
     runs: dict[str, Result]  # "open_loop", "closed_loop", "ramp"
 
     def errors(self, name: str) -> FloatArray:
+        """The tip's distance from the target orbit over each flight [m]."""
         r = self.runs[name]
         tip = np.stack([r.tip_behind, r["tip_lateral"], r.tip_below], axis=1)
         return np.asarray(np.linalg.norm(tip - self.goal, axis=1))
 
     def summary(self) -> dict[str, Any]:
+        """The plan and its flights' figures for ``summary.json``."""
         p = self.plan
         predicted = np.array(p.model.tip(p.states[:, -1])).ravel()
         out: dict[str, Any] = {

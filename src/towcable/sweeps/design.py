@@ -42,12 +42,14 @@ class _Frozen(BaseModel):
 
 
 class Normal(_Frozen):
+    """A normal distribution of a swept quantity (mean, standard deviation)."""
     distribution: Literal["normal"]
     mean: float
     std: float = Field(gt=0)
 
 
 class Uniform(_Frozen):
+    """A uniform distribution of a swept quantity (low, high)."""
     distribution: Literal["uniform"]
     low: float
     high: float
@@ -63,6 +65,7 @@ Distribution = Annotated[Normal | Uniform, Field(discriminator="distribution")]
 
 
 class RandomDesign(BaseModel):
+    """Random or Latin-hypercube samples of the distributions."""
     model_config = ConfigDict(frozen=True, extra="allow", allow_inf_nan=False)
 
     samples: int = Field(gt=0, le=1_000_000)
@@ -91,6 +94,7 @@ class RandomDesign(BaseModel):
 
 
 class SweepSettings(_Frozen):
+    """The ``[sweep]`` section: the run kind, the design and the batch size."""
     run: Literal["equilibrium", "simulate", "match", "gusts"] = "equilibrium"
     model: Literal["single", "improved", "multi"] = "multi"
     batch: int = Field(4, ge=1, le=10_000, description="samples per task")

@@ -35,6 +35,7 @@ class GustStudy:
     psd: dict[str, FloatArray]
 
     def summary(self) -> dict[str, Any]:
+        """The pooled statistics and predictions for ``summary.json``."""
         return {"seeds": self.seeds, "failed": self.failed, "models": self.statistics,
                 "predicted": {m: p.summary() for m, p in self.predictions.items()}}
 

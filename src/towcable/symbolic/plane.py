@@ -21,7 +21,7 @@ import numpy as np
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError
-from towcable.kernels.single_link import theta_acceleration_any
+from towcable.kernels.single_link import matched_p1, theta_acceleration_any
 from towcable.matching import plane as matching
 
 if TYPE_CHECKING:
@@ -49,6 +49,7 @@ class PlanModel:
 
     @property
     def nx(self) -> int:
+        """The number of states."""
         return len(self.states)
 
     def steady_state(self, speed: float, length: float) -> np.ndarray:
@@ -171,11 +172,11 @@ def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved
         p2_dot = p2_grad(ca.vertcat(uf, big_l)) @ ca.vertcat(uf_rate, big_ld)
         length = big_l * (1 + p2)
         ldot = big_ld * (1 + p2) + big_l * p2_dot
-        p1 = p1e_fn(ca.vertcat(uf, big_l)) + length / (v["K1"] + v["K2"] / length) * rate
+        p1 = matched_p1(p1e_fn(ca.vertcat(uf, big_l)), length, rate, v["K1"], v["K2"])
         extra = [uf_rate] if lag > 0 else []
     elif design_model == "improved":
         length, ldot = (1 + v["p2"]) * big_l, (1 + v["p2"]) * big_ld
-        p1 = v["p1E"] + length / (v["K1"] + v["K2"] / length) * rate
+        p1 = matched_p1(v["p1E"], length, rate, v["K1"], v["K2"])
     elif design_model == "single":
         length, ldot, p1 = big_l, big_ld, 0.0
     else:

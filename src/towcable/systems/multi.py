@@ -27,7 +27,7 @@ from towcable.case.errors import InputError
 if TYPE_CHECKING:
     from scipy.sparse import csr_matrix
 from towcable.case.constants import CableConstants
-from towcable.case.maneuver import InputProfile
+from towcable.case.profile import InputProfile
 from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.kernels import esdirk, step_control, trbdf2
 from towcable.kernels import multi_link as ml
@@ -35,6 +35,7 @@ from towcable.kernels import multi_link_run as run
 from towcable.kernels import multi_link_solver as solver
 from towcable.kernels.gust_field import node_gusts, still_air
 from towcable.statics.shape import StaticShape, static_shape
+from towcable.systems import CompiledSolution, SystemBase
 from towcable.systems.remesh import jerk, settle_with_rates
 
 FloatArray = NDArray[np.float64]
@@ -49,27 +50,7 @@ SOLVER_MESSAGES = {
 
 
 @dataclass(frozen=True)
-class CompiledSolution:
-    """One piece of a compiled run: samples, final state, counters."""
-
-    t: FloatArray
-    y: FloatArray  # (n_state, n_samples)
-    y_end: FloatArray
-    status: int
-    message: str
-    nfev: int
-    steps: int
-    rejected: int
-    h_next: float
-    t_reached: float
-
-    @property
-    def success(self) -> bool:
-        return self.status == step_control.SUCCESS
-
-
-@dataclass(frozen=True)
-class MultiLinkSystem:
+class MultiLinkSystem(SystemBase):
     """The lumped-mass cable of one case; ``below_top`` are the unstrained lengths of
     elements 1..n-1 (element 0, at the aircraft, takes what the reel has paid out)."""
 
@@ -120,10 +101,12 @@ class MultiLinkSystem:
 
     @property
     def elements(self) -> int:
+        """The number of elements now."""
         return self._lengths.shape[0]
 
     @property
     def nominal_element(self) -> float:
+        """The nominal element length ``L / n`` [m]."""
         return self.case.cable.length / self.case.cable.elements
 
     def unstrained(self, t: float) -> FloatArray:
@@ -138,12 +121,15 @@ class MultiLinkSystem:
         return static_shape(self.constants, self.unstrained(t), u)
 
     def initial_state(self) -> FloatArray:
+        """The static shape at the start, at rest in the aircraft's frame."""
         return self.static_shape(0.0).state()
 
     def max_step(self) -> float:
+        """No step limit: the integrators are implicit."""
         return math.inf  # L-stable default method: no stability limit
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt`` of the cable at ``t`` (in the case's gusts)."""
         p = self.profile
         constants = self._args[:solver.CONSTANTS]
         if self.gust_field is None:
@@ -223,6 +209,7 @@ class MultiLinkSystem:
         return 2 * b - 1, 2 * b - 1 - self.dims
 
     def jacobian_sparsity(self) -> csr_matrix:
+        """The block-tridiagonal sparsity for scipy's implicit methods."""
         from scipy.sparse import diags  # only for scipy's BDF and Radau
 
         size = 2 * self.dims * self.elements
@@ -312,6 +299,7 @@ class MultiLinkSystem:
         return split, (merge if self.elements > 1 else None)
 
     def next_rebuild(self, t: float) -> float:
+        """The next time the top element splits or merges (inf if never)."""
         candidates = [math.inf]
         for level in self._thresholds():
             if level is not None:
@@ -371,6 +359,7 @@ class MultiLinkSystem:
         return self, y
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        """A slack element with ``multilink.slack = "fail"``, or ``""``."""
         if self.case.multilink.slack == "continue":
             return ""  # slack elements carry no tension; the summary reports them
         strain = outputs["min_strain"]

@@ -61,10 +61,12 @@ class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
 
     @property
     def spatial_profile(self) -> SpatialProfile:
+        """The case's path and wind over time."""
         assert isinstance(self.profile, SpatialProfile)
         return self.profile
 
     def initial_state(self) -> FloatArray:
+        """The steady orbit or straight tow at the start."""
         if self.case.tow.circling:
             if self.elements != self.case.cable.elements or self.profile.reel_rate(0.0) != 0:
                 raise InputError("a circle starts from its steady orbit: the mesh must be "
@@ -77,6 +79,7 @@ class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
         return y
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt`` of the 3-D cable at ``t``."""
         coef, lefts = self.chunk_inputs(t, t)
         lengths = self._lengths.copy()
         return solver.evaluate(t, np.ascontiguousarray(y, dtype=float), coef, lefts,
@@ -157,6 +160,7 @@ class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
         }
 
     def max_step(self) -> float:
+        """No step limit: the integrators are implicit."""
         return math.inf
 
     def next_rebuild(self, t: float) -> float:

@@ -26,6 +26,7 @@ from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.case.wind import initial_wind_up
 from towcable.kernels import spherical_pendulum as sp
 from towcable.kernels.gust_field import still_air
+from towcable.systems import CompiledSolution, SystemBase
 
 if TYPE_CHECKING:
     from towcable.statics.orbit import OrbitEquilibrium
@@ -47,11 +48,13 @@ class TurnSchedule:
     coefficients: tuple[tuple[tuple[tuple[float, ...], ...], ...], ...]
 
     def array(self) -> FloatArray:
+        """The coefficients as an array for the kernel."""
         return np.array(self.coefficients, dtype=float)
 
     @classmethod
     def from_array(cls, reference_speed: float, reference_length: float,
                    coefficients: FloatArray) -> TurnSchedule:
+        """A schedule from its references and coefficient array."""
         return cls(float(reference_speed), float(reference_length),
                    tuple(tuple(tuple(tuple(float(c) for c in k) for k in b) for b in a)
                          for a in np.asarray(coefficients, dtype=float)))
@@ -95,7 +98,7 @@ def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[Any, .
 
 
 @dataclass(frozen=True)
-class SphericalPendulumSystem(HeldInputs):
+class SphericalPendulumSystem(HeldInputs, SystemBase):
     """The 3-D simple model of one case (see the module docstring)."""
 
     case: Case
@@ -120,10 +123,12 @@ class SphericalPendulumSystem(HeldInputs):
         return self._constants
 
     def initial_state(self) -> FloatArray:
+        """The pendulum's steady orbit or straight tow at the start."""
         theta, phi = steady_angles(self, 0.0)
         return np.array([theta, 0.0, phi, 0.0])
 
     def max_step(self) -> float:
+        """No step limit: the pendulum is not stiff."""
         return math.inf
 
     def link(self, airspeed: Any, u1: Any, deployed: Any, reel_rate: Any, omega: Any,
@@ -145,6 +150,7 @@ class SphericalPendulumSystem(HeldInputs):
         return self.link(ev(0), ev(1), ev(2), ev(3), ev(4), ev(4, 1))
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt`` of the pendulum at ``t``."""
         coef, lefts = self.profile.pieces(t, t)
         return sp.pendulum_rhs(t, np.asarray(y, dtype=float), coef, lefts,
                                *self.kernel_constants())
@@ -159,13 +165,8 @@ class SphericalPendulumSystem(HeldInputs):
 
         return fun
 
-    def jacobian_sparsity(self) -> None:
-        return None
-
-    def banded(self) -> None:
-        return None
-
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        """Tip position, rates and accelerations, angles, lengths and inputs at ``t``."""
         coef, lefts = self.profile.pieces(float(t[0]), float(t[-1]))
 
         def ev(row: int, nu: int = 0) -> FloatArray:
@@ -240,8 +241,6 @@ class SphericalPendulumSystem(HeldInputs):
         the result has the fields of a compiled piece (``success``, ``y_end``, ...)."""
         from scipy.integrate import solve_ivp
 
-        from towcable.systems.multi import CompiledSolution
-
         sol = solve_ivp(self.chunk_rhs(t0, t1), (t0, t1), np.asarray(y0, dtype=float),
                         method="DOP853", rtol=rtol, atol=atol, t_eval=t_eval,
                         max_step=max_step if math.isfinite(max_step) else np.inf)
@@ -251,6 +250,7 @@ class SphericalPendulumSystem(HeldInputs):
                                 float(sol.t[-1]) if sol.t.size else t0)
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        """A link swung out to the horizontal (singular angles), or ``""``."""
         phi = outputs["phi"]
         if np.any(np.abs(phi) > 0.49 * math.pi):
             return ("the link swung out to the horizontal (|phi| near 90 deg), where its "

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,16 +20,16 @@ from numpy.typing import NDArray
 from towcable.case.errors import InputError
 
 if TYPE_CHECKING:
-    from scipy.sparse import csr_matrix
+    pass
 
 from towcable.case.case import Case
-from towcable.case.maneuver import InputProfile
 from towcable.case.piecewise import Piecewise, concatenate, constant, hermite, linear_through
+from towcable.case.profile import InputProfile
 from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.kernels import single_link as sl
 from towcable.kernels import single_link_solver as solver
 from towcable.kernels.gust_field import still_air
-from towcable.systems.multi import CompiledSolution
+from towcable.systems import CompiledSolution, SystemBase
 
 FloatArray = NDArray[np.float64]
 
@@ -91,6 +91,7 @@ class ConstantP1:
         return self.value
 
     def time_form(self, profile: InputProfile) -> TimeForm:
+        """The constant p1 in the compiled kernel's form."""
         return TimeForm(constant(self.value, 0.0, profile.duration))
 
 
@@ -104,9 +105,10 @@ class EmpiricalP1:
 
     def __call__(self, t: float, q: FloatArray) -> float:
         length = q[4]
-        return self.p1e + length / (self.k1 + self.k2 / length) * q[3]
+        return sl.matched_p1(self.p1e, length, q[3], self.k1, self.k2)
 
     def time_form(self, profile: InputProfile) -> TimeForm:
+        """Eq. 21 in the compiled kernel's form (p1E and the gain switched on)."""
         return TimeForm(constant(self.p1e, 0.0, profile.duration), True, self.k1, self.k2)
 
 
@@ -121,6 +123,7 @@ class TabulatedP1:
         return float(np.interp(t, self.t, self.p1))
 
     def time_form(self, profile: InputProfile) -> TimeForm:
+        """The tabulated p1(t) as exact pieces."""
         return TimeForm(linear_through(self.t, self.p1))
 
 
@@ -155,11 +158,12 @@ class PrescribedLength:
         return s(t), s(t, 1), s(t, 2)
 
     def time_form(self, profile: InputProfile) -> Piecewise:
+        """The prescribed length as exact pieces."""
         return self.spline
 
 
 @dataclass(frozen=True)
-class SingleLinkSystem:
+class SingleLinkSystem(SystemBase):
     """The paper's simple model for one case."""
 
     case: Case
@@ -167,6 +171,7 @@ class SingleLinkSystem:
     p2: float = 0.0
     name: str = "single"
     default_method: str = "DOPRI5"
+    compiled_methods: ClassVar[tuple[str, ...]] = ("DOPRI5",)
     length_law: LengthLaw | None = None  # overrides L (1 + p2) and the reel
     theta0: float | None = None  # start here instead of at the equilibrium [rad]
     thetadot0: float = 0.0  # [rad/s]
@@ -187,9 +192,11 @@ class SingleLinkSystem:
 
     @property
     def length_scale(self) -> float:
+        """``1 + p2``: the model's link over the deployed length."""
         return 1.0 + self.p2
 
     def initial_state(self) -> FloatArray:
+        """The steady tow (eqs. 7-8) at the start."""
         c = self.case
         length = c.cable.length * self.length_scale
         q = np.array([0.0, c.tow.speed, 0.0, 0.0, length, 0.0])
@@ -210,6 +217,7 @@ class SingleLinkSystem:
         # An explicit method stepping past its stability bound on the swing mode lets
         # round-off grow until the error estimate notices; 1/20 of the pendulum period
         # keeps h * omega < 0.32.
+        """The largest step [s] (none for DOPRI5's error control)."""
         c = self.case
         period = 2 * math.pi * math.sqrt(c.cable.length * self.length_scale
                                          / max(c.environment.gravity, 1e-9))
@@ -221,6 +229,7 @@ class SingleLinkSystem:
         return self.gust_field.kernel() if self.gust_field is not None else still_air()
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt`` of eq. 4 at ``t``."""
         if self.gust_field is not None:  # the compiled right-hand side samples the field
             polys, consts = self.compiled_inputs()
             return solver.evaluate(t, np.ascontiguousarray(y, dtype=float),
@@ -236,12 +245,6 @@ class SingleLinkSystem:
         drag = self._base_drag * (1.0 + self.p1(t, y))
         return sl.rhs(y, u1, u2, c.environment.gravity, drag, c.payload.mass,
                       c.lumped_mass_per_length)
-
-    def jacobian_sparsity(self) -> csr_matrix | None:
-        return None
-
-    def banded(self) -> tuple[int, int] | None:
-        return None
 
     def compiled_inputs(self) -> tuple[tuple[Any, ...], tuple[float | int, ...]]:
         """The laws as time polynomials and constants for the compiled kernel (cached)."""
@@ -334,12 +337,3 @@ class SingleLinkSystem:
         object.__setattr__(twin, "profile", profile)
         twin.__dict__.pop("_compiled", None)
         return twin
-
-    def next_rebuild(self, t: float) -> float:
-        return math.inf
-
-    def rebuild(self, t: float, y: FloatArray) -> tuple[SingleLinkSystem, FloatArray]:
-        return self, y
-
-    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
-        return ""
