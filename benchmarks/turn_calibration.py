@@ -50,11 +50,11 @@ def main() -> None:
     flown = turn_case(case, 3000.0)
     matched = orbit_match(case.updated({"tow": {"path": "circle", "turn_radius": 3000.0}}))
     systems = {"multi": SpatialMultiLinkSystem.from_case(flown),
-               "turn-matched": SphericalPendulumSystem(flown, matched.parameters,
-                                                       name="turn-matched"),
+               "turn_matched": SphericalPendulumSystem(flown, matched.parameters,
+                                                       name="turn_matched"),
                "calibrated": SphericalPendulumSystem(flown, turns.parameters,
                                                      name="calibrated")}
-    options = {"multi": None, "turn-matched": SimulationOptions(method="DOP853"),
+    options = {"multi": None, "turn_matched": SimulationOptions(method="DOP853"),
                "calibrated": SimulationOptions(method="DOP853")}
     rows = {}
     truth = None
@@ -70,7 +70,7 @@ def main() -> None:
         row["ratio_to_cable"] = row["wall_s"] / base
         print(f"{name:<14}{row['wall_s']:>10.4f}{row['ratio_to_cable']:>9.3f}"
               f"{row['max_tip_error_m']:>19.2f}")
-    constant = _per_call(systems["turn-matched"])
+    constant = _per_call(systems["turn_matched"])
     scheduled = _per_call(systems["calibrated"])
     print(f"pendulum right-hand side: constant {constant * 1e6:.2f} us, scheduled "
           f"{scheduled * 1e6:.2f} us ({scheduled / constant:.2f}x)")

@@ -140,8 +140,12 @@ def test_control_command_writes_the_study(tmp_path):
     path = tmp_path / "case.toml"
     path.write_text("[control]\nduration = 60.0\n[cable]\nelements = 6\n")
     out = tmp_path / "ctl"
-    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)])
+    result = CliRunner().invoke(app, ["control", str(path), "--out", str(out)],
+                                env={"COLUMNS": "80"})
     assert result.exit_code == 0, result.stderr
+    # the table fits 80 columns with every cell whole
+    assert "…" not in result.stdout
+    assert max(len(line) for line in result.stdout.splitlines()) <= 80
     assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {
        "closed_loop.csv", "summary.json",
                                                "tip_height.png", "reel_rate.png",

@@ -270,11 +270,11 @@ def test_turn_matched_model_follows_the_cable_through_a_turn_better():
              for name, row in errors.items()}
     # measured (docs/usage.md, docs/spatial.md): in the held turn single 600 m, improved 71 m,
     # turn-matched 2.0 m; over the whole maneuver turn-matched 11.6-36.3 m by axis
-    assert steady["turn-matched"] < 2.2
+    assert steady["turn_matched"] < 2.2
     assert steady["improved"] == pytest.approx(71.0, abs=0.5)
     assert steady["single"] > 590.0
-    assert whole["turn-matched"] < 37.0
-    row = errors["turn-matched"]
+    assert whole["turn_matched"] < 37.0
+    row = errors["turn_matched"]
     assert min(row[f"{k}_max_m"] for k in ("tip_behind", "tip_lateral", "tip_below")) > 11.0
 
 

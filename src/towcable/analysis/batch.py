@@ -27,7 +27,7 @@ from towcable.case.errors import InputError
 from towcable.case.maneuver import Maneuver
 from towcable.kernels import single_link_solver as solver
 from towcable.matching import plane as matching
-from towcable.simulation.simulate import SimulationOptions
+from towcable.simulation.simulate import SimulationOptions, run_cuts, sample_grid
 from towcable.systems.single import SingleLinkSystem
 
 FloatArray = NDArray[np.float64]
@@ -56,10 +56,8 @@ class BatchResult:
 
 def _grid(case: Case, opts: SimulationOptions) -> tuple[FloatArray, FloatArray]:
     end = case.maneuver.duration
-    grid = np.append(np.arange(0.0, end, opts.output_interval), end)
-    profile = case.profile()
-    edges = np.concatenate([[0.0], profile.breakpoints(), [end]])
-    return grid, edges
+    edges = np.concatenate([[0.0], run_cuts(case.profile().breakpoints(), end)])
+    return sample_grid(end, opts.output_interval), edges
 
 
 def _result(grid: FloatArray, samples: FloatArray, status: Any, nfev: Any) -> BatchResult:
@@ -154,7 +152,7 @@ def _maneuvers(case: Case, model: str, maneuvers: Sequence[Maneuver | Mapping[st
     if len({m.duration for m in chosen}) != 1:
         raise InputError("maneuvers: every input history needs the same duration")
     duration = chosen[0].duration
-    grid = np.append(np.arange(0.0, duration, opts.output_interval), duration)
+    grid = sample_grid(duration, opts.output_interval)
     max_step = opts.max_step if opts.max_step is not None else base.max_step()
     rows, statuses, counts = [], [], []
     for k, maneuver in enumerate(chosen):
@@ -164,7 +162,7 @@ def _maneuvers(case: Case, model: str, maneuvers: Sequence[Maneuver | Mapping[st
             if value <= low:
                 raise InputError(f"maneuvers[{k}] drives the {name} to {value:.4g} at "
                                  f"t = {when:.4g} s; it must stay > {low:.4g}")
-        edges = np.concatenate([[0.0], profile.breakpoints(), [duration]])
+        edges = np.concatenate([[0.0], run_cuts(profile.breakpoints(), duration)])
         run_polys = (profile.aircraft_acceleration.x, profile.aircraft_acceleration.c,
                      profile.reel_acceleration.x, profile.reel_acceleration.c, *polys[4:])
         samples, status, nfev = solver.integrate_grid(y0, edges, grid, 1e-2, opts.rtol,

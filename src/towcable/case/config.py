@@ -19,7 +19,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from towcable.case.case import Case, validate_case
-from towcable.case.errors import SCHEDULE_KEYS, CaseFileError
+from towcable.case.errors import SCHEDULE_KEYS, CaseFileError, TowcableError
 from towcable.case.errors import describe_error as _describe
 from towcable.case.maneuver import Segments, Table, read_schedule_csv
 
@@ -37,15 +37,23 @@ def describe_error(exc: ValidationError) -> str:
     return _describe(exc, Case)
 
 
+def read_text(path: str | Path, what: str, error: type[TowcableError] = CaseFileError
+              ) -> str:
+    """The UTF-8 text of ``path`` (a ``what``); a missing or unreadable file is one
+    ``error`` line naming it."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{path}: {what} not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read {what} ({exc})") from None
+
+
 def read_toml(path: str | Path, what: str = "case file") -> tuple[str, dict[str, Any]]:
     """The text and data of a TOML file; every failure is one ``CaseFileError`` line."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CaseFileError(f"{path}: {what} not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CaseFileError(f"{path}: cannot read {what} ({exc})") from None
+    text = read_text(path, what)
     try:
         return text, tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -193,11 +193,13 @@ def control(
                                          for kind, r in runs.items()))
         files.write_control_study(study, out_dir)
         summary = study.summary()["designs"]
-        table = Table(title=f"tip_below step {case.control.tip_below_step:g} m at "
-                            f"{case.control.step_time:g} s: prediction against truth")
-        for name in ("design", "flown on", "final error [m]", "overshoot [m]",
-                     "settling [s]", "rms error [m]", "top tension [N]"):
-            table.add_column(escape(name), justify="right")
+        # every cell whole at 80 columns: the units go to the title
+        table = Table(title=escape(
+            f"tip_below step {case.control.tip_below_step:g} m at "
+            f"{case.control.step_time:g} s, prediction against truth: final and rms error, "
+            "overshoot [m], settling [s], top tension min..max [N]"))
+        for name in ("design", "flown on", "final", "overshoot", "settling", "rms", "tension"):
+            table.add_column(name, justify="right", no_wrap=True)
         for name, block in summary.items():
             for kind in ("predicted", "truth"):
                 m = block[kind]

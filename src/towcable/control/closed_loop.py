@@ -33,7 +33,7 @@ from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.case.sections import Limits
 from towcable.simulation.result import Result, Status
-from towcable.simulation.simulate import SimulationOptions, assemble_result
+from towcable.simulation.simulate import SimulationOptions, assemble_result, integrate_piece
 
 FloatArray = NDArray[np.float64]
 
@@ -63,6 +63,32 @@ def chord_angle(m: Measurement) -> tuple[float, float]:
     r2 = m.tip_behind**2 + m.tip_below**2
     theta = math.atan2(m.tip_behind, m.tip_below)
     return theta, (m.tip_behind_rate * m.tip_below - m.tip_behind * m.tip_below_rate) / r2
+
+
+def chord_state(m: Measurement) -> FloatArray:
+    """The pendulum's state (speed, theta, its rate, phi, its rate, deployed length,
+    reel rate) from a measurement: the angles of the measured chord and their rates."""
+    x, y, z = -m.tip_behind, -m.tip_lateral, -m.tip_below
+    vx, vy, vz = -m.tip_behind_rate, -m.tip_lateral_rate, -m.tip_below_rate
+    r = math.sqrt(x * x + y * y + z * z)
+    theta = math.atan2(-x, -z)
+    theta_rate = (vx * z - x * vz) / (x * x + z * z)
+    phi = math.asin(max(-1.0, min(1.0, y / r)))
+    r_rate = (x * vx + y * vy + z * vz) / r
+    phi_rate = (vy * r - y * r_rate) / (r * r * math.cos(phi))
+    return np.array([m.speed, theta, theta_rate, phi, phi_rate, m.cable_length,
+                     m.reel_rate])
+
+
+def plane_state(m: Measurement, lagged: float | None = None) -> FloatArray:
+    """The plane simple model's state (speed, theta, its rate, deployed length, reel rate
+    and, with a lag filter, its ``lagged`` speed U_f) from a measurement: the chord's
+    angle and rate (:func:`chord_angle`)."""
+    theta, rate = chord_angle(m)
+    state = [m.speed, theta, rate, m.cable_length, m.reel_rate]
+    if lagged is not None:
+        state.append(lagged)
+    return np.array(state)
 
 
 class ControllerGaveUp(RunError):
@@ -165,6 +191,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     h_next = 1e-2
     steps = max(1, round(duration / sample_time))
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
+    method = opts.method or system.default_method
 
     def finish(status: Status, message: str) -> Result:
         if not times:
@@ -216,8 +243,8 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
             due = current.next_rebuild(t)
             later = knots[knots > t + 1e-12]
             cut = min(t1, due, float(later[0]) if later.size else math.inf)
-            piece = current.integrate_compiled(t, cut, y, np.array([cut]), opts.rtol,
-                                               opts.atol, max_step, h_next)
+            piece = integrate_piece(current, t, cut, y, np.array([cut]), opts.rtol,
+                                    opts.atol, max_step, h_next, method)
             counters["nfev"] += piece.nfev
             h_next = piece.h_next
             if not piece.success:

@@ -136,6 +136,43 @@ def integral_lqr(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray,
     return np.asarray(gain), poles
 
 
+def zero_order_hold(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
+    """``(A_d, B_d)`` of ``x' = A x + B u`` with ``u`` held over ``dt`` [s] (the matrix
+    exponential of ``[[A, B], [0, 0]] dt``)."""
+    from scipy.linalg import expm
+
+    n, m = b.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = a * dt, b * dt
+    e = expm(block)
+    return e[:n, :n], e[:n, n:]
+
+
+def time_varying_lqr(stages: list[tuple[FloatArray, FloatArray, FloatArray]],
+                     terminal: tuple[FloatArray, FloatArray, FloatArray], r: FloatArray
+                     ) -> tuple[FloatArray, FloatArray]:
+    """The discrete LQR along a trajectory (plane plans and turn plans alike).
+
+    ``stages[k] = (A_k, B_k, Q_k)`` in time order; the Riccati recursion runs backward
+    from the infinite-horizon solution of ``terminal = (A, B, Q)`` (the state the plan
+    ends in), ``P_k = Q_k + A_k^T P_{k+1} (A_k - B_k K_k)`` with
+    ``K_k = (R + B_k^T P_{k+1} B_k)^-1 B_k^T P_{k+1} A_k``.  Returns the gains
+    ``(len(stages), m, n)`` and the terminal gain.
+    """
+    from scipy.linalg import solve_discrete_are
+
+    a_end, b_end, q_end = terminal
+    p = solve_discrete_are(a_end, b_end, q_end, r)
+    terminal_gain = np.linalg.solve(r + b_end.T @ p @ b_end, b_end.T @ p @ a_end)
+    gains = np.empty((len(stages), *terminal_gain.shape))
+    for k in reversed(range(len(stages))):
+        a, b, q = stages[k]
+        gains[k] = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
+        p = q + a.T @ p @ (a - b @ gains[k])
+        p = 0.5 * (p + p.T)
+    return gains, terminal_gain
+
+
 def _set_point_shift(a: FloatArray, c_y: FloatArray, names: list[str]) -> FloatArray:
     """The design model's steady state per metre of tip_below: ``A x = 0``, ``C_y x = 1``,
     speed unchanged."""

@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.case.sections import Limits
-from towcable.control.closed_loop import ControllerGaveUp, Measurement, chord_angle
+from towcable.control.closed_loop import ControllerGaveUp, Measurement, plane_state
 from towcable.simulation.result import Status
 
 if TYPE_CHECKING:
@@ -279,11 +279,7 @@ class TipHeightMPC:
 
     def estimate(self, m: Measurement) -> FloatArray:
         """The design model's state from a measurement (the LQR's estimate)."""
-        theta, theta_rate = chord_angle(m)
-        x = [m.speed, theta, theta_rate, m.cable_length, m.reel_rate]
-        if self.design.nx == 6:
-            x.append(self._lagged)
-        return np.array(x)
+        return plane_state(m, self._lagged if self.design.nx == 6 else None)
 
     def __call__(self, m: Measurement) -> tuple[float, float]:
         d = self.design

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.sections import Limits
-from towcable.control.closed_loop import Measurement
+from towcable.control.closed_loop import Measurement, chord_state
 from towcable.control.linearize import LinearModel
 from towcable.control.lqr import integral_lqr
 from towcable.control.turning import linearize_orbit
@@ -115,21 +115,6 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
     rho = math.hypot(float(p[0]), lm.orbit.turn_radius - float(p[1]))
     return OrbitHoldDesign(model, lm, gain, euler, sample_time, omega, rho,
                            lm.orbit.payload_depth, poles)
-
-
-def chord_state(m: Measurement) -> FloatArray:
-    """The pendulum's state (speed, theta, its rate, phi, its rate, deployed length,
-    reel rate) from a measurement: the angles of the measured chord and their rates."""
-    x, y, z = -m.tip_behind, -m.tip_lateral, -m.tip_below
-    vx, vy, vz = -m.tip_behind_rate, -m.tip_lateral_rate, -m.tip_below_rate
-    r = math.sqrt(x * x + y * y + z * z)
-    theta = math.atan2(-x, -z)
-    theta_rate = (vx * z - x * vz) / (x * x + z * z)
-    phi = math.asin(max(-1.0, min(1.0, y / r)))
-    r_rate = (x * vx + y * vy + z * vz) / r
-    phi_rate = (vy * r - y * r_rate) / (r * r * math.cos(phi))
-    return np.array([m.speed, theta, theta_rate, phi, phi_rate, m.cable_length,
-                     m.reel_rate])
 
 
 @dataclass

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,8 @@ class VectorFieldSystem(SystemBase):
     profile: InputProfile
     name: str = "calibrated"
     default_method: str = "DOP853"
+    #: its own DOP853 piece (with the closed loop's first step), not scipy's default
+    compiled_methods: ClassVar[tuple[str, ...]] = ("DOP853",)
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -65,8 +67,8 @@ class VectorFieldSystem(SystemBase):
                                                         self._inputs(t).astype(complex))))
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
-                           rtol: float, atol: float, max_step: float, h0: float
-                           ) -> CompiledSolution:
+                           rtol: float, atol: float, max_step: float, h0: float,
+                           method: str | None = None) -> CompiledSolution:
         """One held interval with DOP853 (the name matches the compiled systems')."""
         from scipy.integrate import solve_ivp
 

@@ -26,6 +26,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from scipy.optimize import least_squares
 
 from towcable.case.case import Case
+from towcable.case.config import read_text
 from towcable.case.errors import CalibrationError, RunError
 from towcable.case.maneuver import Maneuver, Segments
 from towcable.matching import plane as matching
@@ -252,14 +253,8 @@ class Calibration:
 
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file written by :meth:`Calibration.to_json`."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CalibrationError(f"{path}: calibration file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CalibrationError(f"{path}: not a readable calibration file ({exc})") from None
-    return calibration_from_json(text, str(path))
+    return calibration_from_json(read_text(path, "calibration file", CalibrationError),
+                                 str(path))
 
 
 def calibration_from_json(text: str, source: str = "calibration") -> Calibration:

@@ -110,14 +110,27 @@ def p1_equilibrium(case: Case, theta: float, chord_length: float, speed: float) 
 
 @dataclass(frozen=True)
 class MatchPoint:
-    """The matched operating point: p2 (eq. 11), p1E (eq. 19), theta_E, l_E."""
+    """The matched operating point: p2 (eq. 11), p1E (eq. 19), and the multi-link
+    equilibrium they match (its theta_E, l_E and speed)."""
 
     p2: float
     p1e: float
-    theta: float
-    chord_length: float
-    speed: float
     equilibrium: Equilibrium
+
+    @property
+    def theta(self) -> float:
+        """theta_E, the cable's chord angle from the downward vertical [rad]."""
+        return self.equilibrium.theta
+
+    @property
+    def chord_length(self) -> float:
+        """l_E, the aircraft-to-payload distance [m]."""
+        return self.equilibrium.chord_length
+
+    @property
+    def speed(self) -> float:
+        """The matched tow speed [m/s]."""
+        return self.equilibrium.speed
 
 
 def match_equilibrium(case: Case, speed: float | None = None) -> MatchPoint:
@@ -133,9 +146,7 @@ def _match_equilibrium(case: Case, speed: float | None) -> MatchPoint:
     eq = multi_link_equilibrium(case, speed)
     return MatchPoint(
         p2=p2_from_equilibrium(eq.chord_length, case.cable.length),
-        p1e=p1_equilibrium(case, eq.theta, eq.chord_length, eq.speed),
-        theta=eq.theta, chord_length=eq.chord_length, speed=eq.speed, equilibrium=eq,
-    )
+        p1e=p1_equilibrium(case, eq.theta, eq.chord_length, eq.speed), equilibrium=eq)
 
 
 def improved_system(case: Case, point: MatchPoint | None = None,

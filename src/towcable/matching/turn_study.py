@@ -59,7 +59,7 @@ def run_turn_study(case: Case, turn_radius: float = 2000.0,
     """Fly :func:`turn_case` on the four models."""
     flown = turn_case(case, turn_radius)
     params = {"single": PendulumParameters(), "improved": straight_match(case),
-              "turn-matched": orbit_match(case.updated(
+              "turn_matched": orbit_match(case.updated(
                   {"tow": {"path": "circle", "turn_radius": turn_radius},
                    "maneuver": {"aircraft_acceleration": [], "reel_acceleration": []}})
               ).parameters}

@@ -24,7 +24,8 @@ MODEL_STYLES = {"single": "--", "improved": "-.", "multi": "-", "exact": ":",
 MODEL_LABELS = {"single": "single (unadjusted single-link)",
                 "improved": "improved (eq. 21)", "multi": "multi (multi-link truth)",
                 "exact": "exact (eq. 12 replay)", "calibrated": "calibrated (speed-scheduled)",
-                "fitted": "fitted (fitted K1, K2)"}
+                "fitted": "fitted (fitted K1, K2)",
+                "turn_matched": "turn-matched (orbit-matched pendulum)"}
 
 
 def model_colour(name: str) -> str:

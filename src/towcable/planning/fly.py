@@ -22,11 +22,11 @@ from typing import Any
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import expm, solve_discrete_are
 
 from towcable.case.case import Case
 from towcable.case.sections import Limits
-from towcable.control.closed_loop import Measurement, chord_angle, simulate_closed_loop
+from towcable.control.closed_loop import Measurement, plane_state, simulate_closed_loop
+from towcable.control.lqr import time_varying_lqr, zero_order_hold
 from towcable.planning.ocp import Plan
 from towcable.simulation.result import Result
 
@@ -53,40 +53,17 @@ def tracking_gains(plan: Plan, limits: Limits) -> FloatArray:
                                                   ca.jacobian(model.tip(x), x)])
     base = np.diag(1.0 / np.array(STATE_SCALES[: model.nx]) ** 2)
     r = np.diag([1.0 / limits.aircraft_acceleration**2, 1.0 / limits.reel_acceleration**2])
-    h, nx = plan.step, model.nx
-    weights: list[FloatArray] = []
 
-    def discrete(k: int) -> tuple[FloatArray, FloatArray]:
+    def stage(k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         uk = plan.controls[:, min(k, plan.intervals - 1)] if k < plan.intervals else np.zeros(2)
         a, b, c = (np.array(m) for m in jac(plan.states[:, k], uk))
         # The tip, not the model's angle, is what must follow the plan: TIP_SCALE on the
         # tip, and a light hold (0.1 of the Bryson scales) on the states themselves.
-        weights.append(c.T @ c / TIP_SCALE**2 + 0.1 * base)
-        block = np.zeros((nx + 2, nx + 2))
-        block[:nx, :nx], block[:nx, nx:] = a, b
-        e = expm(block * h)
-        return e[:nx, :nx], e[:nx, nx:]
+        return (*zero_order_hold(a, b, plan.step), c.T @ c / TIP_SCALE**2 + 0.1 * base)
 
-    a_end, b_end = discrete(plan.intervals)
-    q = weights[-1]
-    p = solve_discrete_are(a_end, b_end, q, r)
-    gains = np.empty((plan.intervals + 1, 2, nx))
-    gains[-1] = np.linalg.solve(r + b_end.T @ p @ b_end, b_end.T @ p @ a_end)
-    for k in range(plan.intervals - 1, -1, -1):
-        a, b = discrete(k)
-        gains[k] = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
-        p = weights[-1] + a.T @ p @ (a - b @ gains[k])
-        p = 0.5 * (p + p.T)
-    return gains
-
-
-def estimate(m: Measurement, lagged: float | None) -> FloatArray:
-    """The plan model's state from a measurement (``lagged``: the filter's U_f)."""
-    theta, rate = chord_angle(m)
-    state = [m.speed, theta, rate, m.cable_length, m.reel_rate]
-    if lagged is not None:
-        state.append(lagged)
-    return np.array(state)
+    gains, terminal = time_varying_lqr([stage(k) for k in range(plan.intervals)],
+                                       stage(plan.intervals), r)
+    return np.concatenate([gains, terminal[None]])
 
 
 @dataclass
@@ -112,7 +89,7 @@ class TrackingLQR:
         if lag > 0:
             if self._lagged is None:
                 self._lagged = m.speed
-        x = estimate(m, self._lagged if lag > 0 else None)
+        x = plane_state(m, self._lagged if lag > 0 else None)
         k = min(math.floor(m.t / self.plan.step + 1e-9), self.plan.intervals)
         feedforward = np.array(self.plan.control_at(m.t))
         command = feedforward - self.gains[k] @ (x - self.plan.states[:, k])

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import RunError
+from towcable.planning.collocation import transcribe
 from towcable.symbolic.plane import PlanModel
 
 FloatArray = NDArray[np.float64]
@@ -76,23 +77,6 @@ class Plan:
                           for k in range(self.states.shape[1])])
 
 
-def radau_collocation(degree: int) -> tuple[FloatArray, FloatArray]:
-    """Radau points' derivative matrix ``C`` (d+1 x d+1) and end weights ``D``."""
-    tau = np.append(0.0, ca.collocation_points(degree, "radau"))
-    c = np.zeros((degree + 1, degree + 1))
-    d = np.zeros(degree + 1)
-    for j in range(degree + 1):
-        basis = np.poly1d([1.0])
-        for r in range(degree + 1):
-            if r != j:
-                basis *= np.poly1d([1.0, -tau[r]]) / (tau[j] - tau[r])
-        d[j] = basis(1.0)
-        derivative = np.polyder(basis)
-        for r in range(degree + 1):
-            c[j, r] = derivative(tau[r])
-    return c, d
-
-
 def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                max_iterations: int = 3000) -> Plan:
     """Solve ``case.plan`` on ``model`` (see the module docstring); ``warm_start`` is a
@@ -102,38 +86,16 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     bounds = settings.bounds
     n, degree, nx = settings.intervals, settings.degree, model.nx
     started = time.perf_counter()
-    c_mat, d_vec = radau_collocation(degree)
-    sym: Any = ca.MX  # (CasADi symbols are typed Any: its stubs are too strict here)
-    x0 = sym.sym("x0", nx)
-    xc = sym.sym("xc", nx, degree)
-    u = sym.sym("u", 2)
-    h = sym.sym("h")
-    defects = []
-    for j in range(1, degree + 1):
-        slope = c_mat[0, j] * x0
-        for r in range(degree):
-            slope = slope + c_mat[r + 1, j] * xc[:, r]
-        defects.append(h * model.f(xc[:, j - 1], u) - slope)
-    x_end = d_vec[0] * x0
-    for r in range(degree):
-        x_end = x_end + d_vec[r + 1] * xc[:, r]
-    interval = ca.Function("interval", [x0, xc, u, h], [ca.vertcat(*defects), x_end])
     # The calibrated model's B-splines make its Hessian the costly part: evaluate the
     # mapped intervals on two threads there (about 1.2x to 1.3x faster on 2 cores); the
     # cheap SX models gain nothing from threads.
-    grid = (interval.map(n, "thread", min(2, os.cpu_count() or 1))
-            if model.name == "calibrated" else interval.map(n, "serial"))
-
-    X = sym.sym("X", nx, n + 1)
-    XC = sym.sym("XC", nx, n * degree)
-    U = sym.sym("U", 2, n)
-    T = sym.sym("T") if settings.objective == "time" else None
-    duration = T if T is not None else settings.horizon
-    step = duration / n
-    coll_defects, ends = grid(X[:, :n], XC, U, ca.repmat(step, 1, n))
+    grid = transcribe(model.f, nx, 2, n, degree, settings.horizon,
+                      settings.objective == "time",
+                      threads=min(2, os.cpu_count() or 1) if model.name == "calibrated" else 1)
+    X, U, T, step = grid.X, grid.U, grid.T, grid.step
     start = model.steady_state(case.tow.speed, case.cable.length)
     final, final_lo, final_hi, final_state = _final_conditions(case, model, X[:, n])
-    g = ca.vertcat(ca.vec(coll_defects), ca.vec(X[:, 1:] - ends), X[:, 0] - start, final)
+    g = ca.vertcat(ca.vec(grid.defects), ca.vec(grid.continuity), X[:, 0] - start, final)
     lbg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_lo])
     ubg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_hi])
     # A fixed actuator (equal bounds, e.g. a tow without a winch) has nothing to scale.
@@ -141,7 +103,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                         max(max(abs(v) for v in bounds.reel_acceleration), 1e-3)])
     effort = ca.sum2(ca.sum1((U / u_scale) ** 2)) * step
     objective = T if T is not None else effort
-    w = ca.vertcat(ca.vec(X), ca.vec(XC), ca.vec(U), *([T] if T is not None else []))
+    w = grid.w
     lo_x, hi_x = _state_bounds(model, bounds)
     for name, key, value in (("speed", "speed", start[0]),
                              ("cable length", "cable_length", start[3])):
@@ -149,14 +111,10 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
         if not low <= value <= high:
             raise PlanningError(f"no plan: the start's {name} {value:g} lies outside "
                                 f"plan.bounds.{key} = [{low:g}, {high:g}]")
-    lbw = np.concatenate([np.tile(lo_x, n + 1), np.tile(lo_x, n * degree),
-                          np.tile([bounds.aircraft_acceleration[0],
-                                   bounds.reel_acceleration[0]], n),
-                          [1e-3 * settings.horizon] if T is not None else []])
-    ubw = np.concatenate([np.tile(hi_x, n + 1), np.tile(hi_x, n * degree),
-                          np.tile([bounds.aircraft_acceleration[1],
-                                   bounds.reel_acceleration[1]], n),
-                          [settings.horizon] if T is not None else []])
+    lbw, ubw = grid.bounds(
+        lo_x, hi_x, [bounds.aircraft_acceleration[0], bounds.reel_acceleration[0]],
+        [bounds.aircraft_acceleration[1], bounds.reel_acceleration[1]],
+        (1e-3 * settings.horizon, settings.horizon))
     options: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8}
     extra: dict[str, Any] = {}
@@ -200,10 +158,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
         raise PlanningError(_explain(status, last, lbw, ubw,
                                      [("" if n in at_start else n) for n in names], times))
     sol = np.array(solution["x"]).ravel()
-    states = sol[: nx * (n + 1)].reshape(n + 1, nx).T
-    offset = nx * (n + 1) + nx * n * degree
-    controls = sol[offset: offset + 2 * n].reshape(n, 2).T
-    total = float(sol[-1]) if T is not None else settings.horizon
+    states, controls, total = grid.unpack(sol, settings.horizon)
     multipliers = (np.array(solution["lam_x"]).ravel(), np.array(solution["lam_g"]).ravel())
     return Plan(model, total, states, controls, float(solution["f"]),
                 int(stats["iter_count"]), build, solve, status, sol, multipliers)

@@ -26,10 +26,13 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.sections import PlanBounds
-from towcable.control.orbit_hold import chord_state
+from towcable.control.closed_loop import chord_state
+from towcable.control.lqr import time_varying_lqr, zero_order_hold
 from towcable.matching.orbit import orbit_match
-from towcable.planning.ocp import PlanningError, radau_collocation
+from towcable.planning.collocation import transcribe
+from towcable.planning.ocp import PlanningError
 from towcable.symbolic.pendulum_3d import STATES, TurnModel, turn_model
+from towcable.symbolic.rest import rest_state
 from towcable.systems.pendulum_3d import PendulumParameters
 
 FloatArray = NDArray[np.float64]
@@ -72,22 +75,9 @@ def _rest(model: TurnModel, speed: float, length: float, omega: float,
     """The model's state at rest at turn rate ``omega``: Newton on the angular
     accelerations in ``(theta, phi)``, continued from ``guess``."""
     theta, phi = guess
-    for _ in range(50):
-        x = np.array([speed, theta, 0.0, phi, 0.0, length, 0.0, omega])
-        f = np.array(model.f(x, np.zeros(3))).ravel()[[2, 4]]
-        if np.max(np.abs(f)) < 1e-13:
-            break
-        if not np.all(np.isfinite(f)):
-            break
-        h = 1e-7
-        jac = np.empty((2, 2))
-        for j, k in enumerate((1, 3)):
-            xp = x.copy()
-            xp[k] += h
-            jac[:, j] = (np.array(model.f(xp, np.zeros(3))).ravel()[[2, 4]] - f) / h
-        step = np.linalg.solve(jac, -f)
-        theta, phi = theta + float(step[0]), phi + float(step[1])
-    x = np.array([speed, theta, 0.0, phi, 0.0, length, 0.0, omega])
+    x = rest_state(model.f, np.array([speed, theta, 0.0, phi, 0.0, length, 0.0, omega]),
+                   unknowns=[1, 3], equations=[2, 4], inputs=np.zeros(3), iterations=50)
+    phi = float(x[3])
     f = np.array(model.f(x, np.zeros(3))).ravel()[[2, 4]]
     if not (np.all(np.isfinite(f)) and np.max(np.abs(f)) < 1e-9 and abs(phi) < 1.4):
         raise PlanningError(f"no plan: the design model has no steady orbit at turn rate "
@@ -145,41 +135,22 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
     goal = continued(omega)
     started = time.perf_counter()
     n, nx, nu = intervals, len(STATES), 3
-    c_mat, d_vec = radau_collocation(degree)
     # One interval in SX (cheap to evaluate), mapped over the grid in MX: CasADi then
     # differentiates one interval, not the whole grid's expanded graph (with a turn
     # calibration's schedule this halves the solve, building included)
-    sym: Any = ca.SX
-    x0, xc, u, h = sym.sym("x0", nx), sym.sym("xc", nx, degree), sym.sym("u", nu), sym.sym("h")
-    defects = []
-    swing = 0.0
-    quadrature = np.append(0.0, ca.collocation_points(degree, "radau"))
-    weights = np.diff(quadrature)  # right-point rule on the collocation points
-    for j in range(1, degree + 1):
-        slope = c_mat[0, j] * x0
-        for r in range(degree):
-            slope = slope + c_mat[r + 1, j] * xc[:, r]
-        defects.append(h * model.f(xc[:, j - 1], u) - slope)
-        swing = swing + weights[j - 1] * h * (xc[2, j - 1] ** 2 + xc[4, j - 1] ** 2)
-    x_end = d_vec[0] * x0
-    for r in range(degree):
-        x_end = x_end + d_vec[r + 1] * xc[:, r]
-    interval = ca.Function("interval", [x0, xc, u, h], [ca.vertcat(*defects), x_end, swing])
-    grid = interval.map(n, "serial")
-    outer: Any = ca.SX if expanded else ca.MX
-    X, XC, U = outer.sym("X", nx, n + 1), outer.sym("XC", nx, n * degree), outer.sym("U", nu, n)
-    T = outer.sym("T") if objective == "time" else None
-    duration = T if T is not None else horizon
-    step = duration / n
-    coll, ends, swings = grid(X[:, :n], XC, U, ca.repmat(step, 1, n))
-    g = ca.vertcat(ca.vec(coll), ca.vec(X[:, 1:] - ends), X[:, 0] - start, X[:, n] - goal)
+    grid = transcribe(model.f, nx, nu, n, degree, horizon, objective == "time",
+                      inner=ca.SX, outer=ca.SX if expanded else ca.MX,
+                      integrand=lambda x: x[2] ** 2 + x[4] ** 2)  # the swing rates
+    X, U, T, step = grid.X, grid.U, grid.T, grid.step
+    g = ca.vertcat(ca.vec(grid.defects), ca.vec(grid.continuity), X[:, 0] - start,
+                  X[:, n] - goal)
     zeros = np.zeros(g.numel())
     scale = np.array([max(abs(v) for v in b) or 1.0 for b in (
         lim.aircraft_acceleration, lim.reel_acceleration,
         tuple(math.radians(v) for v in lim.turn_acceleration))])
     effort = ca.sum2(ca.sum1((U / scale) ** 2)) * step
-    f_obj = T if T is not None else ca.sum2(swings) + 1e-3 * effort
-    w = ca.vertcat(ca.vec(X), ca.vec(XC), ca.vec(U), *([T] if T is not None else []))
+    f_obj = T if T is not None else ca.sum2(grid.integrals) + 1e-3 * effort
+    w = grid.w
     lo_x = np.array([lim.speed[0], -1.5, -1.0, -1.4, -1.0, lim.cable_length[0],
                      lim.reel_rate[0], low])
     hi_x = np.array([lim.speed[1], 1.5, 1.0, 1.4, 1.0, lim.cable_length[1],
@@ -188,10 +159,7 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
             math.radians(lim.turn_acceleration[0])]
     hi_u = [lim.aircraft_acceleration[1], lim.reel_acceleration[1],
             math.radians(lim.turn_acceleration[1])]
-    lbw = np.concatenate([np.tile(lo_x, n + 1), np.tile(lo_x, n * degree), np.tile(lo_u, n),
-                          [1.0] if T is not None else []])
-    ubw = np.concatenate([np.tile(hi_x, n + 1), np.tile(hi_x, n * degree), np.tile(hi_u, n),
-                          [horizon] if T is not None else []])
+    lbw, ubw = grid.bounds(lo_x, hi_x, lo_u, hi_u, (1.0, horizon))
     s = np.linspace(0.0, 1.0, n + 1)
     nodes = start[None, :] + s[:, None] * (goal - start)[None, :]
     guess = np.concatenate([nodes.ravel(),
@@ -205,11 +173,7 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
     stats = solver.stats()
     if not stats["success"]:
         raise PlanningError(f"no plan: IPOPT: {stats['return_status']}")
-    sol = np.array(solution["x"]).ravel()
-    states = sol[: nx * (n + 1)].reshape(n + 1, nx).T
-    offset = nx * (n + 1) + nx * n * degree
-    controls = sol[offset: offset + nu * n].reshape(n, nu).T
-    total = float(sol[-1]) if T is not None else horizon
+    states, controls, total = grid.unpack(np.array(solution["x"]).ravel(), horizon)
     return TurnPlan(model, total, states, controls, goal, int(stats["iter_count"]), solve,
                     str(stats["return_status"]))
 
@@ -225,8 +189,6 @@ def tracking_gains(plan: TurnPlan, sample_time: float, bounds: PlanBounds | None
     from the target orbit's infinite-horizon solution), and that terminal gain: the
     design model linearised (CasADi Jacobians) at the plan's state and controls at each
     sample, discretised by a matrix exponential (zero-order hold)."""
-    from scipy.linalg import expm, solve_discrete_are
-
     lim = bounds or PlanBounds()
     model = plan.model
     x, u = ca.SX.sym("x", 8), ca.SX.sym("u", 3)
@@ -242,28 +204,19 @@ def tracking_gains(plan: TurnPlan, sample_time: float, bounds: PlanBounds | None
              math.radians(max(abs(v) for v in lim.turn_acceleration))]
     r = np.diag([1.0 / s**2 for s in scale])
 
-    def discrete(xk: FloatArray, uk: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def stage(xk: FloatArray, uk: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         a, b = (np.array(m) for m in jac(xk, uk))
-        block = np.zeros((11, 11))
-        block[:8, :8], block[:8, 8:] = a * sample_time, b * sample_time
-        e = expm(block)
-        return e[:8, :8], e[:8, 8:]
+        return (*zero_order_hold(a, b, sample_time), q)
 
-    a_end, b_end = discrete(plan.target, np.zeros(3))
-    p = solve_discrete_are(a_end, b_end, q, r)
-    terminal = np.linalg.solve(r + b_end.T @ p @ b_end, b_end.T @ p @ a_end)
     steps = max(1, round(plan.duration / sample_time))
     times = np.linspace(0.0, plan.duration, plan.intervals + 1)
-    gains = np.empty((steps, 3, 8))
-    for k in reversed(range(steps)):
+    stages = []
+    for k in range(steps):
         t = (k + 0.5) * sample_time
         xk = np.array([np.interp(t, times, row) for row in plan.states])
         uk = plan.controls[:, min(int(t / (plan.duration / plan.intervals)), plan.intervals - 1)]
-        a, b = discrete(xk, uk)
-        gain = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
-        p = q + a.T @ p @ (a - b @ gain)
-        gains[k] = gain
-    return gains, terminal
+        stages.append(stage(xk, uk))
+    return time_varying_lqr(stages, stage(plan.target, np.zeros(3)), r)
 
 
 class TurnTracker:

@@ -21,7 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from towcable.case.errors import InputError
 from towcable.simulation.result import NodeHistory, Result, Status
-from towcable.systems import System
+from towcable.systems import CompiledSolution, System
 
 FloatArray = NDArray[np.float64]
 Method = Literal["ESDIRK43", "TRBDF2", "DOPRI5", "RK45", "DOP853", "Radau", "BDF", "LSODA"]
@@ -89,8 +89,8 @@ def simulate(
         raise InputError(f"method {method} is towcable's compiled integrator for the "
                          f"{COMPILED_METHODS[method]} model, not for {system.name}")
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
-    grid = np.append(np.arange(0.0, end, opts.output_interval), end)
-    cuts = _cuts(system, end)
+    grid = sample_grid(end, opts.output_interval)
+    cuts = run_cuts(system.breakpoints(), end)
 
     started = time.perf_counter()
     if (method in compiled and grid.size <= PIECE_SAMPLES
@@ -140,38 +140,15 @@ def simulate(
         pieces = [inside[i:i + PIECE_SAMPLES] for i in range(0, inside.size, PIECE_SAMPLES)]
         for k, samples in enumerate(pieces or [inside]):
             t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
-            if method in COMPILED_METHODS:
-                piece = system.integrate_compiled(
-                    t0, t1, y, samples, opts.rtol, opts.atol, max_step, h_next, method)
-                counters["nfev"] += piece.nfev
-                h_next = piece.h_next
-                if not piece.success:
-                    return finish(Status.INTEGRATOR_FAILED,
-                                  f"integrator {method} failed at t = {piece.t_reached:.6g} "
-                                  f"s: {piece.message}")
-                sol_t, sol_y, y = piece.t, piece.y, piece.y_end
-            else:
-                from scipy.integrate import solve_ivp  # only for the scipy methods
-
-                # Inputs from inside this segment, also at its ends (one-sided limits).
-                fun = system.chunk_rhs(t0, t1)
-                # The segment's end is evaluated too, whether or not it is a sample: the
-                # next segment starts from the state there, not at the last sample.
-                ends = samples.size and samples[-1] >= t1
-                evaluate = samples if ends else np.append(samples, t1)
-                sol = solve_ivp(
-                    fun, (t0, t1), y, method=method, t_eval=evaluate, rtol=opts.rtol,
-                    atol=opts.atol, max_step=max_step,
-                    **_jacobian_options(system, method, y.size),
-                )
-                counters["nfev"] += int(sol.nfev)
-                if not sol.success:
-                    reached = float(sol.t[-1]) if len(sol.t) else t0
-                    return finish(Status.INTEGRATOR_FAILED,
-                                  f"integrator {method} failed at t = {reached:.6g} s: "
-                                  f"{sol.message}")
-                kept = samples.size
-                sol_t, sol_y, y = sol.t[:kept], sol.y[:, :kept], sol.y[:, -1]
+            piece = integrate_piece(system, t0, t1, y, samples, opts.rtol, opts.atol,
+                                    max_step, h_next, method)
+            counters["nfev"] += piece.nfev
+            h_next = piece.h_next
+            if not piece.success:
+                return finish(Status.INTEGRATOR_FAILED,
+                              f"integrator {method} failed at t = {piece.t_reached:.6g} s: "
+                              f"{piece.message}")
+            sol_t, sol_y, y = piece.t, piece.y, piece.y_end
             if not (np.all(np.isfinite(sol_y)) and np.all(np.isfinite(y))):
                 return finish(Status.NON_FINITE,
                               f"the state became non-finite before t = {t1:.6g} s")
@@ -185,6 +162,32 @@ def simulate(
         if progress is not None:
             progress(t0)
     return finish(Status.SUCCESS, "The run reached the end of the maneuver.")
+
+
+def integrate_piece(system: System, t0: float, t1: float, y: FloatArray,
+                    samples: FloatArray, rtol: float, atol: float, max_step: float,
+                    h_next: float, method: str) -> CompiledSolution:
+    """One piece ``[t0, t1]`` of a run (no breakpoint or re-mesh inside), sampled at
+    ``samples``: the system's own compiled integrator when ``method`` is one of its
+    ``compiled_methods``, scipy's ``solve_ivp`` otherwise.  The one place a piece is
+    integrated: :func:`simulate` and the closed loop both call it."""
+    if method in system.compiled_methods:
+        return system.integrate_compiled(t0, t1, y, samples, rtol, atol, max_step, h_next,
+                                         method)
+    from scipy.integrate import solve_ivp  # only for the scipy methods
+
+    # Inputs from inside this segment, also at its ends (one-sided limits).  The end is
+    # evaluated too, whether or not it is a sample: the next piece starts from there.
+    ends = samples.size and samples[-1] >= t1
+    evaluate = samples if ends else np.append(samples, t1)
+    sol = solve_ivp(system.chunk_rhs(t0, t1), (t0, t1), y, method=method, t_eval=evaluate,
+                    rtol=rtol, atol=atol, max_step=max_step,
+                    **_jacobian_options(system, method, y.size))
+    kept = samples.size
+    reached = float(sol.t[-1]) if len(sol.t) else t0
+    y_end = sol.y[:, -1] if sol.y.size else y
+    return CompiledSolution(sol.t[:kept], sol.y[:, :kept], y_end, 0 if sol.success else -1,
+                            str(sol.message), int(sol.nfev), 0, 0, h_next, reached)
 
 
 def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatArray,
@@ -213,9 +216,15 @@ def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatAr
                   final_state=states[:, -1].copy())
 
 
-def _cuts(system: System, end: float) -> FloatArray:
-    cuts = system.breakpoints()
-    return np.append(cuts[cuts < end], end)
+def sample_grid(end: float, interval: float) -> FloatArray:
+    """The output samples of a run: every ``interval`` [s] from 0, and ``end``."""
+    return np.append(np.arange(0.0, end, interval), end)
+
+
+def run_cuts(breakpoints: FloatArray, end: float) -> FloatArray:
+    """Where a run of ``end`` seconds is cut: the inputs' breakpoints before it, and
+    ``end`` (a one-call run's segment edges are these after 0)."""
+    return np.append(breakpoints[breakpoints < end], end)
 
 
 def _next_cut(cuts: FloatArray, t: float) -> float:

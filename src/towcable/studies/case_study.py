@@ -25,11 +25,10 @@ from numpy.typing import NDArray
 from towcable.case.case import Case
 from towcable.case.errors import RunError
 from towcable.matching import plane as matching
+from towcable.registry import make_system
 from towcable.simulation.result import Result
 from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.statics.equilibria import multi_link_equilibrium
-from towcable.systems.multi import MultiLinkSystem
-from towcable.systems.single import SingleLinkSystem
 
 FloatArray = NDArray[np.float64]
 
@@ -158,12 +157,12 @@ def run_case_study(case: Case, options: SimulationOptions = CASE_STUDY_OPTIONS,
     started = time.perf_counter()
     say = progress or (lambda _: None)
     say("multi-link run")
-    multi = _checked(simulate(MultiLinkSystem.from_case(case), options=options))
+    multi = _checked(simulate(make_system(case, "multi"), options=options))
     point = matching.match_equilibrium(case)
     say("simple, improved and exact-replay runs")
     results = {
         "multi": multi,
-        "single": _checked(simulate(SingleLinkSystem(case), options=options)),
+        "single": _checked(simulate(make_system(case, "single"), options=options)),
         "improved": _checked(simulate(matching.improved_system(case, point), options=options)),
         "exact": _checked(simulate(matching.exact_system(case, multi), options=options)),
     }
@@ -191,10 +190,10 @@ class SensitivityRow:
 
 
 def _variant(case: Case, label: str, options: SimulationOptions) -> SensitivityRow:
-    multi = _checked(simulate(MultiLinkSystem.from_case(case), options=options))
+    multi = _checked(simulate(make_system(case, "multi"), options=options))
     point = matching.match_equilibrium(case)
     improved = _checked(simulate(matching.improved_system(case, point), options=options))
-    single = _checked(simulate(SingleLinkSystem(case), options=options))
+    single = _checked(simulate(make_system(case, "single"), options=options))
     e_imp = matching.max_errors(improved, multi, case.cable.length)["percent"]
     e_single = matching.max_errors(single, multi, case.cable.length)["percent"]
     return SensitivityRow(label, point.p2, point.p1e, float(np.degrees(point.theta)),

@@ -22,6 +22,7 @@ from towcable.control.closed_loop import simulate_closed_loop
 from towcable.planning.turn_plan import TurnPlan, TurnTracker, plan_turn
 from towcable.simulation.result import Result
 from towcable.statics.orbit import orbit_equilibrium
+from towcable.systems.multi_3d import SpatialMultiLinkSystem
 
 if TYPE_CHECKING:
     from towcable.matching.turn_calibration import TurnCalibration
@@ -92,7 +93,6 @@ def run_turn_plan_study(case: Case, calibration: TurnCalibration | None = None,
     """Plan ``case.plan`` (a turn target) and fly it (see the module docstring); with a
     turn ``calibration`` the plan is made on its scheduled model (``calibrated``);
     ``expanded``: as :func:`~towcable.planning.turn_plan.plan_turn`'s."""
-    from towcable.systems.multi_3d import SpatialMultiLinkSystem
 
     settings = case.plan
     if settings.design_model != "improved":

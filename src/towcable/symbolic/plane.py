@@ -23,6 +23,7 @@ from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.kernels.single_link import matched_p1, theta_acceleration_any
 from towcable.matching import plane as matching
+from towcable.symbolic.rest import rest_state
 
 if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration
@@ -54,19 +55,10 @@ class PlanModel:
 
     def steady_state(self, speed: float, length: float) -> np.ndarray:
         """The state at rest in the steady tow of ``speed`` and deployed ``length``."""
-        x = np.array([speed, 0.0, 0.0, length, 0.0] + ([speed] if self.lag > 0 else []))
-        theta = 0.3
-        for _ in range(60):  # Newton on theta_dot' = 0 (eq. 7 holds; p1E, p2 may vary)
-            x[1] = theta
-            g = float(self.f(x, [0.0, 0.0])[2])
-            x[1] = theta + 1e-7
-            dg = (float(self.f(x, [0.0, 0.0])[2]) - g) / 1e-7
-            step = g / dg
-            theta -= step
-            if abs(step) < 1e-15:
-                break
-        x[1] = theta
-        return x
+        x = np.array([speed, 0.3, 0.0, length, 0.0] + ([speed] if self.lag > 0 else []))
+        # theta_dot' = 0 (eq. 7 holds; p1E, p2 may vary with speed and length)
+        return rest_state(self.f, x, unknowns=[1], equations=[2], inputs=np.zeros(2),
+                          tolerance=0.0)
 
 
 def _bspline_2d(spline: Any) -> Any:

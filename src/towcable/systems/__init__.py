@@ -203,6 +203,12 @@ class SystemBase:
         """The right-hand side itself (its inputs are smooth inside a segment)."""
         return self.rhs
 
+    def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
+                           rtol: float, atol: float, max_step: float, h0: float,
+                           method: str | None = None) -> CompiledSolution:
+        """No compiled integrator: its pieces are scipy's (``compiled_methods`` is empty)."""
+        raise NotImplementedError(f"{type(self).__name__} has no compiled integrator")
+
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
                         atol: float, max_step: float, h0: float, method: str | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int] | None:

@@ -26,7 +26,7 @@ from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.case.wind import initial_wind_up
 from towcable.kernels import spherical_pendulum as sp
 from towcable.kernels.gust_field import still_air
-from towcable.systems import CompiledSolution, SystemBase
+from towcable.systems import SystemBase
 
 if TYPE_CHECKING:
     from towcable.statics.orbit import OrbitEquilibrium
@@ -233,21 +233,6 @@ class SphericalPendulumSystem(HeldInputs, SystemBase):
         twin.__dict__.update(self.__dict__)
         object.__setattr__(twin, "profile", profile)
         return twin
-
-    def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
-                           rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> Any:
-        """DOP853 from ``t0`` to ``t1`` (no input breakpoint inside), as a run's segment;
-        the result has the fields of a compiled piece (``success``, ``y_end``, ...)."""
-        from scipy.integrate import solve_ivp
-
-        sol = solve_ivp(self.chunk_rhs(t0, t1), (t0, t1), np.asarray(y0, dtype=float),
-                        method="DOP853", rtol=rtol, atol=atol, t_eval=t_eval,
-                        max_step=max_step if math.isfinite(max_step) else np.inf)
-        y_end = sol.y[:, -1] if sol.y.size else np.asarray(y0, dtype=float)
-        return CompiledSolution(sol.t, sol.y, y_end, 0 if sol.success else -1, sol.message,
-                                int(sol.nfev), 0, 0, h0,
-                                float(sol.t[-1]) if sol.t.size else t0)
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
         """A link swung out to the horizontal (singular angles), or ``""``."""
