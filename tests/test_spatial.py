@@ -1,4 +1,5 @@
-"""Three dimensions (towcable.spatial): plane limits, exact orbits, closed forms, wind."""
+"""Three dimensions (the 3-D cable, pendulum and orbit): plane limits, exact orbits,
+closed forms, wind."""
 
 from __future__ import annotations
 

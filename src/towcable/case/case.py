@@ -68,7 +68,7 @@ class Case(SystemParameters):
     def spatial(self) -> bool:
         """True if the case leaves the vertical plane or the still air: a circle, a
         scheduled turn or any wind.  Such cases run on the 3-D models
-        (:mod:`towcable.spatial`)."""
+        (:mod:`towcable.systems.multi_3d`, :mod:`towcable.systems.pendulum_3d`)."""
         return self.tow.circling or self.maneuver.turns or self.environment.has_wind
 
     def require_plane(self, what: str) -> None:

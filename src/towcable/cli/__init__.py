@@ -36,8 +36,9 @@ def main() -> None:
         if hasattr(exc, "format_message") and hasattr(exc, "exit_code"):
             ctx = getattr(exc, "ctx", None)
             hint = f" (see {ctx.command_path} --help)" if ctx is not None else ""
-            err.print(f"error: {exc.format_message()}{hint}", markup=False, highlight=False,
-                      soft_wrap=True)
+            # typer words a bad choice "Value error, 'x' is not one of ...": the value says it
+            message = exc.format_message().replace("Value error, ", "")
+            err.print(f"error: {message}{hint}", markup=False, highlight=False, soft_wrap=True)
             raise SystemExit(int(exc.exit_code)) from None
         err.print(f"error: internal error ({kind}: {exc}); please report it", markup=False)
         raise SystemExit(3) from None

@@ -1,4 +1,4 @@
-"""Figures of 3-D runs (:mod:`towcable.spatial`): ground tracks from above and in 3-D.
+"""Figures of 3-D runs (the 3-D cable and pendulum): ground tracks from above and in 3-D.
 
 Like :mod:`towcable.output.plotting`, these only draw results; they never simulate.  Tracks are
 ground-frame: east and north from the aircraft's start, altitude relative to the

@@ -54,7 +54,7 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
     "p1": ("p1", 1.0),
     "top_tension": ("top_tension_N", 1.0),
     "elements": ("elements", 1.0),
-    # 3-D runs (towcable.spatial): lateral offset, path and ground-frame tracks
+    # 3-D runs: lateral offset, path and ground-frame tracks
     "tip_lateral": ("tip_lateral_m", 1.0),
     "tip_lateral_rate": ("tip_lateral_rate_m_s", 1.0),
     "phi": ("phi_deg", 180.0 / math.pi),
