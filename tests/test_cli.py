@@ -272,3 +272,22 @@ def test_help_names_the_units_users_look_for():
     assert "tow speed [m/s]" in " ".join(invoke("equilibrium", "--help").stdout.split())
     assert "[plan] section" in " ".join(invoke("plan", "--help").stdout.split())
     assert "[m/s]" in invoke("modes", "--help").stdout
+
+
+def test_the_version_is_the_installed_one_and_the_changelogs():
+    """``towcable --version`` and ``towcable.__version__`` read the installed metadata,
+    which is pyproject.toml's version, the changelog's newest release."""
+    import re
+    import tomllib
+    from importlib.metadata import version
+    from pathlib import Path
+
+    import towcable
+
+    root = Path(__file__).resolve().parent.parent
+    declared = tomllib.loads((root / "pyproject.toml").read_text())["project"]["version"]
+    newest = re.search(r"^## (\S+)", (root / "CHANGELOG.md").read_text(), re.M)
+    assert newest is not None and newest.group(1) == declared == version("towcable")
+    assert towcable.__version__ == declared
+    result = CliRunner().invoke(app, ["--version"])
+    assert result.exit_code == 0 and result.stdout.strip() == f"towcable {declared}"

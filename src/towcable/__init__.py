@@ -41,6 +41,13 @@ _EXPORTS = {
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":  # read from the installed metadata once, when asked
+        try:
+            found = version("towcable")
+        except PackageNotFoundError:  # a source tree that was never installed
+            found = "0+unknown"
+        globals()["__version__"] = found
+        return found
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'towcable' has no attribute {name!r}")
@@ -54,6 +61,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    __version__: str
     from towcable.api import MODEL_NAMES, equilibrium, make_system, run
     from towcable.case.case import Case, builtin_case
     from towcable.case.config import CaseFileError, case_to_toml, load_case, parse_case
@@ -76,10 +84,6 @@ if TYPE_CHECKING:
     from towcable.statics.equilibria import Equilibrium
     from towcable.studies.case_study import run_case_study
 
-try:
-    __version__ = version("towcable")
-except PackageNotFoundError:  # run from a source tree that was never installed
-    __version__ = "0+unknown"
 
 __all__ = [
     "MODEL_NAMES", "Cable", "Calibration", "Case", "CaseFileError", "Environment",

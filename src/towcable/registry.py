@@ -38,7 +38,6 @@ if TYPE_CHECKING:
     AnyCalibration = Calibration | TurnCalibration
 
 
-
 def _resolve(model: str, calibration: object) -> ModelName:
     """The model a name builds: ``calibrated`` is ``improved`` with a calibration (which
     it needs); ``improved`` given a calibration is the same model."""
