@@ -372,13 +372,15 @@ def test_each_cable_compiles_its_own_right_hand_side():
     coef, lefts = plane.chunk_inputs(5.0, 5.0)
     f = solver.evaluate(5.0, y, coef, lefts, plane._lengths.copy(), plane._sum_below,
                         plane._args)
-    # the 3-D rows: the plane's four, no turn and no wind, then the distance flown
-    coef3 = np.zeros((10, 4))
+    # the 3-D rows: the plane's four, no turn and no wind, the distance flown, and the
+    # air-mass track: east at the distance flown, heading 0
+    coef3 = np.zeros((12, 4))
+    lefts3 = np.zeros(12)
     coef3[:4] = coef[:4]
-    coef3[solver.SPATIAL_DISTANCE_ROW] = coef[solver.DISTANCE_ROW]
-    lefts3 = np.zeros(10)
     lefts3[:4] = lefts[:4]
-    lefts3[solver.SPATIAL_DISTANCE_ROW] = lefts[solver.DISTANCE_ROW]
+    for row in (solver.SPATIAL_DISTANCE_ROW, solver.TRACK_EAST_ROW):
+        coef3[row] = coef[solver.DISTANCE_ROW]
+        lefts3[row] = lefts[solver.DISTANCE_ROW]
     y3 = np.zeros(54)
     for c2, c3 in ((0, 0), (1, 2), (2, 3), (3, 5)):
         y3[c3::6] = y[c2::4]

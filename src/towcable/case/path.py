@@ -50,13 +50,27 @@ class SpatialProfile(InputProfile):
     #: where the air-mass track starts: ``(t, east, north)`` [s, m, m] (a closed loop's
     #: hold starts where the last one ended; a whole run at the origin at t = 0)
     track_start: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0), kw_only=True)
+    #: on a turning path, the air-mass track rows (:meth:`pieces`) are cubics between
+    #: knots this far apart [s] (a run in turbulence samples the field along them; the
+    #: default, no knots, suits still air, where nothing reads them)
+    track_knots: float = field(default=math.inf, kw_only=True)
+
+    @property
+    def turns(self) -> bool:
+        """Whether the path turns anywhere."""
+        return bool(np.any(self.turn_rate.c != 0.0))
 
     def breakpoints(self) -> FloatArray:
-        """The times [s] where an input or the wind is not smooth."""
+        """The times [s] where an input or the wind is not smooth (and the track's knots
+        on a turning path in turbulence)."""
         t = self.aircraft_acceleration.x
         for poly in (self.reel_acceleration, self.turn_rate, self.wind_east,
                      self.wind_north, self.wind_up):
             t = np.union1d(t, poly.x)
+        if math.isfinite(self.track_knots) and self.turns:
+            t0 = self.track_start[0]
+            count = math.ceil((self.duration - t0) / self.track_knots)
+            t = np.union1d(t, np.linspace(t0, self.duration, count + 1))
         return interior_breakpoints(t, self.duration)
 
     @functools.cached_property
@@ -65,9 +79,24 @@ class SpatialProfile(InputProfile):
         acceleration east and north and the vertical wind: the nine rows
         ``multi_link_solver.evaluate`` reads as 3-D; then the distance flown through the
         air mass (the turbulence's along-track coordinate)."""
+        east, north = self._track_rows
         return (self.speed, self.aircraft_acceleration, self.length, self.reel_rate,
                 self.turn_rate, self.heading, self.wind_east.derivative(),
-                self.wind_north.derivative(), self.wind_up, self.distance)
+                self.wind_north.derivative(), self.wind_up, self.distance, east, north)
+
+    @functools.cached_property
+    def _track_rows(self) -> tuple[Piecewise, Piecewise]:
+        """The aircraft's position in the air mass, east and north [m], as cubic Hermite
+        pieces between the breakpoints (exact on a straight track, where it is the
+        distance flown along the heading; within ``V omega^3 h^4 / 384`` of it between
+        knots ``h`` apart on a turn)."""
+        t0 = self.track_start[0]
+        inside = self.breakpoints()
+        knots = np.concatenate([[t0], inside[inside > t0], [max(self.duration, t0)]])
+        east, north = self.air_track(knots)
+        speed, psi = self.speed(knots), self.heading(knots)
+        return (hermite(knots, east, speed * np.cos(psi)),
+                hermite(knots, north, speed * np.sin(psi)))
 
     def turn_rate_jumps(self) -> tuple[FloatArray, FloatArray]:
         """Times in ``(0, duration)`` where the turn rate jumps, and the jumps [s, rad/s].
@@ -127,6 +156,17 @@ class SpatialProfile(InputProfile):
         return (self.wind_east.antiderivative()(t), self.wind_north.antiderivative()(t))
 
 
+def hermite(knots: FloatArray, value: FloatArray, rate: FloatArray) -> Piecewise:
+    """The C1 piecewise cubic through ``value`` with slopes ``rate`` at ``knots``."""
+    h = np.diff(knots)
+    h = np.where(h > 0.0, h, 1.0)
+    secant = np.diff(value) / h
+    m0, m1 = rate[:-1], rate[1:]
+    c = np.vstack([(m0 + m1 - 2.0 * secant) / h**2, (3.0 * secant - 2.0 * m0 - m1) / h,
+                   m0, value[:-1]])
+    return Piecewise.unchecked(np.ascontiguousarray(c), np.ascontiguousarray(knots))
+
+
 def hold_profile(base: SpatialProfile, t0: float, t1: float, speed: float, length: float,
                  reel_rate: float, u1: float, u2: float, turn_rate: float, heading: float,
                  distance: float, east: float, north: float) -> SpatialProfile:
@@ -144,7 +184,7 @@ def hold_profile(base: SpatialProfile, t0: float, t1: float, speed: float, lengt
         turn_rate=line(np.array([[float(turn_rate)]]), x),
         heading=line(np.array([[float(turn_rate)], [float(heading)]]), x),
         wind_east=base.wind_east, wind_north=base.wind_north, wind_up=base.wind_up,
-        track_start=(float(t0), float(east), float(north)))
+        track_start=(float(t0), float(east), float(north)), track_knots=base.track_knots)
 
 
 class HeldInputs:
@@ -184,6 +224,13 @@ DESIGN_ONLY = ("tow.payload_radius is an orbit-design target: towcable equilibri
                "the turn radius that gives it; set tow.turn_radius to the solution to fly it")
 
 
+#: The air-mass track's knots on a turn in turbulence: at most this far apart [s], and
+#: at most :data:`TRACK_TURN` rad of heading apart (then the cubic is within
+#: ``V TRACK_TURN^4 / (384 omega)`` of the track: 4 mm at 45 m/s on a 206 m circle).
+TRACK_KNOTS = 2.0
+TRACK_TURN = 0.3
+
+
 def flight_profile(case: Case) -> SpatialProfile:
     """The case's inputs with its path and wind (:class:`SpatialProfile`)."""
     base = case.profile()
@@ -197,7 +244,11 @@ def flight_profile(case: Case) -> SpatialProfile:
         turn_rate = Piecewise(degrees.c * (math.pi / 180.0), degrees.x)
     heading = turn_rate.antiderivative()
     east, north, up = wind_pieces(case.environment.wind, case.maneuver.duration)
+    knots = math.inf
+    if case.environment.turbulence is not None:  # the field is sampled along the track
+        fastest = float(np.max(np.abs(turn_rate(np.linspace(0.0, base.duration, 2001)))))
+        knots = min(TRACK_KNOTS, TRACK_TURN / fastest) if fastest > 0.0 else math.inf
     return SpatialProfile(base.duration, base.aircraft_acceleration, base.speed,
                           base.reel_acceleration, base.reel_rate, base.length,
                           turn_rate=turn_rate, heading=heading, wind_east=east,
-                          wind_north=north, wind_up=up)
+                          wind_north=north, wind_up=up, track_knots=knots)

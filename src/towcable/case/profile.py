@@ -115,6 +115,17 @@ class InputProfile:
         to sample); the arrays are shared, so never modify them."""
         return {}
 
+    @property
+    def turns(self) -> bool:
+        """Whether the path turns anywhere (a plane run flies a straight track east)."""
+        return False
+
+    def air_track(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The aircraft's position in the air mass, east and north [m]: a plane run's
+        track runs east, at the distance flown."""
+        east = np.asarray(self.distance(np.atleast_1d(np.asarray(t, dtype=float))))
+        return east, np.zeros_like(east)
+
     def length_crossings(self, level: float) -> FloatArray:
         """Times in [0, duration] when the deployed length equals ``level`` [s]
         (memoised: the reel's re-mesh asks at every segment)."""

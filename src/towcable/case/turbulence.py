@@ -28,10 +28,14 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case import gust_box
+from towcable.case.errors import CaseFileError
+from towcable.case.gust_box import VON_KARMAN_A
 from towcable.case.params import SystemParameters, Turbulence
 from towcable.case.profile import InputProfile
 
@@ -54,10 +58,8 @@ EXCEEDANCE_SIGMA_FT_S = {
     "severe": np.array([15.6, 17.6, 23.0, 23.6, 22.1, 20.0, 16.0, 15.1, 12.1, 7.9, 6.2,
                         5.1]),
 }
-#: von Kármán's constant, ``Gamma(1/3) / (sqrt(pi) Gamma(5/6))`` (1.339 in the standards).
-VON_KARMAN_A = math.gamma(1.0 / 3.0) / (math.sqrt(math.pi) * math.gamma(5.0 / 6.0))
-#: Wavelengths shorter than this many samples are left out (the cubic along the track
-#: reproduces longer ones to better than 1 %).
+#: Wavelengths shorter than this many samples are left out (the cubic spline reproduces
+#: longer ones to better than 1 %).
 SHORTEST_WAVELENGTH_SAMPLES = 4.0
 
 
@@ -129,126 +131,207 @@ def unit_spectrum(model: str, component: int, scale: FloatArray, wavenumber: Flo
     return scale / math.pi * (1.0 + 8.0 / 3.0 * ax2) / (1.0 + ax2) ** (11.0 / 6.0)
 
 
-@dataclass(frozen=True)
-class GustField:
-    """A generated field: layers at ``heights`` [m, ascending], samples every
-    ``spacing`` m from ``start`` along the track (periodic), components u, v, w."""
-
-    start: float
-    spacing: float
-    altitude: float
-    heights: FloatArray
-    unit: FloatArray  # (layers, samples, 3), unit variance
-    sigma: FloatArray  # (layers, 3) [m/s]
-    scale: FloatArray  # (layers, 3) [m], MIL-F-8785C convention
-    corr: FloatArray  # (layers, 3): layer k with k + 1
-
-    @property
-    def period(self) -> float:
-        """Length after which the field repeats along the track [m]."""
-        return self.spacing * self.unit.shape[1]
-
-    def kernel(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The tuple :mod:`towcable.kernels.gust_field` reads."""
-        dh = float(self.heights[1] - self.heights[0]) if self.heights.size > 1 else 1.0
-        meta = np.array([self.start, self.spacing, float(self.heights[0]), dh,
-                         self.altitude])
-        return (meta, self.unit, self.sigma, self.corr)
-
-    def sample(self, xi: FloatArray, height: FloatArray) -> FloatArray:
-        """Gusts at along-track coordinates ``xi`` and heights [m]: ``(n, 3)`` [m/s]."""
-        from towcable.kernels.gust_field import gusts_at
-
-        xi, height = np.broadcast_arrays(np.asarray(xi, dtype=float),
-                                         np.asarray(height, dtype=float))
-        return gusts_at(self.kernel(), np.ascontiguousarray(xi.ravel()),
-                        np.ascontiguousarray(height.ravel()))
-
-
-def generate(settings: Turbulence, altitude: float, depth: float, span: float,
-             behind: float = 0.0) -> GustField:
-    """The field over heights ``altitude - depth .. altitude`` and along-track
-    coordinates ``-behind .. span`` [m] (a cable of length ``depth`` reaches ``behind``
-    the aircraft at most; the aircraft flies ``span``)."""
-    return _generate(settings, float(altitude), float(depth), float(span), float(behind))
-
-
-@functools.lru_cache(maxsize=16)
-def _generate(settings: Turbulence, altitude: float, depth: float, span: float,
-              behind: float) -> GustField:
-    from scipy import fft
-
-    dx = settings.resolution
-    dz = settings.layer_spacing
-    layers = max(1, math.ceil(depth / dz) + 1)
-    heights: FloatArray = altitude - dz * np.arange(layers, dtype=float)[::-1]
-    sigma, scale = standard_forms(settings, heights)
-    margin = 4.0 * float(np.max(scale))  # no correlation across the seam
-    samples = fft.next_fast_len(max(256, math.ceil((span + behind + margin) / dx)),
-                                real=True)
-    wavenumber: FloatArray = np.asarray(2.0 * math.pi * np.fft.rfftfreq(samples, dx), dtype=float)
-    d_omega = wavenumber[1]
-    kept = (wavenumber > 0.0) & (wavenumber <= 2.0 * math.pi
-                                 / (SHORTEST_WAVELENGTH_SAMPLES * dx))
-    gain = np.zeros((layers, 3, wavenumber.size))
-    for c in range(3):
-        for k in range(layers):
-            psd = unit_spectrum(settings.model, c, scale[k, c], wavenumber[kept])
-            gain[k, c, kept] = np.sqrt(samples * psd * d_omega / 2.0)
-    rng = np.random.default_rng(settings.seed)
-    noise = fft.rfft(rng.standard_normal((layers, 3, samples)), axis=-1)
-    corr = np.zeros((layers, 3))
-    for k in range(1, layers):
-        # exponential coherence with the neighbour above: AR(1) down the layers
-        vertical = 0.5 * (scale[k - 1, 2] + scale[k, 2])
-        rho = np.exp(-dz * np.sqrt(wavenumber**2 + 1.0 / vertical**2))
-        noise[k] = rho * noise[k - 1] + np.sqrt(1.0 - rho**2) * noise[k]
-        num = np.sum(rho * gain[k] * gain[k - 1], axis=-1)
-        den = np.sqrt(np.sum(gain[k] ** 2, axis=-1) * np.sum(gain[k - 1] ** 2, axis=-1))
-        corr[k - 1] = num / den
-    # B-spline coefficients: the cubic B-spline's response at the samples is
-    # (2 + cos(Omega dx)) / 3, divided out so that the spline interpolates the field
-    spline = (2.0 + np.cos(wavenumber * dx)) / 3.0
-    unit = fft.irfft(gain * noise / spline, n=samples, axis=-1)
-    field = GustField(start=-behind, spacing=dx, altitude=altitude, heights=heights,
-                      unit=np.ascontiguousarray(unit.transpose(0, 2, 1)), sigma=sigma,
-                      scale=scale, corr=corr)
-    for array in (field.heights, field.unit, field.sigma, field.scale, field.corr):
-        array.setflags(write=False)
-    return field
-
-
-#: Extra along-track length generated beyond the planned flight (a controller may fly
+#: The generation's peak memory is held under this [bytes]: a larger box is made
+#: periodic over a shorter period (never under :data:`MIN_PERIOD_SCALES`).
+FIELD_MEMORY = 1 << 30
+#: Peak bytes per grid point while a component is generated (its noise, the noise's
+#: transform, the mode gains, the output) beside the stored single-precision field.
+BYTES_PER_POINT = 26
+#: Points this many scale lengths apart are nearly uncorrelated (``e^-4``): the margin
+#: past the flight that keeps a periodic box's seam out of the correlations that matter.
+MARGIN_SCALES = 4.0
+#: A box made periodic to fit in memory is at least this many scale lengths across.
+MIN_PERIOD_SCALES = 8.0
+#: Extra along-track length generated beyond a straight flight (a controller may fly
 #: faster than the schedule; beyond the field's period it repeats).
 SPAN_FACTOR = 1.5
 
 
+@dataclass(frozen=True)
+class GustField:
+    """A generated field in the air mass: planes at ``heights`` [m, ascending, ``dz``
+    apart], each a periodic grid of ``nx`` x ``ny`` B-spline coefficients from
+    ``(x0, y0)`` east and north, ``dx`` and ``dy`` apart [m] (``ny = 1``: the field
+    does not vary north); components east, north, up."""
+
+    x0: float
+    dx: float
+    y0: float
+    dy: float
+    altitude: float
+    heights: FloatArray
+    unit: NDArray[np.float32]  # (planes, ny, nx, 3), unit variance before the cut
+    sigma: FloatArray  # (planes, 3) [m/s]
+    scale: FloatArray  # (planes, 3) [m], MIL-F-8785C convention
+    corr: FloatArray  # (planes, 3): plane k with k + 1
+    retained: FloatArray  # (planes, 3): the fraction of sigma^2 the grid keeps
+
+    @property
+    def period_east(self) -> float:
+        """Length after which the field repeats east [m]."""
+        return self.dx * self.unit.shape[2]
+
+    @property
+    def period_north(self) -> float:
+        """Length after which the field repeats north [m] (infinite on a plane field,
+        which does not vary north)."""
+        return self.dy * self.unit.shape[1] if self.unit.shape[1] > 1 else math.inf
+
+    @property
+    def nbytes(self) -> int:
+        """Memory the field holds [bytes]."""
+        return int(self.unit.nbytes)
+
+    def kernel(self) -> tuple[FloatArray, NDArray[np.float32], FloatArray, FloatArray]:
+        """The tuple :mod:`towcable.kernels.gust_field` reads."""
+        dz = float(self.heights[1] - self.heights[0]) if self.heights.size > 1 else 1.0
+        meta = np.array([self.x0, self.dx, self.y0, self.dy, float(self.heights[0]), dz,
+                         self.altitude])
+        return (meta, self.unit, self.sigma, self.corr)
+
+    def sample(self, east: Any, north: Any, height: Any) -> FloatArray:
+        """Gusts at points of the air mass (east, north [m]) and heights [m]:
+        ``(n, 3)`` [m/s], east, north, up."""
+        from towcable.kernels.gust_field import gusts_at
+
+        east, north, height = (np.ascontiguousarray(a.ravel()) for a in np.broadcast_arrays(
+            np.asarray(east, dtype=float), np.asarray(north, dtype=float),
+            np.asarray(height, dtype=float)))
+        return gusts_at(self.kernel(), east, north, height)
+
+    def sample_heading(self, east: Any, north: Any, heading: Any, forward: Any,
+                       left: Any, up: Any) -> FloatArray:
+        """Gusts ``(n, 3)`` [m/s] in the heading frame (forward, right, up) at points
+        ``(forward, left, up)`` [m] from an aircraft at ``(east, north)`` in the air
+        mass flying ``heading`` [rad from east, counter-clockwise]."""
+        east, north, heading, forward, left, up = (np.asarray(a, dtype=float).ravel()
+                                                   for a in np.broadcast_arrays(
+                                                       east, north, heading, forward, left,
+                                                       up))
+        c, s = np.cos(heading), np.sin(heading)
+        g = self.sample(east + c * forward - s * left, north + s * forward + c * left,
+                        self.altitude + up)
+        return np.stack([c * g[:, 0] + s * g[:, 1], s * g[:, 0] - c * g[:, 1], g[:, 2]],
+                        axis=-1)
+
+
+def generate(settings: Turbulence, altitude: float, depth: float,
+             east: tuple[float, float], north: tuple[float, float] | None = None
+             ) -> GustField:
+    """The field over heights ``altitude - depth .. altitude`` [m] and the air mass
+    ``east[0] .. east[1]`` (and ``north[0] .. north[1]``; ``None``: a field that does
+    not vary north, for a straight track east) [m], plus a margin of four scale lengths,
+    periodic beyond."""
+    box = (float(east[0]), float(east[1]))
+    across = None if north is None else (float(north[0]), float(north[1]))
+    return _generate(settings, float(altitude), float(depth), box, across)
+
+
+def _sizes(settings: Turbulence, longest: float, planes: int, east: tuple[float, float],
+           north: tuple[float, float] | None) -> tuple[int, int, int]:
+    """``(nx, ny, nz)`` of the synthesis grid, within :data:`FIELD_MEMORY`."""
+    from scipy import fft
+
+    dx, dz = settings.resolution, settings.layer_spacing
+    margin = MARGIN_SCALES * longest
+    nz = fft.next_fast_len(planes + math.ceil(margin / dz))
+    nx = max(256, math.ceil((east[1] - east[0] + margin) / dx))
+    ny = 1 if north is None else max(16, math.ceil((north[1] - north[0] + margin) / dx))
+    horizontal = FIELD_MEMORY / (BYTES_PER_POINT * nz)
+    if nx * ny > horizontal:  # periodic over less than the flight: shrink evenly
+        shrink = math.sqrt(horizontal / (nx * ny)) if ny > 1 else horizontal / nx
+        least = math.ceil(MIN_PERIOD_SCALES * longest / dx)
+        nx = max(least, int(nx * shrink))
+        ny = 1 if ny == 1 else max(least, int(ny * shrink))
+        if nx * ny > horizontal:
+            need = BYTES_PER_POINT * nz * nx * ny / 2**30
+            raise CaseFileError(
+                f"[environment.turbulence] resolution = {dx}: the field needs {need:.1f} "
+                f"GiB to generate (at least {MIN_PERIOD_SCALES:g} scale lengths across, "
+                f"{FIELD_MEMORY / 2**30:.0f} GiB allowed); raise resolution or "
+                "layer_spacing")
+    nx = fft.next_fast_len(nx, real=True)
+    return nx, (1 if ny == 1 else fft.next_fast_len(ny, real=True)), nz
+
+
+def _bands(scale: FloatArray) -> list[tuple[int, int, float]]:
+    """Runs of planes with one scale length: ``(first, stop, L)``."""
+    out: list[tuple[int, int, float]] = []
+    first = 0
+    for k in range(1, scale.size + 1):
+        if k == scale.size or abs(scale[k] - scale[first]) > 1e-9 * scale[first]:
+            out.append((first, k, float(scale[first])))
+            first = k
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _generate(settings: Turbulence, altitude: float, depth: float,
+              east: tuple[float, float], north: tuple[float, float] | None) -> GustField:
+    dx, dz = settings.resolution, settings.layer_spacing
+    planes = max(1, math.ceil(depth / dz) + 1)
+    heights: FloatArray = altitude - dz * np.arange(planes, dtype=float)[::-1]
+    sigma, scale = standard_forms(settings, heights)
+    nx, ny, nz = _sizes(settings, float(np.max(scale)), planes, east, north)
+    grid = gust_box.Grid(nx, dx, ny, dx, nz, dz)
+    unit = np.empty((planes, ny, nx, 3), dtype=np.float32)
+    corr = np.zeros((planes, 3))
+    retained = np.zeros((planes, 3))
+    rng = np.random.default_rng(settings.seed)
+    for c in range(3):
+        noise = gust_box.white_noise(rng, grid)
+        below: FloatArray | None = None
+        for first, stop, length in _bands(scale[:, c]):
+            var = gust_box.mode_variances(gust_box.spectrum_form(settings.model, length),
+                                          grid, c)
+            unit[first:stop, :, :, c] = gust_box.synthesize(noise, var, grid, stop)[first:]
+            corr[first:stop - 1, c] = gust_box.plane_correlations(var, var, grid)
+            retained[first:stop, c] = gust_box.retained_variance(var, grid)
+            if below is not None:
+                corr[first - 1, c] = gust_box.plane_correlations(below, var, grid)
+            below = var
+    field = GustField(x0=east[0], dx=dx, y0=north[0] if north else 0.0, dy=dx,
+                      altitude=altitude, heights=heights, unit=unit, sigma=sigma,
+                      scale=scale, corr=corr, retained=retained)
+    for array in (field.heights, field.unit, field.sigma, field.scale, field.corr,
+                  field.retained):
+        array.setflags(write=False)
+    return field
+
+
 def case_field(case: SystemParameters, profile: InputProfile) -> GustField | None:
     """The field a case's run flies through (``None`` in still air): heights from the
-    aircraft down past the longest deployed length, along the track from a cable length
-    behind the start to past the distance flown."""
+    aircraft down past the longest deployed length; in the air mass, a cable length
+    around the aircraft's whole track (a straight track: from a cable length behind the
+    start to past the distance flown)."""
     settings = case.environment.turbulence
     if settings is None:
         return None
     assert case.tow.altitude is not None  # the case layer requires it
     times = np.union1d(np.linspace(0.0, profile.duration, 2001), profile.breakpoints())
     longest = float(np.max(profile.length(times))) * 1.02  # stretch
+    depth = longest + settings.layer_spacing
+    if profile.turns:
+        east, north = profile.air_track(times)
+        return generate(settings, case.tow.altitude, depth,
+                        (float(east.min()) - longest, float(east.max()) + longest),
+                        (float(north.min()) - longest, float(north.max()) + longest))
     span = float(profile.distance(profile.duration)) * SPAN_FACTOR
-    return generate(settings, case.tow.altitude, longest + settings.layer_spacing, span,
-                    behind=longest)
+    return generate(settings, case.tow.altitude, depth, (-longest, span))
 
 
-def gust_outputs(field: GustField | None, distance: FloatArray, tip_forward: FloatArray,
-                 tip_up: FloatArray) -> dict[str, FloatArray]:
+def gust_outputs(field: GustField | None, east: Any, north: Any, heading: Any,
+                 forward: Any, left: Any, up: Any) -> dict[str, FloatArray]:
     """The gust at the aircraft and at the payload over a run [m/s] (``gust_u``,
     ``gust_v``, ``gust_w``, ``payload_gust_u``, ...; u forward, v right, w up); nothing
-    in still air.  ``distance`` flown through the air mass, and the payload's position
-    ahead of and above the aircraft [m]."""
+    in still air.  The aircraft's position in the air mass (east, north [m]) and heading
+    [rad], and the payload's forward, left and up of it [m]."""
     if field is None:
         return {}
-    distance = np.asarray(distance, dtype=float)
-    at_aircraft = field.sample(distance, np.full(distance.shape, field.altitude))
-    at_payload = field.sample(distance + tip_forward, field.altitude + np.asarray(tip_up))
+    east = np.asarray(east, dtype=float)
+    zero = np.zeros(east.shape)
+    at_aircraft = field.sample_heading(east, north, heading, zero, zero, zero)
+    at_payload = field.sample_heading(east, north, heading, forward, left, up)
     out: dict[str, FloatArray] = {}
     for c, name in enumerate("uvw"):
         out[f"gust_{name}"] = at_aircraft[:, c]

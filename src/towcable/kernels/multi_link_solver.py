@@ -76,6 +76,12 @@ SPATIAL = 1
 #: The input row of the distance flown through the air mass [m] (plane, 3-D).
 DISTANCE_ROW = 4
 SPATIAL_DISTANCE_ROW = 9
+#: The input rows of the aircraft's position in the air mass, east and north [m] (3-D;
+#: a plane run's track runs east at the distance flown).
+TRACK_EAST_ROW = 10
+TRACK_NORTH_ROW = 11
+#: The input row of the heading [rad from east, counter-clockwise] (3-D).
+HEADING_ROW = 5
 
 
 def spatial_args(args: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -101,11 +107,18 @@ def _state_gusts(t: float, y: FloatArray, inputs: FloatArray, lefts: FloatArray,
 
 @overload(_state_gusts)
 def _state_gusts_for(t: Any, y: Any, inputs: Any, lefts: Any, args: Any) -> Any:
-    row, dims = (DISTANCE_ROW, 2) if len(args) == PLANE_ARGS else (SPATIAL_DISTANCE_ROW, 3)
+    if len(args) == PLANE_ARGS:
+        def plane(t: Any, y: Any, inputs: Any, lefts: Any, args: Any) -> Any:
+            distance = horner(inputs[DISTANCE_ROW], t - lefts[DISTANCE_ROW])
+            return node_gusts(args[CONSTANTS], distance, 0.0, 0.0, y, 2)
+        return plane
 
-    def gusts(t: Any, y: Any, inputs: Any, lefts: Any, args: Any) -> Any:
-        return node_gusts(args[CONSTANTS], horner(inputs[row], t - lefts[row]), y, dims)
-    return gusts
+    def spatial(t: Any, y: Any, inputs: Any, lefts: Any, args: Any) -> Any:
+        return node_gusts(args[CONSTANTS],
+                          horner(inputs[TRACK_EAST_ROW], t - lefts[TRACK_EAST_ROW]),
+                          horner(inputs[TRACK_NORTH_ROW], t - lefts[TRACK_NORTH_ROW]),
+                          horner(inputs[HEADING_ROW], t - lefts[HEADING_ROW]), y, 3)
+    return spatial
 
 
 @overload(_cable_rate)

@@ -102,8 +102,9 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
         out[3] = theta_acceleration(y[1], y[2], y[3], y[4], y[5], u1, gravity,
                                     base_drag * (1.0 + p1), mass)
     else:
-        gu, _, gw = gust_at(field, y[0] - y[4] * math.sin(y[2]),
-                            field[0][4] - y[4] * math.cos(y[2]))
+        # the track runs east: the payload is l sin(theta) behind, at north 0
+        gu, _, gw = gust_at(field, y[0] - y[4] * math.sin(y[2]), 0.0,
+                            field[0][6] - y[4] * math.cos(y[2]))
         out[3] = theta_acceleration_in_gust(y[1], y[2], y[3], y[4], y[5], u1, gravity,
                                             base_drag * (1.0 + p1), mass, gu, gw)
     out[4] = y[5]

@@ -41,8 +41,14 @@ from numba.extending import register_jitable
 from numpy.typing import NDArray
 
 from towcable.kernels.drag import body_drag_3d_any
-from towcable.kernels.gust_field import gust_at
-from towcable.kernels.multi_link_solver import SPATIAL_DISTANCE_ROW, horner, spatial_inputs
+from towcable.kernels.gust_field import heading_gust_at
+from towcable.kernels.multi_link_solver import (
+    HEADING_ROW,
+    TRACK_EAST_ROW,
+    TRACK_NORTH_ROW,
+    horner,
+    spatial_inputs,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -183,8 +189,8 @@ def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
     """``dq/dt`` of ``q = (theta, thetadot, phi, phidot)``.
 
     ``field`` is the turbulence (:mod:`towcable.kernels.gust_field`, no layers in still
-    air), sampled at the tip, where the model's drag acts; ``inputs`` row 9 is the
-    distance flown through the air mass.
+    air), sampled at the tip, where the model's drag acts, at its place in the air mass
+    (``inputs`` rows 10 and 11: the aircraft's position there; row 5 its heading).
 
     ``drag_factor`` is the unadjusted ``D = 0.5 rho A C_d`` [kg/m]; the model uses
     ``D (1 + p1 + p1_gain thetadot)`` and the link ``l = (1 + p2) L``, or a turn
@@ -197,11 +203,13 @@ def pendulum_rhs(t: float, q: FloatArray, inputs: FloatArray, lefts: FloatArray,
     if field[1].shape[0] > 0:
         _, _, _, length, _ = link(schedule, reference, p1, p1_gain, p2, turn_drag_fraction,
                                   airspeed, u1, deployed, reel_rate, omega, omega_rate)
-        ux, _, uz = direction(q[0], q[2])
-        distance = horner(inputs[SPATIAL_DISTANCE_ROW], t - lefts[SPATIAL_DISTANCE_ROW])
-        gu, gv, gw = gust_at(field, distance + length * ux,
-                             field[0][4] + length * uz)
-        gx, gy, gz = gu, -gv, gw  # heading frame: y is to the left
+        ux, uy, uz = direction(q[0], q[2])
+        gu, gv, gz = heading_gust_at(
+            field, horner(inputs[TRACK_EAST_ROW], t - lefts[TRACK_EAST_ROW]),
+            horner(inputs[TRACK_NORTH_ROW], t - lefts[TRACK_NORTH_ROW]),
+            horner(inputs[HEADING_ROW], t - lefts[HEADING_ROW]), length * ux, length * uy,
+            length * uz)
+        gx, gy = gu, -gv  # heading frame: y is to the left
     thdd, phdd, _, _, _, _ = tip_accelerations(
         q, airspeed, u1, deployed, reel_rate, omega, omega_rate, wind_ax, wind_ay, wind_up,
         payload_mass, lumped_mass_per_length, drag_factor, gravity, p1, p1_gain, p2,

@@ -135,7 +135,7 @@ class MultiLinkSystem(SystemBase):
         if self.gust_field is None:
             return ml.rhs(y, self.unstrained(t), float(p.reel_rate(t)), float(p.speed(t)),
                           float(p.aircraft_acceleration(t)), *constants)
-        gusts = node_gusts(self._args[solver.CONSTANTS], float(p.distance(t)), y, 2)
+        gusts = node_gusts(self._args[solver.CONSTANTS], float(p.distance(t)), 0.0, 0.0, y, 2)
         return ml.rhs_in_gusts(y, self.unstrained(t), float(p.reel_rate(t)),
                                float(p.speed(t)), float(p.aircraft_acceleration(t)), gusts,
                                *constants)
@@ -261,7 +261,8 @@ class MultiLinkSystem(SystemBase):
             extra = np.vstack([kernel, values, slope[None, :]])
         behind, below = -y[k], -y[k + 1]
         return {
-            **self._cable_state_outputs(t, y, y[k], y[k + 1]),
+            **self._cable_state_outputs(t, y, self.profile.distance(t), 0.0, 0.0, y[k], 0.0,
+                                        y[k + 1]),
             "tip_behind": behind,
             "tip_below": below,
             "tip_behind_rate": -y[k + 2],
@@ -279,17 +280,20 @@ class MultiLinkSystem(SystemBase):
             "elements": np.full(t.shape[0], float(n)),
         }
 
-    def _cable_state_outputs(self, t: FloatArray, y: FloatArray, tip_forward: FloatArray,
-                             tip_up: FloatArray) -> dict[str, FloatArray]:
+    def _cable_state_outputs(self, t: FloatArray, y: FloatArray, east: Any, north: Any,
+                             heading: Any, tip_forward: Any, tip_left: Any, tip_up: Any
+                             ) -> dict[str, FloatArray]:
         """Slack elements and the largest tension at each sample, and the gusts at the
-        aircraft and the payload (in turbulence)."""
+        aircraft (at ``east``, ``north`` in the air mass, flying ``heading``) and the
+        payload (forward, left and up of it) in turbulence."""
         t = np.asarray(t, dtype=float)
         top = self.profile.length(t) - self._sum_below
         count, peak = solver.slack_and_peak(
             np.ascontiguousarray(y.T), self._lengths[1:].copy(), np.asarray(top, dtype=float),
             np.asarray(self.profile.reel_rate(t), dtype=float),
             self.constants.axial_stiffness, self.constants.damping)
-        gusts = gust_outputs(self.gust_field, self.profile.distance(t), tip_forward, tip_up)
+        gusts = gust_outputs(self.gust_field, east, north, heading, tip_forward, tip_left,
+                             tip_up)
         return {"slack_elements": count, "max_tension": peak, **gusts}
 
     def _thresholds(self) -> tuple[float, float | None]:

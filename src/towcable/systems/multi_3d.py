@@ -131,7 +131,9 @@ class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
         cos, sin = np.cos(heading), np.sin(heading)
         fwd, left = y[k], y[k + 1]
         return {
-            **self._cable_state_outputs(t, y, y[k], y[k + 2]),
+            **self._cable_state_outputs(t, y, ev(solver.TRACK_EAST_ROW),
+                                        ev(solver.TRACK_NORTH_ROW), heading, y[k],
+                                        y[k + 1], y[k + 2]),
             "tip_behind": behind,
             "tip_below": below,
             "tip_lateral": right,

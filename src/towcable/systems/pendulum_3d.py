@@ -26,6 +26,7 @@ from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.case.wind import initial_wind_up
 from towcable.kernels import spherical_pendulum as sp
 from towcable.kernels.gust_field import still_air
+from towcable.kernels.multi_link_solver import TRACK_EAST_ROW, TRACK_NORTH_ROW
 from towcable.systems import SystemBase
 
 if TYPE_CHECKING:
@@ -186,7 +187,8 @@ class SphericalPendulumSystem(HeldInputs, SystemBase):
         east, north = east + drift_e, north + drift_n
         cos, sin = np.cos(heading), np.sin(heading)
         return {
-            **gust_outputs(self.gust_field, ev(9), fwd, up),
+            **gust_outputs(self.gust_field, ev(TRACK_EAST_ROW), ev(TRACK_NORTH_ROW), heading,
+                           fwd, left, up),
             "tip_behind": -fwd, "tip_below": -up, "tip_lateral": -left,
             "tip_behind_rate": -v_fwd, "tip_below_rate": -v_up, "tip_lateral_rate": -v_left,
             "theta": theta, "phi": phi, "chord_length": length,

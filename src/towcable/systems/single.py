@@ -308,7 +308,7 @@ class SingleLinkSystem(SystemBase):
         (length, _, _, _, p1, u1, u2, behind, below, behind_rate, below_rate, behind_acc,
          below_acc) = extra
         # the aircraft's own position is the distance flown through the air (state x)
-        gusts = gust_outputs(self.gust_field, y[0], -behind, -below)
+        gusts = gust_outputs(self.gust_field, y[0], 0.0, 0.0, -behind, 0.0, -below)
         return {
             **gusts,
             "tip_behind": behind,
