@@ -27,6 +27,7 @@ neighbouring planes that the kernel's interpolation between them needs.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -68,72 +69,106 @@ def spectrum_form(model: str, scale: float) -> SpectrumForm:
     return SpectrumForm(c0, ell, s1)
 
 
+#: ``x^mu K_mu(x)`` is taken as 0 beyond this (``e^-60`` of its peak and less).
+FAR = 60.0
+#: The table of ``x^mu K_mu(x)`` is this fine in ``log x`` from 1e-8 to :data:`FAR`
+#: (linear interpolation there is within 1e-5 of the function's peak).
+TABLE_POINTS = 4096
+
+
+@functools.lru_cache(maxsize=32)
+def _table(power: float, mu: float) -> tuple[FloatArray, FloatArray]:
+    """``(log x, x^power K_mu(x))`` on :data:`TABLE_POINTS` points."""
+    x = np.geomspace(1e-8, FAR, TABLE_POINTS)
+    return np.log(x), np.exp(power * np.log(x) - x) * special.kve(mu, x)
+
+
 def _h(mu: float, x: FloatArray) -> FloatArray:
-    """``x^mu K_mu(x)`` for ``x >= 0`` (its limit ``2^(mu-1) Gamma(mu)`` at 0, mu > 0)."""
-    out = np.empty_like(x)
-    pos = x > 0.0
-    xp = x[pos]
-    out[pos] = np.exp(mu * np.log(xp) - xp) * special.kve(mu, xp)
-    out[~pos] = 2.0 ** (mu - 1.0) * math.gamma(mu) if mu > 0 else np.inf
-    return out
+    """``x^mu K_mu(x)`` for ``x >= 0`` (its limit ``2^(mu-1) Gamma(mu)`` at 0, mu > 0),
+    from a table in ``log x`` (modified Bessel functions of fractional order are slow)."""
+    return _tabled(mu, mu, x, 2.0 ** (mu - 1.0) * math.gamma(mu) if mu > 0 else np.inf)
 
 
 def _x2h(mu: float, x: FloatArray) -> FloatArray:
     """``x^(2 + mu) K_mu(x)`` for ``x >= 0`` (0 at 0, for ``|mu| < 2 + mu``)."""
+    return _tabled(2.0 + mu, mu, x, 0.0)
+
+
+def _tabled(power: float, mu: float, x: FloatArray, at_zero: float) -> FloatArray:
+    log_x, values = _table(power, mu)
     out = np.zeros_like(x)
-    pos = x > 0.0
-    xp = x[pos]
-    out[pos] = np.exp((2.0 + mu) * np.log(xp) - xp) * special.kve(mu, xp)
+    pos = (x > 0.0) & (x < FAR)
+    out[pos] = np.interp(np.log(x[pos]), log_x, values)
+    out[x <= 0.0] = at_zero
     return out
 
 
+#: The vertical covariance is periodised over images out to this many scales ``l``
+#: (beyond, ``x^mu K_mu(x)`` is below 1e-4 of its peak).
+PERIODISE_SCALES = 12.0
+
+#: The six entries ``(11, 22, 33, 12, 13, 23)`` of a cross-spectral tensor, in
+#: :func:`line_cross_spectra` and :func:`plane_cross_spectra`'s first axis.
+ENTRIES = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
 def line_cross_spectra(form: SpectrumForm, kx: FloatArray, dz: FloatArray) -> FloatArray:
-    """Cross-spectra ``(3, len(kx), len(dz))`` [m/rad per unit variance] of the field on
+    """Cross-spectra ``(6, len(kx), len(dz))`` [m/rad per unit variance] of the field on
     a vertical plane through the track: for each along-track wavenumber ``kx`` [rad/m]
-    (two-sided), the covariance density between two points ``dz`` [m] apart vertically,
-    of components east (along ``x``), north (across) and up: the spectral tensor
+    (two-sided), the covariance density of components ``i`` at a point and ``j`` ``dz``
+    [m] above it (signed), entries :data:`ENTRIES` (east, north, up), the spectral tensor
     integrated over the cross-track and vertical wavenumbers (Hankel transforms in
-    closed form)."""
+    closed form).  Entry 13 is ``i`` times the value given (odd in ``dz``); 12 and 23
+    vanish (odd in the cross-track wavenumber)."""
     ell, c0, s1, s2 = form.ell, form.c0, form.s1, form.s2
     gamma = np.sqrt(1.0 + (ell * kx) ** 2)[:, None]
     x = gamma * (np.abs(dz)[None, :] / ell)
 
-    def u(s: float) -> FloatArray:  # integral Q^-s e^(i kz dz) dky dkz
+    def scale(s: float) -> FloatArray:  # U_s = scale(s) h_(s-1)(x)
         nu = s - 1.0
-        return (2.0 * math.pi / ell**2 * 2.0**-nu / math.gamma(s)) * gamma ** (-2 * nu) \
-            * _h(nu, x)
+        return (2.0 * math.pi / ell**2 * 2.0**-nu / math.gamma(s)) * gamma ** (-2 * nu)
 
     nu2 = s2 - 1.0
-    c2 = 2.0 * math.pi / ell**2 * 2.0**-nu2 / math.gamma(s2) * gamma ** (-2 * nu2) \
-        * (gamma / ell) ** 2
+    u1, u2 = scale(s1) * _h(s1 - 1.0, x), scale(s2) * _h(nu2, x)
+    c2 = scale(s2) * (gamma / ell) ** 2
     w_across = c2 * _h(nu2 - 1.0, x)  # integral ky^2 Q^-s2 e^(i kz dz)
     w_up = c2 * (_h(nu2 - 1.0, x) - _x2h(nu2 - 2.0, x))  # integral kz^2 Q^-s2 ...
-    common = c0 * ell**3 * (u(s1) - u(s2))
-    return np.stack([common - (kx**2)[:, None] * c0 * ell**5 * u(s2),
-                     common - c0 * ell**5 * w_across, common - c0 * ell**5 * w_up])
+    # integral kz Q^-s2 e^(i kz dz) = -i dU/d(dz): dU/dr = -scale (gamma / l) x h_(nu-1)
+    slope = -scale(s2) * (gamma / ell) * x * _h(nu2 - 1.0, x) * np.sign(dz)[None, :]
+    common = c0 * ell**3 * (u1 - u2)
+    b = c0 * ell**5
+    zero = np.zeros_like(common)
+    return np.stack([common - (kx**2)[:, None] * b * u2, common - b * w_across,
+                     common - b * w_up, zero, kx[:, None] * b * slope, zero])
 
 
 def plane_cross_spectra(form: SpectrumForm, kx: FloatArray, ky: FloatArray,
                         dz: FloatArray) -> FloatArray:
-    """Cross-spectra ``(3, len(kx), len(ky), len(dz))`` [m^2/rad^2 per unit variance]
-    of the field for each horizontal wavenumber ``(kx, ky)`` [rad/m] between points
-    ``dz`` [m] apart vertically: the spectral tensor integrated over the vertical
-    wavenumber in closed form."""
+    """Cross-spectra ``(6, len(kx), len(ky), len(dz))`` [m^2/rad^2 per unit variance]
+    for each horizontal wavenumber ``(kx, ky)`` [rad/m] between a point and one ``dz``
+    [m] above it (signed), entries :data:`ENTRIES`: the spectral tensor integrated over
+    the vertical wavenumber in closed form.  Entries 13 and 23 are ``i`` times the
+    values given (odd in ``dz``)."""
     ell, c0, s1, s2 = form.ell, form.c0, form.s1, form.s2
     kh2 = kx[:, None] ** 2 + ky[None, :] ** 2
     beta = np.sqrt(1.0 + ell**2 * kh2)[..., None]
     x = beta * (np.abs(dz) / ell)
 
-    def t(s: float) -> FloatArray:  # integral Q^-s e^(i kz dz) dkz
+    def scale(s: float) -> FloatArray:  # T_s = scale(s) h_(s - 1/2)(x)
         mu = s - 0.5
         return (2.0 * math.sqrt(math.pi) / (ell * math.gamma(s)) * 2.0**-mu) \
-            * beta ** (-2 * mu) * _h(mu, x)
+            * beta ** (-2 * mu)
 
-    t2 = t(s2)
-    common = c0 * ell**3 * (t(s1) - t2)
-    return np.stack([common - (kx**2)[:, None, None] * c0 * ell**5 * t2,
-                     common - (ky**2)[None, :, None] * c0 * ell**5 * t2,
-                     c0 * ell**5 * kh2[..., None] * t2])
+    t2 = scale(s2) * _h(s2 - 0.5, x)
+    common = c0 * ell**3 * (scale(s1) * _h(s1 - 0.5, x) - t2)
+    b = c0 * ell**5
+    # integral kz Q^-s2 e^(i kz dz) = -i dT/d(dz): dT/dr = -scale (beta / l) x h_(mu-1)
+    slope = -scale(s2) * (beta / ell) * x * _h(s2 - 1.5, x) * np.sign(dz)
+    kxx = kx[:, None, None]
+    kyy = ky[None, :, None]
+    return np.stack([common - kxx**2 * b * t2, common - kyy**2 * b * t2,
+                     b * kh2[..., None] * t2, -kxx * kyy * b * t2 + 0.0 * x,
+                     kxx * b * slope, kyy * b * slope])
 
 
 @dataclass(frozen=True)
@@ -161,33 +196,87 @@ class Grid:
         return 2.0 * math.pi / (4.0 * self.dx)
 
 
-def mode_variances(form: SpectrumForm, grid: Grid, component: int) -> FloatArray:
-    """The variance of each mode ``(nz, ny, nx // 2 + 1)`` of a unit field's component,
-    times ``nx ny`` (numpy's FFT scaling; zero beyond the cut), before the B-spline
-    pre-filter."""
+def _ldl(lam: FloatArray) -> FloatArray:
+    """A lower-triangular ``L`` with ``L L^T = lam`` for symmetric positive
+    semi-definite 3 x 3 matrices ``lam[..., 6]`` (:data:`ENTRIES`), ``(..., 3, 3)``:
+    Cholesky with each pivot clipped at zero (a round-off negative pivot, or a
+    component with no variance in a mode, gives a zero column)."""
+    a11, a22, a33, a12, a13, a23 = (lam[..., e] for e in range(6))
+    tiny = 1e-14 * (np.abs(a11) + np.abs(a22) + np.abs(a33))
+    out = np.zeros((*lam.shape[:-1], 3, 3))
+    l11 = np.sqrt(np.maximum(a11, 0.0))
+    ok = l11 > np.sqrt(tiny)
+    l21 = np.where(ok, a12 / np.where(ok, l11, 1.0), 0.0)
+    l31 = np.where(ok, a13 / np.where(ok, l11, 1.0), 0.0)
+    l22 = np.sqrt(np.maximum(a22 - l21**2, 0.0))
+    ok = l22 > np.sqrt(tiny)
+    l32 = np.where(ok, (a23 - l31 * l21) / np.where(ok, l22, 1.0), 0.0)
+    l33 = np.sqrt(np.maximum(a33 - l31**2 - l32**2, 0.0))
+    out[..., 0, 0], out[..., 1, 0], out[..., 2, 0] = l11, l21, l31
+    out[..., 1, 1], out[..., 2, 1], out[..., 2, 2] = l22, l32, l33
+    return out
+
+
+@dataclass(frozen=True)
+class ModeFactors:
+    """The factor ``A`` (``(nz, ky kept, kx kept, 3, 3)``, single precision) of each kept
+    mode's covariance, ``A A^T``, times ``nx ny`` (numpy's FFT scaling), and the kept
+    indices along x and y (the rest lie beyond the cut)."""
+
+    keep_x: NDArray[np.intp]
+    keep_y: NDArray[np.intp]
+    factor: NDArray[np.float32]
+
+
+def mode_factors(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: Grid
+                 ) -> ModeFactors:
+    """The modes' factors of a unit field whose components (east, north, up) have the
+    scales of ``forms``: one form three times is the isotropic field with its
+    cross-correlations; three different ones (the standards' low-altitude forms) give
+    each component its own isotropic field's correlations, independent of the others."""
     kx, ky = grid.wavenumbers()
     kc = grid.cut() * (1.0 + 1e-12)
     keep_x = np.flatnonzero(np.abs(kx) <= kc)
     keep_y = np.flatnonzero(np.abs(ky) <= kc)
     half = grid.nz // 2 + 1
-    lags = np.arange(half) * grid.dz
+    lags = np.arange(grid.nz, dtype=float)
+    lags[half:] -= grid.nz  # signed: the circulant's second half lies below
+    lags *= grid.dz
     dkx = 2.0 * math.pi / (grid.nx * grid.dx)
-    if grid.ny == 1:
-        cov = dkx * line_cross_spectra(form, kx[keep_x], lags)[component][:, None, :]
-    else:
-        dky = 2.0 * math.pi / (grid.ny * grid.dy)
-        # ky enters as ky^2: compute each |ky| once
-        ay, inverse = np.unique(np.abs(ky[keep_y]), return_inverse=True)
-        cov = dkx * dky * plane_cross_spectra(form, kx[keep_x], ay, lags)[component]
-        cov = cov[:, inverse, :]
-    # the circulant over the vertical period: lag l and nz - l are the same distance
-    full = np.concatenate([cov, cov[..., 1:grid.nz - half + 1][..., ::-1]], axis=-1)
-    lam = np.fft.fft(full, axis=-1).real
-    np.maximum(lam, 0.0, out=lam)  # round-off of a positive-definite embedding
-    out = np.zeros((grid.nz, grid.ny, kx.size))
-    block = np.moveaxis(lam, -1, 0) * (grid.nx * grid.ny)  # (nz, kept x, kept y)
-    out[np.ix_(np.arange(grid.nz), keep_y, keep_x)] = np.swapaxes(block, 1, 2)
-    return out
+    isotropic = forms[0] == forms[1] == forms[2]
+    entries = range(6) if isotropic else range(3)
+    lam = np.zeros((grid.nz, keep_y.size, keep_x.size, 6))
+    period = grid.nz * grid.dz
+    for form in dict.fromkeys(forms):
+        # periodised over the vertical period (the images' sum): the covariance of a
+        # periodic field, so each mode's matrix is positive semi-definite
+        images = math.ceil(PERIODISE_SCALES * form.ell / period)
+        gamma = np.sqrt(1.0 + (form.ell * kx[keep_x]) ** 2)
+        shape = (6, keep_x.size, keep_y.size, grid.nz)
+        cov = np.zeros(shape)
+        for n in range(-images, images + 1):
+            # an image beyond PERIODISE_SCALES decorrelation lengths adds nothing
+            near = np.flatnonzero(gamma * max(abs(n) - 0.5, 0.0) * period / form.ell
+                                  < PERIODISE_SCALES * 5.0)
+            if near.size == 0:
+                continue
+            if grid.ny == 1:
+                part = line_cross_spectra(form, kx[keep_x][near], lags + n * period)
+                cov[:, near] += dkx * part[:, :, None, :]
+            else:
+                dky = 2.0 * math.pi / (grid.ny * grid.dy)
+                cov[:, near] += dkx * dky * plane_cross_spectra(
+                    form, kx[keep_x][near], ky[keep_y], lags + n * period)
+        for e in entries:
+            if not isotropic and forms[e] != form:
+                continue
+            odd = ENTRIES[e] in ((0, 2), (1, 2))  # i times the value: real-odd DFT
+            spectrum = np.fft.fft(1j * cov[e] if odd else cov[e], axis=-1).real
+            lam[..., e] = np.moveaxis(spectrum, -1, 0).transpose(0, 2, 1)
+    factor = np.empty((*lam.shape[:-1], 3, 3), dtype=np.float32)
+    for k in range(grid.nz):  # a plane at a time: the float64 factor of all is large
+        factor[k] = _ldl(lam[k]) * math.sqrt(grid.nx * grid.ny)
+    return ModeFactors(keep_x, keep_y, factor)
 
 
 def spline_prefilter(grid: Grid) -> FloatArray:
@@ -199,45 +288,67 @@ def spline_prefilter(grid: Grid) -> FloatArray:
     return (fy[:, None] * fx[None, :])[None, :, :]
 
 
-def synthesize(noise: NDArray[np.complex64], variances: FloatArray, grid: Grid,
-               planes: int) -> NDArray[np.float32]:
-    """The B-spline coefficients of a unit field from the transformed white noise
-    ``noise`` and the mode variances: the lowest ``planes`` planes, ``(planes, ny, nx)``."""
+def white_noise(rng: np.random.Generator, grid: Grid, factors: ModeFactors
+                ) -> NDArray[np.complex64]:
+    """Three unit white noises on the grid, transformed (rfft over all axes), at the
+    kept modes: ``(nz, ky kept, kx kept, 3)``, single precision."""
     from scipy import fft
 
-    gain = (np.sqrt(variances) / spline_prefilter(grid)).astype(np.float32)
-    field = fft.irfftn(noise * gain, s=(grid.nz, grid.ny, grid.nx), axes=(0, 1, 2),
+    out = np.empty((grid.nz, factors.keep_y.size, factors.keep_x.size, 3),
+                   dtype=np.complex64)
+    for j in range(3):
+        w = rng.standard_normal((grid.nz, grid.ny, grid.nx), dtype=np.float32)
+        out[..., j] = fft.rfftn(w, axes=(0, 1, 2), workers=-1)[
+            :, factors.keep_y][:, :, factors.keep_x]
+    return out
+
+
+def synthesize(noise: NDArray[np.complex64], factors: ModeFactors, grid: Grid,
+               component: int, planes: int) -> NDArray[np.float32]:
+    """The B-spline coefficients of a unit field's ``component`` from the kept modes'
+    noise and factors: the lowest ``planes`` planes, ``(planes, ny, nx)``."""
+    from scipy import fft
+
+    spectrum = np.zeros((grid.nz, grid.ny, grid.nx // 2 + 1), dtype=np.complex64)
+    prefilter = spline_prefilter(grid)[:, factors.keep_y][:, :, factors.keep_x]
+    kept = np.einsum("zyxj,zyxj->zyx", factors.factor[..., component, :], noise)
+    spectrum[np.ix_(np.arange(grid.nz), factors.keep_y, factors.keep_x)] = \
+        kept / prefilter.astype(np.float32)
+    field = fft.irfftn(spectrum, s=(grid.nz, grid.ny, grid.nx), axes=(0, 1, 2),
                        workers=-1)
     return np.ascontiguousarray(field[:planes], dtype=np.float32)
 
 
-def white_noise(rng: np.random.Generator, grid: Grid) -> NDArray[np.complex64]:
-    """Unit white noise on the grid, transformed (rfft over all axes), single precision."""
-    from scipy import fft
+def _weights(grid: Grid, factors: ModeFactors) -> FloatArray:
+    """How many modes each kept rfft column stands for (its conjugate too, but for 0)."""
+    kx, _ = grid.wavenumbers()
+    weight = np.where(kx[factors.keep_x] == 0.0, 1.0, 2.0)
+    if grid.nx % 2 == 0:
+        weight = np.where(factors.keep_x == grid.nx // 2, 1.0, weight)
+    return weight
 
-    w = rng.standard_normal((grid.nz, grid.ny, grid.nx), dtype=np.float32)
-    return fft.rfftn(w, axes=(0, 1, 2), workers=-1)
 
-
-def plane_correlations(lower: FloatArray, upper: FloatArray, grid: Grid) -> float:
-    """The correlation of a unit field's values at two neighbouring planes, the lower
-    from mode variances ``lower``, the upper from ``upper`` (the same noise)."""
+def plane_correlations(lower: ModeFactors, upper: ModeFactors, grid: Grid) -> FloatArray:
+    """The correlation of each component of a unit field at two neighbouring planes,
+    the lower from the factors ``lower``, the upper from ``upper`` (the same noise): (3,)."""
     m = np.fft.fftfreq(grid.nz) * grid.nz
     phase = np.cos(2.0 * math.pi * m / grid.nz)[:, None, None]
-    weight = np.full(lower.shape[-1], 2.0)
-    weight[0] = 1.0
-    if grid.nx % 2 == 0:
-        weight[-1] = 1.0
-    cov = float(np.sum(weight * np.sqrt(lower * upper) * phase))
-    var = math.sqrt(float(np.sum(weight * lower)) * float(np.sum(weight * upper)))
-    return cov / var if var > 0 else 0.0
+    weight = _weights(grid, lower)
+    a = lower.factor.astype(np.float64)
+    b = upper.factor.astype(np.float64)
+    out = np.zeros(3)
+    for c in range(3):
+        cov = np.sum(weight * phase * np.sum(a[..., c, :] * b[..., c, :], axis=-1))
+        var = math.sqrt(float(np.sum(weight * np.sum(a[..., c, :] ** 2, axis=-1)))
+                        * float(np.sum(weight * np.sum(b[..., c, :] ** 2, axis=-1))))
+        out[c] = cov / var if var > 0 else 0.0
+    return out
 
 
-def retained_variance(variances: FloatArray, grid: Grid) -> float:
-    """The variance of a unit field's component that the grid keeps (below 1 by what
-    lies beyond the cut)."""
-    weight = np.full(variances.shape[-1], 2.0)
-    weight[0] = 1.0
-    if grid.nx % 2 == 0:
-        weight[-1] = 1.0
-    return float(np.sum(weight * variances)) / (grid.nx * grid.ny * grid.nz)
+def retained_variance(factors: ModeFactors, grid: Grid) -> FloatArray:
+    """The variance of each component of a unit field that the grid keeps (below 1 by
+    what lies beyond the cut): (3,)."""
+    a = factors.factor.astype(np.float64)
+    weight = _weights(grid, factors)
+    return np.array([float(np.sum(weight * np.sum(a[..., c, :] ** 2, axis=-1)))
+                     for c in range(3)]) / (grid.nx * grid.ny * grid.nz)

@@ -140,6 +140,10 @@ BYTES_PER_POINT = 26
 #: Points this many scale lengths apart are nearly uncorrelated (``e^-4``): the margin
 #: past the flight that keeps a periodic box's seam out of the correlations that matter.
 MARGIN_SCALES = 4.0
+#: The vertical period is the depth plus this many scale lengths (twice as many on a
+#: field that does not vary north): a plane's images a period away then change its
+#: variance by under 1 % (2 g(6 L) = -1 % for Dryden's components across the vertical).
+VERTICAL_MARGIN_SCALES = 6.0
 #: A box made periodic to fit in memory is at least this many scale lengths across.
 MIN_PERIOD_SCALES = 8.0
 #: Extra along-track length generated beyond a straight flight (a controller may fly
@@ -234,7 +238,9 @@ def _sizes(settings: Turbulence, longest: float, planes: int, east: tuple[float,
 
     dx, dz = settings.resolution, settings.layer_spacing
     margin = MARGIN_SCALES * longest
-    nz = fft.next_fast_len(planes + math.ceil(margin / dz))
+    # a plane field is cheap: its vertical period is twice as long
+    vertical = VERTICAL_MARGIN_SCALES * (2.0 if north is None else 1.0)
+    nz = fft.next_fast_len(planes + math.ceil(vertical * longest / dz))
     nx = max(256, math.ceil((east[1] - east[0] + margin) / dx))
     ny = 1 if north is None else max(16, math.ceil((north[1] - north[0] + margin) / dx))
     horizontal = FIELD_MEMORY / (BYTES_PER_POINT * nz)
@@ -254,13 +260,15 @@ def _sizes(settings: Turbulence, longest: float, planes: int, east: tuple[float,
     return nx, (1 if ny == 1 else fft.next_fast_len(ny, real=True)), nz
 
 
-def _bands(scale: FloatArray) -> list[tuple[int, int, float]]:
-    """Runs of planes with one scale length: ``(first, stop, L)``."""
-    out: list[tuple[int, int, float]] = []
+def _bands(scale: FloatArray) -> list[tuple[int, int, tuple[float, float, float]]]:
+    """Runs of planes with one set of scale lengths: ``(first, stop, (L_u, L_v, L_w))``."""
+    out: list[tuple[int, int, tuple[float, float, float]]] = []
     first = 0
-    for k in range(1, scale.size + 1):
-        if k == scale.size or abs(scale[k] - scale[first]) > 1e-9 * scale[first]:
-            out.append((first, k, float(scale[first])))
+    for k in range(1, scale.shape[0] + 1):
+        if k == scale.shape[0] or np.any(np.abs(scale[k] - scale[first])
+                                         > 1e-9 * scale[first]):
+            out.append((first, k, (float(scale[first, 0]), float(scale[first, 1]),
+                                   float(scale[first, 2]))))
             first = k
     return out
 
@@ -278,18 +286,21 @@ def _generate(settings: Turbulence, altitude: float, depth: float,
     corr = np.zeros((planes, 3))
     retained = np.zeros((planes, 3))
     rng = np.random.default_rng(settings.seed)
-    for c in range(3):
-        noise = gust_box.white_noise(rng, grid)
-        below: FloatArray | None = None
-        for first, stop, length in _bands(scale[:, c]):
-            var = gust_box.mode_variances(gust_box.spectrum_form(settings.model, length),
-                                          grid, c)
-            unit[first:stop, :, :, c] = gust_box.synthesize(noise, var, grid, stop)[first:]
-            corr[first:stop - 1, c] = gust_box.plane_correlations(var, var, grid)
-            retained[first:stop, c] = gust_box.retained_variance(var, grid)
-            if below is not None:
-                corr[first - 1, c] = gust_box.plane_correlations(below, var, grid)
-            below = var
+    noise = None
+    below: gust_box.ModeFactors | None = None
+    for first, stop, lengths in _bands(scale):
+        forms = tuple(gust_box.spectrum_form(settings.model, length) for length in lengths)
+        factors = gust_box.mode_factors(forms, grid)  # type: ignore[arg-type]
+        if noise is None:  # the same noise for every band (the kept modes are the same)
+            noise = gust_box.white_noise(rng, grid, factors)
+        for c in range(3):
+            unit[first:stop, :, :, c] = gust_box.synthesize(noise, factors, grid, c,
+                                                            stop)[first:]
+        corr[first:stop - 1] = gust_box.plane_correlations(factors, factors, grid)
+        retained[first:stop] = gust_box.retained_variance(factors, grid)
+        if below is not None:
+            corr[first - 1] = gust_box.plane_correlations(below, factors, grid)
+        below = factors
     field = GustField(x0=east[0], dx=dx, y0=north[0] if north else 0.0, dy=dx,
                       altitude=altitude, heights=heights, unit=unit, sigma=sigma,
                       scale=scale, corr=corr, retained=retained)

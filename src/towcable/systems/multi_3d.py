@@ -125,15 +125,14 @@ class SpatialMultiLinkSystem(HeldInputs, MultiLinkSystem):
 
         profile = self.spatial_profile
         heading = ev(5)
-        east, north = profile.air_track(t)
+        air_east, air_north = profile.air_track(t)
         drift_e, drift_n = profile.drift(t)
-        east, north = east + drift_e, north + drift_n
+        east, north = air_east + drift_e, air_north + drift_n
         cos, sin = np.cos(heading), np.sin(heading)
         fwd, left = y[k], y[k + 1]
         return {
-            **self._cable_state_outputs(t, y, ev(solver.TRACK_EAST_ROW),
-                                        ev(solver.TRACK_NORTH_ROW), heading, y[k],
-                                        y[k + 1], y[k + 2]),
+            **self._cable_state_outputs(t, y, air_east, air_north, heading, y[k], y[k + 1],
+                                        y[k + 2]),
             "tip_behind": behind,
             "tip_below": below,
             "tip_lateral": right,

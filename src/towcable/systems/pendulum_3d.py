@@ -26,7 +26,6 @@ from towcable.case.turbulence import GustField, case_field, gust_outputs
 from towcable.case.wind import initial_wind_up
 from towcable.kernels import spherical_pendulum as sp
 from towcable.kernels.gust_field import still_air
-from towcable.kernels.multi_link_solver import TRACK_EAST_ROW, TRACK_NORTH_ROW
 from towcable.systems import SystemBase
 
 if TYPE_CHECKING:
@@ -182,13 +181,12 @@ class SphericalPendulumSystem(HeldInputs, SystemBase):
         v_left = s_ * length_rate + length * cp * phd
         v_up = -ct * cp * length_rate + length * (st * cp * thd + ct * s_ * phd)
         heading = ev(5)
-        east, north = self.profile.air_track(t)
+        air_east, air_north = self.profile.air_track(t)
         drift_e, drift_n = self.profile.drift(t)
-        east, north = east + drift_e, north + drift_n
+        east, north = air_east + drift_e, air_north + drift_n
         cos, sin = np.cos(heading), np.sin(heading)
         return {
-            **gust_outputs(self.gust_field, ev(TRACK_EAST_ROW), ev(TRACK_NORTH_ROW), heading,
-                           fwd, left, up),
+            **gust_outputs(self.gust_field, air_east, air_north, heading, fwd, left, up),
             "tip_behind": -fwd, "tip_below": -up, "tip_lateral": -left,
             "tip_behind_rate": -v_fwd, "tip_below_rate": -v_up, "tip_lateral_rate": -v_left,
             "theta": theta, "phi": phi, "chord_length": length,
