@@ -313,8 +313,9 @@ def test_a_circling_run_meets_the_same_air_each_circle():
     turbulence, sampled 100 times a circle: the aircraft's gust one circle later is the
     same within 1e-6 m/s (it meets its own air again; a field laid along the distance
     flown would give a new gust); the payload, which orbits about 23 m from the axis,
-    meets a vertical gust that changes over a circle by under a tenth of the sigma the
-    aircraft meets."""
+    stays in one spot of the air: the vertical gust it meets varies with under 0.35 of
+    the spread the aircraft meets (0.22 measured; a field laid along the distance flown
+    would sweep it through the air at 45 m/s, with the full spread)."""
     case = case_with(tow={"path": "circle", "turn_radius": 206.4, "altitude": 3000.0},
                      cable={"length": 1500.0},
                      maneuver={"duration": 150.0, "aircraft_acceleration": []},
@@ -328,8 +329,9 @@ def test_a_circling_run_meets_the_same_air_each_circle():
     for name in ("gust_u", "gust_v", "gust_w"):
         values = result.outputs[name][:-1]
         assert np.max(np.abs(values[100:] - values[:-100])[pairs]) < 1e-6
-    w, sigma = result.outputs["payload_gust_w"][:-1], np.std(result.outputs["gust_w"])
-    assert np.max(np.abs(w[100:] - w[:-100])[pairs]) < 0.1 * sigma
+    settled = result.t >= 60.0
+    payload = np.std(result.outputs["payload_gust_w"][settled])
+    assert payload < 0.35 * np.std(result.outputs["gust_w"][settled])
 
 
 def test_the_standard_forms_at_low_and_high_altitude():
