@@ -9,6 +9,7 @@ import pytest
 import towcable as tc
 from towcable.kernels import multi_link as ml
 from towcable.systems.multi import MultiLinkSystem
+from towcable.systems.multi_3d import SpatialMultiLinkSystem
 
 from .conftest import case_with
 
@@ -59,25 +60,203 @@ def test_energy_is_conserved_through_slack_and_taut_spells():
     assert np.max(np.abs(energies - start)) < 1e-6 * max(kinetic)
 
 
+def _abrupt(**sections):
+    return case_with(payload={"mass": 50.0}, cable={"elements": 20},
+                     maneuver={"duration": 60.0, "aircraft_acceleration": [],
+                               "reel_acceleration": PAYOUT}, **sections)
+
+
 def test_an_abrupt_payout_flies_through_slack_and_reports_its_snap():
     """The payout ``reel_acceleration = [[10, 11, 30], [11, 12, -30]]`` with a 50 kg
-    payload goes slack at t = 10.25 s for 1.74 s in all (measured), then snaps to
-    1595 N; the run succeeds and costs less than 6 times the right-hand sides of a
-    payout one tenth as abrupt that never goes slack (measured 4.8 times)."""
-    case = case_with(payload={"mass": 50.0}, cable={"elements": 20},
-                     maneuver={"duration": 60.0, "aircraft_acceleration": [],
-                               "reel_acceleration": PAYOUT})
+    payload goes slack at t = 10.422 s for 1.536 s in all and snaps to 2559 N at
+    11.957 s (located by the integrator at its steps; measured); the run succeeds and
+    costs less than 6 times the right-hand sides of a payout one tenth as abrupt that
+    never goes slack (measured 4.8 times)."""
+    case = _abrupt()
     result = tc.run(case, "multi")
     assert result.success
     summary = result.summary()
-    assert summary["first_slack_s"] == pytest.approx(10.25, abs=0.05)
-    assert summary["slack_time_s"] == pytest.approx(1.74, abs=0.1)
-    assert summary["peak_snap_tension_N"] == pytest.approx(1595.0, rel=0.02)
+    assert summary["first_slack_s"] == pytest.approx(10.422, abs=0.003)
+    assert summary["slack_time_s"] == pytest.approx(1.536, abs=0.01)
+    assert summary["peak_snap_tension_N"] == pytest.approx(2559.0, rel=0.01)
+    assert summary["peak_snap_time_s"] == pytest.approx(11.957, abs=0.01)
     assert np.max(result.outputs["slack_elements"]) >= 1
     gentle = tc.run(case.updated({"maneuver": {"reel_acceleration": [
         [10.0, 11.0, 3.0], [11.0, 12.0, -3.0]]}}), "multi")
     assert gentle.summary()["slack_time_s"] == 0.0
+    assert gentle.summary()["first_slack_s"] is None
     assert result.nfev < 6 * gentle.nfev
-    failing = tc.run(case.updated({"multilink": {"slack": "fail"}}), "multi")
-    assert not failing.success
-    assert "went slack" in failing.message
+
+
+def test_slack_does_not_depend_on_the_output_interval():
+    """The same run sampled every 0.5 s and every 0.01 s: the first slack instant within
+    1 ms, the slack time within 1 ms and the snap peak within 1 %; a sample-based
+    account (every 0.5 s) misses the peak by a third (1595 N)."""
+    coarse = tc.run(_abrupt(), "multi", tc.SimulationOptions(output_interval=0.5))
+    fine = tc.run(_abrupt(), "multi", tc.SimulationOptions(output_interval=0.01))
+    a, b = coarse.summary(), fine.summary()
+    assert abs(a["first_slack_s"] - b["first_slack_s"]) < 1e-3
+    assert abs(a["slack_time_s"] - b["slack_time_s"]) < 1e-3
+    assert a["peak_snap_tension_N"] == pytest.approx(b["peak_snap_tension_N"], rel=0.01)
+    sampled = float(np.max(coarse.outputs["max_tension"][coarse.t > 10.4]))
+    assert sampled < 0.7 * a["peak_snap_tension_N"]
+
+
+def test_slack_fail_stops_at_the_first_slack_instant_whatever_the_sampling():
+    """``multilink.slack = "fail"`` ends the run at the first slack instant (10.422 s),
+    its last sample there, sampled every 0.5 s or every 0.01 s; a slack spell far
+    shorter than a sample is caught too."""
+    case = _abrupt(multilink={"slack": "fail"})
+    for interval in (0.5, 0.01):
+        result = tc.run(case, "multi", tc.SimulationOptions(output_interval=interval))
+        assert result.status == tc.Status.SLACK
+        assert result.t[-1] == pytest.approx(10.422, abs=0.003)
+        assert "went slack at t = 10.42" in result.message
+
+
+
+
+def _trapezoid(values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The running trapezoid integral of ``values`` over ``t``."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t))])
+
+
+def _across_snaps(values: np.ndarray, stretch: np.ndarray, edge: np.ndarray,
+                  t: np.ndarray) -> np.ndarray:
+    """The running integral over ``t`` of per-element ``values`` (rows) that jump where
+    an element goes taut or slack (its ``stretch`` crosses zero): the trapezoid, but an
+    interval with a crossing counts only its taut part (located linearly), from the taut
+    end's value to ``edge``, the value's limit at the crossing (the dashpot's alone: the
+    tension jumps there by ``c ds/dt``).  Without the split the trapezoid's error is half
+    the jump times the sample spacing, whatever the spacing's size relative to the
+    run."""
+    dt = np.diff(t)
+    a, b = stretch[:, :-1], stretch[:, 1:]
+    plain = 0.5 * (values[:, :-1] + values[:, 1:]) * dt
+    cross = (a > 0) != (b > 0)
+    taut_first = a > 0
+    fraction = np.where(cross, np.abs(np.where(taut_first, a, b))
+                        / np.where(cross, np.abs(a - b), 1.0), 0.0)
+    taut_value = np.where(taut_first, values[:, :-1], values[:, 1:])
+    taut_edge = np.where(taut_first, edge[:, :-1], edge[:, 1:])
+    split = 0.5 * (taut_value + taut_edge) * fraction * dt
+    parts = np.where(cross, split, plain).sum(axis=0)
+    return np.concatenate([[0.0], np.cumsum(parts)])
+
+
+def _elements(system, states: np.ndarray, dims: int):
+    """Per element and sample: stretch [m], its rate [m/s], tension and its elastic part
+    [N] (vacuum, fixed elements)."""
+    c = system.constants
+    lengths = system.unstrained(0.0)[:, None]
+    b = 2 * dims
+    zero = np.zeros((1, states.shape[1]))
+    pos = [np.vstack([zero, states[i::b]]) for i in range(dims)]
+    vel = [np.vstack([zero, states[dims + i::b]]) for i in range(dims)]
+    d = [np.diff(p, axis=0) for p in pos]
+    dv = [np.diff(v, axis=0) for v in vel]
+    length = np.sqrt(sum(x * x for x in d))
+    rate = sum(x * v for x, v in zip(d, dv, strict=True)) / length
+    stretch = length - lengths
+    elastic = np.where(stretch > 0, c.axial_stiffness * stretch / lengths, 0.0)
+    tension = np.where(stretch > 0, np.maximum(elastic + c.damping * rate, 0.0), 0.0)
+    return stretch, rate, tension, elastic, pos, vel
+
+
+def _balance(system, states: np.ndarray, t: np.ndarray, dims: int):
+    """The energy (kinetic + potential + elastic) [J], the dashpots' dissipation so far
+    [J] and the kinetic energy, per sample (columns of ``states``), of a cable with fixed
+    elements in vacuum, in the aircraft's inertial frame (constant speed, no turn).  An
+    element's dashpot takes ``(T - EA s / L0) ds/dt``: its tension's work on the stretch
+    less the elastic energy's rate (``c (ds/dt)^2`` when taut, the elastic force's own
+    work when the dashpot would push)."""
+    c = system.constants
+    lengths = system.unstrained(0.0)[:, None]
+    masses = ml.node_masses(lengths[:, 0], c.mass_per_length, c.payload_mass)[:, None]
+    stretch, rate, tension, elastic_force, pos, vel = _elements(system, states, dims)
+    kinetic = 0.5 * np.sum(masses * sum(v[1:] ** 2 for v in vel), axis=0)
+    potential = np.sum(masses * c.gravity * pos[dims - 1][1:], axis=0)
+    elastic = 0.5 * np.sum(c.axial_stiffness / lengths * np.maximum(stretch, 0) ** 2, axis=0)
+    power = (tension - elastic_force) * rate
+    edge = c.damping * np.maximum(rate, 0.0) * rate
+    return kinetic + potential + elastic, _across_snaps(power, stretch, edge, t), kinetic
+
+
+def _vacuum(**sections):
+    return case_with(environment={"air_density": 0.0}, cable={"elements": 10},
+                     payload={"drag_coefficient": 0.0},
+                     maneuver={"duration": 4.0, "aircraft_acceleration": []}, **sections)
+
+
+def test_the_damped_energy_balance_closes_through_slack_and_snaps_in_the_plane():
+    """A hanging cable let go 2 % short (every element slack) falls and snaps taut,
+    with its dashpots (the default damping): the energy lost equals the dashpots'
+    dissipation integrated, within 1e-6 of the largest kinetic energy (rtol 1e-10,
+    samples every 25 microseconds, each snap's instant located between them; the
+    quadrature's error falls as the spacing to the 1.6: 9e-6 at 0.2 ms, 9e-7 at 50)."""
+    system = MultiLinkSystem.from_case(_vacuum())
+    y0 = system.initial_state()
+    y0[0::4] *= 0.98
+    y0[1::4] *= 0.98
+    t = np.linspace(0.0, 4.0, 160001)
+    piece = system.integrate_compiled(0.0, 4.0, y0, t[1:], 1e-10, 1e-10, np.inf, -1.0)
+    assert piece.success
+    states = np.column_stack([y0, piece.y])
+    energy, dissipated, kinetic = _balance(system, states, t, 2)
+    assert dissipated[-1] > 1e-3 * np.max(kinetic)  # the dashpots do work
+    assert np.max(np.abs(energy - energy[0] + dissipated)) < 1e-6 * np.max(kinetic)
+
+
+def test_the_damped_energy_balance_closes_in_3d():
+    """The same in 3-D, the cable also thrown sideways (every node 0.5 m/s to the
+    left): within 1e-6 of the largest kinetic energy."""
+    system = SpatialMultiLinkSystem.from_case(_vacuum())
+    y0 = system.initial_state()
+    y0[0::6] *= 0.98
+    y0[2::6] *= 0.98
+    y0[4::6] = 0.5
+    t = np.linspace(0.0, 4.0, 160001)
+    piece = system.integrate_compiled(0.0, 4.0, y0, t[1:], 1e-10, 1e-10, np.inf, -1.0)
+    assert piece.success
+    states = np.column_stack([y0, piece.y])
+    energy, dissipated, kinetic = _balance(system, states, t, 3)
+    assert dissipated[-1] > 1e-3 * np.max(kinetic)
+    assert np.max(np.abs(energy - energy[0] + dissipated)) < 1e-6 * np.max(kinetic)
+
+
+def test_the_impulse_at_a_snap_is_the_payloads_change_of_momentum():
+    """In vacuum, across the first snap (0.3 s from just before the payload's element
+    goes taut, sampled every 10 microseconds): the last element's tension impulse on
+    the payload plus gravity's equals the payload's change of momentum, each component
+    within 1e-6 of the impulse."""
+    system = MultiLinkSystem.from_case(_vacuum())
+    c = system.constants
+    y0 = system.initial_state()
+    y0[0::4] *= 0.98
+    y0[1::4] *= 0.98
+    coarse = np.linspace(0.0, 4.0, 4001)
+    first = system.integrate_compiled(0.0, 4.0, y0, coarse[1:], 1e-10, 1e-10, np.inf, -1.0)
+    lengths = system.unstrained(0.0)
+    pull = [ml.element_tensions(np.ascontiguousarray(first.y[:, k]), lengths, 0.0,
+                                c.axial_stiffness, c.damping)[0][-1]
+            for k in range(first.t.size)]
+    begin = float(first.t[int(np.argmax(np.array(pull) > 0.0)) - 2])
+    # the snap's window, sampled every 10 microseconds
+    t = np.linspace(begin, begin + 0.3, 30001)
+    k0 = int(np.searchsorted(first.t, begin))
+    piece = system.integrate_compiled(begin, begin + 0.3, first.y[:, k0], t[1:], 1e-10,
+                                      1e-10, 4e-5, -1.0)
+    states = np.column_stack([first.y[:, k0], piece.y])
+    stretch, rate, tension, _, pos, vel = _elements(system, states, 2)
+    x, z = pos[0][-1], pos[1][-1]
+    d = np.hypot(x - pos[0][-2], z - pos[1][-2])
+    m = c.payload_mass + 0.5 * c.mass_per_length * lengths[-1]
+    edge = c.damping * np.maximum(rate[-1:], 0.0)
+    pulls = [-tension[-1:] * (x - pos[0][-2]) / d, -tension[-1:] * (z - pos[1][-2]) / d]
+    edges = [edge * (x - pos[0][-2]) / d, edge * (z - pos[1][-2]) / d]
+    impulse = np.array([_across_snaps(p, stretch[-1:], -e, t)[-1]
+                        for p, e in zip(pulls, edges, strict=True)])
+    impulse[1] -= m * c.gravity * (t[-1] - t[0])
+    momentum = m * np.array([vel[0][-1, -1] - vel[0][-1, 0], vel[1][-1, -1] - vel[1][-1, 0]])
+    assert np.linalg.norm(impulse) > 1.0
+    np.testing.assert_allclose(momentum, impulse, atol=1e-6 * np.linalg.norm(impulse))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -11,10 +13,12 @@ FloatArray = NDArray[np.float64]
 
 @njit(cache=True)
 def hermite_fill(samples: FloatArray, n_out: int, t_out: FloatArray, t: float, h: float,
-                 y0: FloatArray, f0: FloatArray, y1: FloatArray, f1: FloatArray) -> int:
-    """Fill ``samples[n_out:]`` for every ``t_out`` in ``(t, t + h]`` from the step's end
-    values and slopes (third-order accurate); returns the new ``n_out``."""
-    while n_out < t_out.shape[0] and t_out[n_out] <= t + h + 1e-12:
+                 y0: FloatArray, f0: FloatArray, y1: FloatArray, f1: FloatArray,
+                 until: float = math.inf) -> int:
+    """Fill ``samples[n_out:]`` for every ``t_out`` in ``(t, min(t + h, until)]`` from the
+    step's end values and slopes (third-order accurate); returns the new ``n_out``."""
+    last = min(t + h + 1e-12, until)
+    while n_out < t_out.shape[0] and t_out[n_out] <= last:
         s = (t_out[n_out] - t) / h
         h00 = (1 + 2 * s) * (1 - s) ** 2
         h10 = s * (1 - s) ** 2

@@ -48,9 +48,11 @@ from towcable.kernels.multi_link_solver import (
     newton_solve,
     refresh_newton_matrix,
 )
+from towcable.kernels.slack_events import state_at, watch_step
 from towcable.kernels.step_control import (
     NON_FINITE,
     SINGULAR,
+    SLACK_STOP,
     STEP_TOO_SMALL,
     SUCCESS,
     clamp_step,
@@ -153,7 +155,7 @@ def integrate_esdirk(
     rtol: float, atol: float, max_step: float,
     inputs: FloatArray, lefts: FloatArray, lengths: FloatArray, sum_below: float,
     args: tuple, a: FloatArray, c: FloatArray, e: FloatArray, alpha: FloatArray,
-    gamma: float, embedded_order: int,
+    gamma: float, embedded_order: int, monitor: FloatArray,
 ) -> tuple[FloatArray, FloatArray, float, int, int, int, int, float]:
     """Integrate the cable from ``t0`` to ``t1`` with an ESDIRK tableau; sample at
     ``t_out`` (cubic Hermite).  Arguments and returns as
@@ -273,6 +275,13 @@ def integrate_esdirk(
                 * err ** power
             factor = min(factor, predicted)
         if err <= 1.0:
+            stop = watch_step(monitor, t, h, y, f0, z, k[s - 1], inputs, lefts, lengths,
+                              sum_below, args)
+            if stop >= 0.0:  # the first slack instant, and the run stops there
+                n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, z, k[s - 1],
+                                     until=stop)
+                return (state_at(stop, t, h, y, f0, z, k[s - 1]), samples[:n_out], h,
+                        SLACK_STOP, nfev, steps, rejected, stop)
             err_prev = max(err, 1e-2)
             n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, z, k[s - 1])
             y_prev[:] = y

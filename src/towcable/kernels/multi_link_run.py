@@ -35,9 +35,10 @@ def _integrate_run(
     max_step: float, coefs: FloatArray, lefts: FloatArray, lengths: FloatArray,
     sum_below: float, args: tuple, axial_stiffness: float, damping: float, method: int,
     a: FloatArray, c: FloatArray, e: FloatArray, alpha: FloatArray, gamma: float,
-    embedded_order: int,
+    embedded_order: int, monitor: FloatArray,
 ) -> tuple[FloatArray, FloatArray, int, int]:
-    """Integrate over every segment and sample on ``grid`` (``grid[0] = edges[0]``).
+    """Integrate over every segment and sample on ``grid`` (``grid[0] = edges[0]``);
+    ``monitor`` (:mod:`towcable.kernels.slack_events`) accounts slack over the run.
 
     Returns ``(samples (n_t, n_state), outputs (8, n_t), status, n_rhs)``; outputs
     (:data:`OUTPUT_ROWS`) are valid on ``SUCCESS``.  ``method`` (``TRBDF2`` or
@@ -67,11 +68,11 @@ def _integrate_run(
         if method == TRBDF2:
             y, part, h, status, count, _, _, _ = integrate(
                 y, t0, t1, t_out, h, rtol, atol, max_step, coef, left, lengths, sum_below,
-                args)
+                args, monitor)
         else:
             y, part, h, status, count, _, _, _ = integrate_esdirk(
                 y, t0, t1, t_out, h, rtol, atol, max_step, coef, left, lengths, sum_below,
-                args, a, c, e, alpha, gamma, embedded_order)
+                args, a, c, e, alpha, gamma, embedded_order, monitor)
         nfev += count
         if status != SUCCESS:
             return samples, out, status, nfev
@@ -96,21 +97,21 @@ def run_esdirk(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float, r
                atol: float, max_step: float, coefs: FloatArray, lefts: FloatArray,
                lengths: FloatArray, sum_below: float, args: tuple, axial_stiffness: float,
                damping: float, a: FloatArray, c: FloatArray, e: FloatArray,
-               alpha: FloatArray, gamma: float, embedded_order: int
+               alpha: FloatArray, gamma: float, embedded_order: int, monitor: FloatArray
                ) -> tuple[FloatArray, FloatArray, int, int]:
     """:func:`_integrate_run` with an ESDIRK tableau."""
     return _integrate_run(y0, edges, grid, h0, rtol, atol, max_step, coefs, lefts, lengths,
                           sum_below, args, axial_stiffness, damping, ESDIRK, a, c, e, alpha,
-                          gamma, embedded_order)
+                          gamma, embedded_order, monitor)
 
 
 @njit(cache=True)
 def run_trbdf2(y0: FloatArray, edges: FloatArray, grid: FloatArray, h0: float, rtol: float,
                atol: float, max_step: float, coefs: FloatArray, lefts: FloatArray,
                lengths: FloatArray, sum_below: float, args: tuple, axial_stiffness: float,
-               damping: float) -> tuple[FloatArray, FloatArray, int, int]:
+               damping: float, monitor: FloatArray) -> tuple[FloatArray, FloatArray, int, int]:
     """:func:`_integrate_run` with TR-BDF2."""
     unused = np.zeros((1, 1))
     return _integrate_run(y0, edges, grid, h0, rtol, atol, max_step, coefs, lefts, lengths,
                           sum_below, args, axial_stiffness, damping, TRBDF2, unused,
-                          unused[0], unused[0], unused, 0.0, 0)
+                          unused[0], unused[0], unused, 0.0, 0, monitor)

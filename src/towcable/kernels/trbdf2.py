@@ -38,9 +38,11 @@ from towcable.kernels.multi_link_solver import (
     newton_solve,
     refresh_newton_matrix,
 )
+from towcable.kernels.slack_events import state_at, watch_step
 from towcable.kernels.step_control import (
     NON_FINITE,
     SINGULAR,
+    SLACK_STOP,
     STEP_TOO_SMALL,
     SUCCESS,
     clamp_step,
@@ -90,9 +92,11 @@ def integrate(
     y0: FloatArray, t0: float, t1: float, t_out: FloatArray, h0: float,
     rtol: float, atol: float, max_step: float,
     inputs: FloatArray, lefts: FloatArray, lengths: FloatArray, sum_below: float,
-    args: tuple,
+    args: tuple, monitor: FloatArray,
 ) -> tuple[FloatArray, FloatArray, float, int, int, int, int, float]:
     """Integrate the cable from ``t0`` to ``t1``; sample at ``t_out`` (cubic Hermite).
+    ``monitor`` (:mod:`towcable.kernels.slack_events`) accounts slack at every accepted
+    step, and may stop the run at the first slack instant (status ``SLACK_STOP``).
 
     Returns ``(y_end, samples, h_next, status, n_rhs, n_steps, n_rejected, t_reached)``.
     """
@@ -165,6 +169,13 @@ def integrate(
             return y, samples[:n_out], h, NON_FINITE, nfev, steps, rejected, t
         factor = 0.9 * err ** (-1.0 / 3.0) if err > 0 else 5.0
         if err <= 1.0:
+            stop = watch_step(monitor, t, h, y, f0, y1, f1, inputs, lefts, lengths,
+                              sum_below, args)
+            if stop >= 0.0:  # the first slack instant, and the run stops there
+                n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, y1, f1,
+                                     until=stop)
+                return (state_at(stop, t, h, y, f0, y1, f1), samples[:n_out], h,
+                        SLACK_STOP, nfev, steps, rejected, stop)
             n_out = hermite_fill(samples, n_out, t_out, t, h, y, f0, y1, f1)
             t = tn
             y = y1

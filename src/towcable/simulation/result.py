@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.kernels import slack_events as ev
+
 FloatArray = NDArray[np.float64]
 
 
@@ -121,6 +123,8 @@ class Result:
     wall_time: float = 0.0
     nodes: NodeHistory | None = None
     final_state: FloatArray | None = field(default=None, repr=False)
+    #: slack located in time by the integrator (the cable's compiled methods), or None
+    slack: SlackEvents | None = None
 
     @classmethod
     def failure(cls, model: str, status: Status, message: str) -> Result:
@@ -179,23 +183,56 @@ class Result:
             })
             if "top_tension" in self.outputs:
                 out["max_top_tension_N"] = float(np.max(self.outputs["top_tension"]))
-            if "slack_elements" in self.outputs:
+            if self.slack is not None:
+                out.update(self.slack.summary())
+            elif "slack_elements" in self.outputs:
                 out.update(slack_summary(self.t, self.outputs["min_strain"],
                                          self.outputs["max_tension"]))
         return out
 
 
+@dataclass(frozen=True)
+class SlackEvents:
+    """Slack as the integrator located it (:mod:`towcable.kernels.slack_events`), at its
+    own steps, so independent of the output interval: the first slack instant [s] (None:
+    the cable never went slack), how long any element was slack [s], and the largest
+    element tension after the first slack [N] and when [s]."""
+
+    first_slack_s: float | None
+    slack_time_s: float
+    peak_snap_tension_N: float | None
+    peak_snap_time_s: float | None
+
+    @classmethod
+    def from_monitor(cls, monitor: FloatArray) -> SlackEvents:
+        """From a run's monitor array."""
+        first = float(monitor[ev.FIRST])
+        if math.isnan(first):
+            return cls(None, 0.0, None, None)
+        peak_time = float(monitor[ev.PEAK_TIME])
+        return cls(first, float(monitor[ev.SLACK_TIME]), float(monitor[ev.PEAK]),
+                   None if math.isnan(peak_time) else peak_time)
+
+    def summary(self) -> dict[str, float | None]:
+        """The summary's slack keys."""
+        return {"slack_time_s": self.slack_time_s, "first_slack_s": self.first_slack_s,
+                "peak_snap_tension_N": self.peak_snap_tension_N,
+                "peak_snap_time_s": self.peak_snap_time_s}
+
+
 def slack_summary(t: FloatArray, min_strain: FloatArray, max_tension: FloatArray
                   ) -> dict[str, float | None]:
-    """``slack_time_s`` (how long any element was slack, from the smallest strain's
-    crossings of zero, linear between samples), ``first_slack_s`` and
+    """From output samples, for a run whose integrator does not locate slack (scipy's
+    methods): ``slack_time_s`` (how long any element was slack, from the smallest
+    strain's crossings of zero, linear between samples), ``first_slack_s`` and
     ``peak_snap_tension_N`` (the largest element tension after the first slack sample);
     the last two are None for a cable that never went slack."""
     t = np.asarray(t, dtype=float)
     e = np.asarray(min_strain, dtype=float)
     slack = e < 0.0
     if not np.any(slack):
-        return {"slack_time_s": 0.0, "first_slack_s": None, "peak_snap_tension_N": None}
+        return {"slack_time_s": 0.0, "first_slack_s": None, "peak_snap_tension_N": None,
+                "peak_snap_time_s": None}
     total = 0.0
     for k in range(t.size - 1):
         a, b, dt = e[k], e[k + 1], t[k + 1] - t[k]
@@ -209,8 +246,9 @@ def slack_summary(t: FloatArray, min_strain: FloatArray, max_tension: FloatArray
         start = t[first - 1] + (t[first] - t[first - 1]) * a / (a - b)
     else:
         start = t[0]
+    peak = first + int(np.argmax(max_tension[first:]))
     return {"slack_time_s": float(total), "first_slack_s": float(start),
-            "peak_snap_tension_N": float(np.max(max_tension[first:]))}
+            "peak_snap_tension_N": float(max_tension[peak]), "peak_snap_time_s": float(t[peak])}
 
 
 def table_csv(columns: list[tuple[str, FloatArray]]) -> str:

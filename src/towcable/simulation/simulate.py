@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
 from towcable.case.errors import InputError
-from towcable.simulation.result import NodeHistory, Result, Status
+from towcable.kernels.step_control import SLACK_STOP
+from towcable.simulation.result import NodeHistory, Result, SlackEvents, Status
 from towcable.systems import CompiledSolution, System
 
 FloatArray = NDArray[np.float64]
@@ -77,7 +78,8 @@ def simulate(
     -------
     Result
         With ``success`` False (and the samples so far) when the integrator gives up, the
-        state turns non-finite or a cable element goes slack.
+        state turns non-finite, or a cable element goes slack with ``multilink.slack =
+        "fail"`` (the run stops at the instant it does).
     """
     opts = options or SimulationOptions()
     end = duration if duration is not None else system.maneuver_duration()
@@ -89,6 +91,7 @@ def simulate(
         raise InputError(f"method {method} is towcable's compiled integrator for the "
                          f"{COMPILED_METHODS[method]} model, not for {system.name}")
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
+    check_output_size(end, opts.output_interval, opts.store_nodes)
     grid = sample_grid(end, opts.output_interval)
     cuts = run_cuts(system.breakpoints(), end)
 
@@ -102,6 +105,7 @@ def simulate(
                 progress(end)
             return whole
     y = system.initial_state()
+    monitor = system.slack_monitor()
     times: list[FloatArray] = []
     chunks: list[dict[str, FloatArray]] = []
     nodes: list[dict[str, FloatArray]] = []
@@ -122,7 +126,7 @@ def simulate(
     def finish(status: Status, message: str) -> Result:
         wall = time.perf_counter() - started
         return assemble_result(system.name, times, chunks, nodes, status, message,
-                         counters["nfev"], wall, y)
+                               counters["nfev"], wall, y, slack_events(monitor))
 
     problem = record(system, np.array([0.0]), y[:, None])
     if problem:
@@ -141,9 +145,14 @@ def simulate(
         for k, samples in enumerate(pieces or [inside]):
             t1 = float(samples[-1]) if k < len(pieces) - 1 else t_cut
             piece = integrate_piece(system, t0, t1, y, samples, opts.rtol, opts.atol,
-                                    max_step, h_next, method)
+                                    max_step, h_next, method, monitor)
             counters["nfev"] += piece.nfev
             h_next = piece.h_next
+            if piece.status == SLACK_STOP:  # multilink.slack = "fail": stop at the instant
+                y = piece.y_end
+                record(system, np.append(piece.t, piece.t_reached),
+                       np.column_stack([piece.y, y]) if piece.t.size else y[:, None])
+                return finish(Status.SLACK, slack_message(piece.t_reached))
             if not piece.success:
                 return finish(Status.INTEGRATOR_FAILED,
                               f"integrator {method} failed at t = {piece.t_reached:.6g} s: "
@@ -166,14 +175,17 @@ def simulate(
 
 def integrate_piece(system: System, t0: float, t1: float, y: FloatArray,
                     samples: FloatArray, rtol: float, atol: float, max_step: float,
-                    h_next: float, method: str) -> CompiledSolution:
+                    h_next: float, method: str, monitor: FloatArray | None = None
+                    ) -> CompiledSolution:
     """One piece ``[t0, t1]`` of a run (no breakpoint or re-mesh inside), sampled at
     ``samples``: the system's own compiled integrator when ``method`` is one of its
     ``compiled_methods``, scipy's ``solve_ivp`` otherwise.  The one place a piece is
-    integrated: :func:`simulate` and the closed loop both call it."""
+    integrated: :func:`simulate` and the closed loop both call it.  ``monitor`` (the
+    run's :meth:`~towcable.systems.System.slack_monitor`) locates slack in time; scipy's
+    methods do not (their runs report slack from the output samples)."""
     if method in system.compiled_methods:
         return system.integrate_compiled(t0, t1, y, samples, rtol, atol, max_step, h_next,
-                                         method)
+                                         method, monitor)
     from scipy.integrate import solve_ivp  # only for the scipy methods
 
     # Inputs from inside this segment, also at its ends (one-sided limits).  The end is
@@ -199,8 +211,9 @@ def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatAr
     instead, for its failure report) if the integrator fails or the state turns
     non-finite, or if the system has no one-call run for this case."""
     edges = np.concatenate([[0.0], cuts])
+    monitor = system.slack_monitor()
     whole = system.integrate_whole(
-        edges, grid, opts.rtol, opts.atol, max_step, 1e-2, method)
+        edges, grid, opts.rtol, opts.atol, max_step, 1e-2, method, monitor)
     if whole is None:
         return None
     states, extra, status, nfev = whole
@@ -213,7 +226,53 @@ def _simulate_whole(system: System, method: str, grid: FloatArray, cuts: FloatAr
     return Result(model=system.name, t=grid, outputs=outputs, success=True,
                   status=Status.SUCCESS, message="The run reached the end of the maneuver.",
                   nfev=nfev, wall_time=time.perf_counter() - started, nodes=None,
-                  final_state=states[:, -1].copy())
+                  final_state=states[:, -1].copy(), slack=slack_events(monitor))
+
+
+#: Bytes a sample of the outputs takes, per column, as a run holds them (the float, and
+#: the copies made while pieces are joined).
+BYTES_PER_VALUE = 24
+#: Columns a run's outputs hold at most (the 3-D cable with its gusts; node histories
+#: add 7 per node).
+OUTPUT_COLUMNS = 48
+
+
+def available_memory() -> float:
+    """The memory this machine has free [bytes] (``MemAvailable``; 8 GiB if unknown)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    return 8.0 * 2**30
+
+
+def check_output_size(end: float, interval: float, store_nodes: bool) -> None:
+    """Refuse, before anything runs, outputs that would not fit in memory: the samples
+    times the columns against the memory there is."""
+    samples = end / interval + 2.0
+    columns = OUTPUT_COLUMNS * (8 if store_nodes else 1)
+    need = samples * columns * BYTES_PER_VALUE
+    have = available_memory()
+    if need > 0.5 * have:
+        raise InputError(
+            f"duration = {end:g} s sampled every output_interval = {interval:g} s: "
+            f"{samples:.3g} samples x {columns} columns need {need / 2**30:.3g} GiB, more "
+            f"than half the {have / 2**30:.3g} GiB free; raise --output-interval (or "
+            "shorten maneuver.duration)")
+
+
+def slack_message(instant: float) -> str:
+    """What a run stopped at its first slack instant says."""
+    return (f"an element went slack at t = {instant:.6g} s; multilink.slack = \"fail\" "
+            "stops here (\"continue\" flies through)")
+
+
+def slack_events(monitor: FloatArray | None) -> SlackEvents | None:
+    """The run's slack figures from its monitor (None for a model without one)."""
+    return None if monitor is None else SlackEvents.from_monitor(monitor)
 
 
 def sample_grid(end: float, interval: float) -> FloatArray:
@@ -254,6 +313,7 @@ def assemble_result(
     nfev: int,
     wall: float,
     final_state: FloatArray,
+    slack: SlackEvents | None = None,
 ) -> Result:
     """A :class:`Result` from the recorded pieces (outputs every piece has)."""
     t = np.concatenate(times)
@@ -268,7 +328,7 @@ def assemble_result(
     return Result(
         model=model, t=t, outputs=outputs, success=status == Status.SUCCESS, status=status,
         message=message, nfev=nfev, wall_time=wall, nodes=history,
-        final_state=final_state,
+        final_state=final_state, slack=slack,
     )
 
 

@@ -122,15 +122,23 @@ class System(Protocol):
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> CompiledSolution:
-        """One piece ``[t0, t1]`` (no breakpoint inside) with the model's own integrator."""
+                           method: str | None = None, monitor: FloatArray | None = None
+                           ) -> CompiledSolution:
+        """One piece ``[t0, t1]`` (no breakpoint inside) with the model's own integrator;
+        ``monitor`` is :meth:`slack_monitor`'s, carried through the run."""
         ...
 
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
-                        atol: float, max_step: float, h0: float, method: str | None = None
+                        atol: float, max_step: float, h0: float, method: str | None = None,
+                        monitor: FloatArray | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int] | None:
         """The whole run in one call (states, kernel outputs, status, n_rhs), or None if
         the model has none for this case."""
+        ...
+
+    def slack_monitor(self) -> FloatArray | None:
+        """A new run's slack monitor (:mod:`towcable.kernels.slack_events`), or None for a
+        model without elastic elements."""
         ...
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
@@ -205,14 +213,20 @@ class SystemBase:
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> CompiledSolution:
+                           method: str | None = None, monitor: FloatArray | None = None
+                           ) -> CompiledSolution:
         """No compiled integrator: its pieces are scipy's (``compiled_methods`` is empty)."""
         raise NotImplementedError(f"{type(self).__name__} has no compiled integrator")
 
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
-                        atol: float, max_step: float, h0: float, method: str | None = None
+                        atol: float, max_step: float, h0: float, method: str | None = None,
+                        monitor: FloatArray | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int] | None:
         """No one-call run."""
+        return None
+
+    def slack_monitor(self) -> FloatArray | None:
+        """Nothing can go slack."""
         return None
 
     def node_states(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray] | None:

@@ -33,6 +33,7 @@ from towcable.kernels import esdirk, step_control, trbdf2
 from towcable.kernels import multi_link as ml
 from towcable.kernels import multi_link_run as run
 from towcable.kernels import multi_link_solver as solver
+from towcable.kernels import slack_events
 from towcable.kernels.gust_field import node_gusts, still_air
 from towcable.statics.shape import StaticShape, static_shape
 from towcable.systems import CompiledSolution, SystemBase
@@ -46,6 +47,7 @@ SOLVER_MESSAGES = {
     step_control.STEP_TOO_SMALL: "the step size fell below round-off (stiffness or a singularity)",
     step_control.NON_FINITE: "the state became non-finite",
     step_control.SINGULAR: "the Newton matrix became singular",
+    step_control.SLACK_STOP: "an element went slack",
 }
 
 
@@ -146,21 +148,24 @@ class MultiLinkSystem(SystemBase):
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> CompiledSolution:
+                           method: str | None = None, monitor: FloatArray | None = None
+                           ) -> CompiledSolution:
         """ESDIRK 4(3) (default) or TR-BDF2 from ``t0`` to ``t1`` (no input breakpoint
-        inside), all in numba; ``h0 <= 0`` asks the kernel to estimate the first step."""
+        inside), all in numba; ``h0 <= 0`` asks the kernel to estimate the first step.
+        ``monitor`` (:meth:`slack_monitor`) accounts slack at every step."""
         coef, lefts = self.chunk_inputs(t0, t1)
         lengths = self._lengths.copy()
         method = method or self.default_method
+        watch = slack_events.off() if monitor is None else monitor
         if method == "TRBDF2":
             y, samples, h_next, status, nfev, steps, rejected, reached = trbdf2.integrate(
                 y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef, lefts, lengths,
-                self._sum_below, self._args)
+                self._sum_below, self._args, watch)
         elif method in esdirk.TABLEAUX:
             y, samples, h_next, status, nfev, steps, rejected, reached = \
                 esdirk.integrate_esdirk(y0, t0, t1, t_eval, h0, rtol, atol, max_step, coef,
                                         lefts, lengths, self._sum_below, self._args,
-                                        *esdirk.TABLEAUX[method])
+                                        *esdirk.TABLEAUX[method], watch)
         else:
             raise InputError(f"method = {method!r}: the multi-link model's compiled "
                              f"integrators are {', '.join(self.compiled_methods)}")
@@ -169,7 +174,8 @@ class MultiLinkSystem(SystemBase):
                                 nfev, steps, rejected, h_next, reached)
 
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
-                        atol: float, max_step: float, h0: float, method: str | None = None
+                        atol: float, max_step: float, h0: float, method: str | None = None,
+                        monitor: FloatArray | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int] | None:
         """The whole run in one compiled call (:mod:`towcable.kernels.multi_link_run`):
         every segment ``[edges[i], edges[i + 1]]``, sampled on ``grid``, with the
@@ -187,10 +193,12 @@ class MultiLinkSystem(SystemBase):
         common = (self.initial_state(), edges, grid, h0, rtol, atol, max_step, coefs, lefts,
                   self._lengths.copy(), self._sum_below, self._args,
                   self.constants.axial_stiffness, self.constants.damping)
+        watch = slack_events.off() if monitor is None else monitor
         if method == "TRBDF2":
-            samples, extra, status, nfev = run.run_trbdf2(*common)
+            samples, extra, status, nfev = run.run_trbdf2(*common, watch)
         else:
-            samples, extra, status, nfev = run.run_esdirk(*common, *esdirk.TABLEAUX[method])
+            samples, extra, status, nfev = run.run_esdirk(*common, *esdirk.TABLEAUX[method],
+                                                          watch)
         return samples.T, extra, status, nfev
 
     def driven(self, profile: InputProfile) -> MultiLinkSystem:
@@ -361,6 +369,11 @@ class MultiLinkSystem(SystemBase):
             return system, settle_with_rates(system, t, y[2 * d:].copy(),
                                               before.reshape(-1, 2 * d)[1:, d:], jerks)
         return self, y
+
+    def slack_monitor(self) -> FloatArray:
+        """A new run's slack monitor: it stops the run at the first slack instant with
+        ``multilink.slack = "fail"``."""
+        return slack_events.new_monitor(self.case.multilink.slack == "fail")
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
         """A slack element with ``multilink.slack = "fail"``, or ``""``."""

@@ -268,7 +268,8 @@ class SingleLinkSystem(SystemBase):
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> CompiledSolution:
+                           method: str | None = None,
+                           monitor: FloatArray | None = None) -> CompiledSolution:
         """Dormand-Prince 5(4) from ``t0`` to ``t1`` (no input breakpoint inside), in numba
         (``method``, if given, must be ``"DOPRI5"``)."""
         if method not in (None, "DOPRI5"):
@@ -282,7 +283,8 @@ class SingleLinkSystem(SystemBase):
                                 h_next, reached)
 
     def integrate_whole(self, edges: FloatArray, grid: FloatArray, rtol: float,
-                        atol: float, max_step: float, h0: float, method: str | None = None
+                        atol: float, max_step: float, h0: float, method: str | None = None,
+                        monitor: FloatArray | None = None
                         ) -> tuple[FloatArray, FloatArray, int, int]:
         """The whole run in one compiled call: Dormand-Prince over every segment
         ``[edges[i], edges[i + 1]]`` (step size handed on), sampled on ``grid``.
