@@ -171,6 +171,33 @@ def test_a_fixed_reel_is_a_plan_without_a_winch():
         case_with(plan={"bounds": {"reel_rate": [1.0, 0.0]}})
 
 
+def test_a_fixed_reel_plan_is_flown_with_its_reel_held(tmp_path, capfd):
+    """``towcable plan`` with only the bounds ``reel_rate = [0.0, 0.0]``: planned and
+    flown open and closed loop on the cable, the tracker holding the reel (its command
+    stays zero); no message names a key the user did not write, and nothing of
+    CasADi's or IPOPT's reaches the terminal."""
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    path = tmp_path / "fixed.toml"
+    path.write_text("[cable]\nelements = 8\n[plan.target]\nspeed = 55.0\n"
+                    "cable_length = 1500.0\n[plan.bounds]\nreel_rate = [0.0, 0.0]\n")
+    capfd.readouterr()
+    result = CliRunner().invoke(app, ["plan", str(path), "--out", str(tmp_path / "p")])
+    assert result.exit_code == 0, result.output
+    captured = capfd.readouterr()
+    for chatter in ("overconstrained", "Ipopt", "EXIT", "CasADi"):
+        assert chatter not in captured.out + captured.err + result.output, chatter
+    summary = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert summary["status"] == "solved"
+    flown = (tmp_path / "p" / "flown.csv").read_text().splitlines()
+    header = flown[0].split(",")
+    reel = np.array([[float(v) for v in line.split(",")] for line in flown[1:]])[
+        :, header.index("truth_closed_loop_reel_acceleration_m_s2")]
+    assert np.max(np.abs(reel)) < 1e-6  # the tracker holds the reel
+
+
 @pytest.mark.slow
 def test_calibrated_plans_on_the_cable_within_their_documented_error(full_calibration):
     """docs/usage.md and docs/planning.md: planned on the calibrated model, the cable ends

@@ -8,5 +8,6 @@
 * ``profile`` (the inputs as exact pieces), ``case``
   (:class:`~towcable.case.case.Case`, Table 1), ``config`` (TOML in and out),
   ``constants`` (the floats the kernels take), ``names`` (the model names, once),
-  ``errors`` (:class:`TowcableError` and the one-line wording of a bad key).
+  ``errors`` (:class:`TowcableError` and the one-line wording of a bad key),
+  ``console`` (the compiled libraries' console output, kept quiet).
 """

@@ -273,6 +273,16 @@ def _bands(scale: FloatArray) -> list[tuple[int, int, tuple[float, float, float]
     return out
 
 
+@functools.lru_cache(maxsize=4)
+def _band(forms: tuple[gust_box.SpectrumForm, gust_box.SpectrumForm, gust_box.SpectrumForm],
+          grid: gust_box.Grid) -> tuple[gust_box.ModeFactors, FloatArray, FloatArray]:
+    """A band's mode factors, its planes' correlation and the variance it keeps: the
+    same for every seed (a seed sweep generates only the noise)."""
+    factors = gust_box.mode_factors(forms, grid)
+    return (factors, gust_box.plane_correlations(factors, factors, grid),
+            gust_box.retained_variance(factors, grid))
+
+
 @functools.lru_cache(maxsize=8)
 def _generate(settings: Turbulence, altitude: float, depth: float,
               east: tuple[float, float], north: tuple[float, float] | None) -> GustField:
@@ -290,14 +300,14 @@ def _generate(settings: Turbulence, altitude: float, depth: float,
     below: gust_box.ModeFactors | None = None
     for first, stop, lengths in _bands(scale):
         forms = tuple(gust_box.spectrum_form(settings.model, length) for length in lengths)
-        factors = gust_box.mode_factors(forms, grid)  # type: ignore[arg-type]
+        factors, within, kept = _band(forms, grid)  # type: ignore[arg-type]
         if noise is None:  # the same noise for every band (the kept modes are the same)
             noise = gust_box.white_noise(rng, grid, factors)
         for c in range(3):
             unit[first:stop, :, :, c] = gust_box.synthesize(noise, factors, grid, c,
                                                             stop)[first:]
-        corr[first:stop - 1] = gust_box.plane_correlations(factors, factors, grid)
-        retained[first:stop] = gust_box.retained_variance(factors, grid)
+        corr[first:stop - 1] = within
+        retained[first:stop] = kept
         if below is not None:
             corr[first - 1] = gust_box.plane_correlations(below, factors, grid)
         below = factors

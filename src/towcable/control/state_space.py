@@ -68,8 +68,10 @@ class VectorFieldSystem(SystemBase):
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
-                           method: str | None = None) -> CompiledSolution:
-        """One held interval with DOP853 (the name matches the compiled systems')."""
+                           method: str | None = None, monitor: FloatArray | None = None
+                           ) -> CompiledSolution:
+        """One held interval with DOP853 (the name matches the compiled systems'; a
+        linear model has no slack to watch)."""
         from scipy.integrate import solve_ivp
 
         sol = solve_ivp(self.rhs, (t0, t1), y0, method="DOP853", t_eval=t_eval, rtol=rtol,

@@ -20,19 +20,16 @@ zero, then held until the tip has settled) and only then flies the case's maneuv
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import sys
 import tempfile
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case.console import quiet
 from towcable.case.case import Case
 from towcable.case.errors import InputError
 
@@ -109,25 +106,6 @@ class MoorDynRun:
     tip_lateral: FloatArray | None = None  # to the right of the flight direction [m]
 
 
-@contextlib.contextmanager
-def _quiet() -> Iterator[None]:
-    """Silence MoorDyn's console output (it writes to the C-level stdout and stderr);
-    its errors still reach Python as exceptions."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
-
-
 def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.5,
                 coupling_interval: float = 0.05, ramp: float = 60.0, hold: float = 540.0,
                 time_scheme: str = "RK2", input_text: str | None = None) -> MoorDynRun:
@@ -156,7 +134,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
         path = Path(folder) / "lines.txt"
         path.write_text(input_text if input_text is not None
                         else moordyn_input(case, time_step, time_scheme))
-        with _quiet():
+        with quiet():
             system = moordyn.Create(str(path))
             moordyn.Init(system, [0.0, 0.0, -AIRCRAFT_DEPTH], [0.0, 0.0, 0.0])
         try:
@@ -168,7 +146,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
             # Silenced once for the whole run: redirecting file descriptors around each
             # step cost about 15 us a step, as much as MoorDyn's own work at n = 9, and
             # was timed as MoorDyn's.
-            with _quiet():
+            with quiet():
                 for k in range(steps):
                     t, t_next = k * dt, (k + 1) * dt
                     if t >= spin - 1e-9 and started == math.inf:
@@ -194,7 +172,7 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
                     below.append(tip[1])
                     right.append(tip[2])
         finally:
-            with _quiet():
+            with quiet():
                 moordyn.Close(system)
     settle = np.array([h[1:] for h in history if h[0] <= spin + 1e-9])
     drift = float(np.max(np.linalg.norm(settle - settle[-1], axis=1)))

@@ -35,12 +35,21 @@ STATE_SCALES = (1.0, 0.01, 0.01, 5.0, 1.0, 1.0)  # speed, theta, rate, L, L rate
 TIP_SCALE = 3.0  # m
 
 
+#: The tracking LQR's limit on an actuator the plan's bounds fix (equal bounds, e.g.
+#: ``reel_rate = [0.0, 0.0]``): its weight then holds the command there, and the
+#: saturation clips anything left.
+FIXED = 1e-9
+
+
 def limits_of(case: Case) -> Limits:
-    """The tracking LQR's limits from the plan's bounds."""
+    """The tracking LQR's limits from the plan's bounds; an actuator they fix (a reel
+    held by a zero reel-rate range, or a zero acceleration range) is held fixed."""
     b = case.plan.bounds
-    return Limits(aircraft_acceleration=max(abs(v) for v in b.aircraft_acceleration),
-                  reel_acceleration=max(abs(v) for v in b.reel_acceleration),
-                  reel_rate=max(abs(v) for v in b.reel_rate), speed=b.speed)
+    reel_rate = max(abs(v) for v in b.reel_rate)
+    reel = max(abs(v) for v in b.reel_acceleration) if reel_rate > 0 else 0.0
+    return Limits(aircraft_acceleration=max(FIXED, *(abs(v) for v in b.aircraft_acceleration)),
+                  reel_acceleration=max(FIXED, reel), reel_rate=max(FIXED, reel_rate),
+                  speed=b.speed)
 
 
 def tracking_gains(plan: Plan, limits: Limits) -> FloatArray:

@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case.console import quiet
 from towcable.case.case import Case
 from towcable.case.errors import RunError
 from towcable.planning.collocation import transcribe
@@ -129,10 +130,12 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
         guess = _initial_guess(start, final_state, n, degree, 0.5 * settings.horizon,
                                T is not None)
     problem: Any = {"x": w, "f": objective, "g": g}
-    solver = ca.nlpsol("plan", "ipopt", problem, options)
-    build = time.perf_counter() - started
-    started = time.perf_counter()
-    solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, **extra)
+    with quiet():  # CasADi's warnings (an actuator fixed by equal bounds: "NLP is
+        # overconstrained") and IPOPT's banner are not towcable's output
+        solver = ca.nlpsol("plan", "ipopt", problem, options)
+        build = time.perf_counter() - started
+        started = time.perf_counter()
+        solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, **extra)
     solve = time.perf_counter() - started
     stats = solver.stats()
     status = str(stats["return_status"])

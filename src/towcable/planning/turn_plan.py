@@ -24,6 +24,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.case.console import quiet
 from towcable.case.case import Case
 from towcable.case.sections import PlanBounds
 from towcable.control.closed_loop import chord_state
@@ -165,10 +166,11 @@ def plan_turn(case: Case, turn_radius: float, objective: Literal["time", "swing"
     guess = np.concatenate([nodes.ravel(),
                             np.repeat(0.5 * (nodes[:-1] + nodes[1:]), degree, axis=0).ravel(),
                             np.zeros(nu * n), [0.5 * horizon] if T is not None else []])
-    solver = ca.nlpsol("turn", "ipopt", {"x": w, "f": f_obj, "g": g},
-                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                        "ipopt.max_iter": 3000, "ipopt.tol": 1e-8})
-    solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=zeros, ubg=zeros)
+    with quiet():  # CasADi's warnings and IPOPT's banner are not towcable's output
+        solver = ca.nlpsol("turn", "ipopt", {"x": w, "f": f_obj, "g": g},
+                           {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                            "ipopt.max_iter": 3000, "ipopt.tol": 1e-8})
+        solution = solver(x0=guess, lbx=lbw, ubx=ubw, lbg=zeros, ubg=zeros)
     solve = time.perf_counter() - started
     stats = solver.stats()
     if not stats["success"]:
