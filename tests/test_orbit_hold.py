@@ -156,3 +156,19 @@ def test_simulate_flies_the_orbit_holding_lqr_on_a_circle(tmp_path):
     mpc = runner.invoke(app, ["simulate", str(path), "--controller", "mpc", "--out",
                               str(tmp_path / "m"), "--no-plot"])
     assert mpc.exit_code == 2 and "orbit-holding LQR" in mpc.output
+
+
+def test_open_and_closed_loop_fly_the_same_disturbance():
+    """A circle with no ``[maneuver]`` (the case study's speed step by default): the study
+    flies neither loop through the schedule the LQR would replace, so in still air both
+    hold the orbit within 1 mm, and the summary says what was flown."""
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, cable={"elements": 5},
+                     maneuver={"duration": 60.0, "aircraft_acceleration": [[10.0, 30.0, 0.5]]},
+                     control={"sample_time": 0.5})
+    summary = run_orbit_hold_study(case).summary()
+    assert summary["maneuver_not_flown"] is True
+    assert summary["flown"] == "the steady orbit for 60 s in still air"
+    for kind in ("predicted", "truth"):
+        for name in ("open_loop", "lqr"):
+            block = summary["runs"][kind][name]
+            assert block["max_radius_error_m"] < 1e-3, (kind, name)

@@ -250,4 +250,8 @@ def _orbit_hold(case: Any, out_dir: Path, calibration: Any = None) -> None:
                           f"{block[name]['max_radius_error_m']:.2f}",
                           f"{block[name]['max_depth_error_m']:.2f}")
     out.print(table)
+    out.print(f"flown, open and closed loop alike: {escape(study.flown)}")
+    if study.maneuver_not_flown:
+        out.print("the maneuver's speed and reel schedules are not flown: the LQR commands "
+                  "those inputs")
     out.print(f"wrote summary.json and orbit_hold.png to {out_dir}")

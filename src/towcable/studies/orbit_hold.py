@@ -33,10 +33,18 @@ class OrbitHoldStudy:
     case: Case
     design: OrbitHoldDesign
     runs: dict[str, dict[str, Any]]  # "predicted" / "truth" -> "open_loop" / "lqr" -> Result
+    #: what both were flown through (the same for open and closed loop)
+    flown: str = ""
+    #: the case's maneuver had schedules, which the study does not fly (the LQR commands
+    #: those inputs): open and closed loop fly the steady orbit in the case's air
+    maneuver_not_flown: bool = False
 
     def summary(self) -> dict[str, Any]:
-        """The design and each run's largest and final radius and depth errors."""
-        out: dict[str, Any] = {"design": summary(self.design), "runs": {}}
+        """What was flown, the design and each run's largest and final radius and depth
+        errors."""
+        out: dict[str, Any] = {"flown": self.flown,
+                               "maneuver_not_flown": self.maneuver_not_flown,
+                               "design": summary(self.design), "runs": {}}
         for kind, pair in self.runs.items():
             block: dict[str, Any] = {"model": self.design.model if kind == "predicted"
                                      else "multi"}
@@ -55,14 +63,35 @@ class OrbitHoldStudy:
         return out
 
 
+def air_flown(case: Case) -> str:
+    """The disturbance a study flies, in words: the case's wind and turbulence."""
+    env = case.environment
+    parts = []
+    if env.wind != (0.0, 0.0, 0.0):
+        parts.append("the case's wind")
+    if env.turbulence is not None:
+        t = env.turbulence
+        kind = t.intensity if t.intensity is not None else "set-sigma"
+        parts.append(f"{kind} {t.model.replace('_', ' ')} turbulence (seed {t.seed})")
+    return " and ".join(parts) if parts else "still air"
+
+
 def run_orbit_hold_study(case: Case, model: str = "improved", calibration: Any = None
                          ) -> OrbitHoldStudy:
     """Design on ``model`` (on a turn ``calibration``'s model, ``calibrated``) at the
-    case's orbit, fly for ``maneuver.duration`` in the case's wind and turbulence on that
-    model and on the cable, with and without the LQR."""
+    case's orbit, and fly the steady orbit for ``maneuver.duration`` in the case's wind
+    and turbulence on that model and on the cable, with and without the LQR.  Open and
+    closed loop fly the same disturbance: the maneuver's speed and reel schedules, which
+    the LQR's commands would replace, are flown by neither (the summary says so)."""
     if not case.tow.circling:
         raise InputError("the orbit-holding study needs a circle case (tow.path = "
                          "\"circle\", tow.turn_radius)")
+    inputs = case.profile()
+    scheduled = bool(np.any(inputs.aircraft_acceleration.c != 0.0)
+                     or np.any(inputs.reel_acceleration.c != 0.0))
+    if scheduled:
+        case = case.updated({"maneuver": {"aircraft_acceleration": [],
+                                          "reel_acceleration": []}})
     c = case.control
     design_ = design_orbit_hold(case, model, c.sample_time, c.limits, calibration)
     runs: dict[str, dict[str, Any]] = {}
@@ -72,4 +101,5 @@ def run_orbit_hold_study(case: Case, model: str = "improved", calibration: Any =
             "lqr": run(case, flown, calibration=used,
                            controller=OrbitHoldLQR(design_, c.limits)),
         }
-    return OrbitHoldStudy(case, design_, runs)
+    flown = f"the steady orbit for {case.maneuver.duration:g} s in {air_flown(case)}"
+    return OrbitHoldStudy(case, design_, runs, flown, scheduled)
