@@ -33,16 +33,6 @@ settings.register_profile("thorough", max_examples=400, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))
 
-#: ``TOWCABLE_FULL=1``: the slow studies assert every row of their docs tables; CI (the
-#: default) asserts the short form, the rows :func:`study_rows` keeps.
-FULL = os.environ.get("TOWCABLE_FULL") == "1"
-
-
-def study_rows(rows: list[Any], short: int = 1) -> list[Any]:
-    """Every row with ``TOWCABLE_FULL=1``, else the first ``short``."""
-    return list(rows) if FULL else list(rows)[:short]
-
-
 @pytest.fixture(scope="session")
 def full_calibration():
     """``towcable calibrate`` of Table 1 with its defaults (about 4 s): the calibration

@@ -248,8 +248,8 @@ def test_a_closed_loop_on_the_cable_costs_what_it_did():
 def test_the_lqr_holds_the_tip_in_turbulence_and_single_misjudges_it():
     """docs/control.md's turbulence rows: Table 1 at 45 m/s, moderate Dryden, seed 1,
     n = 12, 400 s holding the tip (no step).  Designed on improved, the LQR cuts the
-    cable's tip-height RMS from 28.6 m (open loop) to 7.09 m against a predicted 5.76 m;
-    designed on single it predicts 0.72 m and the cable does 15.6 m."""
+    cable's tip-height RMS from 28.8 m (open loop) to 9.44 m against a predicted 6.72 m;
+    designed on single it predicts 0.85 m and the cable does 14.75 m."""
     case = case_with(tow={"altitude": 3000.0}, cable={"elements": 12},
                      environment={"turbulence": {"model": "dryden", "intensity": "moderate",
                                                  "seed": 1}},
@@ -258,15 +258,15 @@ def test_the_lqr_holds_the_tip_in_turbulence_and_single_misjudges_it():
     summary = run_study(case).summary()
     assert summary["turbulence"]["intensity"] == "moderate"
     imp, single = summary["designs"]["improved"], summary["designs"]["single"]
-    assert imp["predicted"]["tip_below_rms_error_m"] == pytest.approx(5.76, abs=0.02)
-    assert imp["truth"]["tip_below_rms_error_m"] == pytest.approx(7.09, abs=0.02)
-    assert single["predicted"]["tip_below_rms_error_m"] == pytest.approx(0.72, abs=0.01)
-    assert single["truth"]["tip_below_rms_error_m"] == pytest.approx(15.65, abs=0.05)
-    # the tension range the regulation costs (measured 469 N; 330 N open loop)
-    assert imp["truth"]["top_tension_range_N"] == pytest.approx(468.6, abs=1.0)
-    assert single["truth"]["top_tension_range_N"] == pytest.approx(360.7, abs=1.0)
+    assert imp["predicted"]["tip_below_rms_error_m"] == pytest.approx(6.72, abs=0.01)
+    assert imp["truth"]["tip_below_rms_error_m"] == pytest.approx(9.44, abs=0.01)
+    assert single["predicted"]["tip_below_rms_error_m"] == pytest.approx(0.85, abs=0.01)
+    assert single["truth"]["tip_below_rms_error_m"] == pytest.approx(14.75, abs=0.01)
+    # the tension range the regulation costs (measured 572 N; 499 N open loop)
+    assert imp["truth"]["top_tension_range_N"] == pytest.approx(572.0, abs=1.0)
+    assert single["truth"]["top_tension_range_N"] == pytest.approx(511.1, abs=1.0)
     open_loop = tc.run(case, "multi")
     keep = open_loop.t >= case.control.step_time
     drift = open_loop.tip_below[keep] - open_loop.tip_below[0]
-    assert np.sqrt(np.mean(drift**2)) == pytest.approx(28.6, abs=0.1)
-    assert np.ptp(open_loop["top_tension"]) == pytest.approx(329.6, abs=1.0)
+    assert np.sqrt(np.mean(drift**2)) == pytest.approx(28.83, abs=0.01)
+    assert np.ptp(open_loop["top_tension"]) == pytest.approx(498.8, abs=1.0)

@@ -13,12 +13,12 @@ import towcable as tc
 from towcable.analysis.gusts import figures, predict
 from towcable.sweeps.tasks import FIGURES
 
-from .conftest import case_with, study_rows
+from .conftest import case_with
 
 
 def _steady(model: str = "dryden", **turbulence) -> tc.Case:
-    # 25 m layers: between the default 100 m layers the spectrum's long wavelengths are
-    # a few per cent high (docs/turbulence.md), which the single model's payload sees
+    # 25 m planes: between the default 100 m planes the field is their rescaled mix
+    # (docs/turbulence.md), which the payload's point statistics feel
     settings = {"model": model, "intensity": "light", "seed": 0, "layer_spacing": 25.0,
                 **turbulence}
     return case_with(tow={"altitude": 3000.0},
@@ -120,57 +120,39 @@ def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibrati
 #: docs/turbulence.md's gust table: per model, tip RMS below and behind [m] and the
 #: prediction below (simple models), or the tension RMS and peak [N] (multi).
 GUST_ROWS = [
-    (45.0, "light", {"single": (5.0, 22.9, 4.9), "improved": (27.8, 26.6, 28.7),
-                     "multi": (23.9, 23.5, 39.0, 2292.0)}),
-    (45.0, "moderate", {"single": (7.3, 33.3, 7.1), "improved": (41.8, 39.8, 42.7),
-                        "multi": (36.2, 35.3, 59.0, 2367.0)}),
-    (45.0, "severe", {"single": (17.2, 73.3, 15.8), "improved": (97.6, 90.5, 97.8),
-                      "multi": (86.6, 80.1, 146.0, 2726.0)}),
-    (60.0, "light", {"single": (8.2, 21.5, 8.5), "improved": (22.4, 13.3, 24.8),
-                     "multi": (18.1, 13.0, 53.0, 2467.0)}),
-    (60.0, "moderate", {"single": (12.0, 31.5, 12.4), "improved": (33.3, 19.8, 37.3),
-                        "multi": (27.4, 19.5, 80.0, 2573.0)}),
-    (60.0, "severe", {"single": (27.4, 70.3, 27.6), "improved": (73.6, 42.9, 86.9),
-                      "multi": (64.7, 43.6, 199.0, 3149.0)}),
+    (45.0, "light", {"single": (5.48, 25.05, 4.88), "improved": (23.02, 21.96, 28.7),
+                 "multi": (17.32, 18.6, 37.1, 2272.5)}),
+    (45.0, "moderate", {"single": (8.06, 36.45, 7.11), "improved": (34.25, 32.66, 42.66),
+                 "multi": (26.27, 28.06, 56.2, 2344.5)}),
+    (45.0, "severe", {"single": (18.68, 79.8, 15.82), "improved": (77.41, 72.83, 97.79),
+                 "multi": (62.55, 64.92, 135.0, 2586.0)}),
+    (60.0, "light", {"single": (7.86, 20.47, 8.47), "improved": (24.26, 14.5, 24.78),
+                 "multi": (19.76, 13.99, 50.2, 2418.1)}),
+    (60.0, "moderate", {"single": (11.6, 30.01, 12.37), "improved": (36.17, 21.64, 37.28),
+                 "multi": (30.09, 21.16, 76.1, 2496.4)}),
+    (60.0, "severe", {"single": (26.67, 66.59, 27.64), "improved": (82.01, 49.65, 86.9),
+                 "multi": (71.41, 49.04, 185.4, 2935.6)}),
 ]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("speed", "intensity", "row"), study_rows(GUST_ROWS))
+@pytest.mark.parametrize(("speed", "intensity", "row"), GUST_ROWS)
 def test_the_gust_table_rows(tmp_path, speed, intensity, row):
-    """docs/turbulence.md's table (Table 1, n = 30, 3000 m, Dryden, 4 seeds x 900 s
+    """docs/turbulence.md's table (Table 1, n = 15, 3000 m, Dryden, 4 seeds x 600 s
     through the study engine): tip RMS below and behind, the predictions, the tension
-    RMS and peak, to the table's digits; the first row in CI, every row with
-    ``TOWCABLE_FULL=1``."""
+    RMS and peak, to the table's digits, every row."""
     from towcable.sweeps.gust_study import run_gust_study
 
-    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 30},
-                     maneuver={"duration": 900.0, "aircraft_acceleration": []},
+    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 15},
+                     maneuver={"duration": 600.0, "aircraft_acceleration": []},
                      environment={"turbulence": {"model": "dryden", "intensity": intensity}})
     study = run_gust_study(case, tmp_path / "gusts", 4, workers=1)
     for model, figures_ in row.items():
         stats = study.statistics[model]
-        assert stats["tip_below_rms_m"] == pytest.approx(figures_[0], abs=0.051)
-        assert stats["tip_behind_rms_m"] == pytest.approx(figures_[1], abs=0.051)
+        assert stats["tip_below_rms_m"] == pytest.approx(figures_[0], abs=0.006)
+        assert stats["tip_behind_rms_m"] == pytest.approx(figures_[1], abs=0.006)
         if model != "multi":
             predicted = study.predictions[model].tip_below_rms
-            assert predicted == pytest.approx(figures_[2], abs=0.051)
+            assert predicted == pytest.approx(figures_[2], abs=0.006)
     multi = study.statistics["multi"]
-    assert multi["top_tension_rms_N"] == pytest.approx(row["multi"][2], abs=0.51)
-    assert multi["top_tension_peak_N"] == pytest.approx(row["multi"][3], abs=0.51)
-
-
-def test_between_the_default_layers_the_long_wavelengths_are_a_few_per_cent_high():
-    """docs/turbulence.md: the single model's payload sits a third of the way between
-    two 100 m layers and weights long wavelengths, where the layer mix is a few per cent
-    strong; over 80 seeds x 1100 s its tip RMS is 3.96 % above the linear prediction at
-    100 m layers and 0.94 % at 25 m."""
-    excess = {}
-    for spacing in (100.0, 25.0):
-        case = _steady(layer_spacing=spacing)
-        prediction = predict(case, "single").tip_below_rms
-        variances = [np.var(tc.run(case.updated({"environment": {"turbulence": {
-            "seed": seed}}}), "single").tip_below[100 * 2:]) for seed in range(80)]
-        excess[spacing] = 100.0 * (math.sqrt(np.mean(variances)) / prediction - 1.0)
-    assert excess[100.0] == pytest.approx(3.96, abs=0.01)
-    assert excess[25.0] == pytest.approx(0.94, abs=0.01)
+    assert multi["top_tension_rms_N"] == pytest.approx(row["multi"][2], abs=0.051)
+    assert multi["top_tension_peak_N"] == pytest.approx(row["multi"][3], abs=0.051)

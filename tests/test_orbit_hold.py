@@ -42,8 +42,8 @@ def test_in_still_air_the_held_orbit_does_not_move():
 FIGURES = {  # docs/orbits.md: max |radius error|, max |depth error| [m]
     "crosswind": {"predicted": {"open_loop": (23.82, 14.28), "lqr": (14.54, 5.85)},
                   "truth": {"open_loop": (33.54, 16.36), "lqr": (16.24, 5.65)}},
-    "turbulence": {"predicted": {"open_loop": (52.85, 60.93), "lqr": (15.18, 10.21)},
-                   "truth": {"open_loop": (64.25, 57.89), "lqr": (10.44, 20.93)}},
+    "turbulence": {"predicted": {"open_loop": (119.91, 85.09), "lqr": (9.62, 8.20)},
+                   "truth": {"open_loop": (99.05, 38.91), "lqr": (6.43, 11.98)}},
 }
 
 

@@ -190,6 +190,20 @@ def _covariance(a: np.ndarray, b: np.ndarray, sigma_a: float, sigma_b: float) ->
     return float(np.mean(a * b) / (sigma_a * sigma_b))
 
 
+def test_von_karman_falls_at_minus_five_thirds():
+    """With L = 1 km, between 8 and 60 over L (below half the cutoff) the von Kármán
+    spectra fall as Omega^(-5/3): a log-log fit to Welch estimates gives -5/3 within
+    0.05 (the exact spectra's own mean slope there is -1.65)."""
+    fields = _line_fields("von_karman", scale=(1e3,) * 3)
+    for c in range(3):
+        frequency, psd = welch(np.concatenate([_along(f, c) for f in fields]),
+                               fs=1.0 / DX, nperseg=8192)
+        wavenumber = 2 * math.pi * frequency
+        band = (wavenumber * 1e3 > 8.0) & (wavenumber * 1e3 < 60.0)
+        slope = np.polyfit(np.log(wavenumber[band]), np.log(psd[band]), 1)[0]
+        assert slope == pytest.approx(-5.0 / 3.0, abs=0.05)
+
+
 def _correlation(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.mean(a * b) / math.sqrt(np.mean(a * a) * np.mean(b * b)))
 

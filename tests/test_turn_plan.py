@@ -17,7 +17,7 @@ from towcable.studies.turn_plan import run_turn_plan_study
 from towcable.symbolic.pendulum_3d import evaluate, turn_model
 from towcable.systems.pendulum_3d import SphericalPendulumSystem
 
-from .conftest import case_with, study_rows
+from .conftest import case_with
 
 
 def _turn_case(**plan) -> object:
@@ -84,12 +84,12 @@ PLAN_ROWS = [
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("scenario", "figures"), study_rows(PLAN_ROWS),
+@pytest.mark.parametrize(("scenario", "figures"), PLAN_ROWS,
                          ids=lambda v: "-".join(map(str, v)) if len(v) == 4 else None)
 def test_the_turn_plan_table_rows(scenario, figures):
     """docs/planning.md: the rows of the turn-plan table (Table 1 at 45 m/s, n = 9, 60
-    intervals, settle 120 s), to the table's digits (``TOWCABLE_FULL=1``: every row);
-    each closed loop at most a quarter of the ramp's largest error."""
+    intervals, settle 120 s), every row to the table's digits; each closed loop at most
+    a quarter of the ramp's largest error."""
     start, radius, objective, horizon = scenario
     tow = {"speed": 45.0} if start is None else {"path": "circle", "turn_radius": start}
     case = case_with(tow=tow, maneuver={"aircraft_acceleration": []},

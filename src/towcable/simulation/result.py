@@ -107,8 +107,9 @@ class Result:
     outputs : mapping of str to (n_t,) arrays
         Named outputs in SI (see :data:`towcable.systems.COMMON_OUTPUTS`).
     success, status, message
-        As in :func:`scipy.integrate.solve_ivp`; a slack cable or a non-finite state is a
-        failure, with the samples up to it kept for inspection.
+        As in :func:`scipy.integrate.solve_ivp`; a non-finite state, or a slack element
+        with ``multilink.slack = "fail"`` (not the default), is a failure, with the
+        samples up to it kept for inspection.
     nodes : NodeHistory or None
         Multi-link node positions, velocities and element tensions (``store_nodes``).
     """
