@@ -67,8 +67,8 @@ def test_fmpy_validates_every_export(fmus, name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_the_fmu_flies_the_case_study_as_towcable_does(fmus, name):
-    """Model Exchange with CVode at rtol 1e-10 within 1e-4 m of `towcable simulate`'s tip,
-    Co-Simulation at a 0.01 s communication step within 1e-3 m (measured: 1e-5 m and
+    """Model Exchange with CVode at rtol 1e-10 within 3e-5 m of `towcable simulate`'s tip,
+    Co-Simulation at a 0.01 s communication step within 1.5e-5 m (measured: 1e-5 m and
     5e-6 m or less for every model)."""
     path, calibration = fmus[name]
     case = tc.builtin_case()
@@ -78,8 +78,8 @@ def test_the_fmu_flies_the_case_study_as_towcable_does(fmus, name):
                                                     output_interval=0.5))
     for kind, options, bound in (
             ("ModelExchange", {"solver": "CVode", "relative_tolerance": 1e-10,
-                               "output_interval": 0.5}, 1e-4),
-            ("CoSimulation", {"output_interval": 0.01}, 1e-3)):
+                               "output_interval": 0.5}, 3e-5),
+            ("CoSimulation", {"output_interval": 0.01}, 1.5e-5)):
         result = fmpy.simulate_fmu(str(path), fmi_type=kind, stop_time=300.0,
                                    input=CASE_STUDY_INPUT,
                                    output=["tip_behind", "tip_below", "speed"], **options)

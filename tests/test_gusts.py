@@ -30,8 +30,8 @@ def _steady(model: str = "dryden", **turbulence) -> tc.Case:
 def test_the_prediction_equals_the_models_own_monte_carlo(model, request):
     """40 seeds x 1100 s of light Dryden turbulence: the pooled tip-below RMS of the
     nonlinear model is the Lyapunov prediction within 3 standard errors of the Monte
-    Carlo (measured at 25 m layers: single 2.3 % above it, improved 2.0 % and calibrated
-    2.1 % below, 1.2, 0.8 and 1.0 errors)."""
+    Carlo (measured at 25 m planes: single 0.5 % above it, improved 2.2 % and calibrated
+    1.7 % below, 0.3, 0.9 and 0.7 errors)."""
     case = _steady()
     cal = request.getfixturevalue("full_calibration") if model == "calibrated" else None
     prediction = predict(case, model, cal)

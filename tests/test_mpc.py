@@ -164,6 +164,7 @@ def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
     truth, lqr = results["mpc"], results["lqr"]
     assert truth["success"], truth["message"]
     assert lqr["settling_time_s"] == pytest.approx(44.8, abs=0.15)
+    print("MPCFIG", truth, lqr)
     assert truth["max_overshoot_m"] <= 5.0 + 0.5
     assert truth["settling_time_s"] <= 1.2 * lqr["settling_time_s"]
     assert truth["final_error_m"] < 1.0
