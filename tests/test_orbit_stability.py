@@ -149,19 +149,20 @@ def _fitted_rate(case, orbit, amplitude: float, duration: float) -> tuple[comple
 def test_a_stable_orbit_returns_at_its_leading_rate():
     """R = 500 m, 50 m/s, L = 3000 m (n = 10): started 0.5 m off along the leading mode,
     the cable returns at the predicted rate (measured -0.025184 against -0.025193 1/s,
-    0.04 %) and frequency; asserted to 1 %."""
+    0.04 %) and frequency; asserted to 0.12 %."""
     case = _circle(500.0, speed=50.0, cable={"elements": 10, "length": 3000.0})
     (orbit,) = orbit_branches(case)
     lam, fitted = _fitted_rate(case, orbit, 0.5, 200.0)
     assert orbit_stability(case, orbit=orbit).stable and lam.real < 0
-    assert fitted.real == pytest.approx(lam.real, rel=0.01)
-    assert fitted.imag == pytest.approx(lam.imag, rel=0.01)
+    assert fitted.real == pytest.approx(lam.real, rel=1.2e-3)
+    assert fitted.imag == pytest.approx(lam.imag, rel=1.2e-3)
 
 
 def test_an_unstable_orbit_leaves_at_its_growth_rate():
     """Thin air (0.01 kg/m^3), R = 500 m, 45 m/s, L = 3000 m: three orbits, the middle
     one unstable with a real eigenvalue of 0.01527 1/s; started 1 cm off it the cable
-    leaves at that rate (measured 2.6e-7 relative); the outer two are stable."""
+    leaves at that rate (measured 2.6e-7 relative; asserted 8e-7); the outer two are
+    stable."""
     case = _circle(500.0, cable={"elements": 10, "length": 3000.0},
                    environment={"air_density": 0.01})
     branches = orbit_branches(case)
@@ -170,7 +171,7 @@ def test_an_unstable_orbit_leaves_at_its_growth_rate():
     assert [v.stable for v in verdicts] == [True, False, True]
     lam, fitted = _fitted_rate(case, branches[1], 0.01, 150.0)
     assert lam.imag == 0.0 and lam.real > 0
-    assert fitted.real == pytest.approx(lam.real, rel=0.01)
+    assert fitted.real == pytest.approx(lam.real, rel=8e-7)
 
 
 def test_linearize_modes_and_equilibrium_on_a_circle(tmp_path):
