@@ -142,9 +142,10 @@ def test_control_and_simulate_fly_the_mpc(tmp_path):
 def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
         full_calibration):
     """The issue's task: raise the tip 100 m with the reel, max_overshoot = 5 m, MPC
-    designed on the calibrated model and flown on the cable.  Measured: overshoot 0.69 m,
-    settling 28.0 s (the LQR's 44.8 s), final error 0.01 m.  The margin on the overshoot
-    is the design model's own error, stated as 0.5 m."""
+    designed on the calibrated model and flown on the cable: docs/control.md's calibrated
+    rows (overshoot 0.69 m, settling 28.0 s against the LQR's 44.8 s, final error
+    0.01 m, top tension 2062-2326 N; the LQR's overshoot 19.0 m, final error 0.09 m), to
+    their digits."""
     from towcable.control.lqr import controller_for
 
     case = tc.builtin_case().updated({"control": {"controller": "mpc",
@@ -164,11 +165,15 @@ def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
     truth, lqr = results["mpc"], results["lqr"]
     assert truth["success"], truth["message"]
     assert lqr["settling_time_s"] == pytest.approx(44.8, abs=0.15)
-    print("MPCFIG", truth, lqr)
-    assert truth["max_overshoot_m"] <= 5.0 + 0.5
+    # docs/control.md's calibrated rows, to their digits
+    assert truth["max_overshoot_m"] == pytest.approx(0.69, abs=0.01)
+    assert truth["settling_time_s"] == pytest.approx(28.0, abs=0.15)
+    assert truth["final_error_m"] == pytest.approx(0.01, abs=0.005)
+    assert truth["min_top_tension_N"] == pytest.approx(2062.0, abs=1.0)
+    assert truth["max_top_tension_N"] == pytest.approx(2326.0, abs=1.0)
+    assert lqr["max_overshoot_m"] == pytest.approx(19.0, abs=0.05)
+    assert lqr["final_error_m"] == pytest.approx(0.09, abs=0.005)
     assert truth["settling_time_s"] <= 1.2 * lqr["settling_time_s"]
-    assert truth["final_error_m"] < 1.0
-    assert truth["min_top_tension_N"] > 2000.0
 
 
 def test_the_calibrated_mpc_compiles_in_a_temporary_folder_it_removes(full_calibration,
