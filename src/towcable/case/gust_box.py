@@ -186,9 +186,10 @@ class Grid:
 
     def wavenumbers(self) -> tuple[FloatArray, FloatArray]:
         """``kx`` (rfft layout) and ``ky`` (fft layout, one zero for a plane) [rad/m]."""
-        kx = 2.0 * math.pi * np.fft.rfftfreq(self.nx, self.dx)
-        ky = 2.0 * math.pi * np.fft.fftfreq(self.ny, self.dy) if self.ny > 1 \
-            else np.zeros(1)
+        kx: FloatArray = np.asarray(2.0 * math.pi * np.fft.rfftfreq(self.nx, self.dx),
+                                    dtype=float)
+        ky: FloatArray = np.asarray(2.0 * math.pi * np.fft.fftfreq(self.ny, self.dy),
+                                    dtype=float) if self.ny > 1 else np.zeros(1)
         return kx, ky
 
     def cut(self) -> float:

@@ -300,7 +300,7 @@ def _generate(settings: Turbulence, altitude: float, depth: float,
     below: gust_box.ModeFactors | None = None
     for first, stop, lengths in _bands(scale):
         forms = tuple(gust_box.spectrum_form(settings.model, length) for length in lengths)
-        factors, within, kept = _band(forms, grid)  # type: ignore[arg-type]
+        factors, within, kept = _band(forms, grid)
         if noise is None:  # the same noise for every band (the kept modes are the same)
             noise = gust_box.white_noise(rng, grid, factors)
         for c in range(3):

@@ -15,7 +15,8 @@ SUCCESS = 0
 STEP_TOO_SMALL = -1
 NON_FINITE = -2
 SINGULAR = -3
-#: a cable element went slack and the run asked to stop there (:mod:`~towcable.kernels.slack_events`)
+#: a cable element went slack and the run asked to stop there
+#: (:mod:`~towcable.kernels.slack_events`)
 SLACK_STOP = -4
 
 

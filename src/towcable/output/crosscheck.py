@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case.console import quiet
 from towcable.case.case import Case
+from towcable.case.console import quiet
 from towcable.case.errors import InputError
 
 FloatArray = NDArray[np.float64]

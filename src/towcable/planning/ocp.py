@@ -21,8 +21,8 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case.console import quiet
 from towcable.case.case import Case
+from towcable.case.console import quiet
 from towcable.case.errors import RunError
 from towcable.planning.collocation import transcribe
 from towcable.symbolic.plane import PlanModel

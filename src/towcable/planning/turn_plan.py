@@ -24,8 +24,8 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from towcable.case.console import quiet
 from towcable.case.case import Case
+from towcable.case.console import quiet
 from towcable.case.sections import PlanBounds
 from towcable.control.closed_loop import chord_state
 from towcable.control.lqr import time_varying_lqr, zero_order_hold

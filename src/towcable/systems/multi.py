@@ -29,11 +29,10 @@ if TYPE_CHECKING:
 from towcable.case.constants import CableConstants
 from towcable.case.profile import InputProfile
 from towcable.case.turbulence import GustField, case_field, gust_outputs
-from towcable.kernels import esdirk, step_control, trbdf2
+from towcable.kernels import esdirk, slack_events, step_control, trbdf2
 from towcable.kernels import multi_link as ml
 from towcable.kernels import multi_link_run as run
 from towcable.kernels import multi_link_solver as solver
-from towcable.kernels import slack_events
 from towcable.kernels.gust_field import node_gusts, still_air
 from towcable.statics.shape import StaticShape, static_shape
 from towcable.systems import CompiledSolution, SystemBase

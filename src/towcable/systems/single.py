@@ -224,7 +224,7 @@ class SingleLinkSystem(SystemBase):
         return period / 20.0
 
     @property
-    def gust_kernel(self) -> tuple[FloatArray, ...]:
+    def gust_kernel(self) -> tuple[Any, ...]:
         """The field as the compiled kernel reads it (no layers in still air)."""
         return self.gust_field.kernel() if self.gust_field is not None else still_air()
 
