@@ -229,6 +229,11 @@ class ModeFactors:
     factor: NDArray[np.float32]
 
 
+#: Modes whose factors are worked out at once (bounds the temporaries of a large box:
+#: a chunk's covariances and spectra in double precision).
+CHUNK_MODES = 1 << 21
+
+
 def mode_factors(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: Grid
                  ) -> ModeFactors:
     """The modes' factors of a unit field whose components (east, north, up) have the
@@ -239,6 +244,22 @@ def mode_factors(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: G
     kc = grid.cut() * (1.0 + 1e-12)
     keep_x = np.flatnonzero(np.abs(kx) <= kc)
     keep_y = np.flatnonzero(np.abs(ky) <= kc)
+    factor = np.empty((grid.nz, keep_y.size, keep_x.size, 3, 3), dtype=np.float32)
+    step = max(1, CHUNK_MODES // (keep_y.size * grid.nz))
+    for start in range(0, keep_x.size, step):
+        chunk = slice(start, min(start + step, keep_x.size))
+        lam = _mode_covariances(forms, grid, kx[keep_x[chunk]], ky[keep_y])
+        for k in range(grid.nz):  # a plane at a time: the float64 factor of all is large
+            factor[k, :, chunk] = _ldl(lam[k]) * math.sqrt(grid.nx * grid.ny)
+    return ModeFactors(keep_x, keep_y, factor)
+
+
+def _mode_covariances(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: Grid,
+                      kx: FloatArray, ky: FloatArray) -> FloatArray:
+    """The 3 x 3 covariance (entries :data:`ENTRIES`) of every mode ``(nz, len(ky),
+    len(kx), 6)`` at the along-track wavenumbers ``kx`` (times numpy's FFT scaling
+    ``1 / (nx ny)``): the vertical cross-spectra periodised over the vertical period
+    (the images' sum, so each mode's matrix is positive semi-definite) and transformed."""
     half = grid.nz // 2 + 1
     lags = np.arange(grid.nz, dtype=float)
     lags[half:] -= grid.nz  # signed: the circulant's second half lies below
@@ -246,15 +267,12 @@ def mode_factors(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: G
     dkx = 2.0 * math.pi / (grid.nx * grid.dx)
     isotropic = forms[0] == forms[1] == forms[2]
     entries = range(6) if isotropic else range(3)
-    lam = np.zeros((grid.nz, keep_y.size, keep_x.size, 6))
+    lam = np.zeros((grid.nz, ky.size, kx.size, 6))
     period = grid.nz * grid.dz
     for form in dict.fromkeys(forms):
-        # periodised over the vertical period (the images' sum): the covariance of a
-        # periodic field, so each mode's matrix is positive semi-definite
         images = math.ceil(PERIODISE_SCALES * form.ell / period)
-        gamma = np.sqrt(1.0 + (form.ell * kx[keep_x]) ** 2)
-        shape = (6, keep_x.size, keep_y.size, grid.nz)
-        cov = np.zeros(shape)
+        gamma = np.sqrt(1.0 + (form.ell * kx) ** 2)
+        cov = np.zeros((6, kx.size, ky.size, grid.nz))
         for n in range(-images, images + 1):
             # an image beyond PERIODISE_SCALES decorrelation lengths adds nothing
             near = np.flatnonzero(gamma * max(abs(n) - 0.5, 0.0) * period / form.ell
@@ -262,22 +280,19 @@ def mode_factors(forms: tuple[SpectrumForm, SpectrumForm, SpectrumForm], grid: G
             if near.size == 0:
                 continue
             if grid.ny == 1:
-                part = line_cross_spectra(form, kx[keep_x][near], lags + n * period)
+                part = line_cross_spectra(form, kx[near], lags + n * period)
                 cov[:, near] += dkx * part[:, :, None, :]
             else:
                 dky = 2.0 * math.pi / (grid.ny * grid.dy)
-                cov[:, near] += dkx * dky * plane_cross_spectra(
-                    form, kx[keep_x][near], ky[keep_y], lags + n * period)
+                cov[:, near] += dkx * dky * plane_cross_spectra(form, kx[near], ky,
+                                                                lags + n * period)
         for e in entries:
             if not isotropic and forms[e] != form:
                 continue
             odd = ENTRIES[e] in ((0, 2), (1, 2))  # i times the value: real-odd DFT
             spectrum = np.fft.fft(1j * cov[e] if odd else cov[e], axis=-1).real
             lam[..., e] = np.moveaxis(spectrum, -1, 0).transpose(0, 2, 1)
-    factor = np.empty((*lam.shape[:-1], 3, 3), dtype=np.float32)
-    for k in range(grid.nz):  # a plane at a time: the float64 factor of all is large
-        factor[k] = _ldl(lam[k]) * math.sqrt(grid.nx * grid.ny)
-    return ModeFactors(keep_x, keep_y, factor)
+    return lam
 
 
 def spline_prefilter(grid: Grid) -> FloatArray:
