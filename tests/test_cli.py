@@ -291,3 +291,22 @@ def test_the_version_is_the_installed_one_and_the_changelogs():
     assert towcable.__version__ == declared
     result = CliRunner().invoke(app, ["--version"])
     assert result.exit_code == 0 and result.stdout.strip() == f"towcable {declared}"
+
+
+def test_an_output_too_large_for_memory_is_refused_before_the_run(tmp_path):
+    """``duration = 1e9`` s: the samples times the columns are weighed against the memory
+    there is before anything runs (it used to hold 13 GB first): one line naming
+    ``--output-interval``, nothing written, and fast."""
+    import time
+
+    path = tmp_path / "long.toml"
+    path.write_text("[maneuver]\nduration = 1e9\n")
+    out = tmp_path / "out"
+    started = time.perf_counter()
+    result = invoke("simulate", str(path), "--model", "improved", "--out", str(out))
+    assert time.perf_counter() - started < 30
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert "--output-interval" in lines[0] and "GiB" in lines[0]
+    assert not out.exists()
