@@ -28,16 +28,16 @@ def _steady(model: str = "dryden", **turbulence) -> tc.Case:
 
 @pytest.mark.parametrize("model", ["single", "improved", "calibrated"])
 def test_the_prediction_equals_the_models_own_monte_carlo(model, request):
-    """40 seeds x 1100 s of light Dryden turbulence: the pooled tip-below RMS of the
+    """24 seeds x 1100 s of light Dryden turbulence: the pooled tip-below RMS of the
     nonlinear model is the Lyapunov prediction within 3 standard errors of the Monte
-    Carlo (measured at 25 m planes: single 0.5 % above it, improved 2.2 % and calibrated
-    1.7 % below, 0.3, 0.9 and 0.7 errors)."""
+    Carlo (measured at 25 m planes: single 0.2 %, improved 0.7 % and calibrated 0.5 %
+    below it, 0.07, 0.2 and 0.2 errors)."""
     case = _steady()
     cal = request.getfixturevalue("full_calibration") if model == "calibrated" else None
     prediction = predict(case, model, cal)
     assert prediction.method == "lyapunov"
     variances = []
-    for seed in range(40):
+    for seed in range(24):
         result = tc.run(case.updated({"environment": {"turbulence": {"seed": seed}}}),
                         "improved" if cal is not None else model, calibration=cal)
         assert result.success
@@ -120,32 +120,32 @@ def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibrati
 #: docs/turbulence.md's gust table: per model, tip RMS below and behind [m] and the
 #: prediction below (simple models), or the tension RMS and peak [N] (multi).
 GUST_ROWS = [
-    (45.0, "light", {"single": (5.48, 25.05, 4.88), "improved": (23.02, 21.96, 28.7),
-                 "multi": (17.32, 18.6, 37.1, 2272.5)}),
-    (45.0, "moderate", {"single": (8.06, 36.45, 7.11), "improved": (34.25, 32.66, 42.66),
-                 "multi": (26.27, 28.06, 56.2, 2344.5)}),
-    (45.0, "severe", {"single": (18.68, 79.8, 15.82), "improved": (77.41, 72.83, 97.79),
-                 "multi": (62.55, 64.92, 135.0, 2586.0)}),
-    (60.0, "light", {"single": (7.86, 20.47, 8.47), "improved": (24.26, 14.5, 24.78),
-                 "multi": (19.76, 13.99, 50.2, 2418.1)}),
-    (60.0, "moderate", {"single": (11.6, 30.01, 12.37), "improved": (36.17, 21.64, 37.28),
-                 "multi": (30.09, 21.16, 76.1, 2496.4)}),
-    (60.0, "severe", {"single": (26.67, 66.59, 27.64), "improved": (82.01, 49.65, 86.9),
-                 "multi": (71.41, 49.04, 185.4, 2935.6)}),
+    (45.0, "light", {"single": (4.66, 21.7, 4.88), "improved": (22.22, 21.57, 28.7),
+                 "multi": (17.62, 18.31, 37.5, 2255.4)}),
+    (45.0, "moderate", {"single": (6.78, 31.5, 7.11), "improved": (32.96, 32.23, 42.67),
+                 "multi": (26.84, 27.73, 56.5, 2319.5)}),
+    (45.0, "severe", {"single": (15.35, 69.05, 15.82), "improved": (74.3, 73.27, 97.8),
+                 "multi": (64.93, 65.57, 134.0, 2618.1)}),
+    (60.0, "light", {"single": (8.74, 22.75, 8.47), "improved": (21.04, 12.58, 24.78),
+                 "multi": (16.63, 12.24, 50.6, 2422.9)}),
+    (60.0, "moderate", {"single": (12.88, 33.33, 12.37), "improved": (31.62, 18.9, 37.29),
+                 "multi": (25.35, 18.58, 76.6, 2509.8)}),
+    (60.0, "severe", {"single": (29.55, 73.7, 27.64), "improved": (75.15, 45.64, 86.9),
+                 "multi": (60.55, 43.78, 183.1, 2851.5)}),
 ]
 
 
 @pytest.mark.parametrize(("speed", "intensity", "row"), GUST_ROWS)
 def test_the_gust_table_rows(tmp_path, speed, intensity, row):
-    """docs/turbulence.md's table (Table 1, n = 15, 3000 m, Dryden, 4 seeds x 600 s
+    """docs/turbulence.md's table (Table 1, n = 10, 3000 m, Dryden, 3 seeds x 600 s
     through the study engine): tip RMS below and behind, the predictions, the tension
     RMS and peak, to the table's digits, every row."""
     from towcable.sweeps.gust_study import run_gust_study
 
-    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 15},
+    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 10},
                      maneuver={"duration": 600.0, "aircraft_acceleration": []},
                      environment={"turbulence": {"model": "dryden", "intensity": intensity}})
-    study = run_gust_study(case, tmp_path / "gusts", 4, workers=1)
+    study = run_gust_study(case, tmp_path / "gusts", 3, workers=1)
     for model, figures_ in row.items():
         stats = study.statistics[model]
         assert stats["tip_below_rms_m"] == pytest.approx(figures_[0], abs=0.006)

@@ -27,6 +27,10 @@ from towcable.case.turbulence import (
 
 from .conftest import case_with
 
+#: The field tests share their generated fields (``_line_fields`` is cached in the
+#: worker): one xdist worker runs them all (``--dist loadgroup``).
+pytestmark = pytest.mark.xdist_group("turbulence-fields")
+
 # -- the standards, written out (MIL-F-8785C section 3.7, MIL-HDBK-1797 appendix) --------
 
 #: von Kármán's constant, 1.339 in both standards.
