@@ -35,8 +35,9 @@ def _plane_case():
 
 
 def _circle_case():
-    return case_with(tow={"path": "circle", "turn_radius": 2000.0, "altitude": 3000.0},
-                     cable={"elements": 8}, maneuver={"duration": 60.0},
+    # a short cable on a tight circle: a small box to generate
+    return case_with(tow={"path": "circle", "turn_radius": 300.0, "altitude": 3000.0},
+                     cable={"elements": 8, "length": 500.0}, maneuver={"duration": 30.0},
                      environment={"turbulence": TURBULENCE})
 
 

@@ -188,6 +188,10 @@ def test_the_calibrated_mpc_compiles_in_a_temporary_folder_it_removes(full_calib
     here = tmp_path / "cwd"
     here.mkdir()
     monkeypatch.chdir(here)
+    # a temporary folder of this test's own: another worker's JIT may run meanwhile
+    own = tmp_path / "tmp"
+    own.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(own))
     before = set(Path(tempfile.gettempdir()).glob("towcable-jit-*"))
     case = case_with(maneuver=STEADY, control={"controller": "mpc"})
     mpc = design_mpc(case, "improved", full_calibration)
