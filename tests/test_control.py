@@ -170,8 +170,15 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
     assert imp["truth"]["settling_time_s"] == pytest.approx(51.4, abs=0.15)
     assert single["predicted"]["settling_time_s"] == pytest.approx(58.5, abs=0.15)
     assert single["truth"]["settling_time_s"] == pytest.approx(167.6, abs=0.15)
-    assert imp["truth"]["final_error_m"] < 0.1  # measured 0.088 m
-    assert imp["truth"]["min_top_tension_N"] > 2000  # measured 2016 N
+    # every other cell of the table, to its digits
+    for block, kind, final, overshoot in (
+            (imp, "predicted", 0.01, 36.5), (imp, "truth", 0.09, 16.3),
+            (single, "predicted", 0.00, 41.2), (single, "truth", 1.30, 0.0)):
+        assert block[kind]["final_error_m"] == pytest.approx(final, abs=0.006)
+        assert block[kind]["max_overshoot_m"] == pytest.approx(overshoot, abs=0.051)
+    for block, low, high in ((imp, 2016.0, 2343.0), (single, 1991.0, 2333.0)):
+        assert block["truth"]["min_top_tension_N"] == pytest.approx(low, abs=0.51)
+        assert block["truth"]["max_top_tension_N"] == pytest.approx(high, abs=0.51)
     ratio = imp["truth"]["settling_time_s"] / imp["predicted"]["settling_time_s"]
     assert abs(ratio - 1.0) < 0.15  # measured 0.139
     assert single["truth"]["settling_time_s"] > 2.8 * single["predicted"]["settling_time_s"]
@@ -185,8 +192,10 @@ def test_the_calibrated_design_of_docs_control_md(full_calibration):
     block = summary["designs"]["calibrated"]
     assert block["predicted"]["settling_time_s"] == pytest.approx(64.9, abs=0.15)
     assert block["truth"]["settling_time_s"] == pytest.approx(44.8, abs=0.15)
-    assert block["predicted"]["max_overshoot_m"] == pytest.approx(28.4, abs=0.1)
-    assert block["truth"]["max_overshoot_m"] == pytest.approx(19.0, abs=0.1)
+    assert block["predicted"]["max_overshoot_m"] == pytest.approx(28.4, abs=0.051)
+    assert block["truth"]["max_overshoot_m"] == pytest.approx(19.0, abs=0.051)
+    assert block["predicted"]["final_error_m"] == pytest.approx(0.15, abs=0.006)
+    assert block["truth"]["final_error_m"] == pytest.approx(0.09, abs=0.006)
 
 
 def test_scheduled_model_flies_in_closed_loop_as_it_runs_open_loop():

@@ -202,3 +202,30 @@ def test_the_calibrated_mpc_compiles_in_a_temporary_folder_it_removes(full_calib
     gc.collect()
     assert not next(iter(made)).exists()
     assert list(here.iterdir()) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("model", "figures"), [
+    ("improved", (0.00, 0.0, 57.9, 2076.0, 2322.0)),
+    ("single", (0.15, 1.0, 63.7, 2090.0, 2317.0)),
+])
+def test_the_mpc_rows_of_docs_control_md(model, figures):
+    """docs/control.md's task table, the MPC designed on improved and on single and
+    flown on the cable (raise the tip 100 m, max_overshoot = 5 m): final error, overshoot,
+    settling and the top tension's range, to the table's digits."""
+    from towcable.control.lqr import controller_for
+
+    case = tc.builtin_case().updated({"control": {"controller": "mpc",
+                                                  "mpc": {"max_overshoot": 5.0}}})
+    c = case.control
+    controller = controller_for(case, design_mpc(case, model))
+    run = simulate_closed_loop(tc.make_system(case, "multi"), controller, c.duration,
+                               c.sample_time, c.limits)
+    reference = np.array([controller.reference(t) for t in run.t])
+    flown = metrics(run, reference, c.tip_below_step, c.step_time, True)
+    final, overshoot, settling, low, high = figures
+    assert flown["final_error_m"] == pytest.approx(final, abs=0.006)
+    assert flown["max_overshoot_m"] == pytest.approx(overshoot, abs=0.051)
+    assert flown["settling_time_s"] == pytest.approx(settling, abs=0.051)
+    assert flown["min_top_tension_N"] == pytest.approx(low, abs=0.51)
+    assert flown["max_top_tension_N"] == pytest.approx(high, abs=0.51)
