@@ -13,7 +13,8 @@
 4. A 600 s run of the Table 1 cable (n = 50) under a doublet train, still and turbulent
    (the per-run cost of the forcing), best of three.
 
-    python benchmarks/turbulence.py [--quick]   # --quick: parts 1, 2 and 4 only
+    python benchmarks/turbulence.py [--quick] [generators|boxes|forcing|hour_runs]...
+    # --quick: all but the hour runs
 """
 
 from __future__ import annotations
@@ -194,18 +195,22 @@ def forcing_cost() -> dict:
     for model in ("dryden", "von_karman"):
         case = base.updated({"environment": {"turbulence": {
             "model": model, "intensity": "moderate", "seed": 1}}})
-        tc.run(case.updated({"maneuver": {"duration": 5.0}}), "multi")  # field cached
+        tc.run(case, "multi")  # the field generated, as it is once per case
         wall, rhs = best(case)
         out[model] = {"wall_s": wall, "rhs": rhs, "ratio": wall / still}
         print(f"{'moderate ' + model:<34}{wall:>10.2f}{rhs:>10}{wall / still:>9.2f}")
     return out
 
 
+PARTS = {"generators": generators, "boxes": boxes, "forcing": lambda: forcing_cost(),
+         "hour_runs": lambda: hour_runs()}
+
+
 def main() -> None:
-    quick = "--quick" in sys.argv
-    results = {"generators": generators(), "boxes": boxes(), "forcing": forcing_cost()}
-    if not quick:
-        results["hour_runs"] = hour_runs()
+    chosen = [a for a in sys.argv[1:] if a in PARTS] or list(PARTS)
+    if "--quick" in sys.argv:
+        chosen = [p for p in chosen if p != "hour_runs"]
+    results = {name: PARTS[name]() for name in chosen}
     print(f"wrote {write_json('turbulence', results)}")
 
 

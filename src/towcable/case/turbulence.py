@@ -164,7 +164,7 @@ class GustField:
     dy: float
     altitude: float
     heights: FloatArray
-    unit: NDArray[np.float32]  # (planes, ny, nx, 3), unit variance before the cut
+    unit: FloatArray  # (planes, ny, nx, 3), unit variance before the cut
     sigma: FloatArray  # (planes, 3) [m/s]
     scale: FloatArray  # (planes, 3) [m], MIL-F-8785C convention
     corr: FloatArray  # (planes, 3): plane k with k + 1
@@ -186,7 +186,7 @@ class GustField:
         """Memory the field holds [bytes]."""
         return int(self.unit.nbytes)
 
-    def kernel(self) -> tuple[FloatArray, NDArray[np.float32], FloatArray, FloatArray]:
+    def kernel(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The tuple :mod:`towcable.kernels.gust_field` reads."""
         dz = float(self.heights[1] - self.heights[0]) if self.heights.size > 1 else 1.0
         meta = np.array([self.x0, self.dx, self.y0, self.dy, float(self.heights[0]), dz,
@@ -292,7 +292,9 @@ def _generate(settings: Turbulence, altitude: float, depth: float,
     sigma, scale = standard_forms(settings, heights)
     nx, ny, nz = _sizes(settings, float(np.max(scale)), planes, east, north)
     grid = gust_box.Grid(nx, dx, ny, dx, nz, dz)
-    unit = np.empty((planes, ny, nx, 3), dtype=np.float32)
+    # stored in double precision: the kernels read it fastest so (single precision
+    # costs the cable's right-hand side three times as much in turbulence)
+    unit = np.empty((planes, ny, nx, 3))
     corr = np.zeros((planes, 3))
     retained = np.zeros((planes, 3))
     rng = np.random.default_rng(settings.seed)

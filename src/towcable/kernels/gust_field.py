@@ -3,7 +3,7 @@
 The field (built by :mod:`towcable.case.turbulence`) is a tuple ``(meta, unit, sigma, corr)``:
 
 * ``meta = (x0, dx, y0, dy, lowest height, plane spacing, aircraft altitude)`` [m];
-* ``unit[k, j, i, c]`` (single precision): the B-spline coefficients of plane ``k``'s
+* ``unit[k, j, i, c]``: the B-spline coefficients of plane ``k``'s
   unit-variance field of component ``c`` (0: east, 1: north, 2: up) at
   ``(x0 + i dx, y0 + j dy)`` in the air mass, periodic in ``i`` and ``j``; a single row
   ``j`` (``ny = 1``) is a field that does not vary north (the vertical plane through a
@@ -33,49 +33,62 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-def still_air() -> tuple[FloatArray, NDArray[np.float32], FloatArray, FloatArray]:
+def still_air() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The field of no turbulence (no planes): every kernel returns zero gusts."""
-    return (np.zeros(7), np.zeros((0, 1, 4, 3), dtype=np.float32), np.zeros((0, 3)),
+    return (np.zeros(7), np.zeros((0, 1, 4, 3)), np.zeros((0, 3)),
             np.zeros((0, 3)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _weights(p: float, n: int) -> tuple[int, int, int, int, float, float, float, float]:
     """The four periodic sample indices and cubic B-spline weights at position ``p``
     (in samples)."""
     base = math.floor(p)
     s = p - base
-    i1 = int(base) % n
-    i0 = (i1 - 1) % n
-    i2 = (i1 + 1) % n
-    i3 = (i1 + 2) % n
+    i1 = int(base)
+    if i1 < 1 or i1 >= n - 2:  # periodic: wrap only near the seam (a modulo is slow)
+        i1 %= n
+    i0 = i1 - 1 if i1 > 0 else n - 1
+    i2 = i1 + 1 if i1 + 1 < n else 0
+    i3 = i2 + 1 if i2 + 1 < n else 0
     r = 1.0 - s
     s2 = s * s
     return (i0, i1, i2, i3, r * r * r / 6.0, (3.0 * s2 * s - 6.0 * s2 + 4.0) / 6.0,
             (3.0 * (s + s2 - s2 * s) + 1.0) / 6.0, s2 * s / 6.0)
 
 
-@njit(cache=True)
-def _plane(unit: NDArray[np.float32], k: int, ix: tuple[int, int, int, int],
+@njit(cache=True, inline="always")
+def _row(unit: FloatArray, k: int, j: int, ix: tuple[int, int, int, int],
+         wx: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """The cubic along row ``j`` of plane ``k``'s unit field (scalar reads: a view per
+    sample would cost more than the arithmetic)."""
+    i0, i1, i2, i3 = ix
+    w0, w1, w2, w3 = wx
+    return (w0 * unit[k, j, i0, 0] + w1 * unit[k, j, i1, 0] + w2 * unit[k, j, i2, 0]
+            + w3 * unit[k, j, i3, 0],
+            w0 * unit[k, j, i0, 1] + w1 * unit[k, j, i1, 1] + w2 * unit[k, j, i2, 1]
+            + w3 * unit[k, j, i3, 1],
+            w0 * unit[k, j, i0, 2] + w1 * unit[k, j, i1, 2] + w2 * unit[k, j, i2, 2]
+            + w3 * unit[k, j, i3, 2])
+
+
+@njit(cache=True, inline="always")
+def _plane(unit: FloatArray, k: int, ix: tuple[int, int, int, int],
            wx: tuple[float, float, float, float], iy: tuple[int, int, int, int],
            wy: tuple[float, float, float, float], rows: int) -> tuple[float, float, float]:
     """The unit field of plane ``k`` at the spline position (``rows`` rows of y)."""
+    if rows == 1:
+        return _row(unit, k, 0, ix, wx)
     u = v = w = 0.0
-    for b in range(rows):
-        row = unit[k, iy[b]]
-        ru = rv = rw = 0.0
-        for a in range(4):
-            cell = row[ix[a]]
-            ru += wx[a] * cell[0]
-            rv += wx[a] * cell[1]
-            rw += wx[a] * cell[2]
+    for b in range(4):
+        ru, rv, rw = _row(unit, k, iy[b], ix, wx)
         u += wy[b] * ru
         v += wy[b] * rv
         w += wy[b] * rw
     return u, v, w
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gust_at(field: tuple, east: float, north: float, height: float
             ) -> tuple[float, float, float]:
     """The gust ``(east, north, up)`` [m/s] at a point of the air mass (east, north [m])
@@ -121,7 +134,7 @@ def gust_at(field: tuple, east: float, north: float, height: float
             / math.sqrt(aa + af2 * corr[k, 2]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gusts_at(field: tuple, east: FloatArray, north: FloatArray, height: FloatArray
              ) -> FloatArray:
     """:func:`gust_at` at many points: ``(n, 3)`` [m/s], east, north, up."""
@@ -137,13 +150,20 @@ def heading_gust_at(field: tuple, east: float, north: float, heading: float,
     """The gust ``(forward, right, up)`` [m/s] in the heading frame at the point
     ``(forward, left, up)`` [m] from an aircraft at ``(east, north)`` in the air mass
     flying ``heading`` [rad from east, counter-clockwise] at the field's altitude."""
-    c, s = math.cos(heading), math.sin(heading)
+    return _turned(field, east, north, math.cos(heading), math.sin(heading), forward,
+                   left, up)
+
+
+@njit(cache=True, inline="always")
+def _turned(field: tuple, east: float, north: float, c: float, s: float, forward: float,
+            left: float, up: float) -> tuple[float, float, float]:
+    """:func:`heading_gust_at` with the heading's cosine and sine."""
     ge, gn, gu = gust_at(field, east + c * forward - s * left,
                          north + s * forward + c * left, field[0][6] + up)
     return c * ge + s * gn, s * ge - c * gn, gu
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def node_gusts(field: tuple, east: float, north: float, heading: float, y: FloatArray,
                dims: int) -> FloatArray:
     """The gust ``(forward, right, up)`` [m/s] in the heading frame at the aircraft
@@ -158,11 +178,11 @@ def node_gusts(field: tuple, east: float, north: float, heading: float, y: Float
         return np.zeros((0, 3))
     n = y.shape[0] // (2 * dims)
     out = np.empty((n + 1, 3))
-    out[0, 0], out[0, 1], out[0, 2] = heading_gust_at(field, east, north, heading,
-                                                      0.0, 0.0, 0.0)
+    c, s = math.cos(heading), math.sin(heading)
+    out[0, 0], out[0, 1], out[0, 2] = _turned(field, east, north, c, s, 0.0, 0.0, 0.0)
     for j in range(n):
         i = 2 * dims * j
         left = y[i + 1] if dims == 3 else 0.0
-        out[j + 1, 0], out[j + 1, 1], out[j + 1, 2] = heading_gust_at(
-            field, east, north, heading, y[i], left, y[i + dims - 1])
+        out[j + 1, 0], out[j + 1, 1], out[j + 1, 2] = _turned(
+            field, east, north, c, s, y[i], left, y[i + dims - 1])
     return out
