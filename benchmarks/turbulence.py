@@ -7,9 +7,10 @@
    the correlation of w between planes 100 m apart against the isotropic f).
 2. The boxes the studies fly: the case study (300 s straight), an hour of straight tow
    (160 km of air) and an hour on the 2000 m orbit: grid, memory and generation time.
-3. The runs: an hour of straight tow and an hour on the 2000 m orbit (Table 1, n = 9)
-   in still air and in moderate Dryden turbulence, each in a fresh process: wall time,
-   the ratio to still air (target: at most 3), and peak memory (target: 2 GiB).
+3. The runs: an hour of straight tow and an hour on the 2000 m orbit (Table 1, n = 9,
+   under a doublet train so that the still-air cable keeps moving) in still air and in
+   moderate Dryden turbulence, each in a fresh process: wall time, the ratio to still
+   air (target: at most 3), and peak memory (target: 2 GiB).
 4. A 600 s run of the Table 1 cable (n = 50) under a doublet train, still and turbulent
    (the per-run cost of the forcing), best of three.
 
@@ -78,15 +79,20 @@ import json, resource, sys, time
 import towcable as tc
 from towcable.case.case import builtin_case
 path, turbulent = sys.argv[1], sys.argv[2] == "1"
+doublets = []
+for k in range(90):  # +-0.2 m/s^2 for 5 s each every 40 s: the cable keeps moving
+    t0 = 40.0 * k + 5.0
+    doublets += [[t0, t0 + 5.0, 0.2], [t0 + 5.0, t0 + 10.0, -0.2]]
 sections = {"cable": {"elements": 9}, "tow": {"altitude": 3000.0},
-            "maneuver": {"duration": 3600.0, "aircraft_acceleration": []}}
+            "maneuver": {"duration": 3600.0, "aircraft_acceleration": doublets}}
 if path == "circle":
     sections["tow"].update({"path": "circle", "turn_radius": 2000.0})
 if turbulent:
     sections["environment"] = {"turbulence": {"model": "dryden", "intensity": "moderate",
                                               "seed": 1}}
 case = builtin_case().updated(sections)
-tc.run(case.updated({"maneuver": {"duration": 5.0}}), "multi")  # compiled
+tc.run(case.updated({"maneuver": {"duration": 5.0, "aircraft_acceleration": []}}),
+       "multi")  # compiled
 started = time.perf_counter()
 result = tc.run(case, "multi")
 wall = time.perf_counter() - started

@@ -344,27 +344,26 @@ def _weights(grid: Grid, factors: ModeFactors) -> FloatArray:
     return weight
 
 
+def _products(a: ModeFactors, b: ModeFactors) -> FloatArray:
+    """Each mode's ``sum_j A_cj B_cj`` per component ``c``, in double precision (without
+    a double copy of the factors)."""
+    return np.einsum("...cj,...cj->...c", a.factor, b.factor, dtype=np.float64)
+
+
 def plane_correlations(lower: ModeFactors, upper: ModeFactors, grid: Grid) -> FloatArray:
     """The correlation of each component of a unit field at two neighbouring planes,
     the lower from the factors ``lower``, the upper from ``upper`` (the same noise): (3,)."""
     m = np.fft.fftfreq(grid.nz) * grid.nz
-    phase = np.cos(2.0 * math.pi * m / grid.nz)[:, None, None]
+    phase = np.cos(2.0 * math.pi * m / grid.nz)
     weight = _weights(grid, lower)
-    a = lower.factor.astype(np.float64)
-    b = upper.factor.astype(np.float64)
-    out = np.zeros(3)
-    for c in range(3):
-        cov = np.sum(weight * phase * np.sum(a[..., c, :] * b[..., c, :], axis=-1))
-        var = math.sqrt(float(np.sum(weight * np.sum(a[..., c, :] ** 2, axis=-1)))
-                        * float(np.sum(weight * np.sum(b[..., c, :] ** 2, axis=-1))))
-        out[c] = cov / var if var > 0 else 0.0
-    return out
+    cross = np.einsum("zyxc,x,z->c", _products(lower, upper), weight, phase)
+    var = np.sqrt(np.einsum("zyxc,x->c", _products(lower, lower), weight)
+                  * np.einsum("zyxc,x->c", _products(upper, upper), weight))
+    return np.where(var > 0, cross / np.where(var > 0, var, 1.0), 0.0)
 
 
 def retained_variance(factors: ModeFactors, grid: Grid) -> FloatArray:
     """The variance of each component of a unit field that the grid keeps (below 1 by
     what lies beyond the cut): (3,)."""
-    a = factors.factor.astype(np.float64)
-    weight = _weights(grid, factors)
-    return np.array([float(np.sum(weight * np.sum(a[..., c, :] ** 2, axis=-1)))
-                     for c in range(3)]) / (grid.nx * grid.ny * grid.nz)
+    total = np.einsum("zyxc,x->c", _products(factors, factors), _weights(grid, factors))
+    return np.asarray(total / (grid.nx * grid.ny * grid.nz), dtype=float)

@@ -60,13 +60,19 @@ class SpatialProfile(InputProfile):
         """Whether the path turns anywhere."""
         return bool(np.any(self.turn_rate.c != 0.0))
 
-    def breakpoints(self) -> FloatArray:
-        """The times [s] where an input or the wind is not smooth (and the track's knots
-        on a turning path in turbulence)."""
+    def kinks(self) -> FloatArray:
+        """The times [s] where an input or the wind is not smooth (the breakpoints but
+        the track's knots, where the inputs stay smooth)."""
         t = self.aircraft_acceleration.x
         for poly in (self.reel_acceleration, self.turn_rate, self.wind_east,
                      self.wind_north, self.wind_up):
             t = np.union1d(t, poly.x)
+        return interior_breakpoints(t, self.duration)
+
+    def breakpoints(self) -> FloatArray:
+        """The times [s] where an input or the wind is not smooth, and the track's knots
+        on a turning path in turbulence (where its rows' pieces change)."""
+        t = self.kinks()
         if math.isfinite(self.track_knots) and self.turns:
             t0 = self.track_start[0]
             count = math.ceil((self.duration - t0) / self.track_knots)
@@ -227,7 +233,7 @@ DESIGN_ONLY = ("tow.payload_radius is an orbit-design target: towcable equilibri
 #: The air-mass track's knots on a turn in turbulence: at most this far apart [s], and
 #: at most :data:`TRACK_TURN` rad of heading apart (then the cubic is within
 #: ``V TRACK_TURN^4 / (384 omega)`` of the track: 4 mm at 45 m/s on a 206 m circle).
-TRACK_KNOTS = 2.0
+TRACK_KNOTS = 10.0
 TRACK_TURN = 0.3
 
 

@@ -66,6 +66,10 @@ class InputProfile:
         """Times in (0, duration) where an input is not smooth [s]."""
         return self._breakpoints.copy()
 
+    def kinks(self) -> FloatArray:
+        """The breakpoints where an input's derivatives jump (here all of them)."""
+        return self.breakpoints()
+
     @functools.cached_property
     def _breakpoints(self) -> FloatArray:
         return interior_breakpoints(

@@ -113,6 +113,7 @@ def simulate(
     h_next = 1e-2
     # A kernel that estimates its first step (h0 <= 0) gets one at each breakpoint.
     estimates_restart = system.estimates_restart_step
+    kinks = run_cuts(system.kinks(), end)
 
     def record(sys: System, t: FloatArray, states: FloatArray) -> str:
         outputs = sys.outputs(t, states)
@@ -134,7 +135,7 @@ def simulate(
     t0 = 0.0
     while t0 < end:
         if (estimates_restart and t0 > 0.0
-                and np.any(np.abs(cuts - t0) <= 1e-12 * max(1.0, t0))):
+                and np.any(np.abs(kinks - t0) <= 1e-12 * max(1.0, t0))):
             h_next = -1.0  # the inputs' derivatives jump here: the kernel estimates h
         rebuild_at = system.next_rebuild(t0)
         t_cut = min(end, rebuild_at, _next_cut(cuts, t0))

@@ -103,6 +103,11 @@ class System(Protocol):
         """The times [s] where an input is not smooth: every run is cut there."""
         ...
 
+    def kinks(self) -> FloatArray:
+        """The breakpoints where an input's derivatives jump, where a kernel that
+        estimates its restart step does so (a knot of a smooth input is not one)."""
+        ...
+
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         """``dy/dt`` at ``t``."""
         ...
@@ -206,6 +211,10 @@ class SystemBase:
     def breakpoints(self) -> FloatArray:
         """The input profile's breakpoints [s]."""
         return np.asarray(self.profile.breakpoints(), dtype=float)
+
+    def kinks(self) -> FloatArray:
+        """The input profile's kinks [s]."""
+        return np.asarray(self.profile.kinks(), dtype=float)
 
     def chunk_rhs(self, t0: float, t1: float) -> Callable[[float, FloatArray], FloatArray]:
         """The right-hand side itself (its inputs are smooth inside a segment)."""
