@@ -111,7 +111,14 @@ def fresh(script: str, *args: str) -> dict:
 
 
 def generators() -> dict:
-    results = {kind: fresh(GENERATE, kind) for kind in ("towcable", "hipersim")}
+    import importlib.util
+
+    kinds = ["towcable"]
+    if importlib.util.find_spec("hipersim") is not None:
+        kinds.append("hipersim")
+    else:
+        print("hipersim is not installed (pip install hipersim): ours alone")
+    results = {kind: fresh(GENERATE, kind) for kind in kinds}
     print(f"{'generator':<12}{'grid':>18}{'wall [s]':>10}{'peak MB':>10}{'var u':>8}"
           f"{'var w':>8}{'w corr 100 m':>14}{'isotropic':>11}")
     for kind, r in results.items():
