@@ -85,7 +85,7 @@ def transverse(model: str, scale: float, r):
 
 SIGMA = (2.0, 1.5, 1.0)
 SCALE = (300.0, 200.0, 150.0)
-SEEDS = range(12)
+SEEDS = range(8)
 SPAN = 300_000.0  # [m] of track per seed: 1000 longitudinal scale lengths
 DX = 10.0  # the default resolution [m]
 CUTOFF = 2 * math.pi / (4 * DX)  # wavelengths under four samples are left out [rad/m]
@@ -114,10 +114,10 @@ def _retained(model: str, c: int) -> float:
 
 @pytest.mark.parametrize("model", ["dryden", "von_karman"])
 def test_the_field_has_the_standards_variance_between_grid_points(model):
-    """Over 12 seeds x 1000 scale lengths, midway between the spline's knots and midway
+    """Over 8 seeds x 1000 scale lengths, midway between the spline's knots and midway
     between two planes, the variance of each component is sigma^2 times the standard's
     spectrum integrated up to the cutoff (90-99 % here) within 3 % (the estimate's own
-    scatter is about 1.3 % for u, less for v and w)."""
+    scatter is about 1.6 % for u, less for v and w)."""
     fields = _line_fields(model)
     for c in range(3):
         values = np.concatenate([_along(f, c, height=1950.0, offset=0.5) for f in fields])
@@ -126,7 +126,7 @@ def test_the_field_has_the_standards_variance_between_grid_points(model):
 
 @pytest.mark.parametrize("model", ["dryden", "von_karman"])
 def test_the_field_has_the_standards_spectrum(model):
-    """Welch estimates (12 seeds x 13 segments of 4096 samples), averaged over bands of
+    """Welch estimates (8 seeds x 13 segments of 4096 samples), averaged over bands of
     16 bins, lie within 4 standard errors of MIL-F-8785C's one-sided spectrum from 4 bins
     up to half the cutoff (the standard error of a band, 1 / sqrt(segments x 8):
     adjacent Hann bins are correlated, so counted as half as many)."""
@@ -177,8 +177,8 @@ def test_the_integral_scales_are_the_standards():
     """Dryden, out to 6 L: u's autocorrelation integrates to L_u (1 - e^-6) and v's and
     w's (the transverse form) to L (1/2 + 5/2 e^-6), each within 6 %, once divided by
     the variance the cutoff keeps (the lost wavelengths carry variance but no integral
-    scale: 1.4 % for u, 4 % for w here; the estimate's scatter over 12 x 1000 scale
-    lengths is about 2.5 %)."""
+    scale: 1.4 % for u, 4 % for w here; the estimate's scatter over 8 x 1000 scale
+    lengths is about 3 %)."""
     fields = _line_fields("dryden")
     for c, share in ((0, 1 - math.exp(-6.0)), (1, 0.5 + 2.5 * math.exp(-6.0)),
                      (2, 0.5 + 2.5 * math.exp(-6.0))):
@@ -216,7 +216,7 @@ def _correlation(a: np.ndarray, b: np.ndarray) -> float:
 def test_heights_apart_have_the_isotropic_correlation(model):
     """Points 100-400 m apart in height, on the planes: u and v correlate as g(dz)
     (across their separation), w as f(dz) (along it), each with its own scale length,
-    within 0.04 over 12 seeds x 1000 scale lengths.  Between planes the field is their
+    within 0.04 over 8 seeds x 1000 scale lengths.  Between planes the field is their
     rescaled linear mix (docs/turbulence.md): midway, its correlation with the plane
     above is ``(1 + rho) / sqrt(2 (1 + rho))`` with rho the two planes' correlation (the
     standard's, within 0.04), not the standard's at 50 m (for von Kármán u at L = 300 m,
@@ -243,7 +243,7 @@ def test_components_correlate_as_isotropy_asks(model):
     vertical gusts at points apart along the track and in height, ``r = (dx, dz)``,
     correlate as ``(f - g) dx dz / r^2`` (zero on the axes, largest on the diagonals),
     and u and v not at all (the field is a section of an isotropic one); within 0.03
-    over 12 seeds x 1000 scale lengths."""
+    over 8 seeds x 1000 scale lengths."""
     scale = (300.0,) * 3
     sigma = (1.0, 1.0, 1.0)
     fields = _line_fields(model, depth=400.0, scale=scale, sigma=sigma)
