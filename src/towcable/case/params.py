@@ -92,8 +92,10 @@ Triple = Annotated[tuple[float, float, float], BeforeValidator(_three)]
 class Turbulence(_Frozen):
     """Standard atmospheric turbulence on top of the wind (``[environment.turbulence]``).
 
-    A frozen field (Taylor) in the air mass, sampled by every cable node and the payload
-    at its own position; the intensities and scale lengths follow MIL-F-8785C or
+    A frozen field (Taylor) in the air mass in three dimensions (isotropic, with the
+    standards' energy spectrum), sampled by the aircraft, every cable node and the
+    payload at its own place in the air mass; the intensities and scale lengths follow
+    MIL-F-8785C or
     MIL-HDBK-1797 with each point's height (docs/turbulence.md, :mod:`towcable.case.turbulence`).
     Give ``intensity`` (the standards' light, moderate or severe) or ``sigma``.
     """
@@ -117,10 +119,11 @@ class Turbulence(_Frozen):
         "half MIL-F-8785C's (the spectra are the same)")
     seed: int = Field(0, ge=0, description="random seed: the same seed, the same field")
     resolution: float = Field(
-        10.0, gt=0, le=100.0, description="sample spacing of the field along the track [m]; "
+        10.0, gt=0, le=100.0, description="horizontal sample spacing of the field [m]; "
         "wavelengths below 4x it are left out")
     layer_spacing: float = Field(
-        100.0, gt=0, description="vertical spacing of the field's layers [m]")
+        100.0, gt=0, description="vertical spacing of the field's planes [m] (exact at the "
+        "planes, a rescaled linear mix between them)")
 
     @model_validator(mode="after")
     def _one_intensity(self) -> Turbulence:
