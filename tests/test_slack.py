@@ -260,3 +260,26 @@ def test_the_impulse_at_a_snap_is_the_payloads_change_of_momentum():
     momentum = m * np.array([vel[0][-1, -1] - vel[0][-1, 0], vel[1][-1, -1] - vel[1][-1, 0]])
     assert np.linalg.norm(impulse) > 1.0
     np.testing.assert_allclose(momentum, impulse, atol=1e-6 * np.linalg.norm(impulse))
+
+
+def test_a_closed_loop_locates_slack_as_an_open_loop_run_does():
+    """The abrupt payout replayed as a controller (its own reel command each 0.5 s) on the
+    cable: the closed loop's summary has the slack located in time (the open-loop run's
+    first instant, 10.422 s, within 3 ms), and with ``"fail"`` it stops there."""
+    from towcable.case.sections import Limits
+    from towcable.control.closed_loop import simulate_closed_loop
+
+    case = _abrupt()
+    limits = Limits(reel_acceleration=40.0, reel_rate=40.0)
+
+    def replay(m):
+        return 0.0, 30.0 if 10.0 <= m.t < 11.0 else (-30.0 if 11.0 <= m.t < 12.0 else 0.0)
+
+    run = simulate_closed_loop(tc.make_system(case, "multi"), replay, 60.0, 0.5, limits)
+    assert run.success, run.message
+    assert run.slack is not None
+    assert run.summary()["first_slack_s"] == pytest.approx(10.422, abs=0.003)
+    stopped = simulate_closed_loop(
+        tc.make_system(case.updated({"multilink": {"slack": "fail"}}), "multi"), replay,
+        60.0, 0.5, limits)
+    assert stopped.status == tc.Status.SLACK and "went slack at t = 10.42" in stopped.message

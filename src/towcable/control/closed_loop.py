@@ -32,8 +32,15 @@ from towcable.case.errors import InputError, RunError
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.case.sections import Limits
+from towcable.kernels.step_control import SLACK_STOP
 from towcable.simulation.result import Result, Status
-from towcable.simulation.simulate import SimulationOptions, assemble_result, integrate_piece
+from towcable.simulation.simulate import (
+    SimulationOptions,
+    assemble_result,
+    integrate_piece,
+    slack_events,
+    slack_message,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -192,6 +199,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     steps = max(1, round(duration / sample_time))
     max_step = opts.max_step if opts.max_step is not None else system.max_step()
     method = opts.method or system.default_method
+    monitor = system.slack_monitor()  # slack located in time, as in an open-loop run
 
     def finish(status: Status, message: str) -> Result:
         if not times:
@@ -199,7 +207,8 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         keys = [key for key in chunks[0] if all(key in c for c in chunks)]
         columns = {key: np.array([c[key] for c in chunks]) for key in keys}
         return assemble_result(system.name, [np.array(times)], [columns], [], status, message,
-                         counters["nfev"], time.perf_counter() - started, y)
+                               counters["nfev"], time.perf_counter() - started, y,
+                               slack_events(monitor))
 
     outputs = current.outputs(np.array([0.0]), y[:, None])
     for k in range(steps):
@@ -244,9 +253,12 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
             later = knots[knots > t + 1e-12]
             cut = min(t1, due, float(later[0]) if later.size else math.inf)
             piece = integrate_piece(current, t, cut, y, np.array([cut]), opts.rtol,
-                                    opts.atol, max_step, h_next, method)
+                                    opts.atol, max_step, h_next, method, monitor)
             counters["nfev"] += piece.nfev
             h_next = piece.h_next
+            if piece.status == SLACK_STOP:  # multilink.slack = "fail": at the instant
+                y = piece.y_end
+                return finish(Status.SLACK, slack_message(piece.t_reached))
             if not piece.success:
                 return finish(Status.INTEGRATOR_FAILED, f"integrator failed at t = "
                               f"{piece.t_reached:.6g} s: {piece.message}")
