@@ -106,6 +106,10 @@ def test_control_on_a_circle_writes_the_orbit_holding_study(tmp_path, turn_calib
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["runs"]) == {"predicted", "truth"}
     assert summary["design"]["model"] == "improved"
+    # the table says what both loops flew
+    assert "flown, open and closed loop alike: the steady orbit for 20 s in still air" \
+        in " ".join(result.output.split())
+    assert summary["flown"] == "the steady orbit for 20 s in still air"
     assert (out / "orbit_hold.png").stat().st_size > 10_000
     turns, plane = tmp_path / "turns.json", tmp_path / "plane.json"
     turns.write_text(turn_calibration.to_json())
