@@ -415,3 +415,25 @@ def test_bad_turbulence_is_one_line_naming_the_key(turbulence, tow, message):
         case_with(tow=tow, environment={"turbulence": turbulence})
     assert message in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def test_a_turning_grid_keeps_what_its_two_cutoffs_leave():
+    """docs/turbulence.md: on a turning path's grid (10 m, von Kármán, L = 533 m, 1600 m
+    deep, 3 km square plus margins; the periodic box shifts the figure by about 1 % with
+    its size) the field keeps 94.9 % of u's variance (5.1 % lost) and 94.4 % of w's (5.6 %).  Held to
+    the standard's own 1-D tails, written here: u loses its longitudinal tail beyond the
+    cutoff along east and its transverse tail along north, so what it keeps lies between
+    one minus their sum and one minus the larger (w: its transverse tail both ways)."""
+    field = generate(Turbulence(model="von_karman", intensity="moderate", seed=1), 3000.0,
+                     1600.0, (-1500.0, 1500.0), (-1500.0, 1500.0))
+    scale = 1750.0 * FOOT
+
+    def tail(c: int) -> float:
+        return quad(lambda w: mil_f_8785c("von_karman", c, scale, w), CUTOFF, np.inf,
+                    limit=400)[0]
+
+    for c, along, across, printed in ((0, tail(0), tail(1), 0.949), (2, tail(2), tail(2),
+                                                                      0.944)):
+        kept = float(field.retained[-1, c])
+        assert 1.0 - along - across <= kept <= 1.0 - max(along, across), c
+        assert kept == pytest.approx(printed, abs=0.0006), c

@@ -103,6 +103,10 @@ def _tabled(power: float, mu: float, x: FloatArray, at_zero: float) -> FloatArra
     return out
 
 
+#: Wavelengths shorter than this many samples are left out (the cubic spline reproduces
+#: longer ones to better than 1 %).
+SHORTEST_WAVELENGTH_SAMPLES = 4.0
+
 #: The vertical covariance is periodised over images out to this many scales ``l``
 #: (beyond, ``x^mu K_mu(x)`` is below 1e-4 of its peak).
 PERIODISE_SCALES = 12.0
@@ -167,7 +171,7 @@ def plane_cross_spectra(form: SpectrumForm, kx: FloatArray, ky: FloatArray,
     kxx = kx[:, None, None]
     kyy = ky[None, :, None]
     return np.stack([common - kxx**2 * b * t2, common - kyy**2 * b * t2,
-                     b * kh2[..., None] * t2, -kxx * kyy * b * t2 + 0.0 * x,
+                     b * kh2[..., None] * t2, -kxx * kyy * b * t2,
                      kxx * b * slope, kyy * b * slope])
 
 
@@ -193,8 +197,9 @@ class Grid:
         return kx, ky
 
     def cut(self) -> float:
-        """The shortest wavelength kept along the sampled axes: four samples [rad/m]."""
-        return 2.0 * math.pi / (4.0 * self.dx)
+        """The largest wavenumber kept along the sampled axes [rad/m]: wavelengths
+        shorter than :data:`SHORTEST_WAVELENGTH_SAMPLES` samples are left out."""
+        return 2.0 * math.pi / (SHORTEST_WAVELENGTH_SAMPLES * self.dx)
 
 
 def _ldl(lam: FloatArray) -> FloatArray:

@@ -58,9 +58,6 @@ EXCEEDANCE_SIGMA_FT_S = {
     "severe": np.array([15.6, 17.6, 23.0, 23.6, 22.1, 20.0, 16.0, 15.1, 12.1, 7.9, 6.2,
                         5.1]),
 }
-#: Wavelengths shorter than this many samples are left out (the cubic spline reproduces
-#: longer ones to better than 1 %).
-SHORTEST_WAVELENGTH_SAMPLES = 4.0
 
 
 def _low(h: FloatArray, w20: float) -> tuple[FloatArray, FloatArray]:
@@ -208,15 +205,12 @@ class GustField:
         """Gusts ``(n, 3)`` [m/s] in the heading frame (forward, right, up) at points
         ``(forward, left, up)`` [m] from an aircraft at ``(east, north)`` in the air
         mass flying ``heading`` [rad from east, counter-clockwise]."""
-        east, north, heading, forward, left, up = (np.asarray(a, dtype=float).ravel()
-                                                   for a in np.broadcast_arrays(
-                                                       east, north, heading, forward, left,
-                                                       up))
-        c, s = np.cos(heading), np.sin(heading)
-        g = self.sample(east + c * forward - s * left, north + s * forward + c * left,
-                        self.altitude + up)
-        return np.stack([c * g[:, 0] + s * g[:, 1], s * g[:, 0] - c * g[:, 1], g[:, 2]],
-                        axis=-1)
+        from towcable.kernels.gust_field import heading_gusts_at
+
+        return heading_gusts_at(self.kernel(), *(
+            np.ascontiguousarray(a.ravel()) for a in np.broadcast_arrays(
+                *(np.asarray(v, dtype=float) for v in (east, north, heading, forward, left,
+                                                       up)))))
 
 
 def generate(settings: Turbulence, altitude: float, depth: float,

@@ -144,6 +144,18 @@ def gusts_at(field: tuple, east: FloatArray, north: FloatArray, height: FloatArr
     return out
 
 
+@njit(cache=True, error_model="numpy")
+def heading_gusts_at(field: tuple, east: FloatArray, north: FloatArray,
+                     heading: FloatArray, forward: FloatArray, left: FloatArray,
+                     up: FloatArray) -> FloatArray:
+    """:func:`heading_gust_at` at many points: ``(n, 3)`` [m/s], forward, right, up."""
+    out = np.zeros((east.shape[0], 3))
+    for j in range(east.shape[0]):
+        out[j, 0], out[j, 1], out[j, 2] = heading_gust_at(
+            field, east[j], north[j], heading[j], forward[j], left[j], up[j])
+    return out
+
+
 @njit(cache=True)
 def heading_gust_at(field: tuple, east: float, north: float, heading: float,
                     forward: float, left: float, up: float) -> tuple[float, float, float]:
