@@ -420,10 +420,11 @@ def test_bad_turbulence_is_one_line_naming_the_key(turbulence, tow, message):
 def test_a_turning_grid_keeps_what_its_two_cutoffs_leave():
     """docs/turbulence.md: on a turning path's grid (10 m, von Kármán, L = 533 m, 1600 m
     deep, 3 km square plus margins; the periodic box shifts the figure by about 1 % with
-    its size) the field keeps 94.9 % of u's variance (5.1 % lost) and 94.4 % of w's (5.6 %).  Held to
-    the standard's own 1-D tails, written here: u loses its longitudinal tail beyond the
-    cutoff along east and its transverse tail along north, so what it keeps lies between
-    one minus their sum and one minus the larger (w: its transverse tail both ways)."""
+    its size) the field keeps 94.9 % of u's variance (5.1 % lost) and 94.4 % of w's
+    (5.6 %).  Held to the standard's own 1-D tails, written here: u loses its
+    longitudinal tail beyond the cutoff along east and its transverse tail along north,
+    so what it keeps lies between one minus their sum and one minus the larger (w: its
+    transverse tail both ways)."""
     field = generate(Turbulence(model="von_karman", intensity="moderate", seed=1), 3000.0,
                      1600.0, (-1500.0, 1500.0), (-1500.0, 1500.0))
     scale = 1750.0 * FOOT
