@@ -195,7 +195,8 @@ class GustField:
         ``(n, 3)`` [m/s], east, north, up."""
         from towcable.kernels.gust_field import gusts_at
 
-        east, north, height = (np.ascontiguousarray(a.ravel()) for a in np.broadcast_arrays(
+        # copies: a broadcast view is no array to hand a kernel
+        east, north, height = (np.array(a, dtype=float).ravel() for a in np.broadcast_arrays(
             np.asarray(east, dtype=float), np.asarray(north, dtype=float),
             np.asarray(height, dtype=float)))
         return gusts_at(self.kernel(), east, north, height)
@@ -208,7 +209,7 @@ class GustField:
         from towcable.kernels.gust_field import heading_gusts_at
 
         return heading_gusts_at(self.kernel(), *(
-            np.ascontiguousarray(a.ravel()) for a in np.broadcast_arrays(
+            np.array(a, dtype=float).ravel() for a in np.broadcast_arrays(
                 *(np.asarray(v, dtype=float) for v in (east, north, heading, forward, left,
                                                        up)))))
 
