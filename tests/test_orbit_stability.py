@@ -188,9 +188,9 @@ def test_linearize_modes_and_equilibrium_on_a_circle(tmp_path):
     data = json.loads(lin.stdout)
     assert data["frame"] == "turning" and data["turn_radius_m"] == 1500.0
     assert data["inputs"] == ["aircraft_acceleration", "reel_acceleration", "turn_rate"]
-    assert data["outputs"][-1] == "tip_lateral"
+    assert data["outputs"][-2:] == ["tip_lateral", "top_tension"]
     assert np.array(data["A"]).shape == (6 * 8 + 3,) * 2
-    assert np.array(data["D"]).shape == (4, 3)
+    assert np.array(data["D"]).shape == (5, 3)
     for model in ("single", "improved"):
         simple = runner.invoke(app, ["linearize", str(path), "--model", model, "--json"])
         assert simple.exit_code == 0, simple.output

@@ -28,7 +28,7 @@ from towcable.simulation.simulate import ProgressCallback, SimulationOptions, si
 if TYPE_CHECKING:
     from towcable.case.case import Case
     from towcable.control.closed_loop import Controller
-    from towcable.control.linearize import LinearModel
+    from towcable.control.linear_model import LinearModel
     from towcable.matching.calibration import Calibration
     from towcable.matching.turn_calibration import TurnCalibration
     from towcable.statics.equilibria import Equilibrium

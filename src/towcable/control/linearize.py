@@ -1,10 +1,17 @@
 """State-space models of every towed-cable model at a steady tow, derivatives exact.
 
 ``linearize(case, model, speed, cable_length, calibration)`` returns a
-:class:`LinearModel` ``dx/dt = A dx + B du``, ``dy = C dx + D du`` about the steady tow at
-``speed`` [m/s] with ``cable_length`` [m] deployed (default: the case's).  Inputs are
-``aircraft_acceleration`` (u1) and ``reel_acceleration`` (u2) [m/s^2]; outputs
-``tip_behind``, ``tip_below`` and the deployed ``cable_length`` [m].
+:class:`~towcable.control.linear_model.LinearModel` ``dx/dt = A dx + B du``,
+``dy = C dx + D du`` about the steady tow at ``speed`` [m/s] with ``cable_length`` [m]
+deployed (default: the case's).  Inputs are ``aircraft_acceleration`` (u1) and
+``reel_acceleration`` (u2) [m/s^2]; outputs ``tip_behind``, ``tip_below``, the deployed
+``cable_length`` [m] and ``top_tension`` [N] (the cable's pull on the aircraft: the top
+element's for ``multi``, the link's for the simple models, from the payload's radial
+equation, :func:`~towcable.kernels.single_link.link_tension_any`).  The gusts ``gust_u``
+(forward) and ``gust_w`` (up) enter through the model's
+:class:`~towcable.control.linear_model.Disturbance`: at the payload alone for the simple
+models, at every node (and the aircraft, whose gust the top element's drag sees) with its
+own delay for ``multi``.
 
 States:
 
@@ -29,7 +36,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -38,6 +45,14 @@ from numpy.typing import NDArray
 from towcable.case.case import Case
 from towcable.case.constants import CableConstants
 from towcable.case.errors import InputError, OperatingPointError
+from towcable.control.linear_model import (
+    Disturbance,
+    LinearModel,
+    OperatingPoint,
+    VectorField,
+    complex_step_jacobian,
+    gust_entry,
+)
 from towcable.kernels import multi_link_numpy
 from towcable.kernels import single_link as sl
 from towcable.matching import plane as matching
@@ -47,104 +62,28 @@ if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration
 
 FloatArray = NDArray[np.float64]
-STEP = 1e-30
 INPUTS = ("aircraft_acceleration", "reel_acceleration")
-OUTPUTS = ("tip_behind", "tip_below", "cable_length")
-VectorField = Callable[[Any, Any], Any]
+OUTPUTS = ("tip_behind", "tip_below", "cable_length", "top_tension")
+#: The plane's gust inputs and their columns of a (forward, right, up) gust.
+GUST_INPUTS = ("gust_u", "gust_w")
+GUST_COLUMNS = (0, 2)
+Jacobian = Callable[[Callable[[Any], Any], FloatArray], FloatArray]
 
 
 @dataclass(frozen=True)
-class OperatingPoint:
-    """The steady tow a model is linearised about [SI]."""
+class ModelPieces:
+    """What one model's linearisation is made of (each builder gives one)."""
 
-    speed: float
-    cable_length: float  # deployed
-    state: FloatArray
-    theta: float  # chord angle from the downward vertical [rad]
-    tip_behind: float
-    tip_below: float
-    top_tension: float | None = None  # multi-link only [N]
-
-
-@dataclass(frozen=True)
-class LinearModel:
-    """``dx' = A dx + B du``, ``dy = C dx + D du`` about :attr:`operating_point`."""
-
-    model: str
-    A: FloatArray
-    B: FloatArray
-    C: FloatArray
-    D: FloatArray
+    field: VectorField  # f(x, u) [state rates]
+    positions: Callable[[Any], Any]  # (tip_behind, tip_below, cable_length)(x) [m]
+    gusts: Callable[[Any, Any], Any]  # f(x, g) at held inputs, g (points, 3) [m/s]
+    tension: Callable[[Any, Any, Any], Any]  # top tension T(x, u, g) [N]
+    x0: FloatArray
+    point: OperatingPoint
     states: tuple[str, ...]
-    inputs: tuple[str, ...]
-    outputs: tuple[str, ...]
-    operating_point: OperatingPoint
-    nonlinear: VectorField = field(repr=False, compare=False)
-    output_map: Callable[[Any], Any] = field(repr=False, compare=False)
-    #: "plane" (about the straight tow) or "turning" (about a steady orbit, in the
-    #: heading frame: :mod:`towcable.control.turning`)
-    frame: str = "plane"
-    turn_radius: float | None = None  # [m], signed (positive left); turning frame only
-    orbit: Any = field(default=None, repr=False, compare=False)  # its OrbitEquilibrium
-    #: turning frame: ``E = df/d(omegadot)``, the states' shift ``z = x - E domega``
-    turn_shift: Any = field(default=None, repr=False, compare=False)
-
-    def eigenvalues(self) -> NDArray[np.complex128]:
-        """Eigenvalues of A [1/s], sorted by magnitude."""
-        ev = np.linalg.eigvals(self.A).astype(np.complex128)
-        return ev[np.argsort(np.abs(ev), kind="stable")]
-
-    def sparse(self) -> Any:
-        """A as a ``scipy.sparse`` CSR matrix (the multi-link A is banded)."""
-        from scipy.sparse import csr_matrix
-
-        return csr_matrix(self.A)
-
-    def to_control(self) -> Any:
-        """A python-control ``StateSpace`` with the states, inputs and outputs named."""
-        import control
-
-        return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
-                          inputs=list(self.inputs), outputs=list(self.outputs),
-                          name=self.model)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON of ``towcable linearize --json``."""
-        ev = self.eigenvalues()
-        return {
-            "model": self.model,
-            "speed_m_s": self.operating_point.speed,
-            "cable_length_m": self.operating_point.cable_length,
-            "states": list(self.states), "inputs": list(self.inputs),
-            "outputs": list(self.outputs),
-            "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
-            "D": self.D.tolist(),
-            "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
-            "frame": self.frame,
-            **({"turn_radius_m": self.turn_radius} if self.turn_radius is not None else {}),
-        }
-
-    def mat_dict(self) -> dict[str, Any]:
-        """The variables of the MATLAB file (``scipy.io.savemat``)."""
-        return {"A": self.A, "B": self.B, "C": self.C, "D": self.D,
-                "states": np.array(self.states, dtype=object),
-                "inputs": np.array(self.inputs, dtype=object),
-                "outputs": np.array(self.outputs, dtype=object),
-                "speed": self.operating_point.speed,
-                "cable_length": self.operating_point.cable_length,
-                "x0": self.operating_point.state}
-
-
-def complex_step_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray:
-    """``df/dx`` at ``x0`` by complex step, one column per component [exact to round-off]."""
-    x0 = np.asarray(x0, dtype=float)
-    f0 = np.asarray(f(x0.astype(complex)))
-    jac = np.empty((f0.size, x0.size))
-    for j in range(x0.size):
-        x = x0.astype(complex)
-        x[j] += 1j * STEP
-        jac[:, j] = np.imag(np.asarray(f(x))) / STEP
-    return jac
+    forward: FloatArray  # the gust points' forward positions [m], payload last
+    up: FloatArray  # their heights relative to the aircraft [m]
+    jacobian: Jacobian  # complex step, or central differences for float-only kernels
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
@@ -156,8 +95,9 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     (:func:`towcable.control.turning.linearize_orbit`; :func:`towcable.api.linearize`
     picks the one that applies).
 
-    Raises :class:`~towcable.case.errors.OperatingPointError` when the model has no steady tow
-    there, ``ValueError`` for an unknown model or a calibration with another model.
+    Raises :class:`~towcable.case.errors.OperatingPointError` when the model has no steady
+    tow there, :class:`~towcable.case.errors.InputError` for an unknown model or a
+    calibration with another model.
     """
     case.require_plane("linearisation (a circle case linearises about its orbit)")
     u = case.tow.speed if speed is None else float(speed)
@@ -170,36 +110,58 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
         raise InputError(f"a calibration applies to model 'improved', not {model!r}")
     at = case if cable_length is None else case.updated({"cable": {"length": length}})
     if model == "multi":
-        field_, output, x0, point, names = _multi(at, u)
+        pieces = _multi(at, u)
     elif model == "improved" and calibration is not None:
-        field_, output, x0, point, names = _scheduled(at, u, calibration)
+        from towcable.control.scheduled import scheduled_pieces
+
+        pieces = scheduled_pieces(at, u, calibration)
     elif model in ("single", "improved"):
-        field_, output, x0, point, names = _single(at, u, model)
+        pieces = _single(at, u, model)
     else:
         raise InputError(f"model = {model!r}: must be one of single, improved, multi")
+    return assemble(pieces, model if calibration is None else "calibrated")
+
+
+def assemble(pieces: ModelPieces, name: str) -> LinearModel:
+    """The :class:`LinearModel` of a builder's pieces: A, B, C, D and the disturbance."""
+    x0, field_ = pieces.x0, pieces.field
     u0 = np.zeros(2)
-    a = complex_step_jacobian(lambda x: field_(x, u0.astype(complex)), x0)
-    b = complex_step_jacobian(lambda v: field_(x0.astype(complex), v), u0)
-    c = complex_step_jacobian(output, x0)
+    jac = pieces.jacobian
+    a = jac(lambda x: field_(x, u0.astype(x.dtype)), x0)
+    b = jac(lambda v: field_(x0.astype(v.dtype), v), u0)
+    c_pos = jac(pieces.positions, x0)
+    no_gust = np.zeros((pieces.forward.size, 3))
+    c_t = jac(lambda x: pieces.tension(x, u0.astype(x.dtype), no_gust), x0)
+    d_t = jac(lambda v: pieces.tension(x0.astype(v.dtype), v, no_gust), u0)
+    c = np.vstack([c_pos, c_t])
+    d = np.vstack([np.zeros((3, 2)), d_t])
     residual = np.max(np.abs(np.real(field_(x0.astype(complex), u0.astype(complex)))))
     # Rest to round-off: the floor is eps |A| |x0| (a stiff cable's strain is tiny).
     floor = 64 * np.finfo(float).eps * np.abs(a).max() * np.abs(x0).max()
     if not residual < max(1e-6, floor):
-        raise OperatingPointError(f"the steady tow of {model} at {u:g} m/s is not a rest "
-                                  f"point (residual {residual:.3g})")
-    return LinearModel(model if calibration is None else "calibrated", a, b, c,
-                       np.zeros((3, 2)), names, INPUTS, OUTPUTS, point, field_, output)
+        raise OperatingPointError(f"the steady tow of {name} at {pieces.point.speed:g} m/s "
+                                  f"is not a rest point (residual {residual:.3g})")
+
+    def outputs(x: Any, g: Any) -> Any:
+        zero = np.zeros(2, dtype=x.dtype)
+        return np.concatenate([pieces.positions(x), [pieces.tension(x, zero, g)]])
+
+    bg, dg = gust_entry(pieces.gusts, outputs, x0, pieces.forward.size, GUST_COLUMNS, jac)
+    disturbance = Disturbance(GUST_INPUTS, bg, dg, pieces.forward, pieces.up,
+                              np.zeros_like(pieces.forward), pieces.point.speed)
+    return LinearModel(name, a, b, c, d, pieces.states, INPUTS, OUTPUTS, pieces.point,
+                       field_, pieces.positions, disturbance=disturbance)
 
 
-def _drag(case: Case) -> float:
+def payload_drag_factor(case: Case) -> float:
+    """``0.5 rho A C_d`` of the payload [kg/m]."""
     return 0.5 * case.environment.air_density * case.payload.drag_area \
         * case.payload.drag_coefficient
 
 
-def _single(case: Case, speed: float, model: str) -> tuple[VectorField, Any, FloatArray,
-                                                          OperatingPoint, tuple[str, ...]]:
+def _single(case: Case, speed: float, model: str) -> ModelPieces:
     g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
-    drag = _drag(case)
+    drag = payload_drag_factor(case)
     if model == "improved":
         point = matching.match_equilibrium(case, speed)
         p1e, p2 = point.p1e, point.p2
@@ -209,12 +171,20 @@ def _single(case: Case, speed: float, model: str) -> tuple[VectorField, Any, Flo
         k2, gain = 1.0, 0.0
     scale = 1.0 + p2
 
-    def f(x: Any, v: Any) -> Any:
+    def f(x: Any, v: Any, gust: Any = None) -> Any:
         speed_, theta, rate, length, ldot = x
         p1 = p1e + gain * sl.eq21_gain(length, k1, k2) * rate
-        acc = sl.theta_acceleration_any(speed_, theta, rate, length, ldot, v[0], g,
-                                        drag * (1.0 + p1), mp + mu * length)
+        gu, gw = (0.0, 0.0) if gust is None else (gust[-1, 0], gust[-1, 2])
+        acc = sl.theta_acceleration_in_gust_any(speed_, theta, rate, length, ldot, v[0], g,
+                                                drag * (1.0 + p1), mp + mu * length, gu, gw)
         return np.array([v[0], rate, acc, ldot, scale * v[1]])
+
+    def tension(x: Any, v: Any, gust: Any) -> Any:
+        speed_, theta, rate, length, ldot = x
+        p1 = p1e + gain * sl.eq21_gain(length, k1, k2) * rate
+        return sl.link_tension_any(speed_, theta, rate, length, ldot, scale * v[1], v[0], g,
+                                   drag * (1.0 + p1), mp + mu * length, gust[-1, 0],
+                                   gust[-1, 2])
 
     def y(x: Any) -> Any:
         return np.array([x[3] * np.sin(x[1]), x[3] * np.cos(x[1]), x[3] / scale])
@@ -224,75 +194,14 @@ def _single(case: Case, speed: float, model: str) -> tuple[VectorField, Any, Flo
     x0 = np.array([speed, theta, 0.0, length, 0.0])
     point_ = OperatingPoint(speed, case.cable.length, x0, theta, length * math.sin(theta),
                             length * math.cos(theta))
-    return f, y, x0, point_, ("speed", "theta", "theta_rate", "model_length",
-                              "model_length_rate")
+    return ModelPieces(f, y, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
+                       tension, x0, point_, ("speed", "theta", "theta_rate", "model_length",
+                                             "model_length_rate"),
+                       np.array([-point_.tip_behind]), np.array([-point_.tip_below]),
+                       complex_step_jacobian)
 
 
-def _spline(fn: Callable[..., Any], speed: Any, length: Any, du: int = 0, dl: int = 0) -> Any:
-    """A schedule spline at possibly complex arguments: value plus the complex-step term
-    from its analytic partial derivatives."""
-    su, sl_ = float(np.real(speed)), float(np.real(length))
-    value = float(fn(su, sl_, du, dl))
-    iu, il = float(np.imag(speed)), float(np.imag(length))
-    if iu == 0.0 and il == 0.0:
-        return value
-    grad = (float(fn(su, sl_, du + 1, dl)) * iu if iu else 0.0) \
-        + (float(fn(su, sl_, du, dl + 1)) * il if il else 0.0)
-    return value + 1j * grad
-
-
-def _scheduled(case: Case, speed: float, calibration: Calibration
-               ) -> tuple[VectorField, Any, FloatArray, OperatingPoint, tuple[str, ...]]:
-    from towcable.case.errors import CalibrationError
-
-    sched = calibration.schedule
-    problem = sched.covers((speed, speed), (case.cable.length, case.cable.length))
-    if problem:
-        raise CalibrationError(f"linearize: {problem}")
-    calibration.check(case.updated({"maneuver": {"aircraft_acceleration": [],
-                                                  "reel_acceleration": []},
-                                     "tow": {"speed": speed}}))
-    g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
-    drag, k1, k2, lag = _drag(case), calibration.k1, calibration.k2, calibration.lag
-
-    def p2(uf: Any, big_l: Any, du: int = 0, dl: int = 0) -> Any:
-        return _spline(sched.p2_at, uf, big_l, du, dl)
-
-    def f(x: Any, v: Any) -> Any:
-        speed_, theta, rate, big_l, big_ld = x[:5]
-        uf = x[5] if lag > 0 else speed_
-        uf_rate = (speed_ - uf) / lag if lag > 0 else v[0]
-        scale = 1.0 + p2(uf, big_l)
-        length = big_l * scale
-        ldot = big_ld * scale + big_l * (p2(uf, big_l, 1, 0) * uf_rate
-                                         + p2(uf, big_l, 0, 1) * big_ld)
-        p1 = sl.matched_p1(_spline(sched.p1e_at, uf, big_l), length, rate, k1, k2)
-        acc = sl.theta_acceleration_any(speed_, theta, rate, length, ldot, v[0], g,
-                                        drag * (1.0 + p1), mp + mu * length)
-        out = [v[0], rate, acc, big_ld, v[1]]
-        if lag > 0:
-            out.append(uf_rate)
-        return np.array(out)
-
-    def y(x: Any) -> Any:
-        uf = x[5] if lag > 0 else x[0]
-        length = x[3] * (1.0 + p2(uf, x[3]))
-        return np.array([length * np.sin(x[1]), length * np.cos(x[1]), x[3]])
-
-    big_l = case.cable.length
-    length = big_l * (1.0 + float(sched.p2_at(speed, big_l)))
-    theta = sl.equilibrium_angle(speed, length, g,
-                                 drag * (1.0 + float(sched.p1e_at(speed, big_l))), mp, mu)
-    x0 = np.array([speed, theta, 0.0, big_l, 0.0] + ([speed] if lag > 0 else []))
-    names = ("speed", "theta", "theta_rate", "cable_length", "reel_rate",
-             *(("lagged_speed",) if lag > 0 else ()))
-    point = OperatingPoint(speed, big_l, x0, theta, length * math.sin(theta),
-                           length * math.cos(theta))
-    return f, y, x0, point, names
-
-
-def _multi(case: Case, speed: float) -> tuple[VectorField, Any, FloatArray, OperatingPoint,
-                                              tuple[str, ...]]:
+def _multi(case: Case, speed: float) -> ModelPieces:
     n = case.cable.elements
     constants = CableConstants.from_params(case)
     args = constants.kernel_args()
@@ -302,11 +211,16 @@ def _multi(case: Case, speed: float) -> tuple[VectorField, Any, FloatArray, Oper
     def unstrained(big_l: Any) -> Any:
         return np.concatenate([[big_l - below.sum()], below.astype(np.result_type(big_l))])
 
-    def f(x: Any, v: Any) -> Any:
+    def f(x: Any, v: Any, gust: Any = None) -> Any:
         y = x[:4 * n]
         big_u, big_l, big_ld = x[4 * n], x[4 * n + 1], x[4 * n + 2]
-        rates = multi_link_numpy.rhs(y, unstrained(big_l), big_ld, big_u, v[0], *args)
+        rates = multi_link_numpy.rhs(y, unstrained(big_l), big_ld, big_u, v[0], *args,
+                                     gusts=None if gust is None else gust[:, [0, 2]])
         return np.concatenate([rates, [v[0], big_ld, v[1]]])
+
+    def tension(x: Any, v: Any, gust: Any) -> Any:
+        return multi_link_numpy.top_tension(x, unstrained(x[4 * n + 1]), x[4 * n + 2],
+                                            constants.axial_stiffness, constants.damping, 2)
 
     def y_out(x: Any) -> Any:
         return np.array([-x[4 * n - 4], -x[4 * n - 3], x[4 * n + 1]])
@@ -316,4 +230,7 @@ def _multi(case: Case, speed: float) -> tuple[VectorField, Any, FloatArray, Oper
     names = (*nodes, "speed", "cable_length", "reel_rate")
     point = OperatingPoint(speed, case.cable.length, x0, shape.theta, shape.tip_behind,
                            shape.tip_below, shape.top_tension)
-    return f, y_out, x0, point, names
+    forward = np.concatenate([[0.0], x0[0:4 * n:4]])
+    up = np.concatenate([[0.0], x0[1:4 * n:4]])
+    return ModelPieces(f, y_out, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
+                       tension, x0, point, names, forward, up, complex_step_jacobian)

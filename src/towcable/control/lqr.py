@@ -28,7 +28,8 @@ from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.case.sections import Limits
 from towcable.control.closed_loop import Measurement, chord_angle
-from towcable.control.linearize import LinearModel, linearize
+from towcable.control.linear_model import LinearModel
+from towcable.control.linearize import linearize
 
 if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration

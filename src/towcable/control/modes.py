@@ -22,7 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
-from towcable.control.linearize import LinearModel, linearize
+from towcable.control.linear_model import LinearModel
+from towcable.control.linearize import linearize
 
 FloatArray = NDArray[np.float64]
 

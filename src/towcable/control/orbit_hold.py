@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from towcable.case.case import Case
 from towcable.case.sections import Limits
 from towcable.control.closed_loop import Measurement, chord_state
-from towcable.control.linearize import LinearModel
+from towcable.control.linear_model import LinearModel
 from towcable.control.lqr import integral_lqr
 from towcable.control.turning import linearize_orbit
 
@@ -93,9 +93,10 @@ def design_orbit_hold(case: Case, model: str = "improved", sample_time: float = 
                                    "circle.toml)")
         calibration.check(case)
         model = "calibrated"
-        lm = linearize_orbit(case, model, parameters=calibration.parameters)
+        lm = linearize_orbit(case, model, parameters=calibration.parameters,
+                              hold="turn_rate")
     else:
-        lm = linearize_orbit(case, model)
+        lm = linearize_orbit(case, model, hold="turn_rate")
     omega = lm.orbit.turn_rate
     c_y, d_y = _orbit_outputs(lm, omega)
     weights = np.zeros(lm.A.shape[0])

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
-from towcable.control.linearize import LinearModel
+from towcable.control.linear_model import LinearModel
 from towcable.control.turning import INPUT_STATES, linearize_orbit
 from towcable.statics.orbit import OrbitEquilibrium
 

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from towcable.case.errors import InputError
 from towcable.case.profile import InputProfile
-from towcable.control.linearize import LinearModel
+from towcable.control.linear_model import LinearModel
 from towcable.systems import CompiledSolution, SystemBase
 
 FloatArray = NDArray[np.float64]

@@ -15,21 +15,30 @@ linearises about it as the plane models do about the straight tow
   (step 1e-6 of each state's scale, relative error about 1e-10).
 
 Inputs are ``aircraft_acceleration`` and ``reel_acceleration`` [m/s^2] as on the plane,
-and ``turn_rate`` [rad/s] (positive left), a change of the turn rate at constant airspeed
-(so the turn radius changes with the speed).  The turn rate's derivative enters the
+and ``turn_rate`` [rad/s] (positive left), a change of the turn rate at constant airspeed.
+What the aircraft holds while its speed changes is ``hold``: ``"radius"`` (the default,
+and what a circle case's path does in ``simulate`` and ``fidelity``: ``omega = V / R``,
+so a speed change ``dV`` turns ``dV / R`` faster) or ``"turn_rate"`` (what the
+orbit-holding controller does: it commands the turn rate, so the radius follows the
+speed).  The turn rate's derivative enters the
 frame's Euler term ``-Omegadot x r``; so that a step of turn rate is a step and not an
 impulse, the states are ``z = x - E domega`` with ``E = df/d(omegadot)`` (only rates
 move: the node velocities are then relative to the frame turning at the orbit's rate),
 which gives ``B = B_x + A E`` and ``D = C E + dy/domega`` (zero unless a turn
 calibration's link length follows the turn rate: the outputs are positions).
 Outputs: ``tip_behind``, ``tip_below``, ``cable_length`` and ``tip_lateral`` [m]
-(positive to the right).
+(positive to the right), and ``top_tension`` [N] (the top element's for the cable; the
+link's from the tip's radial equation for the pendulum, with a turn calibration's
+schedule rates left out of the link's length acceleration).  Gusts ``gust_u``,
+``gust_v``, ``gust_w`` (forward, right, up) enter as on the plane
+(:class:`~towcable.control.linear_model.Disturbance`): a wave frozen in the air mass
+along the track, each node meeting it its forward offset over the airspeed earlier
+(the track's curvature over the cable's length left out).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -39,11 +48,13 @@ from towcable.case.case import Case
 from towcable.case.constants import CableConstants
 from towcable.case.errors import InputError, OperatingPointError
 from towcable.case.wind import initial_wind_up
-from towcable.control.linearize import (
+from towcable.control.linear_model import (
+    Disturbance,
     LinearModel,
     OperatingPoint,
-    VectorField,
+    central_jacobian,
     complex_step_jacobian,
+    gust_entry,
 )
 from towcable.kernels import multi_link_numpy
 from towcable.kernels import spherical_pendulum as sp
@@ -52,7 +63,14 @@ from towcable.statics.orbit import OrbitEquilibrium, orbit_equilibrium
 FloatArray = NDArray[np.float64]
 
 TURN_INPUTS = ("aircraft_acceleration", "reel_acceleration", "turn_rate")
-TURN_OUTPUTS = ("tip_behind", "tip_below", "cable_length", "tip_lateral")
+TURN_OUTPUTS = ("tip_behind", "tip_below", "cable_length", "tip_lateral", "top_tension")
+#: The orbit's gust inputs (forward, right, up), the columns of a gust.
+TURN_GUST_INPUTS = ("gust_u", "gust_v", "gust_w")
+#: What an input holds while it acts: ``radius`` (a circle case's own path: the turn
+#: rate follows the airspeed, ``omega = V / R``, as ``simulate`` flies it) or
+#: ``turn_rate`` (the turn rate is held unless commanded, as a controller commanding it
+#: flies).
+HOLDS = ("radius", "turn_rate")
 #: The states that only integrate inputs (zero eigenvalues whatever the orbit): left
 #: out of a stability verdict, which is about the cable at fixed speed, length and turn.
 INPUT_STATES = ("speed", "cable_length", "reel_rate")
@@ -62,7 +80,7 @@ FD_STEP = 1e-6
 def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None,
                     cable_length: float | None = None, branch: int = 0,
                     orbit: OrbitEquilibrium | None = None,
-                    parameters: Any = None) -> LinearModel:
+                    parameters: Any = None, hold: str = "radius") -> LinearModel:
     """The turning-frame linear model of ``model`` about the case's steady orbit.
 
     Parameters
@@ -80,6 +98,8 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         The cable's orbit, already solved (``multi``; overrides ``branch``).
     parameters : PendulumParameters, optional
         The pendulum's parameters in place of ``model``'s own (a turn calibration's).
+    hold : {"radius", "turn_rate"}
+        What the aircraft holds while its speed changes (module docstring).
 
     Raises
     ------
@@ -88,6 +108,8 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     """
     if not case.tow.circling:
         raise InputError("a turning-frame linearisation needs tow.path = \"circle\"")
+    if hold not in HOLDS:
+        raise InputError(f"hold = {hold!r}: must be one of {', '.join(HOLDS)}")
     at = case
     changes: dict[str, Any] = {}
     if speed is not None:
@@ -98,8 +120,8 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         at = case.updated(changes)
     if model == "multi":
         eq = orbit if orbit is not None else orbit_equilibrium(at, branch=branch)
-        field_, output, x0, names = _multi(at, eq)
-        jacobian = complex_step_jacobian
+        pieces = _multi(at, eq)
+        jacobian: Any = complex_step_jacobian
         output_turn = None  # the cable's outputs do not depend on the turn rate
     elif model in ("single", "improved") or parameters is not None:
         from towcable.matching.orbit import simple_system
@@ -108,31 +130,51 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         system: Any = (simple_system(at, model) if parameters is None
                        else SphericalPendulumSystem(at, parameters, name=model))
         eq = pendulum_orbit(system)
-        field_, output, x0, names, output_turn = _pendulum(at, system, eq)
-        jacobian = _central_jacobian
+        pieces, output_turn = _pendulum(at, system, eq)
+        jacobian = central_jacobian
     else:
         raise InputError(f"model = {model!r}: must be one of single, improved, multi")
+    field_, output, tension, x0, names = pieces[:5]
     u0 = np.zeros(4)
+    no_gust = np.zeros((pieces[5].size, 3))
+
+    def outputs(x: Any, v: Any, gust: Any = no_gust) -> Any:
+        return np.concatenate([output(x), [tension(x, v, gust)]])
+
     a = jacobian(lambda x: field_(x, u0.astype(x.dtype)), x0)
     bu = jacobian(lambda v: field_(x0.astype(v.dtype), v), u0)
-    c = jacobian(output, x0)
+    c = jacobian(lambda x: outputs(x, u0.astype(x.dtype)), x0)
+    du = jacobian(lambda v: outputs(x0.astype(v.dtype), v), u0)
+    speed_index = names.index("speed")
+    if hold == "radius":  # omega = V / R: the speed turns the frame, u1 / R its rate
+        a[:, speed_index] += bu[:, 2] / eq.turn_radius
+        bu[:, 0] += bu[:, 3] / eq.turn_radius
+        c[:, speed_index] += du[:, 2] / eq.turn_radius
+        du[:, 0] += du[:, 3] / eq.turn_radius
     euler = bu[:, 3]
     b = bu[:, :3].copy()
     b[:, 2] += a @ euler
-    d = np.zeros((len(TURN_OUTPUTS), 3))
-    d[:, 2] = c @ euler
+    d = du[:, :3].copy()
+    d[:, 2] += c @ euler
     if output_turn is not None:  # a turn calibration's link follows the turn rate at once
-        d[:, 2] += output_turn(x0)
+        d[:len(TURN_OUTPUTS) - 1, 2] += output_turn(x0)
+        if hold == "radius":
+            c[:len(TURN_OUTPUTS) - 1, speed_index] += output_turn(x0) / eq.turn_radius
     residual = float(np.max(np.abs(np.real(field_(x0, u0)))))
     floor = 64 * np.finfo(float).eps * np.abs(a).max() * max(np.abs(x0).max(), 1.0)
     if not residual < max(1e-6, floor):
         raise OperatingPointError(f"the steady orbit of {model} at R = {eq.turn_radius:g} m "
                                   f"is not a rest point (residual {residual:.3g})")
+    forward, left, up = pieces[5:]
+    bg, dg = gust_entry(lambda x, g: field_(x, u0.astype(x.dtype), g),
+                        lambda x, g: outputs(x, u0.astype(x.dtype), g), x0, forward.size,
+                        (0, 1, 2), jacobian)
+    disturbance = Disturbance(TURN_GUST_INPUTS, bg, dg, forward, up, left, eq.speed)
     point = OperatingPoint(eq.speed, at.cable.length, x0, _chord_angle(eq), eq.tip_behind,
                            eq.payload_depth, eq.top_tension)
     return LinearModel(model, a, b, c, d, names, TURN_INPUTS, TURN_OUTPUTS, point, field_,
                        output, frame="turning", turn_radius=eq.turn_radius, orbit=eq,
-                       turn_shift=euler)
+                       turn_shift=euler, disturbance=disturbance)
 
 
 def _chord_angle(eq: OrbitEquilibrium) -> float:
@@ -141,8 +183,13 @@ def _chord_angle(eq: OrbitEquilibrium) -> float:
     return math.atan2(math.hypot(float(p[0]), float(p[1])), -float(p[2]))
 
 
-def _multi(case: Case, eq: OrbitEquilibrium) -> tuple[VectorField, Any, FloatArray,
-                                                      tuple[str, ...]]:
+Pieces = tuple[Any, Any, Any, FloatArray, tuple[str, ...], FloatArray, FloatArray,
+               FloatArray]
+
+
+def _multi(case: Case, eq: OrbitEquilibrium) -> Pieces:
+    """``(f(x, v, gust), positions(x), tension(x, v, gust), x0, states, forward, left,
+    up)`` of the 3-D cable about its orbit."""
     n = case.cable.elements
     constants = CableConstants.from_params(case)
     args = constants.kernel_args()
@@ -153,12 +200,17 @@ def _multi(case: Case, eq: OrbitEquilibrium) -> tuple[VectorField, Any, FloatArr
     def unstrained(big_l: Any) -> Any:
         return np.concatenate([[big_l - below.sum()], below.astype(np.result_type(big_l))])
 
-    def f(x: Any, v: Any) -> Any:
+    def f(x: Any, v: Any, gust: Any = None) -> Any:
         y = x[:6 * n]
         big_u, big_l, big_ld = x[6 * n], x[6 * n + 1], x[6 * n + 2]
         rates = multi_link_numpy.rhs_3d(y, unstrained(big_l), big_ld, big_u, v[0],
-                                        omega0 + v[2], v[3], 0.0, 0.0, wind_up, *args)
+                                        omega0 + v[2], v[3], 0.0, 0.0, wind_up, *args,
+                                        gusts=gust)
         return np.concatenate([rates, [v[0], big_ld, v[1]]])
+
+    def tension(x: Any, v: Any, gust: Any) -> Any:
+        return multi_link_numpy.top_tension(x, unstrained(x[6 * n + 1]), x[6 * n + 2],
+                                            constants.axial_stiffness, constants.damping, 3)
 
     def y_out(x: Any) -> Any:
         i = 6 * (n - 1)
@@ -167,24 +219,44 @@ def _multi(case: Case, eq: OrbitEquilibrium) -> tuple[VectorField, Any, FloatArr
     x0 = np.concatenate([eq.state(), [eq.speed, case.cable.length, 0.0]])
     nodes = (f"node{j}_{c}" for j in range(1, n + 1)
              for c in ("x", "y", "z", "vx", "vy", "vz"))
-    return f, y_out, x0, (*nodes, *INPUT_STATES)
+    points = [np.concatenate([[0.0], x0[k:6 * n:6]]) for k in range(3)]
+    return (f, y_out, tension, x0, (*nodes, *INPUT_STATES), *points)
 
 
-def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium
-              ) -> tuple[VectorField, Any, FloatArray, tuple[str, ...], Any]:
+def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[Pieces, Any]:
+    """The pieces of :func:`_multi` for the spherical pendulum, and the outputs'
+    derivative with respect to the turn rate (a turn calibration's link follows it)."""
     from towcable.systems.pendulum_3d import kernel_constants
 
     constants = kernel_constants(case, system.parameters)
+    payload_mass, mass_per_length = constants[0], constants[1]
     omega0 = eq.turn_rate
     wind_up = initial_wind_up(case.environment.wind)
 
-    def f(x: Any, v: Any) -> Any:
+    def accelerations(x: Any, v: Any, gust: Any) -> tuple[Any, ...]:
         big_u, th, thd, ph, phd, big_l, big_ld = (float(a) for a in x)
+        g = (0.0, 0.0, 0.0) if gust is None else (float(gust[-1, 0]), -float(gust[-1, 1]),
+                                                   float(gust[-1, 2]))
         q = np.array([th, thd, ph, phd])
-        thdd, phdd, _, _, _, _ = sp.tip_accelerations(
-            q, big_u, float(v[0]), big_l, big_ld, omega0 + float(v[2]), float(v[3]), 0.0,
-            0.0, wind_up, *constants)
-        return np.array([float(v[0]), thd, thdd, phd, phdd, big_ld, float(v[1])])
+        return sp.tip_accelerations(q, big_u, float(v[0]), big_l, big_ld,
+                                    omega0 + float(v[2]), float(v[3]), 0.0, 0.0, wind_up,
+                                    *constants, *g)
+
+    def f(x: Any, v: Any, gust: Any = None) -> Any:
+        thdd, phdd, _, _, _, _ = accelerations(x, v, gust)
+        return np.array([float(v[0]), float(x[2]), thdd, float(x[4]), phdd, float(x[6]),
+                         float(v[1])])
+
+    def tension(x: Any, v: Any, gust: Any) -> Any:
+        # T = M (e . A - lddot + l |e'|^2), e the unit vector to the tip, A the specific
+        # force without the link; lddot = (l / L) u2 (a schedule's rates left out)
+        _, _, ax, ay, az, length = accelerations(x, v, gust)
+        th, thd, ph, phd, big_l = (float(x[k]) for k in (1, 2, 3, 4, 5))
+        ux, uy, uz = sp.direction(th, ph)
+        lddot = length / big_l * float(v[1])
+        swing = thd * thd * math.cos(ph) ** 2 + phd * phd
+        mass = payload_mass + mass_per_length * length
+        return mass * (ux * ax + uy * ay + uz * az - lddot + length * swing)
 
     def y_out(x: Any, turn: float = 0.0) -> Any:
         length = float(system.link(float(x[0]), 0.0, float(x[5]), float(x[6]),
@@ -202,18 +274,5 @@ def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium
     phi = math.asin(max(-1.0, min(1.0, float(p[1]) / length)))
     x0 = np.array([eq.speed, theta, 0.0, phi, 0.0, case.cable.length, 0.0])
     names = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate")
-    return f, y_out, x0, names, y_turn
-
-
-def _central_jacobian(f: Callable[[Any], Any], x0: FloatArray) -> FloatArray:
-    """``df/dx`` by central differences, steps ``FD_STEP`` times each component's scale."""
-    x0 = np.asarray(x0, dtype=float)
-    f0 = np.asarray(f(x0))
-    jac = np.empty((f0.size, x0.size))
-    for j in range(x0.size):
-        h = FD_STEP * max(1.0, abs(float(x0[j])))
-        up, down = x0.copy(), x0.copy()
-        up[j] += h
-        down[j] -= h
-        jac[:, j] = (np.asarray(f(up)) - np.asarray(f(down))) / (2.0 * h)
-    return jac
+    tip = [np.array([float(p[k])]) for k in range(3)]
+    return (f, y_out, tension, x0, names, *tip), y_turn

@@ -78,15 +78,20 @@ def _specific_forces(r: Any, v: Any, air: Any, unstrained: FloatArray, top_rate:
 def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
         payload_mass: float, mass_per_length: float, axial_stiffness: float, damping: float,
         air_density: float, diameter: float, cn: float, ct: float, payload_drag: float,
-        gravity: float, evaluation: int, magnitude: int) -> FloatArray:
+        gravity: float, evaluation: int, magnitude: int, gusts: Any = None) -> FloatArray:
     """``dy/dt`` for the state ``y`` (nodes 1..n, each ``x, z, vx, vz``); the arguments
-    are those of :func:`towcable.kernels.multi_link.rhs`."""
+    are those of :func:`towcable.kernels.multi_link.rhs_in_gusts`, ``gusts`` (n + 1, 2)
+    the air's velocity (forward, up) [m/s] at the aircraft and nodes 1..n (None: still
+    air; the air velocity relative to a node is ``xdot e_x + v - gust``)."""
     n = unstrained.shape[0]
-    kind = np.result_type(y, unstrained, top_rate, xdot, u1)
+    kind = np.result_type(y, unstrained, top_rate, xdot, u1,
+                          *(() if gusts is None else (gusts,)))
     nodes = y.reshape(n, 4)
     r = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, :2]])  # aircraft first
     v = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, 2:]])
     air = v + np.array([xdot, 0.0 * xdot])
+    if gusts is not None:
+        air = air - gusts
     accel = _specific_forces(r, v, air, unstrained, top_rate, payload_mass, mass_per_length,
                              axial_stiffness, damping, air_density, diameter, cn, ct,
                              payload_drag, evaluation, magnitude) \
@@ -99,19 +104,24 @@ def rhs_3d(y: FloatArray, unstrained: FloatArray, top_rate: float, airspeed: flo
            wind_ay: float, wind_up: float, payload_mass: float, mass_per_length: float,
            axial_stiffness: float, damping: float, air_density: float, diameter: float,
            cn: float, ct: float, payload_drag: float, gravity: float, evaluation: int,
-           magnitude: int) -> FloatArray:
-    """``dy/dt`` of the 3-D cable in the heading frame, still air (nodes 1..n, each
+           magnitude: int, gusts: Any = None) -> FloatArray:
+    """``dy/dt`` of the 3-D cable in the heading frame (nodes 1..n, each
     ``x, y, z, vx, vy, vz``); the arguments and physics are those of
-    :func:`towcable.kernels.multi_link_3d.rhs_3d`: node accelerations
+    :func:`towcable.kernels.multi_link_3d.rhs_3d_in_gusts`: node accelerations
     ``F / m - a_A - 2 Omega x v - Omegadot x r - Omega x (Omega x r) - g e_z`` and air
-    velocities ``V e_x + v + Omega x r - W_up e_z``."""
+    velocities ``V e_x + v + Omega x r - W_up e_z - gust``, ``gusts`` (n + 1, 3) the
+    air's velocity (forward, right, up) [m/s] at the aircraft and nodes 1..n (None: none).
+    """
     n = unstrained.shape[0]
-    kind = np.result_type(y, unstrained, top_rate, airspeed, u1, turn_rate)
+    kind = np.result_type(y, unstrained, top_rate, airspeed, u1, turn_rate,
+                          *(() if gusts is None else (gusts,)))
     nodes = y.reshape(n, 6)
     r = np.vstack([np.zeros((1, 3), dtype=kind), nodes[:, :3]])  # aircraft first
     v = np.vstack([np.zeros((1, 3), dtype=kind), nodes[:, 3:]])
     spin = np.stack([-turn_rate * r[:, 1], turn_rate * r[:, 0], 0.0 * r[:, 0]], axis=1)
     air = v + spin + np.array([airspeed, 0.0 * airspeed, -wind_up + 0.0 * airspeed])
+    if gusts is not None:  # the kernel's gust columns: forward, right, up
+        air = air - gusts * np.array([1.0, -1.0, 1.0])
     rn, vn = nodes[:, :3], nodes[:, 3:]
     w = turn_rate
     frame = np.stack([
@@ -123,3 +133,17 @@ def rhs_3d(y: FloatArray, unstrained: FloatArray, top_rate: float, airspeed: flo
                              axial_stiffness, damping, air_density, diameter, cn, ct,
                              payload_drag, evaluation, magnitude) - frame
     return np.hstack([vn, accel]).ravel()
+
+
+def top_tension(y: Any, unstrained: Any, top_rate: Any, axial_stiffness: float,
+                damping: float, dims: int) -> Any:
+    """Tension [N] of the element at the aircraft from the state ``y`` (nodes of ``dims``
+    positions and ``dims`` velocities, aircraft frame): ``EA strain + c strain rate``,
+    zero when slack (decided on real parts: complex-safe)."""
+    r = y[:dims]
+    v = y[dims:2 * dims]
+    length = np.sqrt(np.sum(r * r))
+    rate = np.sum(r * v) / length - top_rate
+    tension = axial_stiffness * (length - unstrained[0]) / unstrained[0] + damping * rate
+    taut = np.real(length) > np.real(unstrained[0]) and np.real(tension) > 0.0
+    return tension if taut else 0.0 * tension

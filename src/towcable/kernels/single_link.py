@@ -81,6 +81,24 @@ def theta_acceleration_any(xdot: Any, theta: Any, thetadot: Any, length: Any, ld
                                           drag_factor, mass, 0.0, 0.0)
 
 
+@register_jitable
+def link_tension_any(xdot: Any, theta: Any, thetadot: Any, length: Any, ldot: Any,
+                     lddot: Any, u1: Any, gravity: Any, drag_factor: Any, mass: Any,
+                     gust_u: Any = 0.0, gust_w: Any = 0.0) -> Any:
+    """Tension [N] of the link, its pull on the aircraft: the payload's radial equation
+    ``T = e . F + M (g cos theta + u1 sin theta - lddot + l thetadot^2)`` with ``e`` the
+    unit vector from the aircraft to the payload and ``F`` the drag on the payload in the
+    gust (forward, up) [m/s]; ``lddot`` [m/s^2] is the link's length acceleration.  At a
+    steady tow it is ``sqrt((k V^2)^2 + (M g)^2)``."""
+    s = np.sin(theta)
+    c = np.cos(theta)
+    vx = xdot - ldot * s - length * thetadot * c - gust_u
+    vy = -ldot * c + length * thetadot * s - gust_w
+    air_speed = np.sqrt(vx * vx + vy * vy)
+    return drag_factor * air_speed * (s * vx + c * vy) + mass * (
+        gravity * c + u1 * s - lddot + length * thetadot * thetadot)
+
+
 #: Eq. 4, compiled, for callers from Python on floats (the kernels inline the above).
 theta_acceleration = njit(cache=True)(theta_acceleration_any)
 theta_acceleration_in_gust = njit(cache=True)(theta_acceleration_in_gust_any)
