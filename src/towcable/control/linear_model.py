@@ -99,6 +99,9 @@ class LinearModel:
     turn_shift: Any = field(default=None, repr=False, compare=False)
     #: the gusts' entry (module docstring); None where a model has none
     disturbance: Disturbance | None = field(default=None, repr=False, compare=False)
+    #: a reduced model's Hankel singular values and error bound
+    #: (:class:`towcable.control.reduction.Reduction`); None for a full model
+    reduction: Any = field(default=None, repr=False, compare=False)
 
     def eigenvalues(self) -> NDArray[np.complex128]:
         """Eigenvalues of A [1/s], sorted by magnitude."""
@@ -133,6 +136,7 @@ class LinearModel:
             "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
             "frame": self.frame,
             **({"turn_radius_m": self.turn_radius} if self.turn_radius is not None else {}),
+            **(self.reduction.to_dict() if self.reduction is not None else {}),
         }
 
     def mat_dict(self) -> dict[str, Any]:
