@@ -1,0 +1,215 @@
+"""Frequency responses, the nu-gap and reduced models, each held to something outside
+the code that computes it: python-control's own evaluation of the state space, the
+nonlinear cable driven by a sine, closed-form gaps (and MATLAB's documented example),
+and the gramians solved separately."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import towcable as tc
+from towcable.api import linearize
+from towcable.control.frequency import channel, frequency_response
+from towcable.control.gap import StateSpacePlant, chordal_distance, nu_gap
+from towcable.control.reduction import reduce
+
+from .conftest import case_with
+
+
+def first_order(pole: float, gain: float = 1.0) -> StateSpacePlant:
+    return StateSpacePlant(np.array([[pole]]), np.array([[1.0]]), np.array([[gain]]),
+                           np.zeros((1, 1)))
+
+
+def test_the_gap_of_matlabs_example_and_closed_forms():
+    # MATLAB's gapmetric documentation: 1/(s - 0.001) and 1/(s + 0.001), nu-gap 0.0020
+    gap = nu_gap(first_order(0.001), first_order(-0.001))
+    assert gap.winding_condition and gap.value == pytest.approx(0.0020, abs=5e-5)
+    # 1/s and 1/(s + a): kappa = a / sqrt((w^2 + 1)(w^2 + a^2 + 1)), largest at 0
+    for a in (0.1, 0.5, 2.0):
+        for pair in ((first_order(0.0), first_order(-a)), (first_order(-a), first_order(0.0))):
+            gap = nu_gap(*pair)
+            assert gap.winding_condition
+            assert gap.value == pytest.approx(a / math.sqrt(1 + a * a), rel=1e-4)
+    # k/(s + 1) and k/(s - 1): kappa(0) = 2k / (1 + k^2); the winding holds for k > 1
+    # (one zero of 1 - k^2 / (s + 1)^2 in the right half-plane) and fails for k < 1
+    big = nu_gap(first_order(-1.0, 2.0), first_order(1.0, 2.0))
+    assert big.winding_condition and big.value == pytest.approx(0.8, rel=1e-4)
+    small = nu_gap(first_order(-1.0, 0.5), first_order(1.0, 0.5))
+    assert not small.winding_condition and small.value == 1.0
+    assert small.chordal_max == pytest.approx(0.8, rel=1e-4)
+    # 1/s and -1/s: det(1 + P2~ P1) = 1 - 1/w^2 vanishes at w = 1
+    flipped = StateSpacePlant(np.zeros((1, 1)), np.ones((1, 1)), -np.ones((1, 1)),
+                              np.zeros((1, 1)))
+    assert nu_gap(first_order(0.0), flipped).value == 1.0
+
+
+def test_the_mimo_gap_of_diagonal_plants_is_the_larger_one():
+    def diag(p: float, q: float) -> StateSpacePlant:
+        return StateSpacePlant(np.diag([p, q]), np.eye(2), np.eye(2), np.zeros((2, 2)))
+
+    gap = nu_gap(diag(0.0, -1.0), diag(-0.5, -3.0))
+    expected = max(nu_gap(first_order(0.0), first_order(-0.5)).value,
+                   nu_gap(first_order(-1.0), first_order(-3.0)).value)
+    assert gap.winding_condition and gap.value == pytest.approx(expected, rel=1e-4)
+    p = np.array([[[1.0 + 2j, 0.3], [0.1j, -2.0]]])
+    assert chordal_distance(p, p)[0] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def plane_models():
+    case = tc.builtin_case()
+    return {m: linearize(case, m) for m in ("single", "improved", "multi")}
+
+
+@pytest.fixture(scope="module")
+def circle_models():
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0},
+                     cable={"elements": 8})
+    return {m: linearize(case, m) for m in ("single", "improved", "multi")}
+
+
+def _control_reference(lm, omega, inputs, outputs):
+    """python-control's evaluation of the same matrices; a gust is the sum over the
+    points of each point's state space times its delay's phase."""
+    import control
+
+    rows = [lm.outputs.index(o) for o in outputs]
+    out = np.zeros((omega.size, len(outputs), len(inputs)), dtype=complex)
+    for k, name in enumerate(inputs):
+        if name in lm.inputs:
+            j = lm.inputs.index(name)
+            sys = control.ss(lm.A, lm.B[:, [j]], lm.C[rows], lm.D[rows][:, [j]])
+            out[:, :, k] = sys(1j * omega)[:, 0, :].T
+            continue
+        dist = lm.disturbance
+        j = dist.inputs.index(name)
+        for p in range(dist.forward.size):
+            sys = control.ss(lm.A, dist.B[j][:, [p]], lm.C[rows], dist.D[j][rows][:, [p]])
+            out[:, :, k] += (sys(1j * omega)[:, 0, :] * np.exp(1j * omega * dist.delay[p])).T
+    return out
+
+
+@pytest.mark.parametrize("frame", ["plane", "circle"])
+def test_each_response_is_its_state_space_at_the_frequency(frame, plane_models,
+                                                           circle_models):
+    models = plane_models if frame == "plane" else circle_models
+    omega = np.geomspace(1e-3, 30.0, 37)
+    for lm in models.values():
+        inputs = (*lm.inputs, *lm.disturbance.inputs)
+        outputs = tuple(o for o in lm.outputs if o != "cable_length")
+        ours = frequency_response(lm, omega, inputs, outputs)
+        ref = _control_reference(lm, omega, inputs, outputs)
+        scale = np.maximum(np.abs(ref), 1e-12)
+        assert np.max(np.abs(ours - ref) / scale) < 1e-9, lm.model
+
+
+def _sine_response(case, omega, amplitude):
+    """The multi-link cable flown with ``u1 = a cos(omega t)`` (speed ``V + a/omega
+    sin``), its steady oscillation's complex amplitude per output, fitted over the last
+    two periods (piecewise-linear u1, 64 pieces a period: amplitude 0.08 % low)."""
+    from towcable.case.piecewise import constant, linear_through
+    from towcable.case.profile import InputProfile, integral
+    from towcable.registry import make_system
+    from towcable.simulation.simulate import SimulationOptions, simulate
+
+    period = 2 * math.pi / omega
+    end = 250.0 + 2 * period if omega < 0.1 else 150.0 + 4 * period
+    t = np.arange(0.0, end + period / 64, period / 64)
+    u1 = linear_through(t, amplitude * np.cos(omega * t))
+    duration = float(t[-1])
+    profile = InputProfile(duration, u1, integral(u1, case.tow.speed),
+                           constant(0.0, 0.0, duration), constant(0.0, 0.0, duration),
+                           constant(case.cable.length, 0.0, duration))
+    system = make_system(case, "multi").driven(profile)
+    result = simulate(system, duration, SimulationOptions(output_interval=period / 64,
+                                                          rtol=1e-9, atol=1e-9))
+    assert result.success
+    keep = result.t >= result.t[-1] - 2 * period
+    tt = result.t[keep]
+    basis = np.column_stack([np.cos(omega * tt), np.sin(omega * tt), np.ones_like(tt)])
+    out = {}
+    for name in ("tip_behind", "tip_below", "top_tension"):
+        coef = np.linalg.lstsq(basis, result.outputs[name][keep], rcond=None)[0]
+        out[name] = coef[0] - 1j * coef[1]
+    return out
+
+
+def test_the_cable_response_equals_the_nonlinear_cable_driven_by_a_sine(plane_models):
+    case = tc.builtin_case()
+    lm = plane_models["multi"]
+    # below the swing, at the second mode, and near the third (band 1e-3..32 rad/s)
+    for omega in (0.05, 0.9, 3.0):
+        amplitude = 0.02 * omega  # a speed swing of 0.02 m/s
+        measured = _sine_response(case, omega, amplitude)
+        for name, value in measured.items():
+            g = frequency_response(lm, np.array([omega]), ("aircraft_acceleration",),
+                                   (name,))[0, 0, 0]
+            ratio = value / (amplitude * g)
+            # measured: amplitude within 0.07-0.09 %, phase within 3e-5 rad
+            assert abs(abs(ratio) - 1.0) < 2.5e-3, (omega, name, ratio)
+            assert abs(np.angle(ratio)) < 1e-3, (omega, name, ratio)
+
+
+def _stable_part(lm):
+    """The stable part of the cable's model, decoupled from its integrators by a
+    Sylvester equation (independent of SLICOT's own separation)."""
+    from scipy.linalg import solve_sylvester
+
+    from towcable.control.frequency import integrator_states
+
+    integ = integrator_states(lm.A)
+    s, i = np.flatnonzero(~integ), np.flatnonzero(integ)
+    a_ss, a_si, a_ii = lm.A[np.ix_(s, s)], lm.A[np.ix_(s, i)], lm.A[np.ix_(i, i)]
+    x = solve_sylvester(a_ss, -a_ii, -a_si)  # A_ss X - X A_ii + A_si = 0
+    inputs = [lm.B]
+    for j in range(len(lm.disturbance.inputs)):
+        inputs.append(lm.disturbance.B[j])
+    b = np.hstack(inputs)
+    return a_ss, b[s] - x @ b[i], lm.C[:, s]
+
+
+def test_the_reduced_model_holds_its_bound_and_its_singular_values(plane_models):
+    from scipy.linalg import cholesky, solve_continuous_lyapunov, svdvals
+
+    lm = plane_models["multi"]
+    a, b, c = _stable_part(lm)
+    p = solve_continuous_lyapunov(a, -b @ b.T)
+    q = solve_continuous_lyapunov(a.T, -c.T @ c)
+    hsv = np.sqrt(np.sort(np.abs(np.linalg.eigvals(p @ q)))[::-1])
+    lp, lq = cholesky((p + p.T) / 2, lower=True), cholesky((q + q.T) / 2, lower=True)
+    hsv_svd = svdvals(lq.T @ lp)  # square-root form, the more accurate
+    omega = np.geomspace(1e-3, 40.0, 300)
+    for order in (6, 12, 20):
+        red = reduce(lm, order)
+        got = red.reduction.hankel_singular_values
+        np.testing.assert_allclose(got, hsv_svd[:got.size], rtol=1e-6, atol=1e-9 * got[0])
+        np.testing.assert_allclose(got[:8], hsv[:8], rtol=1e-6)
+        # every control input and output together: the bound is for the whole system
+        full = channel(lm, lm.inputs, lm.outputs).at(1j * omega)
+        cut = channel(red, lm.inputs, lm.outputs).at(1j * omega)
+        worst = np.linalg.norm(full - cut, ord=2, axis=(1, 2)).max()
+        assert worst < red.reduction.error_bound, order
+        assert red.A.shape == (order, order)
+        # the gust at each point is one of the reduced system's inputs too
+        def per_point(model):
+            d = model.disturbance
+            bp = np.concatenate([d.B[j] for j in range(len(d.inputs))], axis=1)
+            x = np.linalg.solve(1j * omega[:, None, None] * np.eye(model.A.shape[0])
+                                - model.A, bp)
+            return model.C @ x
+
+        worst = np.linalg.norm(per_point(lm) - per_point(red), ord=2, axis=(1, 2)).max()
+        assert worst < red.reduction.error_bound, order
+
+
+def test_bad_reduced_orders_are_one_line(plane_models):
+    from towcable.case.errors import InputError
+
+    lm = plane_models["multi"]
+    for order in (2, lm.A.shape[0], 1.5):
+        with pytest.raises(InputError, match="reduce = .*must be an integer from 3"):
+            reduce(lm, order)
