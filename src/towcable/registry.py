@@ -199,6 +199,9 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
     scheduled pendulum, named ``calibrated``)."""
     model = _resolve(model, calibration)
+    if model == "exact":
+        raise InputError("model = 'exact' has no linearisation (it replays a recorded "
+                         "multi-link run): linearise single, improved, calibrated or multi")
     if is_turn_calibration(calibration):
         from towcable.control.turning import linearize_orbit
 

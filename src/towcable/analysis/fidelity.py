@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
-from towcable.case.errors import InputError, OperatingPointError
+from towcable.case.errors import CalibrationError, InputError, OperatingPointError
 from towcable.case.names import REDUCED
 from towcable.control.frequency import Channel, channel, integrator_states
 from towcable.control.gap import NuGap, nu_gap
@@ -191,7 +191,10 @@ def linear_models(case: Case, calibration: Any = None, reduce: int | None = None
         except OperatingPointError as exc:
             unavailable[name] = str(exc)
     if calibration is not None:
-        models["calibrated"] = linearize(case, "calibrated", calibration=calibration)
+        try:
+            models["calibrated"] = linearize(case, "calibrated", calibration=calibration)
+        except CalibrationError as exc:  # its schedule does not reach this point
+            unavailable["calibrated"] = str(exc)
     if reduce is not None:
         models[REDUCED] = truncate(truth, reduce, scale)
     models[TRUTH] = truth

@@ -5,12 +5,22 @@ non-zero: 2 for bad input, 1 for a run that failed numerically.  No traceback.
 
 ``common`` holds the app and its shared glue; one module per group of commands: ``run``
 (params, equilibrium, simulate), ``matching`` (reproduce, calibrate), ``control``, ``plan``,
-``gusts``, ``orbits``, ``sweep``, ``data`` (export); ``__main__`` runs it.
+``gusts``, ``fidelity``, ``orbits``, ``sweep``, ``data`` (export); ``__main__`` runs it.
 """
 
 from __future__ import annotations
 
-from towcable.cli import control, data, gusts, matching, orbits, plan, run, sweep  # noqa: F401
+from towcable.cli import (  # noqa: F401
+    control,
+    data,
+    fidelity,
+    gusts,
+    matching,
+    orbits,
+    plan,
+    run,
+    sweep,
+)
 from towcable.cli.common import app, err
 
 __all__ = ["app", "main"]

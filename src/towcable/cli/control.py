@@ -43,6 +43,9 @@ def linearize(
                         ] = None,
     branch: Annotated[int, typer.Option(
         min=0, help="circle, multi: which steady orbit (as equilibrium --branch)")] = 0,
+    reduce: Annotated[int | None, typer.Option(
+        help="with --model multi: balanced truncation to N states (the model 'reduced'; "
+             "adds hankel_singular_values and error_bound)")] = None,
 ) -> None:
     """State-space model (A, B, C, D) at a steady tow (on a circle: about the steady
     orbit, in the turning frame); exact derivatives."""
@@ -54,8 +57,15 @@ def linearize(
         if mat_file is not None and mat_file.suffix != ".mat":
             raise CaseFileError(f"--out {mat_file}: must name a .mat file")
         name, cal = model_and_calibration(model.value, calibration)
+        if reduce is not None and name != "multi":
+            raise CaseFileError(f"--reduce truncates the cable: use --model multi, not "
+                                f"--model {name}")
         lm = linear_model(case, name, cable_length=cable_length, calibration=cal,
                           branch=branch)
+        if reduce is not None:
+            from towcable.control.reduction import reduce as truncate
+
+            lm = truncate(lm, reduce)
         if mat_file is not None:
             import io
 

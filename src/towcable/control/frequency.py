@@ -16,8 +16,10 @@ chosen for the task (SI by default).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,6 +32,8 @@ ComplexArray = NDArray[np.complex128]
 
 #: A real part this small relative to the pole's size is on the imaginary axis.
 AXIS_TOLERANCE = 1e-9
+#: The largest condition number of the eigenvectors for the modal evaluation.
+MODAL_CONDITION = 1e8
 
 
 def integrator_states(a: FloatArray) -> NDArray[np.bool_]:
@@ -74,18 +78,44 @@ class Channel:
     output_scale: FloatArray
 
     def at(self, s: complex | ComplexArray) -> ComplexArray:
-        """``G(s)`` ``(..., outputs, inputs)`` at complex frequencies ``s`` [1/s]."""
-        lm = self.linear
+        """``G(s)`` ``(..., outputs, inputs)`` at complex frequencies ``s`` [1/s].
+
+        The kept states split into the input integrators (a nilpotent block ``N``:
+        ``(s I - N)^-1 = sum_k N^k / s^(k+1)``, exact) and the rest, diagonalised once
+        (``A_nn = V Lambda V^-1``), so each frequency costs a few products; when ``V``
+        is ill-conditioned (beyond :data:`MODAL_CONDITION`) the kept block is solved
+        at each frequency instead.
+        """
         s = np.asarray(s, dtype=complex)
-        a = lm.A[np.ix_(self.keep, self.keep)]
         b, d = self._input_matrices(s)  # (..., n, m), (..., p, m)
-        c = lm.C[np.ix_(self._rows(), self.keep)]
+        c = self.linear.C[np.ix_(self._rows(), self.keep)]
         if self.keep.size == 0:
             g = d
-        else:
+        elif self._modal is None:
+            a = self.linear.A[np.ix_(self.keep, self.keep)]
             eye = np.eye(self.keep.size)
             g = c @ np.linalg.solve(s[..., None, None] * eye - a, b) + d
+        else:
+            integ, lam, v, w, a_ni, a_ii = self._modal
+            b_n, b_i = b[..., ~integ, :], b[..., integ, :]
+            r_i = np.zeros_like(b_i)
+            term = b_i
+            for k in range(int(integ.sum())):
+                r_i = r_i + term / s[..., None, None] ** (k + 1)
+                term = a_ii @ term
+            x_n = v @ ((w @ (b_n + a_ni @ r_i)) / (s[..., None] - lam)[..., :, None])
+            g = c[:, ~integ] @ x_n + c[:, integ] @ r_i + d
         return np.asarray(g / self.output_scale[:, None] * self.input_scale[None, :])
+
+    @functools.cached_property
+    def _modal(self) -> tuple[Any, ...] | None:
+        a = self.linear.A[np.ix_(self.keep, self.keep)]
+        integ = integrator_states(a)
+        lam, v = np.linalg.eig(a[np.ix_(~integ, ~integ)])
+        if lam.size and np.linalg.cond(v) > MODAL_CONDITION:
+            return None
+        w = np.linalg.inv(v) if lam.size else v
+        return (integ, lam, v, w, a[np.ix_(~integ, integ)], a[np.ix_(integ, integ)])
 
     def _rows(self) -> list[int]:
         return [self.linear.outputs.index(o) for o in self.outputs]

@@ -18,13 +18,16 @@ from towcable.simulation.result import Result
 #: Okabe-Ito colours (colour-blind safe), each with its own line style so that the models
 #: stay apart in greyscale print.  Labels start with the model's name, as on the CLI.
 MODEL_COLOURS = {"single": "#D55E00", "improved": "#0072B2", "multi": "#009E73",
-                 "exact": "#000000", "calibrated": "#CC79A7", "fitted": "#E69F00"}
+                 "exact": "#000000", "calibrated": "#CC79A7", "fitted": "#E69F00",
+                 "reduced": "#56B4E9"}
 MODEL_STYLES = {"single": "--", "improved": "-.", "multi": "-", "exact": ":",
-                "calibrated": (0, (5, 1, 1, 1)), "fitted": (0, (1, 1))}
+                "calibrated": (0, (5, 1, 1, 1)), "fitted": (0, (1, 1)),
+                "reduced": (0, (3, 1))}
 MODEL_LABELS = {"single": "single (unadjusted single-link)",
                 "improved": "improved (eq. 21)", "multi": "multi (multi-link truth)",
                 "exact": "exact (eq. 12 replay)", "calibrated": "calibrated (speed-scheduled)",
                 "fitted": "fitted (fitted K1, K2)",
+                "reduced": "reduced (balanced truncation)",
                 "turn_matched": "turn-matched (orbit-matched pendulum)"}
 
 
