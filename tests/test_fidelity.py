@@ -211,5 +211,5 @@ def test_bad_reduced_orders_are_one_line(plane_models):
 
     lm = plane_models["multi"]
     for order in (2, lm.A.shape[0], 1.5):
-        with pytest.raises(InputError, match="reduce = .*must be an integer from 3"):
+        with pytest.raises(InputError, match=r"reduce = .*must be an integer from 3"):
             reduce(lm, order)

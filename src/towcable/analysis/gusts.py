@@ -62,6 +62,12 @@ class GustPrediction:
                 "theta_rms_deg": math.degrees(self.theta_rms), "method": self.method}
 
 
+def gust_settle(duration: float) -> float:
+    """The start a gust study leaves out of its statistics [s]: the first fifth of the
+    run, at most 100 s (the payload's swing forgets its calm start)."""
+    return min(100.0, 0.2 * duration)
+
+
 def study_models(calibrated: bool = False) -> tuple[str, ...]:
     """The models a gust study flies, by their names in its files."""
     return ("single", "calibrated", "multi") if calibrated else STUDY_MODELS

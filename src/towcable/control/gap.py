@@ -197,7 +197,7 @@ def nu_gap(p1: Plant, p2: Plant, omega: FloatArray | None = None) -> NuGap:
     line, line_min, t, _ = _track(p1, p2, lambda x: 1j * np.exp(x), t)
     total = 2.0 * (arc + line)
     wno = -total / (2.0 * math.pi) if math.isfinite(total) else math.nan
-    winding = int(round(wno)) if math.isfinite(wno) else 0
+    winding = round(wno) if math.isfinite(wno) else 0
     w = np.exp(t)
     if omega is not None:
         w = np.union1d(w, np.asarray(omega, dtype=float))

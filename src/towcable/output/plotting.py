@@ -309,3 +309,19 @@ def gust_psd(frequency: ArrayLike, psd: Mapping[str, ArrayLike],
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+def gust_psd_spectral(psd: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> Figure:
+    """Tip-below PSDs of the linearised models in the case's turbulence (``towcable
+    gusts --method spectral``) [m^2/Hz]."""
+    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
+    ax = fig.add_subplot()
+    for name, (f, values) in psd.items():
+        ax.loglog(f, values, color=model_colour(name), linestyle=model_style(name),
+                  label=f"{model_label(name)}, spectral")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("tip below PSD [m$^2$/Hz]")
+    ax.set_title("tip motion in turbulence, linearised models (closed form)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig

@@ -51,12 +51,6 @@ def figure_names(run: str, context: Mapping[str, str] | None = None,
     return FIGURES[run]
 
 
-def gust_settle(duration: float) -> float:
-    """The start a gust study leaves out of its statistics [s]: the first fifth of the
-    run, at most 100 s (the payload's swing forgets its calm start)."""
-    return min(100.0, 0.2 * duration)
-
-
 @functools.lru_cache(maxsize=4)
 def _calibration(text: str) -> Any:
     from towcable.matching.calibration import calibration_from_json
@@ -70,7 +64,7 @@ def _figures(case: Any, run: str, model: Any, context: Mapping[str, str] | None 
     from towcable.statics.equilibria import Equilibrium
 
     if run == "gusts":
-        from towcable.analysis.gusts import gust_sample
+        from towcable.analysis.gusts import gust_sample, gust_settle
 
         text = (context or {}).get("calibration")
         return gust_sample(case, gust_settle(case.maneuver.duration),
