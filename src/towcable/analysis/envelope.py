@@ -57,9 +57,15 @@ class Envelope:
         """The envelope's block of ``fidelity.json``."""
         return {"speeds_m_s": self.speeds.tolist(), "cable_lengths_m": self.lengths.tolist(),
                 **({"turn_radii_m": self.radii.tolist()} if self.radii is not None else {}),
-                "nu_gap_mimo": {m: np.where(np.isfinite(g), g, None).tolist()
-                                for m, g in self.gaps.items()},
+                "nu_gap_mimo": {m: _nested(g) for m, g in self.gaps.items()},
                 "unavailable": dict(self.unavailable)}
+
+
+def _nested(values: FloatArray) -> Any:
+    """Nested lists with None for NaN (JSON has no NaN)."""
+    if values.ndim == 0:
+        return float(values) if np.isfinite(values) else None
+    return [_nested(v) for v in values]
 
 
 def _cell(value: Any) -> str:

@@ -234,7 +234,7 @@ def fidelity(case: Case, calibration: Any = None, reduce: int | None = None,
         raise InputError(f"bandwidth = {bandwidth}: must lie above the grid's start "
                          f"{LOWEST:g} rad/s and at most its end {top:.4g} rad/s")
     omega = np.geomspace(LOWEST, top, points)
-    s = 1j * omega
+    s: ComplexArray = (1j * omega).astype(complex)
     truth_channels = {(i, o): channel(truth, (i,), (o,), scale) for i in inputs
                       for o in outputs}
     truth_response = _response(truth_channels, s, inputs, outputs)

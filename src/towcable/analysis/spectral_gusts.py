@@ -33,12 +33,14 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError
+from towcable.control.frequency import whole
 from towcable.control.linear_model import LinearModel
 
 FloatArray = NDArray[np.float64]
 
-#: Frequencies of the integral (log-spaced up to the grid's cut).
-POINTS = 1500
+#: Frequencies of the integral (log-spaced up to the grid's cut): the RMS is within
+#: 2e-5 of 1500 points' on the gust table's first row.
+POINTS = 600
 #: The integral starts this far below the slowest scale's frequency ``V / L``.
 LOW_FACTOR = 1e-4
 #: The outputs whose RMS and PSD are reported.
@@ -85,7 +87,7 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
     own mean, ``integral S (1 - sinc^2(omega T / 2))`` (a Monte Carlo's figure: the
     slowest motion is the record's mean)."""
     from towcable.case import gust_box
-    from towcable.case.turbulence import generate
+    from towcable.case.turbulence import field_depth, plane_layout
 
     started = time.perf_counter()
     settings = case.environment.turbulence
@@ -97,18 +99,14 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
     dist = lm.disturbance
     assert dist is not None and case.tow.altitude is not None
     # the generator's planes for this cable (as case_field: a steady tow's length)
-    longest = case.cable.length * 1.02
-    field = generate(settings, case.tow.altitude, longest + settings.layer_spacing,
-                     (-longest, longest))
-    heights = np.asarray(field.heights, dtype=float)
+    heights, sigma_planes, scale_planes = plane_layout(
+        settings, case.tow.altitude, field_depth(settings, case.cable.length))
     z = case.tow.altitude + dist.up
     k, a = _points_on_planes(heights, z)
     comps = (0, 2)  # along track (east on a straight track) and up
-    sigma = np.stack([np.interp(z, heights, field.sigma[:, c]) for c in comps])  # (2, P)
-    norm = np.stack([np.sqrt((1 - a) ** 2 + a**2 + 2 * a * (1 - a) * field.corr[k, c])
-                     for c in comps])
+    sigma = np.stack([np.interp(z, heights, sigma_planes[:, c]) for c in comps])  # (2, P)
     used = np.unique(np.concatenate([k, np.minimum(k + 1, heights.size - 1)]))
-    scale = np.asarray(field.scale, dtype=float)[used]
+    scale = np.asarray(scale_planes, dtype=float)[used]
     if np.any(np.abs(scale - scale[0]) > 1e-9 * scale[0]):
         raise InputError("gusts --method spectral: the cable spans heights where the "
                          "standard's scale lengths change (below 2000 ft); use the Monte "
@@ -122,12 +120,19 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
     kx = omega / speed
     # unit cross-spectra between plane heights ``lag`` planes apart (q above p)
     dz = float(heights[1] - heights[0]) if heights.size > 1 else 1.0
-    lags = np.arange(-heights.size + 1, heights.size) * dz
+    lags: FloatArray = np.arange(-heights.size + 1, heights.size, dtype=float) * dz
     spectra = {(0, 0): gust_box.line_cross_spectra(forms[0], kx, lags)[0] + 0j,
                (2, 2): gust_box.line_cross_spectra(forms[2], kx, lags)[2] + 0j}
     if isotropic:  # entry 13 is i times the value; Phi_wu(dz) = conj(Phi_uw(-dz))
         spectra[(0, 2)] = 1j * gust_box.line_cross_spectra(forms[0], kx, lags)[4]
         spectra[(2, 0)] = np.conj(spectra[(0, 2)][:, ::-1])
+    centre = heights.size - 1
+    # neighbouring planes' correlation over the kept band (the kernel's mix rescales by
+    # it; the generator's, from its discrete modes, agrees to 1e-5)
+    corr = {c: float(np.real(np.trapezoid(spectra[(c, c)][:, min(centre + 1, lags.size - 1)],
+                                          kx) / np.trapezoid(spectra[(c, c)][:, centre], kx)))
+            for c in comps}
+    norm = np.stack([np.sqrt((1 - a) ** 2 + a**2 + 2 * a * (1 - a) * corr[c]) for c in comps])
     centre = heights.size - 1
     n_pts = z.size
     s_unit = np.zeros((omega.size, 2, n_pts, 2, n_pts), dtype=complex)
@@ -149,7 +154,7 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
                            axis=1)  # (states, 2P)
     d_pts = np.concatenate([dist.D[dist.inputs.index(g)][rows] for g in ("gust_u",
                                                                           "gust_w")], axis=1)
-    h = _responses(lm, rows, b_pts, d_pts, 1j * omega)  # (W, outputs, 2P)
+    h = whole(lm, outputs).transfer((1j * omega).astype(complex), b_pts, d_pts)  # (W, outputs, 2P)
     s = s_pts.reshape(omega.size, 2 * n_pts, 2 * n_pts)
     s_yy = np.real(np.einsum("wop,wpq,woq->wo", np.conj(h), s, h))
     s_yy = np.maximum(s_yy, 0.0)
@@ -165,14 +170,6 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
     psd = {o: one_sided[:, j] * 2.0 * math.pi for j, o in enumerate(outputs)}
     return GustSpectrum(lm.model, rms, record_rms, record, omega / (2.0 * math.pi), psd,
                         time.perf_counter() - started)
-
-
-def _responses(lm: LinearModel, rows: list[int], b: FloatArray, d: FloatArray,
-               s: NDArray[np.complex128]) -> NDArray[np.complex128]:
-    """``C (s I - A)^-1 b + d`` at each ``s`` (none at 0: the input integrators)."""
-    x = np.linalg.solve(s[:, None, None] * np.eye(lm.A.shape[0]) - lm.A,
-                        np.broadcast_to(b, (s.size, *b.shape)))
-    return np.asarray(lm.C[rows] @ x + d)
 
 
 def spectral_study(case: Case, calibration: Any = None) -> dict[str, GustSpectrum]:

@@ -278,13 +278,30 @@ def _band(forms: tuple[gust_box.SpectrumForm, gust_box.SpectrumForm, gust_box.Sp
             gust_box.retained_variance(factors, grid))
 
 
+def plane_layout(settings: Turbulence, altitude: float, depth: float
+                 ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The field's planes for heights ``altitude - depth .. altitude`` [m]: their
+    heights (ascending, ``layer_spacing`` apart, the top at the aircraft), and the
+    standard's intensities and scale lengths there ``(planes, 3)`` [m/s, m]."""
+    dz = settings.layer_spacing
+    planes = max(1, math.ceil(depth / dz) + 1)
+    heights: FloatArray = altitude - dz * np.arange(planes, dtype=float)[::-1]
+    sigma, scale = standard_forms(settings, heights)
+    return heights, sigma, scale
+
+
+def field_depth(settings: Turbulence, longest: float) -> float:
+    """The depth of field a cable of ``longest`` deployed metres flies through [m]: the
+    longest length stretched 2 %, and a plane more."""
+    return longest * 1.02 + settings.layer_spacing
+
+
 @functools.lru_cache(maxsize=8)
 def _generate(settings: Turbulence, altitude: float, depth: float,
               east: tuple[float, float], north: tuple[float, float] | None) -> GustField:
     dx, dz = settings.resolution, settings.layer_spacing
-    planes = max(1, math.ceil(depth / dz) + 1)
-    heights: FloatArray = altitude - dz * np.arange(planes, dtype=float)[::-1]
-    sigma, scale = standard_forms(settings, heights)
+    heights, sigma, scale = plane_layout(settings, altitude, depth)
+    planes = heights.size
     nx, ny, nz = _sizes(settings, float(np.max(scale)), planes, east, north)
     grid = gust_box.Grid(nx, dx, ny, dx, nz, dz)
     # stored in double precision: the kernels read it fastest so (single precision
@@ -327,8 +344,8 @@ def case_field(case: SystemParameters, profile: InputProfile) -> GustField | Non
         return None
     assert case.tow.altitude is not None  # the case layer requires it
     times = np.union1d(np.linspace(0.0, profile.duration, 2001), profile.breakpoints())
+    depth = field_depth(settings, float(np.max(profile.length(times))))
     longest = float(np.max(profile.length(times))) * 1.02  # stretch
-    depth = longest + settings.layer_spacing
     if profile.turns:
         east, north = profile.air_track(times)
         return generate(settings, case.tow.altitude, depth,

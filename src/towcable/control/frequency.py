@@ -88,7 +88,13 @@ class Channel:
         """
         s = np.asarray(s, dtype=complex)
         b, d = self._input_matrices(s)  # (..., n, m), (..., p, m)
-        c = self.linear.C[np.ix_(self._rows(), self.keep)]
+        g = self.transfer(s, b, d)
+        return np.asarray(g / self.output_scale[:, None] * self.input_scale[None, :])
+
+    def transfer(self, s: ComplexArray, b: Any, d: Any) -> ComplexArray:
+        """``C (s I - A)^-1 b + d`` over the kept states for input columns ``b``
+        (``(..., kept states, m)``) and feedthrough ``d``, unscaled (as :meth:`at`)."""
+        c = self.linear.C[np.ix_(np.array(self._rows(), dtype=np.intp), self.keep)]
         if self.keep.size == 0:
             g = d
         elif self._modal is None:
@@ -105,7 +111,7 @@ class Channel:
                 term = a_ii @ term
             x_n = v @ ((w @ (b_n + a_ni @ r_i)) / (s[..., None] - lam)[..., :, None])
             g = c[:, ~integ] @ x_n + c[:, integ] @ r_i + d
-        return np.asarray(g / self.output_scale[:, None] * self.input_scale[None, :])
+        return np.asarray(g)
 
     @functools.cached_property
     def _modal(self) -> tuple[Any, ...] | None:
@@ -184,6 +190,16 @@ def channel(lm: LinearModel, inputs: tuple[str, ...], outputs: tuple[str, ...],
     return Channel(lm.model, tuple(inputs), tuple(outputs), lm, keep,
                    np.array([scale.get(n, 1.0) for n in inputs], dtype=float),
                    np.array([scale.get(n, 1.0) for n in outputs], dtype=float))
+
+
+def whole(lm: LinearModel, outputs: tuple[str, ...]) -> Channel:
+    """A channel keeping every state of ``lm`` (no inputs of its own), for
+    :meth:`Channel.transfer` with input columns of the caller's."""
+    for name in outputs:
+        if name not in lm.outputs:
+            raise InputError(f"output {name!r}: {lm.model} has {', '.join(lm.outputs)}")
+    return Channel(lm.model, (), tuple(outputs), lm, np.arange(lm.A.shape[0]),
+                   np.ones(0), np.ones(len(outputs)))
 
 
 def frequency_response(lm: LinearModel, omega: FloatArray, inputs: tuple[str, ...],

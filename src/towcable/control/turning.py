@@ -183,8 +183,8 @@ def _chord_angle(eq: OrbitEquilibrium) -> float:
     return math.atan2(math.hypot(float(p[0]), float(p[1])), -float(p[2]))
 
 
-Pieces = tuple[Any, Any, Any, FloatArray, tuple[str, ...], FloatArray, FloatArray,
-               FloatArray]
+#: ``(f(x, v, gust), positions(x), tension(x, v, gust), x0, states, forward, left, up)``
+Pieces = tuple[Any, ...]
 
 
 def _multi(case: Case, eq: OrbitEquilibrium) -> Pieces:
@@ -228,8 +228,8 @@ def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[Pieces, An
     derivative with respect to the turn rate (a turn calibration's link follows it)."""
     from towcable.systems.pendulum_3d import kernel_constants
 
-    constants = kernel_constants(case, system.parameters)
-    payload_mass, mass_per_length = constants[0], constants[1]
+    (payload_mass, mass_per_length, drag, gravity, p1, gain, p2, turn_fraction,
+     swing_fraction, schedule, reference) = kernel_constants(case, system.parameters)
     omega0 = eq.turn_rate
     wind_up = initial_wind_up(case.environment.wind)
 
@@ -240,7 +240,9 @@ def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[Pieces, An
         q = np.array([th, thd, ph, phd])
         return sp.tip_accelerations(q, big_u, float(v[0]), big_l, big_ld,
                                     omega0 + float(v[2]), float(v[3]), 0.0, 0.0, wind_up,
-                                    *constants, *g)
+                                    payload_mass, mass_per_length, drag, gravity, p1, gain,
+                                    p2, turn_fraction, swing_fraction, schedule, reference,
+                                    *g)
 
     def f(x: Any, v: Any, gust: Any = None) -> Any:
         thdd, phdd, _, _, _, _ = accelerations(x, v, gust)
