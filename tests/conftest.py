@@ -49,3 +49,18 @@ def turn_calibration():
     from towcable.matching.turn_calibration import calibrate_turns
 
     return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))
+
+
+def assert_within_three_errors(study, spectral, seeds):
+    """Each model's Monte Carlo RMS within 3 standard errors of the spectral answer for
+    a record of the study's length about its mean."""
+    for model, answer in spectral.items():
+        stats = study.statistics[model]
+        checks = [("tip_below", stats["tip_below_rms_m"]),
+                  ("tip_behind", stats["tip_behind_rms_m"])]
+        if model == "multi":
+            checks.append(("top_tension", stats["top_tension_rms_N"]))
+        for output, measured in checks:
+            error = answer.record_rms_error(output, seeds)
+            assert abs(measured - answer.record_rms[output]) < 3.0 * error, (
+                model, output, measured, answer.record_rms[output], error)

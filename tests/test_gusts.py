@@ -13,7 +13,7 @@ import towcable as tc
 from towcable.analysis.gusts import figures, predict
 from towcable.sweeps.tasks import FIGURES
 
-from .conftest import case_with
+from .conftest import assert_within_three_errors, case_with
 
 
 def _steady(model: str = "dryden", **turbulence) -> tc.Case:
@@ -117,21 +117,26 @@ def test_gusts_flies_a_calibration_in_place_of_improved(tmp_path, full_calibrati
     assert again.exit_code != 0 and "context" in again.output
 
 
-#: docs/turbulence.md's gust table: per model, tip RMS below and behind [m] and the
-#: prediction below (simple models), or the tension RMS and peak [N] (multi).
+#: docs/turbulence.md's gust table: per model, tip RMS below and behind [m], the
+#: prediction below (simple models) or the tension RMS and peak [N] (multi), and last the
+#: spectral answer below for a 500 s record (the Monte Carlo's).
 GUST_ROWS = [
-    (45.0, "light", {"single": (4.66, 21.7, 4.88), "improved": (22.22, 21.57, 28.7),
-                 "multi": (17.62, 18.31, 37.5, 2255.4)}),
-    (45.0, "moderate", {"single": (6.78, 31.5, 7.11), "improved": (32.96, 32.23, 42.67),
-                 "multi": (26.84, 27.73, 56.5, 2319.5)}),
-    (45.0, "severe", {"single": (15.35, 69.05, 15.82), "improved": (74.3, 73.27, 97.8),
-                 "multi": (64.93, 65.57, 134.0, 2618.1)}),
-    (60.0, "light", {"single": (8.74, 22.75, 8.47), "improved": (21.04, 12.58, 24.78),
-                 "multi": (16.63, 12.24, 50.6, 2422.9)}),
-    (60.0, "moderate", {"single": (12.88, 33.33, 12.37), "improved": (31.62, 18.9, 37.29),
-                 "multi": (25.35, 18.58, 76.6, 2509.8)}),
-    (60.0, "severe", {"single": (29.55, 73.7, 27.64), "improved": (75.15, 45.64, 86.9),
-                 "multi": (60.55, 43.78, 183.1, 2851.5)}),
+    (45.0, "light", {"single": (4.66, 21.7, 4.88, 4.86), "improved": (22.22, 21.57, 28.7, 26.8),
+                 "multi": (17.62, 18.31, 37.5, 2255.4, 21.58)}),
+    (45.0, "moderate", {"single": (6.78, 31.5, 7.11, 7.08),
+                        "improved": (32.96, 32.23, 42.67, 39.84),
+                        "multi": (26.84, 27.73, 56.5, 2319.5, 32.56)}),
+    (45.0, "severe", {"single": (15.35, 69.05, 15.82, 15.74),
+                      "improved": (74.3, 73.27, 97.8, 91.31),
+                      "multi": (64.93, 65.57, 134.0, 2618.1, 76.15)}),
+    (60.0, "light", {"single": (8.74, 22.75, 8.47, 8.13), "improved": (21.04, 12.58, 24.78, 24.34),
+                     "multi": (16.63, 12.24, 50.6, 2422.9, 20.26)}),
+    (60.0, "moderate", {"single": (12.88, 33.33, 12.37, 11.87),
+                        "improved": (31.62, 18.9, 37.29, 36.62),
+                        "multi": (25.35, 18.58, 76.6, 2509.8, 30.85)}),
+    (60.0, "severe", {"single": (29.55, 73.7, 27.64, 26.52),
+                      "improved": (75.15, 45.64, 86.9, 85.36),
+                      "multi": (60.55, 43.78, 183.1, 2851.5, 73.11)}),
 ]
 
 
@@ -156,3 +161,11 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row):
     multi = study.statistics["multi"]
     assert multi["top_tension_rms_N"] == pytest.approx(row["multi"][2], abs=0.051)
     assert multi["top_tension_peak_N"] == pytest.approx(row["multi"][3], abs=0.051)
+    # the spectral answer of the same field within 3 standard errors (docs/turbulence.md)
+    from towcable.analysis.spectral_gusts import spectral_study
+
+    spectral = spectral_study(case)
+    assert_within_three_errors(study, spectral, 3)
+    for model, figures_ in row.items():
+        expected = figures_[-1] if model != "multi" else figures_[4]
+        assert spectral[model].record_rms["tip_below"] == pytest.approx(expected, abs=0.006)

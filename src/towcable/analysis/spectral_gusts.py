@@ -59,12 +59,27 @@ class GustSpectrum:
     psd: dict[str, FloatArray]  # one-sided [unit^2/Hz] per output
     seconds: float  # the computation's time
 
+    def record_rms_error(self, output: str, seeds: int = 1) -> float:
+        """The standard error of the RMS a Monte Carlo of ``seeds`` records measures
+        [m, N], from this spectrum (Bartlett: a Gaussian record of ``T`` seconds has
+        ``Var(var) = (2 pi / T) integral_0^inf S1^2 domega``, ``S1`` one-sided per
+        rad/s), independent of the seeds' own scatter (which three seeds understate)."""
+        if self.record is None:
+            raise InputError("record_rms_error: the spectrum was computed without record=")
+        omega = 2.0 * math.pi * self.frequency
+        s1 = self.psd[output] / (2.0 * math.pi)
+        var_var = 2.0 * math.pi / self.record * float(np.trapezoid(s1**2, omega)) / seeds
+        rms = self.record_rms[output]
+        return 0.5 * math.sqrt(var_var) / rms if rms > 0 else 0.0
+
     def summary(self) -> dict[str, Any]:
         """The RMS figures for ``summary.json``."""
         units = {"tip_behind": "m", "tip_below": "m", "top_tension": "N"}
         out: dict[str, Any] = {f"{k}_rms_{units[k]}": v for k, v in self.rms.items()}
         if self.record is not None:
             out.update({f"{k}_record_rms_{units[k]}": v for k, v in self.record_rms.items()})
+            out.update({f"{k}_record_rms_error_{units[k]}": self.record_rms_error(k)
+                        for k in self.record_rms})
             out["record_s"] = self.record
         return {**out, "method": "spectral", "seconds": self.seconds}
 
@@ -80,28 +95,26 @@ def _points_on_planes(heights: FloatArray, z: FloatArray
     return k, a
 
 
-def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OUTPUTS,
-                      points: int = POINTS, record: float | None = None) -> GustSpectrum:
-    """The stationary RMS and PSDs of ``lm``'s outputs in the case's turbulence (module
-    docstring); with ``record`` [s], also the RMS a record that long measures about its
-    own mean, ``integral S (1 - sinc^2(omega T / 2))`` (a Monte Carlo's figure: the
-    slowest motion is the record's mean)."""
-    from towcable.case import gust_box
-    from towcable.case.turbulence import field_depth, plane_layout
+@dataclass(frozen=True)
+class PointSpectra:
+    """The two-sided temporal cross-spectra ``S[w, i, j]`` [(m/s)^2 per rad/s] of the
+    gusts ``(u at every point, then w at every point)`` at ``omega`` [rad/s] (module
+    docstring): ``E[g_i(t) g_j(t + tau)] = integral S_ij exp(i omega tau) domega``."""
 
-    started = time.perf_counter()
-    settings = case.environment.turbulence
-    if settings is None:
-        raise InputError("the gust response needs [environment.turbulence]")
-    if case.tow.circling or lm.frame != "plane":
-        raise InputError("gusts --method spectral: straight tows only (a circle meets the "
-                         "field along circles); use the Monte Carlo (the default)")
-    dist = lm.disturbance
-    assert dist is not None and case.tow.altitude is not None
-    # the generator's planes for this cable (as case_field: a steady tow's length)
-    heights, sigma_planes, scale_planes = plane_layout(
-        settings, case.tow.altitude, field_depth(settings, case.cable.length))
-    z = case.tow.altitude + dist.up
+    omega: FloatArray
+    S: NDArray[np.complex128]
+
+
+def point_spectra(settings: Any, altitude: float, depth: float, forward: FloatArray,
+                  up: FloatArray, speed: float, points: int = POINTS) -> PointSpectra:
+    """The gusts' cross-spectra at points ``forward`` ahead and ``up`` above the
+    aircraft [m] flying at ``speed`` [m/s] and ``altitude`` [m] through the field of
+    ``settings`` generated ``depth`` [m] deep (module docstring)."""
+    from towcable.case import gust_box
+    from towcable.case.turbulence import plane_layout
+
+    heights, sigma_planes, scale_planes = plane_layout(settings, altitude, depth)
+    z = altitude + np.asarray(up, dtype=float)
     k, a = _points_on_planes(heights, z)
     comps = (0, 2)  # along track (east on a straight track) and up
     sigma = np.stack([np.interp(z, heights, sigma_planes[:, c]) for c in comps])  # (2, P)
@@ -113,10 +126,8 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
                          "Carlo (the default)")
     forms = [gust_box.spectrum_form(settings.model, float(scale[0, c])) for c in range(3)]
     isotropic = forms[0] == forms[1] == forms[2]
-    speed = dist.speed
     cut = 2.0 * math.pi / (gust_box.SHORTEST_WAVELENGTH_SAMPLES * settings.resolution)
-    slowest = speed / float(np.max(scale[0]))
-    omega = np.geomspace(LOW_FACTOR * slowest, speed * cut, points)
+    omega = np.geomspace(LOW_FACTOR * speed / float(np.max(scale[0])), speed * cut, points)
     kx = omega / speed
     # unit cross-spectra between plane heights ``lag`` planes apart (q above p)
     dz = float(heights[1] - heights[0]) if heights.size > 1 else 1.0
@@ -129,11 +140,10 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
     centre = heights.size - 1
     # neighbouring planes' correlation over the kept band (the kernel's mix rescales by
     # it; the generator's, from its discrete modes, agrees to 1e-5)
-    corr = {c: float(np.real(np.trapezoid(spectra[(c, c)][:, min(centre + 1, lags.size - 1)],
-                                          kx) / np.trapezoid(spectra[(c, c)][:, centre], kx)))
-            for c in comps}
+    above = min(centre + 1, lags.size - 1)
+    corr = {c: float(np.real(np.trapezoid(spectra[(c, c)][:, above], kx)
+                             / np.trapezoid(spectra[(c, c)][:, centre], kx))) for c in comps}
     norm = np.stack([np.sqrt((1 - a) ** 2 + a**2 + 2 * a * (1 - a) * corr[c]) for c in comps])
-    centre = heights.size - 1
     n_pts = z.size
     s_unit = np.zeros((omega.size, 2, n_pts, 2, n_pts), dtype=complex)
     for kp, wp in ((k, 1.0 - a), (k + 1, a)):
@@ -144,9 +154,33 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
                 s_unit[:, comps.index(ca), :, comps.index(cb), :] += w * spec[:, lag]
     amplitude = sigma / norm  # (2, P)
     s_unit *= amplitude[None, :, :, None, None] * amplitude[None, None, None, :, :]
-    phase = np.exp(1j * np.multiply.outer(omega, dist.forward) / speed)  # (W, P)
+    phase = np.exp(1j * np.multiply.outer(omega, np.asarray(forward, dtype=float)) / speed)
     s_pts = s_unit * np.conj(phase)[:, None, :, None, None] * phase[:, None, None, None, :]
-    s_pts /= speed
+    return PointSpectra(omega, s_pts.reshape(omega.size, 2 * n_pts, 2 * n_pts) / speed)
+
+
+def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OUTPUTS,
+                      points: int = POINTS, record: float | None = None) -> GustSpectrum:
+    """The stationary RMS and PSDs of ``lm``'s outputs in the case's turbulence (module
+    docstring); with ``record`` [s], also the RMS a record that long measures about its
+    own mean, ``integral S (1 - sinc^2(omega T / 2))`` (a Monte Carlo's figure: the
+    slowest motion is the record's mean)."""
+    from towcable.case.turbulence import field_depth
+
+    started = time.perf_counter()
+    settings = case.environment.turbulence
+    if settings is None:
+        raise InputError("the gust response needs [environment.turbulence]")
+    if case.tow.circling or lm.frame != "plane":
+        raise InputError("gusts --method spectral: straight tows only (a circle meets the "
+                         "field along circles); use the Monte Carlo (the default)")
+    dist = lm.disturbance
+    assert dist is not None and case.tow.altitude is not None
+    # the generator's planes for this cable (as case_field: a steady tow's length)
+    spectra = point_spectra(settings, case.tow.altitude,
+                            field_depth(settings, case.cable.length), dist.forward,
+                            dist.up, dist.speed, points)
+    omega, s = spectra.omega, spectra.S
     # each point's response: H_p(omega) = C (i omega - A)^-1 B_p + D_p, no delay (the
     # field's phase carries it)
     rows = [lm.outputs.index(o) for o in outputs]
@@ -154,8 +188,8 @@ def spectral_response(case: Case, lm: LinearModel, outputs: tuple[str, ...] = OU
                            axis=1)  # (states, 2P)
     d_pts = np.concatenate([dist.D[dist.inputs.index(g)][rows] for g in ("gust_u",
                                                                           "gust_w")], axis=1)
-    h = whole(lm, outputs).transfer((1j * omega).astype(complex), b_pts, d_pts)  # (W, outputs, 2P)
-    s = s_pts.reshape(omega.size, 2 * n_pts, 2 * n_pts)
+    # (W, outputs, 2P)
+    h = whole(lm, outputs).transfer((1j * omega).astype(complex), b_pts, d_pts)
     s_yy = np.real(np.einsum("wop,wpq,woq->wo", np.conj(h), s, h))
     s_yy = np.maximum(s_yy, 0.0)
     one_sided = 2.0 * s_yy  # per rad/s, omega >= 0

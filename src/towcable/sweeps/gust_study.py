@@ -40,6 +40,16 @@ class GustStudy:
                 "predicted": {m: p.summary() for m, p in self.predictions.items()}}
 
 
+def rms_error(variances: FloatArray) -> float:
+    """The standard error of the RMS pooled over seeds, ``sqrt(mean(var))``, from the
+    seeds' scatter (delta method: half the variance's relative error); NaN for one."""
+    if variances.size < 2:
+        return math.nan
+    mean = float(variances.mean())
+    return float(0.5 * math.sqrt(mean) * variances.std(ddof=1) / mean
+                 / math.sqrt(variances.size))
+
+
 def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = None,
                    calibration: Calibration | None = None) -> GustStudy:
     """Seeds ``0 .. seeds - 1`` of the case's turbulence on every study model, on the
@@ -67,17 +77,15 @@ def run_gust_study(case: Case, out_dir: Any, seeds: int, workers: int | None = N
         behind = np.array([r[f"{model}_tip_behind_var_m2"] for r in rows])
         stats = {"tip_behind_rms_m": float(np.sqrt(behind.mean())),
                  "tip_below_rms_m": float(np.sqrt(below.mean())),
-                 # the standard error of the pooled RMS, from the seeds' scatter
-                 "tip_below_rms_error_m": float(0.5 * np.sqrt(below.mean())
-                                                * below.std(ddof=1) / below.mean()
-                                                / math.sqrt(len(rows)))
-                 if len(rows) > 1 else math.nan}
+                 "tip_below_rms_error_m": rms_error(below),
+                 "tip_behind_rms_error_m": rms_error(behind)}
         for level in EXCEEDANCE_LEVELS:
             stats[f"exceed_{level:g}m"] = float(np.mean([r[f"{model}_exceed_{level:g}m"]
                                                          for r in rows]))
         if f"{model}_top_tension_var_N2" in rows[0]:
-            stats["top_tension_rms_N"] = float(np.sqrt(np.mean(
-                [r[f"{model}_top_tension_var_N2"] for r in rows])))
+            tension = np.array([r[f"{model}_top_tension_var_N2"] for r in rows])
+            stats["top_tension_rms_N"] = float(np.sqrt(tension.mean()))
+            stats["top_tension_rms_error_N"] = rms_error(tension)
             stats["top_tension_peak_N"] = float(max(r[f"{model}_top_tension_peak_N"]
                                                     for r in rows))
             stats["top_tension_mean_N"] = float(np.mean(
