@@ -213,3 +213,112 @@ def test_bad_reduced_orders_are_one_line(plane_models):
     for order in (2, lm.A.shape[0], 1.5):
         with pytest.raises(InputError, match=r"reduce = .*must be an integer from 3"):
             reduce(lm, order)
+
+
+def test_a_circles_speed_step_follows_its_linearisation_with_the_radius_held():
+    """A circle case holds its radius: a 0.1 m/s speed step on the 2000 m orbit ends
+    where the linearisation says (hold="radius", the default), and 0.64 m away sideways
+    with the turn rate held (what a controller commanding the turn rate flies)."""
+    from scipy.signal import lsim
+
+    from towcable.control.turning import linearize_orbit
+
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, cable={"elements": 8},
+                     maneuver={"duration": 400.0, "reel_acceleration": [],
+                               "aircraft_acceleration": [[10.0, 12.0, 0.05]]})
+    result = tc.run(case, "multi")
+    assert result.success
+    t = np.linspace(0.0, 400.0, 40001)
+    u = np.zeros((t.size, 3))
+    u[:, 0] = np.where((t >= 10.0) & (t < 12.0), 0.05, 0.0)
+    for hold, tolerance in (("radius", 5e-3), ("turn_rate", None)):
+        lm = linearize_orbit(case, "multi", hold=hold)
+        _, y, _ = lsim((lm.A, lm.B, lm.C, lm.D), u, t)
+        for k, name in enumerate(lm.outputs):
+            if name == "cable_length":
+                continue
+            flown = result.outputs[name][-1] - result.outputs[name][0]
+            if tolerance is not None:  # measured: within 0.3 % (1.6 mm of 1.22 m)
+                assert y[-1, k] == pytest.approx(flown, rel=tolerance), name
+            elif name == "tip_lateral":  # measured: 0.64 m off
+                assert abs(y[-1, k] - flown) > 0.5
+
+
+def test_fidelity_cli_writes_its_files_and_bad_input_is_one_line(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / "fid"
+    done = runner.invoke(app, ["fidelity", "--out", str(out), "--reduce", "12",
+                               "--scale", "top_tension=1000"])
+    assert done.exit_code == 0, done.output
+    data = json.loads((out / "fidelity.json").read_text())
+    assert data["models"] == ["single", "improved", "reduced", "multi"]
+    assert data["scale"] == {"top_tension": 1000.0}
+    w = np.array(data["frequency_rad_s"])
+    assert w[0] == pytest.approx(1e-3) and w[-1] == pytest.approx(10 * data["cable_modes_rad_s"][2])
+    assert data["bandwidth_rad_s"] == pytest.approx(data["cable_modes_rad_s"][0])
+    g = data["response"]["multi"]["gust_u"]["tip_below"]
+    assert len(g["re"]) == len(g["im"]) == w.size
+    gap = data["nu_gap"]["single"]["aircraft_acceleration"]["tip_behind"]
+    assert gap["winding_condition"] and 0.0 <= gap["nu_gap"] <= 1.0
+    assert set(data["nu_gap_mimo"]) == {"single", "improved", "reduced"}
+    assert len(data["relative_error"]["improved"]["reel_acceleration"]["tip_below"]) == w.size
+    assert "multi" not in data["relative_error"]
+    for name in ("bode.png", "error.png"):
+        assert (out / name).stat().st_size > 10_000
+    for args, words in (
+            (["--reduce", "39"], "reduce = 39: must be an integer from 3"),
+            (["--reduce", "2"], "reduce = 2"),
+            (["--bandwidth", "1e-4"], "bandwidth = 0.0001"),
+            (["--bandwidth", "1000"], "at most its end"),
+            (["--scale", "tip=3"], "scale: 'tip' is not a signal"),
+            (["--scale", "tip_below"], "is not name=number"),
+            (["--speeds", "40,50"], "add --envelope"),
+            (["--envelope", "--speeds", "50,40"], "strictly increasing")):
+        bad = runner.invoke(app, ["fidelity", "--out", str(tmp_path / "bad"), *args])
+        assert bad.exit_code == 2 and words in bad.output, (args, bad.output)
+        assert len(bad.output.strip().splitlines()) == 1, bad.output
+        assert not (tmp_path / "bad").exists()
+    exact = runner.invoke(app, ["linearize", "--model", "exact", "--json"])
+    assert exact.exit_code == 2 and "has no linearisation" in exact.output
+    reduced = runner.invoke(app, ["linearize", "--model", "multi", "--reduce", "10", "--json"])
+    assert reduced.exit_code == 0, reduced.output
+    red = json.loads(reduced.stdout)
+    assert red["model"] == "reduced" and len(red["states"]) == 10
+    assert red["error_bound"] == pytest.approx(
+        2 * sum(red["hankel_singular_values"][10 - 3:]), rel=1e-12)
+    single = runner.invoke(app, ["linearize", "--model", "single", "--reduce", "3"])
+    assert single.exit_code == 2 and "--model multi" in single.output
+
+
+def test_the_envelope_maps_every_point_and_a_circle_without_a_pendulum(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    out = tmp_path / "env"
+    done = CliRunner().invoke(app, ["fidelity", "--out", str(out), "--envelope",
+                                    "--speeds", "40,55", "--lengths", "1000,2000"])
+    assert done.exit_code == 0, done.output
+    rows = (out / "envelope.csv").read_text().splitlines()
+    assert rows[0].startswith("speed_m_s,cable_length_m,model,nu_gap_mimo")
+    assert len(rows) == 1 + 2 * 2 * 2
+    data = json.loads((out / "fidelity.json").read_text())["envelope"]
+    assert np.array(data["nu_gap_mimo"]["single"]).shape == (2, 2)
+    assert (out / "envelope.png").stat().st_size > 10_000
+    # a tight orbit on a long cable: no turn-matched pendulum; the others still come
+    from towcable.analysis.fidelity import fidelity
+
+    case = case_with(tow={"path": "circle", "turn_radius": 600.0}, cable={"length": 3000.0,
+                                                                           "elements": 8})
+    fid = fidelity(case)
+    assert "improved" in fid.unavailable and "improved" not in fid.models
+    assert set(fid.models) == {"single", "multi"}
+    assert fid.models["single"].nu_gap_mimo is not None

@@ -23,7 +23,7 @@ from towcable.case.errors import (
     TowcableError,
     describe_error,
 )
-from towcable.case.names import LINEAR_MODEL_NAMES, MODEL_NAMES
+from towcable.case.names import MODEL_NAMES
 
 if TYPE_CHECKING:
     from towcable.case.case import Case
@@ -55,9 +55,6 @@ def options(version: Annotated[bool, typer.Option(
 
 #: ``--model``: every model name (:mod:`towcable.case.names`, defined there once).
 ModelChoice = StrEnum("ModelChoice", [(name, name) for name in MODEL_NAMES])  # type: ignore[misc]
-#: ``--model`` of the commands that linearise (``exact`` has no linearisation).
-LinearModelChoice = StrEnum(  # type: ignore[misc]
-    "LinearModelChoice", [(name, name) for name in LINEAR_MODEL_NAMES])
 
 
 class ControllerChoice(StrEnum):

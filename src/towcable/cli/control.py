@@ -13,7 +13,7 @@ from rich.table import Table
 from towcable.cli.common import (
     CaseArg,
     CaseFileError,
-    LinearModelChoice,
+    ModelChoice,
     app,
     guard,
     load_calibration_option,
@@ -24,14 +24,15 @@ from towcable.cli.common import (
 )
 from towcable.cli.run import err
 
-#: the default ``--model`` of linearize
-IMPROVED = LinearModelChoice("improved")
+#: the default ``--model`` of linearize (every name is offered: ``exact`` is refused in
+#: one line saying why)
+IMPROVED = ModelChoice("improved")
 
 
 @app.command()
 def linearize(
     case_file: CaseArg = None,
-    model: Annotated[LinearModelChoice, typer.Option("--model", "-m", help="which model")
+    model: Annotated[ModelChoice, typer.Option("--model", "-m", help="which model")
                      ] = IMPROVED,
     speed: Annotated[float | None, typer.Option(help="steady tow speed [m/s]")] = None,
     cable_length: Annotated[float | None, typer.Option(help="deployed length [m]")] = None,

@@ -2,9 +2,13 @@
 
 Plane and turning side by side:
 
-* ``linearize`` (exact complex-step models at the steady tow, plane) and ``turning``
-  (about the steady orbit in the turning frame); ``state_space``: the calibrated model as
-  a vector field; ``stability`` (an orbit's verdict) and ``modes`` (the cable's modes);
+* ``linear_model``: the linear model (A, B, C, D and the gusts' entry with their
+  delays), shared by ``linearize`` (exact complex-step models at the steady tow, plane;
+  ``scheduled``: the calibrated model's pieces) and ``turning`` (about the steady orbit in
+  the turning frame); ``state_space``: the calibrated model as a vector field;
+  ``stability`` (an orbit's verdict) and ``modes`` (the cable's modes);
+* ``frequency``: channel responses (control and gust inputs); ``gap``: Vinnicombe's
+  nu-gap with its winding condition; ``reduction``: balanced truncation with its bound;
 * ``closed_loop``: any model flown under a sampled controller (plane and 3-D);
 * ``lqr``: the tip-height LQR and the one controller factory (plane); ``orbit_hold``: the
   orbit-holding LQR (turning); ``mpc``: receding-horizon control on the CasADi model.

@@ -1,6 +1,7 @@
 """Output: figures, reports, files and hand-over formats; nothing here simulates.
 
 * ``plotting`` (plane) and ``plotting_3d`` (turning): figures from results;
+  ``fidelity_plots``: Bode, error and envelope figures of ``towcable fidelity``;
   ``animate``: the cable animation;
 * ``report``: the case study's files; ``control_files``: the control study's;
   ``plan_files``: a plan's;
