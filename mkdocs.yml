@@ -30,6 +30,7 @@ nav:
   - Outputs: outputs.md
   - Validation: validation.md
   - Calibration: calibration.md
+  - Fidelity: fidelity.md
   - Control: control.md
   - Planning: planning.md
   - Turning flight: spatial.md

@@ -322,3 +322,110 @@ def test_the_envelope_maps_every_point_and_a_circle_without_a_pendulum(tmp_path)
     assert "improved" in fid.unavailable and "improved" not in fid.models
     assert set(fid.models) == {"single", "multi"}
     assert fid.models["single"].nu_gap_mimo is not None
+
+
+def _doc_table(section: str) -> list[list[str]]:
+    """The rows of the first table after ``section`` in docs/fidelity.md."""
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "fidelity.md").read_text()
+    lines = text[text.index(section):].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip("|").split("|")])
+    return rows
+
+
+def _close(text: str, value: float) -> bool:
+    """``value`` rounds to ``text``'s digits (within one unit of its last)."""
+    digits = len(text.split(".")[1]) if "." in text else 0
+    return abs(value - float(text)) <= 0.6 * 10.0 ** -digits
+
+
+def test_the_documented_gap_table_every_cell():
+    from towcable.analysis.fidelity import fidelity
+
+    rows = _doc_table("## The paper's models against the cable")
+    assert len(rows) == 8
+    channels = [("aircraft_acceleration", "tip_behind"), ("aircraft_acceleration", "tip_below"),
+                ("reel_acceleration", "tip_behind"), ("reel_acceleration", "tip_below"),
+                ("gust_u", "tip_behind"), ("gust_u", "tip_below"), ("gust_w", "tip_behind"),
+                ("gust_w", "tip_below")]
+    found = {}
+    for row in rows:
+        speed, length = float(row[0].split()[0]), float(row[1].split()[0])
+        key = (speed, length)
+        if key not in found:
+            found[key] = fidelity(case_with(tow={"speed": speed}, cable={"length": length}),
+                                  scale={"top_tension": 1000.0})
+        model = found[key].models[row[2]]
+        assert _close(row[3], model.nu_gap_mimo.value), row
+        assert model.nu_gap_mimo.winding_condition
+        for cell, key_ in zip(row[4:12], channels, strict=True):
+            assert _close(cell, model.nu_gap[key_].value), (row, key_)
+            assert model.nu_gap[key_].winding_condition
+        tension = [c.strip() for c in row[12].split("/")]
+        for cell, inp in zip(tension, found[key].inputs, strict=True):
+            assert _close(cell, model.nu_gap[(inp, "top_tension")].value), (row, inp)
+    # the band within 10 % at 45 m/s, 1500 m: none on the control channels; improved's
+    # gust_w -> behind up to 0.011 rad/s
+    fid = found[(45.0, 1500.0)]
+    for name in ("single", "improved"):
+        band = fid.models[name].band_within
+        for j, inp in enumerate(fid.inputs):
+            for k, out in enumerate(fid.outputs):
+                if name == "improved" and (inp, out) == ("gust_w", "tip_behind"):
+                    assert band[k, j] == pytest.approx(0.011, abs=0.0006)
+                else:
+                    assert band[k, j] == 0.0, (name, inp, out)
+    # the tip's steady change per m/s: 18.5 (cable), 13.4 (single), 22.4 m (improved)
+    for name, metres in (("multi", 18.5), ("single", 13.4), ("improved", 22.4)):
+        g = fid.models[name].response[0, fid.outputs.index("tip_behind"),
+                                      fid.inputs.index("aircraft_acceleration")]
+        assert abs(g) * fid.frequency[0] == pytest.approx(metres, abs=0.06)
+
+
+def test_the_documented_swing_modes():
+    from towcable.control.modes import cable_modes, simple_swing
+
+    case = tc.builtin_case()
+    modes, _ = cable_modes(case)
+    values = [m.eigenvalue for m in modes]
+    assert values[0] == pytest.approx(-0.048, abs=6e-4)
+    assert values[1] == pytest.approx(-0.149 + 0.159j, abs=6e-4)
+    oscillatory = sorted(abs(v) for v in values if v.imag > 0)
+    assert oscillatory[1] == pytest.approx(0.90, abs=0.006)
+    assert oscillatory[2] == pytest.approx(3.2, abs=0.06)
+    single = complex(*simple_swing(linearize(case, "single"))["eigenvalue"])
+    assert single == pytest.approx(-0.046 + 0.068j, abs=6e-4)
+    improved = complex(*simple_swing(linearize(case, "improved"))["eigenvalue"])
+    assert improved == pytest.approx(-0.036, abs=6e-4)
+
+
+def test_the_documented_reduction_table(plane_models):
+    from towcable.analysis.fidelity import fidelity
+
+    lm = plane_models["multi"]
+    case = tc.builtin_case()
+    rows = _doc_table("What it costs on Table 1")
+    assert [int(r[0]) for r in rows] == [6, 10, 12, 16, 20]
+    for row in rows:
+        red = reduce(lm, int(row[0]))
+        models = {**plane_models, "reduced": red}
+        fid = fidelity(case, models={k: models[k] for k in ("single", "improved",
+                                                             "reduced", "multi")},
+                       unavailable={})
+        r = fid.models["reduced"]
+        err = r.max_error_in_band
+        tips = [fid.outputs.index("tip_behind"), fid.outputs.index("tip_below")]
+        control = [fid.inputs.index("aircraft_acceleration"),
+                   fid.inputs.index("reel_acceleration")]
+        gusts = [fid.inputs.index("gust_u"), fid.inputs.index("gust_w")]
+        for cell, value in zip(row[1:], (
+                red.reduction.error_bound, r.nu_gap_mimo.value,
+                err[np.ix_(tips, control)].max(), err[np.ix_(tips, gusts)].max(),
+                err[fid.outputs.index("top_tension")].max()), strict=True):
+            assert _close(cell, value), (row, cell, value)  # to the printed digits
