@@ -166,6 +166,11 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row):
 
     spectral = spectral_study(case)
     assert_within_three_errors(study, spectral, 3)
+    # docs/turbulence.md: the rows' shared seeds fall 1.0-1.7 errors below on the cable
+    cable = spectral["multi"]
+    z = (study.statistics["multi"]["tip_below_rms_m"] - cable.record_rms["tip_below"]) \
+        / cable.record_rms_error("tip_below", 3)
+    assert -1.7 < z < -1.0
     for model, figures_ in row.items():
         expected = figures_[-1] if model != "multi" else figures_[4]
         assert spectral[model].record_rms["tip_below"] == pytest.approx(expected, abs=0.006)

@@ -74,3 +74,32 @@ def test_von_karman_spectral_answer_equals_its_monte_carlo(tmp_path):
     case = _gust_case(45.0, "moderate", "von_karman")
     study = run_gust_study(case, tmp_path / "gusts", 3, workers=1)
     assert_within_three_errors(study, spectral_study(case), 3)
+
+
+def test_the_planes_linear_mix_reddens_the_spectrum_between_planes():
+    """docs/turbulence.md: at the default 100 m planes the simple model's payload (a third
+    of the way between planes) meets u and w with 8.5 % and 5.8 % more power at long
+    wavelengths than the standard's, and its tip RMS is 3.6 % above the prediction from
+    the standard's spectrum (5.06 m against 4.88 m)."""
+    from towcable.analysis.gusts import predict
+    from towcable.analysis.spectral_gusts import spectral_response
+    from towcable.api import linearize
+    from towcable.case.turbulence import field_depth, standard_forms, unit_spectrum
+
+    case = _gust_case(45.0, "light")
+    lm = linearize(case, "single")
+    settings = case.environment.turbulence
+    dist = lm.disturbance
+    spectra = point_spectra(settings, 3000.0, field_depth(settings, case.cable.length),
+                            dist.forward, dist.up, 45.0)
+    height = np.array([3000.0 + dist.up[0]])
+    sigma, scale = (v[0] for v in standard_forms(settings, height))
+    low = spectra.omega < 0.01
+    for k, comp, excess in ((0, 0, 0.085), (1, 2, 0.058)):
+        standard = sigma[comp] ** 2 * unit_spectrum("dryden", comp, scale[comp],
+                                                    spectra.omega[low] / 45.0) / 45.0 / 2.0
+        ratio = np.real(spectra.S[low, k, k]) / standard
+        assert ratio == pytest.approx(1.0 + excess, abs=0.003)
+    spectral = spectral_response(case, lm).rms["tip_below"]
+    assert spectral == pytest.approx(5.06, abs=0.006)
+    assert predict(case, "single").tip_below_rms == pytest.approx(4.88, abs=0.006)

@@ -23,6 +23,7 @@ along circles (a Monte Carlo covers it).
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -105,6 +106,40 @@ class PointSpectra:
     S: NDArray[np.complex128]
 
 
+def _grid(longest: float, speed: float, cut: float, points: int) -> FloatArray:
+    """The integral's frequencies [rad/s]: log-spaced from :data:`LOW_FACTOR` below the
+    slowest scale's ``V / L`` to the grid's cut."""
+    return np.geomspace(LOW_FACTOR * speed / longest, speed * cut, points)
+
+
+@functools.lru_cache(maxsize=16)
+def _plane_spectra(form_u: Any, form_w: Any, isotropic: bool, longest: float, speed: float,
+                   cut: float, points: int, planes: int, dz: float
+                   ) -> dict[tuple[int, int], Any]:
+    """Unit cross-spectra ``(W, lags)`` between plane heights ``lag`` planes apart (q
+    above p), lags ``-(planes - 1) .. planes - 1``: the same for every model of a study
+    (cached, read-only)."""
+    from towcable.case import gust_box
+
+    kx = _grid(longest, speed, cut, points) / speed
+    lags: FloatArray = np.arange(-planes + 1, planes, dtype=float) * dz
+    u = gust_box.line_cross_spectra(form_u, kx, lags)
+    w = u if form_w == form_u else gust_box.line_cross_spectra(form_w, kx, lags)
+    spectra = {(0, 0): u[0] + 0j, (2, 2): w[2] + 0j}
+    if isotropic:  # entry 13 is i times the value; Phi_wu(dz) = conj(Phi_uw(-dz))
+        spectra[(0, 2)] = 1j * u[4]
+        spectra[(2, 0)] = np.conj(spectra[(0, 2)][:, ::-1])
+    for value in spectra.values():
+        value.setflags(write=False)
+    return spectra
+
+
+def clear_cache() -> None:
+    """Forget the planes' spectra cached across a study's models (a benchmark's cold
+    call)."""
+    _plane_spectra.cache_clear()
+
+
 def point_spectra(settings: Any, altitude: float, depth: float, forward: FloatArray,
                   up: FloatArray, speed: float, points: int = POINTS) -> PointSpectra:
     """The gusts' cross-spectra at points ``forward`` ahead and ``up`` above the
@@ -127,16 +162,13 @@ def point_spectra(settings: Any, altitude: float, depth: float, forward: FloatAr
     forms = [gust_box.spectrum_form(settings.model, float(scale[0, c])) for c in range(3)]
     isotropic = forms[0] == forms[1] == forms[2]
     cut = 2.0 * math.pi / (gust_box.SHORTEST_WAVELENGTH_SAMPLES * settings.resolution)
-    omega = np.geomspace(LOW_FACTOR * speed / float(np.max(scale[0])), speed * cut, points)
-    kx = omega / speed
-    # unit cross-spectra between plane heights ``lag`` planes apart (q above p)
     dz = float(heights[1] - heights[0]) if heights.size > 1 else 1.0
-    lags: FloatArray = np.arange(-heights.size + 1, heights.size, dtype=float) * dz
-    spectra = {(0, 0): gust_box.line_cross_spectra(forms[0], kx, lags)[0] + 0j,
-               (2, 2): gust_box.line_cross_spectra(forms[2], kx, lags)[2] + 0j}
-    if isotropic:  # entry 13 is i times the value; Phi_wu(dz) = conj(Phi_uw(-dz))
-        spectra[(0, 2)] = 1j * gust_box.line_cross_spectra(forms[0], kx, lags)[4]
-        spectra[(2, 0)] = np.conj(spectra[(0, 2)][:, ::-1])
+    longest = float(np.max(scale[0]))
+    omega = _grid(longest, speed, cut, points)
+    kx = omega / speed
+    lags = np.arange(-heights.size + 1, heights.size, dtype=float) * dz
+    spectra = _plane_spectra(forms[0], forms[2], isotropic, longest, speed, cut, points,
+                             heights.size, dz)
     centre = heights.size - 1
     # neighbouring planes' correlation over the kept band (the kernel's mix rescales by
     # it; the generator's, from its discrete modes, agrees to 1e-5)

@@ -104,13 +104,17 @@ class Channel:
         else:
             integ, lam, v, w, a_ni, a_ii = self._modal
             b_n, b_i = b[..., ~integ, :], b[..., integ, :]
-            r_i = np.zeros_like(b_i)
-            term = b_i
-            for k in range(int(integ.sum())):
-                r_i = r_i + term / s[..., None, None] ** (k + 1)
-                term = a_ii @ term
-            x_n = v @ ((w @ (b_n + a_ni @ r_i)) / (s[..., None] - lam)[..., :, None])
-            g = c[:, ~integ] @ x_n + c[:, integ] @ r_i + d
+            modal = w @ b_n  # once when b does not depend on s
+            g = (c[:, ~integ] @ v) @ (modal / (s[..., None] - lam)[..., :, None]) + d
+            if np.any(b_i != 0.0):  # the integrators: (s I - N)^-1 = sum N^k / s^(k+1)
+                r_i = np.zeros(np.broadcast_shapes(b_i.shape, (*s.shape, 1, 1)),
+                               dtype=complex)
+                term = b_i
+                for k in range(int(integ.sum())):
+                    r_i = r_i + term / s[..., None, None] ** (k + 1)
+                    term = a_ii @ term
+                g = g + (c[:, ~integ] @ v) @ ((w @ (a_ni @ r_i)) / (s[..., None] - lam)[
+                    ..., :, None]) + c[:, integ] @ r_i
         return np.asarray(g)
 
     @functools.cached_property
