@@ -4,7 +4,7 @@ gust answer against the Monte Carlo it replaces.
 1. ``towcable fidelity`` on Table 1: the first call (imports, compiled kernels) and the
    median of warm calls; the 5 x 5 envelope.
 2. Balanced truncation of the Table 1 cable (39 states, every input and output): SLICOT's
-   AB09MD through slycot against a scipy square-root implementation (Lyapunov gramians,
+   AB09AD through slycot against a scipy square-root implementation (Lyapunov gramians,
    Cholesky, SVD) on the same stable part; median time and the largest relative
    difference of their Hankel singular values.
 3. The gust table's first row (45 m/s, light Dryden, 3000 m): the spectral answer of the
@@ -79,7 +79,7 @@ def bench_reduction() -> dict[str, Any]:
     scipy_time, hsv = median_time(scipy_part, repeats=20)
     got = red.reduction.hankel_singular_values
     diff = float(np.max(np.abs(got - hsv[:got.size]) / got[0]))
-    print(f"balanced truncation, 39 states: slycot AB09MD {1e3 * slycot_time:.2f} ms, "
+    print(f"balanced truncation, 39 states: slycot AB09AD {1e3 * slycot_time:.2f} ms, "
           f"scipy gramians + SVD (singular values only) {1e3 * scipy_time:.2f} ms "
           f"({scipy_time / slycot_time:.1f}x); singular values agree to {diff:.1e} of "
           "the largest")

@@ -163,9 +163,19 @@ def test_control_command_writes_the_study(tmp_path):
 def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
     """The case study of docs/control.md and docs/usage.md: designed on improved, the
     predicted settling (59.7 s) is within 15 % of the cable's (51.4 s); designed on
-    single, the prediction (58.5 s) is almost three times too optimistic (167.6 s)."""
-    summary = run_study(tc.builtin_case()).summary()["designs"]
-    imp, single = summary["improved"], summary["single"]
+    single, the prediction (58.5 s) is almost three times too optimistic (167.6 s);
+    designed on the cable reduced to 12 states (with its Kalman filter), the prediction
+    (46.4 s) is within 2 % of the cable's (45.6 s)."""
+    summary = run_study(tc.builtin_case(), reduce=12).summary()["designs"]
+    imp, single, reduced = summary["improved"], summary["single"], summary["reduced"]
+    assert reduced["predicted"]["settling_time_s"] == pytest.approx(46.4, abs=0.15)
+    assert reduced["truth"]["settling_time_s"] == pytest.approx(45.6, abs=0.15)
+    assert reduced["predicted"]["max_overshoot_m"] == pytest.approx(26.6, abs=0.051)
+    assert reduced["truth"]["max_overshoot_m"] == pytest.approx(23.6, abs=0.051)
+    for kind in ("predicted", "truth"):
+        assert reduced[kind]["final_error_m"] == pytest.approx(0.0, abs=0.006)
+    assert reduced["truth"]["min_top_tension_N"] == pytest.approx(2012.0, abs=0.51)
+    assert reduced["truth"]["max_top_tension_N"] == pytest.approx(2348.0, abs=0.51)
     assert imp["predicted"]["settling_time_s"] == pytest.approx(59.7, abs=0.15)
     assert imp["truth"]["settling_time_s"] == pytest.approx(51.4, abs=0.15)
     assert single["predicted"]["settling_time_s"] == pytest.approx(58.5, abs=0.15)

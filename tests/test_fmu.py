@@ -292,3 +292,42 @@ def test_a_failing_compiler_is_one_line_and_writes_nothing(tmp_path, monkeypatch
     result = CliRunner().invoke(app, ["export", "fmu", "--out", str(tmp_path / "m.fmu")])
     assert result.exit_code == 2 and "compiling the FMU failed" in result.stderr
     assert "--sources-only" in result.stderr and not list(tmp_path.iterdir())
+
+
+def test_the_reduced_cable_exports_and_flies_as_its_linear_model(tmp_path):
+    """`export fmu --model reduced --reduce 12`: FMPy validates it, and Model Exchange
+    (CVode, rtol 1e-10) flies the case study's maneuver within 1e-6 m of the reduced
+    model integrated by scipy (piece by piece between the input's steps)."""
+    from fmpy.validation import validate_fmu
+    from scipy.integrate import solve_ivp
+
+    from towcable.api import linearize
+    from towcable.control.reduction import reduce
+
+    path = tmp_path / "reduced.fmu"
+    done = CliRunner().invoke(app, ["export", "fmu", "--model", "reduced", "--reduce", "12",
+                                    "--out", str(path)])
+    assert done.exit_code == 0, done.output
+    assert validate_fmu(str(path)) == []
+    variables = {v.name: v for v in fmpy.read_model_description(str(path)).modelVariables}
+    assert variables["balanced_1"].unit == "1" and variables["speed"].unit == "m/s"
+    result = fmpy.simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=300.0,
+                               input=CASE_STUDY_INPUT, output=["tip_behind", "tip_below"],
+                               solver="CVode", relative_tolerance=1e-10, output_interval=1.0)
+    lm = reduce(linearize(tc.builtin_case(), "multi"), 12)
+    x = lm.operating_point.state
+    ys = []
+    for start, end, u1 in ((0.0, 10.0, 0.0), (10.0, 30.0, 0.5), (30.0, 300.0, 0.0)):
+        sol = solve_ivp(lambda _t, z, u1=u1: lm.nonlinear(z, np.array([u1, 0.0])),
+                        (start, end), x, dense_output=True, rtol=1e-12, atol=1e-10,
+                        method="DOP853")
+        times = result["time"][(result["time"] >= start) & (result["time"] < end)]
+        ys += [lm.output_map(sol.sol(t)) for t in times]
+        x = sol.sol(end)
+    ys.append(lm.output_map(x))
+    ys = np.array(ys)
+    assert np.max(np.abs(ys[:, 0] - result["tip_behind"])) < 1e-6
+    assert np.max(np.abs(ys[:, 1] - result["tip_below"])) < 1e-6
+    bad = CliRunner().invoke(app, ["export", "fmu", "--model", "reduced", "--out",
+                                   str(tmp_path / "x.fmu")])
+    assert bad.exit_code == 2 and "--reduce N" in bad.output

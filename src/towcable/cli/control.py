@@ -182,9 +182,13 @@ def control(
     calibration: Annotated[Path | None, typer.Option(
         help="design the improved LQR on this calibration's scheduled model (a circle: a "
              "turn calibration's)")] = None,
+    reduce: Annotated[int | None, typer.Option(
+        help="also design on the cable reduced to N states (reduced: the LQR with a "
+             "Kalman filter of its balanced states)")] = None,
 ) -> None:
-    """Tip-height LQR designed on improved (calibrated with --calibration) and on single,
-    flown on each and on the multi-link model: closed_loop.csv, PNGs, summary.json.  On a
+    """Tip-height LQR designed on improved (calibrated with --calibration) and on single
+    (and on reduced with --reduce), flown on each and on the multi-link model:
+    closed_loop.csv, PNGs, summary.json.  On a
     circle case: the orbit-holding LQR (turn rate, speed, reel) designed on the
     turn-matched model, flown on it and on the 3-D cable in the case's wind and
     turbulence: summary.json and orbit_hold.png."""
@@ -194,11 +198,14 @@ def control(
 
         case = load_case_arg(case_file)
         if case.tow.circling:
+            if reduce is not None:
+                raise CaseFileError("control --reduce: the orbit hold designs on a "
+                                    "pendulum; --reduce is for the plane's tip-height task")
             _orbit_hold(case, out_dir, load_calibration_option(calibration))
             return
         cal = load_calibration_option(calibration, turns_allowed=False)
         with err.status("designing and flying the LQR..."):
-            study = run_study(case, calibration=cal)
+            study = run_study(case, calibration=cal, reduce=reduce)
         require_all("closed-loop run", ((f"{name} {kind}", r)
                                          for name, runs in study.runs.items()
                                          for kind, r in runs.items()))

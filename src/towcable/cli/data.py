@@ -133,8 +133,8 @@ def export_moordyn(
 def export_fmu(
     case_file: CaseArg = None,
     model: Annotated[str, typer.Option(
-        "--model", "-m", help="single, improved, or calibrated (with --calibration)")
-    ] = "improved",
+        "--model", "-m", help="single, improved, calibrated (with --calibration) or reduced "
+                              "(with --reduce)")] = "improved",
     calibration: Annotated[Path | None, typer.Option(
         help="with --model calibrated: the calibration it exports")] = None,
     out_file: Annotated[Path, typer.Option("--out", "-o", help="the FMU file (.fmu)")] = Path(
@@ -142,16 +142,20 @@ def export_fmu(
     sources_only: Annotated[bool, typer.Option(
         "--sources-only", help="write C sources only (no compiler needed; FMPy's or "
                                "Simulink's compile step builds them)")] = False,
+    reduce: Annotated[int | None, typer.Option(
+        help="with --model reduced: the reduced cable's number of states")] = None,
 ) -> None:
-    """The case's simple model as an FMI 2.0 FMU (Model Exchange and Co-Simulation, C
-    sources and a Linux binary) for Simulink, OpenModelica, Dymola and FMPy."""
+    """The case's simple model (or the reduced cable) as an FMI 2.0 FMU (Model Exchange
+    and Co-Simulation, C sources and a Linux binary) for Simulink, OpenModelica, Dymola
+    and FMPy."""
     with guard():
         from towcable.cli.common import model_and_calibration
         from towcable.output.fmu import export_fmu as write
 
         case = load_case_arg(case_file)
         name, cal = model_and_calibration(model, calibration, turns_allowed=False)
-        result = write(case, name, out_file, calibration=cal, sources_only=sources_only)
+        result = write(case, name, out_file, calibration=cal, sources_only=sources_only,
+                       reduce=reduce)
         kind = "compiled for linux64" if result.compiled else "sources only"
         out.print(f"wrote {result.path} ({result.model_identifier}, Model Exchange and "
                   f"Co-Simulation, {kind}) in {result.seconds:.1f} s", highlight=False)

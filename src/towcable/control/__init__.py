@@ -10,7 +10,8 @@ Plane and turning side by side:
 * ``frequency``: channel responses (control and gust inputs); ``gap``: Vinnicombe's
   nu-gap with its winding condition; ``reduction``: balanced truncation with its bound;
 * ``closed_loop``: any model flown under a sampled controller (plane and 3-D);
-* ``lqr``: the tip-height LQR and the one controller factory (plane); ``orbit_hold``: the
+* ``lqr``: the tip-height LQR and the one controller factory (plane); ``observer``: the
+  LQR with a Kalman filter on the reduced cable (plane); ``orbit_hold``: the
   orbit-holding LQR (turning); ``mpc``: receding-horizon control on the CasADi model.
 
 python-control is imported only by the functions that return its objects.

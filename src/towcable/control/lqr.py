@@ -66,9 +66,18 @@ def design(case: Case, model: str | None = None,
            calibration: Calibration | None = None) -> Design:
     """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``)."""
     case.require_plane("control design")
-    settings = case.control
-    name = model or settings.design_model
+    name = model or case.control.design_model
     lm = linearize(case, name, calibration=calibration)
+    return design_on(case, lm, 1.0 if calibration is not None
+                     else lm.operating_point.state[3] / case.cable.length)
+
+
+def design_on(case: Case, lm: LinearModel, length_scale: float = 1.0) -> Design:
+    """The LQR of ``case.control`` on the linear model ``lm`` (any plane model whose
+    states include the reel rate; ``length_scale``: its length state over the deployed
+    length)."""
+    settings = case.control
+    name = lm.model
     used = tuple(sorted(lm.inputs.index(i) for i in settings.inputs))
     keep = tuple(i for i, s in enumerate(lm.states)
                  if not (s == "speed" and lm.inputs.index("aircraft_acceleration") not in used))
@@ -89,10 +98,9 @@ def design(case: Case, model: str | None = None,
         np.array([1.0 / (lim.aircraft_acceleration if j == 0 else lim.reel_acceleration) ** 2
                   for j in used]), f"LQR design on {name}")
     shift = _set_point_shift(a, c_y, [lm.states[k] for k in keep])
-    # The model's own length l = L (1 + p2) over the deployed L; the scheduled model's
-    # length state is the deployed length itself.
-    scale = 1.0 if calibration is not None else lm.operating_point.state[3] / case.cable.length
-    return Design(lm.model, lm, keep, used, gain, ts, shift, scale, poles)
+    # The model's own length l = L (1 + p2) over the deployed L; the scheduled and the
+    # reduced models' length state is the deployed length itself.
+    return Design(lm.model, lm, keep, used, gain, ts, shift, length_scale, poles)
 
 
 def integral_lqr(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray,
@@ -246,11 +254,17 @@ def mpc_design(case: Case, model: str, calibration: Calibration | None) -> Any:
 
 
 def controller_for(case: Case, design_: Any) -> Any:
-    """A fresh controller of ``case.control``'s task for an LQR :class:`Design` or an
-    :class:`~towcable.control.mpc.MPCDesign`."""
+    """A fresh controller of ``case.control``'s task for an LQR :class:`Design` (with an
+    observer for a reduced model's: :class:`~towcable.control.observer.ObservedDesign`)
+    or an :class:`~towcable.control.mpc.MPCDesign`."""
     c = case.control
     if isinstance(design_, Design):
         return TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
+    from towcable.control.observer import ObservedDesign, ObservedLQR
+
+    if isinstance(design_, ObservedDesign):
+        return ObservedLQR(design_.lqr, c.tip_below_step, c.step_time, c.limits,
+                           observer=design_)
     from towcable.control.mpc import TipHeightMPC
 
     return TipHeightMPC(design_, c.tip_below_step, c.step_time, c.limits,

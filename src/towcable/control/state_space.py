@@ -1,7 +1,9 @@
 """A model given by its nonlinear vector field ``dx/dt = f(x, u)``, flown in closed loop.
 
 The speed-scheduled simple model prescribes its cable length from the whole maneuver, so
-it cannot be driven sample by sample as a scheduled :class:`SingleLinkSystem`.  Its
+it cannot be driven sample by sample as a scheduled :class:`SingleLinkSystem`; the
+reduced cable (:mod:`towcable.control.reduction`) is linear, its field ``A (x - x0) +
+B u``.  Its
 state-space form from :func:`~towcable.control.linearize.linearize` (speed, theta,
 theta_rate, deployed length and rate, lagged speed) is an ordinary ODE in the inputs,
 and :class:`VectorFieldSystem` integrates it over each held sample with scipy's DOP853.
@@ -98,7 +100,9 @@ class VectorFieldSystem(SystemBase):
             out["tip_below"].append(tip[1])
             out["tip_behind_rate"].append(rate[0])
             out["tip_below_rate"].append(rate[1])
-            out["theta"].append(x[self._index["theta"]])
+            # the reduced cable has no angle state: its chord's angle (eqs. 14, 16)
+            out["theta"].append(x[self._index["theta"]] if "theta" in self._index
+                                else math.atan2(tip[0], tip[1]))
             out["chord_length"].append(math.hypot(tip[0], tip[1]))
             out["cable_length"].append(tip[2])
             out["speed"].append(x[self._index["speed"]])

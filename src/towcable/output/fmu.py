@@ -70,7 +70,7 @@ MAX_STEP = 0.01  # [s] the Co-Simulation sub-step limit's start value
 UNITS = {"m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
          "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2},
          "kg": {"kg": 1}, "kg/m": {"kg": 1, "m": -1}, "m2": {"m": 2},
-         "kg/m3": {"kg": 1, "m": -3}, "s": {"s": 1}, "1": {}}
+         "kg/m3": {"kg": 1, "m": -3}, "s": {"s": 1}, "1": {}, "1/s": {"s": -1}}
 
 
 @dataclass(frozen=True)
@@ -118,13 +118,15 @@ def check_exportable(case: Case, model: str) -> None:
 
 def export_fmu(case: Case, model: str, out: str | Path,
                calibration: Calibration | None = None, sources_only: bool = False,
-               compiler: str | None = None) -> FmuExport:
-    """Write ``case``'s ``model`` (``single``, ``improved``, or ``calibrated`` with its
-    ``calibration``) as an FMI 2.0 FMU at ``out``, whole or not
-    at all.  Compiled with ``compiler`` (default ``$CC``, else ``cc`` or ``gcc``) unless
-    ``sources_only``."""
+               compiler: str | None = None, reduce: int | None = None) -> FmuExport:
+    """Write ``case``'s ``model`` (``single``, ``improved``, ``calibrated`` with its
+    ``calibration``, or ``reduced``: the cable truncated to ``reduce`` states) as an FMI
+    2.0 FMU at ``out``, whole or not at all.  Compiled with ``compiler`` (default
+    ``$CC``, else ``cc`` or ``gcc``) unless ``sources_only``."""
     started = time.perf_counter()
-    check_exportable(case, model)
+    linear = _reduced(case, model, reduce)
+    if linear is None:
+        check_exportable(case, model)
     if (model == "calibrated") != (calibration is not None):
         raise CaseFileError("--model calibrated exports its --calibration; a calibration "
                             f"exports only --model calibrated (here --model {model})")
@@ -143,7 +145,12 @@ def export_fmu(case: Case, model: str, out: str | Path,
         root = Path(work) / "fmu"
         sources = root / "sources"
         sources.mkdir(parents=True)
-        layout = _generate(case, model, calibration, sources)
+        if linear is not None:
+            from towcable.output.fmu_linear import linear_layout
+
+            layout = linear_layout(linear, sources)
+        else:
+            layout = _generate(case, model, calibration, sources)
         guid = "{" + str(uuid.UUID(hashlib.md5(
             (layout["digest"] + identifier).encode()).hexdigest())) + "}"
         (sources / "towcable_layout.h").write_text(_layout_header(layout, guid))
@@ -158,6 +165,23 @@ def export_fmu(case: Case, model: str, out: str | Path,
             _compile(cc, sources, source_files, binary)
         _zip_whole(root, out)
     return FmuExport(out, identifier, cc is not None, time.perf_counter() - started)
+
+
+def _reduced(case: Case, model: str, reduce: int | None) -> Any:
+    """The reduced cable's linear model for ``--model reduced --reduce N`` (else None)."""
+    if model != "reduced":
+        if reduce is not None:
+            raise CaseFileError(f"--reduce exports --model reduced, not --model {model}")
+        return None
+    if reduce is None:
+        raise CaseFileError("--model reduced needs --reduce N (its number of states)")
+    if case.spatial:
+        raise CaseFileError("FMU export is plane-only for now: use a straight tow in "
+                            "still air")
+    from towcable.control.linearize import linearize
+    from towcable.control.reduction import reduce as truncate
+
+    return truncate(linearize(case, "multi"), reduce)
 
 
 def _compiler(requested: str | None) -> str:
@@ -268,12 +292,13 @@ def _variables(layout: dict[str, Any]) -> list[_Variable]:
     """Every scalar variable in value-reference order (see the C wrapper)."""
     states, start = layout["states"], layout["start"]
     out: list[_Variable] = []
+    units = layout.get("state_units", STATE_UNITS)
     for name, value in zip(states, start, strict=True):
-        unit, _, text = STATE_UNITS[name]
+        unit, _, text = units[name]
         out.append(_Variable(name, "output" if name in OUTPUT_STATES else "local",
                              "continuous", "exact", unit, f"state: {text}", value))
     for k, name in enumerate(states):
-        _, unit, text = STATE_UNITS[name]
+        _, unit, text = units[name]
         out.append(_Variable(f"der({name})", "local", "continuous", "calculated", unit,
                              f"time derivative of {name}", derivative=k + 1))
     for name, (unit, text) in INPUTS.items():
@@ -304,7 +329,7 @@ def _model_description(case: Case, identifier: str, guid: str, layout: dict[str,
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<fmiModelDescription fmiVersion="2.0" modelName="{identifier}" guid="{guid}"',
-        f'  description={quoteattr(_describe(case, identifier))}',
+        f'  description={quoteattr(_describe(case, identifier, layout))}',
         '  generationTool="towcable" variableNamingConvention="structured"',
         '  numberOfEventIndicators="0">',
         f'  <ModelExchange modelIdentifier="{identifier}" '
@@ -345,7 +370,9 @@ def _model_description(case: Case, identifier: str, guid: str, layout: dict[str,
     return "\n".join(lines)
 
 
-def _describe(case: Case, identifier: str) -> str:
-    return (f"{identifier}: towcable's {identifier.removeprefix('towcable_')} single-link "
-            f"model (eq. 4) of a {case.payload.mass:g} kg payload on {case.cable.length:g} m "
-            f"of cable at {case.tow.speed:g} m/s; starts in that steady tow")
+def _describe(case: Case, identifier: str, layout: dict[str, Any]) -> str:
+    what = layout.get("description", f"{identifier.removeprefix('towcable_')} single-link "
+                                     "model (eq. 4)")
+    return (f"{identifier}: towcable's {what} of a {case.payload.mass:g} kg payload on "
+            f"{case.cable.length:g} m of cable at {case.tow.speed:g} m/s; starts in that "
+            "steady tow")

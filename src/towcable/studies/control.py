@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from towcable.case.case import Case
 from towcable.control.closed_loop import simulate_closed_loop
 from towcable.control.lqr import Design, controller_for, design, mpc_design
+from towcable.control.observer import ObservedDesign
 from towcable.simulation.result import Result
 
 if TYPE_CHECKING:
@@ -74,7 +75,7 @@ class ControlStudy:
                                else gusts.model_dump(mode="json"), "designs": {}}
         for name, design_ in self.designs.items():
             block: dict[str, Any] = {"controller": c.controller}
-            if isinstance(design_, Design):
+            if isinstance(design_, Design | ObservedDesign):
                 block.update({"gains": design_.gains(), "closed_loop_poles_abs_max":
                               float(np.abs(design_.closed_loop_poles).max())})
             else:  # an MPC: its solves on the truth, each run's in its own block
@@ -90,12 +91,14 @@ class ControlStudy:
         return out
 
 
-def run_study(case: Case, calibration: Calibration | None = None) -> ControlStudy:
+def run_study(case: Case, calibration: Calibration | None = None,
+              reduce: int | None = None) -> ControlStudy:
     """Design on ``improved`` (on ``calibrated``, the speed-scheduled model, when
-    ``calibration`` is given) and on ``single``; fly each on itself and on the truth.
-    The study's keys are those model names."""
+    ``calibration`` is given) and on ``single`` (and with ``reduce``, on the cable
+    reduced to that many states, with a Kalman filter of its balanced states: LQR only);
+    fly each on itself and on the truth.  The study's keys are those model names."""
     case.require_plane("the control study")
-    from towcable.control.state_space import scheduled_state_space
+    from towcable.control.state_space import VectorFieldSystem, scheduled_state_space
     from towcable.registry import make_system
 
     c = case.control
@@ -104,14 +107,31 @@ def run_study(case: Case, calibration: Calibration | None = None) -> ControlStud
     references: dict[str, dict[str, FloatArray]] = {}
     solves: dict[str, dict[str, dict[str, Any]]] = {}
     first = "improved" if calibration is None else "calibrated"
-    for name in (first, "single"):
+    reduced = None
+    if reduce is not None:
+        from towcable.case.errors import InputError
+        from towcable.control.linearize import linearize
+        from towcable.control.observer import observed_design
+        from towcable.control.reduction import reduce as truncate
+
+        if c.controller != "lqr":
+            raise InputError("control --reduce: the reduced cable is designed on by the "
+                             "LQR (with its Kalman filter); [control] controller = "
+                             f"{c.controller!r}")
+        reduced = truncate(linearize(case, "multi"), reduce)
+    for name in (first, "single", *(("reduced",) if reduced is not None else ())):
         base = "single" if name == "single" else "improved"
         used = calibration if name == "calibrated" else None
-        designs[name] = (design(case, base, used) if c.controller == "lqr"
-                         else mpc_design(case, base, used))
+        own: Any
+        if reduced is not None and name == "reduced":
+            designs[name] = observed_design(case, reduced)
+            own = VectorFieldSystem(reduced, case.profile(), name="reduced")
+        else:
+            designs[name] = (design(case, base, used) if c.controller == "lqr"
+                             else mpc_design(case, base, used))
+            own = (scheduled_state_space(case, calibration) if name == "calibrated"
+                   else make_system(case, base))
         runs[name], references[name], solves[name] = {}, {}, {}
-        own: Any = (scheduled_state_space(case, calibration) if name == "calibrated"
-                    else make_system(case, "single" if name == "single" else "improved"))
         for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
             controller = controller_for(case, designs[name])
             result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
