@@ -279,7 +279,9 @@ def test_fidelity_cli_writes_its_files_and_bad_input_is_one_line(tmp_path):
             (["--scale", "tip=3"], "scale: 'tip' is not a signal"),
             (["--scale", "tip_below"], "is not name=number"),
             (["--speeds", "40,50"], "add --envelope"),
-            (["--envelope", "--speeds", "50,40"], "strictly increasing")):
+            (["--envelope", "--speeds", "50,40"], "strictly increasing"),
+            (["--band", "1,0.5"], "empty or reversed"), (["--band", "1,1"], "empty or reversed"),
+            (["--band", "0.01,10", "--bandwidth", "20"], "at most its end")):
         bad = runner.invoke(app, ["fidelity", "--out", str(tmp_path / "bad"), *args])
         assert bad.exit_code == 2 and words in bad.output, (args, bad.output)
         assert len(bad.output.strip().splitlines()) == 1, bad.output

@@ -22,7 +22,7 @@ calibration), ``reduced`` (the cable truncated to ``reduce`` balanced states,
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -204,14 +204,21 @@ def linear_models(case: Case, calibration: Any = None, reduce: int | None = None
 def fidelity(case: Case, calibration: Any = None, reduce: int | None = None,
              scale: Mapping[str, float] | None = None, bandwidth: float | None = None,
              models: dict[str, LinearModel] | None = None,
-             unavailable: dict[str, str] | None = None, points: int = POINTS) -> Fidelity:
+             unavailable: dict[str, str] | None = None, points: int = POINTS,
+             band: Sequence[float] | None = None) -> Fidelity:
     """The fidelity of every model of ``case`` (module docstring).
 
     ``bandwidth`` [rad/s] bounds the largest relative error reported (default: the
-    cable's first mode); ``scale`` divides outputs and multiplies inputs by their
-    scales (SI without); ``models`` (with ``unavailable``) skips the linearisations.
+    cable's first mode); ``band`` is the grid's ``(lowest, highest)`` frequency [rad/s]
+    (default: 1e-3 to ten times the cable's third mode); ``scale`` divides outputs and
+    multiplies inputs by their scales (SI without); ``models`` (with ``unavailable``)
+    skips the linearisations.
     """
     scale = dict(scale or {})
+    if band is not None and not (len(band) == 2 and all(math.isfinite(b) and b > 0
+                                                        for b in band) and band[0] < band[1]):
+        raise InputError(f"band = {list(band)}: must be two finite frequencies > 0 [rad/s], "
+                         "the lower first (an empty or reversed band has no grid)")
     circle = case.tow.circling
     controls, gusts, outputs = channels_of(circle)
     inputs = controls + gusts
@@ -228,19 +235,21 @@ def fidelity(case: Case, calibration: Any = None, reduce: int | None = None,
     if modes.size < 3:
         raise OperatingPointError(f"the cable has {modes.size} oscillatory modes; the "
                                   "frequency grid needs three (more elements)")
-    top = TOP_FACTOR * float(modes[2])
-    band = float(modes[0]) if bandwidth is None else float(bandwidth)
-    if not (LOWEST < band <= top and math.isfinite(band)):
-        raise InputError(f"bandwidth = {bandwidth}: must lie above the grid's start "
-                         f"{LOWEST:g} rad/s and at most its end {top:.4g} rad/s")
-    omega = np.geomspace(LOWEST, top, points)
+    lowest, top = (LOWEST, TOP_FACTOR * float(modes[2])) if band is None else (
+        float(band[0]), float(band[1]))
+    width = float(modes[0]) if bandwidth is None else float(bandwidth)
+    if not (lowest < width <= top and math.isfinite(width)):
+        raise InputError(f"bandwidth = {bandwidth if bandwidth is not None else width:g}: "
+                         f"must lie above the grid's start {lowest:g} rad/s and at most "
+                         f"its end {top:.4g} rad/s")
+    omega = np.geomspace(lowest, top, points)
     s: ComplexArray = (1j * omega).astype(complex)
     truth_channels = {(i, o): channel(truth, (i,), (o,), scale) for i in inputs
                       for o in outputs}
     truth_response = _response(truth_channels, s, inputs, outputs)
     mimo_truth = channel(truth, controls, tip_outputs(circle), scale)
     out: dict[str, ModelFidelity] = {}
-    within = omega <= band * (1.0 + 1e-12)
+    within = omega <= width * (1.0 + 1e-12)
     for name, lm in models.items():
         if name == TRUTH:
             continue
@@ -252,7 +261,7 @@ def fidelity(case: Case, calibration: Any = None, reduce: int | None = None,
         out[name] = ModelFidelity(name, lm, g, error, error[within].max(axis=0),
                                   _band(omega, error), gaps, mimo)
     out[TRUTH] = ModelFidelity(TRUTH, truth, truth_response)
-    return Fidelity(omega, inputs, outputs, controls, tip_outputs(circle), out, band,
+    return Fidelity(omega, inputs, outputs, controls, tip_outputs(circle), out, width,
                     modes[:3], scale, dict(unavailable or {}), truth.operating_point.speed,
                     truth.operating_point.cable_length, truth.turn_radius)
 

@@ -63,6 +63,9 @@ def fidelity(
     bandwidth: Annotated[float | None, typer.Option(
         help="largest relative error reported up to this frequency [rad/s] (default: the "
              "cable's first mode)")] = None,
+    band: Annotated[str | None, typer.Option(
+        help="the frequency grid LO,HI [rad/s] (default: 1e-3 to ten times the cable's "
+             "third mode)")] = None,
     scale: Annotated[str | None, typer.Option(
         help="signal units, e.g. tip_below=10,top_tension=1000 (default SI)")] = None,
     envelope: Annotated[bool, typer.Option(
@@ -94,7 +97,8 @@ def fidelity(
         if not envelope and any(v is not None for v in grid):
             raise CaseFileError("--speeds, --lengths and --radii set the envelope's grid: "
                                 "add --envelope")
-        fid = analyse(case, cal, reduce, signals, bandwidth)
+        grid_band = parse_values("--band", band)
+        fid = analyse(case, cal, reduce, signals, bandwidth, band=grid_band)
         data = fid.to_dict()
         files: dict[str, object] = {
             "bode.png": lambda p: plotting.save(fidelity_plots.bode(fid), p),
