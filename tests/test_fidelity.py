@@ -307,13 +307,19 @@ def test_the_envelope_maps_every_point_and_a_circle_without_a_pendulum(tmp_path)
 
     out = tmp_path / "env"
     done = CliRunner().invoke(app, ["fidelity", "--out", str(out), "--envelope",
-                                    "--speeds", "40,55", "--lengths", "1000,2000"])
+                                    "--speeds", "45", "--lengths", "1000,2000"])
     assert done.exit_code == 0, done.output
     rows = (out / "envelope.csv").read_text().splitlines()
     assert rows[0].startswith("speed_m_s,cable_length_m,model,nu_gap_mimo")
-    assert len(rows) == 1 + 2 * 2 * 2
+    assert len(rows) == 1 + 1 * 2 * 2
     data = json.loads((out / "fidelity.json").read_text())["envelope"]
-    assert np.array(data["nu_gap_mimo"]["single"]).shape == (2, 2)
+    assert np.array(data["nu_gap_mimo"]["single"]).shape == (1, 2)
+    # each point is the analysis of the case at that point
+    from towcable.analysis.fidelity import fidelity as analyse
+
+    alone = analyse(case_with(cable={"length": 1000.0}))
+    assert data["nu_gap_mimo"]["improved"][0][0] == pytest.approx(
+        alone.models["improved"].nu_gap_mimo.value, rel=1e-12)
     assert (out / "envelope.png").stat().st_size > 10_000
     # a tight orbit on a long cable: no turn-matched pendulum; the others still come
     from towcable.analysis.fidelity import fidelity

@@ -68,4 +68,4 @@ def orbit_stability(case: Case, model: str = "multi", branch: int = 0,
                     orbit: OrbitEquilibrium | None = None) -> OrbitStability:
     """The stability of the case's steady orbit of ``model`` (``branch`` or ``orbit``
     picks the cable's)."""
-    return verdict(linearize_orbit(case, model, branch=branch, orbit=orbit))
+    return verdict(linearize_orbit(case, model, branch=branch, orbit=orbit, gusts=False))

@@ -80,7 +80,8 @@ FD_STEP = 1e-6
 def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None,
                     cable_length: float | None = None, branch: int = 0,
                     orbit: OrbitEquilibrium | None = None,
-                    parameters: Any = None, hold: str = "radius") -> LinearModel:
+                    parameters: Any = None, hold: str = "radius", gusts: bool = True
+                    ) -> LinearModel:
     """The turning-frame linear model of ``model`` about the case's steady orbit.
 
     Parameters
@@ -100,6 +101,9 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         The pendulum's parameters in place of ``model``'s own (a turn calibration's).
     hold : {"radius", "turn_rate"}
         What the aircraft holds while its speed changes (module docstring).
+    gusts : bool
+        Whether to work out the gusts' entry (``disturbance``; a stability verdict,
+        which needs only ``A``, skips it).
 
     Raises
     ------
@@ -166,10 +170,12 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         raise OperatingPointError(f"the steady orbit of {model} at R = {eq.turn_radius:g} m "
                                   f"is not a rest point (residual {residual:.3g})")
     forward, left, up = pieces[5:]
-    bg, dg = gust_entry(lambda x, g: field_(x, u0.astype(x.dtype), g),
-                        lambda x, g: outputs(x, u0.astype(x.dtype), g), x0, forward.size,
-                        (0, 1, 2), jacobian)
-    disturbance = Disturbance(TURN_GUST_INPUTS, bg, dg, forward, up, left, eq.speed)
+    disturbance = None
+    if gusts:
+        bg, dg = gust_entry(lambda x, g: field_(x, u0.astype(x.dtype), g),
+                            lambda x, g: outputs(x, u0.astype(x.dtype), g), x0,
+                            forward.size, (0, 1, 2), jacobian)
+        disturbance = Disturbance(TURN_GUST_INPUTS, bg, dg, forward, up, left, eq.speed)
     point = OperatingPoint(eq.speed, at.cable.length, x0, _chord_angle(eq), eq.tip_behind,
                            eq.payload_depth, eq.top_tension)
     return LinearModel(model, a, b, c, d, names, TURN_INPUTS, TURN_OUTPUTS, point, field_,

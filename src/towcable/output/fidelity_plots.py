@@ -27,7 +27,10 @@ def bode(fid: Any) -> Figure:
     """Magnitude and phase of every model on each channel (outputs down, inputs across;
     each output's magnitude above its phase)."""
     ni, no = len(fid.inputs), len(fid.outputs)
-    fig = Figure(figsize=(3.0 * ni, 2.1 * 2 * no), layout="constrained")
+    # a fixed layout: the constrained one costs seconds on this many panels
+    fig = Figure(figsize=(3.0 * ni, 2.1 * 2 * no))
+    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.05, top=0.95, wspace=0.42,
+                        hspace=0.38)
     axes = fig.subplots(2 * no, ni, sharex=True, squeeze=False)
     w = fid.frequency
     for k, out in enumerate(fid.outputs):
@@ -46,7 +49,7 @@ def bode(fid: Any) -> Figure:
             ph.set_ylabel("phase [deg]", fontsize=7)
             for ax in (mag, ph):
                 ax.axvline(fid.bandwidth, color="grey", linewidth=0.6, linestyle=":")
-                ax.grid(True, which="both", alpha=0.3)
+                ax.grid(True, which="major", alpha=0.3)
                 ax.tick_params(labelsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [rad/s]", fontsize=8)
@@ -59,7 +62,9 @@ def bode(fid: Any) -> Figure:
 def error(fid: Any) -> Figure:
     """``|G - G_multi| / |G_multi|`` of each simple model on each channel."""
     ni, no = len(fid.inputs), len(fid.outputs)
-    fig = Figure(figsize=(3.0 * ni, 2.2 * no), layout="constrained")
+    fig = Figure(figsize=(3.0 * ni, 2.2 * no))
+    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.09, top=0.9, wspace=0.3,
+                        hspace=0.35)
     axes = fig.subplots(no, ni, sharex=True, squeeze=False)
     for k, out in enumerate(fid.outputs):
         for j, inp in enumerate(fid.inputs):
@@ -72,7 +77,7 @@ def error(fid: Any) -> Figure:
             ax.axhline(0.1, color="grey", linewidth=0.6)
             ax.axvline(fid.bandwidth, color="grey", linewidth=0.6, linestyle=":")
             ax.set_title(f"{inp} -> {out}", fontsize=8)
-            ax.grid(True, which="both", alpha=0.3)
+            ax.grid(True, which="major", alpha=0.3)
             ax.tick_params(labelsize=7)
             ax.legend(fontsize=6)
     for ax in axes[-1]:
