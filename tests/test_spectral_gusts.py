@@ -103,3 +103,35 @@ def test_the_planes_linear_mix_reddens_the_spectrum_between_planes():
     spectral = spectral_response(case, lm).rms["tip_below"]
     assert spectral == pytest.approx(5.06, abs=0.006)
     assert predict(case, "single").tip_below_rms == pytest.approx(4.88, abs=0.006)
+
+
+def test_gusts_method_spectral_writes_its_summary_and_refuses_a_circle(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = tmp_path / "case.toml"
+    case.write_text('[tow]\naltitude = 3000.0\n[cable]\nelements = 10\n[maneuver]\n'
+                    'duration = 600.0\naircraft_acceleration = []\n'
+                    '[environment.turbulence]\nmodel = "dryden"\nintensity = "light"\n')
+    out = tmp_path / "gusts"
+    done = CliRunner().invoke(app, ["gusts", str(case), "--method", "spectral", "--out",
+                                    str(out)])
+    assert done.exit_code == 0, done.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["method"] == "spectral"
+    cable = summary["models"]["multi"]
+    assert cable["record_s"] == 500.0
+    assert cable["tip_below_record_rms_m"] == pytest.approx(21.58, abs=0.006)
+    assert cable["tip_below_record_rms_error_m"] > 0.0
+    assert cable["top_tension_rms_N"] == pytest.approx(38.35, abs=0.006)
+    assert (out / "gusts.png").stat().st_size > 10_000
+    circle = tmp_path / "circle.toml"
+    circle.write_text('[tow]\naltitude = 3000.0\npath = "circle"\nturn_radius = 2000.0\n'
+                      '[environment.turbulence]\nmodel = "dryden"\nintensity = "light"\n')
+    bad = CliRunner().invoke(app, ["gusts", str(circle), "--method", "spectral", "--out",
+                                   str(tmp_path / "bad")])
+    assert bad.exit_code == 2 and "straight tows only" in bad.output
+    assert len(bad.output.strip().splitlines()) == 1

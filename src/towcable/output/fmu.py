@@ -247,7 +247,21 @@ def _generate(case: Case, model: str, calibration: Calibration | None,
     x, u, p = sym.sym("x", len(states)), sym.sym("u", 2), sym.sym("p", len(names))
     e = model_expressions(x, u, {n: p[i] for i, n in enumerate(names)}, model,
                           calibration)
-    xdot, y = ca.vertcat(*e.rates), ca.vertcat(*e.tip)
+    code = write_model_code(x, u, p, ca.vertcat(*e.rates), ca.vertcat(*e.tip), folder)
+    start = plan_model(case, model, calibration).steady_state(case.tow.speed,
+                                                              case.cable.length)
+    return {"states": states, "parameters": names, "values": [values[n] for n in names],
+            "units": {n: PARAMETERS[n] for n in names}, "start": [float(v) for v in start],
+            **code}
+
+
+def write_model_code(x: Any, u: Any, p: Any, xdot: Any, y: Any, folder: Path
+                     ) -> dict[str, Any]:
+    """CasADi's C code (``towcable_model.c``) of the right-hand side ``xdot(x, u, p)``,
+    the outputs ``y`` and their dense Jacobian in ``x, u``: the layout's ``pattern``
+    (structural nonzeros), ``digest`` and work sizes."""
+    import casadi as ca
+
     jacobian = ca.jacobian(ca.vertcat(xdot, y), ca.vertcat(x, u))
     functions = [ca.Function("towcable_ode", [x, u, p], [xdot]),
                  ca.Function("towcable_out", [x, u, p], [y]),
@@ -256,13 +270,8 @@ def _generate(case: Case, model: str, calibration: Calibration | None,
     for function in functions:
         generator.add(function)
     generator.generate(str(folder) + os.sep)
-    pattern = np.array(ca.DM(jacobian.sparsity(), 1)) != 0  # structural nonzeros
-    start = plan_model(case, model, calibration).steady_state(case.tow.speed,
-                                                              case.cable.length)
-    digest = hashlib.sha256((folder / "towcable_model.c").read_bytes()).hexdigest()
-    return {"states": states, "parameters": names, "values": [values[n] for n in names],
-            "units": {n: PARAMETERS[n] for n in names}, "start": [float(v) for v in start],
-            "pattern": pattern, "digest": digest,
+    return {"pattern": np.array(ca.DM(jacobian.sparsity(), 1)) != 0,
+            "digest": hashlib.sha256((folder / "towcable_model.c").read_bytes()).hexdigest(),
             "work_iw": max(int(f.sz_iw()) for f in functions),
             "work_w": max(int(f.sz_w()) for f in functions)}
 

@@ -9,14 +9,13 @@ physical unit (``1``); speed, deployed length and reel rate keep theirs.
 
 from __future__ import annotations
 
-import hashlib
-import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from towcable.control.linear_model import LinearModel
+from towcable.output.fmu import write_model_code
 
 #: The outputs of the FMU (as the simple models' FMUs).
 TIP = ("tip_behind", "tip_below")
@@ -51,21 +50,9 @@ def linear_layout(lm: LinearModel, folder: Path) -> dict[str, Any]:
     dx = x - ca.DM(x0)
     xdot = ca.mtimes(ca.DM(lm.A), dx) + ca.mtimes(ca.DM(lm.B), u)
     y = p + ca.mtimes(ca.DM(lm.C[rows]), dx) + ca.mtimes(ca.DM(lm.D[rows]), u)
-    jacobian = ca.jacobian(ca.vertcat(xdot, y), ca.vertcat(x, u))
-    functions = [ca.Function("towcable_ode", [x, u, p], [xdot]),
-                 ca.Function("towcable_out", [x, u, p], [y]),
-                 ca.Function("towcable_jac", [x, u, p], [ca.densify(jacobian)])]
-    generator = ca.CodeGenerator("towcable_model.c", {"with_header": True})
-    for function in functions:
-        generator.add(function)
-    generator.generate(str(folder) + os.sep)
-    pattern = np.array(ca.DM(jacobian.sparsity(), 1)) != 0
-    digest = hashlib.sha256((folder / "towcable_model.c").read_bytes()).hexdigest()
     return {"states": tuple(lm.states), "parameters": tuple(PARAMETERS),
             "values": [float(v) for v in y0], "units": dict(PARAMETERS),
-            "start": [float(v) for v in x0], "pattern": pattern, "digest": digest,
-            "work_iw": max(int(f.sz_iw()) for f in functions),
-            "work_w": max(int(f.sz_w()) for f in functions),
+            "start": [float(v) for v in x0], **write_model_code(x, u, p, xdot, y, folder),
             "state_units": {s: state_units(s) for s in lm.states},
             "description": (f"the cable's linearisation at the steady tow, reduced by "
                             f"balanced truncation to {n} states "

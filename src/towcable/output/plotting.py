@@ -292,7 +292,9 @@ def save(fig: Figure, path: object) -> None:
 
 
 def gust_psd(frequency: ArrayLike, psd: Mapping[str, ArrayLike],
-             predicted: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> Figure:
+             predicted: Mapping[str, tuple[ArrayLike, ArrayLike]],
+             title: str = "tip motion in turbulence: simple models against the truth",
+             predicted_label: str = "linear prediction") -> Figure:
     """Tip-below PSDs of a gust study: each model's Monte Carlo (Welch, mean over
     seeds) and the simple models' linear predictions (thin lines) [m^2/Hz]."""
     fig = Figure(figsize=(7.0, 4.2), layout="constrained")
@@ -300,12 +302,15 @@ def gust_psd(frequency: ArrayLike, psd: Mapping[str, ArrayLike],
     for name, values in psd.items():
         ax.loglog(frequency[1:], values[1:], color=model_colour(name),  # type: ignore[index]
                   linestyle=model_style(name), label=f"{model_label(name)}, Monte Carlo")
+    alone = not psd  # the spectral answer alone: each model in its own style
     for name, (f, values) in predicted.items():
-        ax.loglog(f, values, color=model_colour(name), linewidth=0.8, alpha=0.7,
-                  label=f"{name}, linear prediction")
+        ax.loglog(f, values, color=model_colour(name),
+                  linestyle=model_style(name) if alone else "-",
+                  linewidth=1.5 if alone else 0.8, alpha=1.0 if alone else 0.7,
+                  label=f"{model_label(name) if alone else name}, {predicted_label}")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("tip below PSD [m$^2$/Hz]")
-    ax.set_title("tip motion in turbulence: simple models against the truth")
+    ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     return fig
@@ -314,14 +319,5 @@ def gust_psd(frequency: ArrayLike, psd: Mapping[str, ArrayLike],
 def gust_psd_spectral(psd: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> Figure:
     """Tip-below PSDs of the linearised models in the case's turbulence (``towcable
     gusts --method spectral``) [m^2/Hz]."""
-    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
-    ax = fig.add_subplot()
-    for name, (f, values) in psd.items():
-        ax.loglog(f, values, color=model_colour(name), linestyle=model_style(name),
-                  label=f"{model_label(name)}, spectral")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("tip below PSD [m$^2$/Hz]")
-    ax.set_title("tip motion in turbulence, linearised models (closed form)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    return fig
+    return gust_psd([], {}, psd, "tip motion in turbulence, linearised models (closed "
+                    "form)", "spectral")
