@@ -245,6 +245,9 @@ def spectral_study(case: Case, calibration: Any = None) -> dict[str, GustSpectru
     from towcable.analysis.gusts import gust_settle, study_models
     from towcable.registry import linearize
 
+    if case.tow.circling or case.spatial:
+        raise InputError("gusts --method spectral: straight tows only (a circle meets the "
+                         "field along circles); use the Monte Carlo (the default)")
     record = case.maneuver.duration - gust_settle(case.maneuver.duration)
     out: dict[str, GustSpectrum] = {}
     for model in study_models(calibration is not None):
