@@ -437,3 +437,24 @@ def test_the_documented_reduction_table(plane_models):
                 err[np.ix_(tips, control)].max(), err[np.ix_(tips, gusts)].max(),
                 err[fid.outputs.index("top_tension")].max()), strict=True):
             assert _close(cell, value), (row, cell, value)  # to the printed digits
+
+
+def test_a_circles_envelope_adds_the_turn_radius():
+    """On a circle the envelope's grid has a third axis, the turn radius; each point is
+    the circle's own fidelity (turn_rate an input, tip_lateral an output)."""
+    from towcable.analysis.envelope import envelope
+    from towcable.analysis.fidelity import fidelity
+
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, cable={"elements": 8})
+    env = envelope(case, speeds=[45.0], lengths=[1500.0], radii=[2000.0, 3000.0])
+    assert env.gaps["single"].shape == (1, 1, 2)
+    assert {row["turn_radius_m"] for row in env.rows} == {2000.0, 3000.0}
+    alone = fidelity(case)
+    assert "turn_rate" in alone.inputs and "tip_lateral" in alone.outputs
+    assert alone.mimo_inputs == ("aircraft_acceleration", "reel_acceleration", "turn_rate")
+    assert env.gaps["single"][0, 0, 0] == pytest.approx(
+        alone.models["single"].nu_gap_mimo.value, rel=1e-9)
+    from towcable.case.errors import InputError
+
+    with pytest.raises(InputError, match="a plane case has no turn radius"):
+        envelope(tc.builtin_case(), radii=[1000.0])
