@@ -54,6 +54,15 @@ def integrator_states(a: FloatArray) -> NDArray[np.bool_]:
     return chosen
 
 
+def minimal_states(a: FloatArray, b: FloatArray, c: FloatArray) -> NDArray[np.intp]:
+    """The states that the inputs (columns of ``b``) reach and the outputs (rows of
+    ``c``) see, by the structure of ``a``, ``b`` and ``c``."""
+    adjacency = a != 0.0
+    fed = (np.asarray(b) != 0.0).any(axis=1)
+    seen = (np.asarray(c) != 0.0).any(axis=0)
+    return np.flatnonzero(_reach(adjacency, fed) & _reach(adjacency.T, seen))
+
+
 def _reach(adjacency: NDArray[np.bool_], start: NDArray[np.bool_]) -> NDArray[np.bool_]:
     """The states reachable from ``start`` along ``adjacency[i, j]`` (j feeds i)."""
     seen = start.copy()

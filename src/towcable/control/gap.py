@@ -132,14 +132,20 @@ def chordal_distance(p1: ComplexArray, p2: ComplexArray) -> FloatArray:
         a, b = p1[..., 0, 0], p2[..., 0, 0]
         return np.asarray(np.abs(a - b) / np.sqrt((1 + np.abs(a) ** 2)
                                                   * (1 + np.abs(b) ** 2)))
-    left = _inverse_sqrt(np.eye(p2.shape[-2]) + p2 @ np.conj(np.swapaxes(p2, -1, -2)))
-    right = _inverse_sqrt(np.eye(p1.shape[-1]) + np.conj(np.swapaxes(p1, -1, -2)) @ p1)
+    left = _inverse_sqrt_gram(p2)
+    right = np.conj(np.swapaxes(_inverse_sqrt_gram(np.conj(np.swapaxes(p1, -1, -2))),
+                                -1, -2))
     return np.asarray(np.linalg.svd(left @ (p2 - p1) @ right, compute_uv=False)[..., 0])
 
 
-def _inverse_sqrt(h: ComplexArray) -> ComplexArray:
-    w, v = np.linalg.eigh(h)
-    return np.asarray((v / np.sqrt(w)[..., None, :]) @ np.conj(np.swapaxes(v, -1, -2)))
+def _inverse_sqrt_gram(p: ComplexArray) -> ComplexArray:
+    """``(I + P P^H)^-1/2`` from the SVD of ``P`` (well conditioned however large ``P``
+    is: an integrator's response near 0 is)."""
+    u, sigma, _ = np.linalg.svd(p, full_matrices=True)
+    rows = p.shape[-2]
+    scale = np.ones((*p.shape[:-2], rows))
+    scale[..., :sigma.shape[-1]] = 1.0 / np.sqrt(1.0 + sigma**2)
+    return np.asarray((u * scale[..., None, :]) @ np.conj(np.swapaxes(u, -1, -2)))
 
 
 def _g(p1: Plant, p2: Plant, s: ComplexArray) -> ComplexArray:

@@ -1,0 +1,228 @@
+"""A certificate for every tip-height design, before it flies.
+
+Each LQR of :mod:`towcable.control.lqr` (and the reduced model's, with its Kalman filter:
+:mod:`towcable.control.observer`) is, about the steady tow it starts in, a discrete linear
+controller from the measurements it reads to the commands it gives
+(:func:`controller_state_space`).  The plants it is closed on are the design model and
+the cable, each sampled with a zero-order hold at the controller's sample time, from the
+commands it uses to the same measurements (:func:`measured_plant`; a measurement at a
+sample sees the command held over the sample before it, so the held command is a state).
+
+:func:`certify` gives
+
+* ``b``: the loop's generalised stability margin on the design model
+  (:func:`towcable.control.margins.stability_margin`);
+* ``nu_gap``: the design model's distance to the cable (:func:`towcable.control.gap.nu_gap`);
+* ``certified = b > nu_gap``: then the controller stabilises every plant within the gap of
+  the design model, the cable's linearisation among them;
+* the closed-loop poles with the cable (the loop closed on the cable's sampled model),
+  and the gain, phase and delay margins of the loop broken at the plant input on the
+  cable (python-control's ``stability_margins``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.control.frequency import minimal_states
+from towcable.control.gap import nu_gap
+from towcable.control.linear_model import LinearModel
+from towcable.control.lqr import Design, zero_order_hold
+from towcable.control.margins import (
+    SampledPlant,
+    closed_loop_matrix,
+    sampled_axis,
+    stability_margin,
+)
+
+FloatArray = NDArray[np.float64]
+
+#: What a tip-height controller reads, in this order (deviations from the steady tow).
+MEASUREMENTS = ("tip_behind", "tip_below", "tip_behind_rate", "tip_below_rate",
+                "cable_length", "reel_rate", "speed")
+
+
+@dataclass(frozen=True)
+class ControllerStateSpace:
+    """``x+ = A x + B y``, ``u = C x + D y`` every ``dt`` seconds: the measurement
+    deviations ``y`` (:attr:`inputs`) to the commands ``u`` (:attr:`outputs`)."""
+
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    D: FloatArray
+    dt: float
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    states: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """``summary.json``'s ``controller_state_space``."""
+        return {"A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
+                "D": self.D.tolist(), "dt_s": self.dt, "inputs": list(self.inputs),
+                "outputs": list(self.outputs), "states": list(self.states),
+                "convention": "u = C x + D y, x+ = A x + B y; y and u are deviations from "
+                              "the steady tow"}
+
+    def sampled(self) -> SampledPlant:
+        """The controller as a :class:`~towcable.control.margins.SampledPlant`."""
+        return SampledPlant(self.A, self.B, self.C, self.D, self.dt)
+
+
+def measurement_rows(lm: LinearModel) -> tuple[FloatArray, FloatArray]:
+    """``(C, D)`` of :data:`MEASUREMENTS` on ``lm``'s states and inputs: the tip and
+    deployed length from its outputs, the tip rates ``C_tip (A x + B u)``, the reel rate
+    and the speed from its states (a simple model's length rate over its ``1 + p2``)."""
+    def state_row(name: str, factor: float = 1.0) -> FloatArray:
+        row = np.zeros(lm.A.shape[0])
+        row[lm.states.index(name)] = factor
+        return row
+
+    tip = lm.C[[lm.outputs.index("tip_behind"), lm.outputs.index("tip_below")]]
+    length = lm.C[lm.outputs.index("cable_length")]
+    if "reel_rate" in lm.states:
+        reel = state_row("reel_rate")
+    else:  # model_length_rate = (1 + p2) x reel rate
+        scale = lm.operating_point.state[lm.states.index("model_length")] \
+            / lm.operating_point.cable_length
+        reel = state_row("model_length_rate", 1.0 / scale)
+    c = np.vstack([tip, tip @ lm.A, length, reel, state_row("speed")])
+    d = np.vstack([np.zeros((2, lm.B.shape[1])), tip @ lm.B,
+                   np.zeros((3, lm.B.shape[1]))])
+    return c, d
+
+
+def measured_plant(lm: LinearModel, inputs: tuple[int, ...], dt: float) -> SampledPlant:
+    """``lm`` from the commands ``inputs`` (indices) to :data:`MEASUREMENTS`, the states
+    the commands reach and the measurements see, sampled with a zero-order hold; the
+    command held over the last sample is a state (it feeds the measured rates)."""
+    c, d = measurement_rows(lm)
+    b = lm.B[:, list(inputs)]
+    d = d[:, list(inputs)]
+    keep = minimal_states(lm.A, b, c)
+    a_d, b_d = zero_order_hold(lm.A[np.ix_(keep, keep)], b[keep], dt)
+    m, n = len(inputs), keep.size
+    # x+ = A_d x + B_d u_k, h+ = u_k (the command held), y_k = C x_k + D h_k
+    a_full = np.block([[a_d, np.zeros((n, m))], [np.zeros((m, n)), np.zeros((m, m))]])
+    b_full = np.vstack([b_d, np.eye(m)])
+    c_full = np.hstack([c[:, keep], d])
+    return SampledPlant(a_full, b_full, c_full, np.zeros((c.shape[0], m)), dt)
+
+
+def _estimate_rows(design: Design, steady_tip: tuple[float, float]) -> FloatArray:
+    """The LQR's state estimate (its kept states) per measurement deviation, about the
+    steady tip ``(behind, below)`` the loop starts in (:class:`TipHeightLQR`)."""
+    behind, below = steady_tip
+    r2 = behind**2 + below**2
+    e = {k: np.zeros(len(MEASUREMENTS)) for k in ("theta", "theta_rate")}
+    e["theta"][0], e["theta"][1] = below / r2, -behind / r2  # d atan2(b, d)
+    e["theta_rate"][2], e["theta_rate"][3] = below / r2, -behind / r2
+    index = {name: k for k, name in enumerate(MEASUREMENTS)}
+
+    def unit(name: str, factor: float = 1.0) -> FloatArray:
+        row = np.zeros(len(MEASUREMENTS))
+        row[index[name]] = factor
+        return row
+
+    s = design.length_scale
+    rows = {"speed": unit("speed"), "lagged_speed": unit("speed"),
+            "model_length": unit("cable_length", s), "model_length_rate": unit("reel_rate", s),
+            "cable_length": unit("cable_length"), "reel_rate": unit("reel_rate"), **e}
+    return np.array([rows[design.linear.states[k]] for k in design.keep])
+
+
+def controller_state_space(design: Any, steady_tip: tuple[float, float]
+                           ) -> ControllerStateSpace:
+    """The design's controller about the steady tip it starts at (module docstring):
+    the error integral a state (the rectangle rule), and for a reduced model's design
+    the Kalman filter's balanced states too (current form: corrected by the measurement,
+    then the LQR, then the prediction with the command)."""
+    from towcable.control.observer import ObservedDesign
+
+    observed = design if isinstance(design, ObservedDesign) else None
+    lqr: Design = design.lqr if observed is not None else design
+    ts = lqr.sample_time
+    m_used = len(lqr.inputs)
+    names = tuple(lqr.linear.inputs[j] for j in lqr.inputs)
+    below = MEASUREMENTS.index("tip_below")
+    k_x, k_q = lqr.gain[:, :-1], lqr.gain[:, -1:]
+    if observed is None:
+        d = -k_x @ _estimate_rows(lqr, steady_tip)
+        return ControllerStateSpace(np.eye(1), ts * np.eye(len(MEASUREMENTS))[[below]],
+                                    -k_q, d, ts, MEASUREMENTS, names,
+                                    ("tip_below_error_integral",))
+    # the reduced design: kept states = balanced (from the filter) and integrators
+    lm = lqr.linear
+    kept = [lm.states[k] for k in lqr.keep]
+    z_cols = [kept.index(lm.states[k]) for k in observed.balanced if lm.states[k] in kept]
+    i_cols = [kept.index(lm.states[k]) for k in observed.integrators if lm.states[k] in kept]
+    index = {name: k for k, name in enumerate(MEASUREMENTS)}
+    pick = np.zeros((len(observed.integrators), len(MEASUREMENTS)))
+    for r, k in enumerate(observed.integrators):
+        pick[r, index[lm.states[k]]] = 1.0
+    tip = np.zeros((2, len(MEASUREMENTS)))
+    tip[0, 0] = tip[1, 1] = 1.0
+    nz = observed.balanced.size
+    gain = observed.gain
+    # corrected z_c = (I - L C_z) z + L (y_tip - C_i dx_i)
+    z_from_z = np.eye(nz) - gain @ observed.c_z
+    z_from_y = gain @ (tip - observed.c_i @ pick)
+    integ_kept = [k for k in observed.integrators if lm.states[k] in kept]
+    k_z = k_x[:, z_cols]
+    k_i = k_x[:, i_cols]
+    pick_kept = pick[[list(observed.integrators).index(k) for k in integ_kept]]
+    # u = -K_z z_c - K_i dx_i - K_q q
+    c = np.hstack([-k_z @ z_from_z, -k_q])
+    d = -k_z @ z_from_y - k_i @ pick_kept
+    # z+ = a_d z_c + b_d u, q+ = q + T y_below
+    b_used = observed.b_d[:, list(lqr.inputs)]
+    a = np.block([[observed.a_d @ z_from_z + b_used @ c[:, :nz], b_used @ c[:, nz:]],
+                  [np.zeros((1, nz)), np.eye(1)]])
+    b = np.vstack([observed.a_d @ z_from_y + b_used @ d,
+                   ts * np.eye(len(MEASUREMENTS))[[below]]])
+    return ControllerStateSpace(a, b, c, d, ts, MEASUREMENTS, names,
+                                (*(f"filter_{lm.states[k]}" for k in observed.balanced),
+                                 "tip_below_error_integral"))
+
+
+def certify(design: Any, cable: LinearModel) -> dict[str, Any]:
+    """The design's certificate (module docstring) against the cable's linearisation
+    ``cable`` at the same steady tow; and its controller's state space."""
+    import control
+
+    from towcable.control.observer import ObservedDesign
+
+    lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
+    ts = lqr.sample_time
+    inputs = lqr.inputs
+    cable_tip = (cable.operating_point.tip_behind, cable.operating_point.tip_below)
+    controller = controller_state_space(design, cable_tip)
+    k = controller.sampled()
+    own = measured_plant(lqr.linear, inputs, ts)
+    truth = measured_plant(cable, inputs, ts)
+    omega = sampled_axis(ts)
+    margin = stability_margin(own, k, omega, discrete=True)
+    gap = nu_gap(own, truth)
+    poles = np.linalg.eigvals(closed_loop_matrix(truth, k))
+    stable = bool(np.all(np.abs(poles) < 1.0))
+    loop = -(control.ss(k.A, k.B, k.C, k.D, ts) * control.ss(truth.A, truth.B, truth.C,
+                                                              truth.D, ts))
+    gm, pm, _, _, wp, _ = control.stability_margins(loop)
+    delay = math.radians(pm) / wp if wp and math.isfinite(wp) and pm > 0 else None
+    return {"controller_state_space": controller.to_dict(),
+            "certificate": {
+                "stability_margin": margin, "nu_gap": gap.value,
+                "nu_gap_winding_condition": gap.winding_condition,
+                "certified": bool(margin > gap.value),
+                "stable_on_cable": stable,
+                "closed_loop_poles_on_cable": [[float(p.real), float(p.imag)]
+                                               for p in poles],
+                "largest_pole_modulus_on_cable": float(np.max(np.abs(poles))),
+                "gain_margin": None if not math.isfinite(gm) else float(gm),
+                "phase_margin_deg": None if not math.isfinite(pm) else float(pm),
+                "delay_margin_s": delay}}
