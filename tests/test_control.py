@@ -176,6 +176,17 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
         assert reduced[kind]["final_error_m"] == pytest.approx(0.0, abs=0.006)
     assert reduced["truth"]["min_top_tension_N"] == pytest.approx(2012.0, abs=0.51)
     assert reduced["truth"]["max_top_tension_N"] == pytest.approx(2348.0, abs=0.51)
+    # docs/control.md's certificate table, every cell
+    for block, figures in ((imp, (0.062, 0.682, 0.9979, 10.6, 15.1, 0.050)),
+                           (single, (0.081, 0.677, 0.9985, 6.7, 20.5, 0.050)),
+                           (reduced, (0.026, 0.076, 0.9979, 11.0, 55.9, 0.074))):
+        cert = block["certificate"]
+        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
+               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
+        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 0.06, 0.06, 6e-4),
+                                       strict=True):
+            assert value == pytest.approx(printed, abs=tol)
+        assert cert["stable_on_cable"] and not cert["certified"]
     assert imp["predicted"]["settling_time_s"] == pytest.approx(59.7, abs=0.15)
     assert imp["truth"]["settling_time_s"] == pytest.approx(51.4, abs=0.15)
     assert single["predicted"]["settling_time_s"] == pytest.approx(58.5, abs=0.15)
@@ -289,3 +300,48 @@ def test_the_lqr_holds_the_tip_in_turbulence_and_single_misjudges_it():
     drift = open_loop.tip_below[keep] - open_loop.tip_below[0]
     assert np.sqrt(np.mean(drift**2)) == pytest.approx(28.83, abs=0.01)
     assert np.ptp(open_loop["top_tension"]) == pytest.approx(498.8, abs=1.0)
+
+
+def test_each_certificate_closes_the_loop_from_the_json_files(tmp_path):
+    """docs/control.md: the loop of every LQR design closes from `linearize --json`
+    (the cable's A, B and its measurement rows) and the design's
+    `controller_state_space` in `summary.json`, with python-control (minimal realisation,
+    zero-order hold, positive feedback); it is stable exactly when the certificate says
+    so, with the same slowest pole; and none of today's designs is certified."""
+    import control
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    runner = CliRunner()
+    lin = runner.invoke(app, ["linearize", "--model", "multi", "--json"])
+    assert lin.exit_code == 0, lin.output
+    cable = json.loads(lin.stdout)
+    done = runner.invoke(app, ["control", "--out", str(tmp_path / "ctl"), "--reduce", "12"])
+    assert done.exit_code == 0, done.output
+    designs = json.loads((tmp_path / "ctl" / "summary.json").read_text())["designs"]
+    assert set(designs) == {"improved", "single", "reduced"}
+    for name, block in designs.items():
+        k_json, cert = block["controller_state_space"], block["certificate"]
+        meas = cable["measurements"]
+        assert k_json["inputs"] == meas["outputs"]
+        columns = [cable["inputs"].index(u) for u in k_json["outputs"]]
+        a = np.array(cable["A"])
+        b = np.array(cable["B"])[:, columns]
+        c, d = np.array(meas["C"]), np.array(meas["D"])[:, columns]
+        plant = control.minreal(control.ss(a, b, c, np.zeros_like(d)), tol=1e-9,
+                                verbose=False)
+        sampled = control.sample_system(plant, k_json["dt_s"], method="zoh")
+        m, n = b.shape[1], sampled.nstates
+        # the measurement sees the command held over the sample before (D x u_held)
+        held = control.ss(np.block([[sampled.A, np.zeros((n, m))], [np.zeros((m, n + m))]]),
+                          np.vstack([sampled.B, np.eye(m)]),
+                          np.hstack([sampled.C, d]), np.zeros_like(d), k_json["dt_s"])
+        k = control.ss(np.array(k_json["A"]), np.array(k_json["B"]), np.array(k_json["C"]),
+                       np.array(k_json["D"]), k_json["dt_s"])
+        loop = control.feedback(held, k, sign=+1)
+        poles = np.abs(loop.poles())
+        assert (poles.max() < 1.0) == cert["stable_on_cable"], name
+        assert poles.max() == pytest.approx(cert["largest_pole_modulus_on_cable"], abs=1e-6)
+        assert cert["stable_on_cable"] and not cert["certified"]
+        assert cert["stability_margin"] < cert["nu_gap"]

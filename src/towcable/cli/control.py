@@ -76,7 +76,12 @@ def linearize(
             savemat(buffer, lm.mat_dict())
             write_file(mat_file, buffer.getvalue())
         if as_json:
-            sys.stdout.write(json_text(lm.to_dict()))
+            data = lm.to_dict()
+            if lm.frame == "plane":  # what the tip-height controllers read
+                from towcable.control.certificate import measurement_dict
+
+                data["measurements"] = measurement_dict(lm)
+            sys.stdout.write(json_text(data))
             return
         table = Table(title=f"{lm.model} linearised at {lm.operating_point.speed:g} m/s, "
                             f"{lm.operating_point.cable_length:g} m: {len(lm.states)} states")
@@ -228,6 +233,17 @@ def control(
                               f"{m['final_error_m']:.2f}", f"{m['max_overshoot_m']:.1f}",
                               settle, f"{m['tip_below_rms_error_m']:.2f}", tension)
         out.print(table)
+        for name, block in summary.items():
+            cert = block.get("certificate")
+            if cert is not None:
+                verdict = "certified" if cert["certified"] else "not certified"
+                flown = "stable" if cert["stable_on_cable"] else "UNSTABLE"
+                pm = cert["phase_margin_deg"]
+                out.print(f"{name}: b(P, K) {cert['stability_margin']:.3f} against nu-gap "
+                          f"{cert['nu_gap']:.3f}, {verdict}; {flown} on the cable's "
+                          "linearisation"
+                          + (f", phase margin {pm:.0f} deg" if pm is not None else ""),
+                          markup=False, highlight=False)
         gusts = case.environment.turbulence
         if gusts is not None:
             out.print(f"flown in {gusts.model} turbulence "

@@ -9,8 +9,9 @@ Plane and turning side by side:
   ``stability`` (an orbit's verdict) and ``modes`` (the cable's modes);
 * ``frequency``: channel responses (control and gust inputs); ``gap``: Vinnicombe's
   nu-gap with its winding condition; ``margins``: the generalised stability margin
-  b(P, K) and sampled plants on the continuous axis; ``reduction``: balanced truncation
-  with its bound;
+  b(P, K) and sampled plants on the continuous axis; ``certificate``: each tip-height
+  design's controller as a linear system and its certificate on the cable;
+  ``reduction``: balanced truncation with its bound;
 * ``closed_loop``: any model flown under a sampled controller (plane and 3-D);
 * ``lqr``: the tip-height LQR and the one controller factory (plane); ``observer``: the
   LQR with a Kalman filter on the reduced cable (plane); ``orbit_hold``: the

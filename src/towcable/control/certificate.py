@@ -97,6 +97,17 @@ def measurement_rows(lm: LinearModel) -> tuple[FloatArray, FloatArray]:
     return c, d
 
 
+def measurement_dict(lm: LinearModel) -> dict[str, Any]:
+    """``linearize --json``'s ``measurements``: the rows of :data:`MEASUREMENTS` on the
+    model's states and inputs (``y = C x + D u``, deviations), named as the controllers
+    name their inputs."""
+    c, d = measurement_rows(lm)
+    return {"outputs": list(MEASUREMENTS), "C": c.tolist(), "D": d.tolist(),
+            "sampling": "a controller at dt reads y at each sample with the command held "
+                        "over the sample before it: zero-order hold of (A, B), the held "
+                        "command a state feeding D"}
+
+
 def measured_plant(lm: LinearModel, inputs: tuple[int, ...], dt: float) -> SampledPlant:
     """``lm`` from the commands ``inputs`` (indices) to :data:`MEASUREMENTS`, the states
     the commands reach and the measurements see, sampled with a zero-order hold; the
@@ -147,7 +158,6 @@ def controller_state_space(design: Any, steady_tip: tuple[float, float]
     observed = design if isinstance(design, ObservedDesign) else None
     lqr: Design = design.lqr if observed is not None else design
     ts = lqr.sample_time
-    m_used = len(lqr.inputs)
     names = tuple(lqr.linear.inputs[j] for j in lqr.inputs)
     below = MEASUREMENTS.index("tip_below")
     k_x, k_q = lqr.gain[:, :-1], lqr.gain[:, -1:]

@@ -65,6 +65,9 @@ class ControlStudy:
     references: dict[str, dict[str, FloatArray]]
     #: an MPC's solve statistics per design and run (empty for the LQR)
     solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    #: per LQR design: its controller's state space and its certificate on the cable
+    #: (:func:`towcable.control.certificate.certify`)
+    certificates: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         """Each design's gains or solve times and its metrics, predicted and on the truth."""
@@ -77,7 +80,8 @@ class ControlStudy:
             block: dict[str, Any] = {"controller": c.controller}
             if isinstance(design_, Design | ObservedDesign):
                 block.update({"gains": design_.gains(), "closed_loop_poles_abs_max":
-                              float(np.abs(design_.closed_loop_poles).max())})
+                              float(np.abs(design_.closed_loop_poles).max()),
+                              **self.certificates.get(name, {})})
             else:  # an MPC: its solves on the truth, each run's in its own block
                 truth = self.solves[name]["truth"]
                 block.update({k: truth[k] for k in ("solve_time_median_s",
@@ -139,4 +143,11 @@ def run_study(case: Case, calibration: Calibration | None = None,
             runs[name][kind] = result
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
             solves[name][kind] = controller.statistics()
-    return ControlStudy(case, designs, runs, references, solves)
+    certificates: dict[str, dict[str, Any]] = {}
+    if c.controller == "lqr":
+        from towcable.control.certificate import certify
+        from towcable.control.linearize import linearize as plane
+
+        cable = plane(case, "multi")
+        certificates = {name: certify(d, cable) for name, d in designs.items()}
+    return ControlStudy(case, designs, runs, references, solves, certificates)
