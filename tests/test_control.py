@@ -314,10 +314,13 @@ def test_each_certificate_closes_the_loop_from_the_json_files(tmp_path):
     from towcable.cli import app
 
     runner = CliRunner()
-    lin = runner.invoke(app, ["linearize", "--model", "multi", "--json"])
+    path = tmp_path / "case.toml"  # a short task on a 6-element cable: the same checks
+    path.write_text("[control]\nduration = 60.0\n[cable]\nelements = 6\n")
+    lin = runner.invoke(app, ["linearize", str(path), "--model", "multi", "--json"])
     assert lin.exit_code == 0, lin.output
     cable = json.loads(lin.stdout)
-    done = runner.invoke(app, ["control", "--out", str(tmp_path / "ctl"), "--reduce", "12"])
+    done = runner.invoke(app, ["control", str(path), "--out", str(tmp_path / "ctl"),
+                               "--reduce", "12"])
     assert done.exit_code == 0, done.output
     designs = json.loads((tmp_path / "ctl" / "summary.json").read_text())["designs"]
     assert set(designs) == {"improved", "single", "reduced"}

@@ -149,7 +149,8 @@ def test_cli_linearize_and_modes(tmp_path):
     assert result.exit_code == 0, result.stderr
     data = json.loads(result.stdout)
     assert set(data) == {"model", "speed_m_s", "cable_length_m", "states", "inputs",
-                         "outputs", "A", "B", "C", "D", "eigenvalues", "frame"}
+                         "outputs", "A", "B", "C", "D", "eigenvalues", "frame",
+                         "measurements"}
     assert data["frame"] == "plane"
     assert len(data["states"]) == 4 * 9 + 3 and all(len(e) == 2 for e in data["eigenvalues"])
     from scipy.io import loadmat
