@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import LogLocator, NullLocator
 
 from towcable.output.plotting import model_colour, model_label, model_style
 
@@ -21,6 +22,15 @@ def _unit(name: str, scale: dict[str, float]) -> str:
              "aircraft_acceleration": "m/s^2", "reel_acceleration": "m/s^2",
              "turn_rate": "rad/s", "gust_u": "m/s", "gust_v": "m/s", "gust_w": "m/s"}
     return units.get(name, "")
+
+
+def _light_ticks(fig: Figure) -> None:
+    """Decades only on the log axes (the minor ticks of thirty panels cost seconds)."""
+    for ax in fig.axes:
+        ax.xaxis.set_minor_locator(NullLocator())
+        if ax.get_yscale() == "log":
+            ax.yaxis.set_minor_locator(NullLocator())
+            ax.yaxis.set_major_locator(LogLocator(numticks=5))
 
 
 def bode(fid: Any) -> Figure:
@@ -56,6 +66,7 @@ def bode(fid: Any) -> Figure:
     axes[0, 0].legend(fontsize=6)
     fig.suptitle("frequency responses at the steady state (dotted: the bandwidth)",
                  fontsize=9)
+    _light_ticks(fig)
     return fig
 
 
@@ -86,6 +97,7 @@ def error(fid: Any) -> Figure:
         ax.set_ylabel("relative error", fontsize=8)
     fig.suptitle("relative error to the cable (line: 10 %; dotted: the bandwidth)",
                  fontsize=9)
+    _light_ticks(fig)
     return fig
 
 
