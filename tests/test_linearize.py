@@ -171,3 +171,37 @@ def test_cli_linearize_and_modes(tmp_path):
     bad = runner.invoke(app, ["linearize", str(nodrag), "--model", "improved"])
     assert bad.exit_code == 2 and "payload drag" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_the_top_tension_output_at_the_steady_tow_is_its_closed_form():
+    """The linear models' top_tension at their operating point: the single link's is
+    sqrt((k V^2)^2 + (M g)^2) (its drag k V^2 and weight M g balanced by the link), the
+    cable's its static shape's top tension."""
+    import math
+
+    from towcable.kernels import multi_link_numpy
+    from towcable.kernels.single_link import link_tension_any
+
+    case = tc.builtin_case()
+    g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
+    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient
+    speed = case.tow.speed
+    for model, factor in (("single", 1.0),):
+        lm = linearize(case, model)
+        speed_, theta, rate, length, ldot = lm.operating_point.state
+        tension = link_tension_any(speed_, theta, rate, length, ldot, 0.0, 0.0, g,
+                                   drag * factor, mp + mu * length)
+        expected = math.hypot(drag * factor * speed**2, (mp + mu * length) * g)
+        assert tension == pytest.approx(expected, rel=1e-12)
+    lm = linearize(case, "multi")
+    n = case.cable.elements
+    x0 = lm.operating_point.state
+    unstrained = np.concatenate([[case.cable.length - (n - 1) * case.cable.length / n],
+                                 np.full(n - 1, case.cable.length / n)])
+    from towcable.case.constants import CableConstants
+
+    constants = CableConstants.from_params(case)
+    top = multi_link_numpy.top_tension(x0, unstrained, 0.0, constants.axial_stiffness,
+                                       constants.damping, 2)
+    assert top == pytest.approx(lm.operating_point.top_tension, rel=1e-9)
