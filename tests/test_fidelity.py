@@ -298,7 +298,7 @@ def test_fidelity_cli_writes_its_files_and_bad_input_is_one_line(tmp_path):
     assert single.exit_code == 2 and "--model multi" in single.output
 
 
-def test_the_envelope_maps_every_point_and_a_circle_without_a_pendulum(tmp_path):
+def test_the_envelope_maps_every_point(tmp_path):
     import json
 
     from typer.testing import CliRunner
@@ -321,15 +321,7 @@ def test_the_envelope_maps_every_point_and_a_circle_without_a_pendulum(tmp_path)
     assert data["nu_gap_mimo"]["improved"][0][0] == pytest.approx(
         alone.models["improved"].nu_gap_mimo.value, rel=1e-12)
     assert (out / "envelope.png").stat().st_size > 10_000
-    # a tight orbit on a long cable: no turn-matched pendulum; the others still come
-    from towcable.analysis.fidelity import fidelity
 
-    case = case_with(tow={"path": "circle", "turn_radius": 600.0}, cable={"length": 3000.0,
-                                                                           "elements": 8})
-    fid = fidelity(case)
-    assert "improved" in fid.unavailable and "improved" not in fid.models
-    assert set(fid.models) == {"single", "multi"}
-    assert fid.models["single"].nu_gap_mimo is not None
 
 
 def _doc_table(section: str) -> list[list[str]]:
@@ -439,22 +431,27 @@ def test_the_documented_reduction_table(plane_models):
             assert _close(cell, value), (row, cell, value)  # to the printed digits
 
 
-def test_a_circles_envelope_adds_the_turn_radius():
+def test_a_circles_envelope_adds_the_turn_radius_and_says_what_is_missing():
     """On a circle the envelope's grid has a third axis, the turn radius; each point is
-    the circle's own fidelity (turn_rate an input, tip_lateral an output)."""
+    the circle's own fidelity (turn_rate an input, tip_lateral an output).  A tight orbit
+    on a long cable has no turn-matched pendulum: improved is unavailable, with the
+    reason, and single and the cable still come."""
     from towcable.analysis.envelope import envelope
     from towcable.analysis.fidelity import fidelity
-
-    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, cable={"elements": 8})
-    env = envelope(case, speeds=[45.0], lengths=[1500.0], radii=[2000.0, 3000.0])
-    assert env.gaps["single"].shape == (1, 1, 2)
-    assert {row["turn_radius_m"] for row in env.rows} == {2000.0, 3000.0}
-    alone = fidelity(case)
-    assert "turn_rate" in alone.inputs and "tip_lateral" in alone.outputs
-    assert alone.mimo_inputs == ("aircraft_acceleration", "reel_acceleration", "turn_rate")
-    assert env.gaps["single"][0, 0, 0] == pytest.approx(
-        alone.models["single"].nu_gap_mimo.value, rel=1e-9)
     from towcable.case.errors import InputError
 
+    case = case_with(tow={"path": "circle", "turn_radius": 600.0},
+                     cable={"length": 3000.0, "elements": 8})
+    alone = fidelity(case)
+    assert "improved" in alone.unavailable and "improved" not in alone.models
+    assert set(alone.models) == {"single", "multi"}
+    assert "turn_rate" in alone.inputs and "tip_lateral" in alone.outputs
+    assert alone.mimo_inputs == ("aircraft_acceleration", "reel_acceleration", "turn_rate")
+    env = envelope(case, speeds=[45.0], lengths=[3000.0], radii=[600.0, 900.0])
+    assert env.gaps["single"].shape == (1, 1, 2)
+    assert {row["turn_radius_m"] for row in env.rows} == {600.0, 900.0}
+    assert env.gaps["single"][0, 0, 0] == pytest.approx(
+        alone.models["single"].nu_gap_mimo.value, rel=1e-9)
+    assert any(key.startswith("improved at") for key in env.unavailable)
     with pytest.raises(InputError, match="a plane case has no turn radius"):
         envelope(tc.builtin_case(), radii=[1000.0])
