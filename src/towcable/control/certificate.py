@@ -130,20 +130,21 @@ def _estimate_rows(design: Design, steady_tip: tuple[float, float]) -> FloatArra
     steady tip ``(behind, below)`` the loop starts in (:class:`TipHeightLQR`)."""
     behind, below = steady_tip
     r2 = behind**2 + below**2
-    e = {k: np.zeros(len(MEASUREMENTS)) for k in ("theta", "theta_rate")}
-    e["theta"][0], e["theta"][1] = below / r2, -behind / r2  # d atan2(b, d)
-    e["theta_rate"][2], e["theta_rate"][3] = below / r2, -behind / r2
     index = {name: k for k, name in enumerate(MEASUREMENTS)}
 
-    def unit(name: str, factor: float = 1.0) -> FloatArray:
-        row = np.zeros(len(MEASUREMENTS))
-        row[index[name]] = factor
-        return row
+    def row(**weights: float) -> FloatArray:
+        out = np.zeros(len(MEASUREMENTS))
+        for name, weight in weights.items():
+            out[index[name]] = weight
+        return out
 
     s = design.length_scale
-    rows = {"speed": unit("speed"), "lagged_speed": unit("speed"),
-            "model_length": unit("cable_length", s), "model_length_rate": unit("reel_rate", s),
-            "cable_length": unit("cable_length"), "reel_rate": unit("reel_rate"), **e}
+    rows = {"speed": row(speed=1.0), "lagged_speed": row(speed=1.0),
+            "model_length": row(cable_length=s), "model_length_rate": row(reel_rate=s),
+            "cable_length": row(cable_length=1.0), "reel_rate": row(reel_rate=1.0),
+            # theta = atan2(behind, below) and its rate, linearised at the steady tip
+            "theta": row(tip_behind=below / r2, tip_below=-behind / r2),
+            "theta_rate": row(tip_behind_rate=below / r2, tip_below_rate=-behind / r2)}
     return np.array([rows[design.linear.states[k]] for k in design.keep])
 
 

@@ -186,19 +186,16 @@ def channel(lm: LinearModel, inputs: tuple[str, ...], outputs: tuple[str, ...],
     for name in outputs:
         if name not in lm.outputs:
             raise InputError(f"output {name!r}: {lm.model} has {', '.join(lm.outputs)}")
-    adjacency = lm.A != 0.0
-    fed = np.zeros(lm.A.shape[0], dtype=bool)
+    columns = []  # each input's entry into the states (a gust's at any of its points)
     for name in inputs:
         if name in lm.inputs:
-            fed |= lm.B[:, lm.inputs.index(name)] != 0.0
+            columns.append(lm.B[:, lm.inputs.index(name)])
         else:
             assert lm.disturbance is not None
             j = lm.disturbance.inputs.index(name)
-            fed |= (lm.disturbance.B[j] != 0.0).any(axis=1)
-    seen = np.zeros_like(fed)
-    for name in outputs:
-        seen |= lm.C[lm.outputs.index(name)] != 0.0
-    keep = np.flatnonzero(_reach(adjacency, fed) & _reach(adjacency.T, seen))
+            columns.append(np.abs(lm.disturbance.B[j]).sum(axis=1))
+    rows = lm.C[[lm.outputs.index(name) for name in outputs]]
+    keep = minimal_states(lm.A, np.column_stack(columns), rows)
     scale = dict(scale or {})
     return Channel(lm.model, tuple(inputs), tuple(outputs), lm, keep,
                    np.array([scale.get(n, 1.0) for n in inputs], dtype=float),

@@ -67,6 +67,17 @@ class Plant(Protocol):
         ...
 
 
+def state_space_at(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray,
+                   z: Any) -> ComplexArray:
+    """``C (z I - A)^-1 B + D`` ``(..., outputs, inputs)`` at the points ``z``."""
+    z = np.asarray(z, dtype=complex)
+    if a.shape[0] == 0:
+        return np.broadcast_to(d.astype(complex), (*z.shape, *d.shape))
+    x = np.linalg.solve(z[..., None, None] * np.eye(a.shape[0]) - a,
+                        np.broadcast_to(b, (*z.shape, *b.shape)))
+    return np.asarray(c @ x + d)
+
+
 @dataclass(frozen=True)
 class StateSpacePlant:
     """A rational plant ``C (s I - A)^-1 B + D`` (a reduced model, or a test's)."""
@@ -78,13 +89,7 @@ class StateSpacePlant:
 
     def at(self, s: Any) -> ComplexArray:
         """``P(s)`` ``(..., outputs, inputs)``."""
-        s = np.asarray(s, dtype=complex)
-        if self.A.shape[0] == 0:
-            return np.broadcast_to(self.D.astype(complex), (*s.shape, *self.D.shape))
-        eye = np.eye(self.A.shape[0])
-        x = np.linalg.solve(s[..., None, None] * eye - self.A,
-                            np.broadcast_to(self.B, (*s.shape, *self.B.shape)))
-        return np.asarray(self.C @ x + self.D)
+        return state_space_at(self.A, self.B, self.C, self.D, s)
 
     def poles(self) -> ComplexArray:
         """The eigenvalues of ``A`` [1/s]."""

@@ -54,13 +54,6 @@ class Disturbance:
         d = np.einsum("iop,...p->...oi", self.D, phase)
         return b, d
 
-    def points(self, s: Any) -> tuple[Any, Any]:
-        """Per point: ``B_p exp(s tau_p)`` ``(..., states, inputs, points)`` and the same of
-        ``D`` (for the spectral gust response, whose points meet correlated gusts)."""
-        phase = np.exp(np.multiply.outer(np.asarray(s), self.delay))
-        return (np.einsum("isp,...p->...sip", self.B, phase),
-                np.einsum("iop,...p->...oip", self.D, phase))
-
 
 @dataclass(frozen=True)
 class OperatingPoint:

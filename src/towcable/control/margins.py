@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from towcable.control.gap import state_space_at
+
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
@@ -43,12 +45,7 @@ class SampledPlant:
         """``P(z(s))`` ``(..., outputs, inputs)`` with the bilinear map of ``s``."""
         s = np.asarray(s, dtype=complex)
         z = (1.0 + 0.5 * self.dt * s) / (1.0 - 0.5 * self.dt * s)
-        if self.A.shape[0] == 0:
-            return np.broadcast_to(self.D.astype(complex), (*s.shape, *self.D.shape))
-        eye = np.eye(self.A.shape[0])
-        x = np.linalg.solve(z[..., None, None] * eye - self.A,
-                            np.broadcast_to(self.B, (*s.shape, *self.B.shape)))
-        return np.asarray(self.C @ x + self.D)
+        return state_space_at(self.A, self.B, self.C, self.D, z)
 
     def poles(self) -> ComplexArray:
         """The poles mapped to ``s`` [1/s] (those at ``z = 1`` exactly at 0)."""
