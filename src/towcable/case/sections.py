@@ -90,6 +90,30 @@ class MPCSettings(BaseModel):
         return self
 
 
+class RobustSettings(BaseModel):
+    """The loop shape of ``[control] controller = "robust"``: a Glover-McFarlane design
+    on the design model (docs/control.md).  The shaped plant is
+    ``W2 P W1`` with ``W2 = diag((1 + integral_corner / s) / tip_error_scale,
+    1 / reel_rate_scale)`` on the tip_below error and the reel rate, and
+    ``W1 = reel_acceleration_scale`` on the reel command."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    tip_error_scale: float = Field(10.0, gt=0, description="tip_below error that weighs "
+                                   "as one unit [m]")
+    integral_corner: float = Field(0.2, gt=0, description="below this frequency the tip "
+                                   "error is integrated [rad/s]")
+    reel_rate_scale: float = Field(3.0, gt=0, description="reel rate that weighs as one "
+                                   "unit [m/s]")
+    reel_acceleration_scale: float = Field(1.0, gt=0, description="reel command of one "
+                                           "shaped unit [m/s^2]")
+    gamma_factor: float = Field(1.1, gt=1.0, le=10.0, description="the design's gamma "
+                                "over the least achievable (> 1)")
+    reference_time_constant: float = Field(
+        7.0, ge=0, description="the tip reference follows the step through "
+        "1 / (T s + 1)^3 [s] (0: the bare step)")
+
+
 class ControlSettings(BaseModel):
     """The LQR task of ``towcable control``: raise (or lower) the payload by a step of
     ``tip_below`` at constant tow speed, within :class:`Limits`."""
@@ -108,9 +132,10 @@ class ControlSettings(BaseModel):
     integral_scale: float = Field(50.0, gt=0, description="LQR: acceptable error integral "
                                   "[m s]")
     limits: Limits = Limits()
-    controller: Literal["lqr", "mpc"] = Field("lqr", description="the controller "
-                                              "towcable control designs and flies")
+    controller: Literal["lqr", "mpc", "robust"] = Field(
+        "lqr", description="the controller towcable control designs and flies")
     mpc: MPCSettings = MPCSettings()
+    robust: RobustSettings = RobustSettings()
 
     @model_validator(mode="after")
     def _consistent(self) -> ControlSettings:
@@ -122,6 +147,9 @@ class ControlSettings(BaseModel):
                              f"run (duration = {self.duration} s)")
         if len(set(self.inputs)) != len(self.inputs):
             raise InputError(f"inputs = {list(self.inputs)}: each input at most once")
+        if self.controller == "robust" and self.inputs != ("reel_acceleration",):
+            raise InputError(f"inputs = {list(self.inputs)}: controller = 'robust' "
+                             "commands the reel alone (inputs = ['reel_acceleration'])")
         return self
 
 

@@ -108,11 +108,15 @@ def measurement_dict(lm: LinearModel) -> dict[str, Any]:
                         "command a state feeding D"}
 
 
-def measured_plant(lm: LinearModel, inputs: tuple[int, ...], dt: float) -> SampledPlant:
-    """``lm`` from the commands ``inputs`` (indices) to :data:`MEASUREMENTS`, the states
-    the commands reach and the measurements see, sampled with a zero-order hold; the
-    command held over the last sample is a state (it feeds the measured rates)."""
+def measured_plant(lm: LinearModel, inputs: tuple[int, ...], dt: float,
+                   reads: tuple[str, ...] = MEASUREMENTS) -> SampledPlant:
+    """``lm`` from the commands ``inputs`` (indices) to the measurements ``reads`` (of
+    :data:`MEASUREMENTS`, all by default), the states the commands reach and the
+    measurements see, sampled with a zero-order hold; the command held over the last
+    sample is a state (it feeds the measured rates)."""
     c, d = measurement_rows(lm)
+    rows = [MEASUREMENTS.index(r) for r in reads]
+    c, d = c[rows], d[rows]
     b = lm.B[:, list(inputs)]
     d = d[:, list(inputs)]
     keep = minimal_states(lm.A, b, c)
@@ -201,32 +205,56 @@ def controller_state_space(design: Any, steady_tip: tuple[float, float]
                                  "tip_below_error_integral"))
 
 
+def robust_state_space(design: Any) -> ControllerStateSpace:
+    """A :class:`~towcable.control.robust.RobustDesign`'s controller on every one of
+    :data:`MEASUREMENTS` (zero columns for those it does not read)."""
+    from towcable.control.robust import COMMAND, READS
+
+    k = design.controller
+    cols = [MEASUREMENTS.index(r) for r in READS]
+    b = np.zeros((k.A.shape[0], len(MEASUREMENTS)))
+    d = np.zeros((k.C.shape[0], len(MEASUREMENTS)))
+    b[:, cols], d[:, cols] = k.B, k.D
+    states = ("tip_below_error_integral",
+              *(f"loop_shaping_{j}" for j in range(k.A.shape[0] - 1)))
+    return ControllerStateSpace(k.A, b, k.C, d, k.dt, MEASUREMENTS, (COMMAND,), states)
+
+
 def certify(design: Any, cable: LinearModel) -> dict[str, Any]:
     """The design's certificate (module docstring) against the cable's linearisation
-    ``cable`` at the same steady tow; and its controller's state space."""
-    import control
+    ``cable`` at the same steady tow; and its controller's state space.
 
+    An LQR's margin and gap are those of the plants from its commands to every one of
+    :data:`MEASUREMENTS`; a robust design's those of its shaped plants ``W2 P W1`` from the
+    reel to what it reads (:mod:`towcable.control.robust`), whose controller is
+    ``K_inf``: ``K = W1 K_inf W2`` stabilises the cable when ``K_inf`` stabilises its
+    shaped plant."""
     from towcable.control.observer import ObservedDesign
+    from towcable.control.robust import READS, RobustDesign
 
-    lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
-    ts = lqr.sample_time
-    inputs = lqr.inputs
     cable_tip = (cable.operating_point.tip_behind, cable.operating_point.tip_below)
-    controller = controller_state_space(design, cable_tip)
+    if isinstance(design, RobustDesign):
+        ts, inputs = design.sample_time, design.inputs
+        controller = robust_state_space(design)
+        own, truth, core = design.shaped(design.linear), design.shaped(cable), design.core
+        plant = "shaped: W2 P W1 from the reel command to " + ", ".join(READS)
+    else:
+        lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
+        ts, inputs = lqr.sample_time, lqr.inputs
+        controller = controller_state_space(design, cable_tip)
+        core = controller.sampled()
+        own, truth = measured_plant(lqr.linear, inputs, ts), measured_plant(cable, inputs, ts)
+        plant = "measured: the commands to " + ", ".join(MEASUREMENTS)
     k = controller.sampled()
-    own = measured_plant(lqr.linear, inputs, ts)
-    truth = measured_plant(cable, inputs, ts)
-    omega = sampled_axis(ts)
-    margin = stability_margin(own, k, omega, discrete=True)
+    on_cable = measured_plant(cable, inputs, ts)
+    margin = stability_margin(own, core, sampled_axis(ts), discrete=True)
     gap = nu_gap(own, truth)
-    poles = np.linalg.eigvals(closed_loop_matrix(truth, k))
+    poles = np.linalg.eigvals(closed_loop_matrix(on_cable, k))
     stable = bool(np.all(np.abs(poles) < 1.0))
-    loop = -(control.ss(k.A, k.B, k.C, k.D, ts) * control.ss(truth.A, truth.B, truth.C,
-                                                              truth.D, ts))
-    gm, pm, _, _, wp, _ = control.stability_margins(loop)
-    delay = math.radians(pm) / wp if wp and math.isfinite(wp) and pm > 0 else None
+    gm, pm, delay = loop_margins(k, on_cable)
     return {"controller_state_space": controller.to_dict(),
             "certificate": {
+                "plant": plant,
                 "stability_margin": margin, "nu_gap": gap.value,
                 "nu_gap_winding_condition": gap.winding_condition,
                 "certified": bool(margin > gap.value),
@@ -234,6 +262,43 @@ def certify(design: Any, cable: LinearModel) -> dict[str, Any]:
                 "closed_loop_poles_on_cable": [[float(p.real), float(p.imag)]
                                                for p in poles],
                 "largest_pole_modulus_on_cable": float(np.max(np.abs(poles))),
-                "gain_margin": None if not math.isfinite(gm) else float(gm),
-                "phase_margin_deg": None if not math.isfinite(pm) else float(pm),
-                "delay_margin_s": delay}}
+                "gain_margin": gm, "phase_margin_deg": pm, "delay_margin_s": delay}}
+
+
+#: Frequencies of the loop's response for its margins, per decade (from 1e-4 rad/s to
+#: just below the Nyquist frequency).
+MARGIN_POINTS_PER_DECADE = 1000
+
+
+def loop_margins(controller: SampledPlant, plant: SampledPlant
+                 ) -> tuple[float | None, float | None, float | None]:
+    """``(gain margin, phase margin [deg], delay margin [s])`` of the sampled loop
+    ``u = K y`` broken at the plant's (single) input, the worst over every crossing:
+
+    * the gain margin is the factor on the loop gain, at a phase crossover, nearest 1 in
+      ratio (below 1 for a conditionally stable loop: the gain may fall that far);
+    * the phase margin is the smallest over the gain crossovers, and the delay margin
+      the smallest ``PM_i / omega_i``.
+
+    From the loop's response on a dense grid (python-control's ``stability_margins`` on
+    an ``frd``; its polynomial method is not accurate for loops of tens of states).
+    ``None`` where there is no crossing."""
+    import control
+
+    dt = plant.dt
+    loop = -(control.ss(controller.A, controller.B, controller.C, controller.D, dt)
+             * control.ss(plant.A, plant.B, plant.C, plant.D, dt))
+    top = 0.999 * math.pi / dt
+    omega = np.geomspace(1e-4, top, int(MARGIN_POINTS_PER_DECADE * math.log10(top / 1e-4)))
+    gm, pm, _, _, w_gain, _ = control.stability_margins(control.frd(loop, omega),
+                                                          returnall=True)
+    gm, pm, w_gain = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (gm, pm, w_gain))
+    gm = gm[np.isfinite(gm) & (gm > 0)]
+    keep = np.isfinite(pm) & (w_gain > 0)
+    pm, w_gain = pm[keep], w_gain[keep]
+    gain = float(gm[np.argmin(np.abs(np.log(gm)))]) if gm.size else None
+    phase = float(pm.min()) if pm.size else None
+    positive = pm > 0
+    delay = float(np.min(np.radians(pm[positive]) / w_gain[positive])) \
+        if positive.any() else None
+    return gain, phase, delay

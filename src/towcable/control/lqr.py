@@ -255,13 +255,17 @@ def mpc_design(case: Case, model: str, calibration: Calibration | None) -> Any:
 
 def controller_for(case: Case, design_: Any) -> Any:
     """A fresh controller of ``case.control``'s task for an LQR :class:`Design` (with an
-    observer for a reduced model's: :class:`~towcable.control.observer.ObservedDesign`)
-    or an :class:`~towcable.control.mpc.MPCDesign`."""
+    observer for a reduced model's: :class:`~towcable.control.observer.ObservedDesign`),
+    a :class:`~towcable.control.robust.RobustDesign` or an
+    :class:`~towcable.control.mpc.MPCDesign`."""
     c = case.control
     if isinstance(design_, Design):
         return TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
     from towcable.control.observer import ObservedDesign, ObservedLQR
+    from towcable.control.robust import RobustDesign, TipHeightRobust
 
+    if isinstance(design_, RobustDesign):
+        return TipHeightRobust(design_, c.tip_below_step, c.step_time, c.limits)
     if isinstance(design_, ObservedDesign):
         return ObservedLQR(design_.lqr, c.tip_below_step, c.step_time, c.limits,
                            observer=design_)
@@ -278,5 +282,18 @@ def design_controller(case: Case, calibration: Calibration | None = None) -> Any
     the calibrated model with ``calibration``): what ``simulate --controller`` flies."""
     name = case.control.design_model
     used = calibration if name == "improved" else None
-    return controller_for(case, design(case, name, used) if case.control.controller == "lqr"
-                          else mpc_design(case, name, used))
+    return controller_for(case, design_for(case, name, used))
+
+
+def design_for(case: Case, model: str, calibration: Calibration | None = None) -> Any:
+    """The design of ``case.control.controller`` (LQR, MPC or robust) on ``model`` (the
+    calibrated model with ``calibration``)."""
+    kind = case.control.controller
+    if kind == "lqr":
+        return design(case, model, calibration)
+    if kind == "mpc":
+        return mpc_design(case, model, calibration)
+    from towcable.control.robust import design_robust
+
+    case.require_plane("control design")
+    return design_robust(case, linearize(case, model, calibration=calibration))

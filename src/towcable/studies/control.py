@@ -12,8 +12,9 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.control.closed_loop import simulate_closed_loop
-from towcable.control.lqr import Design, controller_for, design, mpc_design
+from towcable.control.lqr import Design, controller_for, design_for
 from towcable.control.observer import ObservedDesign
+from towcable.control.robust import RobustDesign
 from towcable.simulation.result import Result
 
 if TYPE_CHECKING:
@@ -28,6 +29,8 @@ def metrics(result: Result, reference: FloatArray, step: float, step_time: float
     """Final error, overshoot past the target, settling time (|error| < 2 m from then on),
     the RMS tip-height error from the step on (in turbulence: the gust regulation), and
     for the truth the top tension range."""
+    if "tip_below" not in result.outputs:  # failed before its first sample
+        return {"success": result.success, "message": result.message}
     error = result.tip_below - reference
     after = result.t >= step_time
     beyond = np.sign(step) * error[after] if step else np.abs(error[after])
@@ -65,7 +68,8 @@ class ControlStudy:
     references: dict[str, dict[str, FloatArray]]
     #: an MPC's solve statistics per design and run (empty for the LQR)
     solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
-    #: per LQR design: its controller's state space and its certificate on the cable
+    #: per linear design (LQR, robust): its controller's state space and its certificate
+    #: on the cable
     #: (:func:`towcable.control.certificate.certify`)
     certificates: dict[str, dict[str, Any]] = field(default_factory=dict)
 
@@ -78,7 +82,7 @@ class ControlStudy:
                                else gusts.model_dump(mode="json"), "designs": {}}
         for name, design_ in self.designs.items():
             block: dict[str, Any] = {"controller": c.controller}
-            if isinstance(design_, Design | ObservedDesign):
+            if isinstance(design_, Design | ObservedDesign | RobustDesign):
                 block.update({"gains": design_.gains(), "closed_loop_poles_abs_max":
                               float(np.abs(design_.closed_loop_poles).max()),
                               **self.certificates.get(name, {})})
@@ -131,8 +135,7 @@ def run_study(case: Case, calibration: Calibration | None = None,
             designs[name] = observed_design(case, reduced)
             own = VectorFieldSystem(reduced, case.profile(), name="reduced")
         else:
-            designs[name] = (design(case, base, used) if c.controller == "lqr"
-                             else mpc_design(case, base, used))
+            designs[name] = design_for(case, base, used)
             own = (scheduled_state_space(case, calibration) if name == "calibrated"
                    else make_system(case, base))
         runs[name], references[name], solves[name] = {}, {}, {}
@@ -144,7 +147,7 @@ def run_study(case: Case, calibration: Calibration | None = None,
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
             solves[name][kind] = controller.statistics()
     certificates: dict[str, dict[str, Any]] = {}
-    if c.controller == "lqr":
+    if c.controller in ("lqr", "robust"):
         from towcable.control.certificate import certify
         from towcable.control.linearize import linearize as plane
 
