@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
@@ -190,6 +191,13 @@ def control(
     reduce: Annotated[int | None, typer.Option(
         help="also design on the cable reduced to N states (reduced: the LQR with a "
              "Kalman filter of its balanced states)")] = None,
+    envelope: Annotated[bool, typer.Option(
+        "--envelope", help="also map each design's certificate over speed x length")
+                        ] = False,
+    speeds: Annotated[str | None, typer.Option(
+        help="envelope speeds [m/s], e.g. 36,45,54 (default: 0.8-1.4 x the case's)")] = None,
+    lengths: Annotated[str | None, typer.Option(
+        help="envelope cable lengths [m] (default: 0.5-2 x the case's)")] = None,
 ) -> None:
     """Tip-height LQR designed on improved (calibrated with --calibration) and on single
     (and on reduced with --reduce), flown on each and on the multi-link model:
@@ -203,14 +211,23 @@ def control(
 
         case = load_case_arg(case_file)
         if case.tow.circling:
-            if reduce is not None:
-                raise CaseFileError("control --reduce: the orbit hold designs on a "
-                                    "pendulum; --reduce is for the plane's tip-height task")
+            if reduce is not None or envelope:
+                raise CaseFileError("control --reduce and --envelope: the orbit hold "
+                                    "designs on a pendulum; they are for the plane's "
+                                    "tip-height task")
             _orbit_hold(case, out_dir, load_calibration_option(calibration))
             return
+        from towcable.cli.fidelity import parse_values
+
+        grid = (parse_values("--speeds", speeds), parse_values("--lengths", lengths))
+        if not envelope and any(v is not None for v in grid):
+            raise CaseFileError("--speeds and --lengths set the envelope's grid: add "
+                                "--envelope")
         cal = load_calibration_option(calibration, turns_allowed=False)
-        with err.status("designing and flying the LQR..."):
-            study = run_study(case, calibration=cal, reduce=reduce)
+        with err.status(f"designing and flying the {case.control.controller} "
+                        "controllers..."):
+            study = run_study(case, calibration=cal, reduce=reduce,
+                              envelope=grid if envelope else None)
         require_all("closed-loop run", ((f"{name} {kind}", r)
                                          for name, runs in study.runs.items()
                                          for kind, r in runs.items()))
@@ -243,6 +260,14 @@ def control(
                           f"{cert['nu_gap']:.3f}, {verdict}; {flown} on the cable's "
                           "linearisation"
                           + (f", phase margin {pm:.0f} deg" if pm is not None else ""),
+                          markup=False, highlight=False)
+        if study.envelope is not None:
+            env = study.envelope
+            for name in env.gaps:
+                cells = np.isfinite(env.gaps[name])
+                out.print(f"{name} over the envelope: certified at "
+                          f"{int(np.nansum(env.certified[name]))} and stable at "
+                          f"{int(np.nansum(env.stable[name]))} of {int(cells.sum())} points",
                           markup=False, highlight=False)
         gusts = case.environment.turbulence
         if gusts is not None:

@@ -220,49 +220,71 @@ def robust_state_space(design: Any) -> ControllerStateSpace:
     return ControllerStateSpace(k.A, b, k.C, d, k.dt, MEASUREMENTS, (COMMAND,), states)
 
 
-def certify(design: Any, cable: LinearModel) -> dict[str, Any]:
-    """The design's certificate (module docstring) against the cable's linearisation
-    ``cable`` at the same steady tow; and its controller's state space.
+@dataclass(frozen=True)
+class Loop:
+    """A design's loop as its certificate reads it (sampled, positive feedback)."""
+
+    controller: ControllerStateSpace  # K: MEASUREMENTS -> commands, the one flown
+    core: SampledPlant  # the controller b(P, K) is taken with (K_inf for a robust design)
+    own: SampledPlant  # the design model, as the margin and the gap see it
+    truth: SampledPlant  # the cable, the same way
+    on_cable: SampledPlant  # the cable from the commands to MEASUREMENTS
+    plant: str  # which plants ``own`` and ``truth`` are
+
+
+def loop_on(design: Any, cable: LinearModel) -> Loop:
+    """The :class:`Loop` of ``design`` closed on the cable's linearisation ``cable``.
 
     An LQR's margin and gap are those of the plants from its commands to every one of
-    :data:`MEASUREMENTS`; a robust design's those of its shaped plants ``W2 P W1`` from the
-    reel to what it reads (:mod:`towcable.control.robust`), whose controller is
-    ``K_inf``: ``K = W1 K_inf W2`` stabilises the cable when ``K_inf`` stabilises its
-    shaped plant."""
+    :data:`MEASUREMENTS`, its controller taken about the cable's steady tip (where it
+    starts); a robust design's are those of its shaped plants ``W2 P W1`` from the reel to
+    what it reads (:mod:`towcable.control.robust`), whose controller is ``K_inf``:
+    ``K = W1 K_inf W2`` stabilises the cable when ``K_inf`` stabilises its shaped plant."""
     from towcable.control.observer import ObservedDesign
     from towcable.control.robust import READS, RobustDesign
 
-    cable_tip = (cable.operating_point.tip_behind, cable.operating_point.tip_below)
     if isinstance(design, RobustDesign):
         ts, inputs = design.sample_time, design.inputs
-        controller = robust_state_space(design)
-        own, truth, core = design.shaped(design.linear), design.shaped(cable), design.core
-        plant = "shaped: W2 P W1 from the reel command to " + ", ".join(READS)
-    else:
-        lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
-        ts, inputs = lqr.sample_time, lqr.inputs
-        controller = controller_state_space(design, cable_tip)
-        core = controller.sampled()
-        own, truth = measured_plant(lqr.linear, inputs, ts), measured_plant(cable, inputs, ts)
-        plant = "measured: the commands to " + ", ".join(MEASUREMENTS)
-    k = controller.sampled()
+        return Loop(robust_state_space(design), design.core, design.shaped(design.linear),
+                    design.shaped(cable), measured_plant(cable, inputs, ts),
+                    "shaped: W2 P W1 from the reel command to " + ", ".join(READS))
+    lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
+    ts, inputs = lqr.sample_time, lqr.inputs
+    controller = controller_state_space(
+        design, (cable.operating_point.tip_behind, cable.operating_point.tip_below))
     on_cable = measured_plant(cable, inputs, ts)
-    margin = stability_margin(own, core, sampled_axis(ts), discrete=True)
-    gap = nu_gap(own, truth)
-    poles = np.linalg.eigvals(closed_loop_matrix(on_cable, k))
-    stable = bool(np.all(np.abs(poles) < 1.0))
-    gm, pm, delay = loop_margins(k, on_cable)
-    return {"controller_state_space": controller.to_dict(),
-            "certificate": {
-                "plant": plant,
-                "stability_margin": margin, "nu_gap": gap.value,
-                "nu_gap_winding_condition": gap.winding_condition,
-                "certified": bool(margin > gap.value),
-                "stable_on_cable": stable,
-                "closed_loop_poles_on_cable": [[float(p.real), float(p.imag)]
-                                               for p in poles],
-                "largest_pole_modulus_on_cable": float(np.max(np.abs(poles))),
-                "gain_margin": gm, "phase_margin_deg": pm, "delay_margin_s": delay}}
+    return Loop(controller, controller.sampled(), measured_plant(lqr.linear, inputs, ts),
+                on_cable, on_cable, "measured: the commands to " + ", ".join(MEASUREMENTS))
+
+
+def design_margin(loop: Loop) -> float:
+    """``b(P, K)`` of the loop on its design model."""
+    return stability_margin(loop.own, loop.core, sampled_axis(loop.controller.dt),
+                            discrete=True)
+
+
+def certificate_at(loop: Loop, margin: float) -> dict[str, Any]:
+    """The certificate's verdict with the design's margin ``margin``: the gap to the
+    cable, ``certified``, and the loop's poles on the cable."""
+    gap = nu_gap(loop.own, loop.truth)
+    poles = np.linalg.eigvals(closed_loop_matrix(loop.on_cable, loop.controller.sampled()))
+    return {"plant": loop.plant, "stability_margin": margin, "nu_gap": gap.value,
+            "nu_gap_winding_condition": gap.winding_condition,
+            "certified": bool(margin > gap.value),
+            "stable_on_cable": bool(np.all(np.abs(poles) < 1.0)),
+            "closed_loop_poles_on_cable": [[float(p.real), float(p.imag)] for p in poles],
+            "largest_pole_modulus_on_cable": float(np.max(np.abs(poles)))}
+
+
+def certify(design: Any, cable: LinearModel) -> dict[str, Any]:
+    """The design's certificate (module docstring, :func:`loop_on`) against the cable's
+    linearisation ``cable`` at the same steady tow, with the loop's margins on the cable;
+    and its controller's state space."""
+    loop = loop_on(design, cable)
+    certificate = certificate_at(loop, design_margin(loop))
+    gm, pm, delay = loop_margins(loop.controller.sampled(), loop.on_cable)
+    certificate.update({"gain_margin": gm, "phase_margin_deg": pm, "delay_margin_s": delay})
+    return {"controller_state_space": loop.controller.to_dict(), "certificate": certificate}
 
 
 #: Frequencies of the loop's response for its margins, per decade (from 1e-4 rad/s to

@@ -1,5 +1,5 @@
-"""Files of ``towcable control``: closed_loop.csv, summary.json and figures (nothing here
-simulates)."""
+"""Files of ``towcable control``: closed_loop.csv, summary.json and figures, and with
+``--envelope`` the certificate's map (nothing here simulates)."""
 
 from __future__ import annotations
 
@@ -49,4 +49,10 @@ def write_control_study(study: ControlStudy, out_dir: str | Path) -> list[Path]:
         "reel_rate.png": figure("reel_rate", "reel speed [m/s]", runs),
         "tension.png": figure("top_tension", "top tension (multi-link) [N]", truths),
     }
+    if study.envelope is not None:
+        from towcable.output.fidelity_plots import certificate_map
+
+        env = study.envelope
+        files["certificate_envelope.csv"] = env.csv()
+        files["certificate_envelope.png"] = lambda p: plotting.save(certificate_map(env), p)
     return write_outputs(out_dir, files)

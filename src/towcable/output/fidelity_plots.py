@@ -132,3 +132,41 @@ def envelope_map(env: Any, threshold: float) -> Figure:
     fig.suptitle(f"where each simple model holds the cable (white: nu-gap {threshold:g})",
                  fontsize=9)
     return fig
+
+
+def certificate_map(env: Any) -> Figure:
+    """Each fixed design's nu-gap to the cable over speed x cable length (one panel per
+    design), its margin ``b`` as the contour where the gap reaches it: certified below
+    it; a cell closed unstable on the cable is marked ``U``."""
+    names = list(env.gaps)
+    fig = Figure(figsize=(3.4 * len(names), 3.0), layout="constrained")
+    axes = fig.subplots(1, len(names), squeeze=False)[0]
+    mesh = None
+    for ax, name in zip(axes, names, strict=True):
+        gap, b = env.gaps[name], env.margins[name]
+        mesh = ax.pcolormesh(env.lengths, env.speeds, gap, vmin=0.0, vmax=1.0,
+                             cmap="viridis", shading="nearest")
+        finite = np.isfinite(gap)
+        if finite.sum() >= 4 and np.nanmin(gap) < b < np.nanmax(gap):
+            ax.contour(env.lengths, env.speeds, np.where(finite, gap, 1.0), levels=[b],
+                       colors="white", linewidths=1.2)
+        for i, v in enumerate(env.speeds):
+            for j, length in enumerate(env.lengths):
+                if not finite[i, j]:
+                    text = "-"
+                else:
+                    text = f"{gap[i, j]:.2f}" + ("" if env.stable[name][i, j] else " U")
+                ax.text(length, v, text, ha="center", va="center", fontsize=6,
+                        color="white" if finite[i, j] and gap[i, j] < 0.6 else "black")
+        verdict = "certified everywhere" if np.all(env.certified[name][finite] == 1) else (
+            "certified nowhere" if np.all(env.certified[name][finite] == 0) else
+            "certified inside the contour")
+        ax.set_title(f"{name}: b = {b:.3f}, {verdict}", fontsize=8)
+        ax.set_xlabel("cable length [m]", fontsize=8)
+        ax.set_ylabel("speed [m/s]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    if mesh is not None:
+        fig.colorbar(mesh, ax=list(axes), shrink=0.8, label="nu-gap to the cable")
+    fig.suptitle("each design, fixed, against the cable over the envelope (U: unstable)",
+                 fontsize=9)
+    return fig

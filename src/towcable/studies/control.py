@@ -4,6 +4,7 @@ on the multi-link cable (the truth), with the step metrics of each run."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -18,6 +19,7 @@ from towcable.control.robust import RobustDesign
 from towcable.simulation.result import Result
 
 if TYPE_CHECKING:
+    from towcable.analysis.certificate_envelope import CertificateEnvelope
     from towcable.matching.calibration import Calibration
 
 FloatArray = NDArray[np.float64]
@@ -72,6 +74,8 @@ class ControlStudy:
     #: on the cable
     #: (:func:`towcable.control.certificate.certify`)
     certificates: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: each linear design's certificate over speed x length (``--envelope``), or None
+    envelope: CertificateEnvelope | None = None
 
     def summary(self) -> dict[str, Any]:
         """Each design's gains or solve times and its metrics, predicted and on the truth."""
@@ -96,16 +100,28 @@ class ControlStudy:
                                       c.tip_below_step, c.step_time, kind == "truth")
                 block[kind].update(self.solves.get(name, {}).get(kind, {}))
             out["designs"][name] = block
+        if self.envelope is not None:
+            out["envelope"] = self.envelope.to_dict()
         return out
 
 
 def run_study(case: Case, calibration: Calibration | None = None,
-              reduce: int | None = None) -> ControlStudy:
+              reduce: int | None = None,
+              envelope: tuple[Sequence[float] | None, Sequence[float] | None] | None = None
+              ) -> ControlStudy:
     """Design on ``improved`` (on ``calibrated``, the speed-scheduled model, when
     ``calibration`` is given) and on ``single`` (and with ``reduce``, on the cable
     reduced to that many states, with a Kalman filter of its balanced states: LQR only);
-    fly each on itself and on the truth.  The study's keys are those model names."""
+    fly each on itself and on the truth.  The study's keys are those model names.  With
+    ``envelope = (speeds, lengths)`` (None: the default axis), each linear design's
+    certificate is mapped over that grid
+    (:func:`~towcable.analysis.certificate_envelope.certificate_envelope`)."""
     case.require_plane("the control study")
+    if envelope is not None and case.control.controller == "mpc":
+        from towcable.case.errors import InputError
+
+        raise InputError("control --envelope certifies linear designs: [control] "
+                         "controller = 'mpc' is not one (use 'lqr' or 'robust')")
     from towcable.control.state_space import VectorFieldSystem, scheduled_state_space
     from towcable.registry import make_system
 
@@ -153,4 +169,9 @@ def run_study(case: Case, calibration: Calibration | None = None,
 
         cable = plane(case, "multi")
         certificates = {name: certify(d, cable) for name, d in designs.items()}
-    return ControlStudy(case, designs, runs, references, solves, certificates)
+    mapped = None
+    if envelope is not None:
+        from towcable.analysis.certificate_envelope import certificate_envelope
+
+        mapped = certificate_envelope(case, designs, *envelope)
+    return ControlStudy(case, designs, runs, references, solves, certificates, mapped)
