@@ -177,13 +177,13 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
     assert reduced["truth"]["min_top_tension_N"] == pytest.approx(2012.0, abs=0.51)
     assert reduced["truth"]["max_top_tension_N"] == pytest.approx(2348.0, abs=0.51)
     # docs/control.md's certificate table, every cell
-    for block, figures in ((imp, (0.062, 0.682, 0.9979, 10.6, 15.1, 0.050)),
-                           (single, (0.081, 0.677, 0.9985, 6.7, 20.5, 0.050)),
-                           (reduced, (0.026, 0.076, 0.9979, 11.0, 55.9, 0.074))):
+    for block, figures in ((imp, (0.062, 0.682, 0.9979, 0.084, 60.7, 1.79)),
+                           (single, (0.081, 0.677, 0.9985, 0.101, 62.5, 1.84)),
+                           (reduced, (0.026, 0.076, 0.9979, 0.068, 64.8, 2.35))):
         cert = block["certificate"]
         got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
                cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
-        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 0.06, 0.06, 6e-4),
+        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
                                        strict=True):
             assert value == pytest.approx(printed, abs=tol)
         assert cert["stable_on_cable"] and not cert["certified"]
@@ -303,11 +303,12 @@ def test_the_lqr_holds_the_tip_in_turbulence_and_single_misjudges_it():
 
 
 def test_each_certificate_closes_the_loop_from_the_json_files(tmp_path):
-    """docs/control.md: the loop of every LQR design closes from `linearize --json`
+    """docs/control.md: the loop of every design closes from `linearize --json`
     (the cable's A, B and its measurement rows) and the design's
     `controller_state_space` in `summary.json`, with python-control (minimal realisation,
     zero-order hold, positive feedback); it is stable exactly when the certificate says
-    so, with the same slowest pole; and none of today's designs is certified."""
+    so, with the same slowest pole; the LQRs are not certified, the robust designs are;
+    every loop is stable on the cable."""
     import control
     from typer.testing import CliRunner
 
@@ -324,6 +325,12 @@ def test_each_certificate_closes_the_loop_from_the_json_files(tmp_path):
     assert done.exit_code == 0, done.output
     designs = json.loads((tmp_path / "ctl" / "summary.json").read_text())["designs"]
     assert set(designs) == {"improved", "single", "reduced"}
+    path.write_text('[control]\nduration = 60.0\ncontroller = "robust"\n'
+                    '[cable]\nelements = 6\n')
+    done = runner.invoke(app, ["control", str(path), "--out", str(tmp_path / "robust")])
+    assert done.exit_code == 0, done.output
+    robust = json.loads((tmp_path / "robust" / "summary.json").read_text())["designs"]
+    designs.update({f"robust {name}": block for name, block in robust.items()})
     for name, block in designs.items():
         k_json, cert = block["controller_state_space"], block["certificate"]
         meas = cable["measurements"]
@@ -346,5 +353,7 @@ def test_each_certificate_closes_the_loop_from_the_json_files(tmp_path):
         poles = np.abs(loop.poles())
         assert (poles.max() < 1.0) == cert["stable_on_cable"], name
         assert poles.max() == pytest.approx(cert["largest_pole_modulus_on_cable"], abs=1e-6)
-        assert cert["stable_on_cable"] and not cert["certified"]
-        assert cert["stability_margin"] < cert["nu_gap"]
+        # the LQRs are not certified; the robust designs are (docs/control.md)
+        assert cert["stable_on_cable"]
+        assert cert["certified"] == name.startswith("robust")
+        assert (cert["stability_margin"] > cert["nu_gap"]) == cert["certified"]

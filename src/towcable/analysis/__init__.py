@@ -7,5 +7,6 @@
 * ``spectral_gusts``: the linearised models' gust response in closed form (straight tows);
 * ``fidelity``: every model's frequency response against the cable's, relative errors and
   nu-gaps (plane and orbit); ``envelope``: the nu-gaps over speed x length (x radius);
+  ``certificate_envelope``: each fixed tip-height design's certificate over speed x length;
 * ``batch``: many plane single-link runs in one compiled call.
 """

@@ -6,7 +6,6 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
-import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
@@ -262,6 +261,8 @@ def control(
                           + (f", phase margin {pm:.0f} deg" if pm is not None else ""),
                           markup=False, highlight=False)
         if study.envelope is not None:
+            import numpy as np
+
             env = study.envelope
             for name in env.gaps:
                 cells = np.isfinite(env.gaps[name])

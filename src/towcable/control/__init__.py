@@ -14,7 +14,8 @@ Plane and turning side by side:
   ``reduction``: balanced truncation with its bound;
 * ``closed_loop``: any model flown under a sampled controller (plane and 3-D);
 * ``lqr``: the tip-height LQR and the one controller factory (plane); ``observer``: the
-  LQR with a Kalman filter on the reduced cable (plane); ``orbit_hold``: the
+  LQR with a Kalman filter on the reduced cable (plane); ``robust``: the tip-height
+  loop-shaping design that maximises its stability margin (plane); ``orbit_hold``: the
   orbit-holding LQR (turning); ``mpc``: receding-horizon control on the CasADi model.
 
 python-control is imported only by the functions that return its objects.
