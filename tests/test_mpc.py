@@ -229,3 +229,61 @@ def test_the_mpc_rows_of_docs_control_md(model, figures):
     assert flown["settling_time_s"] == pytest.approx(settling, abs=0.051)
     assert flown["min_top_tension_N"] == pytest.approx(low, abs=0.51)
     assert flown["max_top_tension_N"] == pytest.approx(high, abs=0.51)
+
+
+@pytest.mark.parametrize("settings", [{}, {"input_rate_scale": [0.05, 0.05],
+                                           "integral_scale": 200.0}])
+def test_the_unconstrained_equivalent_moves_as_the_mpc_does(settings):
+    """The MPC's unconstrained equivalent (control/mpc_linear.py: the finite-horizon LQ
+    on the linearised shooting map, with the MPC's bookkeeping as controller states)
+    against the MPC itself, solved by CasADi: after a small disturbance held for 20
+    samples, every command agrees within 1e-3 of its size (the rest is the problem's
+    nonlinearity).  With the defaults (offset integral, no integral weight) and with
+    input-rate and integral weights."""
+    from towcable.control.certificate import MEASUREMENTS
+    from towcable.control.linearize import linearize
+    from towcable.control.lqr import controller_for
+    from towcable.control.mpc_linear import mpc_equivalent
+
+    case = tc.builtin_case().updated({"control": {"controller": "mpc", "mpc": settings}})
+    cable = linearize(case, "multi")
+    tip = (cable.operating_point.tip_behind, cable.operating_point.tip_below)
+    d = design_mpc(case, "improved")
+    k = mpc_equivalent(d, linearize(case, "improved"),
+                       case.control.mpc.offset_time or None).state_space(tip)
+    assert k.inputs == MEASUREMENTS and k.outputs == ("reel_acceleration",)
+    controller = controller_for(case, d)
+    dy = np.array([0.05, -0.04, 0.01, -0.008, 0.03, 0.01, 0.0])
+    x = np.zeros(k.A.shape[0])
+    ts = case.control.sample_time
+    for j in range(21):
+        y = np.zeros(len(MEASUREMENTS)) if j == 0 else dy
+        m = Measurement(j * ts, tip[0] + y[0], tip[1] + y[1], y[2], y[3],
+                        case.cable.length + y[4], y[5], case.tow.speed + y[6])
+        u = controller(m)[1]
+        ours = float((k.C @ x + k.D @ y)[0])
+        x = k.A @ x + k.B @ y
+        assert u == pytest.approx(ours, rel=1e-3, abs=1e-9), j
+
+
+def test_the_mpc_certificates_of_docs_control_md():
+    """docs/control.md's certificate table, the MPC rows (defaults): certified through
+    the unconstrained equivalent, not certified (b 0.031 and 0.034 against gaps of 0.68)
+    and stable on the cable."""
+    from towcable.control.certificate import certify
+    from towcable.control.linearize import linearize
+    from towcable.control.mpc_linear import mpc_equivalent
+
+    case = tc.builtin_case().updated({"control": {"controller": "mpc"}})
+    cable = linearize(case, "multi")
+    for model, figures in (("improved", (0.0306, 0.682, 0.9979, 0.094, 59.0, 2.98)),
+                           ("single", (0.0344, 0.677, 0.9977, 0.084, 58.3, 2.99))):
+        eq = mpc_equivalent(design_mpc(case, model), linearize(case, model), 20.0)
+        cert = certify(eq, cable)["certificate"]
+        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
+               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
+        for value, printed, tol in zip(got, figures, (6e-5, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
+                                       strict=True):
+            assert value == pytest.approx(printed, abs=tol), model
+        assert cert["stable_on_cable"] and not cert["certified"]
+        assert "unconstrained equivalent" in cert["plant"]

@@ -155,7 +155,7 @@ def test_control_envelope_maps_every_certificate(tmp_path):
     """`towcable control --envelope`: the map's files, one CSV row per point and design,
     and (docs/control.md) the robust designs certified and stable at every point of the
     default grid, the LQRs certified nowhere and stable everywhere; --speeds without
-    --envelope and the MPC with --envelope are refused in one line."""
+    --envelope is refused in one line, and nothing is written."""
     from typer.testing import CliRunner
 
     from towcable.cli import app
@@ -181,11 +181,7 @@ def test_control_envelope_maps_every_certificate(tmp_path):
                               "--speeds", "40,50"])
     assert bad.exit_code != 0 and "--envelope" in bad.output
     assert len(bad.output.strip().splitlines()) == 1
-    case.write_text('[control]\ncontroller = "mpc"\n')
-    bad = runner.invoke(app, ["control", str(case), "--out", str(tmp_path / "y"),
-                              "--envelope"])
-    assert bad.exit_code != 0 and "linear designs" in bad.output
-    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+    assert not (tmp_path / "x").exists()
 
 
 def test_bad_robust_settings_are_one_line(tmp_path):

@@ -129,9 +129,12 @@ def measured_plant(lm: LinearModel, inputs: tuple[int, ...], dt: float,
     return SampledPlant(a_full, b_full, c_full, np.zeros((c.shape[0], m)), dt)
 
 
-def _estimate_rows(design: Design, steady_tip: tuple[float, float]) -> FloatArray:
-    """The LQR's state estimate (its kept states) per measurement deviation, about the
-    steady tip ``(behind, below)`` the loop starts in (:class:`TipHeightLQR`)."""
+def estimate_rows(states: tuple[str, ...], steady_tip: tuple[float, float],
+                  length_scale: float = 1.0) -> FloatArray:
+    """A simple model's state estimate per measurement deviation, one row per state name
+    (:class:`~towcable.control.lqr.TipHeightLQR`'s estimate, the MPC's too), about the
+    steady tip ``(behind, below)`` the loop starts in; ``length_scale`` is the model's
+    ``1 + p2`` for its ``model_length`` states."""
     behind, below = steady_tip
     r2 = behind**2 + below**2
     index = {name: k for k, name in enumerate(MEASUREMENTS)}
@@ -142,14 +145,20 @@ def _estimate_rows(design: Design, steady_tip: tuple[float, float]) -> FloatArra
             out[index[name]] = weight
         return out
 
-    s = design.length_scale
+    s = length_scale
     rows = {"speed": row(speed=1.0), "lagged_speed": row(speed=1.0),
             "model_length": row(cable_length=s), "model_length_rate": row(reel_rate=s),
             "cable_length": row(cable_length=1.0), "reel_rate": row(reel_rate=1.0),
             # theta = atan2(behind, below) and its rate, linearised at the steady tip
             "theta": row(tip_behind=below / r2, tip_below=-behind / r2),
             "theta_rate": row(tip_behind_rate=below / r2, tip_below_rate=-behind / r2)}
-    return np.array([rows[design.linear.states[k]] for k in design.keep])
+    return np.array([rows[name] for name in states])
+
+
+def _estimate_rows(design: Design, steady_tip: tuple[float, float]) -> FloatArray:
+    """The LQR's state estimate (its kept states) per measurement deviation."""
+    return estimate_rows(tuple(design.linear.states[k] for k in design.keep), steady_tip,
+                         design.length_scale)
 
 
 def controller_state_space(design: Any, steady_tip: tuple[float, float]
@@ -239,10 +248,22 @@ def loop_on(design: Any, cable: LinearModel) -> Loop:
     :data:`MEASUREMENTS`, its controller taken about the cable's steady tip (where it
     starts); a robust design's are those of its shaped plants ``W2 P W1`` from the reel to
     what it reads (:mod:`towcable.control.robust`), whose controller is ``K_inf``:
-    ``K = W1 K_inf W2`` stabilises the cable when ``K_inf`` stabilises its shaped plant."""
+    ``K = W1 K_inf W2`` stabilises the cable when ``K_inf`` stabilises its shaped plant;
+    an MPC's, those of its unconstrained equivalent
+    (:class:`~towcable.control.mpc_linear.MPCEquivalent`) as an LQR's."""
+    from towcable.control.mpc_linear import MPCEquivalent
     from towcable.control.observer import ObservedDesign
     from towcable.control.robust import READS, RobustDesign
 
+    cable_tip = (cable.operating_point.tip_behind, cable.operating_point.tip_below)
+    if isinstance(design, MPCEquivalent):
+        ts, inputs = design.sample_time, design.inputs
+        on_cable = measured_plant(cable, inputs, ts)
+        controller = design.state_space(cable_tip)
+        return Loop(controller, controller.sampled(), measured_plant(design.linear, inputs,
+                                                                     ts),
+                    on_cable, on_cable, "measured, the MPC's unconstrained equivalent: the "
+                    "commands to " + ", ".join(MEASUREMENTS))
     if isinstance(design, RobustDesign):
         ts, inputs = design.sample_time, design.inputs
         return Loop(robust_state_space(design), design.core, design.shaped(design.linear),
@@ -250,8 +271,7 @@ def loop_on(design: Any, cable: LinearModel) -> Loop:
                     "shaped: W2 P W1 from the reel command to " + ", ".join(READS))
     lqr: Design = design.lqr if isinstance(design, ObservedDesign) else design
     ts, inputs = lqr.sample_time, lqr.inputs
-    controller = controller_state_space(
-        design, (cable.operating_point.tip_behind, cable.operating_point.tip_below))
+    controller = controller_state_space(design, cable_tip)
     on_cable = measured_plant(cable, inputs, ts)
     return Loop(controller, controller.sampled(), measured_plant(lqr.linear, inputs, ts),
                 on_cable, on_cable, "measured: the commands to " + ", ".join(MEASUREMENTS))

@@ -85,6 +85,9 @@ class MPCDesign:
     start_tension: float  # the design model's tension estimate in the steady tow [N]
     sign: float  # direction of the step (overshoot is beyond it)
     start_state: FloatArray  # the design model's steady tow at the case's speed, length
+    step: Any = None  # ca.Function (x, u) -> x after one shooting interval
+    #: the stage cost's scales (:mod:`towcable.control.mpc_linear` reads them)
+    scales: dict[str, Any] = field(default_factory=dict)
 
 
 def design_mpc(case: Case, model: str | None = None,
@@ -191,8 +194,14 @@ def design_mpc(case: Case, model: str | None = None,
                        "it; the constraint is infeasible from the start")
     problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": P}
     solver = _solver(ca, problem, m.solver, max_iterations, jit=calibration is not None)
+    scales = {"error": error_scale, "integral": m.integral_scale, "weight": weight,
+              "reel_rate": lim.reel_rate / length_scale, "speed": 2.0 if 0 in used else None,
+              "inputs": tuple(used), "input_limits": u_max[used],
+              "input_rates": None if m.input_rate_scale is None
+              else np.array(m.input_rate_scale)[used] * c.sample_time}
     return MPCDesign(plan.name, nx, plan.lag, dt, n, c.sample_time, solver, bounds,
-                     plan.tip, tension, start_tension, sign, np.asarray(start, dtype=float))
+                     plan.tip, tension, start_tension, sign, np.asarray(start, dtype=float),
+                     step, scales)
 
 
 def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,

@@ -70,8 +70,8 @@ class ControlStudy:
     references: dict[str, dict[str, FloatArray]]
     #: an MPC's solve statistics per design and run (empty for the LQR)
     solves: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
-    #: per linear design (LQR, robust): its controller's state space and its certificate
-    #: on the cable
+    #: per design: its controller's state space and its certificate on the cable (an
+    #: MPC's: those of its unconstrained equivalent)
     #: (:func:`towcable.control.certificate.certify`)
     certificates: dict[str, dict[str, Any]] = field(default_factory=dict)
     #: each linear design's certificate over speed x length (``--envelope``), or None
@@ -95,6 +95,7 @@ class ControlStudy:
                 block.update({k: truth[k] for k in ("solve_time_median_s",
                                                     "solve_time_max_s", "failed_solves")})
                 block["design_model_start_tension_N"] = design_.start_tension
+                block.update(self.certificates.get(name, {}))
             for kind in ("predicted", "truth"):
                 block[kind] = metrics(self.runs[name][kind], self.references[name][kind],
                                       c.tip_below_step, c.step_time, kind == "truth")
@@ -117,11 +118,6 @@ def run_study(case: Case, calibration: Calibration | None = None,
     certificate is mapped over that grid
     (:func:`~towcable.analysis.certificate_envelope.certificate_envelope`)."""
     case.require_plane("the control study")
-    if envelope is not None and case.control.controller == "mpc":
-        from towcable.case.errors import InputError
-
-        raise InputError("control --envelope certifies linear designs: [control] "
-                         "controller = 'mpc' is not one (use 'lqr' or 'robust')")
     from towcable.control.state_space import VectorFieldSystem, scheduled_state_space
     from towcable.registry import make_system
 
@@ -162,16 +158,24 @@ def run_study(case: Case, calibration: Calibration | None = None,
             runs[name][kind] = result
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
             solves[name][kind] = controller.statistics()
-    certificates: dict[str, dict[str, Any]] = {}
-    if c.controller in ("lqr", "robust"):
-        from towcable.control.certificate import certify
-        from towcable.control.linearize import linearize as plane
+    from towcable.control.certificate import certify
+    from towcable.control.linearize import linearize as plane
 
-        cable = plane(case, "multi")
-        certificates = {name: certify(d, cable) for name, d in designs.items()}
+    linear = dict(designs)
+    if c.controller == "mpc":  # certified by their unconstrained equivalents
+        from towcable.control.mpc_linear import mpc_equivalent
+
+        linear = {name: mpc_equivalent(d, plane(case, "single" if name == "single"
+                                                else "improved",
+                                                calibration=calibration
+                                                if name == "calibrated" else None),
+                                       c.mpc.offset_time or None)
+                  for name, d in designs.items()}
+    cable = plane(case, "multi")
+    certificates = {name: certify(d, cable) for name, d in linear.items()}
     mapped = None
     if envelope is not None:
         from towcable.analysis.certificate_envelope import certificate_envelope
 
-        mapped = certificate_envelope(case, designs, *envelope)
+        mapped = certificate_envelope(case, linear, *envelope)
     return ControlStudy(case, designs, runs, references, solves, certificates, mapped)
