@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
+
+# Two xdist workers share the machine's cores: a BLAS that threads inside each of them
+# oversubscribes the cores and spins (measured: a 3.5 s test took 33 s).  The workers
+# inherit this from the process that loads this file first, before they import numpy.
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
 import pytest
 
