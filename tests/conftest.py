@@ -11,9 +11,9 @@ from typing import Any
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
-import pytest
+import pytest  # noqa: E402 (after the environment above: numpy reads it on import)
 
-from towcable.case.case import Case, builtin_case
+from towcable.case.case import Case, builtin_case  # noqa: E402
 
 
 def case_with(**sections: dict[str, Any]) -> Case:
