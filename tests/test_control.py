@@ -208,7 +208,7 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
 @pytest.mark.slow
 def test_the_calibrated_design_of_docs_control_md(full_calibration):
     """docs/control.md's calibrated rows: 64.9 s predicted, 44.8 s on the cable,
-    overshoot 28.4 m against 19.0 m."""
+    overshoot 28.4 m against 19.0 m; and the calibrated designs' certificates."""
     summary = run_study(tc.builtin_case(), calibration=full_calibration).summary()
     block = summary["designs"]["calibrated"]
     assert block["predicted"]["settling_time_s"] == pytest.approx(64.9, abs=0.15)
@@ -217,6 +217,25 @@ def test_the_calibrated_design_of_docs_control_md(full_calibration):
     assert block["truth"]["max_overshoot_m"] == pytest.approx(19.0, abs=0.051)
     assert block["predicted"]["final_error_m"] == pytest.approx(0.15, abs=0.006)
     assert block["truth"]["final_error_m"] == pytest.approx(0.09, abs=0.006)
+    # docs/control.md's certificate table: the LQR on calibrated, and the robust design
+    # on calibrated (its certificate alone)
+    from towcable.control.certificate import certify
+    from towcable.control.linearize import linearize
+    from towcable.control.robust import design_robust
+
+    cable = linearize(tc.builtin_case(), "multi")
+    robust_case = tc.builtin_case().updated({"control": {"controller": "robust"}})
+    robust = certify(design_robust(robust_case, linearize(
+        robust_case, "improved", calibration=full_calibration)), cable)["certificate"]
+    for cert, figures, certified in (
+            (block["certificate"], (0.064, 0.679, 0.9979, 0.087, 61.1, 1.79), False),
+            (robust, (0.310, 0.160, 0.9982, 0.133, 36.5, 1.46), True)):
+        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
+               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
+        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
+                                       strict=True):
+            assert value == pytest.approx(printed, abs=tol)
+        assert cert["certified"] == certified and cert["stable_on_cable"]
 
 
 def test_scheduled_model_flies_in_closed_loop_as_it_runs_open_loop():
