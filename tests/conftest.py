@@ -71,3 +71,16 @@ def assert_within_three_errors(study, spectral, seeds):
             error = answer.record_rms_error(output, seeds)
             assert abs(measured - answer.record_rms[output]) < 3.0 * error, (
                 model, output, measured, answer.record_rms[output], error)
+
+
+#: The certificate's figures in docs/control.md's table, in its column order, and the
+#: tolerance each is printed to.
+CERTIFICATE_KEYS = ("stability_margin", "nu_gap", "largest_pole_modulus_on_cable",
+                    "gain_margin", "phase_margin_deg", "delay_margin_s")
+CERTIFICATE_DIGITS = (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3)
+
+
+def assert_certificate(cert: dict[str, Any], figures: tuple[float, ...]) -> None:
+    """A certificate's figures against a row of docs/control.md's certificate table."""
+    for key, printed, tol in zip(CERTIFICATE_KEYS, figures, CERTIFICATE_DIGITS, strict=True):
+        assert cert[key] == pytest.approx(printed, abs=tol), key

@@ -14,7 +14,7 @@ from towcable.control.lqr import DesignError, TipHeightLQR, design
 from towcable.simulation.result import MANIFEST
 from towcable.studies.control import run_study
 
-from .conftest import case_with
+from .conftest import assert_certificate, case_with
 
 STEADY = {"aircraft_acceleration": []}
 
@@ -181,11 +181,7 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
                            (single, (0.081, 0.677, 0.9985, 0.101, 62.5, 1.84)),
                            (reduced, (0.026, 0.076, 0.9979, 0.068, 64.8, 2.35))):
         cert = block["certificate"]
-        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
-               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
-        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
-                                       strict=True):
-            assert value == pytest.approx(printed, abs=tol)
+        assert_certificate(cert, figures)
         assert cert["stable_on_cable"] and not cert["certified"]
     assert imp["predicted"]["settling_time_s"] == pytest.approx(59.7, abs=0.15)
     assert imp["truth"]["settling_time_s"] == pytest.approx(51.4, abs=0.15)
@@ -230,11 +226,7 @@ def test_the_calibrated_design_of_docs_control_md(full_calibration):
     for cert, figures, certified in (
             (block["certificate"], (0.064, 0.679, 0.9979, 0.087, 61.1, 1.79), False),
             (robust, (0.310, 0.160, 0.9982, 0.133, 36.5, 1.46), True)):
-        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
-               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
-        for value, printed, tol in zip(got, figures, (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
-                                       strict=True):
-            assert value == pytest.approx(printed, abs=tol)
+        assert_certificate(cert, figures)
         assert cert["certified"] == certified and cert["stable_on_cable"]
 
 

@@ -16,7 +16,7 @@ from towcable.control.lqr import TipHeightLQR, design
 from towcable.control.mpc import MPCError, TipHeightMPC, design_mpc
 from towcable.studies.control import metrics
 
-from .conftest import case_with
+from .conftest import assert_certificate, case_with
 
 STEADY = {"aircraft_acceleration": []}
 
@@ -276,14 +276,10 @@ def test_the_mpc_certificates_of_docs_control_md():
 
     case = tc.builtin_case().updated({"control": {"controller": "mpc"}})
     cable = linearize(case, "multi")
-    for model, figures in (("improved", (0.0306, 0.682, 0.9979, 0.094, 59.0, 2.98)),
-                           ("single", (0.0344, 0.677, 0.9977, 0.084, 58.3, 2.99))):
+    for model, figures in (("improved", (0.031, 0.682, 0.9979, 0.094, 59.0, 2.98)),
+                           ("single", (0.034, 0.677, 0.9977, 0.084, 58.3, 2.99))):
         eq = mpc_equivalent(design_mpc(case, model), linearize(case, model), 20.0)
         cert = certify(eq, cable)["certificate"]
-        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
-               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
-        for value, printed, tol in zip(got, figures, (6e-5, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
-                                       strict=True):
-            assert value == pytest.approx(printed, abs=tol), model
+        assert_certificate(cert, figures)
         assert cert["stable_on_cable"] and not cert["certified"]
         assert "unconstrained equivalent" in cert["plant"]

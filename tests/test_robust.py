@@ -17,7 +17,7 @@ from towcable.control.margins import closed_loop_matrix, stability_margin
 from towcable.control.robust import design_robust, loop_shaping_controller, reference_filter
 from towcable.studies.control import run_study
 
-from .conftest import case_with
+from .conftest import assert_certificate, case_with
 
 ROBUST = {"controller": "robust"}
 
@@ -105,11 +105,7 @@ def test_the_robust_designs_of_docs_control_md():
             assert block[kind]["final_error_m"] < 0.06
             assert block[kind]["max_reel_rate_m_s"] < 6.0  # within the 10 m/s limit
         cert = block["certificate"]
-        got = (cert["stability_margin"], cert["nu_gap"], cert["largest_pole_modulus_on_cable"],
-               cert["gain_margin"], cert["phase_margin_deg"], cert["delay_margin_s"])
-        for value, printed, tol in zip(got, cert_figures, (6e-4, 6e-4, 6e-5, 6e-4, 0.06, 6e-3),
-                                       strict=True):
-            assert value == pytest.approx(printed, abs=tol)
+        assert_certificate(cert, cert_figures)
         assert cert["certified"] and cert["stable_on_cable"]
         assert cert["plant"].startswith("shaped")
     single = summary["single"]

@@ -137,6 +137,12 @@ CaseArg = Annotated[
     Path | None, typer.Argument(help="TOML case file (default: the paper's Table 1 case)")
 ]
 ModelOpt = Annotated[ModelChoice, typer.Option("--model", "-m", help="which model")]
+#: An envelope's grid (``fidelity`` and ``control`` ``--envelope``): speeds and lengths.
+EnvelopeSpeeds = Annotated[str | None, typer.Option(
+    "--speeds", help="envelope speeds [m/s], e.g. 36,45,54 (default: 0.8-1.4 x the "
+    "case's)")]
+EnvelopeLengths = Annotated[str | None, typer.Option(
+    "--lengths", help="envelope cable lengths [m] (default: 0.5-2 x the case's)")]
 
 
 

@@ -13,6 +13,8 @@ from rich.table import Table
 from towcable.cli.common import (
     CaseArg,
     CaseFileError,
+    EnvelopeLengths,
+    EnvelopeSpeeds,
     ModelChoice,
     app,
     guard,
@@ -193,10 +195,8 @@ def control(
     envelope: Annotated[bool, typer.Option(
         "--envelope", help="also map each design's certificate over speed x length")
                         ] = False,
-    speeds: Annotated[str | None, typer.Option(
-        help="envelope speeds [m/s], e.g. 36,45,54 (default: 0.8-1.4 x the case's)")] = None,
-    lengths: Annotated[str | None, typer.Option(
-        help="envelope cable lengths [m] (default: 0.5-2 x the case's)")] = None,
+    speeds: EnvelopeSpeeds = None,
+    lengths: EnvelopeLengths = None,
 ) -> None:
     """Tip-height LQR designed on improved (calibrated with --calibration) and on single
     (and on reduced with --reduce), flown on each and on the multi-link model:

@@ -13,6 +13,8 @@ from rich.table import Table
 from towcable.cli.common import (
     CaseArg,
     CaseFileError,
+    EnvelopeLengths,
+    EnvelopeSpeeds,
     app,
     guard,
     load_calibration_option,
@@ -71,10 +73,8 @@ def fidelity(
     envelope: Annotated[bool, typer.Option(
         "--envelope", help="also map each simple model's nu-gap over speed x length")
     ] = False,
-    speeds: Annotated[str | None, typer.Option(
-        help="envelope speeds [m/s], e.g. 36,45,54 (default: 0.8-1.4 x the case's)")] = None,
-    lengths: Annotated[str | None, typer.Option(
-        help="envelope cable lengths [m] (default: 0.5-2 x the case's)")] = None,
+    speeds: EnvelopeSpeeds = None,
+    lengths: EnvelopeLengths = None,
     radii: Annotated[str | None, typer.Option(
         help="envelope turn radii [m], circles only (default: the case's)")] = None,
     threshold: Annotated[float, typer.Option(
