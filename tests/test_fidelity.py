@@ -455,3 +455,30 @@ def test_a_circles_envelope_adds_the_turn_radius_and_says_what_is_missing():
     assert any(key.startswith("improved at") for key in env.unavailable)
     with pytest.raises(InputError, match="a plane case has no turn radius"):
         envelope(tc.builtin_case(), radii=[1000.0])
+
+
+def test_a_single_links_gust_response_is_bound_to_its_angle():
+    """docs/fidelity.md: at a steady tow a single link's tip answers gusts along a circle,
+    so its RMS behind over below is cot(theta_E) (to round-off) whatever the field; the
+    cable's is 1.015 at 45 m/s and 0.718 at 60 m/s (Table 1, n = 10, 3000 m, Dryden,
+    spectral), so the best rescaled single link is -3.1/+3.2 % and -8.7/+9.5 % off."""
+    from towcable.analysis.spectral_gusts import spectral_response
+
+    for speed, cot_improved, cable_ratio, best in ((45.0, 0.954, 1.015, (-0.031, 0.032)),
+                                                  (60.0, 0.598, 0.718, (-0.087, 0.095))):
+        case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 10},
+                         maneuver={"duration": 600.0, "aircraft_acceleration": []},
+                         environment={"turbulence": {"model": "dryden",
+                                                     "intensity": "light"}})
+        ratios = {}
+        for model in ("single", "improved", "multi"):
+            lm = linearize(case, model)
+            rms = spectral_response(case, lm).rms
+            ratios[model] = rms["tip_behind"] / rms["tip_below"]
+            if model != "multi":
+                cot = 1.0 / math.tan(lm.operating_point.theta)
+                assert ratios[model] == pytest.approx(cot, rel=1e-12), model
+        assert ratios["improved"] == pytest.approx(cot_improved, abs=6e-4)
+        assert ratios["multi"] == pytest.approx(cable_ratio, abs=6e-4)
+        mismatch = math.sqrt(ratios["improved"] / ratios["multi"])
+        assert (mismatch - 1.0, 1.0 / mismatch - 1.0) == pytest.approx(best, abs=6e-4)
