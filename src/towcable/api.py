@@ -1,5 +1,5 @@
 """The user-facing layer, re-exported: build a model of a case, find its equilibrium, run
-it, linearise it, report its orbits.
+it, linearise it, report its orbits, trim its tow aircraft.
 
 Models (:data:`towcable.registry.MODEL_NAMES`):
 
@@ -18,6 +18,7 @@ from towcable.analysis.orbit_report import orbit_report
 from towcable.registry import (
     MODEL_NAMES,
     ModelName,
+    aircraft_trim,
     equilibrium,
     is_turn_calibration,
     linearize,
@@ -25,5 +26,5 @@ from towcable.registry import (
     run,
 )
 
-__all__ = ["MODEL_NAMES", "ModelName", "equilibrium", "is_turn_calibration", "linearize",
-           "make_system", "orbit_report", "run"]
+__all__ = ["MODEL_NAMES", "ModelName", "aircraft_trim", "equilibrium", "is_turn_calibration",
+           "linearize", "make_system", "orbit_report", "run"]

@@ -275,3 +275,39 @@ def _closed_loop(case: Case, model: ModelName, controller: Controller,
                                     case.control.sample_time, case.control.limits, options)
     except OperatingPointError as exc:
         return Result.failure(model, Status.NO_OPERATING_POINT, str(exc))
+
+
+#: Speeds scanned for the ones an aircraft can hold (an [aircraft] whose thrust cannot
+#: trim the case's speed is told where it can) [m/s].
+HOLDABLE_SPEEDS = tuple(float(v) for v in range(10, 151))
+
+
+def aircraft_trim(case: Case, model: str = "multi",
+                  calibration: AnyCalibration | None = None) -> Any:
+    """The tow aircraft of ``case.aircraft`` trimmed at ``model``'s steady straight tow
+    (:func:`towcable.statics.trim.trim`); the speeds it can hold are named when its thrust
+    cannot trim this one.
+
+    Raises
+    ------
+    InputError
+        Without ``[aircraft]``, on a circle (the trim in a turn is not built), or when the
+        thrust cannot trim the tow.
+    """
+    from towcable.statics.equilibria import Equilibrium
+    from towcable.statics.trim import holdable_speeds, trim
+
+    if case.aircraft is None:
+        raise InputError("the aircraft's trim needs an [aircraft] section")
+    if case.tow.circling:
+        raise InputError("[aircraft] on a circle: the trim in a turn is not built yet; "
+                         "the aircraft's trim is for straight tows")
+    eq = equilibrium(case, model, calibration=calibration)
+    assert isinstance(eq, Equilibrium)
+
+    def at(speed: float) -> Equilibrium:
+        found = equilibrium(case, model, speed=speed, calibration=calibration)
+        assert isinstance(found, Equilibrium)
+        return found
+
+    return trim(case, eq, lambda: holdable_speeds(case, at, HOLDABLE_SPEEDS))

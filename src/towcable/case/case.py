@@ -18,7 +18,7 @@ from towcable.case.errors import CaseFileError, InputError, describe_error
 from towcable.case.maneuver import CASE_STUDY_MANEUVER, Maneuver
 from towcable.case.params import SystemParameters
 from towcable.case.profile import InputProfile
-from towcable.case.sections import ControlSettings, PlanSettings
+from towcable.case.sections import AircraftSettings, ControlSettings, PlanSettings
 
 #: The shortest deployed length a reel maneuver may leave, as a fraction of L.
 MIN_LENGTH_FRACTION = 0.01
@@ -36,6 +36,8 @@ class Case(SystemParameters):
     maneuver: Maneuver = CASE_STUDY_MANEUVER
     control: ControlSettings = ControlSettings()
     plan: PlanSettings = PlanSettings()
+    #: the tow aircraft (docs/aircraft.md); None: its motion is given, as in the paper
+    aircraft: AircraftSettings | None = None
 
     @model_validator(mode="after")
     def _maneuver_is_physical(self) -> Case:

@@ -114,6 +114,35 @@ class RobustSettings(BaseModel):
         "1 / (T s + 1)^3 [s] (0: the bare step)")
 
 
+class AircraftSettings(BaseModel):
+    """The tow aircraft ``[aircraft]``: a point mass in level flight with a parabolic drag
+    polar (docs/aircraft.md).  The defaults are a single-turboprop utility aircraft of
+    the Cessna 208 class."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    mass: float = Field(3600.0, gt=0, description="the aircraft's mass [kg]")
+    wing_area: float = Field(26.0, gt=0, description="reference wing area S [m^2]")
+    zero_lift_drag_coefficient: float = Field(0.035, ge=0, description="C_D0 of the "
+                                              "polar C_D = C_D0 + k C_L^2")
+    induced_drag_factor: float = Field(0.041, ge=0, description="k of the polar: "
+                                       "1 / (pi e AR)")
+    thrust: tuple[float, float] = Field((0.0, 9000.0), description="thrust range "
+                                        "[min, max] [N]")
+    bank_limit: float = Field(30.0, description="largest bank angle [deg], 0-80")
+
+    @model_validator(mode="after")
+    def _physical(self) -> AircraftSettings:
+        low, high = self.thrust
+        if not (low < high and high > 0):
+            raise InputError(f"aircraft.thrust = {list(self.thrust)}: must be [min, max] "
+                             "[N] with min < max and max > 0")
+        if not 0.0 < self.bank_limit <= 80.0:
+            raise InputError(f"aircraft.bank_limit = {self.bank_limit}: must be in "
+                             "(0, 80] deg")
+        return self
+
+
 class ControlSettings(BaseModel):
     """The LQR task of ``towcable control``: raise (or lower) the payload by a step of
     ``tip_below`` at constant tow speed, within :class:`Limits`."""

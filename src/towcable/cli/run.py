@@ -67,6 +67,9 @@ def equilibrium(
 
         case = load_case_arg(case_file, speed)
         name, cal = model_and_calibration(model.value, calibration)
+        if case.tow.circling and case.aircraft is not None:
+            raise CaseFileError("[aircraft] on a circle: the trim in a turn is not built "
+                                "yet; the aircraft's trim is for straight tows")
         if case.tow.circling:
             data = api.orbit_report(case, name, branch=branch, calibration=cal)
             if as_json:
@@ -107,8 +110,11 @@ def equilibrium(
                           f"{'stable' if row['stable'] else 'unstable'}", highlight=False)
             return
         eq = api.equilibrium(case, name, branch=branch, calibration=cal)
+        trim = (api.aircraft_trim(case, name, calibration=cal)
+                if case.aircraft is not None else None)
         if as_json:
-            sys.stdout.write(json_text(eq.to_dict()))
+            sys.stdout.write(json_text({**eq.to_dict(),
+                                        **(trim.to_dict() if trim is not None else {})}))
             return
         assert isinstance(eq, Equilibrium)
         table = Table(title=f"{model.value} equilibrium at {eq.speed:g} m/s")
@@ -120,6 +126,13 @@ def equilibrium(
         table.add_row(escape("chord length [m]"), f"{eq.chord_length:.3f}")
         if eq.shape is not None:
             table.add_row(escape("top tension [N]"), f"{eq.shape.top_tension:.2f}")
+        if trim is not None:
+            for label, value in (("cable pull behind [N]", trim.cable_pull_behind),
+                                 ("cable pull down [N]", trim.cable_pull_down),
+                                 ("aircraft drag [N]", trim.aircraft_drag),
+                                 ("thrust [N]", trim.thrust), ("power [kW]", trim.power / 1e3),
+                                 ("lift coefficient", trim.lift_coefficient)):
+                table.add_row(escape(label), f"{value:.4g}")
         out.print(table)
 
 

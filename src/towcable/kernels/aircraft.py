@@ -1,0 +1,38 @@
+"""The tow aircraft as a point mass in level flight: its lift, drag and trimmed thrust
+(docs/aircraft.md), as pure functions on floats.
+
+The aircraft flies level at airspeed ``V`` on a turn of rate ``omega`` (0 straight,
+positive left).  The cable pulls on it with ``(P_behind, P_down, P_outward)`` (behind
+along the track, down, and away from the turn's centre).  Lift ``L`` acts in the plane
+of symmetry, banked by ``phi``:
+
+``L cos phi = m g + P_down``,  ``L sin phi = m V omega + P_outward``
+
+(the centripetal force the turn needs, plus the cable's pull to the outside), so
+``L = sqrt((m g + P_down)^2 + (m V |omega| + P_outward)^2)``.  With ``q = rho V^2 / 2``,
+``C_L = L / (q S)`` and the parabolic polar ``C_D = C_D0 + k C_L^2``, the drag is
+``D = q S C_D`` and the thrust that holds the speed is ``T = D + P_behind``; the power
+is ``T V``.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def level_flight(mass: float, gravity: float, air_density: float, wing_area: float,
+                 cd0: float, induced: float, speed: float, pull_behind: float,
+                 pull_down: float, pull_outward: float = 0.0, turn_rate: float = 0.0
+                 ) -> tuple[float, float, float, float, float]:
+    """``(thrust [N], drag [N], lift [N], C_L, bank [rad])`` of the trimmed level flight
+    (module docstring); the bank is positive into a left turn."""
+    vertical = mass * gravity + pull_down
+    sideways = mass * speed * abs(turn_rate) + pull_outward
+    lift = math.hypot(vertical, sideways)
+    q = 0.5 * air_density * speed * speed
+    cl = lift / (q * wing_area)
+    drag = q * wing_area * (cd0 + induced * cl * cl)
+    bank = math.atan2(sideways, vertical)
+    if turn_rate < 0.0:
+        bank = -bank
+    return drag + pull_behind, drag, lift, cl, bank
