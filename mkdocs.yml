@@ -32,6 +32,7 @@ nav:
   - Calibration: calibration.md
   - Fidelity: fidelity.md
   - Control: control.md
+  - The tow aircraft: aircraft.md
   - Planning: planning.md
   - Turning flight: spatial.md
   - Orbits: orbits.md

@@ -1,5 +1,6 @@
 """The tow aircraft as a point mass in level flight: its lift, drag and trimmed thrust
-(docs/aircraft.md), as pure functions on floats.
+(docs/aircraft.md), as pure functions on floats (compilable inside the kernels, plain
+Python outside them).
 
 The aircraft flies level at airspeed ``V`` on a turn of rate ``omega`` (0 straight,
 positive left).  The cable pulls on it with ``(P_behind, P_down, P_outward)`` (behind
@@ -19,7 +20,10 @@ from __future__ import annotations
 
 import math
 
+from numba.extending import register_jitable
 
+
+@register_jitable
 def level_flight(mass: float, gravity: float, air_density: float, wing_area: float,
                  cd0: float, induced: float, speed: float, pull_behind: float,
                  pull_down: float, pull_outward: float = 0.0, turn_rate: float = 0.0

@@ -1,0 +1,140 @@
+"""The tow aircraft trimmed at a steady tow: the cable's pull against the cable's free
+body, the trim against the point mass written here, and bad input in one line."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import towcable as tc
+from towcable.case.constants import CableConstants
+from towcable.cli import app
+from towcable.kernels.drag import body_drag, crossflow_drag
+from towcable.registry import aircraft_trim, equilibrium
+from towcable.statics.trim import cable_pull
+
+from .conftest import case_with
+
+AIRCRAFT = {"aircraft": {}}
+
+
+def test_the_cables_pull_is_its_free_body():
+    """At rest the cable and payload are in balance, so their pull on the aircraft is the
+    sum of every drag and weight on them: each element's drag from its stretched length
+    and tangent in the static shape, the payload's drag, the weight of payload and cable
+    (half the top element's rides with the aircraft and is in its pull).  The top
+    element's tension, its half mass and half drag give the same pull to 1e-9 of it."""
+    for speed in (30.0, 45.0, 70.0):
+        case = case_with(**AIRCRAFT)
+        eq = equilibrium(case, "multi", speed=speed)
+        shape = eq.shape
+        c = CableConstants.from_params(case)
+        fx = fz = 0.0
+        for k in range(case.cable.elements):
+            dx = shape.node_x[k + 1] - shape.node_x[k]
+            dz = shape.node_z[k + 1] - shape.node_z[k]
+            length = math.hypot(dx, dz)
+            drag = crossflow_drag(speed, 0.0, dx / length, dz / length, length,
+                                  c.air_density, c.diameter, c.cn, c.ct, c.magnitude)
+            fx, fz = fx + drag[0], fz + drag[1]
+        px, pz = body_drag(speed, 0.0, c.payload_drag)
+        weight = (case.payload.mass + case.cable.mass) * case.environment.gravity
+        expected = (-(fx + px), weight - (fz + pz))
+        behind, down = cable_pull(case, eq)
+        scale = math.hypot(*expected)
+        assert abs(behind - expected[0]) < 1e-9 * scale
+        assert abs(down - expected[1]) < 1e-9 * scale
+
+
+def test_a_single_links_pull_is_its_lumped_drag_and_the_whole_weight():
+    """A single link pulls with its lumped drag behind, 0.5 rho A C_d (1 + p1E) V^2, and
+    the weight of payload and whole cable down (the link carries m_p + mu l; the rest of
+    the cable rides with the aircraft)."""
+    case = case_with(**AIRCRAFT)
+    from towcable.matching import plane as matching
+
+    point = matching.match_equilibrium(case)
+    weight = (case.payload.mass + case.cable.mass) * case.environment.gravity
+    base = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient * case.tow.speed**2
+    for model, p1 in (("single", 0.0), ("improved", point.p1e)):
+        behind, down = cable_pull(case, equilibrium(case, model))
+        assert behind == pytest.approx(base * (1.0 + p1), rel=1e-12)
+        assert down == pytest.approx(weight, rel=1e-12)
+
+
+def test_the_trim_is_the_point_mass_in_level_flight():
+    """docs/aircraft.md's trim on Table 1 at 45 m/s: lift = weight + the cable's pull
+    down, C_L = L / (q S), drag q S (C_D0 + k C_L^2), thrust = drag + the pull behind (to
+    1e-9 of it), power = T V, with the defaults; every figure of the docs' table."""
+    case = case_with(**AIRCRAFT)
+    a = case.aircraft
+    rows = {"multi": (1932.7, 932.6, 2799.2, 4731.9, 212.9),
+            "improved": (2127.7, 2100.7, 2908.6, 5036.3, 226.6),
+            "single": (437.2, 2100.7, 2908.6, 3345.9, 150.6)}
+    for model, figures in rows.items():
+        trim = aircraft_trim(case, model)
+        q = 0.5 * case.environment.air_density * case.tow.speed**2
+        lift = a.mass * case.environment.gravity + trim.cable_pull_down
+        cl = lift / (q * a.wing_area)
+        drag = q * a.wing_area * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl**2)
+        assert trim.lift == pytest.approx(lift, rel=1e-12)
+        assert trim.aircraft_drag == pytest.approx(drag, rel=1e-12)
+        assert abs(trim.thrust - (trim.aircraft_drag + trim.cable_pull_behind)) \
+            <= 1e-9 * trim.thrust
+        assert trim.power == pytest.approx(trim.thrust * case.tow.speed, rel=1e-12)
+        got = (trim.cable_pull_behind, trim.cable_pull_down, trim.aircraft_drag,
+               trim.thrust, trim.power / 1e3)
+        assert got == pytest.approx(figures, abs=0.06), model
+
+
+def test_equilibrium_json_gains_the_trim_only_with_an_aircraft(tmp_path):
+    """`equilibrium --json` adds thrust_N, aircraft_drag_N, cable_pull_behind_N,
+    cable_pull_down_N and power_W with [aircraft], and nothing without it."""
+    runner = CliRunner()
+    case = tmp_path / "case.toml"
+    case.write_text("[aircraft]\n")
+    done = runner.invoke(app, ["equilibrium", str(case), "--json"])
+    assert done.exit_code == 0, done.output
+    data = json.loads(done.stdout)
+    assert {"thrust_N", "aircraft_drag_N", "cable_pull_behind_N", "cable_pull_down_N",
+            "power_W"} <= set(data)
+    plain = json.loads(runner.invoke(app, ["equilibrium", "--json"]).stdout)
+    assert not any(k in plain for k in ("thrust_N", "power_W"))
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("[aircraft]\nmass = -3.0\n", "aircraft.mass"),
+    ("[aircraft]\nwing_area = 0.0\n", "aircraft.wing_area"),
+    ("[aircraft]\nbank_limit = 85.0\n", "(0, 80] deg"),
+    ("[aircraft]\nthrust = [5000.0, 1000.0]\n", "min < max"),
+    ("[aircraft]\nthrust = [0.0, 5500.0]\n[tow]\nspeed = 70.0\n",
+     "needs 5790 N; with this cable it can hold 33.0-66.0 m/s"),
+    ("[aircraft]\nthrust = [0.0, 4000.0]\n", "it can hold no steady tow"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', "not built yet"),
+])
+def test_bad_aircraft_input_is_one_line(tmp_path, text, words):
+    """A negative mass or area, a bank limit outside 0-80 deg, a thrust range upside
+    down, a thrust limit below the trimmed thrust (the speeds it can hold named, to the
+    m/s), and an aircraft on a circle (not built yet): one line each."""
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    done = CliRunner().invoke(app, ["equilibrium", str(case)])
+    assert done.exit_code != 0
+    assert words in done.output, done.output
+    assert len(done.output.strip().splitlines()) == 1, done.output
+
+
+def test_without_an_aircraft_nothing_changes():
+    """A case without [aircraft] has none, and its equilibrium is today's."""
+    case = tc.builtin_case()
+    assert case.aircraft is None
+    from towcable.case.errors import InputError
+
+    with pytest.raises(InputError, match=r"\[aircraft\]"):
+        aircraft_trim(case)
+    assert np.isfinite(equilibrium(case, "multi").tip_below)
