@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import PPoly
 
@@ -79,6 +79,8 @@ def test_brent_matches_scipy(f, a, b):
 @settings(max_examples=300, deadline=None)
 @given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.floats(-1e3, 1e3),
        st.floats(0.1, 100.0))
+@example(223.0, 0.0, 2.220446049250313e-16, 1.0)  # no real root: a pair at +-1e-9 i
+@example(1.0, 0.0, 1.1754943508222875e-38, 1.0)  # round-off pair: the double root at 0
 def test_closed_form_line_and_quadratic_roots_match_numpy(a, b, c, width):
     """Lines and quadratics are solved in closed form (the reel's length, asked at each
     closed-loop sample); cubics go through np.roots.  The roots inside the piece agree
@@ -98,7 +100,11 @@ def test_closed_form_line_and_quadratic_roots_match_numpy(a, b, c, width):
             np.polyder(coef), root)) * width
     if abs(b * b - 4 * a * c) > 1e-6 * max(b * b, abs(4 * a * c), 1e-300):
         lead = np.flatnonzero(scale > 1e-14 * scale.max())[0]
-        expected = [r.real for r in np.roots(coef[lead:]) if abs(r.imag) < 1e-9
+        # real: the documented convention, a pair whose imaginary parts are round-off
+        # (<= 1e-12 of max(1, |real part|)) is the double root; x^2 + 2.2e-16, a pair at
+        # +-1e-9 i, has none
+        expected = [r.real for r in np.roots(coef[lead:])
+                    if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real))
                     and -1e-12 * width <= r.real <= width * (1 + 1e-12)]
         np.testing.assert_allclose(ours, np.unique(np.clip(expected, 0.0, width)),
                                    atol=1e-9 * max(1.0, width))
