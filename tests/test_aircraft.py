@@ -115,12 +115,16 @@ def test_equilibrium_json_gains_the_trim_only_with_an_aircraft(tmp_path):
     ("[aircraft]\nthrust = [0.0, 5500.0]\n[tow]\nspeed = 70.0\n",
      "needs 5790 N; with this cable it can hold 33.0-66.0 m/s"),
     ("[aircraft]\nthrust = [0.0, 4000.0]\n", "it can hold no steady tow"),
-    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', "not built yet"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 250.0\n',
+     "needs a bank of 37.5 deg"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n[environment]\n'
+     'wind = [5.0, 0.0, 0.0]\n', "steady orbit"),
 ])
 def test_bad_aircraft_input_is_one_line(tmp_path, text, words):
     """A negative mass or area, a bank limit outside 0-80 deg, a thrust range upside
     down, a thrust limit below the trimmed thrust (the speeds it can hold named, to the
-    m/s), and an aircraft on a circle (not built yet): one line each."""
+    m/s), an orbit that needs more bank than the limit, and an aircraft on a circle in
+    wind (no steady orbit to trim on): one line each."""
     case = tmp_path / "case.toml"
     case.write_text(text)
     done = CliRunner().invoke(app, ["equilibrium", str(case)])
@@ -138,3 +142,70 @@ def test_without_an_aircraft_nothing_changes():
     with pytest.raises(InputError, match=r"\[aircraft\]"):
         aircraft_trim(case)
     assert np.isfinite(equilibrium(case, "multi").tip_below)
+
+
+@pytest.mark.parametrize("radius", [2000.0, -1500.0])
+def test_the_cables_pull_in_a_turn_is_its_free_body(radius):
+    """On the steady orbit (left and right turns) the cable and payload turn rigidly
+    about the axis: their pull on the aircraft is the sum of every element's drag at its
+    midpoint's velocity omega z x (r - c), the payload's drag, every weight, and every
+    mass's centripetal force reversed (the top element's upper half with the aircraft),
+    to 1e-9 of the pull."""
+    from towcable.kernels.drag import body_drag_3d, cable_drag
+    from towcable.statics.trim import orbit_pull
+
+    case = case_with(tow={"path": "circle", "turn_radius": radius}, **AIRCRAFT)
+    orbit = equilibrium(case, "multi")
+    c = CableConstants.from_params(case)
+    w, g, omega = case.cable.mass_per_length, case.environment.gravity, orbit.turn_rate
+    pos, n, lengths = orbit.positions, case.cable.elements, orbit.unstrained
+    centre = np.array([0.0, radius, 0.0])
+
+    def velocity(r: np.ndarray) -> np.ndarray:
+        return omega * np.array([-(r[1] - radius), r[0], 0.0])
+
+    force = np.zeros(3)
+    for k in range(n):
+        d = pos[k + 1] - pos[k]
+        length = float(np.linalg.norm(d))
+        v = velocity(0.5 * (pos[k] + pos[k + 1]))
+        force += cable_drag(v[0], v[1], v[2], *(d / length), length, c.air_density,
+                            c.diameter, c.cn, c.ct, c.magnitude)
+    force += body_drag_3d(*velocity(pos[-1]), c.payload_drag)
+    masses = [0.5 * w * lengths[0]] + [
+        0.5 * w * (lengths[j - 1] + (lengths[j] if j < n else 0.0))
+        + (case.payload.mass if j == n else 0.0) for j in range(1, n + 1)]
+    for mass, r in zip(masses, pos, strict=True):
+        arm = r - centre
+        arm[2] = 0.0
+        force += mass * (np.array([0.0, 0.0, -g]) + omega**2 * arm)
+    expected = (-force[0], -force[2], -math.copysign(1.0, radius) * force[1])
+    got = orbit_pull(case, orbit)
+    assert np.max(np.abs(np.array(got) - expected)) < 1e-9 * np.linalg.norm(force)
+
+
+def test_the_trim_in_a_turn_banks_the_lift():
+    """docs/aircraft.md's orbit rows (Table 1 on the 2000 m circle at 45 m/s): the lift's
+    vertical part holds the weight and the pull down, its horizontal part the turn's
+    centripetal force and the pull outward (the cable pulls inward: the bank is below the
+    5.9 deg a free aircraft needs), the thrust is drag plus pull behind to 1e-9."""
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, **AIRCRAFT)
+    a = case.aircraft
+    rows = {"multi": (1843.1, 979.0, -498.2, 4.96, 2816.1, 4659.2),
+            "improved": (1890.9, 2100.7, -634.8, 4.60, 2920.2, 4811.1),
+            "single": (526.4, 2100.7, 139.4, 5.78, 2926.9, 3453.3)}
+    v, omega = case.tow.speed, case.tow.speed / 2000.0
+    for model, figures in rows.items():
+        trim = aircraft_trim(case, model)
+        vertical = a.mass * case.environment.gravity + trim.cable_pull_down
+        sideways = a.mass * v * omega + trim.cable_pull_outward
+        assert trim.lift == pytest.approx(math.hypot(vertical, sideways), rel=1e-12)
+        assert math.radians(trim.bank_deg) == pytest.approx(math.atan2(sideways, vertical),
+                                                           rel=1e-12)
+        assert abs(trim.thrust - trim.aircraft_drag - trim.cable_pull_behind) \
+            <= 1e-9 * trim.thrust
+        got = (trim.cable_pull_behind, trim.cable_pull_down, trim.cable_pull_outward,
+               trim.bank_deg, trim.aircraft_drag, trim.thrust)
+        assert got == pytest.approx(figures, abs=0.06), model
+    free = math.degrees(math.atan(v * omega / case.environment.gravity))
+    assert free == pytest.approx(5.89, abs=0.006)

@@ -278,36 +278,35 @@ def _closed_loop(case: Case, model: ModelName, controller: Controller,
 
 
 #: Speeds scanned for the ones an aircraft can hold (an [aircraft] whose thrust cannot
-#: trim the case's speed is told where it can) [m/s].
+#: trim the case's speed is told where it can) [m/s]: every m/s on a straight tow, every
+#: 5 m/s on a circle (each an orbit solved).
 HOLDABLE_SPEEDS = tuple(float(v) for v in range(10, 151))
+HOLDABLE_ORBIT_SPEEDS = tuple(float(v) for v in range(20, 101, 5))
 
 
 def aircraft_trim(case: Case, model: str = "multi",
-                  calibration: AnyCalibration | None = None) -> Any:
-    """The tow aircraft of ``case.aircraft`` trimmed at ``model``'s steady straight tow
-    (:func:`towcable.statics.trim.trim`); the speeds it can hold are named when its thrust
-    cannot trim this one.
+                  calibration: AnyCalibration | None = None, branch: int = 0) -> Any:
+    """The tow aircraft of ``case.aircraft`` trimmed at ``model``'s steady tow, straight
+    or on the steady orbit (:func:`towcable.statics.trim.trim`); the speeds it can hold
+    are named when its thrust cannot trim this one.
 
     Raises
     ------
     InputError
-        Without ``[aircraft]``, on a circle (the trim in a turn is not built), or when the
-        thrust cannot trim the tow.
+        Without ``[aircraft]``, on a circle in wind (the orbit is not steady), or when the
+        thrust cannot trim the tow or the bank is beyond its limit.
     """
-    from towcable.statics.equilibria import Equilibrium
     from towcable.statics.trim import holdable_speeds, trim
 
     if case.aircraft is None:
         raise InputError("the aircraft's trim needs an [aircraft] section")
-    if case.tow.circling:
-        raise InputError("[aircraft] on a circle: the trim in a turn is not built yet; "
-                         "the aircraft's trim is for straight tows")
-    eq = equilibrium(case, model, calibration=calibration)
-    assert isinstance(eq, Equilibrium)
+    if case.tow.circling and any(case.environment.wind):
+        raise InputError("[aircraft] on a circle in wind: the trim needs a steady orbit "
+                         "(environment.wind = [0, 0, 0])")
+    eq = equilibrium(case, model, branch=branch, calibration=calibration)
 
-    def at(speed: float) -> Equilibrium:
-        found = equilibrium(case, model, speed=speed, calibration=calibration)
-        assert isinstance(found, Equilibrium)
-        return found
+    def at(speed: float) -> Any:
+        return equilibrium(case, model, speed=speed, branch=branch, calibration=calibration)
 
-    return trim(case, eq, lambda: holdable_speeds(case, at, HOLDABLE_SPEEDS))
+    speeds = HOLDABLE_ORBIT_SPEEDS if case.tow.circling else HOLDABLE_SPEEDS
+    return trim(case, eq, lambda: holdable_speeds(case, at, speeds))

@@ -67,11 +67,11 @@ def equilibrium(
 
         case = load_case_arg(case_file, speed)
         name, cal = model_and_calibration(model.value, calibration)
-        if case.tow.circling and case.aircraft is not None:
-            raise CaseFileError("[aircraft] on a circle: the trim in a turn is not built "
-                                "yet; the aircraft's trim is for straight tows")
         if case.tow.circling:
             data = api.orbit_report(case, name, branch=branch, calibration=cal)
+            if case.aircraft is not None and "solutions" not in data:
+                data.update(api.aircraft_trim(case, name, calibration=cal,
+                                              branch=branch).to_dict())
             if as_json:
                 sys.stdout.write(json_text(data))
                 return

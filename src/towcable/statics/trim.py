@@ -1,5 +1,5 @@
-"""The tow aircraft trimmed at a steady straight tow: the cable's pull on it, its lift,
-drag, thrust and power (docs/aircraft.md; the point mass of
+"""The tow aircraft trimmed at a steady tow, straight or on the steady orbit: the cable's
+pull on it, its lift, drag, bank, thrust and power (docs/aircraft.md; the point mass of
 :mod:`towcable.kernels.aircraft`).
 
 The cable's pull is what the model's cable applies to the aircraft at rest:
@@ -20,13 +20,16 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from towcable.case.case import Case
 from towcable.case.constants import CableConstants
-from towcable.case.errors import InputError
+from towcable.case.errors import InputError, OperatingPointError
 from towcable.kernels.aircraft import level_flight
-from towcable.kernels.drag import crossflow_drag
+from towcable.kernels.drag import cable_drag, crossflow_drag
 from towcable.kernels.multi_link import MIDPOINT
 from towcable.statics.equilibria import Equilibrium
+from towcable.statics.orbit import OrbitEquilibrium
 
 
 @dataclass(frozen=True)
@@ -40,6 +43,8 @@ class Trim:
     lift_coefficient: float
     cable_pull_behind: float  # [N], the cable's pull on the aircraft along the track
     cable_pull_down: float  # [N]
+    cable_pull_outward: float = 0.0  # [N], away from the turn's centre (0 straight)
+    bank_deg: float = 0.0  # positive into a left turn
 
     @property
     def power(self) -> float:
@@ -51,7 +56,8 @@ class Trim:
         return {"thrust_N": self.thrust, "aircraft_drag_N": self.aircraft_drag,
                 "cable_pull_behind_N": self.cable_pull_behind,
                 "cable_pull_down_N": self.cable_pull_down, "power_W": self.power,
-                "lift_N": self.lift, "lift_coefficient": self.lift_coefficient}
+                "lift_N": self.lift, "lift_coefficient": self.lift_coefficient,
+                "cable_pull_outward_N": self.cable_pull_outward, "bank_deg": self.bank_deg}
 
 
 def cable_pull(case: Case, eq: Equilibrium) -> tuple[float, float]:
@@ -81,23 +87,67 @@ def cable_pull(case: Case, eq: Equilibrium) -> tuple[float, float]:
     return behind, down
 
 
-def trim(case: Case, eq: Equilibrium,
+def orbit_pull(case: Case, orbit: OrbitEquilibrium) -> tuple[float, float, float]:
+    """``(behind, down, outward)`` [N]: the pull on the aircraft of a steady orbit's
+    cable (or pendulum), in the heading frame; outward is away from the turn's centre.
+
+    As on the plane, plus the centripetal force of the mass that rides with the aircraft
+    (it turns with it): for the cable the top element's tension along it, its half mass
+    (weight and centripetal force) and its half drag at the midpoint's velocity in the
+    turn, ``omega z x (r - c)``; for a pendulum its link's tension and the cable mass the
+    link does not carry."""
+    g = case.environment.gravity
+    w = case.cable.mass_per_length
+    omega, radius = orbit.turn_rate, orbit.turn_radius
+    top = orbit.positions[1] - orbit.positions[0]
+    stretched = float(np.linalg.norm(top))
+    t = top / stretched
+    force = orbit.tensions[0] * t
+    if orbit.model == "multi":
+        c = CableConstants.from_params(case)
+        riding = 0.5 * w * orbit.unstrained[0]
+        if c.evaluation == MIDPOINT:
+            mid = 0.5 * top
+            vx, vy = -omega * (mid[1] - radius), omega * mid[0]
+            drag = cable_drag(vx, vy, 0.0, t[0], t[1], t[2], stretched, c.air_density,
+                              c.diameter, c.cn, c.ct, c.magnitude)
+            force = force + 0.5 * np.asarray(drag)
+    else:
+        riding = w * case.cable.length - case.lumped_mass_per_length * stretched
+    # its weight, and the inward force that keeps it on the aircraft's circle, reversed
+    force = force + riding * np.array([0.0, -omega**2 * radius, -g])
+    outward = -math.copysign(1.0, radius)
+    return float(-force[0]), float(-force[2]), float(outward * force[1])
+
+
+def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
          holdable: Callable[[], tuple[float, float] | None] | None = None) -> Trim:
-    """The aircraft of ``case.aircraft`` trimmed at ``eq``'s steady straight tow.
+    """The aircraft of ``case.aircraft`` trimmed at ``eq``'s steady tow: straight, or the
+    steady orbit (banked into the turn).
 
     Raises
     ------
     InputError
-        When the thrust it needs is outside ``aircraft.thrust``; ``holdable()``, if given,
-        names the speeds the aircraft can hold with this cable.
+        When the thrust it needs is outside ``aircraft.thrust`` (``holdable()``, if
+        given, names the speeds the aircraft can hold with this cable), or the bank is
+        beyond ``aircraft.bank_limit``.
     """
     a = case.aircraft
     if a is None:
         raise InputError("the trim needs an [aircraft] section")
-    behind, down = cable_pull(case, eq)
-    thrust, drag, lift, cl, _ = level_flight(
+    if isinstance(eq, OrbitEquilibrium):
+        behind, down, outward = orbit_pull(case, eq)
+        turn = eq.turn_rate
+    else:
+        (behind, down), outward, turn = cable_pull(case, eq), 0.0, 0.0
+    thrust, drag, lift, cl, bank = level_flight(
         a.mass, case.environment.gravity, case.environment.air_density, a.wing_area,
-        a.zero_lift_drag_coefficient, a.induced_drag_factor, eq.speed, behind, down)
+        a.zero_lift_drag_coefficient, a.induced_drag_factor, eq.speed, behind, down,
+        outward, turn)
+    if abs(math.degrees(bank)) > a.bank_limit:
+        raise InputError(f"aircraft.bank_limit = {a.bank_limit:g} deg: the steady orbit "
+                         f"at {eq.speed:g} m/s needs a bank of "
+                         f"{abs(math.degrees(bank)):.1f} deg")
     low, high = a.thrust
     if not low <= thrust <= high:
         where = holdable() if holdable is not None else None
@@ -105,10 +155,10 @@ def trim(case: Case, eq: Equilibrium,
                 f"with this cable it can hold {where[0]:.1f}-{where[1]:.1f} m/s")
         raise InputError(f"aircraft.thrust = [{low:g}, {high:g}] N: the steady tow at "
                          f"{eq.speed:g} m/s needs {thrust:.0f} N; {hold}")
-    return Trim(eq.speed, thrust, drag, lift, cl, behind, down)
+    return Trim(eq.speed, thrust, drag, lift, cl, behind, down, outward, math.degrees(bank))
 
 
-def holdable_speeds(case: Case, at: Callable[[float], Equilibrium],
+def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilibrium],
                     speeds: tuple[float, ...]) -> tuple[float, float] | None:
     """The lowest and highest of ``speeds`` at which the trimmed thrust is within
     ``aircraft.thrust`` (``at(speed)``: the model's equilibrium there; a speed where it
@@ -119,13 +169,17 @@ def holdable_speeds(case: Case, at: Callable[[float], Equilibrium],
     for v in speeds:
         try:
             eq = at(v)
-        except (InputError, ValueError):
+        except (InputError, ValueError, OperatingPointError):
             continue
-        behind, down = cable_pull(case, eq)
+        if isinstance(eq, OrbitEquilibrium):
+            behind, down, outward = orbit_pull(case, eq)
+            turn = eq.turn_rate
+        else:
+            (behind, down), outward, turn = cable_pull(case, eq), 0.0, 0.0
         thrust = level_flight(a.mass, case.environment.gravity,
                               case.environment.air_density, a.wing_area,
                               a.zero_lift_drag_coefficient, a.induced_drag_factor, v,
-                              behind, down)[0]
+                              behind, down, outward, turn)[0]
         if a.thrust[0] <= thrust <= a.thrust[1]:
             inside.append(v)
     return (min(inside), max(inside)) if inside else None
