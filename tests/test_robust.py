@@ -150,29 +150,39 @@ def test_the_robust_design_in_turbulence_holds_the_tip_as_well_as_the_improved_l
 def test_control_envelope_maps_every_certificate(tmp_path):
     """`towcable control --envelope`: the map's files, one CSV row per point and design,
     and (docs/control.md) the robust designs certified and stable at every point of the
-    default grid, the LQRs certified nowhere and stable everywhere; --speeds without
-    --envelope is refused in one line, and nothing is written."""
+    default grid; the LQRs (mapped without flying them) certified nowhere and stable
+    everywhere; --speeds without --envelope is refused in one line, and nothing is
+    written."""
     from typer.testing import CliRunner
 
+    from towcable.analysis.certificate_envelope import certificate_envelope
     from towcable.cli import app
+    from towcable.control.lqr import design
 
     runner = CliRunner()
     case = tmp_path / "case.toml"
-    for controller, certified in (("robust", 1.0), ("lqr", 0.0)):
-        case.write_text(f'[control]\ncontroller = "{controller}"\nduration = 30.0\n')
-        out = tmp_path / controller
-        done = runner.invoke(app, ["control", str(case), "--out", str(out), "--envelope"])
-        assert done.exit_code == 0, done.output
-        assert {"certificate_envelope.csv", "certificate_envelope.png"} <= {
-            p.name for p in out.iterdir()}
-        env = json.loads((out / "summary.json").read_text())["envelope"]
-        assert len(env["speeds_m_s"]) == 5 and len(env["cable_lengths_m"]) == 5
-        for name in ("improved", "single"):
-            block = env["designs"][name]
-            assert np.all(np.array(block["certified"], dtype=float) == certified), name
-            assert np.all(np.array(block["stable_on_cable"], dtype=bool))
-        rows = (out / "certificate_envelope.csv").read_text().splitlines()
-        assert len(rows) == 1 + 2 * 25
+    case.write_text('[control]\ncontroller = "robust"\nduration = 30.0\n')
+    out = tmp_path / "robust"
+    done = runner.invoke(app, ["control", str(case), "--out", str(out), "--envelope"])
+    assert done.exit_code == 0, done.output
+    assert {"certificate_envelope.csv", "certificate_envelope.png"} <= {
+        p.name for p in out.iterdir()}
+    env = json.loads((out / "summary.json").read_text())["envelope"]
+    assert len(env["speeds_m_s"]) == 5 and len(env["cable_lengths_m"]) == 5
+    for name in ("improved", "single"):
+        block = env["designs"][name]
+        assert np.all(np.array(block["certified"], dtype=bool)), name
+        assert np.all(np.array(block["stable_on_cable"], dtype=bool))
+    rows = (out / "certificate_envelope.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 25
+    table1 = tc.builtin_case()
+    lqr = certificate_envelope(table1, {m: design(table1, m) for m in ("improved", "single")})
+    for name in ("improved", "single"):
+        assert np.all(lqr.certified[name] == 0.0) and np.all(lqr.stable[name] == 1.0)
+        assert 0.61 <= np.min(lqr.gaps[name]) and np.max(lqr.gaps[name]) <= 0.80
+    single = json.loads((out / "summary.json").read_text())["envelope"]["designs"]["single"]
+    gaps = np.array(single["nu_gap"], dtype=float)
+    assert 0.125 <= gaps.min() and gaps.max() <= 0.275  # docs: 0.13-0.27 against 0.319
     bad = runner.invoke(app, ["control", str(case), "--out", str(tmp_path / "x"),
                               "--speeds", "40,50"])
     assert bad.exit_code != 0 and "--envelope" in bad.output
