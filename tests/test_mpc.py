@@ -140,21 +140,37 @@ def test_control_and_simulate_fly_the_mpc(tmp_path):
 
 @pytest.mark.slow
 def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
-        full_calibration):
+        full_calibration, tmp_path, monkeypatch):
     """The issue's task: raise the tip 100 m with the reel, max_overshoot = 5 m, MPC
     designed on the calibrated model and flown on the cable: docs/control.md's calibrated
     rows (overshoot 0.69 m, settling 28.0 s against the LQR's 44.8 s, final error
     0.01 m, top tension 2062-2326 N; the LQR's overshoot 19.0 m, final error 0.09 m), to
-    their digits."""
+    their digits.  The calibrated MPC is JIT-compiled (CasADi's shell compiler): its C
+    source and library go to a temporary folder, removed with the solver; the folder the
+    user runs in stays empty (one compilation serves both checks)."""
+    import gc
+    import tempfile
+    from pathlib import Path
+
     from towcable.control.lqr import controller_for
 
+    here = tmp_path / "cwd"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    # a temporary folder of this test's own: another worker's JIT may run meanwhile
+    own = tmp_path / "tmp"
+    own.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(own))
+    before = set(Path(tempfile.gettempdir()).glob("towcable-jit-*"))
     case = tc.builtin_case().updated({"control": {"controller": "mpc",
                                                   "mpc": {"max_overshoot": 5.0}}})
     c = case.control
+    mpc = design_mpc(case, "improved", full_calibration)
+    made = set(Path(tempfile.gettempdir()).glob("towcable-jit-*")) - before
+    assert len(made) == 1 and any(next(iter(made)).iterdir())  # the JIT's files are there
+    assert list(here.iterdir()) == []
     results = {}
-    for kind, designed in (
-            ("mpc", design_mpc(case, "improved", full_calibration)),
-            ("lqr", design(case, "improved", full_calibration))):
+    for kind, designed in (("mpc", mpc), ("lqr", design(case, "improved", full_calibration))):
         controller = controller_for(case, designed)
         run = simulate_closed_loop(tc.make_system(case, "multi"), controller, c.duration,
                                    c.sample_time, c.limits)
@@ -162,6 +178,7 @@ def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
         results[kind] = metrics(run, reference, c.tip_below_step, c.step_time, True)
         if kind == "mpc":
             assert controller.failed_solves <= 0.05 * 2000
+        del controller
     truth, lqr = results["mpc"], results["lqr"]
     assert truth["success"], truth["message"]
     assert lqr["settling_time_s"] == pytest.approx(44.8, abs=0.15)
@@ -174,31 +191,8 @@ def test_the_calibrated_mpc_on_the_cable_beats_the_lqr_within_its_overshoot(
     assert lqr["max_overshoot_m"] == pytest.approx(19.0, abs=0.05)
     assert lqr["final_error_m"] == pytest.approx(0.09, abs=0.005)
     assert truth["settling_time_s"] <= 1.2 * lqr["settling_time_s"]
-
-
-def test_the_calibrated_mpc_compiles_in_a_temporary_folder_it_removes(full_calibration,
-                                                                       tmp_path, monkeypatch):
-    """The calibrated MPC is JIT-compiled (CasADi's shell compiler): its C source and
-    library go to a temporary folder, removed with the solver; the folder the user runs
-    in stays empty."""
-    import gc
-    import tempfile
-    from pathlib import Path
-
-    here = tmp_path / "cwd"
-    here.mkdir()
-    monkeypatch.chdir(here)
-    # a temporary folder of this test's own: another worker's JIT may run meanwhile
-    own = tmp_path / "tmp"
-    own.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(own))
-    before = set(Path(tempfile.gettempdir()).glob("towcable-jit-*"))
-    case = case_with(maneuver=STEADY, control={"controller": "mpc"})
-    mpc = design_mpc(case, "improved", full_calibration)
-    made = set(Path(tempfile.gettempdir()).glob("towcable-jit-*")) - before
-    assert len(made) == 1 and any(next(iter(made)).iterdir())  # the JIT's files are there
     assert list(here.iterdir()) == []
-    del mpc
+    del mpc, designed
     gc.collect()
     assert not next(iter(made)).exists()
     assert list(here.iterdir()) == []
