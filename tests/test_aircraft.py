@@ -209,3 +209,69 @@ def test_the_trim_in_a_turn_banks_the_lift():
         assert got == pytest.approx(figures, abs=0.06), model
     free = math.degrees(math.atan(v * omega / case.environment.gravity))
     assert free == pytest.approx(5.89, abs=0.006)
+
+
+def test_the_aircraft_in_the_loop_rests_at_its_trim():
+    """`linearize --aircraft`: every plane model with the aircraft in the loop is at rest
+    at the trim (the linearisation refuses a state that is not), its inputs are thrust and
+    reel acceleration, and the pull it computes from the state equals the trim's pull
+    from the statics to 1e-9."""
+    from towcable.control.linearize import linearize as plane
+    from towcable.control.linearize import model_pieces
+
+    case = case_with(**AIRCRAFT)
+    for model in ("single", "improved", "multi"):
+        lm = plane(case, model, aircraft=True)
+        assert lm.inputs == ("thrust", "reel_acceleration") and lm.states[-1] == "thrust"
+        assert lm.operating_point.state[-1] == pytest.approx(
+            aircraft_trim(case, model).thrust, rel=1e-12)
+    for model in ("single", "improved", "multi"):
+        pieces = model_pieces(case, model, case.tow.speed)
+        got = pieces.pull(pieces.x0, np.zeros(2))
+        want = cable_pull(case, equilibrium(case, model))
+        assert np.max(np.abs(np.real(got) - want)) < 1e-9 * np.hypot(*want), model
+
+
+def test_the_speed_mode_is_the_slope_of_the_thrust_curve():
+    """With a short cable (5 m) the cable is quasi-static against the aircraft's speed,
+    so the coupled model's speed mode is -T'(V) / (m + m_p + m_c), with T(V) the trimmed
+    thrust of the statics at V +- 1 mm/s: within 1e-3 for single and multi; the engine's
+    mode is -1 / tau.  docs/aircraft.md: at 45 m/s the default aircraft flies on the back
+    side of its drag curve, so under a fixed thrust its speed drifts away, on Table 1's
+    cable at +0.00188 1/s (multi; single +0.00268), within 8 % of the slope's value
+    (the cable's swing is only about twenty times faster)."""
+    from towcable.control.linearize import linearize as plane
+
+    for length, elements, tol, documented in ((5.0, 2, 1e-3, None),
+                                              (1500.0, 9, 0.08, {"single": 0.00268,
+                                                                  "multi": 0.00188})):
+        case = case_with(cable={"length": length, "elements": elements}, **AIRCRAFT)
+        a = case.aircraft
+        mass = a.mass + case.payload.mass + case.cable.mass
+        for model in ("single", "multi"):
+            h = 1e-3
+            slope = (aircraft_trim(case.updated({"tow": {"speed": 45.0 + h}}), model).thrust
+                     - aircraft_trim(case.updated({"tow": {"speed": 45.0 - h}}), model)
+                     .thrust) / (2 * h)
+            ev = np.linalg.eigvals(plane(case, model, aircraft=True).A)
+            speed_mode = ev[np.argmin(np.abs(ev + slope / mass))].real
+            assert speed_mode == pytest.approx(-slope / mass, rel=tol), (length, model)
+            assert np.min(np.abs(ev + 1.0 / a.thrust_time_constant)) < 1e-9
+            if documented is not None:
+                assert speed_mode == pytest.approx(documented[model], abs=6e-6)
+
+
+@pytest.mark.parametrize(("text", "args", "words"), [
+    ("", ["--aircraft"], "needs an [aircraft] section"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', ["--aircraft"],
+     "straight tows only"),
+    ("[aircraft]\n", ["--aircraft", "--model", "multi", "--reduce", "12"],
+     "not with --reduce"),
+])
+def test_linearize_aircraft_refuses_in_one_line(tmp_path, text, args, words):
+    """`linearize --aircraft` without [aircraft], on a circle, or with --reduce."""
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    done = CliRunner().invoke(app, ["linearize", str(case), *args])
+    assert done.exit_code != 0 and words in done.output, done.output
+    assert len(done.output.strip().splitlines()) == 1

@@ -192,12 +192,15 @@ def _calibrated_equilibrium(case: Case, speed: float | None,
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
               cable_length: float | None = None, calibration: AnyCalibration | None = None,
-              branch: int = 0) -> LinearModel:
+              branch: int = 0, aircraft: bool = False) -> LinearModel:
     """The linear model of ``model`` at the case's steady state: about the straight tow
-    (:func:`towcable.control.linearize.linearize`), or on a circle about the steady
-    orbit in the turning frame (:func:`towcable.control.turning.linearize_orbit`;
-    ``branch`` picks the cable's orbit; ``improved`` with a turn calibration: its
-    scheduled pendulum, named ``calibrated``)."""
+    (:func:`towcable.control.linearize.linearize`; with ``aircraft`` the case's tow
+    aircraft in the loop, :mod:`towcable.control.aircraft_plant`), or on a circle about
+    the steady orbit in the turning frame (:func:`towcable.control.turning
+    .linearize_orbit`; ``branch`` picks the cable's orbit; ``improved`` with a turn
+    calibration: its scheduled pendulum, named ``calibrated``)."""
+    if aircraft and case.tow.circling:
+        raise InputError("the aircraft in the loop is linearised on straight tows only")
     model = _resolve(model, calibration)
     if model == "exact":
         raise InputError("model = 'exact' has no linearisation (it replays a recorded "
@@ -216,7 +219,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
         return linearize_orbit(case, model, speed, cable_length, branch)
     from towcable.control.linearize import linearize as plane
 
-    return plane(case, model, speed, cable_length, calibration)
+    return plane(case, model, speed, cable_length, calibration, aircraft)
 
 
 def run(case: Case, model: str = "single", options: SimulationOptions | None = None,

@@ -129,6 +129,9 @@ class AircraftSettings(BaseModel):
                                        "1 / (pi e AR)")
     thrust: tuple[float, float] = Field((0.0, 9000.0), description="thrust range "
                                         "[min, max] [N]")
+    thrust_time_constant: float = Field(1.5, gt=0, description="the engine's lag: the "
+                                        "thrust follows its command through 1 / (tau s + 1) "
+                                        "[s]")
     bank_limit: float = Field(30.0, description="largest bank angle [deg], 0-80")
 
     @model_validator(mode="after")

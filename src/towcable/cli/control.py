@@ -49,6 +49,9 @@ def linearize(
     reduce: Annotated[int | None, typer.Option(
         help="with --model multi: balanced truncation to N states (the model 'reduced'; "
              "adds hankel_singular_values and error_bound)")] = None,
+    aircraft: Annotated[bool, typer.Option(
+        "--aircraft", help="the case's [aircraft] in the loop: thrust (its command's "
+        "deviation from the trim) in place of the aircraft's acceleration")] = False,
 ) -> None:
     """State-space model (A, B, C, D) at a steady tow (on a circle: about the steady
     orbit, in the turning frame); exact derivatives."""
@@ -63,8 +66,11 @@ def linearize(
         if reduce is not None and name != "multi":
             raise CaseFileError(f"--reduce truncates the cable: use --model multi, not "
                                 f"--model {name}")
+        if aircraft and (case.tow.circling or reduce is not None):
+            raise CaseFileError("--aircraft: straight tows only, and not with --reduce "
+                                "(the aircraft in the loop is linearised on the plane)")
         lm = linear_model(case, name, cable_length=cable_length, calibration=cal,
-                          branch=branch)
+                          branch=branch, aircraft=aircraft)
         if reduce is not None:
             from towcable.control.reduction import reduce as truncate
 

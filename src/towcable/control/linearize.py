@@ -84,11 +84,15 @@ class ModelPieces:
     forward: FloatArray  # the gust points' forward positions [m], payload last
     up: FloatArray  # their heights relative to the aircraft [m]
     jacobian: Jacobian  # complex step, or central differences for float-only kernels
+    #: the cable's pull on the aircraft (behind, down) [N] at (x, u), and the cable mass
+    #: that rides with the aircraft [kg] (docs/aircraft.md); None: not given
+    pull: Callable[[Any, Any], Any] | None = None
+    riding_mass: float = 0.0
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
-              cable_length: float | None = None, calibration: Calibration | None = None
-              ) -> LinearModel:
+              cable_length: float | None = None, calibration: Calibration | None = None,
+              aircraft: bool = False) -> LinearModel:
     """The linear model of ``model`` at the steady tow (see the module docstring).
 
     Plane cases only; a circle case's orbit linearises in the turning frame
@@ -109,20 +113,38 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     if calibration is not None and model != "improved":
         raise InputError(f"a calibration applies to model 'improved', not {model!r}")
     at = case if cable_length is None else case.updated({"cable": {"length": length}})
+    pieces = model_pieces(at, model, u, calibration)
+    name = model if calibration is None else "calibrated"
+    if aircraft:  # the tow aircraft in the loop: thrust in place of its acceleration
+        from towcable.control.aircraft_plant import AIRCRAFT_INPUTS, with_aircraft
+
+        return assemble(with_aircraft(pieces, at), name, AIRCRAFT_INPUTS)
+    return assemble(pieces, name)
+
+
+def model_pieces(case: Case, model: str, speed: float,
+                 calibration: Calibration | None = None) -> ModelPieces:
+    """The :class:`ModelPieces` of ``model`` (``single``, ``improved``, ``multi``; the
+    calibrated model with ``calibration``) at its steady tow at ``speed`` [m/s].
+
+    Raises
+    ------
+    InputError
+        For another model name.
+    """
     if model == "multi":
-        pieces = _multi(at, u)
-    elif model == "improved" and calibration is not None:
+        return _multi(case, speed)
+    if model == "improved" and calibration is not None:
         from towcable.control.scheduled import scheduled_pieces
 
-        pieces = scheduled_pieces(at, u, calibration)
-    elif model in ("single", "improved"):
-        pieces = _single(at, u, model)
-    else:
-        raise InputError(f"model = {model!r}: must be one of single, improved, multi")
-    return assemble(pieces, model if calibration is None else "calibrated")
+        return scheduled_pieces(case, speed, calibration)
+    if model in ("single", "improved"):
+        return _single(case, speed, model)
+    raise InputError(f"model = {model!r}: must be one of single, improved, multi")
 
 
-def assemble(pieces: ModelPieces, name: str) -> LinearModel:
+def assemble(pieces: ModelPieces, name: str,
+             inputs: tuple[str, ...] = INPUTS) -> LinearModel:
     """The :class:`LinearModel` of a builder's pieces: A, B, C, D and the disturbance."""
     x0, field_ = pieces.x0, pieces.field
     u0 = np.zeros(2)
@@ -149,7 +171,7 @@ def assemble(pieces: ModelPieces, name: str) -> LinearModel:
     bg, dg = gust_entry(pieces.gusts, outputs, x0, pieces.forward.size, GUST_COLUMNS, jac)
     disturbance = Disturbance(GUST_INPUTS, bg, dg, pieces.forward, pieces.up,
                               np.zeros_like(pieces.forward), pieces.point.speed)
-    return LinearModel(name, a, b, c, d, pieces.states, INPUTS, OUTPUTS, pieces.point,
+    return LinearModel(name, a, b, c, d, pieces.states, inputs, OUTPUTS, pieces.point,
                        field_, pieces.positions, disturbance=disturbance)
 
 
@@ -194,11 +216,19 @@ def _single(case: Case, speed: float, model: str) -> ModelPieces:
     x0 = np.array([speed, theta, 0.0, length, 0.0])
     point_ = OperatingPoint(speed, case.cable.length, x0, theta, length * math.sin(theta),
                             length * math.cos(theta))
+    w = case.cable.mass_per_length
+    no_gust = np.zeros((1, 3))
+
+    def pull(x: Any, v: Any) -> Any:
+        t = tension(x, v, no_gust)
+        # the cable the link does not carry rides with the aircraft: (w L - mu l) g
+        return np.array([t * np.sin(x[1]), t * np.cos(x[1]) + (w / scale - mu) * x[3] * g])
+
     return ModelPieces(f, y, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point_, ("speed", "theta", "theta_rate", "model_length",
                                              "model_length_rate"),
                        np.array([-point_.tip_behind]), np.array([-point_.tip_below]),
-                       complex_step_jacobian)
+                       complex_step_jacobian, pull, (w / scale - mu) * length)
 
 
 def _multi(case: Case, speed: float) -> ModelPieces:
@@ -232,5 +262,12 @@ def _multi(case: Case, speed: float) -> ModelPieces:
                            shape.tip_below, shape.top_tension)
     forward = np.concatenate([[0.0], x0[0:4 * n:4]])
     up = np.concatenate([[0.0], x0[1:4 * n:4]])
+
+    def pull(x: Any, v: Any) -> Any:
+        return multi_link_numpy.aircraft_pull(x[:4 * n], unstrained(x[4 * n + 1]),
+                                              x[4 * n + 2], x[4 * n], *args)
+
+    riding = 0.5 * constants.mass_per_length * (case.cable.length - below.sum())
     return ModelPieces(f, y_out, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
-                       tension, x0, point, names, forward, up, complex_step_jacobian)
+                       tension, x0, point, names, forward, up, complex_step_jacobian, pull,
+                       riding)

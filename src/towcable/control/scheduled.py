@@ -126,6 +126,16 @@ def scheduled_pieces(case: Case, speed: float, calibration: Calibration) -> Mode
              *(("lagged_speed",) if lag > 0 else ()))
     point = OperatingPoint(speed, big_l, x0, theta, length * math.sin(theta),
                            length * math.cos(theta))
+    w = case.cable.mass_per_length
+    no_gust = np.zeros((1, 3))
+
+    def pull(x: Any, v: Any) -> Any:
+        t = tension(x, v, no_gust)
+        # the cable the link does not carry rides with the aircraft: (w L - mu l) g
+        carried = w * x[3] - mu * link(x, v)[0]
+        return np.array([t * np.sin(x[1]), t * np.cos(x[1]) + carried * g])
+
     return ModelPieces(f, y, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point, names, np.array([-point.tip_behind]),
-                       np.array([-point.tip_below]), complex_step_jacobian)
+                       np.array([-point.tip_below]), complex_step_jacobian, pull,
+                       w * big_l - mu * length)

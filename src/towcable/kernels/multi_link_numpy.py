@@ -45,6 +45,18 @@ def _specific_forces(r: Any, v: Any, air: Any, unstrained: FloatArray, top_rate:
                      ct: float, payload_drag: float, evaluation: int, magnitude: int) -> Any:
     """Tension and drag per node mass, nodes 1..n: ``r``, ``v`` and the air velocities
     ``air`` are rows from the aircraft (row 0) down, in 2 or 3 dimensions."""
+    force = _forces(r, v, air, unstrained, top_rate, axial_stiffness, damping, air_density,
+                    diameter, cn, ct, payload_drag, evaluation, magnitude)
+    mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
+    mass[-1] += payload_mass
+    return force[1:] / mass[:, None]
+
+
+def _forces(r: Any, v: Any, air: Any, unstrained: FloatArray, top_rate: Any,
+            axial_stiffness: float, damping: float, air_density: float, diameter: float,
+            cn: float, ct: float, payload_drag: float, evaluation: int, magnitude: int
+            ) -> Any:
+    """Tension and drag on every point, the aircraft (row 0, the share it holds) first."""
     n = unstrained.shape[0]
     d = np.diff(r, axis=0)
     length = _norm(d)[:, 0]
@@ -70,9 +82,7 @@ def _specific_forces(r: Any, v: Any, air: Any, unstrained: FloatArray, top_rate:
         force[1:] += 0.5 * drag
     tip = air[-1]
     force[-1] -= payload_drag * np.sqrt(np.sum(tip * tip)) * tip
-    mass = 0.5 * mass_per_length * (unstrained + np.append(unstrained[1:], 0.0))
-    mass[-1] += payload_mass
-    return force[1:] / mass[:, None]
+    return force
 
 
 def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1: float,
@@ -97,6 +107,27 @@ def rhs(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float, u1:
                              payload_drag, evaluation, magnitude) \
         - np.array([u1, gravity + 0.0 * u1])
     return np.hstack([nodes[:, 2:], accel]).ravel()
+
+
+def aircraft_pull(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float,
+                  payload_mass: float, mass_per_length: float, axial_stiffness: float,
+                  damping: float, air_density: float, diameter: float, cn: float, ct: float,
+                  payload_drag: float, gravity: float, evaluation: int, magnitude: int
+                  ) -> Any:
+    """``(behind, down)`` [N]: the plane cable's pull on the aircraft at the state ``y``
+    (the arguments of :func:`rhs`): the top element's tension along it, the share of its
+    drag the aircraft holds (midpoint drag) and the weight of its upper half, which rides
+    with the aircraft (docs/aircraft.md)."""
+    n = unstrained.shape[0]
+    kind = np.result_type(y, unstrained, top_rate, xdot)
+    nodes = y.reshape(n, 4)
+    r = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, :2]])
+    v = np.vstack([np.zeros((1, 2), dtype=kind), nodes[:, 2:]])
+    air = v + np.array([xdot, 0.0 * xdot])
+    force = _forces(r, v, air, unstrained, top_rate, axial_stiffness, damping, air_density,
+                    diameter, cn, ct, payload_drag, evaluation, magnitude)[0]
+    riding = 0.5 * mass_per_length * unstrained[0] * gravity
+    return np.array([-force[0], -force[1] + riding])
 
 
 def rhs_3d(y: FloatArray, unstrained: FloatArray, top_rate: float, airspeed: float,
