@@ -242,3 +242,24 @@ def test_the_band_where_the_loop_crosses_over_is_where_the_models_agree():
             assert at_rest == pytest.approx(0.44, abs=0.006)
         if model == "single":
             assert at_rest == pytest.approx(0.98, abs=0.006)
+
+
+def test_simulate_flies_the_robust_controller(tmp_path):
+    """`simulate --controller robust` flies the case's robust design on --model for the
+    maneuver's duration: the tip rises toward the 100 m raise."""
+    from typer.testing import CliRunner
+
+    from towcable.cli import app
+
+    case = tmp_path / "case.toml"
+    case.write_text("[control]\nduration = 60.0\n[maneuver]\nduration = 60.0\n")
+    out = tmp_path / "run"
+    done = CliRunner().invoke(app, ["simulate", str(case), "--model", "single",
+                                    "--controller", "robust", "--out", str(out),
+                                    "--no-plot"])
+    assert done.exit_code == 0, done.output
+    rows = (out / "timeseries.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    below = header.index("tip_below_m")
+    first, last = float(rows[1].split(",")[below]), float(rows[-1].split(",")[below])
+    assert first - last == pytest.approx(100.0, abs=3.0)  # settled near the raise by 60 s

@@ -58,10 +58,11 @@ ModelChoice = StrEnum("ModelChoice", [(name, name) for name in MODEL_NAMES])  # 
 
 
 class ControllerChoice(StrEnum):
-    """``--controller``: none, the case's LQR or its MPC."""
+    """``--controller``: none, the case's LQR, its MPC or its robust design."""
     none = "none"
     lqr = "lqr"
     mpc = "mpc"
+    robust = "robust"
 
 
 class RunFailed(RunError):

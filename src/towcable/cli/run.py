@@ -166,8 +166,9 @@ def simulate(
              "K2; a turn calibration on a 3-D case)")] = None,
     controller: Annotated[ControllerChoice, typer.Option(
         help="close the loop with the [control] section's tip-height task: 'lqr' its LQR, "
-             "'mpc' its model predictive controller ([control.mpc]), each designed on its "
-             "design_model and flown on --model for the maneuver's duration")
+             "'mpc' its model predictive controller ([control.mpc]), 'robust' its "
+             "loop-shaping design ([control.robust]), each designed on its design_model "
+             "and flown on --model for the maneuver's duration")
     ] = ControllerChoice.none,
     plot: Annotated[bool, typer.Option(
         "--plot/--no-plot", help="write the PNG figures (--no-plot skips matplotlib: a "
