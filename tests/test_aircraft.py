@@ -275,3 +275,17 @@ def test_linearize_aircraft_refuses_in_one_line(tmp_path, text, args, words):
     done = CliRunner().invoke(app, ["linearize", str(case), *args])
     assert done.exit_code != 0 and words in done.output, done.output
     assert len(done.output.strip().splitlines()) == 1
+
+
+def test_a_command_that_does_not_fly_the_aircraft_says_so(tmp_path):
+    """`simulate` with [aircraft] flies the aircraft's motion as given (the plant is not
+    built yet) and says so in one line on stderr; `equilibrium` uses it and does not."""
+    case = tmp_path / "case.toml"
+    case.write_text("[aircraft]\n[maneuver]\nduration = 20.0\n")
+    runner = CliRunner()
+    done = runner.invoke(app, ["simulate", str(case), "--model", "single", "--out",
+                               str(tmp_path / "run"), "--no-plot"])
+    assert done.exit_code == 0, done.output
+    assert "this command flies the aircraft's motion as given" in done.stderr.replace("\n", " ")
+    used = runner.invoke(app, ["equilibrium", str(case), "--json"])
+    assert "note:" not in used.stderr and "thrust_N" in used.stdout

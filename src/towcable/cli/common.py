@@ -114,9 +114,16 @@ def guard() -> Iterator[None]:
         _fail(*_one_line(exc))
 
 
+#: What a command that does not use ``[aircraft]`` says of it (one line, on stderr).
+AIRCRAFT_NOT_FLOWN = ("note: [aircraft] is used by equilibrium (its trim) and linearize "
+                      "--aircraft; this command flies the aircraft's motion as given, as "
+                      "without the section (the aircraft as a plant is not built yet)")
+
+
 def load_case_arg(path: Path | None, speed: float | None = None,
-                  duration: float | None = None) -> Case:
-    """The built-in or file case, with command-line overrides validated like the file."""
+                  duration: float | None = None, uses_aircraft: bool = False) -> Case:
+    """The built-in or file case, with command-line overrides validated like the file; a
+    command that does not use its ``[aircraft]`` (``uses_aircraft`` False) says so."""
     from pydantic import ValidationError
 
     from towcable.case.case import builtin_case
@@ -131,6 +138,8 @@ def load_case_arg(path: Path | None, speed: float | None = None,
                 case = case.updated({section: {key: value}})
             except ValidationError as exc:
                 raise CaseFileError(f"{option}: {describe_error(exc)}") from None
+    if case.aircraft is not None and not uses_aircraft:
+        err.print(AIRCRAFT_NOT_FLOWN, markup=False, highlight=False)
     return case
 
 

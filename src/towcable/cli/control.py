@@ -59,7 +59,7 @@ def linearize(
         from towcable.api import linearize as linear_model
         from towcable.simulation.result import json_text, write_file
 
-        case = load_case_arg(case_file, speed)
+        case = load_case_arg(case_file, speed, uses_aircraft=aircraft)
         if mat_file is not None and mat_file.suffix != ".mat":
             raise CaseFileError(f"--out {mat_file}: must name a .mat file")
         name, cal = model_and_calibration(model.value, calibration)

@@ -65,7 +65,7 @@ def equilibrium(
         from towcable.simulation.result import json_text
         from towcable.statics.equilibria import Equilibrium
 
-        case = load_case_arg(case_file, speed)
+        case = load_case_arg(case_file, speed, uses_aircraft=True)
         name, cal = model_and_calibration(model.value, calibration)
         if case.tow.circling:
             data = api.orbit_report(case, name, branch=branch, calibration=cal)
