@@ -39,6 +39,8 @@ along the track, each node meeting it its forward offset over the airspeed earli
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -138,9 +140,10 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         jacobian = central_jacobian
     else:
         raise InputError(f"model = {model!r}: must be one of single, improved, multi")
-    field_, output, tension, x0, names = pieces[:5]
+    field_, output, tension, x0, names = (pieces.field, pieces.positions, pieces.tension,
+                                          pieces.x0, pieces.states)
     u0 = np.zeros(4)
-    no_gust = np.zeros((pieces[5].size, 3))
+    no_gust = np.zeros((pieces.forward.size, 3))
 
     def outputs(x: Any, v: Any, gust: Any = no_gust) -> Any:
         return np.concatenate([output(x), [tension(x, v, gust)]])
@@ -169,7 +172,7 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
     if not residual < max(1e-6, floor):
         raise OperatingPointError(f"the steady orbit of {model} at R = {eq.turn_radius:g} m "
                                   f"is not a rest point (residual {residual:.3g})")
-    forward, left, up = pieces[5:]
+    forward, left, up = pieces.forward, pieces.left, pieces.up
     disturbance = None
     if gusts:
         bg, dg = gust_entry(lambda x, g: field_(x, u0.astype(x.dtype), g),
@@ -189,13 +192,24 @@ def _chord_angle(eq: OrbitEquilibrium) -> float:
     return math.atan2(math.hypot(float(p[0]), float(p[1])), -float(p[2]))
 
 
-#: ``(f(x, v, gust), positions(x), tension(x, v, gust), x0, states, forward, left, up)``
-Pieces = tuple[Any, ...]
+@dataclass(frozen=True)
+class OrbitPieces:
+    """What one model's linearisation about its orbit is made of (each builder gives
+    one); the turning frame's counterpart of the plane's
+    :class:`~towcable.control.linearize.ModelPieces`."""
+
+    field: Callable[..., Any]  # f(x, v, gust=None) [state rates]
+    positions: Callable[..., Any]  # (tip_behind, tip_below, cable_length, tip_lateral)(x)
+    tension: Callable[[Any, Any, Any], Any]  # top tension T(x, v, gust) [N]
+    x0: FloatArray
+    states: tuple[str, ...]
+    forward: FloatArray  # the gust points, the aircraft first, payload last [m]
+    left: FloatArray
+    up: FloatArray
 
 
-def _multi(case: Case, eq: OrbitEquilibrium) -> Pieces:
-    """``(f(x, v, gust), positions(x), tension(x, v, gust), x0, states, forward, left,
-    up)`` of the 3-D cable about its orbit."""
+def _multi(case: Case, eq: OrbitEquilibrium) -> OrbitPieces:
+    """The :class:`OrbitPieces` of the 3-D cable about its orbit."""
     n = case.cable.elements
     constants = CableConstants.from_params(case)
     args = constants.kernel_args()
@@ -226,12 +240,12 @@ def _multi(case: Case, eq: OrbitEquilibrium) -> Pieces:
     nodes = (f"node{j}_{c}" for j in range(1, n + 1)
              for c in ("x", "y", "z", "vx", "vy", "vz"))
     points = [np.concatenate([[0.0], x0[k:6 * n:6]]) for k in range(3)]
-    return (f, y_out, tension, x0, (*nodes, *INPUT_STATES), *points)
+    return OrbitPieces(f, y_out, tension, x0, (*nodes, *INPUT_STATES), *points)
 
 
-def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[Pieces, Any]:
-    """The pieces of :func:`_multi` for the spherical pendulum, and the outputs'
-    derivative with respect to the turn rate (a turn calibration's link follows it)."""
+def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[OrbitPieces, Any]:
+    """The :class:`OrbitPieces` of the spherical pendulum, and the outputs' derivative
+    with respect to the turn rate (a turn calibration's link follows it)."""
     from towcable.systems.pendulum_3d import kernel_constants
 
     (payload_mass, mass_per_length, drag, gravity, p1, gain, p2, turn_fraction,
@@ -283,4 +297,4 @@ def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[Pieces, An
     x0 = np.array([eq.speed, theta, 0.0, phi, 0.0, case.cable.length, 0.0])
     names = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate")
     tip = [np.array([float(p[k])]) for k in range(3)]
-    return (f, y_out, tension, x0, names, *tip), y_turn
+    return OrbitPieces(f, y_out, tension, x0, names, *tip), y_turn
