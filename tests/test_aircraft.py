@@ -289,3 +289,21 @@ def test_a_command_that_does_not_fly_the_aircraft_says_so(tmp_path):
     assert "this command flies the aircraft's motion as given" in done.stderr.replace("\n", " ")
     used = runner.invoke(app, ["equilibrium", str(case), "--json"])
     assert "note:" not in used.stderr and "thrust_N" in used.stdout
+
+
+def test_the_calibrated_models_trim(full_calibration):
+    """The calibrated model's link pulls with its scheduled lumped drag behind (the
+    tangent of its angle times its lumped weight) and the weight of payload and whole
+    cable down; its trim is the point mass's."""
+    case = case_with(**AIRCRAFT)
+    eq = equilibrium(case, "improved", calibration=full_calibration)
+    behind, down = cable_pull(case, eq)
+    lumped = case.payload.mass + case.lumped_mass_per_length * eq.chord_length
+    g = case.environment.gravity
+    assert behind == pytest.approx(lumped * g * math.tan(eq.theta), rel=1e-12)
+    assert down == pytest.approx((case.payload.mass + case.cable.mass) * g, rel=1e-12)
+    trim = aircraft_trim(case, "improved", calibration=full_calibration)
+    assert abs(trim.thrust - trim.aircraft_drag - behind) <= 1e-9 * trim.thrust
+    # the schedule matches the cable's tip, so its pull behind is the matched model's
+    assert behind == pytest.approx(cable_pull(case, equilibrium(case, "improved"))[0],
+                                   rel=0.01)
