@@ -307,3 +307,17 @@ def test_the_calibrated_models_trim(full_calibration):
     # the schedule matches the cable's tip, so its pull behind is the matched model's
     assert behind == pytest.approx(cable_pull(case, equilibrium(case, "improved"))[0],
                                    rel=0.01)
+
+
+def test_the_defaults_are_the_documented_aircraft():
+    """docs/aircraft.md's defaults: span 15.9 m on 26 m^2 (aspect ratio 9.7), an Oswald
+    factor 0.8 (k = 1 / (pi e AR) = 0.041), 500 kW at the shaft through a propeller of
+    efficiency 0.8 giving at most 9 kN at 45 m/s, 45 m/s being 87 kt."""
+    from towcable.case.sections import AircraftSettings
+
+    a = AircraftSettings()
+    aspect = 15.9**2 / a.wing_area
+    assert aspect == pytest.approx(9.7, abs=0.05)
+    assert a.induced_drag_factor == pytest.approx(1.0 / (math.pi * 0.8 * aspect), abs=6e-4)
+    assert a.thrust[1] == pytest.approx(500e3 * 0.8 / 45.0, rel=0.02)
+    assert 45.0 / 0.514444 == pytest.approx(87.0, abs=0.5)
