@@ -278,15 +278,15 @@ def test_linearize_aircraft_refuses_in_one_line(tmp_path, text, args, words):
 
 
 def test_a_command_that_does_not_fly_the_aircraft_says_so(tmp_path):
-    """`simulate` with [aircraft] flies the aircraft's motion as given (the plant is not
-    built yet) and says so in one line on stderr; `equilibrium` uses it and does not."""
+    """`linearize` without --aircraft ignores [aircraft] and says so in one line on stderr
+    (its JSON on stdout stays whole); `equilibrium` uses it and does not."""
     case = tmp_path / "case.toml"
-    case.write_text("[aircraft]\n[maneuver]\nduration = 20.0\n")
+    case.write_text("[aircraft]\n")
     runner = CliRunner()
-    done = runner.invoke(app, ["simulate", str(case), "--model", "single", "--out",
-                               str(tmp_path / "run"), "--no-plot"])
+    done = runner.invoke(app, ["linearize", str(case), "--json"])
     assert done.exit_code == 0, done.output
     assert "this command flies the aircraft's motion as given" in done.stderr.replace("\n", " ")
+    assert json.loads(done.stdout)["inputs"][0] == "aircraft_acceleration"
     used = runner.invoke(app, ["equilibrium", str(case), "--json"])
     assert "note:" not in used.stderr and "thrust_N" in used.stdout
 
@@ -321,3 +321,102 @@ def test_the_defaults_are_the_documented_aircraft():
     assert a.induced_drag_factor == pytest.approx(1.0 / (math.pi * 0.8 * aspect), abs=6e-4)
     assert a.thrust[1] == pytest.approx(500e3 * 0.8 / 45.0, rel=0.02)
     assert 45.0 / 0.514444 == pytest.approx(87.0, abs=0.5)
+
+
+def _plant_run(tmp_path, text, model):
+    """`towcable simulate` of ``text`` (a case file) on ``model``: its CSV columns."""
+    case = tmp_path / f"{model}.toml"
+    case.write_text(text)
+    out = tmp_path / f"run_{model}"
+    done = CliRunner().invoke(app, ["simulate", str(case), "--model", model, "--out",
+                                    str(out), "--no-plot", "--output-interval", "0.5"])
+    assert done.exit_code == 0, done.output
+    lines = (out / "timeseries.csv").read_text().splitlines()
+    names = lines[0].split(",")
+    data = np.array([[float(v) for v in row.split(",")] for row in lines[1:]])
+    return {name: data[:, k] for k, name in enumerate(names)}
+
+
+def test_the_aircraft_flies_the_momentum_balance(tmp_path):
+    """`simulate` with [aircraft] flies it as a plant (the speed hold on the case's +10 m/s
+    step, 120 s): timeseries.csv's columns hold the aircraft's momentum balance,
+    (m + m_r) dV/dt = T - D - P_behind, to 1e-4 of the largest term at every sample; the
+    acceleration column integrates (trapezoids on the 0.5 s samples) to the speed
+    column's change within 0.5 % of it; the speed hold ends on the schedule's 55 m/s."""
+    text = ("[aircraft]\n[maneuver]\nduration = 120.0\n"
+            "aircraft_acceleration = [[10.0, 30.0, 0.5]]\n")
+    case = case_with(aircraft={})
+    for model, riding in (("single", case.cable.mass - case.lumped_mass_per_length * 1500.0),
+                          ("multi", 0.5 * case.cable.mass / case.cable.elements)):
+        cols = _plant_run(tmp_path, text, model)
+        mass = case.aircraft.mass + riding
+        inertia = mass * cols["aircraft_acceleration_m_s2"]
+        forces = cols["thrust_N"] - cols["aircraft_drag_N"] - cols["cable_pull_behind_N"]
+        largest = np.max(np.abs(cols["thrust_N"]))
+        assert np.max(np.abs(inertia - forces)) < 1e-4 * largest, model
+        t, v, a = cols["t_s"], cols["speed_m_s"], cols["aircraft_acceleration_m_s2"]
+        from scipy.integrate import cumulative_trapezoid
+
+        integral = cumulative_trapezoid(a, t, initial=0.0)
+        assert np.max(np.abs((v - v[0]) - integral)) < 5e-3 * np.ptp(v), model
+        assert v[-1] == pytest.approx(55.0, abs=0.05), model
+
+
+def test_a_thrust_step_on_a_short_light_cable_is_the_point_mass(tmp_path):
+    """With a 5 m, 0.5 mm cable the aircraft and payload move as one point mass: after a
+    500 N thrust step (autopilot "none", the engine's 1.5 s lag) the speed follows
+    (m + m_p + m_c) dV/dt = T(t) - D(V) - k_p V^2 with the drag polar and the payload's
+    drag written here, integrated apart, within 0.1 % of the speed change at every
+    sample (single and improved)."""
+    from scipy.integrate import solve_ivp
+
+    text = ('[aircraft]\nautopilot = "none"\n[cable]\nlength = 5.0\ndiameter = 0.0005\n'
+            'elements = 2\n[maneuver]\nduration = 60.0\nthrust = [[10.0, 60.0, 500.0]]\n')
+    case = case_with(aircraft={"autopilot": "none"},
+                     cable={"length": 5.0, "diameter": 0.0005, "elements": 2})
+    a, env = case.aircraft, case.environment
+    total = a.mass + case.payload.mass + case.cable.mass
+    k_p = 0.5 * env.air_density * case.payload.drag_area * case.payload.drag_coefficient
+    weight = (case.payload.mass + case.cable.mass) * env.gravity
+
+    def drag(v: float) -> float:
+        q = 0.5 * env.air_density * v * v
+        cl = (a.mass * env.gravity + weight) / (q * a.wing_area)
+        return q * a.wing_area * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl**2)
+
+    trim = drag(45.0) + k_p * 45.0**2
+
+    def rhs(t: float, y: np.ndarray) -> list[float]:
+        v, thrust = y
+        command = trim + (500.0 if t >= 10.0 else 0.0)
+        return [(thrust - drag(v) - k_p * v * v) / total,
+                (command - thrust) / a.thrust_time_constant]
+
+    grid = np.arange(0.0, 60.0 + 1e-9, 0.5)
+    ref = solve_ivp(rhs, (0.0, 60.0), [45.0, trim], t_eval=grid, rtol=1e-11, atol=1e-11,
+                    max_step=0.05)
+    change = ref.y[0] - 45.0
+    # (the cable on so short and light a cable is too stiff for the plant's scipy
+    # integrator: docs/aircraft.md)
+    for model in ("single", "improved"):
+        cols = _plant_run(tmp_path, text, model)
+        assert np.max(np.abs((cols["speed_m_s"] - 45.0) - change)) < 1e-3 * np.max(
+            np.abs(change)), model
+
+
+@pytest.mark.parametrize(("text", "args", "words"), [
+    ('[aircraft]\n[maneuver]\nthrust = [[1.0, 2.0, 100.0]]\n', [], 'autopilot = "none"'),
+    ("[aircraft]\n", ["--controller", "lqr"], "not built yet"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', [], "straight tows"),
+    ("[aircraft]\n", ["--model", "exact"], "the aircraft flies single"),
+])
+def test_bad_plant_input_is_one_line(tmp_path, text, args, words):
+    """A thrust schedule under the speed hold, a controller, a circle, and `exact`, with
+    the aircraft flown as a plant."""
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    done = CliRunner().invoke(app, ["simulate", str(case), "--out", str(tmp_path / "o"),
+                                    "--no-plot", *args])
+    assert done.exit_code != 0 and words in done.output, done.output
+    assert len(done.output.strip().splitlines()) == 1, done.output
+    assert not (tmp_path / "o").exists()

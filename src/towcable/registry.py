@@ -224,8 +224,12 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
 
 def run(case: Case, model: str = "single", options: SimulationOptions | None = None,
         progress: ProgressCallback | None = None, calibration: AnyCalibration | None = None,
-        controller: Controller | None = None) -> Result:
+        controller: Controller | None = None, aircraft: bool = False) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium.
+
+    With ``aircraft`` the case's ``[aircraft]`` flies as a plant
+    (:class:`~towcable.control.aircraft_tow.AircraftTow`: thrust, drag and the cable's
+    pull set its speed; straight tows in still air).
 
     With a ``controller`` (see :mod:`towcable.control.closed_loop`) the loop is closed
     instead: the controller commands both inputs every ``case.control.sample_time``
@@ -239,7 +243,22 @@ def run(case: Case, model: str = "single", options: SimulationOptions | None = N
     """
     name, model = model, _resolve(model, calibration)
     if controller is not None:
+        if aircraft:
+            raise InputError("a controller commands the aircraft's acceleration: with "
+                             "[aircraft] flown as a plant it is not built yet")
         return _closed_loop(case, model, controller, options, calibration)
+    if aircraft:
+        from towcable.control.aircraft_tow import AircraftTow
+
+        if model not in ("single", "improved", "multi"):
+            raise InputError(f"model = {name!r}: the aircraft flies single, improved, "
+                             "calibrated or multi")
+        try:
+            plant = AircraftTow(case, model, calibration,
+                                name="calibrated" if calibration is not None else model)
+        except OperatingPointError as exc:
+            return Result.failure(name, Status.NO_OPERATING_POINT, str(exc))
+        return simulate(plant, options=options, progress=progress)
     try:
         if model == "exact":
             reference = simulate(make_system(case, "multi"), options=options,

@@ -186,10 +186,13 @@ class Maneuver(_Frozen):
     turn_rate: Schedule = Field(
         Segments(), description="aircraft turn rate [deg/s], positive left "
         "(counter-clockwise), same forms as the accelerations; turns the straight path")
+    thrust: Annotated[Segments, BeforeValidator(coerce_schedule)] = Field(
+        Segments(), description="thrust added to the trim [N], with [aircraft] autopilot "
+        "= \"none\" (segments only)")
 
     @model_validator(mode="after")
     def _within_duration(self) -> Maneuver:
-        for name in ("aircraft_acceleration", "reel_acceleration", "turn_rate"):
+        for name in ("aircraft_acceleration", "reel_acceleration", "turn_rate", "thrust"):
             schedule: Segments | Table = getattr(self, name)
             if schedule.end_time > self.duration:
                 raise InputError(

@@ -133,6 +133,11 @@ class AircraftSettings(BaseModel):
                                         "thrust follows its command through 1 / (tau s + 1) "
                                         "[s]")
     bank_limit: float = Field(30.0, description="largest bank angle [deg], 0-80")
+    autopilot: Literal["speed", "none"] = Field(
+        "speed", description="\"speed\": thrust holds the maneuver's speed schedule; "
+        "\"none\": the trimmed thrust plus [maneuver] thrust")
+    speed_hold_bandwidth: float = Field(0.2, gt=0, description="the speed hold's "
+                                        "bandwidth (critically damped) [rad/s]")
 
     @model_validator(mode="after")
     def _physical(self) -> AircraftSettings:

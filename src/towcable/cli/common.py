@@ -115,9 +115,9 @@ def guard() -> Iterator[None]:
 
 
 #: What a command that does not use ``[aircraft]`` says of it (one line, on stderr).
-AIRCRAFT_NOT_FLOWN = ("note: [aircraft] is used by equilibrium (its trim) and linearize "
-                      "--aircraft; this command flies the aircraft's motion as given, as "
-                      "without the section (the aircraft as a plant is not built yet)")
+AIRCRAFT_NOT_FLOWN = ("note: [aircraft] is used by equilibrium (its trim), linearize "
+                      "--aircraft and simulate (the plant); this command flies the "
+                      "aircraft's motion as given, as without the section")
 
 
 def load_case_arg(path: Path | None, speed: float | None = None,

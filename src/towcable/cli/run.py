@@ -192,7 +192,7 @@ def simulate(
                                 "(and --model multi)")
         from pydantic import ValidationError
 
-        case = load_case_arg(case_file)
+        case = load_case_arg(case_file, uses_aircraft=True)
         try:
             options = SimulationOptions(store_nodes=nodes, rtol=rtol, atol=rtol,
                                         output_interval=output_interval)
@@ -223,9 +223,14 @@ def simulate(
 
             flown = case.updated({"control": {"controller": controller.value}})
             law = design_controller(flown, calibration=cal)
+        flies_aircraft = case.aircraft is not None
+        if flies_aircraft and law is not None:
+            raise CaseFileError("--controller with [aircraft]: the controllers command the "
+                                "aircraft's acceleration, and flying them with the "
+                                "aircraft as a plant is not built yet")
         result = _run_with_progress(
             lambda cb: api.run(case, name, progress=cb, calibration=cal,
-                               options=options, controller=law),
+                               options=options, controller=law, aircraft=flies_aircraft),
             case.maneuver.duration, f"simulating {model.value}",
         )
         _require_success(result)

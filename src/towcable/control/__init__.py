@@ -5,7 +5,7 @@ Plane and turning side by side:
 * ``linear_model``: the linear model (A, B, C, D and the gusts' entry with their
   delays), shared by ``linearize`` (exact complex-step models at the steady tow, plane;
   ``scheduled``: the calibrated model's pieces; ``aircraft_plant``: the tow aircraft in
-  the loop) and ``turning`` (about the steady orbit in
+  the loop, ``aircraft_tow`` flies it) and ``turning`` (about the steady orbit in
   the turning frame); ``state_space``: the calibrated model as a vector field;
   ``stability`` (an orbit's verdict) and ``modes`` (the cable's modes);
 * ``frequency``: channel responses (control and gust inputs); ``gap``: Vinnicombe's

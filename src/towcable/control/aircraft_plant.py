@@ -21,7 +21,7 @@ aircraft's own drag does not see the gusts (they reach it through the cable).
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -36,6 +36,58 @@ AIRCRAFT_INPUTS = ("thrust", "reel_acceleration")
 FIXED_POINT_STEPS = 12
 
 
+@dataclass(frozen=True)
+class AircraftDynamics:
+    """The aircraft's point mass on a model's pieces: its drag, its acceleration from
+    the thrust and the cable's pull (the fixed point of module docstring), its trim."""
+
+    pieces: ModelPieces
+    case: Case
+    speed_index: int = field(init=False)
+    mass: float = field(init=False)  # the aircraft and the cable mass riding with it [kg]
+    trim: float = field(init=False)  # the trimmed thrust at the pieces' steady tow [N]
+
+    def __post_init__(self) -> None:
+        a = self.case.aircraft
+        if a is None:
+            raise InputError("the aircraft in the loop needs an [aircraft] section")
+        if self.pieces.pull is None:
+            raise InputError("this model gives no cable pull on the aircraft")
+        object.__setattr__(self, "speed_index", self.pieces.states.index("speed"))
+        object.__setattr__(self, "mass", a.mass + self.pieces.riding_mass)
+        x0 = self.pieces.x0
+        behind, down = self.pieces.pull(x0, np.zeros(2))
+        object.__setattr__(self, "trim", float(np.real(self.drag(x0[self.speed_index],
+                                                                 down) + behind)))
+
+    def drag(self, speed: Any, down: Any) -> Any:
+        """The aircraft's drag [N] at ``speed`` with the cable pulling ``down`` [N]."""
+        a = self.case.aircraft
+        assert a is not None
+        q = 0.5 * self.case.environment.air_density * speed * speed
+        cl = (a.mass * self.case.environment.gravity + down) / (q * a.wing_area)
+        return q * a.wing_area * (a.zero_lift_drag_coefficient
+                                  + a.induced_drag_factor * cl * cl)
+
+    def acceleration(self, x: Any, thrust: Any, reel: Any) -> Any:
+        """``dV/dt`` [m/s^2]: the fixed point of the aircraft's momentum balance."""
+        pull = self.pieces.pull
+        assert pull is not None
+        u1 = 0.0 * thrust
+        for _ in range(FIXED_POINT_STEPS):
+            behind, down = pull(x, np.array([u1, reel]))
+            u1 = (thrust - self.drag(x[self.speed_index], down) - behind) / self.mass
+        return u1
+
+    def forces(self, x: Any, thrust: Any, reel: Any) -> tuple[Any, Any, Any, Any]:
+        """``(dV/dt, aircraft drag, cable pull behind, cable pull down)`` at the state."""
+        pull = self.pieces.pull
+        assert pull is not None
+        u1 = self.acceleration(x, thrust, reel)
+        behind, down = pull(x, np.array([u1, reel]))
+        return u1, self.drag(x[self.speed_index], down), behind, down
+
+
 def with_aircraft(pieces: ModelPieces, case: Case) -> ModelPieces:
     """``pieces`` with the tow aircraft of ``case.aircraft`` in the loop (module
     docstring), trimmed at the pieces' steady tow.
@@ -45,44 +97,22 @@ def with_aircraft(pieces: ModelPieces, case: Case) -> ModelPieces:
     InputError
         Without ``[aircraft]``, or for pieces that give no pull.
     """
-    a = case.aircraft
-    if a is None:
-        raise InputError("linearize --aircraft needs an [aircraft] section")
-    pull = pieces.pull
-    if pull is None:
-        raise InputError("this model gives no cable pull on the aircraft")
-    g, rho = case.environment.gravity, case.environment.air_density
-    speed = pieces.states.index("speed")
-    mass = a.mass + pieces.riding_mass
-
-    def drag(v: Any, down: Any) -> Any:
-        q = 0.5 * rho * v * v
-        cl = (a.mass * g + down) / (q * a.wing_area)
-        return q * a.wing_area * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl * cl)
-
-    def acceleration(x: Any, thrust: Any, reel: Any) -> Any:
-        u1 = 0.0 * thrust
-        for _ in range(FIXED_POINT_STEPS):
-            behind, down = pull(x, np.array([u1, reel]))
-            u1 = (thrust - drag(x[speed], down) - behind) / mass
-        return u1
-
-    x0 = pieces.x0
-    zero = np.zeros(2)
-    behind0, down0 = pull(x0, zero)
-    trim = float(np.real(drag(x0[speed], down0) + behind0))
-    tau = a.thrust_time_constant
+    dynamics = AircraftDynamics(pieces, case)
+    assert case.aircraft is not None
+    trim, tau = dynamics.trim, case.aircraft.thrust_time_constant
 
     def field(xc: Any, w: Any, gust: Any = None) -> Any:
         x, thrust = xc[:-1], xc[-1]
-        u1 = acceleration(x, thrust, w[1])
+        u1 = dynamics.acceleration(x, thrust, w[1])
         rates = pieces.field(x, np.array([u1, w[1]]), gust)  # type: ignore[call-arg]
         return np.concatenate([rates, [(trim + w[0] - thrust) / tau]])
 
     def tension(xc: Any, w: Any, gust: Any) -> Any:
         x = xc[:-1]
-        return pieces.tension(x, np.array([acceleration(x, xc[-1], w[1]), w[1]]), gust)
+        return pieces.tension(x, np.array([dynamics.acceleration(x, xc[-1], w[1]), w[1]]),
+                              gust)
 
+    x0 = pieces.x0
     x0_c = np.append(x0, trim)
     return replace(
         pieces, field=field, positions=lambda xc: pieces.positions(xc[:-1]),

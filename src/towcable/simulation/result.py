@@ -56,6 +56,12 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
     "p1": ("p1", 1.0),
     "top_tension": ("top_tension_N", 1.0),
     "elements": ("elements", 1.0),
+    # the tow aircraft as a plant ([aircraft]): its thrust and the forces on it
+    "thrust": ("thrust_N", 1.0),
+    "thrust_command": ("thrust_command_N", 1.0),
+    "aircraft_drag": ("aircraft_drag_N", 1.0),
+    "cable_pull_behind": ("cable_pull_behind_N", 1.0),
+    "cable_pull_down": ("cable_pull_down_N", 1.0),
     # 3-D runs: lateral offset, path and ground-frame tracks
     "tip_lateral": ("tip_lateral_m", 1.0),
     "tip_lateral_rate": ("tip_lateral_rate_m_s", 1.0),

@@ -1,0 +1,146 @@
+"""The tow aircraft flown as a plant on a straight tow (``towcable simulate`` with
+``[aircraft]``, docs/aircraft.md).
+
+The aircraft's speed follows its momentum balance on the model's own cable
+(:class:`~towcable.control.aircraft_plant.AircraftDynamics`), and its thrust follows the
+command through the engine's lag.  The command is
+
+* ``autopilot = "speed"`` (the default): a speed hold that flies the maneuver's speed
+  schedule, ``T_c = T_trim + m a_ref + K_p (V_ref - V) + K_i z`` with ``z' = V_ref - V``
+  (held while the command is clipped), ``K_p = 2 omega m`` and ``K_i = omega^2 m``,
+  ``omega`` the ``speed_hold_bandwidth``: a critically damped speed loop on the aircraft's
+  mass;
+* ``autopilot = "none"``: the trimmed thrust plus ``[maneuver] thrust``.
+
+Either is clipped to ``aircraft.thrust``.  The model's equations are its linearisation's
+(:mod:`towcable.control.linearize`: eq. 4 for a link, the complex-safe cable for
+``multi``, the schedule for ``calibrated``), integrated by scipy (LSODA): exact, and
+slower than the compiled kernels.  Still air; straight tows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case.case import Case
+from towcable.case.errors import InputError
+from towcable.case.profile import InputProfile
+from towcable.control.aircraft_plant import AircraftDynamics
+from towcable.systems import SystemBase
+
+FloatArray = NDArray[np.float64]
+
+
+def thrust_schedule(case: Case, t: float) -> float:
+    """``[maneuver] thrust`` at ``t`` [N] (segments: the value inside, 0 outside)."""
+    total = 0.0
+    for start, end, value in case.maneuver.thrust.segments:
+        if start <= t < end:
+            total += value
+    return total
+
+
+@dataclass(frozen=True)
+class AircraftTow(SystemBase):
+    """A plane model with the case's aircraft in the loop (module docstring); its state
+    is the model's, then the thrust [N] and the speed hold's error integral [m]."""
+
+    case: Case
+    model: str
+    calibration: Any = None
+    name: str = "multi"
+    default_method: str = "LSODA"
+    profile: InputProfile = field(init=False, repr=False, compare=False)
+    dynamics: AircraftDynamics = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        from towcable.control.linearize import model_pieces
+
+        c = self.case
+        if c.aircraft is None:
+            raise InputError("the aircraft plant needs an [aircraft] section")
+        if c.tow.circling or c.environment.turbulence is not None or any(
+                c.environment.wind):
+            raise InputError("[aircraft] is flown on straight tows in still air: a circle, "
+                             "wind or [environment.turbulence] flies the aircraft's motion "
+                             "as given (remove [aircraft])")
+        if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
+            raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
+                             "speed hold sets the thrust; set autopilot = \"none\" to "
+                             "schedule it")
+        object.__setattr__(self, "profile", c.profile())
+        pieces = model_pieces(c, self.model, c.tow.speed, self.calibration)
+        object.__setattr__(self, "dynamics", AircraftDynamics(pieces, c))
+
+    def driven(self, profile: InputProfile) -> AircraftTow:
+        """A closed loop cannot drive it: the aircraft flies its own speed hold."""
+        raise InputError("the aircraft plant flies its own thrust; a controller cannot "
+                         "drive its acceleration")
+
+    def breakpoints(self) -> FloatArray:
+        """The inputs' breakpoints and the thrust schedule's edges [s]."""
+        edges = [v for seg in self.case.maneuver.thrust.segments for v in seg[:2]]
+        return np.union1d(np.asarray(self.profile.breakpoints(), dtype=float), edges)
+
+    def initial_state(self) -> FloatArray:
+        """The trimmed steady tow."""
+        return np.concatenate([np.real(self.dynamics.pieces.x0), [self.dynamics.trim, 0.0]])
+
+    def max_step(self) -> float:
+        """No limit: the command is smooth between breakpoints, where the runs are cut."""
+        return math.inf
+
+    def command(self, t: float, y: FloatArray) -> tuple[float, float]:
+        """``(unclipped, clipped)`` thrust command [N] at ``t``."""
+        a = self.case.aircraft
+        assert a is not None
+        d = self.dynamics
+        if a.autopilot == "none":
+            raw = d.trim + thrust_schedule(self.case, t)
+        else:
+            omega = a.speed_hold_bandwidth
+            error = float(self.profile.speed(t)) - y[d.speed_index]
+            raw = (d.trim + d.mass * float(self.profile.aircraft_acceleration(t))
+                   + 2.0 * omega * d.mass * error + omega * omega * d.mass * y[-1])
+        return raw, min(max(raw, a.thrust[0]), a.thrust[1])
+
+    def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt``: the model driven by the aircraft's acceleration, the engine's lag and
+        the speed hold's integral."""
+        a = self.case.aircraft
+        assert a is not None
+        d = self.dynamics
+        x, thrust = y[:-2], y[-2]
+        reel = float(self.profile.reel_acceleration(t))
+        u1 = d.acceleration(x, thrust, reel)
+        rates = np.real(d.pieces.field(x, np.array([u1, reel])))
+        raw, cmd = self.command(t, y)
+        held = a.autopilot == "none" or raw != cmd
+        integral = 0.0 if held else float(self.profile.speed(t)) - y[d.speed_index]
+        return np.concatenate([rates, [(cmd - thrust) / a.thrust_time_constant, integral]])
+
+    def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+        """The tip, lengths and speed, the aircraft's acceleration and forces, the reel."""
+        d = self.dynamics
+        names = ("tip_behind", "tip_below", "cable_length", "chord_length", "theta",
+                 "speed", "aircraft_acceleration", "reel_acceleration", "thrust",
+                 "thrust_command", "aircraft_drag", "cable_pull_behind", "cable_pull_down")
+        out: dict[str, list[float]] = {k: [] for k in names}
+        for k in range(t.size):
+            x, thrust = y[:-2, k], y[-2, k]
+            reel = float(self.profile.reel_acceleration(float(t[k])))
+            u1, drag, behind, down = (float(np.real(v)) for v in d.forces(x, thrust, reel))
+            behind_tip, below_tip, length = (float(np.real(v)) for v in
+                                             d.pieces.positions(x)[:3])
+            values = (behind_tip, below_tip, length, math.hypot(behind_tip, below_tip),
+                      math.atan2(behind_tip, below_tip), float(x[d.speed_index]), u1, reel,
+                      float(thrust), self.command(float(t[k]), y[:, k])[1], drag, behind,
+                      down)
+            for name, value in zip(names, values, strict=True):
+                out[name].append(value)
+        return {k: np.asarray(v, dtype=float) for k, v in out.items()}
