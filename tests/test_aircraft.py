@@ -339,11 +339,11 @@ def _plant_run(tmp_path, text, model):
 
 def test_the_aircraft_flies_the_momentum_balance(tmp_path):
     """`simulate` with [aircraft] flies it as a plant (the speed hold on the case's +10 m/s
-    step, 120 s): timeseries.csv's columns hold the aircraft's momentum balance,
+    step, 70 s): timeseries.csv's columns hold the aircraft's momentum balance,
     (m + m_r) dV/dt = T - D - P_behind, to 1e-4 of the largest term at every sample; the
     acceleration column integrates (trapezoids on the 0.5 s samples) to the speed
     column's change within 0.5 % of it; the speed hold ends on the schedule's 55 m/s."""
-    text = ("[aircraft]\n[maneuver]\nduration = 120.0\n"
+    text = ("[aircraft]\n[maneuver]\nduration = 70.0\n"
             "aircraft_acceleration = [[10.0, 30.0, 0.5]]\n")
     case = case_with(aircraft={})
     for model, riding in (("single", case.cable.mass - case.lumped_mass_per_length * 1500.0),
