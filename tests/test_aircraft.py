@@ -409,10 +409,11 @@ def test_a_thrust_step_on_a_short_light_cable_is_the_point_mass(tmp_path):
     ("[aircraft]\n", ["--controller", "lqr"], "not built yet"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', [], "straight tows"),
     ("[aircraft]\n", ["--model", "exact"], "the aircraft flies single"),
+    ("[aircraft]\n", ["--model", "multi", "--nodes"], "no node histories"),
 ])
 def test_bad_plant_input_is_one_line(tmp_path, text, args, words):
-    """A thrust schedule under the speed hold, a controller, a circle, and `exact`, with
-    the aircraft flown as a plant."""
+    """A thrust schedule under the speed hold, a controller, a circle, `exact`, and
+    --nodes (the plant keeps no node histories), with the aircraft flown as a plant."""
     case = tmp_path / "case.toml"
     case.write_text(text)
     done = CliRunner().invoke(app, ["simulate", str(case), "--out", str(tmp_path / "o"),

@@ -224,6 +224,9 @@ def simulate(
             flown = case.updated({"control": {"controller": controller.value}})
             law = design_controller(flown, calibration=cal)
         flies_aircraft = case.aircraft is not None
+        if flies_aircraft and nodes:
+            raise CaseFileError("--nodes with [aircraft]: the aircraft plant keeps no node "
+                                "histories yet (the tip, the aircraft and its forces only)")
         if flies_aircraft and law is not None:
             raise CaseFileError("--controller with [aircraft]: the controllers command the "
                                 "aircraft's acceleration, and flying them with the "
