@@ -421,3 +421,22 @@ def test_bad_plant_input_is_one_line(tmp_path, text, args, words):
     assert done.exit_code != 0 and words in done.output, done.output
     assert len(done.output.strip().splitlines()) == 1, done.output
     assert not (tmp_path / "o").exists()
+
+
+def test_the_calibrated_model_carries_the_aircraft(full_calibration):
+    """The plant on the calibrated model (its schedule's link and lag): it rests at the
+    trim in a steady tow, and through a speed step its momentum balance holds to 1e-4 of
+    the thrust."""
+    from towcable.registry import run
+
+    case = case_with(aircraft={}, maneuver={"duration": 40.0,
+                                            "aircraft_acceleration": [[5.0, 15.0, 0.5]]})
+    result = run(case, "improved", calibration=full_calibration, aircraft=True)
+    assert result.success, result.message
+    assert result.model == "calibrated"
+    a = case.aircraft
+    riding = case.cable.mass - case.lumped_mass_per_length * result["chord_length"]
+    inertia = (a.mass + riding[0]) * result["aircraft_acceleration"]
+    forces = result["thrust"] - result["aircraft_drag"] - result["cable_pull_behind"]
+    assert np.max(np.abs(inertia - forces)) < 1e-4 * np.max(result["thrust"])
+    assert result["speed"][-1] == pytest.approx(50.0, abs=0.2)
