@@ -29,6 +29,7 @@ import numpy as np
 from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.control.linearize import ModelPieces
+from towcable.kernels.aircraft import polar_drag
 
 #: The inputs of a linear model with the aircraft.
 AIRCRAFT_INPUTS = ("thrust", "reel_acceleration")
@@ -64,10 +65,9 @@ class AircraftDynamics:
         """The aircraft's drag [N] at ``speed`` with the cable pulling ``down`` [N]."""
         a = self.case.aircraft
         assert a is not None
-        q = 0.5 * self.case.environment.air_density * speed * speed
-        cl = (a.mass * self.case.environment.gravity + down) / (q * a.wing_area)
-        return q * a.wing_area * (a.zero_lift_drag_coefficient
-                                  + a.induced_drag_factor * cl * cl)
+        env = self.case.environment
+        return polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
+                          a.induced_drag_factor, speed, a.mass * env.gravity + down)
 
     def acceleration(self, x: Any, thrust: Any, reel: Any) -> Any:
         """``dV/dt`` [m/s^2]: the fixed point of the aircraft's momentum balance."""

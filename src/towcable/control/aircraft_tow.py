@@ -29,20 +29,13 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.errors import InputError
+from towcable.case.maneuver import as_ppoly
+from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.control.aircraft_plant import AircraftDynamics
 from towcable.systems import SystemBase
 
 FloatArray = NDArray[np.float64]
-
-
-def thrust_schedule(case: Case, t: float) -> float:
-    """``[maneuver] thrust`` at ``t`` [N] (segments: the value inside, 0 outside)."""
-    total = 0.0
-    for start, end, value in case.maneuver.thrust.segments:
-        if start <= t < end:
-            total += value
-    return total
 
 
 @dataclass(frozen=True)
@@ -57,6 +50,8 @@ class AircraftTow(SystemBase):
     default_method: str = "LSODA"
     profile: InputProfile = field(init=False, repr=False, compare=False)
     dynamics: AircraftDynamics = field(init=False, repr=False, compare=False)
+    #: ``[maneuver] thrust`` over the run, piecewise constant [N]
+    thrust_schedule: Piecewise = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         from towcable.control.linearize import model_pieces
@@ -74,6 +69,8 @@ class AircraftTow(SystemBase):
                              "speed hold sets the thrust; set autopilot = \"none\" to "
                              "schedule it")
         object.__setattr__(self, "profile", c.profile())
+        object.__setattr__(self, "thrust_schedule",
+                           as_ppoly(c.maneuver.thrust, c.maneuver.duration))
         pieces = model_pieces(c, self.model, c.tow.speed, self.calibration)
         object.__setattr__(self, "dynamics", AircraftDynamics(pieces, c))
 
@@ -84,8 +81,8 @@ class AircraftTow(SystemBase):
 
     def breakpoints(self) -> FloatArray:
         """The inputs' breakpoints and the thrust schedule's edges [s]."""
-        edges = [v for seg in self.case.maneuver.thrust.segments for v in seg[:2]]
-        return np.union1d(np.asarray(self.profile.breakpoints(), dtype=float), edges)
+        return np.union1d(np.asarray(self.profile.breakpoints(), dtype=float),
+                          self.thrust_schedule.x)
 
     def initial_state(self) -> FloatArray:
         """The trimmed steady tow."""
@@ -101,7 +98,7 @@ class AircraftTow(SystemBase):
         assert a is not None
         d = self.dynamics
         if a.autopilot == "none":
-            raw = d.trim + thrust_schedule(self.case, t)
+            raw = d.trim + float(self.thrust_schedule(t))
         else:
             omega = a.speed_hold_bandwidth
             error = float(self.profile.speed(t)) - y[d.speed_index]

@@ -19,8 +19,19 @@ is ``T V``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from numba.extending import register_jitable
+
+
+@register_jitable
+def polar_drag(air_density: Any, wing_area: float, cd0: float, induced: float, speed: Any,
+               lift: Any) -> Any:
+    """``D = q S (C_D0 + k C_L^2)``, ``C_L = L / (q S)`` [N] (plain arithmetic: compiled,
+    float and complex-step callers share it)."""
+    q = 0.5 * air_density * speed * speed
+    cl = lift / (q * wing_area)
+    return q * wing_area * (cd0 + induced * cl * cl)
 
 
 @register_jitable
@@ -33,9 +44,8 @@ def level_flight(mass: float, gravity: float, air_density: float, wing_area: flo
     vertical = mass * gravity + pull_down
     sideways = mass * speed * abs(turn_rate) + pull_outward
     lift = math.hypot(vertical, sideways)
-    q = 0.5 * air_density * speed * speed
-    cl = lift / (q * wing_area)
-    drag = q * wing_area * (cd0 + induced * cl * cl)
+    cl = lift / (0.5 * air_density * speed * speed * wing_area)
+    drag = polar_drag(air_density, wing_area, cd0, induced, speed, lift)
     bank = math.atan2(sideways, vertical)
     if turn_rate < 0.0:
         bank = -bank

@@ -120,6 +120,16 @@ def orbit_pull(case: Case, orbit: OrbitEquilibrium) -> tuple[float, float, float
     return float(-force[0]), float(-force[2]), float(outward * force[1])
 
 
+def _pull_and_turn(case: Case, eq: Equilibrium | OrbitEquilibrium
+                   ) -> tuple[float, float, float, float]:
+    """``(behind, down, outward, turn rate)``: the pull of ``eq``'s cable and the turn the
+    aircraft flies (0 outward and 0 turn on a straight tow)."""
+    if isinstance(eq, OrbitEquilibrium):
+        return (*orbit_pull(case, eq), eq.turn_rate)
+    behind, down = cable_pull(case, eq)
+    return behind, down, 0.0, 0.0
+
+
 def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
          holdable: Callable[[], tuple[float, float] | None] | None = None) -> Trim:
     """The aircraft of ``case.aircraft`` trimmed at ``eq``'s steady tow: straight, or the
@@ -135,11 +145,7 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
     a = case.aircraft
     if a is None:
         raise InputError("the trim needs an [aircraft] section")
-    if isinstance(eq, OrbitEquilibrium):
-        behind, down, outward = orbit_pull(case, eq)
-        turn = eq.turn_rate
-    else:
-        (behind, down), outward, turn = cable_pull(case, eq), 0.0, 0.0
+    behind, down, outward, turn = _pull_and_turn(case, eq)
     thrust, drag, lift, cl, bank = level_flight(
         a.mass, case.environment.gravity, case.environment.air_density, a.wing_area,
         a.zero_lift_drag_coefficient, a.induced_drag_factor, eq.speed, behind, down,
@@ -171,11 +177,7 @@ def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilib
             eq = at(v)
         except (InputError, ValueError, OperatingPointError):
             continue
-        if isinstance(eq, OrbitEquilibrium):
-            behind, down, outward = orbit_pull(case, eq)
-            turn = eq.turn_rate
-        else:
-            (behind, down), outward, turn = cable_pull(case, eq), 0.0, 0.0
+        behind, down, outward, turn = _pull_and_turn(case, eq)
         thrust = level_flight(a.mass, case.environment.gravity,
                               case.environment.air_density, a.wing_area,
                               a.zero_lift_drag_coefficient, a.induced_drag_factor, v,
