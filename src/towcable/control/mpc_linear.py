@@ -55,11 +55,14 @@ def _jacobians(design: MPCDesign) -> tuple[FloatArray, FloatArray, FloatArray]:
     return phi, gamma, c.reshape(1, nx)
 
 
-def unconstrained_gain(design: MPCDesign) -> FloatArray:
-    """``K_0`` on ``xi = (dx, z, r[, u_prev])`` (module docstring), one row per input used."""
+def unconstrained_gain(design: MPCDesign,
+                       jacobians: tuple[FloatArray, FloatArray, FloatArray] | None = None
+                       ) -> FloatArray:
+    """``K_0`` on ``xi = (dx, z, r[, u_prev])`` (module docstring), one row per input used
+    (``jacobians``: :func:`_jacobians`' answer, if already at hand)."""
     sc = design.scales
     used = list(sc["inputs"])
-    phi, gamma, c = _jacobians(design)
+    phi, gamma, c = jacobians if jacobians is not None else _jacobians(design)
     nx, m, h, n = design.nx, len(used), design.dt, design.intervals
     rates = sc["input_rates"]
     nu_prev = m if rates is not None else 0
@@ -107,6 +110,7 @@ class MPCEquivalent:
     linear: LinearModel
     gain: FloatArray  # K_0 (unconstrained_gain)
     offset_time: float | None  # [s] ([control.mpc] offset_time)
+    tip_row: FloatArray  # d tip_below / d x of the design model at the steady tow
 
     @property
     def inputs(self) -> tuple[int, ...]:
@@ -128,7 +132,7 @@ class MPCEquivalent:
         nx, ts = d.nx, d.sample_time
         m = k.shape[0]
         rates = d.scales["input_rates"] is not None
-        _, _, c = _jacobians(d)
+        c = self.tip_row
         e = estimate_rows(STATES, steady_tip)  # (5, measurements)
         k_x, k_z, k_r = k[:, :5], k[:, nx], k[:, nx + 1]
         k_lag = k[:, 5] if nx == 6 else np.zeros(m)
@@ -183,4 +187,6 @@ def mpc_equivalent(design: MPCDesign, linear: LinearModel, offset_time: float | 
                    ) -> MPCEquivalent:
     """The unconstrained equivalent of ``design`` (``linear``: its design model's
     linearisation at the same steady tow)."""
-    return MPCEquivalent(design, linear, unconstrained_gain(design), offset_time)
+    jacobians = _jacobians(design)
+    return MPCEquivalent(design, linear, unconstrained_gain(design, jacobians), offset_time,
+                         jacobians[2])

@@ -185,10 +185,8 @@ def design_robust(case: Case, lm: LinearModel) -> RobustDesign:
     weight = output_weight(settings, dt)
     flown = series(weight, core)
     controller = SampledPlant(flown.A, flown.B, flown.C * gain, flown.D * gain, dt)
-    design = RobustDesign(lm.model, lm, settings, dt, gamma_min, weight, core, controller,
-                          np.empty(0, dtype=complex))
     poles = np.linalg.eigvals(closed_loop_matrix(
-        measured_plant(lm, design.inputs, dt, READS), controller))
+        measured_plant(lm, (lm.inputs.index(COMMAND),), dt, READS), controller))
     if not np.all(np.abs(poles) < 1.0):
         raise DesignError(f"robust design on {lm.model} is unstable sampled at {dt:g} s: "
                           f"closed-loop pole at |z| = {np.abs(poles).max():.4g}; take a "
