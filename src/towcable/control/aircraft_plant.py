@@ -13,8 +13,9 @@ with ``m_r`` the cable mass that rides with the aircraft, ``D = q S (C_D0 + k C_
 ``C_L = (m g + P_down) / (q S)``, and the cable's own equations driven by that ``dV/dt``.
 The link's tension of a simple model depends on the aircraft's acceleration (the
 payload's radial equation), so ``dV/dt`` is the fixed point of that equation, reached by
-iteration (a contraction by the lumped mass over the aircraft's: twelve steps take it to
-round-off, in complex arithmetic too).  The inputs are the thrust command's deviation
+iteration (a contraction by the lumped mass over the aircraft's: at most twelve steps
+take it to round-off, in complex arithmetic too; the cable's pull does not depend on the
+acceleration, so it takes one).  The inputs are the thrust command's deviation
 from the trim ``dT_c`` [N] and the reel acceleration; the states gain ``thrust`` [N].  The
 aircraft's own drag does not see the gusts (they reach it through the cable).
 """
@@ -76,7 +77,10 @@ class AircraftDynamics:
         u1 = 0.0 * thrust
         for _ in range(FIXED_POINT_STEPS):
             behind, down = pull(x, np.array([u1, reel]))
-            u1 = (thrust - self.drag(x[self.speed_index], down) - behind) / self.mass
+            new = (thrust - self.drag(x[self.speed_index], down) - behind) / self.mass
+            if new == u1 or not self.pieces.pull_reads_acceleration:
+                return new  # converged (at once for the cable, whose pull is a state's)
+            u1 = new
         return u1
 
     def forces(self, x: Any, thrust: Any, reel: Any) -> tuple[Any, Any, Any, Any]:

@@ -88,6 +88,9 @@ class ModelPieces:
     #: that rides with the aircraft [kg] (docs/aircraft.md); None: not given
     pull: Callable[[Any, Any], Any] | None = None
     riding_mass: float = 0.0
+    #: whether ``pull`` depends on the aircraft's acceleration ``u[0]`` (a link's tension
+    #: does, through the payload's radial equation; the cable's is a state's)
+    pull_reads_acceleration: bool = True
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
@@ -270,4 +273,4 @@ def _multi(case: Case, speed: float) -> ModelPieces:
     riding = 0.5 * constants.mass_per_length * (case.cable.length - below.sum())
     return ModelPieces(f, y_out, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point, names, forward, up, complex_step_jacobian, pull,
-                       riding)
+                       riding, pull_reads_acceleration=False)
