@@ -285,7 +285,7 @@ def test_a_command_that_does_not_fly_the_aircraft_says_so(tmp_path):
     runner = CliRunner()
     done = runner.invoke(app, ["linearize", str(case), "--json"])
     assert done.exit_code == 0, done.output
-    assert "this command flies the aircraft's motion as given" in done.stderr.replace("\n", " ")
+    assert "this command flies the aircraft's motion as given" in " ".join(done.stderr.split())
     assert json.loads(done.stdout)["inputs"][0] == "aircraft_acceleration"
     used = runner.invoke(app, ["equilibrium", str(case), "--json"])
     assert "note:" not in used.stderr and "thrust_N" in used.stdout

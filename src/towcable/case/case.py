@@ -52,6 +52,15 @@ class Case(SystemParameters):
                 f"maneuver.aircraft_acceleration drives the speed to {v_min:.4g} m/s at "
                 f"t = {t_v:.4g} s; the tow speed must stay > 0"
             )
+        thrust = self.plan.bounds.thrust
+        if thrust is not None:
+            if self.aircraft is None:
+                raise InputError(f"plan.bounds.thrust = {list(thrust)}: a thrust bound "
+                                 "needs an [aircraft] section")
+            low, high = self.aircraft.thrust
+            if thrust[0] < low or thrust[1] > high:
+                raise InputError(f"plan.bounds.thrust = {list(thrust)}: must lie within "
+                                 f"aircraft.thrust = [{low:g}, {high:g}] N")
         l_min, t_l = profile.minimum("length")
         floor = MIN_LENGTH_FRACTION * self.cable.length
         if l_min <= floor:

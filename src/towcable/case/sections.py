@@ -257,10 +257,16 @@ class PlanBounds(_Frozen):
     turn_rate: tuple[float, float] = Field((-3.0, 3.0), description="3-D: turn rate [deg/s]")
     turn_acceleration: tuple[float, float] = Field(
         (-0.5, 0.5), description="3-D: turn acceleration [deg/s^2], a roll-rate proxy")
+    thrust: tuple[float, float] | None = Field(
+        None, description="with [aircraft]: the thrust command's range [N]; the plan then "
+        "commands thrust (through the engine's lag) in place of the aircraft's "
+        "acceleration (docs/aircraft.md)")
 
     @model_validator(mode="after")
     def _ordered(self) -> PlanBounds:
         for name in type(self).model_fields:
+            if getattr(self, name) is None:
+                continue
             low, high = getattr(self, name)
             if not low <= high:
                 raise InputError(f"{name} = [{low}, {high}]: must be [low, high], low <= high "

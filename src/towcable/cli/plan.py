@@ -10,6 +10,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from towcable.cli.common import (
+    AIRCRAFT_NOT_FLOWN,
     CaseArg,
     CaseFileError,
     RunFailed,
@@ -41,8 +42,14 @@ def plan(
         from towcable.planning.ocp import PlanningError
         from towcable.studies.plan import run_plan_study
 
-        case = load_case_arg(case_file)
+        case = load_case_arg(case_file, uses_aircraft=True)
+        if case.aircraft is not None and (case.plan.bounds.thrust is None
+                                          or case.plan.target.turning):
+            err.print(AIRCRAFT_NOT_FLOWN, markup=False, highlight=False)
         if case.plan.target.turning:
+            if case.plan.bounds.thrust is not None:
+                raise CaseFileError("plan.bounds.thrust: a turn plan flies the aircraft's "
+                                    "motion as given (thrust plans are straight tows)")
             if warm_start is not None:
                 raise CaseFileError("a turn target plans on the turn-matched pendulum or a "
                                     "turn calibration's model: no --warm-start")

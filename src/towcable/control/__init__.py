@@ -14,6 +14,7 @@ Plane and turning side by side:
   design's controller as a linear system and its certificate on the cable;
   ``reduction``: balanced truncation with its bound;
 * ``closed_loop``: any model flown under a sampled controller (plane and 3-D);
+  ``aircraft_loop``: the aircraft plant under a controller of thrust and reel;
 * ``lqr``: the tip-height LQR and the one controller factory (plane); ``observer``: the
   LQR with a Kalman filter on the reduced cable (plane); ``robust``: the tip-height
   loop-shaping design that maximises its stability margin (plane); ``orbit_hold``: the

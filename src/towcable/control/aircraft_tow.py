@@ -36,6 +36,10 @@ from towcable.control.aircraft_plant import AircraftDynamics
 from towcable.systems import SystemBase
 
 FloatArray = NDArray[np.float64]
+#: The plant's outputs at each sample (SI).
+OUTPUTS = ("tip_behind", "tip_below", "cable_length", "chord_length", "theta", "speed",
+           "aircraft_acceleration", "reel_acceleration", "thrust", "thrust_command",
+           "aircraft_drag", "cable_pull_behind", "cable_pull_down", "top_tension")
 
 
 @dataclass(frozen=True)
@@ -111,33 +115,62 @@ class AircraftTow(SystemBase):
         the speed hold's integral."""
         a = self.case.aircraft
         assert a is not None
-        d = self.dynamics
-        x, thrust = y[:-2], y[-2]
-        reel = float(self.profile.reel_acceleration(t))
-        u1 = d.acceleration(x, thrust, reel)
-        rates = np.real(d.pieces.field(x, np.array([u1, reel])))
         raw, cmd = self.command(t, y)
         held = a.autopilot == "none" or raw != cmd
-        integral = 0.0 if held else float(self.profile.speed(t)) - y[d.speed_index]
-        return np.concatenate([rates, [(cmd - thrust) / a.thrust_time_constant, integral]])
+        integral = 0.0 if held else float(self.profile.speed(t)) - y[self.dynamics.speed_index]
+        return self.rates(y, cmd, float(self.profile.reel_acceleration(t)), integral)
+
+    def rates(self, y: FloatArray, thrust_command: float, reel_acceleration: float,
+              integral_rate: float = 0.0) -> FloatArray:
+        """``dy/dt`` under a thrust command [N] and a reel acceleration [m/s^2] (a
+        controller's held commands, :mod:`towcable.control.aircraft_loop`)."""
+        a = self.case.aircraft
+        assert a is not None
+        d = self.dynamics
+        x, thrust = y[:-2], y[-2]
+        u1 = d.acceleration(x, thrust, reel_acceleration)
+        rates = np.real(d.pieces.field(x, np.array([u1, reel_acceleration])))
+        return np.concatenate([rates, [(thrust_command - thrust) / a.thrust_time_constant,
+                                       integral_rate]])
+
+    def measure(self, t: float, y: FloatArray, reel_acceleration: float = 0.0
+                ) -> dict[str, float]:
+        """What a controller measures at ``y``: the tip, the deployed length and their
+        rates (the positions' derivative along the state's rate, by complex step), the
+        speed and the thrust [s, m, m/s, N]."""
+        d = self.dynamics
+        x = y[:-2]
+        u1 = d.acceleration(x, y[-2], reel_acceleration)
+        rate = np.real(d.pieces.field(x, np.array([u1, reel_acceleration])))
+        h = 1e-30
+        moved = d.pieces.positions(x + 1j * h * rate)
+        behind, below, length = (float(np.real(v)) for v in moved[:3])
+        behind_rate, below_rate, reel_rate = (float(np.imag(v)) / h for v in moved[:3])
+        return {"t": t, "tip_behind": behind, "tip_below": below,
+                "tip_behind_rate": behind_rate, "tip_below_rate": below_rate,
+                "cable_length": length, "reel_rate": reel_rate,
+                "speed": float(x[d.speed_index]), "thrust": float(y[-2])}
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
-        """The tip, lengths and speed, the aircraft's acceleration and forces, the reel."""
+        """The tip, lengths and speed, the aircraft's acceleration and forces, the reel and
+        the cable's top tension."""
+        rows = [self.sample(float(t[k]), y[:, k], self.command(float(t[k]), y[:, k])[1],
+                            float(self.profile.reel_acceleration(float(t[k]))))
+                for k in range(t.size)]
+        return {name: np.array([r[name] for r in rows], dtype=float) for name in OUTPUTS}
+
+    def sample(self, t: float, y: FloatArray, thrust_command: float,
+               reel_acceleration: float) -> dict[str, float]:
+        """One sample of :data:`OUTPUTS` at ``y`` under the given commands [N, m/s^2]."""
         d = self.dynamics
-        names = ("tip_behind", "tip_below", "cable_length", "chord_length", "theta",
-                 "speed", "aircraft_acceleration", "reel_acceleration", "thrust",
-                 "thrust_command", "aircraft_drag", "cable_pull_behind", "cable_pull_down")
-        out: dict[str, list[float]] = {k: [] for k in names}
-        for k in range(t.size):
-            x, thrust = y[:-2, k], y[-2, k]
-            reel = float(self.profile.reel_acceleration(float(t[k])))
-            u1, drag, behind, down = (float(np.real(v)) for v in d.forces(x, thrust, reel))
-            behind_tip, below_tip, length = (float(np.real(v)) for v in
-                                             d.pieces.positions(x)[:3])
-            values = (behind_tip, below_tip, length, math.hypot(behind_tip, below_tip),
-                      math.atan2(behind_tip, below_tip), float(x[d.speed_index]), u1, reel,
-                      float(thrust), self.command(float(t[k]), y[:, k])[1], drag, behind,
-                      down)
-            for name, value in zip(names, values, strict=True):
-                out[name].append(value)
-        return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+        x, thrust = y[:-2], y[-2]
+        u1, drag, behind, down = (float(np.real(v)) for v in
+                                  d.forces(x, thrust, reel_acceleration))
+        behind_tip, below_tip, length = (float(np.real(v)) for v in d.pieces.positions(x)[:3])
+        tension = d.pieces.tension(x, np.array([u1, reel_acceleration]),
+                                   np.zeros((d.pieces.forward.size, 3)))
+        values = (behind_tip, below_tip, length, math.hypot(behind_tip, below_tip),
+                  math.atan2(behind_tip, below_tip), float(x[d.speed_index]), u1,
+                  reel_acceleration, float(thrust), thrust_command, drag, behind, down,
+                  float(np.real(tension)))
+        return dict(zip(OUTPUTS, values, strict=True))

@@ -20,10 +20,14 @@ def plan_csv(plan: Plan) -> str:
     """``plan.csv``: the planned controls, states and tip."""
     tip = plan.tip()
     controls = np.hstack([plan.controls, np.zeros((2, 1))])  # none after the plan
-    columns = [("t_s", plan.times), ("aircraft_acceleration_m_s2", controls[0]),
+    first = ("thrust_command_N" if plan.model.flies_aircraft
+             else "aircraft_acceleration_m_s2")
+    if plan.model.flies_aircraft:  # after the plan, the final trim is held
+        controls[0, -1] = plan.control_at(plan.duration + 1.0)[0]
+    columns = [("t_s", plan.times), (first, controls[0]),
                ("reel_acceleration_m_s2", controls[1])]
     units = {"speed": "m_s", "theta": "rad", "theta_rate": "rad_s", "cable_length": "m",
-             "reel_rate": "m_s", "lagged_speed": "m_s"}
+             "reel_rate": "m_s", "lagged_speed": "m_s", "thrust": "N"}
     columns += [(f"{s}_{units[s]}", plan.states[i]) for i, s in enumerate(plan.model.states)]
     columns += [("tip_behind_m", tip[0]), ("tip_below_m", tip[1])]
     return table_csv(columns)
@@ -51,6 +55,9 @@ def flown_csv(study: PlanStudy) -> str:
                     (f"{name}_reel_acceleration_m_s2", pad(run["reel_acceleration"]))]
         if "top_tension" in run.outputs:
             columns.append((f"{name}_top_tension_N", pad(run["top_tension"])))
+        for key, unit in (("speed", "m_s"), ("thrust_command", "N"), ("thrust", "N")):
+            if key in run.outputs and study.plan.model.flies_aircraft:
+                columns.append((f"{name}_{key}_{unit}", pad(run[key])))
     return table_csv(columns)
 
 
@@ -87,7 +94,8 @@ def write_plan_study(study: PlanStudy, out_dir: str | Path) -> list[Path]:
             ("multi-link, tracking LQR", study.closed_loop)]
     figures: dict[str, Writer] = {
         "controls.png": lambda p: plotting.save(plotting.plan_controls(
-            study.plan.times[:-1], study.plan.controls, study.closed_loop), p),
+            study.plan.times[:-1], study.plan.controls, study.closed_loop,
+            study.plan.model.flies_aircraft), p),
         "tip_path.png": lambda p: plotting.save(plotting.tip_paths(runs, study.target), p),
     }
     return write_outputs(out_dir, {"plan.csv": plan_csv(study.plan),

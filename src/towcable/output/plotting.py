@@ -206,19 +206,24 @@ def closed_loop(t_ref: ArrayLike, reference: ArrayLike,
     return fig
 
 
-def plan_controls(t: ArrayLike, controls: ArrayLike, flown: Result) -> Figure:
-    """Planned accelerations (steps) and those the tracking LQR applied on the cable."""
+def plan_controls(t: ArrayLike, controls: ArrayLike, flown: Result,
+                  thrust: bool = False) -> Figure:
+    """Planned controls (steps) and those the tracking LQR applied on the cable: the
+    aircraft's acceleration, or with ``thrust`` its thrust command, and the reel's."""
     import numpy as np
 
     fig = Figure(figsize=(7, 5), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     c = np.asarray(controls)
-    for ax, row, name, label in ((axes[0], 0, "aircraft_acceleration", "aircraft"),
-                                 (axes[1], 1, "reel_acceleration", "reel")):
-        ax.step(t, c[row], where="post", color="black", label="plan")
-        ax.step(flown.t, flown[name], where="post", color=MODEL_COLOURS["multi"],
+    first = (("thrust_command", "thrust command [kN]", 1e-3) if thrust
+             else ("aircraft_acceleration", "aircraft acceleration [m/s$^2$]", 1.0))
+    for ax, row, (name, label, scale) in ((axes[0], 0, first),
+                                          (axes[1], 1, ("reel_acceleration",
+                                                        "reel acceleration [m/s$^2$]", 1.0))):
+        ax.step(t, scale * c[row], where="post", color="black", label="plan")
+        ax.step(flown.t, scale * flown[name], where="post", color=MODEL_COLOURS["multi"],
                 linestyle="--", label="applied on the cable (tracking LQR)")
-        ax.set_ylabel(f"{label} acceleration [m/s$^2$]")
+        ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize="small")
     axes[1].set_xlabel("time [s]")

@@ -31,8 +31,12 @@ from towcable.planning.ocp import Plan
 from towcable.simulation.result import Result
 
 FloatArray = NDArray[np.float64]
-STATE_SCALES = (1.0, 0.01, 0.01, 5.0, 1.0, 1.0)  # speed, theta, rate, L, L rate, U_f
+#: The light hold's Bryson scales of each state [SI].
+STATE_SCALES = {"speed": 1.0, "theta": 0.01, "theta_rate": 0.01, "cable_length": 5.0,
+                "reel_rate": 1.0, "lagged_speed": 1.0, "thrust": 1000.0}
 TIP_SCALE = 3.0  # m
+#: With the aircraft, the Bryson scale of the speed error's integral [m]
+SPEED_INTEGRAL = 2.0
 
 
 #: The tracking LQR's limit on an actuator the plan's bounds fix (equal bounds, e.g.
@@ -52,23 +56,45 @@ def limits_of(case: Case) -> Limits:
                   speed=b.speed)
 
 
-def tracking_gains(plan: Plan, limits: Limits) -> FloatArray:
-    """Gains ``K_k`` (N + 1, 2, nx) of the time-varying LQR along ``plan``."""
+def input_scales(case: Case, plan: Plan) -> FloatArray:
+    """The tracking LQR's input scales: the limits of :func:`limits_of`, and with the
+    aircraft half the thrust bound's width [N] in place of the acceleration's."""
+    limits = limits_of(case)
+    thrust = case.plan.bounds.thrust
+    if plan.model.flies_aircraft and thrust is not None:
+        return np.array([max(0.5 * (thrust[1] - thrust[0]), FIXED),
+                         limits.reel_acceleration])
+    return np.array([limits.aircraft_acceleration, limits.reel_acceleration])
+
+
+def tracking_gains(plan: Plan, scales: FloatArray) -> FloatArray:
+    """Gains ``K_k`` (N + 1, 2, nx) of the time-varying LQR along ``plan``, weighing
+    the inputs by ``scales`` (:func:`input_scales`); with the aircraft (N + 1, 2, nx + 1),
+    the last column on the speed error's integral (module docstring)."""
     model = plan.model
     x = ca.MX.sym("x", model.nx)
     u = ca.MX.sym("u", 2)
     rates = model.f(x, u)
     jac = ca.Function("plan_jacobians", [x, u], [ca.jacobian(rates, x), ca.jacobian(rates, u),
                                                   ca.jacobian(model.tip(x), x)])
-    base = np.diag(1.0 / np.array(STATE_SCALES[: model.nx]) ** 2)
-    r = np.diag([1.0 / limits.aircraft_acceleration**2, 1.0 / limits.reel_acceleration**2])
+    base = np.diag([1.0 / STATE_SCALES[name] ** 2 for name in model.states])
+    r = np.diag(1.0 / np.asarray(scales, dtype=float) ** 2)
+
+    integral = model.flies_aircraft
 
     def stage(k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        uk = plan.controls[:, min(k, plan.intervals - 1)] if k < plan.intervals else np.zeros(2)
+        uk = np.array(plan.control_at(k * plan.step))
         a, b, c = (np.array(m) for m in jac(plan.states[:, k], uk))
         # The tip, not the model's angle, is what must follow the plan: TIP_SCALE on the
         # tip, and a light hold (0.1 of the Bryson scales) on the states themselves.
-        return (*zero_order_hold(a, b, plan.step), c.T @ c / TIP_SCALE**2 + 0.1 * base)
+        q = c.T @ c / TIP_SCALE**2 + 0.1 * base
+        if integral:  # z' = V - V_plan: the design model's trimmed thrust is not the truth's
+            a = np.block([[a, np.zeros((model.nx, 1))],
+                          [np.eye(1, model.nx), np.zeros((1, 1))]])
+            b = np.vstack([b, np.zeros((1, 2))])
+            q = np.block([[q, np.zeros((model.nx, 1))],
+                          [np.zeros((1, model.nx)), np.full((1, 1), 1.0 / SPEED_INTEGRAL**2)]])
+        return (*zero_order_hold(a, b, plan.step), q)
 
     gains, terminal = time_varying_lqr([stage(k) for k in range(plan.intervals)],
                                        stage(plan.intervals), r)
@@ -87,24 +113,46 @@ class OpenLoop:
 
 @dataclass
 class TrackingLQR:
-    """``u_plan(t) - K_k (x - x_plan(t))`` along the plan, then the final gain."""
+    """``u_plan(t) - K_k (x - x_plan(t))`` along the plan, then the final gain.
+
+    With the aircraft the first command is the thrust [N], clipped to ``thrust_bounds``;
+    the state's thrust is the engine's lag run on the commands given (as the lagged
+    speed is the schedule's lag run on the measured speed): neither is measured."""
 
     plan: Plan
     gains: FloatArray
+    thrust_bounds: tuple[float, float] | None = None
     _lagged: float | None = field(default=None, init=False)
+    _thrust: float | None = field(default=None, init=False)
+    _speed_integral: float = field(default=0.0, init=False)
 
     def __call__(self, m: Measurement) -> tuple[float, float]:
-        lag = self.plan.model.lag
+        model = self.plan.model
+        lag = model.lag
         if lag > 0:
             if self._lagged is None:
                 self._lagged = m.speed
         x = plane_state(m, self._lagged if lag > 0 else None)
         k = min(math.floor(m.t / self.plan.step + 1e-9), self.plan.intervals)
+        error = np.append(x, self._thrust if self._thrust is not None
+                          else self.plan.states[-1, 0]) if model.flies_aircraft else x
+        error = error - self.plan.states[:, k]
+        if model.flies_aircraft:
+            error = np.append(error, self._speed_integral)
+            self._speed_integral += (m.speed - self.plan.states[0, k]) * self.plan.step
+            if self._thrust is None:
+                self._thrust = float(self.plan.states[-1, 0])
         feedforward = np.array(self.plan.control_at(m.t))
-        command = feedforward - self.gains[k] @ (x - self.plan.states[:, k])
+        command = feedforward - self.gains[k] @ error
         if lag > 0 and self._lagged is not None:  # the schedule's lag filter, exactly
             self._lagged = m.speed + (self._lagged - m.speed) * math.exp(
                 -self.plan.step / lag)
+        if model.flies_aircraft and self._thrust is not None:
+            if self.thrust_bounds is not None:
+                command[0] = min(max(command[0], self.thrust_bounds[0]),
+                                 self.thrust_bounds[1])
+            self._thrust = command[0] + (self._thrust - command[0]) * math.exp(
+                -self.plan.step / model.thrust_lag)  # the engine's lag, exactly
         return float(command[0]), float(command[1])
 
 

@@ -66,10 +66,11 @@ class Plan:
         return np.linspace(0.0, self.duration, self.intervals + 1)
 
     def control_at(self, t: float) -> tuple[float, float]:
-        """The planned controls at ``t`` (zero after the plan ends)."""
+        """The planned controls at ``t`` (after the plan ends: zero, and with the
+        aircraft its final trimmed thrust)."""
         k = int(np.floor(t / self.step + 1e-9))
         if k >= self.intervals or t < 0:
-            return 0.0, 0.0
+            return (float(self.states[-1, -1]) if self.model.flies_aircraft else 0.0), 0.0
         return float(self.controls[0, k]), float(self.controls[1, k])
 
     def tip(self) -> FloatArray:
@@ -100,22 +101,32 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     lbg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_lo])
     ubg = np.concatenate([np.zeros(nx * degree * n + nx * n + nx), final_hi])
     # A fixed actuator (equal bounds, e.g. a tow without a winch) has nothing to scale.
-    u_scale = np.array([max(max(abs(v) for v in bounds.aircraft_acceleration), 1e-3),
+    # With the aircraft, the effort is the thrust command's departure from the start's
+    # trim, over the bound's half-width.
+    first = _first_input_bounds(model, bounds)
+    offset = np.array([start[-1] if model.flies_aircraft else 0.0, 0.0])
+    scale = (0.5 * (first[1] - first[0]) if model.flies_aircraft
+             else max(abs(v) for v in first))
+    u_scale = np.array([max(scale, 1e-3),
                         max(max(abs(v) for v in bounds.reel_acceleration), 1e-3)])
-    effort = ca.sum2(ca.sum1((U / u_scale) ** 2)) * step
+    effort = ca.sum2(ca.sum1(((U - offset) / u_scale) ** 2)) * step
     objective = T if T is not None else effort
     w = grid.w
     lo_x, hi_x = _state_bounds(model, bounds)
-    for name, key, value in (("speed", "speed", start[0]),
-                             ("cable length", "cable_length", start[3])):
+    checks = [("the start's speed", "speed", start[0]),
+              ("the start's cable length", "cable_length", start[3])]
+    if model.flies_aircraft:
+        checks += [("the start's trimmed thrust", "thrust", start[-1]),
+                   ("the target's trimmed thrust", "thrust", final_state[-1])]
+    for name, key, value in checks:
         low, high = getattr(bounds, key)
         if not low <= value <= high:
-            raise PlanningError(f"no plan: the start's {name} {value:g} lies outside "
+            unit = {"speed": "m/s", "cable_length": "m", "thrust": "N"}[key]
+            raise PlanningError(f"no plan: {name} {value:.6g} {unit} lies outside "
                                 f"plan.bounds.{key} = [{low:g}, {high:g}]")
     lbw, ubw = grid.bounds(
-        lo_x, hi_x, [bounds.aircraft_acceleration[0], bounds.reel_acceleration[0]],
-        [bounds.aircraft_acceleration[1], bounds.reel_acceleration[1]],
-        (1e-3 * settings.horizon, settings.horizon))
+        lo_x, hi_x, [first[0], bounds.reel_acceleration[0]],
+        [first[1], bounds.reel_acceleration[1]], (1e-3 * settings.horizon, settings.horizon))
     options: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8}
     extra: dict[str, Any] = {}
@@ -128,7 +139,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                         "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-6})
     else:
         guess = _initial_guess(start, final_state, n, degree, 0.5 * settings.horizon,
-                               T is not None)
+                               T is not None, offset)
     problem: Any = {"x": w, "f": objective, "g": g}
     with quiet():  # CasADi's warnings (an actuator fixed by equal bounds: "NLP is
         # overconstrained") and IPOPT's banner are not towcable's output
@@ -142,7 +153,7 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
     if not stats["success"]:
         names = ([s for _ in range(n + 1) for s in model.states]
                  + [s for _ in range(n * degree) for s in model.states]
-                 + [c for _ in range(n) for c in ("aircraft_acceleration", "reel_acceleration")]
+                 + [c for _ in range(n) for c in model.inputs]
                  + (["duration"] if T is not None else []))
         last = np.array(solution["x"]).ravel()
         h_last = (float(last[-1]) if T is not None else settings.horizon) / n
@@ -167,12 +178,26 @@ def solve_plan(case: Case, model: PlanModel, warm_start: Plan | None = None,
                 int(stats["iter_count"]), build, solve, status, sol, multipliers)
 
 
+def _first_input_bounds(model: PlanModel, bounds: Any) -> tuple[float, float]:
+    """The aircraft's acceleration bounds [m/s^2], or with the aircraft its thrust
+    command's [N]."""
+    if not model.flies_aircraft:
+        return bounds.aircraft_acceleration
+    if bounds.thrust is None:
+        raise PlanningError("a plan with the aircraft needs plan.bounds.thrust")
+    return bounds.thrust
+
+
 def _state_bounds(model: PlanModel, bounds: Any) -> tuple[FloatArray, FloatArray]:
     lo = [bounds.speed[0], -1.5, -1.0, bounds.cable_length[0], bounds.reel_rate[0]]
     hi = [bounds.speed[1], 1.5, 1.0, bounds.cable_length[1], bounds.reel_rate[1]]
-    if model.nx == 6:
+    if "lagged_speed" in model.states:
         lo.append(bounds.speed[0])
         hi.append(bounds.speed[1])
+    if model.flies_aircraft:  # the engine follows a bounded command
+        low, high = _first_input_bounds(model, bounds)
+        lo.append(low)
+        hi.append(high)
     return np.array(lo), np.array(hi)
 
 
@@ -187,8 +212,10 @@ def _final_conditions(case: Case, model: PlanModel, x_end: Any
                                                            .cable_length[0]),
                                                        case.plan.bounds.cable_length[1]))
         rest = [x_end[2], x_end[4], model.f(x_end, ca.DM.zeros(2))[2]]
-        if model.nx == 6:
+        if "lagged_speed" in model.states:
             rest.append(x_end[5] - x_end[0])
+        if model.flies_aircraft:  # the speed held: the thrust trimmed
+            rest.append(model.f(x_end, ca.DM.zeros(2))[0])
         expr = ca.vertcat(model.tip(x_end) - tip, *rest)
         zeros = np.zeros(expr.numel())
         return expr, zeros, zeros, guess
@@ -209,12 +236,12 @@ def _final_conditions(case: Case, model: PlanModel, x_end: Any
 
 
 def _initial_guess(start: FloatArray, goal: FloatArray, n: int, degree: int,
-                   duration: float, free_time: bool) -> FloatArray:
-    """States on the straight line from start to goal, zero controls."""
+                   duration: float, free_time: bool, controls: FloatArray) -> FloatArray:
+    """States on the straight line from start to goal, ``controls`` held."""
     s = np.linspace(0.0, 1.0, n + 1)
     nodes = start[None, :] + s[:, None] * (goal - start)[None, :]
     colloc = np.repeat(0.5 * (nodes[:-1] + nodes[1:]), degree, axis=0)
-    parts = [nodes.ravel(), colloc.ravel(), np.zeros(2 * n)]
+    parts = [nodes.ravel(), colloc.ravel(), np.tile(controls, n)]
     if free_time:
         parts.append(np.array([duration]))
     return np.concatenate(parts)

@@ -56,11 +56,24 @@ class PlanStudy:
                                                  self.closed_loop["top_tension"].min())),
             "truth_max_top_tension_N": float(max(self.open_loop["top_tension"].max(),
                                                  self.closed_loop["top_tension"].max())),
+            **self._aircraft_figures(),
             "flights": {name: {"success": r.success, "message": r.message}
                         for name, r in (("predicted", self.predicted),
                                         ("truth_open_loop", self.open_loop),
                                         ("truth_closed_loop", self.closed_loop))},
         }
+
+
+    def _aircraft_figures(self) -> dict[str, float]:
+        """With the aircraft: its speed at the end of both flights on the cable and the
+        thrust commanded on the closed loop (the open loop's is the plan's own)."""
+        run = self.closed_loop
+        if not self.plan.model.flies_aircraft or "thrust_command" not in run.outputs:
+            return {}
+        return {"truth_open_loop_final_speed_m_s": float(self.open_loop["speed"][-1]),
+                "truth_closed_loop_final_speed_m_s": float(run["speed"][-1]),
+                "truth_closed_loop_max_thrust_N": float(run["thrust_command"].max()),
+                "truth_closed_loop_min_thrust_N": float(run["thrust_command"].min())}
 
 
 def run_plan_study(case: Case, calibration: Calibration | None = None,
@@ -70,12 +83,37 @@ def run_plan_study(case: Case, calibration: Calibration | None = None,
     from towcable.control.state_space import scheduled_state_space
 
     name = design_model or case.plan.design_model
-    model = plan_model(case, name, calibration)
+    thrust = case.plan.bounds.thrust
+    model = plan_model(case, name, calibration, aircraft=thrust is not None)
     plan = solve_plan(case, model, warm_start)
+    gains = fl.tracking_gains(plan, fl.input_scales(case, plan))
+    if thrust is not None:
+        return _aircraft_study(case, plan, gains, name, calibration, thrust)
     own: Any = (scheduled_state_space(case, calibration) if calibration is not None
                 else make_system(case, name))
-    gains = fl.tracking_gains(plan, fl.limits_of(case))
     return PlanStudy(case, plan, fl.fly(plan, own, fl.OpenLoop(plan), case),
                      fl.fly(plan, make_system(case, "multi"), fl.OpenLoop(plan), case),
                      fl.fly(plan, make_system(case, "multi"), fl.TrackingLQR(plan, gains),
                             case), fl.target_tip(case))
+
+
+def _aircraft_study(case: Case, plan: Plan, gains: np.ndarray, name: str,
+                    calibration: Calibration | None, thrust: tuple[float, float]
+                    ) -> PlanStudy:
+    """The plan's thrust flown on the plants (:mod:`towcable.control.aircraft_loop`):
+    the design model's own and the cable's, open loop and tracked."""
+    from towcable.control.aircraft_loop import fly_aircraft
+    from towcable.control.aircraft_tow import AircraftTow
+
+    duration = plan.duration + case.plan.settle
+    limits = fl.limits_of(case)
+    own = AircraftTow(case, name, calibration,
+                      name="calibrated" if calibration is not None else name)
+    cable = AircraftTow(case, "multi")
+
+    def flown(tow: AircraftTow, controller: Any) -> Result:
+        return fly_aircraft(tow, controller, duration, plan.step, thrust, limits)
+
+    return PlanStudy(case, plan, flown(own, fl.OpenLoop(plan)),
+                     flown(cable, fl.OpenLoop(plan)),
+                     flown(cable, fl.TrackingLQR(plan, gains, thrust)), fl.target_tip(case))

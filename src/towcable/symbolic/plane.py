@@ -47,18 +47,34 @@ class PlanModel:
     tip: Any  # ca.Function x -> (behind, below)
     states: tuple[str, ...]
     lag: float  # schedule lag [s]; 0 without a lagged speed state
+    inputs: tuple[str, ...] = INPUTS
+    #: with the aircraft (:mod:`towcable.symbolic.aircraft`): the engine's lag [s] and
+    #: the trimmed thrust as a function of the state; 0 and None without it
+    thrust_lag: float = 0.0
+    trim: Any = None
 
     @property
     def nx(self) -> int:
         """The number of states."""
         return len(self.states)
 
+    @property
+    def flies_aircraft(self) -> bool:
+        """True if the first input is the thrust command and the last state the thrust."""
+        return self.trim is not None
+
     def steady_state(self, speed: float, length: float) -> np.ndarray:
-        """The state at rest in the steady tow of ``speed`` and deployed ``length``."""
+        """The state at rest in the steady tow of ``speed`` and deployed ``length`` (with
+        the aircraft, its thrust trimmed: the rest input is ``(thrust, 0)``)."""
         x = np.array([speed, 0.3, 0.0, length, 0.0] + ([speed] if self.lag > 0 else []))
         # theta_dot' = 0 (eq. 7 holds; p1E, p2 may vary with speed and length)
-        return rest_state(self.f, x, unknowns=[1], equations=[2], inputs=np.zeros(2),
-                          tolerance=0.0)
+        if not self.flies_aircraft:
+            return rest_state(self.f, x, unknowns=[1], equations=[2], inputs=np.zeros(2),
+                              tolerance=0.0)
+        # theta_dot' = 0 and dV/dt = 0: the thrust the trim needs
+        x = np.append(x, float(self.trim(np.append(x, 0.0))))
+        return rest_state(self.f, x, unknowns=[1, x.size - 1], equations=[2, 0],
+                          inputs=np.zeros(2), tolerance=0.0)
 
 
 def _bspline_2d(spline: Any) -> Any:
@@ -187,21 +203,41 @@ def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved
 
 
 def plan_model(case: Case, design_model: str = "improved",
-               calibration: Calibration | None = None) -> PlanModel:
-    """The design model of the plan (``improved``, ``single``, or the calibrated model)."""
+               calibration: Calibration | None = None, aircraft: bool = False) -> PlanModel:
+    """The design model of the plan (``improved``, ``single``, or the calibrated model);
+    ``aircraft``: with the case's tow aircraft (:mod:`towcable.symbolic.aircraft`), the
+    inputs thrust command [N] and reel acceleration."""
     # The B-spline node of the schedule exists for MX only; SX is faster otherwise.
     # (CasADi symbols are typed Any: its stubs do not mix SX and MX.)
     sym: Any = ca.SX if calibration is None else ca.MX
     lagged = calibration is not None and calibration.lag > 0
-    x: Any = sym.sym("x", 6 if lagged else 5)
+    x: Any = sym.sym("x", 5 + int(lagged) + int(aircraft))
     u: Any = sym.sym("u", 2)
     values = parameter_values(case, design_model, calibration)
-    e = model_expressions(x, u, values, design_model, calibration)
-    rates, tip = e.rates, e.tip
+    extra: list[Any] = []
+    inputs, tau, trim = INPUTS, 0.0, None
+    if aircraft:
+        from towcable.symbolic.aircraft import flown_acceleration, trim_thrust
+
+        if case.aircraft is None:
+            raise InputError("a plan with the aircraft needs an [aircraft] section")
+        tau = case.aircraft.thrust_time_constant
+        e = model_expressions(x, ca.vertcat(flown_acceleration(
+            case, x, u, values, design_model, calibration), u[1]), values, design_model,
+            calibration)
+        extra = [(u[0] - x[x.numel() - 1]) / tau]
+        inputs = ("thrust", "reel_acceleration")
+        trim = ca.Function("trim", [x], [trim_thrust(case, x, values, design_model,
+                                                     calibration)])
+    else:
+        e = model_expressions(x, u, values, design_model, calibration)
+    rates, tip = [*e.rates, *extra], e.tip
     if calibration is not None:
         name, lag = "calibrated", calibration.lag
         states = STATES + (("lagged_speed",) if lagged else ())
     else:
         name, lag, states = design_model, 0.0, STATES
+    states += ("thrust",) if aircraft else ()
     f = ca.Function("f", [x, u], [ca.vertcat(*rates)])
-    return PlanModel(name, f, ca.Function("tip", [x], [ca.vertcat(*tip)]), states, lag)
+    return PlanModel(name, f, ca.Function("tip", [x], [ca.vertcat(*tip)]), states, lag,
+                     inputs, tau, trim)
