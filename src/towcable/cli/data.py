@@ -152,7 +152,7 @@ def export_fmu(
         from towcable.cli.common import model_and_calibration
         from towcable.output.fmu import export_fmu as write
 
-        case = load_case_arg(case_file)
+        case = load_case_arg(case_file, uses_aircraft=True)  # in every simple model
         name, cal = model_and_calibration(model, calibration, turns_allowed=False)
         result = write(case, name, out_file, calibration=cal, sources_only=sources_only,
                        reduce=reduce)

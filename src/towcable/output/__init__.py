@@ -6,5 +6,6 @@
 * ``report``: the case study's files; ``control_files``: the control study's;
   ``plan_files``: a plan's;
 * ``export`` (NetCDF, MoorDyn), ``crosscheck`` (MoorDyn runs), ``fmu`` (FMI 2.0 FMUs, with
-  the C wrapper in ``fmi/``; ``fmu_linear``: the reduced cable's equations).
+  the C wrapper in ``fmi/``; ``fmu_code``: the simple models' C code and layout;
+  ``fmu_linear``: the reduced cable's equations).
 """

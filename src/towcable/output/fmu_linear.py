@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from towcable.control.linear_model import LinearModel
-from towcable.output.fmu import write_model_code
+from towcable.output.fmu_code import write_model_code
 
 #: The outputs of the FMU (as the simple models' FMUs).
 TIP = ("tip_behind", "tip_below")

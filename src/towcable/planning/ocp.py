@@ -265,7 +265,7 @@ def _explain(status: str, x: FloatArray, lower: FloatArray, upper: FloatArray,
         hits.setdefault((names[k], side, float(bound)), []).append(float(times[k]))
     parts = []
     for (name, side, bound), when in sorted(hits.items(), key=lambda kv: -len(kv[1]))[:2]:
-        kind = "control" if name.endswith("acceleration") else (
+        kind = "control" if name.endswith(("acceleration", "command")) else (
             "duration" if name == "duration" else "state")
         finite = [t for t in when if np.isfinite(t)]
         span_text = (f" from t = {min(finite):.3g} s to {max(finite):.3g} s"

@@ -30,47 +30,82 @@ from towcable.kernels.aircraft import polar_drag
 if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration
 
-def flown_acceleration(case: Case, x: Any, u: Any, values: dict[str, Any],
-                       design_model: str, calibration: Calibration | None) -> Any:
-    """``dV/dt`` [m/s^2] of the aircraft with thrust ``x[-1]`` [N] on the simple model's
-    link at state ``x`` (module docstring), the reel acceleration ``u[1]``."""
+#: The aircraft's parameters in a model's values (and an FMU's), with units.
+AIRCRAFT_PARAMETERS: dict[str, tuple[str, str]] = {
+    "aircraft_mass": ("kg", "tow aircraft mass m"),
+    "wing_area": ("m2", "tow aircraft wing area S"),
+    "zero_lift_drag_coefficient": ("1", "tow aircraft zero-lift drag coefficient C_D0"),
+    "induced_drag_factor": ("1", "tow aircraft induced drag factor k (C_D = C_D0 + k C_L^2)"),
+    "thrust_time_constant": ("s", "the engine's lag tau (dT/dt = (T_c - T) / tau)"),
+    "cable_mass_per_length": ("kg/m", "cable mass per length w (what the link does not "
+                              "carry, w L - mu l, rides with the aircraft)"),
+}
+
+
+def aircraft_values(case: Case) -> dict[str, float]:
+    """The case's values of :data:`AIRCRAFT_PARAMETERS`, SI."""
+    a = case.aircraft
+    if a is None:
+        from towcable.case.errors import InputError
+
+        raise InputError("a model with the aircraft needs an [aircraft] section")
+    return {"aircraft_mass": a.mass, "wing_area": a.wing_area,
+            "zero_lift_drag_coefficient": a.zero_lift_drag_coefficient,
+            "induced_drag_factor": a.induced_drag_factor,
+            "thrust_time_constant": a.thrust_time_constant,
+            "cable_mass_per_length": case.cable.mass_per_length}
+
+
+def _pull(x: Any, u1_free: Any, values: dict[str, Any], design_model: str,
+          calibration: Calibration | None) -> tuple[Any, Any, Any, Any, Any]:
+    """``(a, b, e, d, riding)``: ``P_down = a + b dV/dt``, ``P_behind = e + d dV/dt`` and
+    the riding mass [N, kg, kg] at ``x`` with the reel acceleration ``u1_free[1]``."""
     from towcable.symbolic.plane import model_expressions
 
-    a = case.aircraft
-    assert a is not None
-    env = case.environment
-    still = model_expressions(x, ca.vertcat(0.0 * u[1], u[1]), values, design_model,
-                              calibration)
-    theta, big_l, thrust = x[1], x[3], x[x.numel() - 1]
-    lumped = values["payload_mass"] + values["lumped_mass_per_length"] * still.length
-    riding = case.cable.mass_per_length * big_l - values["lumped_mass_per_length"] \
-        * still.length
-    s, c = ca.sin(theta), ca.cos(theta)
-    # P_down = a + b dV/dt, P_behind = e + d dV/dt; the momentum balance is then the
-    # quadratic A u^2 + B u + C = 0 (the induced drag), solved in its stable form.
-    a_, b_ = still.tension * c + riding * env.gravity, lumped * s * c
-    e_, d_ = still.tension * s, lumped * s * s
-    qs = 0.5 * env.air_density * x[0] ** 2 * a.wing_area
-    k, lift = a.induced_drag_factor, a.mass * env.gravity + a_
+    v = values
+    still = model_expressions(x, u1_free, v, design_model, calibration)
+    lumped = v["payload_mass"] + v["lumped_mass_per_length"] * still.length
+    riding = v["cable_mass_per_length"] * x[3] - v["lumped_mass_per_length"] * still.length
+    s, c = ca.sin(x[1]), ca.cos(x[1])
+    return (still.tension * c + riding * v["gravity"], lumped * s * c, still.tension * s,
+            lumped * s * s, riding)
+
+
+def flown_acceleration(x: Any, u: Any, values: dict[str, Any], design_model: str,
+                       calibration: Calibration | None) -> Any:
+    """``dV/dt`` [m/s^2] of the aircraft with thrust ``x[-1]`` [N] on the simple model's
+    link at state ``x`` (module docstring), the reel acceleration ``u[1]``; ``values``
+    holds the model's parameters and :data:`AIRCRAFT_PARAMETERS`."""
+    v = values
+    a_, b_, e_, d_, riding = _pull(x, ca.vertcat(0.0 * u[1], u[1]), v, design_model,
+                                   calibration)
+    # The momentum balance is the quadratic A u^2 + B u + C = 0 (the induced drag),
+    # solved in its stable form.
+    qs = 0.5 * v["air_density"] * x[0] ** 2 * v["wing_area"]
+    k, lift = v["induced_drag_factor"], v["aircraft_mass"] * v["gravity"] + a_
     big_a = k * b_ * b_ / qs
-    big_b = a.mass + riding + d_ + 2.0 * k * b_ * lift / qs
-    big_c = qs * a.zero_lift_drag_coefficient + k * lift * lift / qs + e_ - thrust
-    u1 = -2.0 * big_c / (big_b + ca.sqrt(big_b * big_b - 4.0 * big_a * big_c))
-    return u1
+    big_b = v["aircraft_mass"] + riding + d_ + 2.0 * k * b_ * lift / qs
+    big_c = qs * v["zero_lift_drag_coefficient"] + k * lift * lift / qs + e_ \
+        - x[x.numel() - 1]
+    return -2.0 * big_c / (big_b + ca.sqrt(big_b * big_b - 4.0 * big_a * big_c))
 
 
-def trim_thrust(case: Case, x: Any, values: dict[str, Any], design_model: str,
+def trim_thrust(x: Any, values: dict[str, Any], design_model: str,
                 calibration: Calibration | None) -> Any:
     """The thrust [N] that holds the speed of state ``x`` (at rest: ``dV/dt = 0``)."""
+    v = values
+    a_, _, e_, _, _ = _pull(x, ca.DM.zeros(2), v, design_model, calibration)
+    return polar_drag(v["air_density"], v["wing_area"], v["zero_lift_drag_coefficient"],
+                      v["induced_drag_factor"], x[0], v["aircraft_mass"] * v["gravity"]
+                      + a_) + e_
+
+
+def aircraft_rates(x: Any, u: Any, values: dict[str, Any], design_model: str,
+                   calibration: Calibration | None) -> list[Any]:
+    """The state rates of the simple model with the aircraft: the model's, driven by
+    :func:`flown_acceleration`, then the engine's ``(T_c - T) / tau``."""
     from towcable.symbolic.plane import model_expressions
 
-    a = case.aircraft
-    assert a is not None
-    env = case.environment
-    still = model_expressions(x, ca.DM.zeros(2), values, design_model, calibration)
-    riding = case.cable.mass_per_length * x[3] - values["lumped_mass_per_length"] \
-        * still.length
-    down = still.tension * ca.cos(x[1]) + riding * env.gravity
-    return polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
-                      a.induced_drag_factor, x[0], a.mass * env.gravity + down) \
-        + still.tension * ca.sin(x[1])
+    u1 = flown_acceleration(x, u, values, design_model, calibration)
+    e = model_expressions(x, ca.vertcat(u1, u[1]), values, design_model, calibration)
+    return [*e.rates, (u[0] - x[x.numel() - 1]) / values["thrust_time_constant"]]

@@ -35,6 +35,8 @@ except AttributeError:  # pragma: no cover - older casadi
 
 STATES = ("speed", "theta", "theta_rate", "cable_length", "reel_rate")
 INPUTS = ("aircraft_acceleration", "reel_acceleration")
+#: With the aircraft (:mod:`towcable.symbolic.aircraft`): the thrust command [N] first.
+AIRCRAFT_INPUTS = ("thrust_command", "reel_acceleration")
 
 
 @dataclass(frozen=True)
@@ -214,24 +216,17 @@ def plan_model(case: Case, design_model: str = "improved",
     x: Any = sym.sym("x", 5 + int(lagged) + int(aircraft))
     u: Any = sym.sym("u", 2)
     values = parameter_values(case, design_model, calibration)
-    extra: list[Any] = []
     inputs, tau, trim = INPUTS, 0.0, None
+    e = model_expressions(x, u, values, design_model, calibration)
+    rates = e.rates
     if aircraft:
-        from towcable.symbolic.aircraft import flown_acceleration, trim_thrust
+        from towcable.symbolic.aircraft import aircraft_rates, aircraft_values, trim_thrust
 
-        if case.aircraft is None:
-            raise InputError("a plan with the aircraft needs an [aircraft] section")
-        tau = case.aircraft.thrust_time_constant
-        e = model_expressions(x, ca.vertcat(flown_acceleration(
-            case, x, u, values, design_model, calibration), u[1]), values, design_model,
-            calibration)
-        extra = [(u[0] - x[x.numel() - 1]) / tau]
-        inputs = ("thrust", "reel_acceleration")
-        trim = ca.Function("trim", [x], [trim_thrust(case, x, values, design_model,
-                                                     calibration)])
-    else:
-        e = model_expressions(x, u, values, design_model, calibration)
-    rates, tip = [*e.rates, *extra], e.tip
+        values = {**values, **aircraft_values(case)}
+        rates = aircraft_rates(x, u, values, design_model, calibration)
+        inputs, tau = AIRCRAFT_INPUTS, values["thrust_time_constant"]
+        trim = ca.Function("trim", [x], [trim_thrust(x, values, design_model, calibration)])
+    tip = e.tip
     if calibration is not None:
         name, lag = "calibrated", calibration.lag
         states = STATES + (("lagged_speed",) if lagged else ())
