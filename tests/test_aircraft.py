@@ -70,13 +70,14 @@ def test_a_single_links_pull_is_its_lumped_drag_and_the_whole_weight():
 def test_the_trim_is_the_point_mass_in_level_flight():
     """docs/aircraft.md's trim on Table 1 at 45 m/s: lift = weight + the cable's pull
     down, C_L = L / (q S), drag q S (C_D0 + k C_L^2), thrust = drag + the pull behind (to
-    1e-9 of it), power = T V, with the defaults; every figure of the docs' table."""
+    1e-9 of it), power = T V, with the defaults; the cable's figures of the docs' table,
+    and every simple model trimmed as the cable (its payload's tension plus its matched
+    pull, docs/aircraft.md) to 1e-6."""
     case = case_with(**AIRCRAFT)
     a = case.aircraft
-    rows = {"multi": (1932.7, 932.6, 2799.2, 4731.9, 212.9),
-            "improved": (2127.7, 2100.7, 2908.6, 5036.3, 226.6),
-            "single": (437.2, 2100.7, 2908.6, 3345.9, 150.6)}
-    for model, figures in rows.items():
+    figures = (1932.7, 932.6, 2799.2, 4731.9, 212.9)
+    cable = aircraft_trim(case, "multi")
+    for model in ("multi", "improved", "single"):
         trim = aircraft_trim(case, model)
         q = 0.5 * case.environment.air_density * case.tow.speed**2
         lift = a.mass * case.environment.gravity + trim.cable_pull_down
@@ -89,6 +90,31 @@ def test_the_trim_is_the_point_mass_in_level_flight():
         assert trim.power == pytest.approx(trim.thrust * case.tow.speed, rel=1e-12)
         got = (trim.cable_pull_behind, trim.cable_pull_down, trim.aircraft_drag,
                trim.thrust, trim.power / 1e3)
+        assert got == pytest.approx(figures, abs=0.06), model
+        assert trim.thrust == pytest.approx(cable.thrust, rel=1e-6), model
+
+
+def test_a_simple_models_pull_is_its_payloads_tension_and_the_matched_pull():
+    """docs/aircraft.md: a simple model's pull at rest is its payload's own tension along
+    the link, S_p = D V^2 sin(theta_E) + M g cos(theta_E) (the payload's drag D alone, M =
+    m_p + mu l, written here), plus the matched pull; the docs' figures of both parts."""
+    case = case_with(**AIRCRAFT)
+    g, v = case.environment.gravity, case.tow.speed
+    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient
+    rows = {"single": (437.2, 2031.3, 1495.4, -1098.8),
+            "improved": (1242.6, 1185.2, 690.1, -252.7)}
+    for model, figures in rows.items():
+        eq = equilibrium(case, model)
+        lumped = case.payload.mass + case.lumped_mass_per_length * eq.chord_length
+        tension = drag * v * v * math.sin(eq.theta) + lumped * g * math.cos(eq.theta)
+        trim = aircraft_trim(case, model)
+        payload = (tension * math.sin(eq.theta), tension * math.cos(eq.theta))
+        assert trim.cable_pull_behind - trim.matched_pull_behind == pytest.approx(
+            payload[0], rel=1e-12)
+        assert trim.cable_pull_down - trim.matched_pull_down == pytest.approx(
+            payload[1], rel=1e-12)
+        got = (*payload, trim.matched_pull_behind, trim.matched_pull_down)
         assert got == pytest.approx(figures, abs=0.06), model
 
 
@@ -225,11 +251,22 @@ def test_the_aircraft_in_the_loop_rests_at_its_trim():
         assert lm.inputs == ("thrust", "reel_acceleration") and lm.states[-1] == "thrust"
         assert lm.operating_point.state[-1] == pytest.approx(
             aircraft_trim(case, model).thrust, rel=1e-12)
+    from towcable.control.aircraft_plant import AircraftDynamics
+    from towcable.matching.pull import pull_correction
+    from towcable.statics.trim import payload_pull
+
     for model in ("single", "improved", "multi"):
         pieces = model_pieces(case, model, case.tow.speed)
         got = pieces.pull(pieces.x0, np.zeros(2))
-        want = cable_pull(case, equilibrium(case, model))
+        eq = equilibrium(case, model)
+        want = (cable_pull(case, eq) if model == "multi"
+                else payload_pull(case, eq.speed, eq.theta, eq.chord_length))
         assert np.max(np.abs(np.real(got) - want)) < 1e-9 * np.hypot(*want), model
+        matched = None if model == "multi" else pull_correction(case, model)
+        total = AircraftDynamics(pieces, case, matched).pull(pieces.x0, np.zeros(2))
+        trim = aircraft_trim(case, model)
+        assert np.max(np.abs(np.real(total) - (trim.cable_pull_behind, trim.cable_pull_down))
+                      ) < 1e-9 * trim.thrust, model
 
 
 def test_the_speed_mode_is_the_slope_of_the_thrust_curve():
@@ -238,12 +275,12 @@ def test_the_speed_mode_is_the_slope_of_the_thrust_curve():
     thrust of the statics at V +- 1 mm/s: within 1e-3 for single and multi; the engine's
     mode is -1 / tau.  docs/aircraft.md: at 45 m/s the default aircraft flies on the back
     side of its drag curve, so under a fixed thrust its speed drifts away, on Table 1's
-    cable at +0.00188 1/s (multi; single +0.00268), within 8 % of the slope's value
-    (the cable's swing is only about twenty times faster)."""
+    cable at +0.00188 1/s (multi; single, with its matched pull, +0.00186), within 8 % of
+    the slope's value (the cable's swing is only about twenty times faster)."""
     from towcable.control.linearize import linearize as plane
 
     for length, elements, tol, documented in ((5.0, 2, 1e-3, None),
-                                              (1500.0, 9, 0.08, {"single": 0.00268,
+                                              (1500.0, 9, 0.08, {"single": 0.00186,
                                                                   "multi": 0.00188})):
         case = case_with(cable={"length": length, "elements": elements}, **AIRCRAFT)
         a = case.aircraft
@@ -294,7 +331,7 @@ def test_a_command_that_does_not_fly_the_aircraft_says_so(tmp_path):
 def test_the_calibrated_models_trim(full_calibration):
     """The calibrated model's link pulls with its scheduled lumped drag behind (the
     tangent of its angle times its lumped weight) and the weight of payload and whole
-    cable down; its trim is the point mass's."""
+    cable down; with its matched pull its trim is the cable's (1e-6)."""
     case = case_with(**AIRCRAFT)
     eq = equilibrium(case, "improved", calibration=full_calibration)
     behind, down = cable_pull(case, eq)
@@ -303,7 +340,8 @@ def test_the_calibrated_models_trim(full_calibration):
     assert behind == pytest.approx(lumped * g * math.tan(eq.theta), rel=1e-12)
     assert down == pytest.approx((case.payload.mass + case.cable.mass) * g, rel=1e-12)
     trim = aircraft_trim(case, "improved", calibration=full_calibration)
-    assert abs(trim.thrust - trim.aircraft_drag - behind) <= 1e-9 * trim.thrust
+    assert abs(trim.thrust - trim.aircraft_drag - trim.cable_pull_behind) <= 1e-9 * trim.thrust
+    assert trim.thrust == pytest.approx(aircraft_trim(case, "multi").thrust, rel=1e-6)
     # the schedule matches the cable's tip, so its pull behind is the matched model's
     assert behind == pytest.approx(cable_pull(case, equilibrium(case, "improved"))[0],
                                    rel=0.01)

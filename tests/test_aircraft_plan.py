@@ -70,9 +70,11 @@ def test_the_speed_change_planned_with_a_thrust_bound_ends_on_the_target(
         tmp_path, full_calibration):
     """45 -> 55 m/s planned on `calibrated` with the aircraft and thrust within [0, 7000]
     N (`towcable plan --calibration`), flown on the cable with the aircraft as a plant and
-    its tracking LQR: the speed ends within 0.2 m/s of 55 m/s (measured 54.9997), the
+    its tracking LQR: the speed ends within 0.2 m/s of 55 m/s (measured 55.000), the
     thrust commanded stays within the bound and reaches it (the plan is minimum-time),
-    the tip settles within 0.3 m of the cable's at 55 m/s (measured 0.07 m)."""
+    the tip settles within 0.1 m of the cable's at 55 m/s (measured 0.03 m); open loop
+    (docs/aircraft.md) the speed ends within 0.15 m/s (measured 55.05, the matched pull's
+    trim) and the tip within 3 m (measured 0.95 m)."""
     case_file = tmp_path / "case.toml"
     case_file.write_text("[aircraft]\n[plan.bounds]\nthrust = [0.0, 7000.0]\n")
     calibration = tmp_path / "calibration.json"
@@ -87,14 +89,16 @@ def test_the_speed_change_planned_with_a_thrust_bound_ends_on_the_target(
     assert s["truth_closed_loop_final_speed_m_s"] == pytest.approx(55.0, abs=0.2)
     assert s["truth_closed_loop_max_thrust_N"] == BOUND[1]
     assert s["truth_closed_loop_min_thrust_N"] == BOUND[0]
-    assert s["truth_closed_loop_settled_tip_error_m"] < 0.3
+    assert s["truth_closed_loop_settled_tip_error_m"] < 0.1
+    assert s["truth_open_loop_final_speed_m_s"] == pytest.approx(55.0, abs=0.15)
+    assert s["truth_open_loop_settled_tip_error_m"] < 3.0
     header = (out / "plan.csv").read_text().splitlines()[0].split(",")
     assert "thrust_command_N" in header and "thrust_N" in header
 
 
 @pytest.mark.parametrize("text, words", [
-    ("[aircraft]\n[plan.bounds]\nthrust = [0.0, 5500.0]\n",
-     "no plan: the target's trimmed thrust 6056.02 N lies outside plan.bounds.thrust"),
+    ("[aircraft]\n[plan.bounds]\nthrust = [0.0, 4800.0]\n",
+     "no plan: the target's trimmed thrust 4899.46 N lies outside plan.bounds.thrust"),
     ("[plan.bounds]\nthrust = [0.0, 5500.0]\n",
      "plan.bounds.thrust = [0.0, 5500.0]: a thrust bound needs an [aircraft] section"),
     ("[aircraft]\n[plan.bounds]\nthrust = [0.0, 9500.0]\n",

@@ -309,8 +309,9 @@ HOLDABLE_ORBIT_SPEEDS = tuple(float(v) for v in range(20, 101, 5))
 def aircraft_trim(case: Case, model: str = "multi",
                   calibration: AnyCalibration | None = None, branch: int = 0) -> Any:
     """The tow aircraft of ``case.aircraft`` trimmed at ``model``'s steady tow, straight
-    or on the steady orbit (:func:`towcable.statics.trim.trim`); the speeds it can hold
-    are named when its thrust cannot trim this one.
+    or on the steady orbit (:func:`towcable.statics.trim.trim`; a simple model on a
+    straight tow with its matched pull, :mod:`towcable.matching.pull`); the speeds it
+    can hold are named when its thrust cannot trim this one.
 
     Raises
     ------
@@ -331,4 +332,14 @@ def aircraft_trim(case: Case, model: str = "multi",
         return equilibrium(case, model, speed=speed, branch=branch, calibration=calibration)
 
     speeds = HOLDABLE_ORBIT_SPEEDS if case.tow.circling else HOLDABLE_SPEEDS
-    return trim(case, eq, lambda: holdable_speeds(case, at, speeds))
+    matched = None
+    resolved = _resolve(model, calibration)
+    if resolved in ("single", "improved") and not case.spatial:
+        from towcable.matching.pull import pull_correction
+
+        correction = pull_correction(case, resolved, calibration)  # type: ignore[arg-type]
+
+        def matched(speed: float) -> tuple[float, float]:
+            return correction(speed, case.cable.length)
+
+    return trim(case, eq, lambda: holdable_speeds(case, at, speeds, matched), matched)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import functools
 import itertools
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -154,9 +154,16 @@ class InputProfile:
 
     def minimum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
         """Exact minimum of speed or length over [0, duration]: ``(value, time)``."""
+        return self._extreme(name, np.argmin)
+
+    def maximum(self, name: Literal["speed", "length"]) -> tuple[float, float]:
+        """Exact maximum of speed or length over [0, duration]: ``(value, time)``."""
+        return self._extreme(name, np.argmax)
+
+    def _extreme(self, name: str, pick: Any) -> tuple[float, float]:
         poly: Piecewise = getattr(self, name)
         candidates = np.concatenate([poly.x, poly.derivative().roots(extrapolate=False)])
         candidates = candidates[(candidates >= 0.0) & (candidates <= self.duration)]
         values = poly(candidates)
-        k = int(np.argmin(values))
+        k = int(pick(values))
         return float(values[k]), float(candidates[k])

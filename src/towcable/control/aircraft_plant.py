@@ -31,6 +31,7 @@ from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.control.linearize import ModelPieces
 from towcable.kernels.aircraft import polar_drag
+from towcable.matching.pull import PullCorrection
 
 #: The inputs of a linear model with the aircraft.
 AIRCRAFT_INPUTS = ("thrust", "reel_acceleration")
@@ -45,6 +46,8 @@ class AircraftDynamics:
 
     pieces: ModelPieces
     case: Case
+    #: a simple model's matched pull (:mod:`towcable.matching.pull`), added to its link's
+    correction: PullCorrection | None = None
     speed_index: int = field(init=False)
     mass: float = field(init=False)  # the aircraft and the cable mass riding with it [kg]
     trim: float = field(init=False)  # the trimmed thrust at the pieces' steady tow [N]
@@ -58,7 +61,7 @@ class AircraftDynamics:
         object.__setattr__(self, "speed_index", self.pieces.states.index("speed"))
         object.__setattr__(self, "mass", a.mass + self.pieces.riding_mass)
         x0 = self.pieces.x0
-        behind, down = self.pieces.pull(x0, np.zeros(2))
+        behind, down = self.pull(x0, np.zeros(2))
         object.__setattr__(self, "trim", float(np.real(self.drag(x0[self.speed_index],
                                                                  down) + behind)))
 
@@ -70,10 +73,19 @@ class AircraftDynamics:
         return polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
                           a.induced_drag_factor, speed, a.mass * env.gravity + down)
 
+    def pull(self, x: Any, u: Any) -> Any:
+        """The cable's pull ``(behind, down)`` [N] on the aircraft at ``(x, u)``: the
+        model's, with the matched pull at the state's speed and deployed length."""
+        assert self.pieces.pull is not None
+        behind, down = self.pieces.pull(x, u)
+        if self.correction is None:
+            return np.array([behind, down])
+        extra = self.correction(x[self.speed_index], self.pieces.positions(x)[2])
+        return np.array([behind + extra[0], down + extra[1]])
+
     def acceleration(self, x: Any, thrust: Any, reel: Any) -> Any:
         """``dV/dt`` [m/s^2]: the fixed point of the aircraft's momentum balance."""
-        pull = self.pieces.pull
-        assert pull is not None
+        pull = self.pull
         u1 = 0.0 * thrust
         for _ in range(FIXED_POINT_STEPS):
             behind, down = pull(x, np.array([u1, reel]))
@@ -85,23 +97,23 @@ class AircraftDynamics:
 
     def forces(self, x: Any, thrust: Any, reel: Any) -> tuple[Any, Any, Any, Any]:
         """``(dV/dt, aircraft drag, cable pull behind, cable pull down)`` at the state."""
-        pull = self.pieces.pull
-        assert pull is not None
         u1 = self.acceleration(x, thrust, reel)
-        behind, down = pull(x, np.array([u1, reel]))
+        behind, down = self.pull(x, np.array([u1, reel]))
         return u1, self.drag(x[self.speed_index], down), behind, down
 
 
-def with_aircraft(pieces: ModelPieces, case: Case) -> ModelPieces:
+def with_aircraft(pieces: ModelPieces, case: Case,
+                  correction: PullCorrection | None = None) -> ModelPieces:
     """``pieces`` with the tow aircraft of ``case.aircraft`` in the loop (module
-    docstring), trimmed at the pieces' steady tow.
+    docstring), trimmed at the pieces' steady tow; ``correction``: a simple model's
+    matched pull.
 
     Raises
     ------
     InputError
         Without ``[aircraft]``, or for pieces that give no pull.
     """
-    dynamics = AircraftDynamics(pieces, case)
+    dynamics = AircraftDynamics(pieces, case, correction)
     assert case.aircraft is not None
     trim, tau = dynamics.trim, case.aircraft.thrust_time_constant
 

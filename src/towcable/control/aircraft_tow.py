@@ -33,6 +33,7 @@ from towcable.case.maneuver import as_ppoly
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.control.aircraft_plant import AircraftDynamics
+from towcable.matching.pull import pull_correction
 from towcable.systems import SystemBase
 
 FloatArray = NDArray[np.float64]
@@ -76,7 +77,9 @@ class AircraftTow(SystemBase):
         object.__setattr__(self, "thrust_schedule",
                            as_ppoly(c.maneuver.thrust, c.maneuver.duration))
         pieces = model_pieces(c, self.model, c.tow.speed, self.calibration)
-        object.__setattr__(self, "dynamics", AircraftDynamics(pieces, c))
+        correction = (None if self.model == "multi"
+                      else pull_correction(c, self.model, self.calibration))
+        object.__setattr__(self, "dynamics", AircraftDynamics(pieces, c, correction))
 
     def driven(self, profile: InputProfile) -> AircraftTow:
         """A closed loop cannot drive it: the aircraft flies its own speed hold."""

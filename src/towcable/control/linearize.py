@@ -84,8 +84,9 @@ class ModelPieces:
     forward: FloatArray  # the gust points' forward positions [m], payload last
     up: FloatArray  # their heights relative to the aircraft [m]
     jacobian: Jacobian  # complex step, or central differences for float-only kernels
-    #: the cable's pull on the aircraft (behind, down) [N] at (x, u), and the cable mass
-    #: that rides with the aircraft [kg] (docs/aircraft.md); None: not given
+    #: the cable's pull on the aircraft (behind, down) [N] at (x, u) (a simple model's:
+    #: its payload's tension, to which the matched pull adds), and the cable mass that
+    #: rides with the aircraft [kg] (docs/aircraft.md); None: not given
     pull: Callable[[Any, Any], Any] | None = None
     riding_mass: float = 0.0
     #: whether ``pull`` depends on the aircraft's acceleration ``u[0]`` (a link's tension
@@ -120,8 +121,10 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     name = model if calibration is None else "calibrated"
     if aircraft:  # the tow aircraft in the loop: thrust in place of its acceleration
         from towcable.control.aircraft_plant import AIRCRAFT_INPUTS, with_aircraft
+        from towcable.matching.pull import pull_correction
 
-        return assemble(with_aircraft(pieces, at), name, AIRCRAFT_INPUTS)
+        correction = None if model == "multi" else pull_correction(at, model, calibration)
+        return assemble(with_aircraft(pieces, at, correction), name, AIRCRAFT_INPUTS)
     return assemble(pieces, name)
 
 
@@ -220,12 +223,14 @@ def _single(case: Case, speed: float, model: str) -> ModelPieces:
     point_ = OperatingPoint(speed, case.cable.length, x0, theta, length * math.sin(theta),
                             length * math.cos(theta))
     w = case.cable.mass_per_length
-    no_gust = np.zeros((1, 3))
 
     def pull(x: Any, v: Any) -> Any:
-        t = tension(x, v, no_gust)
-        # the cable the link does not carry rides with the aircraft: (w L - mu l) g
-        return np.array([t * np.sin(x[1]), t * np.cos(x[1]) + (w / scale - mu) * x[3] * g])
+        # the payload's own tension (its drag alone); the rest of the cable's pull is the
+        # matched pull (towcable.matching.pull)
+        speed_, theta, rate, length, ldot = x
+        t = sl.link_tension_any(speed_, theta, rate, length, ldot, scale * v[1], v[0], g,
+                                drag, mp + mu * length)
+        return np.array([t * np.sin(theta), t * np.cos(theta)])
 
     return ModelPieces(f, y, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point_, ("speed", "theta", "theta_rate", "model_length",

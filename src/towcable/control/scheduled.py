@@ -127,13 +127,14 @@ def scheduled_pieces(case: Case, speed: float, calibration: Calibration) -> Mode
     point = OperatingPoint(speed, big_l, x0, theta, length * math.sin(theta),
                            length * math.cos(theta))
     w = case.cable.mass_per_length
-    no_gust = np.zeros((1, 3))
 
     def pull(x: Any, v: Any) -> Any:
-        t = tension(x, v, no_gust)
-        # the cable the link does not carry rides with the aircraft: (w L - mu l) g
-        carried = w * x[3] - mu * link(x, v)[0]
-        return np.array([t * np.sin(x[1]), t * np.cos(x[1]) + carried * g])
+        # the payload's own tension (its drag alone); the rest of the cable's pull is the
+        # matched pull (towcable.matching.pull)
+        length, ldot, lddot, _, _ = link(x, v)
+        t = sl.link_tension_any(x[0], x[1], x[2], length, ldot, lddot, v[0], g, drag,
+                                mp + mu * length)
+        return np.array([t * np.sin(x[1]), t * np.cos(x[1])])
 
     return ModelPieces(f, y, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point, names, np.array([-point.tip_behind]),

@@ -58,7 +58,13 @@ def simple_layout(case: Case, model: str, calibration: Calibration | None,
     x, u, p = sym.sym("x", len(states)), sym.sym("u", 2), sym.sym("p", len(names))
     given = {n: p[i] for i, n in enumerate(names)}
     e = model_expressions(x, u, given, model, calibration)
-    rates = aircraft_rates(x, u, given, model, calibration) if aircraft else e.rates
+    if aircraft:
+        from towcable.matching.pull import pull_correction
+
+        rates = aircraft_rates(x, u, given, model, calibration,
+                               pull_correction(case, model, calibration))
+    else:
+        rates = e.rates
     code = write_model_code(x, u, p, ca.vertcat(*rates), ca.vertcat(*e.tip), folder)
     start = plan_model(case, model, calibration, aircraft).steady_state(case.tow.speed,
                                                                         case.cable.length)

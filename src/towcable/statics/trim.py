@@ -10,7 +10,10 @@ The cable's pull is what the model's cable applies to the aircraft at rest:
 * a single link (``single``, ``improved``, ``calibrated``): the link's tension, whose
   components are the lumped drag ``M g tan(theta)`` behind and the lumped weight ``M g``
   down (``M = m_p + mu l``), plus the cable's weight the link does not carry,
-  ``(w L - mu l) g``, riding with the aircraft.
+  ``(w L - mu l) g``, riding with the aircraft (:func:`cable_pull`).  With the aircraft
+  on a straight tow a simple model pulls instead with its payload's own tension plus the
+  matched pull (:mod:`towcable.matching.pull`), so that it trims the aircraft as the
+  cable does (``trim(..., matched=)``).
 """
 
 from __future__ import annotations
@@ -45,6 +48,9 @@ class Trim:
     cable_pull_down: float  # [N]
     cable_pull_outward: float = 0.0  # [N], away from the turn's centre (0 straight)
     bank_deg: float = 0.0  # positive into a left turn
+    #: the matched pull in the cable's pull (a simple model on a straight tow) [N]
+    matched_pull_behind: float = 0.0
+    matched_pull_down: float = 0.0
 
     @property
     def power(self) -> float:
@@ -57,7 +63,9 @@ class Trim:
                 "cable_pull_behind_N": self.cable_pull_behind,
                 "cable_pull_down_N": self.cable_pull_down, "power_W": self.power,
                 "lift_N": self.lift, "lift_coefficient": self.lift_coefficient,
-                "cable_pull_outward_N": self.cable_pull_outward, "bank_deg": self.bank_deg}
+                "cable_pull_outward_N": self.cable_pull_outward, "bank_deg": self.bank_deg,
+                "matched_pull_behind_N": self.matched_pull_behind,
+                "matched_pull_down_N": self.matched_pull_down}
 
 
 def cable_pull(case: Case, eq: Equilibrium) -> tuple[float, float]:
@@ -120,20 +128,45 @@ def orbit_pull(case: Case, orbit: OrbitEquilibrium) -> tuple[float, float, float
     return float(-force[0]), float(-force[2]), float(outward * force[1])
 
 
-def _pull_and_turn(case: Case, eq: Equilibrium | OrbitEquilibrium
-                   ) -> tuple[float, float, float, float]:
-    """``(behind, down, outward, turn rate)``: the pull of ``eq``'s cable and the turn the
-    aircraft flies (0 outward and 0 turn on a straight tow)."""
+#: A simple model's matched pull at a speed [m/s], ``(behind, down)`` [N], added to its
+#: payload's tension (:func:`payload_pull`).
+Matched = Callable[[float], tuple[float, float]]
+
+
+def _pull_and_turn(case: Case, eq: Equilibrium | OrbitEquilibrium,
+                   matched: Matched | None = None) -> tuple[float, float, float, float]:
+    """``(behind, down, outward, turn rate)``: the pull of ``eq``'s cable (with the
+    ``matched`` pull on a straight tow) and the turn the aircraft flies (0 outward and 0
+    turn on a straight tow)."""
     if isinstance(eq, OrbitEquilibrium):
         return (*orbit_pull(case, eq), eq.turn_rate)
-    behind, down = cable_pull(case, eq)
-    return behind, down, 0.0, 0.0
+    if matched is None:
+        behind, down = cable_pull(case, eq)
+        return behind, down, 0.0, 0.0
+    behind, down = payload_pull(case, eq.speed, eq.theta, eq.chord_length)
+    extra = matched(eq.speed)
+    return behind + extra[0], down + extra[1], 0.0, 0.0
+
+
+def payload_pull(case: Case, speed: float, theta: float, model_length: float
+                 ) -> tuple[float, float]:
+    """``S_p (sin(theta), cos(theta))`` [N]: the payload's own tension along a link at
+    rest at ``theta`` [rad] with the model's length ``model_length`` [m], ``S_p = D V^2
+    sin(theta) + M g cos(theta)`` with the payload's drag ``D`` alone and ``M = m_p + mu
+    l`` (what a simple model's link carries of the pull, :mod:`towcable.matching.pull`)."""
+    g, mu = case.environment.gravity, case.lumped_mass_per_length
+    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient
+    lumped = case.payload.mass + mu * model_length
+    tension = drag * speed * speed * math.sin(theta) + lumped * g * math.cos(theta)
+    return tension * math.sin(theta), tension * math.cos(theta)
 
 
 def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
-         holdable: Callable[[], tuple[float, float] | None] | None = None) -> Trim:
+         holdable: Callable[[], tuple[float, float] | None] | None = None,
+         matched: Matched | None = None) -> Trim:
     """The aircraft of ``case.aircraft`` trimmed at ``eq``'s steady tow: straight, or the
-    steady orbit (banked into the turn).
+    steady orbit (banked into the turn); ``matched``: a simple model's matched pull.
 
     Raises
     ------
@@ -145,7 +178,7 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
     a = case.aircraft
     if a is None:
         raise InputError("the trim needs an [aircraft] section")
-    behind, down, outward, turn = _pull_and_turn(case, eq)
+    behind, down, outward, turn = _pull_and_turn(case, eq, matched)
     thrust, drag, lift, cl, bank = level_flight(
         a.mass, case.environment.gravity, case.environment.air_density, a.wing_area,
         a.zero_lift_drag_coefficient, a.induced_drag_factor, eq.speed, behind, down,
@@ -161,11 +194,15 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
                 f"with this cable it can hold {where[0]:.1f}-{where[1]:.1f} m/s")
         raise InputError(f"aircraft.thrust = [{low:g}, {high:g}] N: the steady tow at "
                          f"{eq.speed:g} m/s needs {thrust:.0f} N; {hold}")
-    return Trim(eq.speed, thrust, drag, lift, cl, behind, down, outward, math.degrees(bank))
+    extra = (matched(eq.speed) if matched is not None and not isinstance(eq, OrbitEquilibrium)
+             else (0.0, 0.0))
+    return Trim(eq.speed, thrust, drag, lift, cl, behind, down, outward, math.degrees(bank),
+                extra[0], extra[1])
 
 
 def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilibrium],
-                    speeds: tuple[float, ...]) -> tuple[float, float] | None:
+                    speeds: tuple[float, ...], matched: Matched | None = None
+                    ) -> tuple[float, float] | None:
     """The lowest and highest of ``speeds`` at which the trimmed thrust is within
     ``aircraft.thrust`` (``at(speed)``: the model's equilibrium there; a speed where it
     has none is skipped)."""
@@ -177,7 +214,7 @@ def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilib
             eq = at(v)
         except (InputError, ValueError, OperatingPointError):
             continue
-        behind, down, outward, turn = _pull_and_turn(case, eq)
+        behind, down, outward, turn = _pull_and_turn(case, eq, matched)
         thrust = level_flight(a.mass, case.environment.gravity,
                               case.environment.air_density, a.wing_area,
                               a.zero_lift_drag_coefficient, a.induced_drag_factor, v,

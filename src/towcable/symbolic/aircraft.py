@@ -7,9 +7,10 @@ command ``T_c`` [N], and
 
 ``(m + m_r) dV/dt = T - D(V, P_down) - P_behind``,  ``dT/dt = (T_c - T) / tau``.
 
-The link pulls the aircraft with its tension ``S`` along the link, ``P_behind = S
-sin(theta)`` and ``P_down = S cos(theta) + (w L - mu l) g``: the cable the link does not
-carry rides with the aircraft (``m_r = w L - mu l``).  The link's tension is affine in the
+The cable pulls the aircraft with the payload's own tension ``S`` along the link plus the
+matched pull ``dP(V, L)`` (:mod:`towcable.matching.pull`): ``P_behind = S sin(theta) +
+dP_behind`` and ``P_down = S cos(theta) + dP_down``; the cable mass the link does not
+carry rides with the aircraft (``m_r = w L - mu l``).  The tension is affine in the
 aircraft's acceleration, ``S = S_0 + M sin(theta) dV/dt`` (the payload's radial equation,
 :func:`~towcable.symbolic.plane.model_expressions`, ``M = m_p + mu l``), and the induced
 drag makes ``D`` quadratic in ``P_down``, so the momentum balance is a quadratic in
@@ -26,6 +27,7 @@ import casadi as ca
 
 from towcable.case.case import Case
 from towcable.kernels.aircraft import polar_drag
+from towcable.matching.pull import PullCorrection
 
 if TYPE_CHECKING:
     from towcable.matching.calibration import Calibration
@@ -57,7 +59,8 @@ def aircraft_values(case: Case) -> dict[str, float]:
 
 
 def _pull(x: Any, u1_free: Any, values: dict[str, Any], design_model: str,
-          calibration: Calibration | None) -> tuple[Any, Any, Any, Any, Any]:
+          calibration: Calibration | None, matched: PullCorrection
+          ) -> tuple[Any, Any, Any, Any, Any]:
     """``(a, b, e, d, riding)``: ``P_down = a + b dV/dt``, ``P_behind = e + d dV/dt`` and
     the riding mass [N, kg, kg] at ``x`` with the reel acceleration ``u1_free[1]``."""
     from towcable.symbolic.plane import model_expressions
@@ -67,18 +70,20 @@ def _pull(x: Any, u1_free: Any, values: dict[str, Any], design_model: str,
     lumped = v["payload_mass"] + v["lumped_mass_per_length"] * still.length
     riding = v["cable_mass_per_length"] * x[3] - v["lumped_mass_per_length"] * still.length
     s, c = ca.sin(x[1]), ca.cos(x[1])
-    return (still.tension * c + riding * v["gravity"], lumped * s * c, still.tension * s,
-            lumped * s * s, riding)
+    extra_behind, extra_down = matched(x[0], x[3])
+    return (still.payload_tension * c + extra_down, lumped * s * c,
+            still.payload_tension * s + extra_behind, lumped * s * s, riding)
 
 
 def flown_acceleration(x: Any, u: Any, values: dict[str, Any], design_model: str,
-                       calibration: Calibration | None) -> Any:
+                       calibration: Calibration | None, matched: PullCorrection) -> Any:
     """``dV/dt`` [m/s^2] of the aircraft with thrust ``x[-1]`` [N] on the simple model's
     link at state ``x`` (module docstring), the reel acceleration ``u[1]``; ``values``
-    holds the model's parameters and :data:`AIRCRAFT_PARAMETERS`."""
+    holds the model's parameters and :data:`AIRCRAFT_PARAMETERS`, ``matched`` the
+    model's matched pull."""
     v = values
     a_, b_, e_, d_, riding = _pull(x, ca.vertcat(0.0 * u[1], u[1]), v, design_model,
-                                   calibration)
+                                   calibration, matched)
     # The momentum balance is the quadratic A u^2 + B u + C = 0 (the induced drag),
     # solved in its stable form.
     qs = 0.5 * v["air_density"] * x[0] ** 2 * v["wing_area"]
@@ -91,21 +96,21 @@ def flown_acceleration(x: Any, u: Any, values: dict[str, Any], design_model: str
 
 
 def trim_thrust(x: Any, values: dict[str, Any], design_model: str,
-                calibration: Calibration | None) -> Any:
+                calibration: Calibration | None, matched: PullCorrection) -> Any:
     """The thrust [N] that holds the speed of state ``x`` (at rest: ``dV/dt = 0``)."""
     v = values
-    a_, _, e_, _, _ = _pull(x, ca.DM.zeros(2), v, design_model, calibration)
+    a_, _, e_, _, _ = _pull(x, ca.DM.zeros(2), v, design_model, calibration, matched)
     return polar_drag(v["air_density"], v["wing_area"], v["zero_lift_drag_coefficient"],
                       v["induced_drag_factor"], x[0], v["aircraft_mass"] * v["gravity"]
                       + a_) + e_
 
 
 def aircraft_rates(x: Any, u: Any, values: dict[str, Any], design_model: str,
-                   calibration: Calibration | None) -> list[Any]:
+                   calibration: Calibration | None, matched: PullCorrection) -> list[Any]:
     """The state rates of the simple model with the aircraft: the model's, driven by
     :func:`flown_acceleration`, then the engine's ``(T_c - T) / tau``."""
     from towcable.symbolic.plane import model_expressions
 
-    u1 = flown_acceleration(x, u, values, design_model, calibration)
+    u1 = flown_acceleration(x, u, values, design_model, calibration, matched)
     e = model_expressions(x, ca.vertcat(u1, u[1]), values, design_model, calibration)
     return [*e.rates, (u[0] - x[x.numel() - 1]) / values["thrust_time_constant"]]

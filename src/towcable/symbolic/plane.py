@@ -150,6 +150,9 @@ class Expressions:
     tip: tuple[Any, Any]
     length: Any  # the model's l [m]
     tension: Any  # the link's tension [N]: radial balance of the lumped mass
+    #: the same with the payload's own drag alone (what the link carries of the pull on
+    #: the aircraft, :mod:`towcable.matching.pull`) [N]
+    payload_tension: Any = None
 
 
 def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved",
@@ -198,10 +201,10 @@ def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved
     air = ca.sqrt((speed - ldot * s - length * rate * c) ** 2
                   + (-ldot * c + length * rate * s) ** 2)
     lddot = u[1] * (length / big_l)
-    tension = (mass * (v["gravity"] * c + u[0] * s + length * rate**2 - lddot)
-               - drag * (1 + p1) * air * (ldot - speed * s))
+    inertia = mass * (v["gravity"] * c + u[0] * s + length * rate**2 - lddot)
+    tension = inertia - drag * (1 + p1) * air * (ldot - speed * s)
     return Expressions([u[0], rate, acc, big_ld, u[1], *extra], (length * s, length * c),
-                       length, tension)
+                       length, tension, inertia - drag * air * (ldot - speed * s))
 
 
 def plan_model(case: Case, design_model: str = "improved",
@@ -220,12 +223,15 @@ def plan_model(case: Case, design_model: str = "improved",
     e = model_expressions(x, u, values, design_model, calibration)
     rates = e.rates
     if aircraft:
+        from towcable.matching.pull import pull_correction
         from towcable.symbolic.aircraft import aircraft_rates, aircraft_values, trim_thrust
 
         values = {**values, **aircraft_values(case)}
-        rates = aircraft_rates(x, u, values, design_model, calibration)
+        matched = pull_correction(case, design_model, calibration)
+        rates = aircraft_rates(x, u, values, design_model, calibration, matched)
         inputs, tau = AIRCRAFT_INPUTS, values["thrust_time_constant"]
-        trim = ca.Function("trim", [x], [trim_thrust(x, values, design_model, calibration)])
+        trim = ca.Function("trim", [x], [trim_thrust(x, values, design_model, calibration,
+                                                     matched)])
     tip = e.tip
     if calibration is not None:
         name, lag = "calibrated", calibration.lag

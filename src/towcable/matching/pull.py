@@ -1,0 +1,191 @@
+"""The matched pull: what a simple model's link does not carry of the cable's pull on the
+tow aircraft (docs/aircraft.md).
+
+A simple model lumps the cable's drag at the payload to match the tip, not the pull on
+the aircraft: ``single`` carries none of the cable's own drag, and ``improved`` and
+``calibrated`` carry all of it at the payload, where a reel-out's radial speed changes it
+(the real cable slides along itself, which its cross-flow drag does not see).  So a
+simple model with the aircraft pulls it with
+
+* the payload's own tension along the link: the payload's radial equation with the
+  payload's drag alone, ``S_p = D |v| (sin(theta) v_x + cos(theta) v_y) + M (g
+  cos(theta) + u1 sin(theta) - lddot + l thetadot^2)``, ``M = m_p + mu l`` (the link's
+  mass, weight and inertia, and the reel's);
+* plus the rest of the cable's pull as it is at rest, the matched pull
+  ``dP(V, L) = P_cable(V, L) - S_p(V, L) (sin(theta_E), cos(theta_E))`` at the current
+  airspeed and deployed length (behind and down): ``P_cable`` from the multi-link statics
+  (:func:`towcable.statics.trim.cable_pull`), ``theta_E`` the model's own steady angle
+  with its p1E and p2 (fixed for ``improved``, the schedule's for ``calibrated``, none for
+  ``single``), ``S_p = D V^2 sin(theta_E) + M g cos(theta_E)`` there.
+
+So at every steady tow the model pulls the aircraft exactly as the cable does, and in a
+maneuver the payload's tension adds the transient.  The cable's own shape follows the
+aircraft's slow speed changes quasi-statically: its swing takes tens of seconds, the
+aircraft's speed minutes.
+
+``dP`` is sampled on a speed x length grid (:data:`SPEED_POINTS` x :data:`LENGTH_POINTS`,
+:func:`correction_grid`) and fitted by a polynomial of degree :data:`DEGREE` in each of
+the scaled speed and length, through the case's own steady tow (weighted 1e4): plain
+arithmetic that numbers, complex steps and CasADi symbols share
+(:meth:`PullCorrection.__call__`).  The fit's largest error on the grid is kept.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from towcable.case.case import Case
+from towcable.case.errors import InputError
+from towcable.kernels import single_link as sl
+from towcable.statics.equilibria import multi_link_equilibrium
+from towcable.statics.trim import cable_pull
+from towcable.statics.trim import payload_pull as payload_tension_pull
+
+if TYPE_CHECKING:
+    from towcable.matching.calibration import Calibration
+
+FloatArray = NDArray[np.float64]
+#: The fit's degree in speed and in length.
+DEGREE = 5
+#: Grid points in speed and in length.
+SPEED_POINTS, LENGTH_POINTS = 10, 9
+
+
+@dataclass(frozen=True)
+class PullCorrection:
+    """``dP(V, L)`` (behind, down) [N] over ``speeds`` x ``lengths`` [m/s, m] (module
+    docstring); extrapolated outside them."""
+
+    model: str
+    speeds: tuple[float, float]
+    lengths: tuple[float, float]
+    behind: FloatArray  # (DEGREE + 1, DEGREE + 1) coefficients on scaled speed, length
+    down: FloatArray
+    #: the fit's largest error on its grid [N], behind and down
+    fit_error: tuple[float, float]
+    #: the largest |dP| on the grid [N], behind and down
+    largest: tuple[float, float]
+
+    def __call__(self, speed: Any, length: Any) -> tuple[Any, Any]:
+        """``(dP_behind, dP_down)`` [N] at airspeed ``speed`` [m/s] and deployed ``length``
+        [m] (floats, complex numbers or CasADi symbols)."""
+        s = _scaled(speed, self.speeds)
+        q = _scaled(length, self.lengths)
+        return _poly2(self.behind, s, q), _poly2(self.down, s, q)
+
+
+def _scaled(value: Any, span: tuple[float, float]) -> Any:
+    return (value - 0.5 * (span[0] + span[1])) / (0.5 * (span[1] - span[0]))
+
+
+def _poly2(c: FloatArray, s: Any, q: Any) -> Any:
+    """``sum c[i, j] s^i q^j`` by Horner's rule in both variables."""
+    total: Any = 0.0
+    for i in range(c.shape[0] - 1, -1, -1):
+        inner: Any = 0.0
+        for j in range(c.shape[1] - 1, -1, -1):
+            inner = inner * q + float(c[i, j])
+        total = total * s + inner
+    return total
+
+
+def payload_pull(case: Case, speed: float, length: float, p1e: float, p2: float
+                 ) -> tuple[float, float]:
+    """The payload's steady tension along the link ``(behind, down)`` [N] at ``speed``
+    [m/s] with ``length`` [m] deployed and the model's ``p1e`` and ``p2`` (module
+    docstring; :func:`towcable.statics.trim.payload_pull` at the model's ``theta_E``)."""
+    g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
+    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
+        * case.payload.drag_coefficient
+    model_length = length * (1.0 + p2)
+    theta = sl.equilibrium_angle(speed, model_length, g, drag * (1.0 + p1e), mp, mu)
+    return payload_tension_pull(case, speed, theta, model_length)
+
+
+def correction_grid(case: Case) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The speeds and lengths the correction is fitted over: 0.6-1.5 x the tow speed and
+    0.5-2 x the cable length, widened to the plan's bounds and the maneuver's range."""
+    profile = case.profile()
+    bounds = case.plan.bounds
+    v, big_l = case.tow.speed, case.cable.length
+    speeds = (min(0.6 * v, bounds.speed[0]), max(1.5 * v, bounds.speed[1]))
+    lengths = (min(0.5 * big_l, bounds.cable_length[0], profile.minimum("length")[0]),
+               max(2.0 * big_l, bounds.cable_length[1], profile.maximum("length")[0]))
+    return speeds, lengths
+
+
+def pull_correction(case: Case, model: str, calibration: Calibration | None = None
+                    ) -> PullCorrection:
+    """The matched pull of ``model`` (``single``, ``improved``, or ``improved`` with a
+    ``calibration``: the calibrated model) on ``case``'s grid (:func:`correction_grid`).
+
+    Raises
+    ------
+    InputError
+        For another model, or a circle case (the matched pull is the straight tow's).
+    """
+    if model not in ("single", "improved"):
+        raise InputError(f"model = {model!r}: the matched pull is a simple model's "
+                         "(single, improved, calibrated)")
+    if case.spatial:
+        raise InputError("the matched pull is the straight tow's: a circle or wind case "
+                         "pulls the aircraft with the link alone")
+    return _fitted(case, model, calibration)
+
+
+@functools.lru_cache(maxsize=32)
+def _cable_grid(case: Case) -> FloatArray:
+    """Rows ``(V, L, P_behind, P_down)`` of the cable's steady pull on the grid, the
+    case's own steady tow first (the costly part: one multi-link statics a point)."""
+    speeds, lengths = correction_grid(case)
+    v_grid = np.linspace(*speeds, SPEED_POINTS)
+    l_grid = np.linspace(*lengths, LENGTH_POINTS)
+    rows = []
+    for big_l, v in [(case.cable.length, case.tow.speed)] + [(a, b) for a in l_grid
+                                                             for b in v_grid]:
+        at = case.updated({"cable": {"length": float(big_l)}})
+        rows.append((v, big_l, *cable_pull(at, multi_link_equilibrium(at, float(v)))))
+    return np.array(rows)
+
+
+def _fitted(case: Case, model: str, calibration: Calibration | None) -> PullCorrection:
+    from towcable.matching import plane as matching
+
+    speeds, lengths = correction_grid(case)
+    if calibration is None and model == "improved":
+        point = matching.match_equilibrium(case)
+        fixed: tuple[float, float] | None = (point.p1e, point.p2)
+    else:
+        fixed = (0.0, 0.0) if calibration is None else None
+    data = _cable_grid(case).copy()
+    for row in data:
+        v, big_l = float(row[0]), float(row[1])
+        if fixed is None:
+            assert calibration is not None
+            p1e = float(calibration.schedule.p1e_at(v, big_l))
+            p2 = float(calibration.schedule.p2_at(v, big_l))
+        else:
+            p1e, p2 = fixed
+        link = payload_pull(case, v, big_l, p1e, p2)
+        row[2:] -= link
+    s, q = _scaled(data[:, 0], speeds), _scaled(data[:, 1], lengths)
+    basis = np.stack([s ** i * q ** j for i in range(DEGREE + 1)
+                      for j in range(DEGREE + 1)], axis=1)
+    weight = np.ones(data.shape[0])
+    weight[0] = 1e4  # through the case's own steady tow
+    fits, errors = [], []
+    for column in (2, 3):
+        coeffs = np.linalg.lstsq(basis * weight[:, None], data[:, column] * weight,
+                                 rcond=None)[0]
+        fits.append(np.asarray(coeffs.reshape(DEGREE + 1, DEGREE + 1), dtype=np.float64))
+        errors.append(float(np.max(np.abs(basis @ coeffs - data[:, column]))))
+    name = "calibrated" if calibration is not None else model
+    return PullCorrection(name, speeds, lengths, fits[0], fits[1],
+                          (errors[0], errors[1]),
+                          (float(np.max(np.abs(data[:, 2]))),
+                           float(np.max(np.abs(data[:, 3])))))
