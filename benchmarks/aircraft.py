@@ -3,8 +3,9 @@
 Table 1 with the default ``[aircraft]`` on the speed hold through a +10 m/s step
 (120 s): the plant (the model's equations with the aircraft in the loop, scipy's LSODA,
 :mod:`towcable.control.aircraft_tow`) against the same maneuver flown kinematically by
-the compiled kernels (the baseline, in the same process), for ``single`` and ``multi``;
-and the trim (``equilibrium``'s thrust) for each model.
+the compiled kernels (the baseline, in the same process), for ``single`` and ``multi``
+(the first run apart: a simple model fits its matched pull, once per case); and the trim
+(``equilibrium``'s thrust) for each model.
 
     python benchmarks/aircraft.py
 """
@@ -30,14 +31,16 @@ def main() -> None:
         run(kinematic, model)  # compile
         base, _ = median_time(lambda m=model: run(kinematic, m), repeats=3)
         started = time.perf_counter()
-        plant = run(case, model, aircraft=True)
-        flown = time.perf_counter() - started
+        plant = run(case, model, aircraft=True)  # a simple model fits its matched pull
+        first = time.perf_counter() - started
         assert plant.success, plant.message
+        flown, _ = median_time(lambda m=model: run(case, m, aircraft=True), repeats=3)
         trim_s, _ = median_time(lambda m=model: aircraft_trim(case, m), repeats=5)
-        print(f"{model}: the plant {flown:.2f} s for 120 s, the kinematic run "
-              f"{1e3 * base:.2f} ms ({flown / base:.0f}x); the trim {1e3 * trim_s:.3f} ms")
-        out[model] = {"plant_s": flown, "kinematic_s": base, "ratio": flown / base,
-                      "trim_s": trim_s}
+        print(f"{model}: the plant {flown:.2f} s for 120 s (the first run {first:.2f} s), "
+              f"the kinematic run {1e3 * base:.2f} ms ({flown / base:.0f}x); the trim "
+              f"{1e3 * trim_s:.3f} ms")
+        out[model] = {"plant_s": flown, "first_plant_s": first, "kinematic_s": base,
+                      "ratio": flown / base, "trim_s": trim_s}
     write_json("aircraft", out)
 
 

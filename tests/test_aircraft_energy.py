@@ -85,3 +85,22 @@ def test_the_whole_tows_energy_balance_closes_over_the_case_studys_speed_change(
     assert thrust_work == pytest.approx(11.40e6, rel=0.03)
     assert energy[-1] - energy[0] == pytest.approx(2.07e6, rel=0.03)
     assert np.trapezoid(dissipated, t) == pytest.approx(3.77e6, rel=0.03)
+
+
+def test_the_plants_compiled_cable_is_its_complex_safe_one():
+    """The plant integrates the cable with the compiled kernel and its compiled pull; off
+    rest (nodes moved by 0.5 m and 0.5 m/s, the reel paying out) they equal the
+    complex-safe numpy forms the linearisation differentiates, to 1e-12 relative."""
+    from towcable.control.linearize import model_pieces
+
+    case = case_with(aircraft={})
+    pieces = model_pieces(case, "multi", case.tow.speed)
+    n = case.cable.elements
+    x = pieces.x0.copy()
+    x[:4 * n] += np.random.default_rng(1).normal(0.0, 0.5, 4 * n)
+    x[4 * n + 2] = 2.0
+    u = np.array([0.3, 0.1])
+    slow, fast = pieces.field(x, u), pieces.fast_field(x, u)
+    assert np.max(np.abs(fast - slow)) < 1e-12 * np.max(np.abs(slow))
+    pull, fast_pull = pieces.pull(x, u), pieces.fast_pull(x, u)
+    assert np.max(np.abs(fast_pull - pull)) < 1e-12 * np.max(np.abs(pull))

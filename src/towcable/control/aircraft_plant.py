@@ -77,7 +77,9 @@ class AircraftDynamics:
         """The cable's pull ``(behind, down)`` [N] on the aircraft at ``(x, u)``: the
         model's, with the matched pull at the state's speed and deployed length."""
         assert self.pieces.pull is not None
-        behind, down = self.pieces.pull(x, u)
+        fast = self.pieces.fast_pull
+        behind, down = (fast(x, u) if fast is not None and not np.iscomplexobj(x)
+                        else self.pieces.pull(x, u))
         if self.correction is None:
             return np.array([behind, down])
         extra = self.correction(x[self.speed_index], self.pieces.positions(x)[2])

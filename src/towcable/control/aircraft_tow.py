@@ -132,7 +132,8 @@ class AircraftTow(SystemBase):
         d = self.dynamics
         x, thrust = y[:-2], y[-2]
         u1 = d.acceleration(x, thrust, reel_acceleration)
-        rates = np.real(d.pieces.field(x, np.array([u1, reel_acceleration])))
+        field_ = d.pieces.fast_field or d.pieces.field
+        rates = np.real(field_(x, np.array([float(u1), reel_acceleration])))
         return np.concatenate([rates, [(thrust_command - thrust) / a.thrust_time_constant,
                                        integral_rate]])
 

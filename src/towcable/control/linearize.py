@@ -53,7 +53,7 @@ from towcable.control.linear_model import (
     complex_step_jacobian,
     gust_entry,
 )
-from towcable.kernels import multi_link_numpy
+from towcable.kernels import multi_link, multi_link_numpy
 from towcable.kernels import single_link as sl
 from towcable.matching import plane as matching
 from towcable.statics.shape import static_shape
@@ -92,6 +92,10 @@ class ModelPieces:
     #: whether ``pull`` depends on the aircraft's acceleration ``u[0]`` (a link's tension
     #: does, through the payload's radial equation; the cable's is a state's)
     pull_reads_acceleration: bool = True
+    #: ``field`` and ``pull`` on floats alone, compiled (the plant integrates with them);
+    #: None: ``field`` and ``pull``
+    fast_field: VectorField | None = None
+    fast_pull: Callable[[Any, Any], Any] | None = None
 
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
@@ -275,7 +279,19 @@ def _multi(case: Case, speed: float) -> ModelPieces:
         return multi_link_numpy.aircraft_pull(x[:4 * n], unstrained(x[4 * n + 1]),
                                               x[4 * n + 2], x[4 * n], *args)
 
+    def compiled(x: Any, v: Any, gust: Any = None) -> Any:
+        big_u, big_l, big_ld = x[4 * n], x[4 * n + 1], x[4 * n + 2]
+        rates = multi_link.rhs(np.ascontiguousarray(x[:4 * n]), unstrained(big_l),
+                               float(big_ld), float(big_u), float(v[0]), *args)
+        return np.concatenate([rates, [v[0], big_ld, v[1]]])
+
+    def compiled_pull(x: Any, v: Any) -> Any:
+        return np.array(multi_link.aircraft_pull(
+            np.ascontiguousarray(x[:4 * n]), unstrained(x[4 * n + 1]), float(x[4 * n + 2]),
+            float(x[4 * n]), *args))
+
     riding = 0.5 * constants.mass_per_length * (case.cable.length - below.sum())
     return ModelPieces(f, y_out, lambda x, gust: f(x, np.zeros(2, dtype=x.dtype), gust),
                        tension, x0, point, names, forward, up, complex_step_jacobian, pull,
-                       riding, pull_reads_acceleration=False)
+                       riding, pull_reads_acceleration=False, fast_field=compiled,
+                       fast_pull=compiled_pull)

@@ -104,6 +104,30 @@ def element_tensions(
     return tens, strain
 
 
+@njit(cache=True)
+def aircraft_pull(y: FloatArray, unstrained: FloatArray, top_rate: float, xdot: float,
+                  payload_mass: float, mass_per_length: float, axial_stiffness: float,
+                  damping: float, air_density: float, diameter: float, cn: float, ct: float,
+                  payload_drag: float, gravity: float, evaluation: int, magnitude: int
+                  ) -> tuple[float, float]:
+    """``(behind, down)`` [N]: the plane cable's pull on the aircraft in still air, the
+    arguments of :func:`rhs` (compiled; the complex-safe
+    :func:`towcable.kernels.multi_link_numpy.aircraft_pull` on floats): the top element's
+    tension along it, the half of its midpoint drag the aircraft holds (with
+    ``MIDPOINT``) and the weight of its upper half, which rides with the aircraft."""
+    dx, dz, length, dvx, dvz = element_geometry(y, 0)
+    t = tension(length, (dx * dvx + dz * dvz) / length, unstrained[0], top_rate,
+                axial_stiffness, damping)
+    tx, tz = dx / length, dz / length
+    fx, fz = t * tx, t * tz
+    if evaluation == MIDPOINT:  # the midpoint's velocity through the air: half node 1's
+        drag_x, drag_z = crossflow_drag(0.5 * y[2] + xdot, 0.5 * y[3], tx, tz, length,
+                                        air_density, diameter, cn, ct, magnitude)
+        fx += 0.5 * drag_x
+        fz += 0.5 * drag_z
+    return -fx, -fz + 0.5 * mass_per_length * unstrained[0] * gravity
+
+
 #: The gusts of still air (no rows): :func:`rhs_in_gusts` adds nothing.
 NO_GUSTS = np.zeros((0, 3))
 
