@@ -52,6 +52,9 @@ class Case(SystemParameters):
                 f"maneuver.aircraft_acceleration drives the speed to {v_min:.4g} m/s at "
                 f"t = {t_v:.4g} s; the tow speed must stay > 0"
             )
+        if "thrust" in self.control.inputs and self.aircraft is None:
+            raise InputError("control.inputs: \"thrust\" commands the tow aircraft; it "
+                             "needs an [aircraft] section")
         thrust = self.plan.bounds.thrust
         if thrust is not None:
             if self.aircraft is None:

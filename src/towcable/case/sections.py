@@ -163,8 +163,9 @@ class ControlSettings(BaseModel):
     sample_time: float = Field(0.1, gt=0, le=10.0, description="controller sample time [s]")
     design_model: Literal["improved", "single"] = Field(
         "improved", description="model the LQR is designed on")
-    inputs: tuple[Literal["reel_acceleration", "aircraft_acceleration"], ...] = Field(
-        ("reel_acceleration",), min_length=1, description="inputs the controller uses")
+    inputs: tuple[Literal["reel_acceleration", "aircraft_acceleration", "thrust"], ...] = Field(
+        ("reel_acceleration",), min_length=1, description="inputs the controller uses "
+        "(\"thrust\": the tow aircraft's thrust command, with [aircraft]; LQR only)")
     error_scale: float = Field(5.0, gt=0, description="LQR: acceptable tip error [m]")
     integral_scale: float = Field(50.0, gt=0, description="LQR: acceptable error integral "
                                   "[m s]")
@@ -184,6 +185,13 @@ class ControlSettings(BaseModel):
                              f"run (duration = {self.duration} s)")
         if len(set(self.inputs)) != len(self.inputs):
             raise InputError(f"inputs = {list(self.inputs)}: each input at most once")
+        if "thrust" in self.inputs and "aircraft_acceleration" in self.inputs:
+            raise InputError(f"inputs = {list(self.inputs)}: the aircraft is driven by its "
+                             "thrust or by its acceleration, not both")
+        if "thrust" in self.inputs and self.controller != "lqr":
+            raise InputError(f"inputs = {list(self.inputs)}: controller = "
+                             f"{self.controller!r} does not command thrust yet; the LQR "
+                             "does (controller = 'lqr')")
         if self.controller == "robust" and self.inputs != ("reel_acceleration",):
             raise InputError(f"inputs = {list(self.inputs)}: controller = 'robust' "
                              "commands the reel alone (inputs = ['reel_acceleration'])")

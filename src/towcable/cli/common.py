@@ -117,8 +117,9 @@ def guard() -> Iterator[None]:
 #: What a command that does not use ``[aircraft]`` says of it (one line, on stderr).
 AIRCRAFT_NOT_FLOWN = ("note: [aircraft] is used by equilibrium (its trim), linearize "
                       "--aircraft, simulate (the plant), plan (with [plan.bounds] "
-                      "thrust) and export fmu; this command flies the aircraft's motion "
-                      "as given, as without the section")
+                      "thrust), control (with \"thrust\" in its inputs) and export fmu; "
+                      "this command flies the aircraft's motion as given, as without the "
+                      "section")
 
 
 def load_case_arg(path: Path | None, speed: float | None = None,

@@ -11,6 +11,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from towcable.cli.common import (
+    AIRCRAFT_NOT_FLOWN,
     CaseArg,
     CaseFileError,
     EnvelopeLengths,
@@ -214,7 +215,9 @@ def control(
         from towcable.output import control_files as files
         from towcable.studies.control import run_study
 
-        case = load_case_arg(case_file)
+        case = load_case_arg(case_file, uses_aircraft=True)
+        if case.aircraft is not None and "thrust" not in case.control.inputs:
+            err.print(AIRCRAFT_NOT_FLOWN, markup=False, highlight=False)
         if case.tow.circling:
             if reduce is not None or envelope:
                 raise CaseFileError("control --reduce and --envelope: the orbit hold "

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from towcable.case.errors import InputError
+from towcable.case.errors import InputError, RunError
 from towcable.case.sections import Limits
 from towcable.control.aircraft_tow import AircraftTow
 from towcable.control.closed_loop import Measurement
@@ -33,6 +33,27 @@ from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import SimulationOptions, assemble_result
 
 FloatArray = NDArray[np.float64]
+
+
+#: The right-hand side evaluations one sample may take before the run is called failed.
+SAMPLE_EVALUATIONS = 20000
+
+
+class _OverBudget(RunError):
+    """A sample took more evaluations than :data:`SAMPLE_EVALUATIONS`."""
+
+
+class _Budget:
+    """Counts right-hand side evaluations; raises past ``limit``."""
+
+    def __init__(self, limit: int) -> None:
+        self.left = limit
+
+    def __call__(self, rates: FloatArray) -> FloatArray:
+        self.left -= 1
+        if self.left < 0:
+            raise _OverBudget
+        return rates
 
 
 def plant_measurement(tow: AircraftTow, t: float, y: FloatArray,
@@ -86,9 +107,19 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         reel = lim.saturate(0.0, reel, measured.speed, measured.reel_rate, t1 - t0)[1]
         times.append(t0)
         samples.append(tow.sample(t0, y, thrust, reel))
-        run = solve_ivp(lambda _t, z, held=(thrust, reel): tow.rates(z, *held), (t0, t1),
-                        y, method=opts.method or tow.default_method, rtol=opts.rtol,
-                        atol=opts.atol)
+        budget = _Budget(SAMPLE_EVALUATIONS)
+        try:
+            run = solve_ivp(lambda _t, z, held=(thrust, reel), count=budget:
+                            count(tow.rates(z, *held)),
+                            (t0, t1), y, method=opts.method or tow.default_method,
+                            rtol=opts.rtol, atol=opts.atol)
+        except _OverBudget:
+            return finish(Status.INTEGRATOR_FAILED, f"the integrator needed more than "
+                          f"{SAMPLE_EVALUATIONS} evaluations for the sample at t = "
+                          f"{t0:.6g} s: the loop is probably unstable")
+        except (ZeroDivisionError, FloatingPointError, ValueError) as exc:
+            return finish(Status.NON_FINITE, f"the state left the model's domain before "
+                          f"t = {t1:.6g} s ({type(exc).__name__}: {exc})")
         nfev += run.nfev
         if not run.success:
             return finish(Status.INTEGRATOR_FAILED,
@@ -97,6 +128,13 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         if not np.all(np.isfinite(y)):
             return finish(Status.NON_FINITE,
                           f"the state became non-finite before t = {t1:.6g} s")
+        problem = tow.domain_problem(y)
+        if problem:
+            return finish(Status.INTEGRATOR_FAILED, f"{problem} (at t = {t1:.6g} s)")
+        speed = float(y[tow.dynamics.speed_index])
+        if not 0.0 < speed < 10.0 * tow.case.tow.speed:
+            return finish(Status.NON_FINITE, f"the aircraft's speed left (0, 10 x the tow's) "
+                          f"before t = {t1:.6g} s: {speed:.4g} m/s")
     times.append(min(steps * sample_time, duration))
     samples.append(tow.sample(times[-1], y, samples[-1]["thrust_command"], 0.0))
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")

@@ -37,10 +37,13 @@ from towcable.matching.pull import pull_correction
 from towcable.systems import SystemBase
 
 FloatArray = NDArray[np.float64]
+#: The cable's top element may shrink by this fraction of an element (no re-meshing).
+SHRINK = 0.9
 #: The plant's outputs at each sample (SI).
 OUTPUTS = ("tip_behind", "tip_below", "cable_length", "chord_length", "theta", "speed",
            "aircraft_acceleration", "reel_acceleration", "thrust", "thrust_command",
-           "aircraft_drag", "cable_pull_behind", "cable_pull_down", "top_tension")
+           "aircraft_drag", "cable_pull_behind", "cable_pull_down", "top_tension",
+           "reel_rate", "tip_behind_rate", "tip_below_rate")
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,12 @@ class AircraftTow(SystemBase):
                              "speed hold sets the thrust; set autopilot = \"none\" to "
                              "schedule it")
         object.__setattr__(self, "profile", c.profile())
+        shortest = c.cable.length - self.profile.minimum("length")[0]
+        if self.model == "multi" and shortest > SHRINK * c.cable.length / c.cable.elements:
+            raise InputError(f"maneuver.reel_acceleration reels in {shortest:.4g} m: the "
+                             "aircraft plant does not re-mesh the reeled cable yet, so it "
+                             f"reels in at most {SHRINK:.0%} of an element "
+                             f"({SHRINK * c.cable.length / c.cable.elements:.4g} m)")
         object.__setattr__(self, "thrust_schedule",
                            as_ppoly(c.maneuver.thrust, c.maneuver.duration))
         pieces = model_pieces(c, self.model, c.tow.speed, self.calibration)
@@ -137,6 +146,20 @@ class AircraftTow(SystemBase):
         return np.concatenate([rates, [(thrust_command - thrust) / a.thrust_time_constant,
                                        integral_rate]])
 
+    def domain_problem(self, y: FloatArray) -> str:
+        """Why the plant cannot go on from ``y`` (the cable's top element reeled in to
+        less than :data:`SHRINK` of an element: no re-meshing yet), or ``""``."""
+        if self.model != "multi":
+            return ""
+        c = self.case.cable
+        element = c.length / c.elements
+        top = float(self.dynamics.pieces.positions(y[:-2])[2]) - (c.length - element)
+        if top >= (1.0 - SHRINK) * element:
+            return ""
+        return (f"the cable's top element is reeled in to {top:.3g} m: the aircraft plant "
+                f"does not re-mesh the reeled cable yet (it reels in at most {SHRINK:.0%} "
+                f"of an element, {SHRINK * element:.4g} m)")
+
     def measure(self, t: float, y: FloatArray, reel_acceleration: float = 0.0
                 ) -> dict[str, float]:
         """What a controller measures at ``y``: the tip, the deployed length and their
@@ -156,8 +179,8 @@ class AircraftTow(SystemBase):
                 "speed": float(x[d.speed_index]), "thrust": float(y[-2])}
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
-        """The tip, lengths and speed, the aircraft's acceleration and forces, the reel and
-        the cable's top tension."""
+        """The tip, lengths and speed, the aircraft's acceleration and forces, the reel,
+        the cable's top tension and the rates a controller measures."""
         rows = [self.sample(float(t[k]), y[:, k], self.command(float(t[k]), y[:, k])[1],
                             float(self.profile.reel_acceleration(float(t[k]))))
                 for k in range(t.size)]
@@ -173,8 +196,10 @@ class AircraftTow(SystemBase):
         behind_tip, below_tip, length = (float(np.real(v)) for v in d.pieces.positions(x)[:3])
         tension = d.pieces.tension(x, np.array([u1, reel_acceleration]),
                                    np.zeros((d.pieces.forward.size, 3)))
+        rates = self.measure(t, y, reel_acceleration)
         values = (behind_tip, below_tip, length, math.hypot(behind_tip, below_tip),
                   math.atan2(behind_tip, below_tip), float(x[d.speed_index]), u1,
                   reel_acceleration, float(thrust), thrust_command, drag, behind, down,
-                  float(np.real(tension)))
+                  float(np.real(tension)), rates["reel_rate"], rates["tip_behind_rate"],
+                  rates["tip_below_rate"])
         return dict(zip(OUTPUTS, values, strict=True))

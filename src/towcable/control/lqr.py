@@ -2,7 +2,8 @@
 
 Design (:func:`design`): the design model (``improved`` or ``single``, optionally the
 calibrated one) is linearised at the case's steady tow; the states the chosen inputs
-cannot move are dropped (with the reel alone, the speed); an integrator of the
+cannot move are dropped (with the reel alone, the speed; without the reel, its length
+and rate); an integrator of the
 tip_below error is appended; the plant is discretised with a zero-order hold at the
 sample time, the integrator by the rectangle rule; and the gain comes from python-control's
 ``dlqr`` with Bryson-style weights: ``Q = C_y^T C_y / e^2`` on the tip error, ``1 / s^2`` on
@@ -18,6 +19,7 @@ can fly any model, its own (the prediction) or the multi-link one (the truth).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -64,10 +66,13 @@ class Design:
 
 def design(case: Case, model: str | None = None,
            calibration: Calibration | None = None) -> Design:
-    """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``)."""
+    """The LQR of ``case.control`` on ``model`` (default ``case.control.design_model``);
+    with ``thrust`` among its inputs, on the model with the tow aircraft in the loop
+    (``linearize --aircraft``)."""
     case.require_plane("control design")
     name = model or case.control.design_model
-    lm = linearize(case, name, calibration=calibration)
+    lm = linearize(case, name, calibration=calibration,
+                   aircraft="thrust" in case.control.inputs)
     return design_on(case, lm, 1.0 if calibration is not None
                      else lm.operating_point.state[3] / case.cable.length)
 
@@ -79,8 +84,12 @@ def design_on(case: Case, lm: LinearModel, length_scale: float = 1.0) -> Design:
     settings = case.control
     name = lm.model
     used = tuple(sorted(lm.inputs.index(i) for i in settings.inputs))
-    keep = tuple(i for i, s in enumerate(lm.states)
-                 if not (s == "speed" and lm.inputs.index("aircraft_acceleration") not in used))
+    # what the inputs cannot move is left out: the speed without the aircraft's input,
+    # the reel's states without the reel
+    drives = {"aircraft_acceleration", "thrust"} & set(settings.inputs)
+    reels = "reel_acceleration" in settings.inputs
+    fixed = (() if drives else ("speed",)) + (() if reels else REEL_STATES)
+    keep = tuple(i for i, s in enumerate(lm.states) if s not in fixed)
     a = lm.A[np.ix_(keep, keep)]
     b = lm.B[np.ix_(keep, used)]
     c_y = lm.C[1, list(keep)]
@@ -95,12 +104,27 @@ def design_on(case: Case, lm: LinearModel, length_scale: float = 1.0) -> Design:
     gain, poles = integral_lqr(
         a, b, c_y[None, :], np.zeros((1, len(used))), ts, extra, settings.error_scale,
         settings.integral_scale,
-        np.array([1.0 / (lim.aircraft_acceleration if j == 0 else lim.reel_acceleration) ** 2
-                  for j in used]), f"LQR design on {name}")
+        np.array([1.0 / input_scale(case, lm.inputs[j]) ** 2 for j in used]),
+        f"LQR design on {name}")
     shift = _set_point_shift(a, c_y, [lm.states[k] for k in keep])
     # The model's own length l = L (1 + p2) over the deployed L; the scheduled and the
     # reduced models' length state is the deployed length itself.
     return Design(lm.model, lm, keep, used, gain, ts, shift, length_scale, poles)
+
+
+#: The reel's states (a design without the reel leaves them out).
+REEL_STATES = ("model_length", "model_length_rate", "cable_length", "reel_rate")
+
+
+def input_scale(case: Case, name: str) -> float:
+    """The LQR's Bryson scale of an input: its ``[control.limits]`` limit [m/s^2], and
+    for the thrust a quarter of the aircraft's thrust range [N]."""
+    lim = case.control.limits
+    if name == "thrust":
+        assert case.aircraft is not None
+        return 0.25 * (case.aircraft.thrust[1] - case.aircraft.thrust[0])
+    return lim.aircraft_acceleration if name == "aircraft_acceleration" \
+        else lim.reel_acceleration
 
 
 def integral_lqr(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray,
@@ -198,15 +222,27 @@ def _set_point_shift(a: FloatArray, c_y: FloatArray, names: list[str]) -> FloatA
 
 @dataclass
 class TipHeightLQR:
-    """The controller of a :class:`Design`: call it with a :class:`Measurement`."""
+    """The controller of a :class:`Design`: call it with a :class:`Measurement`.
+
+    A design that commands thrust returns the thrust command [N] first (the trim plus
+    the LQR's change, within ``thrust_bounds``); its state's thrust is the engine's lag
+    run on the commands it gave (not measured)."""
 
     design: Design
     step: float  # [m]
     step_time: float  # [s]
     limits: Limits = field(default_factory=Limits)
+    thrust_bounds: tuple[float, float] | None = None
+    thrust_lag: float = 1.0  # the engine's time constant [s]
     _start: FloatArray | None = field(default=None, init=False)
     _start_below: float = field(default=0.0, init=False)
     _integral: float = field(default=0.0, init=False)
+    _thrust: float | None = field(default=None, init=False)
+
+    @property
+    def commands_thrust(self) -> bool:
+        """True if the first command is the aircraft's thrust [N]."""
+        return "thrust" in self.design.linear.inputs
 
     def estimate(self, m: Measurement) -> FloatArray:
         """The design model's state from a measurement."""
@@ -215,9 +251,15 @@ class TipHeightLQR:
         values = {"speed": m.speed, "theta": theta, "theta_rate": theta_rate,
                   "model_length": s * m.cable_length, "model_length_rate": s * m.reel_rate,
                   "cable_length": m.cable_length, "reel_rate": m.reel_rate,
-                  "lagged_speed": m.speed}
+                  "lagged_speed": m.speed, "thrust": self._trimmed_thrust()}
         states = self.design.linear.states
         return np.array([values[states[k]] for k in self.design.keep])
+
+    def _trimmed_thrust(self) -> float:
+        if self._thrust is None:
+            point = self.design.linear.operating_point.state
+            self._thrust = float(point[-1]) if self.commands_thrust else 0.0
+        return self._thrust
 
     def statistics(self) -> dict[str, Any]:
         """Run-time solve statistics (the MPC's); an LQR solves nothing: none."""
@@ -237,12 +279,25 @@ class TipHeightLQR:
         u = [0.0, 0.0]
         for r, j in enumerate(self.design.inputs):
             u[j] = float(command[r])
+        ts = self.design.sample_time
+        if self.commands_thrust:
+            trim = float(self.design.linear.operating_point.state[-1])
+            wanted = trim + u[0]
+            low, high = self.thrust_bounds or (-math.inf, math.inf)
+            given = min(max(wanted, low), high)
+            reel = self.limits.saturate(0.0, u[1], m.speed, m.reel_rate, ts)[1]
+            clean = given == wanted and reel == u[1]
+            thrust = self._trimmed_thrust()
+            self._thrust = given + (thrust - given) * math.exp(-ts / self.thrust_lag)
+            u[0] = given
+        else:
+            applied = self.limits.saturate(u[0], u[1], m.speed, m.reel_rate, ts)
+            clean = all(abs(a - b) <= 1e-12 + 1e-9 * abs(b)
+                        for a, b in zip(applied, u, strict=True))
         # Anti-windup by conditional integration: the error is integrated only while the
         # command the loop will apply is the command the LQR asked for.
-        applied = self.limits.saturate(u[0], u[1], m.speed, m.reel_rate,
-                                       self.design.sample_time)
-        if all(abs(a - b) <= 1e-12 + 1e-9 * abs(b) for a, b in zip(applied, u, strict=True)):
-            self._integral += self.design.sample_time * (m.tip_below - self.reference(m.t))
+        if clean:
+            self._integral += ts * (m.tip_below - self.reference(m.t))
         return u[0], u[1]
 
 
@@ -260,6 +315,10 @@ def controller_for(case: Case, design_: Any) -> Any:
     :class:`~towcable.control.mpc.MPCDesign`."""
     c = case.control
     if isinstance(design_, Design):
+        if "thrust" in design_.linear.inputs and case.aircraft is not None:
+            a = case.aircraft
+            return TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits,
+                                a.thrust, a.thrust_time_constant)
         return TipHeightLQR(design_, c.tip_below_step, c.step_time, c.limits)
     from towcable.control.observer import ObservedDesign, ObservedLQR
     from towcable.control.robust import RobustDesign, TipHeightRobust

@@ -25,6 +25,10 @@ def closed_loop_csv(study: ControlStudy) -> str:
                         (f"{prefix}_aircraft_acceleration_m_s2", run["aircraft_acceleration"])]
             if "top_tension" in run.outputs:
                 columns.append((f"{prefix}_top_tension_N", run["top_tension"]))
+            if "thrust_command" in run.outputs:  # a thrust design, the aircraft a plant
+                columns += [(f"{prefix}_speed_m_s", run["speed"]),
+                            (f"{prefix}_thrust_command_N", run["thrust_command"]),
+                            (f"{prefix}_thrust_N", run["thrust"])]
     return table_csv(columns)
 
 

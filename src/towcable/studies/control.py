@@ -151,10 +151,13 @@ def run_study(case: Case, calibration: Calibration | None = None,
             own = (scheduled_state_space(case, calibration) if name == "calibrated"
                    else make_system(case, base))
         runs[name], references[name], solves[name] = {}, {}, {}
-        for kind, system in (("predicted", own), ("truth", make_system(case, "multi"))):
+        truth: Any = make_system(case, "multi")
+        fly: Any = simulate_closed_loop
+        if "thrust" in c.inputs:  # the aircraft flown as a plant under the thrust command
+            own, truth, fly = _aircraft_plants(case, base, used, name)
+        for kind, system in (("predicted", own), ("truth", truth)):
             controller = controller_for(case, designs[name])
-            result = simulate_closed_loop(system, controller, c.duration, c.sample_time,
-                                          c.limits)
+            result = fly(system, controller, c.duration, c.sample_time, c.limits)
             runs[name][kind] = result
             references[name][kind] = np.array([controller.reference(t) for t in result.t])
             solves[name][kind] = controller.statistics()
@@ -172,10 +175,42 @@ def run_study(case: Case, calibration: Calibration | None = None,
                                        c.mpc.offset_time or None)
                   for name, d in designs.items()}
     cable = plane(case, "multi")
-    certificates = {name: certify(d, cable) for name, d in linear.items()}
+    certificates = ({name: {"certificate": None, "certificate_note": THRUST_NOT_CERTIFIED}
+                     for name in linear} if "thrust" in c.inputs else
+                    {name: certify(d, cable) for name, d in linear.items()})
     mapped = None
+    if envelope is not None and "thrust" in c.inputs:
+        from towcable.case.errors import InputError
+
+        raise InputError("control --envelope: the certificates of a thrust design are not "
+                         "built yet (inputs without \"thrust\")")
     if envelope is not None:
         from towcable.analysis.certificate_envelope import certificate_envelope
 
         mapped = certificate_envelope(case, linear, *envelope)
     return ControlStudy(case, designs, runs, references, solves, certificates, mapped)
+
+
+#: Why a thrust design has no certificate yet (``summary.json``).
+THRUST_NOT_CERTIFIED = ("a design that commands thrust is flown with the aircraft as a "
+                        "plant; its certificate (the engine's lag as a controller state) "
+                        "is not built yet")
+
+
+def _aircraft_plants(case: Case, base: str, calibration: Calibration | None, name: str
+                     ) -> tuple[Any, Any, Any]:
+    """``(own, truth, fly)``: the design model and the cable with the aircraft as plants,
+    and :func:`~towcable.control.aircraft_loop.fly_aircraft` within the aircraft's thrust
+    range."""
+    from towcable.control.aircraft_loop import fly_aircraft
+    from towcable.control.aircraft_tow import AircraftTow
+
+    assert case.aircraft is not None
+    bounds = case.aircraft.thrust
+
+    def fly(system: Any, controller: Any, duration: float, sample_time: float,
+            limits: Any) -> Result:
+        return fly_aircraft(system, controller, duration, sample_time, bounds, limits)
+
+    return (AircraftTow(case, base, calibration, name=name), AircraftTow(case, "multi"),
+            fly)

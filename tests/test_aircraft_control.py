@@ -1,0 +1,82 @@
+"""The tip-height LQR that commands the tow aircraft's thrust (`[control] inputs =
+["thrust"]` with [aircraft]): designed with the aircraft in the loop, flown on the
+design model and on the cable with the aircraft as a plant (docs/aircraft.md)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from towcable.case.errors import InputError
+from towcable.cli import app
+from towcable.control.aircraft_tow import AircraftTow
+from towcable.control.lqr import design
+
+from .conftest import case_with
+
+THRUST_TASK = ('[aircraft]\n[control]\ninputs = ["thrust"]\nsample_time = 0.5\n'
+               "duration = 90.0\n")
+
+
+def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
+    """docs/aircraft.md: the 100 m raise by thrust alone (the tip rises as the aircraft
+    speeds up), designed on improved with the aircraft in the loop: it settles in 34.0 s
+    predicted and 39.0 s on the cable (within 1.3x), ends within 0.1 m, never commands
+    thrust outside aircraft.thrust and reaches its top; the design on single, whose tip
+    hardly moves with the speed, does not settle on the cable (final error 169 m).
+    No certificate yet: summary.json says why."""
+    case_file = tmp_path / "case.toml"
+    case_file.write_text(THRUST_TASK)
+    out = tmp_path / "out"
+    done = CliRunner().invoke(app, ["control", str(case_file), "--out", str(out)])
+    assert done.exit_code == 0, done.output
+    assert "note:" not in done.stderr
+    s = json.loads((out / "summary.json").read_text())["designs"]
+    improved, single = s["improved"], s["single"]
+    assert improved["predicted"]["settling_time_s"] == pytest.approx(34.0, abs=0.6)
+    assert improved["truth"]["settling_time_s"] == pytest.approx(39.0, abs=0.6)
+    assert improved["truth"]["settling_time_s"] < 1.3 * improved["predicted"]["settling_time_s"]
+    assert improved["truth"]["final_error_m"] < 0.1
+    assert single["truth"]["settling_time_s"] is None
+    assert single["truth"]["final_error_m"] == pytest.approx(169.4, abs=1.0)
+    assert improved["certificate"] is None and "not built yet" in improved["certificate_note"]
+    assert set(improved["gains"]) == {"thrust"}
+    lines = (out / "closed_loop.csv").read_text().splitlines()
+    names = lines[0].split(",")
+    data = np.array([[float(v) for v in row.split(",")] for row in lines[1:]])
+    thrust = data[:, names.index("improved_design_truth_thrust_command_N")]
+    assert thrust.min() >= 0.0 and thrust.max() == pytest.approx(9000.0)
+    speed = data[:, names.index("improved_design_truth_speed_m_s")]
+    assert 49.0 < speed[-1] < 51.0  # the raised tip is the faster tow's
+
+
+@pytest.mark.parametrize("sections, words", [
+    ({"control": {"inputs": ["thrust"]}}, "needs an [aircraft] section"),
+    ({"aircraft": {}, "control": {"inputs": ["thrust", "aircraft_acceleration"]}},
+     "by its thrust or by its acceleration, not both"),
+    ({"aircraft": {}, "control": {"inputs": ["thrust"], "controller": "mpc"}},
+     "does not command thrust yet"),
+])
+def test_a_thrust_task_that_cannot_be_flown_is_one_line(sections, words):
+    with pytest.raises(InputError) as caught:
+        case_with(**sections)
+    assert words in str(caught.value)
+
+
+def test_the_plant_refuses_a_reel_in_past_its_top_element():
+    """The aircraft plant does not re-mesh the reeled cable: a maneuver that reels in more
+    than 90 % of an element is refused in one line (a closed loop that reels in that far
+    stops there, docs/aircraft.md); a link has nothing to re-mesh; a design may command
+    the reel and the thrust together."""
+    case = case_with(aircraft={}, maneuver={"duration": 100.0, "aircraft_acceleration": [],
+                                            "reel_acceleration": [[10.0, 30.0, -0.5],
+                                                                  [30.0, 50.0, 0.5]]})
+    with pytest.raises(InputError, match="does not re-mesh the reeled cable yet"):
+        AircraftTow(case, "multi")
+    AircraftTow(case, "single")  # a link has no elements to re-mesh
+    thrust_and_reel = case_with(aircraft={}, control={"inputs": ["reel_acceleration",
+                                                                 "thrust"]})
+    assert design(thrust_and_reel, "improved").inputs == (0, 1)
