@@ -80,3 +80,20 @@ def test_the_plant_refuses_a_reel_in_past_its_top_element():
     thrust_and_reel = case_with(aircraft={}, control={"inputs": ["reel_acceleration",
                                                                  "thrust"]})
     assert design(thrust_and_reel, "improved").inputs == (0, 1)
+
+
+def test_a_speed_that_runs_away_is_a_failed_run_not_a_result(tmp_path):
+    """At 45 m/s, on the back side of the drag curve, a fixed thrust cannot hold a 500 kg
+    payload's reel-out: the cable's plant slows until its speed would pass zero (the
+    plant has no stall), and `simulate` reports that in one line and writes nothing."""
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[payload]\nmass = 500.0\n[aircraft]\nautopilot = "none"\n'
+                         "[maneuver]\nduration = 240.0\naircraft_acceleration = []\n"
+                         "reel_acceleration = [[10.0, 20.0, 0.5], [210.0, 220.0, -0.5]]\n")
+    out = tmp_path / "out"
+    done = CliRunner().invoke(app, ["simulate", str(case_file), "--model", "multi",
+                                    "--out", str(out), "--no-plot"])
+    assert done.exit_code != 0
+    assert "the aircraft's speed fell to" in " ".join(done.output.split())
+    assert "the plant has no stall" in " ".join(done.output.split())
+    assert not out.exists()

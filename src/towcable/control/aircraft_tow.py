@@ -21,6 +21,7 @@ slower than the compiled kernels.  Still air; straight tows.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -145,6 +146,16 @@ class AircraftTow(SystemBase):
         rates = np.real(field_(x, np.array([float(u1), reel_acceleration])))
         return np.concatenate([rates, [(thrust_command - thrust) / a.thrust_time_constant,
                                        integral_rate]])
+
+    def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
+        """The aircraft's speed at or below zero (the plant has no stall: a speed that
+        runs away under a fixed thrust is not flown on), or ``""``."""
+        speed = outputs["speed"]
+        if np.any(speed <= 0.0):
+            k = int(np.argmax(speed <= 0.0))
+            return (f"the aircraft's speed fell to {speed[k]:.4g} m/s at t = {t[k]:.4g} s: "
+                    "the plant has no stall, and its thrust does not hold this tow")
+        return ""
 
     def domain_problem(self, y: FloatArray) -> str:
         """Why the plant cannot go on from ``y`` (the cable's top element reeled in to
