@@ -25,10 +25,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from towcable.case.errors import InputError, RunError
+from towcable.case.errors import RunError
 from towcable.case.sections import Limits
 from towcable.control.aircraft_tow import AircraftTow
-from towcable.control.closed_loop import Measurement
+from towcable.control.closed_loop import Measurement, check_timing
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import SimulationOptions, assemble_result
 
@@ -69,10 +69,7 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
                  limits: Limits | None = None,
                  options: SimulationOptions | None = None) -> Result:
     """Fly ``tow`` under ``controller`` for ``duration`` [s] (module docstring)."""
-    if not (sample_time > 0 and math.isfinite(sample_time)):
-        raise InputError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
-    if not (duration > 0 and math.isfinite(duration)):
-        raise InputError(f"duration = {duration}: must be a finite number > 0 [s]")
+    check_timing(duration, sample_time)
     opts = options or SimulationOptions()
     lim = limits or Limits()
     started = time.perf_counter()

@@ -156,6 +156,15 @@ def _record(outputs: dict[str, FloatArray], u1: float, u2: float, reel_rate: flo
     return sample
 
 
+def check_timing(duration: float, sample_time: float) -> None:
+    """One line if a closed loop's ``duration`` or ``sample_time`` [s] is not a finite
+    number > 0."""
+    if not (sample_time > 0 and math.isfinite(sample_time)):
+        raise InputError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
+    if not (duration > 0 and math.isfinite(duration)):
+        raise InputError(f"duration = {duration}: must be a finite number > 0 [s]")
+
+
 def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any],
                          duration: float, sample_time: float = 0.1,
                          limits: Limits | None = None,
@@ -170,10 +179,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
     commanded turn rate (within ``limits.turn_rate``) or along the case's path, with the
     velocities relative to the heading frame stepped where the turn rate changes.
     """
-    if not (sample_time > 0 and math.isfinite(sample_time)):
-        raise InputError(f"sample_time = {sample_time}: must be a finite number > 0 [s]")
-    if not (duration > 0 and math.isfinite(duration)):
-        raise InputError(f"duration = {duration}: must be a finite number > 0 [s]")
+    check_timing(duration, sample_time)
     opts = options or SimulationOptions()
     lim = limits or Limits()
     started = time.perf_counter()
