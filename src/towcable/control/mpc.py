@@ -227,8 +227,9 @@ def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
 
 
 #: CasADi's shell JIT; its folder (the generated C, the library) goes with the solver.
+#: -O1: the calibrated MPC compiles in 9.0 s instead of 11.0 s at -O2, and solves as fast.
 JIT_OPTIONS = {"jit": True, "compiler": "shell", "jit_cleanup": False,
-               "jit_options": {"flags": ["-O2"], "verbose": False}}
+               "jit_options": {"flags": ["-O1"], "verbose": False}}
 
 
 def _nlpsol(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
