@@ -83,13 +83,12 @@ def test_the_plant_refuses_a_reel_in_past_its_top_element():
 
 
 def test_a_speed_that_runs_away_is_a_failed_run_not_a_result(tmp_path):
-    """At 45 m/s, on the back side of the drag curve, a fixed thrust cannot hold a 500 kg
-    payload's reel-out: the cable's plant slows until its speed would pass zero (the
-    plant has no stall), and `simulate` reports that in one line and writes nothing."""
+    """With 3 kN less than the trimmed thrust, held, the cable's plant slows until its
+    speed would pass zero (the plant has no stall): `simulate` reports that in one line
+    and writes nothing."""
     case_file = tmp_path / "case.toml"
-    case_file.write_text('[payload]\nmass = 500.0\n[aircraft]\nautopilot = "none"\n'
-                         "[maneuver]\nduration = 240.0\naircraft_acceleration = []\n"
-                         "reel_acceleration = [[10.0, 20.0, 0.5], [210.0, 220.0, -0.5]]\n")
+    case_file.write_text('[aircraft]\nautopilot = "none"\n[maneuver]\nduration = 200.0\n'
+                         "aircraft_acceleration = []\nthrust = [[10.0, 200.0, -3000.0]]\n")
     out = tmp_path / "out"
     done = CliRunner().invoke(app, ["simulate", str(case_file), "--model", "multi",
                                     "--out", str(out), "--no-plot"])

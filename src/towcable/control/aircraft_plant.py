@@ -11,13 +11,13 @@ coupled model is
 
 with ``m_r`` the cable mass that rides with the aircraft, ``D = q S (C_D0 + k C_L^2)``,
 ``C_L = (m g + P_down) / (q S)``, and the cable's own equations driven by that ``dV/dt``.
-The link's tension of a simple model depends on the aircraft's acceleration (the
-payload's radial equation), so ``dV/dt`` is the fixed point of that equation, reached by
-iteration (a contraction by the lumped mass over the aircraft's: at most twelve steps
-take it to round-off, in complex arithmetic too; the cable's pull does not depend on the
-acceleration, so it takes one).  The inputs are the thrust command's deviation
-from the trim ``dT_c`` [N] and the reel acceleration; the states gain ``thrust`` [N].  The
-aircraft's own drag does not see the gusts (they reach it through the cable).
+A simple model's pull depends on the aircraft's acceleration (the payload's radial
+equation), affinely, and the induced drag on the pull down quadratically, so ``dV/dt``
+solves a quadratic, in closed form
+(:func:`~towcable.kernels.aircraft.pulled_acceleration`, complex arithmetic too).  The
+inputs are the thrust command's deviation from the trim ``dT_c`` [N] and the reel
+acceleration; the states gain ``thrust`` [N].  The aircraft's own drag does not see the
+gusts (they reach it through the cable).
 """
 
 from __future__ import annotations
@@ -30,13 +30,11 @@ import numpy as np
 from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.control.linearize import ModelPieces
-from towcable.kernels.aircraft import polar_drag
+from towcable.kernels.aircraft import polar_drag, pulled_acceleration
 from towcable.matching.pull import PullCorrection
 
 #: The inputs of a linear model with the aircraft.
 AIRCRAFT_INPUTS = ("thrust", "reel_acceleration")
-#: Fixed-point steps for the aircraft's acceleration.
-FIXED_POINT_STEPS = 12
 
 
 @dataclass(frozen=True)
@@ -86,16 +84,21 @@ class AircraftDynamics:
         return np.array([behind + extra[0], down + extra[1]])
 
     def acceleration(self, x: Any, thrust: Any, reel: Any) -> Any:
-        """``dV/dt`` [m/s^2]: the fixed point of the aircraft's momentum balance."""
-        pull = self.pull
-        u1 = 0.0 * thrust
-        for _ in range(FIXED_POINT_STEPS):
-            behind, down = pull(x, np.array([u1, reel]))
-            new = (thrust - self.drag(x[self.speed_index], down) - behind) / self.mass
-            if new == u1 or not self.pieces.pull_reads_acceleration:
-                return new  # converged (at once for the cable, whose pull is a state's)
-            u1 = new
-        return u1
+        """``dV/dt`` [m/s^2]: the aircraft's momentum balance solved in closed form
+        (:func:`~towcable.kernels.aircraft.pulled_acceleration`; the pull is affine in the
+        acceleration, so two evaluations give it exactly)."""
+        a = self.case.aircraft
+        assert a is not None
+        env = self.case.environment
+        behind, down = self.pull(x, np.array([0.0 * thrust, reel]))
+        behind_rate = down_rate = 0.0 * thrust
+        if self.pieces.pull_reads_acceleration:
+            moved = self.pull(x, np.array([1.0 + 0.0 * thrust, reel]))
+            behind_rate, down_rate = moved[0] - behind, moved[1] - down
+        return pulled_acceleration(self.mass, a.mass * env.gravity, env.air_density,
+                                   a.wing_area, a.zero_lift_drag_coefficient,
+                                   a.induced_drag_factor, x[self.speed_index], thrust, down,
+                                   down_rate, behind, behind_rate)
 
     def forces(self, x: Any, thrust: Any, reel: Any) -> tuple[Any, Any, Any, Any]:
         """``(dV/dt, aircraft drag, cable pull behind, cable pull down)`` at the state."""

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 
 from towcable.case.case import Case
-from towcable.kernels.aircraft import polar_drag
+from towcable.kernels.aircraft import polar_drag, pulled_acceleration
 from towcable.matching.pull import PullCorrection
 
 if TYPE_CHECKING:
@@ -84,15 +84,11 @@ def flown_acceleration(x: Any, u: Any, values: dict[str, Any], design_model: str
     v = values
     a_, b_, e_, d_, riding = _pull(x, ca.vertcat(0.0 * u[1], u[1]), v, design_model,
                                    calibration, matched)
-    # The momentum balance is the quadratic A u^2 + B u + C = 0 (the induced drag),
-    # solved in its stable form.
-    qs = 0.5 * v["air_density"] * x[0] ** 2 * v["wing_area"]
-    k, lift = v["induced_drag_factor"], v["aircraft_mass"] * v["gravity"] + a_
-    big_a = k * b_ * b_ / qs
-    big_b = v["aircraft_mass"] + riding + d_ + 2.0 * k * b_ * lift / qs
-    big_c = qs * v["zero_lift_drag_coefficient"] + k * lift * lift / qs + e_ \
-        - x[x.numel() - 1]
-    return -2.0 * big_c / (big_b + ca.sqrt(big_b * big_b - 4.0 * big_a * big_c))
+    return pulled_acceleration(v["aircraft_mass"] + riding,
+                               v["aircraft_mass"] * v["gravity"], v["air_density"],
+                               v["wing_area"], v["zero_lift_drag_coefficient"],
+                               v["induced_drag_factor"], x[0], x[x.numel() - 1], a_, b_, e_,
+                               d_)
 
 
 def trim_thrust(x: Any, values: dict[str, Any], design_model: str,
