@@ -27,7 +27,9 @@ def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     predicted and 39.0 s on the cable (within 1.3x), ends within 0.1 m, never commands
     thrust outside aircraft.thrust and reaches its top; the design on single, whose tip
     hardly moves with the speed, does not settle on the cable (final error 169 m).
-    No certificate yet: summary.json says why."""
+    Their certificates on the cable with the aircraft: both linear loops stable, neither
+    certified (b(P, K) < 0.01 with the thrust in N); improved's gap 0.091, phase margin
+    43.8 deg."""
     case_file = tmp_path / "case.toml"
     case_file.write_text(THRUST_TASK)
     out = tmp_path / "out"
@@ -42,7 +44,18 @@ def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     assert improved["truth"]["final_error_m"] < 0.1
     assert single["truth"]["settling_time_s"] is None
     assert single["truth"]["final_error_m"] == pytest.approx(169.4, abs=1.0)
-    assert improved["certificate"] is None and "not built yet" in improved["certificate_note"]
+    for block, stable in ((improved, True), (single, True)):
+        certificate = block["certificate"]
+        assert certificate["stable_on_cable"] is stable
+        assert certificate["certified"] is False  # b(P, K) in SI units: thrust in N
+        assert certificate["stability_margin"] < 0.01
+    for block, figures in ((improved, (0.0004, 0.091, 43.8)), (single, (0.0008, 0.570, 34.1))):
+        certificate = block["certificate"]
+        assert figures[0] / 3 < certificate["stability_margin"] < 3 * figures[0]
+        assert certificate["nu_gap"] == pytest.approx(figures[1], abs=0.003)
+        assert certificate["phase_margin_deg"] == pytest.approx(figures[2], abs=0.3)
+    assert improved["controller_state_space"]["states"] == ["tip_below_error_integral",
+                                                            "thrust_estimate"]
     assert set(improved["gains"]) == {"thrust"}
     lines = (out / "closed_loop.csv").read_text().splitlines()
     names = lines[0].split(",")
@@ -96,3 +109,48 @@ def test_a_speed_that_runs_away_is_a_failed_run_not_a_result(tmp_path):
     assert "the aircraft's speed fell to" in " ".join(done.output.split())
     assert "the plant has no stall" in " ".join(done.output.split())
     assert not out.exists()
+
+
+def test_the_thrust_designs_state_space_is_its_controller():
+    """summary.json's controller_state_space of a thrust design (the error integral and
+    the thrust estimate, the engine's lag run on its commands, as states) gives the
+    commands the controller itself gives over 40 samples of measured deviations about
+    the steady tip, to first order: the difference is the chord angle's second-order
+    term (a quarter of the deviations leaves a sixteenth of it; measured 2e-5 of the
+    commands at 2.5 cm)."""
+    from towcable.control.certificate import MEASUREMENTS, controller_state_space
+    from towcable.control.closed_loop import Measurement
+    from towcable.control.lqr import controller_for
+
+    case = case_with(aircraft={}, control={"inputs": ["thrust"], "sample_time": 0.5,
+                                           "step_time": 100.0, "duration": 200.0})
+    lqr = design(case, "improved")
+    point = lqr.linear.operating_point
+    space = controller_state_space(lqr, (point.tip_behind, point.tip_below))
+    assert space.states == ("tip_below_error_integral", "thrust_estimate")
+    trim = float(point.state[-1])
+    base = dict(zip(MEASUREMENTS, (point.tip_behind, point.tip_below, 0.0, 0.0,
+                                   case.cable.length, 0.0, case.tow.speed), strict=True))
+
+    def mismatch(scale: float) -> tuple[float, float]:
+        controller = controller_for(case, lqr)
+        rng = np.random.default_rng(3)
+        # tip [m], tip rates and speed [m/s]; this design has no reel
+        scales = scale * np.array([1.0, 1.0, 0.1, 0.1, 0.0, 0.0, 0.1])
+        x = np.zeros(2)
+        worst = size = 0.0
+        for k in range(40):
+            y = np.zeros(7) if k == 0 else rng.normal(0.0, 1.0, 7) * scales
+            v = {name: base[name] + y[i] for i, name in enumerate(MEASUREMENTS)}
+            given = controller(Measurement(0.5 * k, *(v[name] for name in MEASUREMENTS)))
+            u = space.C @ x + space.D @ y
+            x = space.A @ x + space.B @ y
+            worst = max(worst, abs(given[0] - trim - u[0]))
+            size = max(size, abs(given[0] - trim))
+        return worst, size
+
+    worst, size = mismatch(0.025)
+    smaller, _ = mismatch(0.025 / 4)
+    assert 10.0 < size < 4000.0  # commands of some size, inside the thrust range
+    assert worst < 1e-4 * size
+    assert 8.0 < worst / smaller < 32.0  # second order

@@ -175,6 +175,8 @@ def controller_state_space(design: Any, steady_tip: tuple[float, float]
     names = tuple(lqr.linear.inputs[j] for j in lqr.inputs)
     below = MEASUREMENTS.index("tip_below")
     k_x, k_q = lqr.gain[:, :-1], lqr.gain[:, -1:]
+    if observed is None and "thrust" in lqr.linear.inputs:
+        return _thrust_state_space(lqr, steady_tip)
     if observed is None:
         d = -k_x @ _estimate_rows(lqr, steady_tip)
         return ControllerStateSpace(np.eye(1), ts * np.eye(len(MEASUREMENTS))[[below]],
@@ -212,6 +214,34 @@ def controller_state_space(design: Any, steady_tip: tuple[float, float]
     return ControllerStateSpace(a, b, c, d, ts, MEASUREMENTS, names,
                                 (*(f"filter_{lm.states[k]}" for k in observed.balanced),
                                  "tip_below_error_integral"))
+
+
+def _thrust_state_space(lqr: Design, steady_tip: tuple[float, float]
+                        ) -> ControllerStateSpace:
+    """A thrust design's controller (:class:`~towcable.control.lqr.TipHeightLQR`): its
+    states are the error integral and its estimate of the thrust's change, the engine's
+    lag run on the thrust it commands, ``T+ = a T + (1 - a) u_T`` with ``a = exp(-T_s /
+    tau)``; the rest of its state estimate comes from the measurement."""
+    lm = lqr.linear
+    ts = lqr.sample_time
+    names = tuple(lm.inputs[j] for j in lqr.inputs)
+    kept = [lm.states[k] for k in lqr.keep]
+    column = kept.index("thrust")
+    measured = [k for k in range(len(kept)) if k != column]
+    rows = estimate_rows(tuple(kept[k] for k in measured), steady_tip, lqr.length_scale)
+    k_x, k_q = lqr.gain[:, :-1], lqr.gain[:, -1:]
+    k_t = k_x[:, [column]]
+    # u = -K_m E y - K_T T - K_q q
+    c = np.hstack([-k_q, -k_t])
+    d = -k_x[:, measured] @ rows
+    row = names.index("thrust")
+    rate = lm.A[lm.states.index("thrust"), lm.states.index("thrust")]  # -1 / tau
+    a = math.exp(rate * ts)
+    below = MEASUREMENTS.index("tip_below")
+    a_c = np.array([[1.0, 0.0], [(1.0 - a) * c[row, 0], a + (1.0 - a) * c[row, 1]]])
+    b_c = np.vstack([ts * np.eye(len(MEASUREMENTS))[[below]], (1.0 - a) * d[[row]]])
+    return ControllerStateSpace(a_c, b_c, c, d, ts, MEASUREMENTS, names,
+                                ("tip_below_error_integral", "thrust_estimate"))
 
 
 def robust_state_space(design: Any) -> ControllerStateSpace:

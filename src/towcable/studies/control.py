@@ -174,27 +174,21 @@ def run_study(case: Case, calibration: Calibration | None = None,
                                                 if name == "calibrated" else None),
                                        c.mpc.offset_time or None)
                   for name, d in designs.items()}
-    cable = plane(case, "multi")
-    certificates = ({name: {"certificate": None, "certificate_note": THRUST_NOT_CERTIFIED}
-                     for name in linear} if "thrust" in c.inputs else
-                    {name: certify(d, cable) for name, d in linear.items()})
+    # a thrust design's loop closes on the cable with the aircraft in it
+    cable = plane(case, "multi", aircraft="thrust" in c.inputs)
+    certificates = {name: certify(d, cable) for name, d in linear.items()}
     mapped = None
     if envelope is not None and "thrust" in c.inputs:
         from towcable.case.errors import InputError
 
-        raise InputError("control --envelope: the certificates of a thrust design are not "
-                         "built yet (inputs without \"thrust\")")
+        raise InputError("control --envelope: a thrust design's certificate is mapped at "
+                         "the case's tow only, not over an envelope yet (inputs without "
+                         "\"thrust\")")
     if envelope is not None:
         from towcable.analysis.certificate_envelope import certificate_envelope
 
         mapped = certificate_envelope(case, linear, *envelope)
     return ControlStudy(case, designs, runs, references, solves, certificates, mapped)
-
-
-#: Why a thrust design has no certificate yet (``summary.json``).
-THRUST_NOT_CERTIFIED = ("a design that commands thrust is flown with the aircraft as a "
-                        "plant; its certificate (the engine's lag as a controller state) "
-                        "is not built yet")
 
 
 def _aircraft_plants(case: Case, base: str, calibration: Calibration | None, name: str
