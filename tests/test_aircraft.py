@@ -139,8 +139,10 @@ def test_equilibrium_json_gains_the_trim_only_with_an_aircraft(tmp_path):
     ("[aircraft]\nbank_limit = 85.0\n", "(0, 80] deg"),
     ("[aircraft]\nthrust = [5000.0, 1000.0]\n", "min < max"),
     ("[aircraft]\nthrust = [0.0, 5500.0]\n[tow]\nspeed = 70.0\n",
-     "needs 5790 N; with this cable it can hold 33.0-66.0 m/s"),
+     "needs 5790 N; with this cable it can hold 40.0-66.0 m/s"),
     ("[aircraft]\nthrust = [0.0, 4000.0]\n", "it can hold no steady tow"),
+    ("[aircraft]\n[tow]\nspeed = 36.0\n",
+     "needs C_L = 1.77, so the wing stalls; with this cable it can hold 40.0-98.0 m/s"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 250.0\n',
      "needs a bank of 37.5 deg"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n[environment]\n'

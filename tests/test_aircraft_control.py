@@ -5,6 +5,7 @@ design model and on the cable with the aircraft as a plant (docs/aircraft.md).""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -97,8 +98,9 @@ def test_the_plant_refuses_a_reel_in_past_its_top_element():
 
 def test_a_speed_that_runs_away_is_a_failed_run_not_a_result(tmp_path):
     """With 3 kN less than the trimmed thrust, held, the cable's plant slows until its
-    speed would pass zero (the plant has no stall): `simulate` reports that in one line
-    and writes nothing."""
+    wing stalls (C_L above aircraft.max_lift_coefficient, 1.5: at 38.8 m/s, 19 s):
+    `simulate` reports that in one line and writes nothing.  The stall speed written
+    here: sqrt(2 (m g + P_down) / (rho S C_L,max)) within 1 m/s of the speed it names."""
     case_file = tmp_path / "case.toml"
     case_file.write_text('[aircraft]\nautopilot = "none"\n[maneuver]\nduration = 200.0\n'
                          "aircraft_acceleration = []\nthrust = [[10.0, 200.0, -3000.0]]\n")
@@ -106,9 +108,15 @@ def test_a_speed_that_runs_away_is_a_failed_run_not_a_result(tmp_path):
     done = CliRunner().invoke(app, ["simulate", str(case_file), "--model", "multi",
                                     "--out", str(out), "--no-plot"])
     assert done.exit_code != 0
-    assert "the aircraft's speed fell to" in " ".join(done.output.split())
-    assert "the plant has no stall" in " ".join(done.output.split())
+    said = " ".join(done.output.split())
+    assert "the aircraft stalls at t = 19 s: at 38.8 m/s" in said, said
     assert not out.exists()
+    case = case_with(aircraft={})
+    a, env = case.aircraft, case.environment
+    down = 932.6  # the cable's pull down at the trim (docs/aircraft.md), near enough
+    stall = math.sqrt(2 * (a.mass * env.gravity + down)
+                      / (env.air_density * a.wing_area * a.max_lift_coefficient))
+    assert abs(stall - 38.8) < 1.0
 
 
 def test_the_thrust_designs_state_space_is_its_controller():

@@ -129,9 +129,13 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         if problem:
             return finish(Status.INTEGRATOR_FAILED, f"{problem} (at t = {t1:.6g} s)")
         speed = float(y[tow.dynamics.speed_index])
-        if not 0.0 < speed < 10.0 * tow.case.tow.speed:
-            return finish(Status.NON_FINITE, f"the aircraft's speed left (0, 10 x the tow's) "
+        if not speed < 10.0 * tow.case.tow.speed:
+            return finish(Status.NON_FINITE, f"the aircraft's speed passed 10 x the tow's "
                           f"before t = {t1:.6g} s: {speed:.4g} m/s")
+        now = tow.sample(t1, y, thrust, reel)
+        stall = tow.check(np.array([t1]), {k: np.array([v]) for k, v in now.items()})
+        if stall:
+            return finish(Status.SLACK, stall)
     times.append(min(steps * sample_time, duration))
     samples.append(tow.sample(times[-1], y, samples[-1]["thrust_command"], 0.0))
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")

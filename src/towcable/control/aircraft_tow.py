@@ -148,13 +148,20 @@ class AircraftTow(SystemBase):
                                        integral_rate]])
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
-        """The aircraft's speed at or below zero (the plant has no stall: a speed that
-        runs away under a fixed thrust is not flown on), or ``""``."""
+        """The wing stalled: its lift coefficient, holding the weight and the cable's pull
+        down, above ``aircraft.max_lift_coefficient`` (or the speed at zero), or ``""``."""
+        a = self.case.aircraft
+        assert a is not None
+        env = self.case.environment
         speed = outputs["speed"]
-        if np.any(speed <= 0.0):
-            k = int(np.argmax(speed <= 0.0))
-            return (f"the aircraft's speed fell to {speed[k]:.4g} m/s at t = {t[k]:.4g} s: "
-                    "the plant has no stall, and its thrust does not hold this tow")
+        q_s = 0.5 * env.air_density * speed * speed * a.wing_area
+        lift = a.mass * env.gravity + outputs["cable_pull_down"]
+        stalled = (speed <= 0.0) | (lift > a.max_lift_coefficient * q_s)
+        if np.any(stalled):
+            k = int(np.argmax(stalled))
+            return (f"the aircraft stalls at t = {t[k]:.4g} s: at {speed[k]:.4g} m/s its "
+                    "lift coefficient exceeds aircraft.max_lift_coefficient = "
+                    f"{a.max_lift_coefficient:g}; its thrust does not hold this tow")
         return ""
 
     def domain_problem(self, y: FloatArray) -> str:

@@ -171,9 +171,10 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
     Raises
     ------
     InputError
-        When the thrust it needs is outside ``aircraft.thrust`` (``holdable()``, if
-        given, names the speeds the aircraft can hold with this cable), or the bank is
-        beyond ``aircraft.bank_limit``.
+        When the thrust it needs is outside ``aircraft.thrust`` or the lift coefficient
+        above ``aircraft.max_lift_coefficient`` (``holdable()``, if given, names the
+        speeds the aircraft can hold with this cable), or the bank is beyond
+        ``aircraft.bank_limit``.
     """
     a = case.aircraft
     if a is None:
@@ -183,6 +184,13 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
         a.mass, case.environment.gravity, case.environment.air_density, a.wing_area,
         a.zero_lift_drag_coefficient, a.induced_drag_factor, eq.speed, behind, down,
         outward, turn)
+    if cl > a.max_lift_coefficient:
+        where = holdable() if holdable is not None else None
+        hold = ("it can hold no steady tow with this cable" if where is None else
+                f"with this cable it can hold {where[0]:.1f}-{where[1]:.1f} m/s")
+        raise InputError(f"aircraft.max_lift_coefficient = {a.max_lift_coefficient:g}: the "
+                         f"steady tow at {eq.speed:g} m/s needs C_L = {cl:.3g}, so the wing "
+                         f"stalls; {hold}")
     if abs(math.degrees(bank)) > a.bank_limit:
         raise InputError(f"aircraft.bank_limit = {a.bank_limit:g} deg: the steady orbit "
                          f"at {eq.speed:g} m/s needs a bank of "
@@ -204,8 +212,8 @@ def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilib
                     speeds: tuple[float, ...], matched: Matched | None = None
                     ) -> tuple[float, float] | None:
     """The lowest and highest of ``speeds`` at which the trimmed thrust is within
-    ``aircraft.thrust`` (``at(speed)``: the model's equilibrium there; a speed where it
-    has none is skipped)."""
+    ``aircraft.thrust`` and the wing does not stall (``at(speed)``: the model's
+    equilibrium there; a speed where it has none is skipped)."""
     a = case.aircraft
     assert a is not None
     inside = []
@@ -215,10 +223,11 @@ def holdable_speeds(case: Case, at: Callable[[float], Equilibrium | OrbitEquilib
         except (InputError, ValueError, OperatingPointError):
             continue
         behind, down, outward, turn = _pull_and_turn(case, eq, matched)
-        thrust = level_flight(a.mass, case.environment.gravity,
-                              case.environment.air_density, a.wing_area,
-                              a.zero_lift_drag_coefficient, a.induced_drag_factor, v,
-                              behind, down, outward, turn)[0]
-        if a.thrust[0] <= thrust <= a.thrust[1]:
+        thrust, _, _, cl, _ = level_flight(a.mass, case.environment.gravity,
+                                           case.environment.air_density, a.wing_area,
+                                           a.zero_lift_drag_coefficient,
+                                           a.induced_drag_factor, v, behind, down, outward,
+                                           turn)
+        if a.thrust[0] <= thrust <= a.thrust[1] and cl <= a.max_lift_coefficient:
             inside.append(v)
     return (min(inside), max(inside)) if inside else None
