@@ -30,14 +30,23 @@ def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     hardly moves with the speed, does not settle on the cable (final error 169 m).
     Their certificates on the cable with the aircraft: both linear loops stable, neither
     certified (b(P, K) < 0.01 with the thrust in N); improved's gap 0.091, phase margin
-    43.8 deg."""
+    43.8 deg; over 40-55 m/s x 1200-1500 m (`--envelope`) both stable at every point,
+    certified at none."""
     case_file = tmp_path / "case.toml"
     case_file.write_text(THRUST_TASK)
     out = tmp_path / "out"
-    done = CliRunner().invoke(app, ["control", str(case_file), "--out", str(out)])
+    done = CliRunner().invoke(app, ["control", str(case_file), "--out", str(out),
+                                    "--envelope", "--speeds", "40,45,55", "--lengths",
+                                    "1200,1500"])
     assert done.exit_code == 0, done.output
     assert "note:" not in done.stderr
-    s = json.loads((out / "summary.json").read_text())["designs"]
+    summary = json.loads((out / "summary.json").read_text())
+    s = summary["designs"]
+    envelope = summary["envelope"]["designs"]  # the cable with the aircraft at each point
+    for name in ("improved", "single"):
+        assert np.all(envelope[name]["stable_on_cable"]), name
+        assert not np.any(envelope[name]["certified"]), name
+    assert envelope["improved"]["nu_gap"][1][1] == pytest.approx(0.0913, abs=1e-3)
     improved, single = s["improved"], s["single"]
     assert improved["predicted"]["settling_time_s"] == pytest.approx(34.0, abs=0.6)
     assert improved["truth"]["settling_time_s"] == pytest.approx(39.0, abs=0.6)

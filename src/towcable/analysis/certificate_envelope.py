@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from towcable.analysis.envelope import LENGTH_FRACTIONS, SPEED_FRACTIONS, grid_values
 from towcable.case.case import Case
-from towcable.case.errors import OperatingPointError
+from towcable.case.errors import InputError, OperatingPointError
 
 FloatArray = NDArray[np.float64]
 
@@ -80,7 +80,8 @@ def certificate_envelope(case: Case, designs: Mapping[str, Any],
 
     v = grid_values("speeds", speeds, [f * case.tow.speed for f in SPEED_FRACTIONS])
     big_l = grid_values("lengths", lengths, [f * case.cable.length for f in LENGTH_FRACTIONS])
-    nominal = linearize(case, "multi")
+    aircraft = "thrust" in case.control.inputs  # a thrust design's cable carries it
+    nominal = linearize(case, "multi", aircraft=aircraft)
     margins = {name: design_margin(loop_on(d, nominal)) for name, d in designs.items()}
     shape = (v.size, big_l.size)
     gaps = {name: np.full(shape, np.nan) for name in designs}
@@ -91,8 +92,8 @@ def certificate_envelope(case: Case, designs: Mapping[str, Any],
         at = case.updated({"tow": {"speed": float(v[i])},
                            "cable": {"length": float(big_l[j])}})
         try:
-            cable = linearize(at, "multi")
-        except OperatingPointError as exc:
+            cable = linearize(at, "multi", aircraft=aircraft)
+        except (OperatingPointError, InputError) as exc:  # no tow, or no trim, there
             unavailable[f"speed {v[i]:g}, cable_length {big_l[j]:g}"] = str(exc)
             continue
         for name, design in designs.items():

@@ -178,12 +178,6 @@ def run_study(case: Case, calibration: Calibration | None = None,
     cable = plane(case, "multi", aircraft="thrust" in c.inputs)
     certificates = {name: certify(d, cable) for name, d in linear.items()}
     mapped = None
-    if envelope is not None and "thrust" in c.inputs:
-        from towcable.case.errors import InputError
-
-        raise InputError("control --envelope: a thrust design's certificate is mapped at "
-                         "the case's tow only, not over an envelope yet (inputs without "
-                         "\"thrust\")")
     if envelope is not None:
         from towcable.analysis.certificate_envelope import certificate_envelope
 
