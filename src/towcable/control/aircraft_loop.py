@@ -104,6 +104,9 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         reel = lim.saturate(0.0, reel, measured.speed, measured.reel_rate, t1 - t0)[1]
         times.append(t0)
         samples.append(tow.sample(t0, y, thrust, reel))
+        stall = _stalled(tow, t0, samples[-1])
+        if stall:
+            return finish(Status.SLACK, stall)
         budget = _Budget(SAMPLE_EVALUATIONS)
         try:
             run = solve_ivp(lambda _t, z, held=(thrust, reel), count=budget:
@@ -132,10 +135,14 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         if not speed < 10.0 * tow.case.tow.speed:
             return finish(Status.NON_FINITE, f"the aircraft's speed passed 10 x the tow's "
                           f"before t = {t1:.6g} s: {speed:.4g} m/s")
-        now = tow.sample(t1, y, thrust, reel)
-        stall = tow.check(np.array([t1]), {k: np.array([v]) for k, v in now.items()})
-        if stall:
-            return finish(Status.SLACK, stall)
     times.append(min(steps * sample_time, duration))
     samples.append(tow.sample(times[-1], y, samples[-1]["thrust_command"], 0.0))
+    stall = _stalled(tow, times[-1], samples[-1])
+    if stall:
+        return finish(Status.SLACK, stall)
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")
+
+
+def _stalled(tow: AircraftTow, t: float, sample: dict[str, float]) -> str:
+    """The plant's stall check (:meth:`AircraftTow.check`) on one recorded sample."""
+    return tow.check(np.array([t]), {k: np.array([v]) for k, v in sample.items()})

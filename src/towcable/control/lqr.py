@@ -251,14 +251,15 @@ class TipHeightLQR:
         values = {"speed": m.speed, "theta": theta, "theta_rate": theta_rate,
                   "model_length": s * m.cable_length, "model_length_rate": s * m.reel_rate,
                   "cable_length": m.cable_length, "reel_rate": m.reel_rate,
-                  "lagged_speed": m.speed, "thrust": self._trimmed_thrust()}
+                  "lagged_speed": m.speed}
+        if self.commands_thrust:
+            values["thrust"] = self._trimmed_thrust()
         states = self.design.linear.states
         return np.array([values[states[k]] for k in self.design.keep])
 
     def _trimmed_thrust(self) -> float:
-        if self._thrust is None:
-            point = self.design.linear.operating_point.state
-            self._thrust = float(point[-1]) if self.commands_thrust else 0.0
+        if self._thrust is None:  # the trim it starts in
+            self._thrust = float(self.design.linear.operating_point.state[-1])
         return self._thrust
 
     def statistics(self) -> dict[str, Any]:

@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from towcable.case.case import Case
+from towcable.case.constants import CableConstants
 from towcable.case.errors import InputError
 from towcable.kernels import single_link as sl
 from towcable.statics.equilibria import multi_link_equilibrium
@@ -100,8 +101,7 @@ def payload_pull(case: Case, speed: float, length: float, p1e: float, p2: float
     [m/s] with ``length`` [m] deployed and the model's ``p1e`` and ``p2`` (module
     docstring; :func:`towcable.statics.trim.payload_pull` at the model's ``theta_E``)."""
     g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
-    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
-        * case.payload.drag_coefficient
+    drag = CableConstants.from_params(case).payload_drag  # 0.5 rho A C_d
     model_length = length * (1.0 + p2)
     theta = sl.equilibrium_angle(speed, model_length, g, drag * (1.0 + p1e), mp, mu)
     return payload_tension_pull(case, speed, theta, model_length)

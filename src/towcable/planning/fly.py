@@ -134,14 +134,15 @@ class TrackingLQR:
                 self._lagged = m.speed
         x = plane_state(m, self._lagged if lag > 0 else None)
         k = min(math.floor(m.t / self.plan.step + 1e-9), self.plan.intervals)
-        error = np.append(x, self._thrust if self._thrust is not None
-                          else self.plan.states[-1, 0]) if model.flies_aircraft else x
-        error = error - self.plan.states[:, k]
+        state = x
+        if model.flies_aircraft:
+            if self._thrust is None:
+                self._thrust = float(self.plan.states[-1, 0])  # the trim it starts in
+            state = np.append(x, self._thrust)
+        error = state - self.plan.states[:, k]
         if model.flies_aircraft:
             error = np.append(error, self._speed_integral)
             self._speed_integral += (m.speed - self.plan.states[0, k]) * self.plan.step
-            if self._thrust is None:
-                self._thrust = float(self.plan.states[-1, 0])
         feedforward = np.array(self.plan.control_at(m.t))
         command = feedforward - self.gains[k] @ error
         if lag > 0 and self._lagged is not None:  # the schedule's lag filter, exactly

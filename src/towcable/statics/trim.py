@@ -155,8 +155,7 @@ def payload_pull(case: Case, speed: float, theta: float, model_length: float
     sin(theta) + M g cos(theta)`` with the payload's drag ``D`` alone and ``M = m_p + mu
     l`` (what a simple model's link carries of the pull, :mod:`towcable.matching.pull`)."""
     g, mu = case.environment.gravity, case.lumped_mass_per_length
-    drag = 0.5 * case.environment.air_density * case.payload.drag_area \
-        * case.payload.drag_coefficient
+    drag = CableConstants.from_params(case).payload_drag  # 0.5 rho A C_d
     lumped = case.payload.mass + mu * model_length
     tension = drag * speed * speed * math.sin(theta) + lumped * g * math.cos(theta)
     return tension * math.sin(theta), tension * math.cos(theta)
