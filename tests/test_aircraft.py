@@ -480,3 +480,23 @@ def test_the_calibrated_model_carries_the_aircraft(full_calibration):
     forces = result["thrust"] - result["aircraft_drag"] - result["cable_pull_behind"]
     assert np.max(np.abs(inertia - forces)) < 1e-4 * np.max(result["thrust"])
     assert result["speed"][-1] == pytest.approx(50.0, abs=0.2)
+
+
+def test_the_link_alone_pulls_the_aircraft_wrongly():
+    """docs/aircraft.md's "link alone" table: a simple model's whole link tension (and the
+    cable's weight it does not carry) pulls the aircraft 10 % too hard behind on improved
+    and 77 % too little on single, so the point mass in level flight, written here, needs
+    6 % more and 29 % less thrust than the cable's trim."""
+    case = case_with(**AIRCRAFT)
+    a, env = case.aircraft, case.environment
+    q_s = 0.5 * env.air_density * case.tow.speed ** 2 * a.wing_area
+    cable = aircraft_trim(case, "multi")
+    rows = {"improved": (2127.7, 2100.7, 5036.3, 0.10, 0.06),
+            "single": (437.2, 2100.7, 3345.9, -0.77, -0.29)}
+    for model, (behind_n, down_n, thrust_n, pull_off, thrust_off) in rows.items():
+        behind, down = cable_pull(case, equilibrium(case, model))
+        cl = (a.mass * env.gravity + down) / q_s
+        thrust = q_s * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl ** 2) + behind
+        assert (behind, down, thrust) == pytest.approx((behind_n, down_n, thrust_n), abs=0.06)
+        assert behind / cable.cable_pull_behind - 1 == pytest.approx(pull_off, abs=0.005)
+        assert thrust / cable.thrust - 1 == pytest.approx(thrust_off, abs=0.005)

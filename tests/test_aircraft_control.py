@@ -25,9 +25,10 @@ THRUST_TASK = ('[aircraft]\n[control]\ninputs = ["thrust"]\nsample_time = 0.5\n'
 def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     """docs/aircraft.md: the 100 m raise by thrust alone (the tip rises as the aircraft
     speeds up), designed on improved with the aircraft in the loop: it settles in 34.0 s
-    predicted and 39.0 s on the cable (within 1.3x), ends within 0.1 m, never commands
-    thrust outside aircraft.thrust and reaches its top; the design on single, whose tip
-    hardly moves with the speed, does not settle on the cable (final error 169 m).
+    predicted and 39.0 s on the cable (within 1.3x), ends within 0.012 m (measured
+    0.004 m), never commands thrust outside aircraft.thrust and reaches its top; the
+    design on single, whose tip hardly moves with the speed, settles neither on itself
+    (28 m off) nor on the cable (final error 169 m).
     Their certificates on the cable with the aircraft: both linear loops stable, neither
     certified (b(P, K) < 0.01 with the thrust in N); improved's gap 0.091, phase margin
     43.8 deg; over 40-55 m/s x 1200-1500 m (`--envelope`) both stable at every point,
@@ -51,8 +52,9 @@ def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     assert improved["predicted"]["settling_time_s"] == pytest.approx(34.0, abs=0.6)
     assert improved["truth"]["settling_time_s"] == pytest.approx(39.0, abs=0.6)
     assert improved["truth"]["settling_time_s"] < 1.3 * improved["predicted"]["settling_time_s"]
-    assert improved["truth"]["final_error_m"] < 0.1
+    assert improved["truth"]["final_error_m"] < 0.012
     assert single["truth"]["settling_time_s"] is None
+    assert single["predicted"]["final_error_m"] == pytest.approx(28.0, abs=1.0)
     assert single["truth"]["final_error_m"] == pytest.approx(169.4, abs=1.0)
     for block, stable in ((improved, True), (single, True)):
         certificate = block["certificate"]

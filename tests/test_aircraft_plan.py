@@ -85,6 +85,7 @@ def test_the_speed_change_planned_with_a_thrust_bound_ends_on_the_target(
     assert done.exit_code == 0, done.output
     s = json.loads((out / "summary.json").read_text())
     assert s["design_model"] == "calibrated"
+    assert s["duration_s"] == pytest.approx(58.9, abs=0.1)
     assert all(f["success"] for f in s["flights"].values()), s["flights"]
     assert s["truth_closed_loop_final_speed_m_s"] == pytest.approx(55.0, abs=0.2)
     assert s["truth_closed_loop_max_thrust_N"] == BOUND[1]

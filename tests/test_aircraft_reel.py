@@ -75,6 +75,9 @@ def test_every_simple_model_predicts_the_heavy_reel_outs_speed_loss():
         assert flight.success, (name, flight.message)
         assert flight["cable_length"][-1] == pytest.approx(2000.0, abs=0.01)
         losses[name] = float(flight["speed"][0] - flight["speed"].min())
+        if name == "multi":  # the cable's pull behind grows with its drag
+            assert flight["cable_pull_behind"][0] == pytest.approx(4342.0, abs=5.0)
+            assert flight["cable_pull_behind"][-1] == pytest.approx(4479.0, abs=5.0)
     for name, loss in losses.items():
         assert loss == pytest.approx(LOSSES[name], abs=0.01), (name, losses)
         assert abs(loss / losses["multi"] - 1.0) < 0.05, (name, losses)

@@ -22,9 +22,10 @@ def test_the_fmu_with_the_aircraft_flies_the_plants_thrust_step(tmp_path, name):
     """FMPy validates the export; its inputs are `thrust_command` [N] (starting at the
     trim) and `reel_acceleration`, its states gain `thrust`; it rests at the trim, and
     after a 500 N thrust step at 10 s its speed follows the plant (towcable's
-    AircraftTow, integrated here at rtol 1e-11) within 2e-6 m/s on Model Exchange
-    (CVode at 1e-8; measured 4e-7) and 5e-8 m/s on Co-Simulation (RK4 at 0.01 s;
-    measured 5e-9) over 110 s, while the aircraft gains 6-12 m/s."""
+    AircraftTow, integrated here at rtol 1e-11) within 6e-6 m/s on Model Exchange
+    (CVode at 1e-8; measured 4e-7 single, 1.9e-6 improved) and 1.2e-8 m/s on
+    Co-Simulation (RK4 at 0.01 s; measured 3e-10, 3.7e-9) over 110 s, while the aircraft
+    gains 12 m/s."""
     from fmpy.validation import validate_fmu
 
     case = case_with(aircraft={})
@@ -46,7 +47,7 @@ def test_the_fmu_with_the_aircraft_flies_the_plants_thrust_step(tmp_path, name):
     after = solve_ivp(lambda _t, z: tow.rates(z, trim + 500.0, 0.0), (10.0, 120.0),
                       before.y[:, -1], method="LSODA", rtol=1e-11, atol=1e-11,
                       dense_output=True)
-    for kind, tolerance in (("ModelExchange", 2e-6), ("CoSimulation", 5e-8)):
+    for kind, tolerance in (("ModelExchange", 6e-6), ("CoSimulation", 1.2e-8)):
         run = fmpy.simulate_fmu(str(path), fmi_type=kind, stop_time=120.0, input=table,
                                 output=["speed", "thrust"], output_interval=1.0,
                                 relative_tolerance=1e-8)
@@ -54,7 +55,7 @@ def test_the_fmu_with_the_aircraft_flies_the_plants_thrust_step(tmp_path, name):
         assert np.max(np.abs(run["speed"][t < 9.5] - case.tow.speed)) < 1e-9, kind
         late = t > 10.5
         assert np.max(np.abs(run["speed"][late] - after.sol(t[late])[0])) < tolerance, kind
-    assert 5.0 < after.y[0, -1] - case.tow.speed < 13.0
+    assert after.y[0, -1] - case.tow.speed == pytest.approx(12.2, abs=0.4)
 
 
 def test_the_reduced_cable_is_not_exported_with_the_aircraft(tmp_path):
