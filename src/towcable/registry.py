@@ -248,14 +248,11 @@ def run(case: Case, model: str = "single", options: SimulationOptions | None = N
                              "[aircraft] flown as a plant it is not built yet")
         return _closed_loop(case, model, controller, options, calibration)
     if aircraft:
-        from towcable.control.aircraft_tow import AircraftTow
-
         if model not in ("single", "improved", "multi"):
             raise InputError(f"model = {name!r}: the aircraft flies single, improved, "
                              "calibrated or multi")
         try:
-            plant = AircraftTow(case, model, calibration,
-                                name="calibrated" if calibration is not None else model)
+            plant: System = _aircraft_plant(case, model, calibration)
         except OperatingPointError as exc:
             return Result.failure(name, Status.NO_OPERATING_POINT, str(exc))
         return simulate(plant, options=options, progress=progress)
@@ -270,6 +267,27 @@ def run(case: Case, model: str = "single", options: SimulationOptions | None = N
                         progress=progress)
     except OperatingPointError as exc:
         return Result.failure(name, Status.NO_OPERATING_POINT, str(exc))
+
+
+def _aircraft_plant(case: Case, model: ModelName, calibration: AnyCalibration | None
+                    ) -> System:
+    """The case's aircraft flown as a plant on ``model``: on its circle
+    (:class:`~towcable.control.aircraft_turn.AircraftTurn`) or a straight tow
+    (:class:`~towcable.control.aircraft_tow.AircraftTow`)."""
+    name = "calibrated" if calibration is not None else model
+    if case.tow.circling:
+        from towcable.control.aircraft_turn import AircraftTurn
+
+        parameters = None
+        if calibration is not None:
+            if not is_turn_calibration(calibration):
+                raise InputError("a plane calibration flies straight tows; on a circle use "
+                                 "a turn calibration")
+            parameters = _turn_parameters(case, model, calibration)
+        return AircraftTurn(case, model, parameters, name=name)
+    from towcable.control.aircraft_tow import AircraftTow
+
+    return AircraftTow(case, model, calibration, name=name)
 
 
 def _closed_loop(case: Case, model: ModelName, controller: Controller,

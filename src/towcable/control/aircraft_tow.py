@@ -68,11 +68,11 @@ class AircraftTow(SystemBase):
         c = self.case
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
-        if c.tow.circling or c.environment.turbulence is not None or any(
-                c.environment.wind):
-            raise InputError("[aircraft] is flown on straight tows in still air: a circle, "
-                             "wind or [environment.turbulence] flies the aircraft's motion "
-                             "as given (remove [aircraft])")
+        if c.spatial or c.environment.turbulence is not None:
+            raise InputError("[aircraft] is flown on straight tows and circles in still air:"
+                             " wind, [environment.turbulence] and maneuver.turn_rate fly the "
+                             "aircraft's motion as given (remove [aircraft]; a circle flies "
+                             "on the circle's plant)")
         if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
             raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
                              "speed hold sets the thrust; set autopilot = \"none\" to "
@@ -111,17 +111,9 @@ class AircraftTow(SystemBase):
 
     def command(self, t: float, y: FloatArray) -> tuple[float, float]:
         """``(unclipped, clipped)`` thrust command [N] at ``t``."""
-        a = self.case.aircraft
-        assert a is not None
         d = self.dynamics
-        if a.autopilot == "none":
-            raw = d.trim + float(self.thrust_schedule(t))
-        else:
-            omega = a.speed_hold_bandwidth
-            error = float(self.profile.speed(t)) - y[d.speed_index]
-            raw = (d.trim + d.mass * float(self.profile.aircraft_acceleration(t))
-                   + 2.0 * omega * d.mass * error + omega * omega * d.mass * y[-1])
-        return raw, min(max(raw, a.thrust[0]), a.thrust[1])
+        return thrust_command(self.case, self.profile, self.thrust_schedule, d.trim, d.mass,
+                              t, y[d.speed_index], y[-1])
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         """``dy/dt``: the model driven by the aircraft's acceleration, the engine's lag and
@@ -148,21 +140,12 @@ class AircraftTow(SystemBase):
                                        integral_rate]])
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
-        """The wing stalled: its lift coefficient, holding the weight and the cable's pull
-        down, above ``aircraft.max_lift_coefficient`` (or the speed at zero), or ``""``."""
+        """The wing stalled (:func:`stall_problem`, the lift holding the weight and the
+        cable's pull down), or ``""``."""
         a = self.case.aircraft
         assert a is not None
-        env = self.case.environment
-        speed = outputs["speed"]
-        q_s = 0.5 * env.air_density * speed * speed * a.wing_area
-        lift = a.mass * env.gravity + outputs["cable_pull_down"]
-        stalled = (speed <= 0.0) | (lift > a.max_lift_coefficient * q_s)
-        if np.any(stalled):
-            k = int(np.argmax(stalled))
-            return (f"the aircraft stalls at t = {t[k]:.4g} s: at {speed[k]:.4g} m/s its "
-                    "lift coefficient exceeds aircraft.max_lift_coefficient = "
-                    f"{a.max_lift_coefficient:g}; its thrust does not hold this tow")
-        return ""
+        lift = a.mass * self.case.environment.gravity + outputs["cable_pull_down"]
+        return stall_problem(self.case, t, outputs["speed"], lift)
 
     def domain_problem(self, y: FloatArray) -> str:
         """Why the plant cannot go on from ``y`` (the cable's top element reeled in to
@@ -221,3 +204,37 @@ class AircraftTow(SystemBase):
                   float(np.real(tension)), rates["reel_rate"], rates["tip_behind_rate"],
                   rates["tip_below_rate"])
         return dict(zip(OUTPUTS, values, strict=True))
+
+
+def thrust_command(case: Case, profile: InputProfile, schedule: Piecewise, trim: float,
+                   mass: float, t: float, speed: float, integral: float
+                   ) -> tuple[float, float]:
+    """``(unclipped, clipped)`` thrust command [N] at ``t`` (module docstring): the speed
+    hold on ``profile``'s speed and acceleration, or the ``trim`` plus the ``schedule``
+    (``autopilot = "none"``); ``mass`` [kg] is what the thrust accelerates, ``integral``
+    [m] the speed hold's error integral."""
+    a = case.aircraft
+    assert a is not None
+    if a.autopilot == "none":
+        raw = trim + float(schedule(t))
+    else:
+        omega = a.speed_hold_bandwidth
+        error = float(profile.speed(t)) - speed
+        raw = (trim + mass * float(profile.aircraft_acceleration(t))
+               + 2.0 * omega * mass * error + omega * omega * mass * integral)
+    return raw, min(max(raw, a.thrust[0]), a.thrust[1])
+
+
+def stall_problem(case: Case, t: FloatArray, speed: FloatArray, lift: FloatArray) -> str:
+    """Where the wing first stalls along a run: its lift coefficient for ``lift`` [N]
+    above ``aircraft.max_lift_coefficient`` (or the speed at zero), or ``""``."""
+    a = case.aircraft
+    assert a is not None
+    q_s = 0.5 * case.environment.air_density * speed * speed * a.wing_area
+    stalled = (speed <= 0.0) | (lift > a.max_lift_coefficient * q_s)
+    if np.any(stalled):
+        k = int(np.argmax(stalled))
+        return (f"the aircraft stalls at t = {t[k]:.4g} s: at {speed[k]:.4g} m/s its "
+                "lift coefficient exceeds aircraft.max_lift_coefficient = "
+                f"{a.max_lift_coefficient:g}; its thrust does not hold this tow")
+    return ""

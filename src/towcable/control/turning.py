@@ -124,22 +124,9 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
         changes["cable"] = {"length": float(cable_length)}
     if changes:
         at = case.updated(changes)
-    if model == "multi":
-        eq = orbit if orbit is not None else orbit_equilibrium(at, branch=branch)
-        pieces = _multi(at, eq)
-        jacobian: Any = complex_step_jacobian
-        output_turn = None  # the cable's outputs do not depend on the turn rate
-    elif model in ("single", "improved") or parameters is not None:
-        from towcable.matching.orbit import simple_system
-        from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
-
-        system: Any = (simple_system(at, model) if parameters is None
-                       else SphericalPendulumSystem(at, parameters, name=model))
-        eq = pendulum_orbit(system)
-        pieces, output_turn = _pendulum(at, system, eq)
-        jacobian = central_jacobian
-    else:
-        raise InputError(f"model = {model!r}: must be one of single, improved, multi")
+    pieces, eq, _ = orbit_pieces(at, model, branch, orbit, parameters)
+    jacobian: Any = complex_step_jacobian if model == "multi" else central_jacobian
+    output_turn = pieces.output_turn
     field_, output, tension, x0, names = (pieces.field, pieces.positions, pieces.tension,
                                           pieces.x0, pieces.states)
     u0 = np.zeros(4)
@@ -186,6 +173,34 @@ def linearize_orbit(case: Case, model: str = "multi", speed: float | None = None
                        turn_shift=euler, disturbance=disturbance)
 
 
+def orbit_pieces(case: Case, model: str = "multi", branch: int = 0,
+                 orbit: OrbitEquilibrium | None = None, parameters: Any = None
+                 ) -> tuple[OrbitPieces, OrbitEquilibrium, Any]:
+    """``(pieces, orbit, pendulum)``: what ``model``'s turning-frame model is made of about
+    the case's steady orbit (arguments as :func:`linearize_orbit`), its orbit, and its
+    spherical pendulum system (None for ``multi``).
+
+    Raises
+    ------
+    InputError
+        An unknown model.
+    OperatingPointError
+        No such orbit.
+    """
+    if model == "multi":
+        eq = orbit if orbit is not None else orbit_equilibrium(case, branch=branch)
+        return _multi(case, eq), eq, None
+    if model in ("single", "improved") or parameters is not None:
+        from towcable.matching.orbit import simple_system
+        from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
+
+        system: Any = (simple_system(case, model) if parameters is None
+                       else SphericalPendulumSystem(case, parameters, name=model))
+        eq = pendulum_orbit(system)
+        return _pendulum(case, system, eq), eq, system
+    raise InputError(f"model = {model!r}: must be one of single, improved, multi")
+
+
 def _chord_angle(eq: OrbitEquilibrium) -> float:
     """The chord's angle from the downward vertical [rad]."""
     p = eq.payload
@@ -206,6 +221,9 @@ class OrbitPieces:
     forward: FloatArray  # the gust points, the aircraft first, payload last [m]
     left: FloatArray
     up: FloatArray
+    #: d(outputs)/d(turn rate) at a state (a turn calibration's link follows the turn
+    #: rate at once); None: the outputs do not depend on it (the cable's)
+    output_turn: Callable[[FloatArray], FloatArray] | None = None
 
 
 def _multi(case: Case, eq: OrbitEquilibrium) -> OrbitPieces:
@@ -240,11 +258,12 @@ def _multi(case: Case, eq: OrbitEquilibrium) -> OrbitPieces:
     nodes = (f"node{j}_{c}" for j in range(1, n + 1)
              for c in ("x", "y", "z", "vx", "vy", "vz"))
     points = [np.concatenate([[0.0], x0[k:6 * n:6]]) for k in range(3)]
-    return OrbitPieces(f, y_out, tension, x0, (*nodes, *INPUT_STATES), *points)
+    return OrbitPieces(f, y_out, tension, x0, (*nodes, *INPUT_STATES), points[0], points[1],
+                       points[2])
 
 
-def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[OrbitPieces, Any]:
-    """The :class:`OrbitPieces` of the spherical pendulum, and the outputs' derivative
+def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> OrbitPieces:
+    """The :class:`OrbitPieces` of the spherical pendulum, with the outputs' derivative
     with respect to the turn rate (a turn calibration's link follows it)."""
     from towcable.systems.pendulum_3d import kernel_constants
 
@@ -297,4 +316,5 @@ def _pendulum(case: Case, system: Any, eq: OrbitEquilibrium) -> tuple[OrbitPiece
     x0 = np.array([eq.speed, theta, 0.0, phi, 0.0, case.cable.length, 0.0])
     names = ("speed", "theta", "theta_rate", "phi", "phi_rate", "cable_length", "reel_rate")
     tip = [np.array([float(p[k])]) for k in range(3)]
-    return OrbitPieces(f, y_out, tension, x0, names, *tip), y_turn
+    return OrbitPieces(f, y_out, tension, x0, names, tip[0], tip[1], tip[2],
+                       output_turn=y_turn)

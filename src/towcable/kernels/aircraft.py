@@ -56,17 +56,21 @@ def level_flight(mass: float, gravity: float, air_density: float, wing_area: flo
 @register_jitable
 def pulled_acceleration(mass: Any, weight: Any, air_density: Any, wing_area: Any,
                         cd0: Any, induced: Any, speed: Any, thrust: Any, down: Any,
-                        down_rate: Any, behind: Any, behind_rate: Any) -> Any:
-    """``dV/dt`` [m/s^2] of ``m dV/dt = T - D(V, P_down) - P_behind`` with the cable's
-    pull affine in the acceleration ``a`` (a link's tension is, through the payload's
-    radial equation; the cable's does not depend on it): ``P_down = down + down_rate a``,
-    ``P_behind = behind + behind_rate a`` [N, kg].  The lift holds ``weight + P_down``,
-    so the induced drag makes this the quadratic ``A a^2 + B a + C = 0``; its root near
-    the linear one, ``-2 C / (B + sqrt(B^2 - 4 A C))`` (stable in floating point).  Plain
+                        down_rate: Any, behind: Any, behind_rate: Any, side: Any = 0.0,
+                        side_rate: Any = 0.0) -> Any:
+    """``dV/dt`` [m/s^2] of ``m dV/dt = T - D(V, L) - P_behind`` with the cable's pull
+    affine in the acceleration ``a`` (a link's tension is, through the payload's radial
+    equation; the cable's does not depend on it): ``P_down = down + down_rate a``,
+    ``P_behind = behind + behind_rate a`` [N, kg].  The lift's vertical part holds
+    ``weight + P_down`` and, in a turn, its horizontal part the sideways force ``side +
+    side_rate a`` [N, kg] (the turn's centripetal force and the cable's pull outward), so
+    the induced drag makes this the quadratic ``A a^2 + B a + C = 0``; its root near the
+    linear one, ``-2 C / (B + sqrt(B^2 - 4 A C))`` (stable in floating point).  Plain
     arithmetic: compiled, float, complex-step and CasADi callers share it."""
     qs = 0.5 * air_density * speed * speed * wing_area
     lift = weight + down
-    big_a = induced * down_rate * down_rate / qs
-    big_b = mass + behind_rate + 2.0 * induced * down_rate * lift / qs
-    big_c = qs * cd0 + induced * lift * lift / qs + behind - thrust
+    big_a = induced * (down_rate * down_rate + side_rate * side_rate) / qs
+    big_b = (mass + behind_rate
+             + 2.0 * induced * (down_rate * lift + side_rate * side) / qs)
+    big_c = qs * cd0 + induced * (lift * lift + side * side) / qs + behind - thrust
     return -2.0 * big_c / (big_b + np.sqrt(big_b * big_b - 4.0 * big_a * big_c))

@@ -271,3 +271,43 @@ def rhs_3d_in_gusts(
         out[i + 4] = out[i + 4] / m - frame_y - 2.0 * w * vx - turn_acceleration * x + w2 * yy
         out[i + 5] = out[i + 5] / m - gravity
     return out
+
+
+@njit(cache=True)
+def aircraft_pull_3d(
+    y: FloatArray,
+    unstrained: FloatArray,
+    top_rate: float,
+    airspeed: float,
+    turn_rate: float,
+    mass_per_length: float,
+    axial_stiffness: float,
+    damping: float,
+    air_density: float,
+    diameter: float,
+    cn: float,
+    ct: float,
+    gravity: float,
+    evaluation: int,
+    magnitude: int,
+) -> tuple[float, float, float]:
+    """``(behind, right, down)`` [N]: the 3-D cable's pull on the aircraft in still air,
+    in the heading frame, at the state and inputs of :func:`rhs_3d`: the top element's
+    tension along it, the half of its midpoint drag the aircraft holds (with
+    ``MIDPOINT``) and the weight of its upper half, which rides with the aircraft (its
+    inertia is the aircraft's: not in the pull)."""
+    dx, dy, dz, dvx, dvy, dvz = element_vector(y, 0)
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    tx, ty, tz = dx / length, dy / length, dz / length
+    t = tension(length, tx * dvx + ty * dvy + tz * dvz, unstrained[0], top_rate,
+                axial_stiffness, damping)
+    fx, fy, fz = t * tx, t * ty, t * tz
+    if evaluation == MIDPOINT:  # the midpoint's air velocity: the kernel's, half node 1's
+        px, py = 0.5 * y[0], 0.5 * y[1]
+        dragx, dragy, dragz = cable_drag(airspeed + 0.5 * y[3] - turn_rate * py,
+                                         0.5 * y[4] + turn_rate * px, 0.5 * y[5], tx, ty, tz,
+                                         length, air_density, diameter, cn, ct, magnitude)
+        fx += 0.5 * dragx
+        fy += 0.5 * dragy
+        fz += 0.5 * dragz
+    return -fx, -fy, -fz + 0.5 * mass_per_length * unstrained[0] * gravity

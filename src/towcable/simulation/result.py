@@ -62,6 +62,8 @@ CSV_COLUMNS: dict[str, tuple[str, float]] = {
     "aircraft_drag": ("aircraft_drag_N", 1.0),
     "cable_pull_behind": ("cable_pull_behind_N", 1.0),
     "cable_pull_down": ("cable_pull_down_N", 1.0),
+    "cable_pull_outward": ("cable_pull_outward_N", 1.0),
+    "bank": ("bank_deg", 180.0 / math.pi),
     # 3-D runs: lateral offset, path and ground-frame tracks
     "tip_lateral": ("tip_lateral_m", 1.0),
     "tip_lateral_rate": ("tip_lateral_rate_m_s", 1.0),

@@ -1,0 +1,172 @@
+"""The tow aircraft flown as a plant on a circle (docs/aircraft.md): it rests at the
+statics' trim, its bank holds the turn, the whole tow's energy balance closes, and a turn
+that needs more bank than the limit fails."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import cumulative_trapezoid, solve_ivp
+from typer.testing import CliRunner
+
+from towcable.cli import app
+from towcable.control.aircraft_turn import EXTRA_STATES, AircraftTurn
+from towcable.registry import aircraft_trim
+
+from .conftest import case_with
+
+SPEED_CHANGE = {"duration": 40.0, "aircraft_acceleration": [[10.0, 30.0, 0.5]]}
+
+
+@pytest.mark.parametrize("radius", [2000.0, -1500.0])
+def test_the_plant_rests_at_the_statics_trim_on_a_circle(radius):
+    """Left and right turns, every 3-D model: started on its steady orbit with the trimmed
+    thrust, the plant does not move (rates below 1e-9 of the state's scale), and the
+    thrust, bank and pulls it computes from the state (the compiled pull kernel for the
+    cable, the link's tension for a pendulum) equal the statics' trim (the orbit's
+    tensions, :func:`~towcable.statics.trim.orbit_pull`) to 1e-9."""
+    case = case_with(tow={"path": "circle", "turn_radius": radius}, aircraft={})
+    for model in ("multi", "single", "improved"):
+        plant = AircraftTurn(case, model, name=model)
+        y0 = plant.initial_state()
+        rates = plant.rhs(0.0, y0)[:-3]  # heading and ground track move, of course
+        assert np.max(np.abs(rates)) < 1e-9 * max(1.0, np.max(np.abs(y0))), model
+        trim = aircraft_trim(case, model)
+        s = plant.sample(0.0, y0)
+        got = (s["thrust"], s["aircraft_drag"], s["cable_pull_behind"], s["cable_pull_down"],
+               s["cable_pull_outward"])
+        want = (trim.thrust, trim.aircraft_drag, trim.cable_pull_behind,
+                trim.cable_pull_down, trim.cable_pull_outward)
+        assert np.allclose(got, want, rtol=0.0, atol=1e-9 * trim.thrust), model
+        assert math.degrees(s["bank"]) == pytest.approx(trim.bank_deg, abs=1e-9)
+        assert math.copysign(1.0, s["bank"]) == math.copysign(1.0, radius)
+
+
+def _energy(case, plant, t, y):
+    """(energy [J], dissipated power [W]) of aircraft, cable and payload at the samples,
+    written here from the state: node velocities through still air ``V e_x + v + omega z
+    x r`` (heading frame turning at omega = V / R), half of each element's mass at either
+    end (the top half riding with the aircraft), midpoint drag, the payload's drag, EA
+    strain energy and the dashpots' c (dl/dt)^2."""
+    c, env, a = case.cable, case.environment, case.aircraft
+    n = c.elements
+    x = y[:-EXTRA_STATES]
+    speed = x[6 * n]
+    omega = speed / case.tow.turn_radius
+    nodes = x[:6 * n].reshape(n, 6, -1)
+    l0 = np.full(n, c.length / n)
+    mass = 0.5 * c.mass_per_length * (l0 + np.append(l0[1:], 0.0))
+    mass[-1] += case.payload.mass
+    zero = np.zeros((1, t.size))
+    r = [np.vstack([zero, nodes[:, k]]) for k in range(3)]
+    v = [np.vstack([zero, nodes[:, 3 + k]]) for k in range(3)]
+    u = [speed + v[0] - omega * r[1], v[1] + omega * r[0], v[2]]
+    kinetic = (0.5 * (a.mass + 0.5 * c.mass_per_length * l0[0]) * speed ** 2
+               + np.sum(0.5 * mass[:, None] * sum(w[1:] ** 2 for w in u), axis=0))
+    potential = np.sum(mass[:, None] * env.gravity * r[2][1:], axis=0)
+    d = [np.diff(w, axis=0) for w in r]
+    length = np.sqrt(sum(w ** 2 for w in d))
+    tangent = [w / length for w in d]
+    strain = np.sum(0.5 * c.axial_stiffness * (length - l0[:, None]) ** 2 / l0[:, None],
+                    axis=0)
+    rate = sum(tk * np.diff(w, axis=0) for tk, w in zip(tangent, u, strict=True))
+    mid = [0.5 * (w[:-1] + w[1:]) for w in u]
+    along = sum(m * tk for m, tk in zip(mid, tangent, strict=True))
+    normal = [m - along * tk for m, tk in zip(mid, tangent, strict=True)]
+    size = np.sqrt(sum(w ** 2 for w in normal))
+    q = 0.5 * env.air_density * c.diameter * length
+    cn, ct = c.normal_drag_coefficient, c.tangential_drag_coefficient
+    drag = [-q * (cn * size * nk + ct * np.abs(along) * along * tk)
+            for nk, tk in zip(normal, tangent, strict=True)]
+    payload = 0.5 * env.air_density * case.payload.drag_area * case.payload.drag_coefficient
+    tip = np.sqrt(sum(w[-1] ** 2 for w in u))
+    dissipated = (-np.sum(sum(f * m for f, m in zip(drag, mid, strict=True)), axis=0)
+                  + payload * tip ** 3 + np.sum(c.damping * rate ** 2, axis=0))
+    return kinetic + potential + strain, dissipated
+
+
+def test_the_whole_tows_energy_balance_closes_on_a_circle():
+    """The case study's speed change (45 -> 55 m/s over 10-30 s) flown by the speed hold on
+    the 2000 m circle, on the cable, to 40 s: int (T - D) V dt = Delta E + int
+    dissipation within 1e-4 of the thrust's work (measured 4e-6; without the turn's rate
+    of change in the frame, 1e-3).  Of 11.26 MJ thrust work the energy grows by 2.05 MJ
+    and the cable and payload dissipate 3.61 MJ; the bank grows from 4.96 to 7.68 deg."""
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={},
+                     maneuver=SPEED_CHANGE)
+    assert case.multilink.drag_evaluation == "midpoint"
+    assert case.multilink.drag_magnitude == "normal"
+    plant = AircraftTurn(case, "multi")
+    times, states, y = [], [], plant.initial_state()
+    for start, end in ((0.0, 10.0), (10.0, 30.0), (30.0, 40.0)):
+        run = solve_ivp(plant.rhs, (start, end), y, method="LSODA", rtol=1e-7, atol=1e-7,
+                        dense_output=True)
+        assert run.success, run.message
+        t = np.linspace(start, end, round((end - start) / 0.1) + 1)
+        times.append(t)
+        states.append(run.sol(t))
+        y = run.y[:, -1]
+    t, states = np.concatenate(times), np.concatenate(states, axis=1)
+    energy, dissipated = _energy(case, plant, t, states)
+    out = plant.outputs(t, states)
+    thrust_power = out["thrust"] * out["speed"]
+    net = cumulative_trapezoid(thrust_power - out["aircraft_drag"] * out["speed"]
+                               - dissipated, t, initial=0.0)
+    thrust_work = np.trapezoid(thrust_power, t)
+    assert np.max(np.abs((energy - energy[0]) - net)) < 1e-4 * thrust_work
+    assert out["speed"][-1] - out["speed"][0] > 9.5
+    assert thrust_work == pytest.approx(11.26e6, rel=0.03)
+    assert energy[-1] - energy[0] == pytest.approx(2.05e6, rel=0.03)
+    assert np.trapezoid(dissipated, t) == pytest.approx(3.61e6, rel=0.03)
+
+
+def _run(tmp_path, text, model, *args):
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    out = tmp_path / model
+    done = CliRunner().invoke(app, ["simulate", str(case), "--model", model, "--out",
+                                    str(out), "--no-plot", *args])
+    return done, out
+
+
+CIRCLE = ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n'
+          '[maneuver]\nduration = 40.0\naircraft_acceleration = [[10.0, 30.0, 0.5]]\n')
+
+
+@pytest.mark.parametrize("model", ["single", "improved", "multi"])
+def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
+    """From timeseries.csv alone, through the speed change on the 2000 m circle: the
+    speed gained is the acceleration column's integral (trapezoids on the 0.5 s samples,
+    within 2e-3 of the speed change), the bank's tangent is the sideways force over the vertical one
+    (``m V |omega| + P_out`` over ``m g + P_down``) to 1e-9, and the aircraft's ground
+    track stays on the circle (radius within 1e-6 of R): the autopilot holds it."""
+    done, out = _run(tmp_path, CIRCLE, model)
+    assert done.exit_code == 0, done.output
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.DictReader(f))
+    col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    t, speed, accel = col["t_s"], col["speed_m_s"], col["aircraft_acceleration_m_s2"]
+    gained = cumulative_trapezoid(accel, t, initial=0.0)  # 7e-4: the trapezoids' error
+    assert np.max(np.abs(speed - speed[0] - gained)) < 2e-3 * (speed.max() - speed.min())
+    case = case_with(aircraft={})
+    a = case.aircraft
+    omega = np.radians(col["turn_rate_deg_s"])
+    side = a.mass * speed * np.abs(omega) + col["cable_pull_outward_N"]
+    vertical = a.mass * case.environment.gravity + col["cable_pull_down_N"]
+    assert np.allclose(np.tan(np.radians(col["bank_deg"])), side / vertical, rtol=1e-9)
+    assert np.allclose(omega, speed / 2000.0, rtol=1e-12)
+    radius = np.hypot(col["aircraft_east_m"], col["aircraft_north_m"] - 2000.0)
+    assert np.max(np.abs(radius - 2000.0)) < 2e-3
+
+
+def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
+    """On a 400 m circle the trim banks 25.0 deg; speeding up to 55 m/s needs more than
+    the 30 deg limit, and the run fails when it does, writing nothing."""
+    text = CIRCLE.replace("2000.0", "400.0")
+    done, out = _run(tmp_path, text, "multi")
+    assert done.exit_code != 0
+    assert "beyond aircraft.bank_limit = 30 deg" in done.output, done.output
+    assert len(done.output.strip().splitlines()) == 1
+    assert not out.exists()
