@@ -140,7 +140,9 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
     """From timeseries.csv alone, through the speed change on the 2000 m circle: the
     speed gained is the acceleration column's integral (trapezoids on the 0.5 s samples,
     within 2e-3 of the speed change), the bank's tangent is the sideways force over the vertical one
-    (``m V |omega| + P_out`` over ``m g + P_down``) to 1e-9, and the aircraft's ground
+    (``m V |omega| + P_out`` over ``m g + P_down``) to 1e-9, the momentum balance along
+    the track (``(m + m_r) dV/dt = T - D - P_behind``, ``m_r`` the cable mass riding with
+    the aircraft) to 1e-9 of the thrust, and the aircraft's ground
     track stays on the circle (radius within 1e-6 of R): the autopilot holds it."""
     done, out = _run(tmp_path, CIRCLE, model)
     assert done.exit_code == 0, done.output
@@ -157,6 +159,12 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
     vertical = a.mass * case.environment.gravity + col["cable_pull_down_N"]
     assert np.allclose(np.tan(np.radians(col["bank_deg"])), side / vertical, rtol=1e-9)
     assert np.allclose(omega, speed / 2000.0, rtol=1e-12)
+    riding = (0.5 * case.cable.mass_per_length * case.cable.length / case.cable.elements
+              if model == "multi"
+              else case.cable.mass - case.lumped_mass_per_length * col["chord_length_m"])
+    inertia = (a.mass + riding) * accel
+    forces = col["thrust_N"] - col["aircraft_drag_N"] - col["cable_pull_behind_N"]
+    assert np.max(np.abs(inertia - forces)) < 1e-9 * np.max(col["thrust_N"])
     radius = np.hypot(col["aircraft_east_m"], col["aircraft_north_m"] - 2000.0)
     assert np.max(np.abs(radius - 2000.0)) < 2e-3
 
@@ -165,8 +173,96 @@ def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
     """On a 400 m circle the trim banks 25.0 deg; speeding up to 55 m/s needs more than
     the 30 deg limit, and the run fails when it does, writing nothing."""
     text = CIRCLE.replace("2000.0", "400.0")
+    trim = aircraft_trim(case_with(tow={"path": "circle", "turn_radius": 400.0},
+                                   aircraft={}), "multi")
+    assert trim.bank_deg == pytest.approx(25.0, abs=0.05)
     done, out = _run(tmp_path, text, "multi")
     assert done.exit_code != 0
-    assert "beyond aircraft.bank_limit = 30 deg" in done.output, done.output
+    assert "t = 19.5 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
     assert len(done.output.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_thrust_step_on_a_short_light_cable_in_a_turn_is_the_point_mass(tmp_path):
+    """On a 500 m circle with a 0.5 m, 0.5 mm cable, aircraft, cable and payload turn as one
+    point mass ``M``: after a 500 N thrust step (autopilot "none") the speed follows
+    ``M dV/dt = T(t) - D(V, L) - k_p V^2``, the lift holding ``M g`` up and ``M V^2 / R``
+    into the turn (22 deg of bank: the turn adds 17 % to the induced drag's lift
+    squared), written and integrated here, within 0.1 % of the speed change at every
+    sample (single and improved; measured 3.3e-4 and 4.1e-4, the payload's swing off the
+    aircraft's circle, which halves with the length: 6.5e-4 and 8.1e-4 at 1 m; 8 % if the
+    turn's lift is left out), and the bank is ``atan(V^2 / (g R))`` within 1e-3 rad."""
+    radius = 500.0
+    text = ('[aircraft]\nautopilot = "none"\n[tow]\npath = "circle"\nturn_radius = 500.0\n'
+            '[cable]\nlength = 0.5\ndiameter = 0.0005\nelements = 2\n[maneuver]\n'
+            'duration = 60.0\nthrust = [[10.0, 60.0, 500.0]]\n')
+    case = case_with(aircraft={"autopilot": "none"},
+                     cable={"length": 0.5, "diameter": 0.0005, "elements": 2})
+    a, env = case.aircraft, case.environment
+    total = a.mass + case.payload.mass + case.cable.mass
+    k_p = 0.5 * env.air_density * case.payload.drag_area * case.payload.drag_coefficient
+
+    def drag(v: float) -> float:
+        q = 0.5 * env.air_density * v * v
+        lift = total * math.hypot(env.gravity, v * v / radius)
+        cl = lift / (q * a.wing_area)
+        return q * a.wing_area * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl**2)
+
+    trim = drag(45.0) + k_p * 45.0**2
+
+    def rhs(t: float, y: np.ndarray) -> list[float]:
+        v, thrust = y
+        command = trim + (500.0 if t >= 10.0 else 0.0)
+        return [(thrust - drag(v) - k_p * v * v) / total,
+                (command - thrust) / a.thrust_time_constant]
+
+    grid = np.arange(0.0, 60.0 + 1e-9, 0.5)
+    ref = solve_ivp(rhs, (0.0, 60.0), [45.0, trim], t_eval=grid, rtol=1e-11, atol=1e-11,
+                    max_step=0.05)
+    change = ref.y[0] - 45.0
+    assert change[-1] > 2.0
+    for model in ("single", "improved"):
+        done, out = _run(tmp_path, text, model)
+        assert done.exit_code == 0, done.output
+        with open(out / "timeseries.csv") as f:
+            rows = list(csv.DictReader(f))
+        speed = np.array([float(r["speed_m_s"]) for r in rows])
+        bank = np.radians([float(r["bank_deg"]) for r in rows])
+        assert np.max(np.abs((speed - 45.0) - change)) < 1e-3 * np.max(np.abs(change)), model
+        assert np.max(np.abs(bank - np.arctan(speed**2 / (env.gravity * radius)))) < 1e-3
+
+
+#: docs/aircraft.md's circle table: the speed change on the 3000 m circle (held out of the
+#: turn calibration), 60 s: trimmed thrust [N], thrust at 60 s [N], bank at the start
+#: and at 60 s [deg], speed at 60 s [m/s].
+CIRCLE_ROWS = {"multi": (4698.4, 4856.5, 3.294, 5.120, 54.988),
+               "calibrated": (4931.3, 5613.7, 3.034, 4.505, 54.956),
+               "improved": (4931.3, 5736.2, 3.034, 4.430, 54.947),
+               "single": (3392.1, 3636.3, 3.863, 5.671, 54.976)}
+
+
+def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):
+    """The speed change on the 3000 m circle, to 60 s, with the speed hold: every model
+    (`calibrated`: the turn calibration's scheduled pendulum) rests at its statics' trim
+    at the start (thrust to 1e-9, bank to 1e-9 deg) and reaches 55 m/s within 0.1 m/s;
+    docs/aircraft.md's table of thrust and bank (thrust within 1 %, bank within 0.05 deg,
+    speed within 0.01 m/s).  On a circle a simple model pulls with its link alone, so its
+    thrust is the link's: +5 % (calibrated) and -28 % (single) at the trim."""
+    from towcable.registry import run
+
+    case = case_with(tow={"path": "circle", "turn_radius": 3000.0}, aircraft={},
+                     maneuver={**SPEED_CHANGE, "duration": 60.0})
+    for name, figures in CIRCLE_ROWS.items():
+        model, cal = ("improved", turn_calibration) if name == "calibrated" else (name, None)
+        r = run(case, model, calibration=cal, aircraft=True)
+        assert r.success, r.message
+        assert r.model == name
+        trim = aircraft_trim(case, model, calibration=cal)
+        assert r["thrust"][0] == pytest.approx(trim.thrust, rel=1e-9), name
+        assert math.degrees(r["bank"][0]) == pytest.approx(trim.bank_deg, abs=1e-9), name
+        assert r["speed"][-1] == pytest.approx(55.0, abs=0.1), name
+        got = (r["thrust"][0], r["thrust"][-1], math.degrees(r["bank"][0]),
+               math.degrees(r["bank"][-1]), r["speed"][-1])
+        assert got[:2] == pytest.approx(figures[:2], rel=0.01), name
+        assert got[2:4] == pytest.approx(figures[2:4], abs=0.05), name
+        assert got[4] == pytest.approx(figures[4], abs=0.01), name
