@@ -82,8 +82,8 @@ def test_the_thrust_lqr_raises_the_tip_by_the_speed_on_the_cable(tmp_path):
     ({"control": {"inputs": ["thrust"]}}, "needs an [aircraft] section"),
     ({"aircraft": {}, "control": {"inputs": ["thrust", "aircraft_acceleration"]}},
      "by its thrust or by its acceleration, not both"),
-    ({"aircraft": {}, "control": {"inputs": ["thrust"], "controller": "mpc"}},
-     "does not command thrust yet"),
+    ({"aircraft": {}, "control": {"inputs": ["thrust"], "controller": "robust"}},
+     "does not command thrust; the LQR and the MPC do"),
 ])
 def test_a_thrust_task_that_cannot_be_flown_is_one_line(sections, words):
     with pytest.raises(InputError) as caught:

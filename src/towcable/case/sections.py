@@ -190,10 +190,10 @@ class ControlSettings(BaseModel):
         if "thrust" in self.inputs and "aircraft_acceleration" in self.inputs:
             raise InputError(f"inputs = {list(self.inputs)}: the aircraft is driven by its "
                              "thrust or by its acceleration, not both")
-        if "thrust" in self.inputs and self.controller != "lqr":
+        if "thrust" in self.inputs and self.controller not in ("lqr", "mpc"):
             raise InputError(f"inputs = {list(self.inputs)}: controller = "
-                             f"{self.controller!r} does not command thrust yet; the LQR "
-                             "does (controller = 'lqr')")
+                             f"{self.controller!r} does not command thrust; the LQR and "
+                             "the MPC do")
         if self.controller == "robust" and self.inputs != ("reel_acceleration",):
             raise InputError(f"inputs = {list(self.inputs)}: controller = 'robust' "
                              "commands the reel alone (inputs = ['reel_acceleration'])")

@@ -19,7 +19,8 @@ Plane and turning side by side:
 * ``lqr``: the tip-height LQR and the one controller factory (plane); ``observer``: the
   LQR with a Kalman filter on the reduced cable (plane); ``robust``: the tip-height
   loop-shaping design that maximises its stability margin (plane); ``orbit_hold``: the
-  orbit-holding LQR (turning); ``mpc``: receding-horizon control on the CasADi model;
+  orbit-holding LQR (turning); ``mpc``: receding-horizon control on the CasADi model
+  (``mpc_solver``: its NLP solver);
   ``mpc_linear``: its unconstrained equivalent, a linear controller, for its certificate.
 
 python-control is imported only by the functions that return its objects.

@@ -36,13 +36,8 @@ steps each), and applies the first control until the next sample.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import shutil
 import statistics
-import tempfile
 import time
-import weakref
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -53,6 +48,7 @@ from towcable.case.case import Case
 from towcable.case.errors import InputError
 from towcable.case.sections import Limits
 from towcable.control.closed_loop import ControllerGaveUp, Measurement, plane_state
+from towcable.control.mpc_solver import nlp_solver
 from towcable.simulation.result import Status
 
 if TYPE_CHECKING:
@@ -88,6 +84,15 @@ class MPCDesign:
     step: Any = None  # ca.Function (x, u) -> x after one shooting interval
     #: the stage cost's scales (:mod:`towcable.control.mpc_linear` reads them)
     scales: dict[str, Any] = field(default_factory=dict)
+    #: the inputs at rest: zero, or with the aircraft the trimmed thrust [N] and zero
+    rest_input: FloatArray = field(default_factory=lambda: np.zeros(2))
+    #: with the aircraft, the engine's lag [s] (the last state is the thrust); else 0
+    thrust_lag: float = 0.0
+
+    @property
+    def flies_aircraft(self) -> bool:
+        """True if the first input is the thrust command [N] (the last state the thrust)."""
+        return self.thrust_lag > 0.0
 
 
 def design_mpc(case: Case, model: str | None = None,
@@ -102,15 +107,26 @@ def design_mpc(case: Case, model: str | None = None,
 
     c, m = case.control, case.control.mpc
     name = model or c.design_model
-    plan = plan_model(case, name, calibration)
+    aircraft = "thrust" in c.inputs
+    plan = plan_model(case, name, calibration, aircraft=aircraft)
     nx, n = plan.nx, m.intervals
     dt = m.horizon / n
     sym: Any = ca.MX if calibration is not None else ca.SX
     x, u = sym.sym("x", nx), sym.sym("u", 2)
     values = parameter_values(case, name, calibration)
-    e = model_expressions(x, u, values, name, calibration)
+    if aircraft:  # the link's tension at the acceleration the thrust gives
+        from towcable.matching.pull import pull_correction
+        from towcable.symbolic.aircraft import aircraft_values, flown_acceleration
+
+        values = {**values, **aircraft_values(case)}
+        matched = pull_correction(case, name, calibration)
+        u_model = ca.vertcat(flown_acceleration(x, u, values, name, calibration, matched),
+                             u[1])
+    else:
+        u_model = u
+    e = model_expressions(x, u_model, values, name, calibration)
     tension = ca.Function("tension", [x, u], [e.tension])
-    f = ca.Function("f", [x, u], [ca.vertcat(*e.rates)])
+    f = plan.f
     h = dt / m.substeps
     xe = x
     for _ in range(m.substeps):  # classical Runge-Kutta, the controls held
@@ -121,9 +137,20 @@ def design_mpc(case: Case, model: str | None = None,
         xe = xe + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     step = ca.Function("step", [x, u], [xe])
 
-    used = [("aircraft_acceleration", "reel_acceleration").index(i) for i in c.inputs]
+    # the first input is the aircraft's acceleration, or its thrust command [N]
+    used = [0 if i in ("aircraft_acceleration", "thrust") else 1 for i in c.inputs]
     lim = c.limits
+    start = plan.steady_state(case.tow.speed, case.cable.length)
+    rest = np.zeros(2)
     u_max = np.array([lim.aircraft_acceleration, lim.reel_acceleration])
+    u_low, u_high = -u_max, u_max.copy()
+    if aircraft:
+        from towcable.control.lqr import input_scale
+
+        assert case.aircraft is not None
+        rest[0] = float(plan.trim(start))
+        u_max[0] = input_scale(case, "thrust")
+        u_low[0], u_high[0] = case.aircraft.thrust
     error_scale = m.error_scale or c.error_scale
     weight = dt / c.sample_time  # the LQR's cost is per sample
     # the LQR weighs the model's length rate (1 + p2) dL/dt; the calibrated model's
@@ -153,7 +180,7 @@ def design_mpc(case: Case, model: str | None = None,
             stage += ((xk[0] - case.tow.speed) / 2.0) ** 2
         if k < n:
             uk = U[:, k]
-            stage += ca.sumsqr(uk / u_max)
+            stage += ca.sumsqr((uk - rest) / u_max)
             if m.input_rate_scale is not None:
                 rate = (uk - previous) / c.sample_time / np.array(m.input_rate_scale)
                 stage += ca.sumsqr(rate)
@@ -179,79 +206,32 @@ def design_mpc(case: Case, model: str | None = None,
     lo_x[4, 1:], hi_x[4, 1:] = -lim.reel_rate, lim.reel_rate
     lo_u = np.zeros((2, n))
     hi_u = np.zeros((2, n))
+    lo_u[0] = hi_u[0] = rest[0]  # an input not used stays at rest
     for j in used:
-        lo_u[j], hi_u[j] = -u_max[j], u_max[j]
+        lo_u[j], hi_u[j] = u_low[j], u_high[j]
     bounds = {"lbx": np.concatenate([lo_x.ravel(order="F"), lo_u.ravel(order="F"),
                                      np.zeros(2 * (n + 1))]),
               "ubx": np.concatenate([hi_x.ravel(order="F"), hi_u.ravel(order="F"),
                                      np.full(2 * (n + 1), np.inf)]),
               "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-    start = plan.steady_state(case.tow.speed, case.cable.length)
-    start_tension = float(tension(start, [0.0, 0.0]))
+    start_tension = float(tension(start, rest))
     if m.min_tension is not None and start_tension < m.min_tension:
         raise MPCError(f"control.mpc.min_tension = {m.min_tension:g} N: the design "
                        f"model's tension in the steady tow is {start_tension:.0f} N, below "
                        "it; the constraint is infeasible from the start")
     problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": P}
-    solver = _solver(ca, problem, m.solver, max_iterations, jit=calibration is not None)
+    solver = nlp_solver(ca, problem, m.solver, max_iterations, jit=calibration is not None)
     scales = {"error": error_scale, "integral": m.integral_scale, "weight": weight,
               "reel_rate": lim.reel_rate / length_scale, "speed": 2.0 if 0 in used else None,
               "inputs": tuple(used), "input_limits": u_max[used],
               "input_rates": None if m.input_rate_scale is None
-              else np.array(m.input_rate_scale)[used] * c.sample_time}
+              else np.array(m.input_rate_scale)[used] * c.sample_time,
+              # as the linear models name them (the command is the thrust's)
+              "input_names": ("thrust", "reel_acceleration") if aircraft
+              else ("aircraft_acceleration", "reel_acceleration")}
     return MPCDesign(plan.name, nx, plan.lag, dt, n, c.sample_time, solver, bounds,
                      plan.tip, tension, start_tension, sign, np.asarray(start, dtype=float),
-                     step, scales)
-
-
-def _solver(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
-            jit: bool = False) -> Any:
-    """The NLP solver of the MPC; with ``jit`` its C code is compiled in a temporary folder
-    that is removed when the solver goes (nothing is written where the user runs)."""
-    if not jit:
-        return _nlpsol(ca, problem, kind, max_iterations, {})
-    folder = tempfile.mkdtemp(prefix="towcable-jit-")
-    previous = ca.GlobalOptions.getTempWorkDir()
-    ca.GlobalOptions.setTempWorkDir(folder + os.sep)
-    try:
-        # CasADi writes the generated C in the working folder whatever its temporary one
-        with contextlib.chdir(folder):
-            solver = _nlpsol(ca, problem, kind, max_iterations, JIT_OPTIONS)
-    except BaseException:
-        shutil.rmtree(folder, ignore_errors=True)
-        raise
-    finally:
-        ca.GlobalOptions.setTempWorkDir(previous)
-    weakref.finalize(solver, shutil.rmtree, folder, True)
-    return solver
-
-
-#: CasADi's shell JIT; its folder (the generated C, the library) goes with the solver.
-#: -O1: the calibrated MPC compiles in 9.0 s instead of 11.0 s at -O2, and solves as fast.
-JIT_OPTIONS = {"jit": True, "compiler": "shell", "jit_cleanup": False,
-               "jit_options": {"flags": ["-O1"], "verbose": False}}
-
-
-def _nlpsol(ca: Any, problem: dict[str, Any], kind: str, max_iterations: int,
-            jit_options: dict[str, Any]) -> Any:
-    compiled = dict(jit_options)
-    # a trial step into a singular state (a NaN in a line search) is the solver's to
-    # reject; its warning would reach the user's terminal at every sample
-    compiled["show_eval_warnings"] = False
-    if kind in ("sqp", "qrqp"):  # piqp: interior point, flat in time when bounds activate
-        qp = {"qpsol": "piqp", "qpsol_options": {"error_on_fail": False}} if kind == "sqp" \
-            else {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header":
-                                                     False, "error_on_fail": False}}
-        return ca.nlpsol("mpc", "sqpmethod", problem, {
-            **compiled, **qp, "print_header": False, "print_iteration": False,
-            "print_time": False, "print_status": False, "max_iter": max_iterations,
-            "error_on_fail": False})
-    return ca.nlpsol("mpc", "ipopt", problem, {**compiled,
-        "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-        "ipopt.max_iter": max_iterations, "ipopt.tol": 1e-8,
-        "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
-        "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-3,
-        "error_on_fail": False})
+                     step, scales, rest, plan.thrust_lag)
 
 
 @dataclass
@@ -280,16 +260,24 @@ class TipHeightMPC:
     _lagged: float = field(default=0.0, init=False)
     _guess: FloatArray | None = field(default=None, init=False)
     _multipliers: tuple[FloatArray, FloatArray] | None = field(default=None, init=False)
-    _last: FloatArray = field(default_factory=lambda: np.zeros(2), init=False)
+    _last: FloatArray | None = field(default=None, init=False)
     _plan: FloatArray | None = field(default=None, init=False)  # (2, N) controls
+    _thrust: float | None = field(default=None, init=False)  # the thrust estimate [N]
 
     def reference(self, t: float) -> float:
         """The commanded tip_below at ``t`` [m] (after the first call)."""
         return self._start_below + (self.step if t >= self.step_time else 0.0)
 
     def estimate(self, m: Measurement) -> FloatArray:
-        """The design model's state from a measurement (the LQR's estimate)."""
-        return plane_state(m, self._lagged if self.design.nx == 6 else None)
+        """The design model's state from a measurement (the LQR's estimate; with the
+        aircraft, the thrust is the engine's lag run on the commands it gave)."""
+        d = self.design
+        x = plane_state(m, self._lagged if d.lag > 0 else None)
+        if not d.flies_aircraft:
+            return x
+        if self._thrust is None:
+            self._thrust = float(d.rest_input[0])
+        return np.append(x, self._thrust)
 
     def __call__(self, m: Measurement) -> tuple[float, float]:
         d = self.design
@@ -310,6 +298,8 @@ class TipHeightMPC:
         # step (the LQR has none either).
         target = self.reference(m.t) - bias
         refs = np.full(d.intervals + 1, target - self._offset)
+        if self._last is None:
+            self._last = d.rest_input.copy()
         p = np.concatenate([x, [self._integral], refs, self._last, [target]])
         started = time.perf_counter()
         kwargs: dict[str, Any] = {"x0": self._shifted(x), "p": p, **d.bounds}
@@ -338,7 +328,7 @@ class TipHeightMPC:
                     f"last: {d.solver.stats()['return_status']}"))
             # the previous solution's next control, then its last
             u = self._plan[:, min(1, self._plan.shape[1] - 1)] if self._plan is not None \
-                else np.zeros(2)
+                else d.rest_input
             self._multipliers = None
         self._last = np.array(u, dtype=float)
         error = m.tip_below - self.reference(m.t)
@@ -350,6 +340,10 @@ class TipHeightMPC:
             self._offset += d.sample_time * error / self.offset_time
         if d.lag > 0:
             self._lagged += d.sample_time * (m.speed - self._lagged) / d.lag
+        if d.flies_aircraft and self._thrust is not None:  # the lag on the held command
+            given = float(u[0])
+            self._thrust = given + (self._thrust - given) * np.exp(-d.sample_time
+                                                                    / d.thrust_lag)
         return float(u[0]), float(u[1])
 
     def _usable(self, solution: Any, w: FloatArray) -> bool:
@@ -375,7 +369,7 @@ class TipHeightMPC:
         n, nx = d.intervals, d.nx + 1
         if self._guess is None:
             states = np.tile(np.append(x, self._integral)[:, None], (1, n + 1))
-            return np.concatenate([states.ravel(order="F"), np.zeros(2 * n),
+            return np.concatenate([states.ravel(order="F"), np.tile(d.rest_input, n),
                                    np.zeros(2 * (n + 1))])
         w = self._guess
         states = w[: nx * (n + 1)].reshape(n + 1, nx).T

@@ -27,6 +27,7 @@ MPC's own first move after a small disturbance.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +52,8 @@ def _jacobians(design: MPCDesign) -> tuple[FloatArray, FloatArray, FloatArray]:
     below = design.tip(x)[1]
     jac = ca.Function("shooting_jacobians", [x, u], [ca.jacobian(after, x), ca.jacobian(after, u),
                                       ca.jacobian(below, x)])
-    phi, gamma, c = (np.array(v, dtype=float) for v in jac(design.start_state, np.zeros(2)))
+    phi, gamma, c = (np.array(v, dtype=float)
+                     for v in jac(design.start_state, design.rest_input))
     return phi, gamma, c.reshape(1, nx)
 
 
@@ -113,10 +115,15 @@ class MPCEquivalent:
     tip_row: FloatArray  # d tip_below / d x of the design model at the steady tow
 
     @property
+    def input_names(self) -> tuple[str, ...]:
+        """The names of the commands, in order."""
+        names = self.design.scales.get("input_names", INPUT_NAMES)
+        return tuple(names[j] for j in self.design.scales["inputs"])
+
+    @property
     def inputs(self) -> tuple[int, ...]:
         """The linear model's inputs the MPC commands."""
-        return tuple(self.linear.inputs.index(INPUT_NAMES[j])
-                     for j in self.design.scales["inputs"])
+        return tuple(self.linear.inputs.index(name) for name in self.input_names)
 
     @property
     def sample_time(self) -> float:
@@ -135,36 +142,43 @@ class MPCEquivalent:
         c = self.tip_row
         e = estimate_rows(STATES, steady_tip)  # (5, measurements)
         k_x, k_z, k_r = k[:, :5], k[:, nx], k[:, nx + 1]
-        k_lag = k[:, 5] if nx == 6 else np.zeros(m)
-        c_lag = c[0, 5] if nx == 6 else 0.0
+        lagged = d.lag > 0  # the lagged speed is state 5; the thrust, if any, the last
+        k_lag = k[:, 5] if lagged else np.zeros(m)
+        c_lag = c[0, 5] if lagged else 0.0
         below = np.zeros(len(MEASUREMENTS))
         below[MEASUREMENTS.index("tip_below")] = 1.0
         speed = np.zeros(len(MEASUREMENTS))
         speed[MEASUREMENTS.index("speed")] = 1.0
-        # controller states: z, the offset o, the lagged speed, the last command
+        outputs = self.input_names
+        # controller states: z, the offset o, the lagged speed, the thrust estimate (the
+        # engine's lag run on the thrust it commands), the last command
         integral = d.scales["integral"] is not None  # else the integral is not fed back
         names = ["tip_below_error_integral"] if integral else []
         if self.offset_time is not None:
             names.append("reference_offset")
-        if nx == 6:
+        if lagged:
             names.append("lagged_speed")
+        if d.flies_aircraft:
+            names.append("thrust_estimate")
         if rates:
-            names += [f"last_{INPUT_NAMES[j]}" for j in d.scales["inputs"]]
+            names += [f"last_{name}" for name in outputs]
         idx = {name: i for i, name in enumerate(names)}
         n_c = len(names)
-        # the reference deviation r = -dy_below + c (E dy + e_lag lag) - o
+        # the reference deviation r = -dy_below + c (E dy + e_lag lag + e_T T) - o
         r_y = -below + c[0, :5] @ e
-        # u = -k_x E dy - k_lag lag - k_z z - k_r r - k_u u_prev
+        # u = -k_x E dy - k_lag lag - k_T T - k_z z - k_r r - k_u u_prev
         cc = np.zeros((m, n_c))
         dd = -k_x @ e - np.outer(k_r, r_y)
         if integral:
             cc[:, idx["tip_below_error_integral"]] = -k_z
         if "reference_offset" in idx:
             cc[:, idx["reference_offset"]] = k_r
-        if "lagged_speed" in idx:
+        if lagged:
             cc[:, idx["lagged_speed"]] = -k_lag - k_r * c_lag
+        if d.flies_aircraft:
+            cc[:, idx["thrust_estimate"]] = -k[:, nx - 1] - k_r * c[0, nx - 1]
         if rates:
-            cols = [idx[f"last_{INPUT_NAMES[j]}"] for j in d.scales["inputs"]]
+            cols = [idx[f"last_{name}"] for name in outputs]
             cc[:, cols] = -k[:, nx + 2:]
         aa = np.zeros((n_c, n_c))
         bb = np.zeros((n_c, len(MEASUREMENTS)))
@@ -174,12 +188,16 @@ class MPCEquivalent:
         if "reference_offset" in idx:
             j = idx["reference_offset"]
             aa[j, j], bb[j] = 1.0, ts * below / float(self.offset_time or 1.0)
-        if "lagged_speed" in idx:
+        if lagged:
             j = idx["lagged_speed"]
             aa[j, j], bb[j] = 1.0 - ts / d.lag, ts / d.lag * speed
+        if d.flies_aircraft:  # T+ = a T + (1 - a) u_T
+            j, row = idx["thrust_estimate"], outputs.index("thrust")
+            a = math.exp(-ts / d.thrust_lag)
+            aa[j], bb[j] = (1.0 - a) * cc[row], (1.0 - a) * dd[row]
+            aa[j, j] += a
         if rates:
             aa[cols], bb[cols] = cc, dd
-        outputs = tuple(INPUT_NAMES[j] for j in d.scales["inputs"])
         return ControllerStateSpace(aa, bb, cc, dd, ts, MEASUREMENTS, outputs, tuple(names))
 
 

@@ -171,7 +171,8 @@ def run_study(case: Case, calibration: Calibration | None = None,
         linear = {name: mpc_equivalent(d, plane(case, "single" if name == "single"
                                                 else "improved",
                                                 calibration=calibration
-                                                if name == "calibrated" else None),
+                                                if name == "calibrated" else None,
+                                                aircraft="thrust" in c.inputs),
                                        c.mpc.offset_time or None)
                   for name, d in designs.items()}
     # a thrust design's loop closes on the cable with the aircraft in it
