@@ -45,17 +45,17 @@ def test_the_plant_rests_at_the_statics_trim_on_a_circle(radius):
         assert math.copysign(1.0, s["bank"]) == math.copysign(1.0, radius)
 
 
-def _energy(case, plant, t, y):
+def _energy(case, turn_rate, t, y):
     """(energy [J], dissipated power [W]) of aircraft, cable and payload at the samples,
     written here from the state: node velocities through still air ``V e_x + v + omega z
-    x r`` (heading frame turning at omega = V / R), half of each element's mass at either
-    end (the top half riding with the aircraft), midpoint drag, the payload's drag, EA
-    strain energy and the dashpots' c (dl/dt)^2."""
+    x r`` (the heading frame turning at the aircraft's turn rate), half of each element's
+    mass at either end (the top half riding with the aircraft), midpoint drag, the
+    payload's drag, EA strain energy and the dashpots' c (dl/dt)^2."""
     c, env, a = case.cable, case.environment, case.aircraft
     n = c.elements
     x = y[:-EXTRA_STATES]
     speed = x[6 * n]
-    omega = speed / case.tow.turn_radius
+    omega = turn_rate
     nodes = x[:6 * n].reshape(n, 6, -1)
     l0 = np.full(n, c.length / n)
     mass = 0.5 * c.mass_per_length * (l0 + np.append(l0[1:], 0.0))
@@ -93,7 +93,7 @@ def test_the_whole_tows_energy_balance_closes_on_a_circle():
     the 2000 m circle, on the cable, to 40 s: int (T - D) V dt = Delta E + int
     dissipation within 1e-4 of the thrust's work (measured 4e-6; without the turn's rate
     of change in the frame, 1e-3).  Of 11.26 MJ thrust work the energy grows by 2.05 MJ
-    and the cable and payload dissipate 3.61 MJ; the bank grows from 4.96 to 7.68 deg."""
+    and the cable and payload dissipate 3.61 MJ; the bank grows from 4.96 to 7.69 deg."""
     case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={},
                      maneuver=SPEED_CHANGE)
     assert case.multilink.drag_evaluation == "midpoint"
@@ -109,8 +109,8 @@ def test_the_whole_tows_energy_balance_closes_on_a_circle():
         states.append(run.sol(t))
         y = run.y[:, -1]
     t, states = np.concatenate(times), np.concatenate(states, axis=1)
-    energy, dissipated = _energy(case, plant, t, states)
     out = plant.outputs(t, states)
+    energy, dissipated = _energy(case, out["turn_rate"], t, states)
     thrust_power = out["thrust"] * out["speed"]
     net = cumulative_trapezoid(thrust_power - out["aircraft_drag"] * out["speed"]
                                - dissipated, t, initial=0.0)
@@ -139,11 +139,12 @@ CIRCLE = ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n'
 def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
     """From timeseries.csv alone, through the speed change on the 2000 m circle: the
     speed gained is the acceleration column's integral (trapezoids on the 0.5 s samples,
-    within 2e-3 of the speed change), the bank's tangent is the sideways force over the vertical one
-    (``m V |omega| + P_out`` over ``m g + P_down``) to 1e-9, the momentum balance along
+    within 2e-3 of the speed change), the bank's tangent is the sideways force over the
+    vertical one (``m V |omega| + P_out`` over ``m g + P_down``) to 1e-9, the momentum balance along
     the track (``(m + m_r) dV/dt = T - D - P_behind``, ``m_r`` the cable mass riding with
-    the aircraft) to 1e-9 of the thrust, and the aircraft's ground
-    track stays on the circle (radius within 1e-6 of R): the autopilot holds it."""
+    the aircraft) to 1e-9 of the thrust, and the circle hold keeps the
+    aircraft's turn rate within 5 % of V / R (1.7 %: the bank's lag) and its ground track
+    within 5 m of the circle (1.7 m)."""
     done, out = _run(tmp_path, CIRCLE, model)
     assert done.exit_code == 0, done.output
     with open(out / "timeseries.csv") as f:
@@ -158,7 +159,7 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
     side = a.mass * speed * np.abs(omega) + col["cable_pull_outward_N"]
     vertical = a.mass * case.environment.gravity + col["cable_pull_down_N"]
     assert np.allclose(np.tan(np.radians(col["bank_deg"])), side / vertical, rtol=1e-9)
-    assert np.allclose(omega, speed / 2000.0, rtol=1e-12)
+    assert np.allclose(omega, speed / 2000.0, rtol=0.05)  # the bank's lag: 1.7 %
     riding = (0.5 * case.cable.mass_per_length * case.cable.length / case.cable.elements
               if model == "multi"
               else case.cable.mass - case.lumped_mass_per_length * col["chord_length_m"])
@@ -166,79 +167,100 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
     forces = col["thrust_N"] - col["aircraft_drag_N"] - col["cable_pull_behind_N"]
     assert np.max(np.abs(inertia - forces)) < 1e-9 * np.max(col["thrust_N"])
     radius = np.hypot(col["aircraft_east_m"], col["aircraft_north_m"] - 2000.0)
-    assert np.max(np.abs(radius - 2000.0)) < 2e-3
+    assert np.max(np.abs(radius - 2000.0)) < 5.0  # measured 1.7 m
 
 
 def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
     """On a 400 m circle the trim banks 25.0 deg; speeding up to 55 m/s needs more than
-    the 30 deg limit, and the run fails when it does, writing nothing."""
+    the 30 deg limit (at 18.5 s the circle hold asks for more), and the run fails then,
+    writing nothing."""
     text = CIRCLE.replace("2000.0", "400.0")
     trim = aircraft_trim(case_with(tow={"path": "circle", "turn_radius": 400.0},
                                    aircraft={}), "multi")
     assert trim.bank_deg == pytest.approx(25.0, abs=0.05)
     done, out = _run(tmp_path, text, "multi")
     assert done.exit_code != 0
-    assert "t = 19.5 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
+    assert "t = 18.5 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
     assert len(done.output.strip().splitlines()) == 1
     assert not out.exists()
 
 
-def test_a_thrust_step_on_a_short_light_cable_in_a_turn_is_the_point_mass(tmp_path):
-    """On a 500 m circle with a 0.5 m, 0.5 mm cable, aircraft, cable and payload turn as one
-    point mass ``M``: after a 500 N thrust step (autopilot "none") the speed follows
-    ``M dV/dt = T(t) - D(V, L) - k_p V^2``, the lift holding ``M g`` up and ``M V^2 / R``
-    into the turn (22 deg of bank: the turn adds 17 % to the induced drag's lift
-    squared), written and integrated here, within 0.1 % of the speed change at every
-    sample (single and improved; measured 3.3e-4 and 4.1e-4, the payload's swing off the
-    aircraft's circle, which halves with the length: 6.5e-4 and 8.1e-4 at 1 m; 8 % if the
-    turn's lift is left out), and the bank is ``atan(V^2 / (g R))`` within 1e-3 rad."""
+def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
+    """On a 500 m circle with a 0.5 mm cable of 0.5 m, aircraft, cable and payload turn as
+    one point mass ``M``.  Flown with held commands (the plant's ``rates``): a 500 N
+    thrust step at 10 s and a 5 deg bank step at 40 s.  The point mass, written and
+    integrated here: ``M dV/dt = T - D(V, L) - k_p V^2`` with the lift ``L = M g /
+    cos(phi)``, the turn rate ``g tan(phi) / V``, the engine's and the bank's lags.  The
+    plant's speed follows it within 0.1 % of the speed change (single and improved;
+    measured 3.8e-4 and 4.8e-4: the payload's swing off the aircraft's path).  Its turn rate follows the point mass's within 1e-3 until
+    the bank step (1.5e-4), and within 5e-3 after it (2.5e-3: the payload swings on its
+    0.5 m link, a lightly damped 1.4 s pendulum, and pulls the aircraft sideways)."""
     radius = 500.0
-    text = ('[aircraft]\nautopilot = "none"\n[tow]\npath = "circle"\nturn_radius = 500.0\n'
-            '[cable]\nlength = 0.5\ndiameter = 0.0005\nelements = 2\n[maneuver]\n'
-            'duration = 60.0\nthrust = [[10.0, 60.0, 500.0]]\n')
-    case = case_with(aircraft={"autopilot": "none"},
+    case = case_with(tow={"path": "circle", "turn_radius": radius}, aircraft={},
                      cable={"length": 0.5, "diameter": 0.0005, "elements": 2})
     a, env = case.aircraft, case.environment
     total = a.mass + case.payload.mass + case.cable.mass
     k_p = 0.5 * env.air_density * case.payload.drag_area * case.payload.drag_coefficient
+    g = env.gravity
 
-    def drag(v: float) -> float:
+    def drag(v: float, bank: float) -> float:
         q = 0.5 * env.air_density * v * v
-        lift = total * math.hypot(env.gravity, v * v / radius)
-        cl = lift / (q * a.wing_area)
+        cl = total * g / math.cos(bank) / (q * a.wing_area)
         return q * a.wing_area * (a.zero_lift_drag_coefficient + a.induced_drag_factor * cl**2)
 
-    trim = drag(45.0) + k_p * 45.0**2
+    bank0 = math.atan(45.0**2 / (g * radius))
+    trim = drag(45.0, bank0) + k_p * 45.0**2
+
+    def commands(t: float, thrust: float, bank: float) -> tuple[float, float]:
+        """Each its own trim, stepped."""
+        return (thrust + (500.0 if t >= 10.0 else 0.0),
+                bank + (math.radians(5.0) if t >= 40.0 else 0.0))
 
     def rhs(t: float, y: np.ndarray) -> list[float]:
-        v, thrust = y
-        command = trim + (500.0 if t >= 10.0 else 0.0)
-        return [(thrust - drag(v) - k_p * v * v) / total,
-                (command - thrust) / a.thrust_time_constant]
+        v, thrust, bank = y
+        thrust_command, bank_command = commands(t, trim, bank0)
+        return [(thrust - drag(v, bank) - k_p * v * v) / total,
+                (thrust_command - thrust) / a.thrust_time_constant,
+                (bank_command - bank) / a.roll_time_constant]
 
-    grid = np.arange(0.0, 60.0 + 1e-9, 0.5)
-    ref = solve_ivp(rhs, (0.0, 60.0), [45.0, trim], t_eval=grid, rtol=1e-11, atol=1e-11,
-                    max_step=0.05)
+    grid = np.arange(0.0, 70.0 + 1e-9, 0.5)
+    ref = solve_ivp(rhs, (0.0, 70.0), [45.0, trim, bank0], t_eval=grid, rtol=1e-11,
+                    atol=1e-11, max_step=0.05)
     change = ref.y[0] - 45.0
-    assert change[-1] > 2.0
+    turn = g * np.tan(ref.y[2]) / ref.y[0]
     for model in ("single", "improved"):
-        done, out = _run(tmp_path, text, model)
-        assert done.exit_code == 0, done.output
-        with open(out / "timeseries.csv") as f:
-            rows = list(csv.DictReader(f))
-        speed = np.array([float(r["speed_m_s"]) for r in rows])
-        bank = np.radians([float(r["bank_deg"]) for r in rows])
+        plant = AircraftTurn(case, model, name=model)
+        assert math.degrees(plant.trim_bank) == pytest.approx(math.degrees(bank0), abs=0.01)
+
+        def flown(t: float, y: np.ndarray, plant=plant) -> np.ndarray:
+            thrust_command, bank_command = commands(t, plant.trim, plant.trim_bank)
+            return plant.rates(y, thrust_command, 0.0, bank_command)
+
+        pieces = []
+        y = plant.initial_state()
+        for start, end in ((0.0, 10.0), (10.0, 40.0), (40.0, 70.0)):
+            run = solve_ivp(flown, (start, end), y, method="LSODA", rtol=1e-9, atol=1e-9,
+                            t_eval=grid[(grid >= start) & (grid < end + 1e-9)])
+            assert run.success, run.message
+            pieces.append(run.y[:, :-1] if end < 70.0 else run.y)
+            y = run.y[:, -1]
+        states = np.concatenate(pieces, axis=1)
+        speed = states[plant.speed_index]
         assert np.max(np.abs((speed - 45.0) - change)) < 1e-3 * np.max(np.abs(change)), model
-        assert np.max(np.abs(bank - np.arctan(speed**2 / (env.gravity * radius)))) < 1e-3
+        rates = np.array([plant.balance(states[:, k], 0.0).turn_rate
+                          for k in range(grid.size)])
+        error = np.abs(rates / turn - 1.0)
+        assert np.max(error[grid < 40.0]) < 1e-3, model  # measured 1.5e-4
+        assert np.max(error) < 5e-3, model  # measured 2.5e-3
 
 
 #: docs/aircraft.md's circle table: the speed change on the 3000 m circle (held out of the
 #: turn calibration), 60 s: trimmed thrust [N], thrust at 60 s [N], bank at the start
 #: and at 60 s [deg], speed at 60 s [m/s].
-CIRCLE_ROWS = {"multi": (4698.4, 4856.5, 3.294, 5.120, 54.988),
-               "calibrated": (4931.3, 5613.7, 3.034, 4.505, 54.956),
-               "improved": (4931.3, 5736.2, 3.034, 4.430, 54.947),
-               "single": (3392.1, 3636.3, 3.863, 5.671, 54.976)}
+CIRCLE_ROWS = {"multi": (4698.4, 4856.6, 3.294, 5.113, 54.988),
+               "calibrated": (4931.3, 5613.8, 3.034, 4.499, 54.955),
+               "improved": (4931.3, 5736.2, 3.034, 4.424, 54.947),
+               "single": (3392.1, 3636.6, 3.863, 5.665, 54.976)}
 
 
 def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):

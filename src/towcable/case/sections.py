@@ -133,6 +133,8 @@ class AircraftSettings(BaseModel):
                                         "thrust follows its command through 1 / (tau s + 1) "
                                         "[s]")
     bank_limit: float = Field(30.0, description="largest bank angle [deg], 0-80")
+    roll_time_constant: float = Field(1.0, gt=0, description="the bank follows its "
+                                      "command through 1 / (tau s + 1) [s] (on a circle)")
     max_lift_coefficient: float = Field(1.5, gt=0, description="C_L,max: the wing stalls "
                                         "above it (flaps up)")
     autopilot: Literal["speed", "none"] = Field(

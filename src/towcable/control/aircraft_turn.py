@@ -7,21 +7,19 @@ spherical pendulums) with the aircraft a point mass in level flight
 frame: forward, left, up; the top element's tension and the half of its drag the
 aircraft holds for ``multi``, the link's tension for a pendulum, and the weight of the
 cable mass ``m_r`` that rides with the aircraft).  Its lift, banked by ``phi``, holds its
-weight and the pull down, and turns it:
+weight and the pull down; its horizontal part turns it:
 
-``L cos(phi) = m g - F_z``,  ``L sin(phi) = (m + m_r) V omega - F_y``,
-``(m + m_r) dV/dt = T - D(V, L) + F_x``,  ``dT/dt = (T_c - T) / tau``.
+``L cos(phi) = m g - F_z``,  ``(m + m_r) V omega = L sin(phi) + F_y``,
+``(m + m_r) dV/dt = T - D(V, L) + F_x``,  ``dT/dt = (T_c - T) / tau``,
+``dphi/dt = (phi_c - phi) / tau_phi``.
 
-The bank is the autopilot's: it flies the circle's turn rate ``omega = V / R`` at every
-speed (the lateral balance gives the bank that does), so the radius is held and
-``domega/dt = (dV/dt) / R``.  The bank it needs is an output; a run that needs more than
-``aircraft.bank_limit`` fails at that moment, as does a wing that stalls.  The thrust
-command is the plane's (:func:`~towcable.control.aircraft_tow.thrust_command`: the speed
-hold on the maneuver's speed schedule, or the trim plus ``[maneuver] thrust``).  The
-induced drag follows the whole lift, so the cable's pull outward costs thrust.  A link's
-pull is affine in ``dV/dt`` (the payload's radial equation), so ``dV/dt`` is the closed
-form of :func:`~towcable.kernels.aircraft.pulled_acceleration` with the sideways force.
-Still air; integrated by scipy (LSODA) on the compiled 3-D cable kernel.
+The turn rate is the lateral balance's at the bank (:meth:`AircraftTurn.balance`), the
+induced drag follows the whole lift, and the turn's rate of change turns the model's
+frame (:meth:`AircraftTurn.rates`).  The thrust command is the plane's
+(:func:`~towcable.control.aircraft_tow.thrust_command`), the bank's the circle hold's
+(:meth:`AircraftTurn.commands`); held commands fly through :meth:`AircraftTurn.rates`.
+A run whose circle needs more bank than ``aircraft.bank_limit`` fails at that moment, as
+does a wing that stalls.  Still air; integrated by scipy (LSODA).
 """
 
 from __future__ import annotations
@@ -52,11 +50,18 @@ FloatArray = NDArray[np.float64]
 TURN_OUTPUTS = ("tip_behind", "tip_below", "tip_lateral", "cable_length", "chord_length",
                 "theta", "speed", "aircraft_acceleration", "reel_acceleration", "thrust",
                 "thrust_command", "aircraft_drag", "cable_pull_behind", "cable_pull_down",
-                "cable_pull_outward", "bank", "top_tension", "reel_rate", "turn_rate",
-                "heading", "aircraft_east", "aircraft_north")
-#: The states after the model's: thrust [N], the speed hold's integral [m], heading
-#: [rad], the aircraft's east and north [m].
-EXTRA_STATES = 5
+                "cable_pull_outward", "bank", "bank_command", "top_tension", "reel_rate",
+                "turn_rate", "heading", "aircraft_east", "aircraft_north")
+#: The states after the model's: thrust [N], the speed hold's integral [m], bank [rad],
+#: heading [rad], the aircraft's east and north [m]; their indices from the end.
+EXTRA_STATES = 6
+THRUST, INTEGRAL, BANK, HEADING, EAST, NORTH = range(-EXTRA_STATES, 0)
+#: The turn rate's balance: at most this many secant steps.
+BALANCE_ITERATIONS = 20
+#: The circle hold's bandwidth [rad/s] (:meth:`AircraftTurn.circle_turn_rate`).
+CIRCLE_HOLD_BANDWIDTH = 0.1
+#: The time step [s] of the turn rate's central differences along the state's rate.
+SLOPE_STEP = 1e-3
 
 
 @dataclass(frozen=True)
@@ -70,6 +75,8 @@ class Forces:
     outward: float  # away from the turn's centre, the riding mass's inertia in it [N]
     lift: float  # [N]
     bank: float  # [rad], positive into a left turn
+    turn_rate: float  # [rad/s], positive left
+    force: FloatArray  # the cable's force on the aircraft (forward, left, up) [N]
 
 
 @dataclass(frozen=True)
@@ -88,6 +95,7 @@ class AircraftTurn(SystemBase):
     pendulum: Any = field(init=False, repr=False, compare=False)
     thrust_schedule: Piecewise = field(init=False, repr=False, compare=False)
     trim: float = field(init=False)  # the trimmed thrust on the orbit [N]
+    trim_bank: float = field(init=False)  # its bank [rad], positive left
 
     def __post_init__(self) -> None:
         c = self.case
@@ -112,14 +120,22 @@ class AircraftTurn(SystemBase):
         for name, value in (("pieces", pieces), ("orbit", orbit), ("pendulum", pendulum)):
             object.__setattr__(self, name, value)
         x0 = pieces.x0
+        f = self.cable_force(x0, 0.0, 0.0, orbit.turn_rate)
+        a = c.aircraft
         speed = float(x0[self.speed_index])
-        forces = self.forces(x0, 0.0, self.turn_rate(speed), at_rest=True)
-        object.__setattr__(self, "trim", forces.drag + forces.behind)
+        mass = a.mass + self.riding_mass(x0, orbit.turn_rate)
+        vertical = a.mass * c.environment.gravity - f[2]
+        side = mass * speed * orbit.turn_rate - f[1]
+        lift = math.hypot(vertical, side)
+        drag = float(polar_drag(c.environment.air_density, a.wing_area,
+                                a.zero_lift_drag_coefficient, a.induced_drag_factor, speed,
+                                lift))
+        object.__setattr__(self, "trim", drag - f[0])
+        object.__setattr__(self, "trim_bank", math.atan2(side, vertical))
 
     def driven(self, profile: InputProfile) -> AircraftTurn:
         """A closed loop cannot drive it: the aircraft flies its own autopilot."""
-        raise InputError("the aircraft plant flies its own thrust and bank; a controller "
-                         "cannot drive its acceleration")
+        raise InputError("the aircraft plant flies its own thrust and bank")
 
     @property
     def speed_index(self) -> int:
@@ -132,40 +148,42 @@ class AircraftTurn(SystemBase):
         assert self.case.tow.turn_radius is not None
         return float(self.case.tow.turn_radius)
 
-    def turn_rate(self, speed: float) -> float:
-        """The turn rate the autopilot flies at ``speed``: ``V / R`` [rad/s]."""
-        return speed / self.radius
-
-    def riding_mass(self, x: FloatArray) -> float:
-        """The cable mass that rides with the aircraft [kg]: the top element's upper half
-        (``multi``) or the cable a link does not carry."""
+    def riding_mass(self, x: FloatArray, omega: float,
+                    tip: FloatArray | None = None) -> float:
+        """The cable mass that rides with the aircraft [kg] at the state and turn rate:
+        the top element's upper half (``multi``) or the cable a link does not carry
+        (``tip``: the link's tip, heading frame, if at hand)."""
         c = self.case
         if self.pendulum is None:
             return 0.5 * c.cable.mass_per_length * self._unstrained(x)[0]
-        return c.cable.mass - c.lumped_mass_per_length * self._link_length(x)
+        if tip is None:
+            tip = self.tip(x, omega)
+        return c.cable.mass - c.lumped_mass_per_length * float(np.linalg.norm(tip))
+
+    def tip(self, x: FloatArray, omega: float) -> FloatArray:
+        """A pendulum's tip from the aircraft, heading frame (forward, left, up) [m]."""
+        return self.positions(x, omega)[[0, 3, 1]] * -1.0
 
     def _unstrained(self, x: FloatArray) -> FloatArray:
         below = np.asarray(self.orbit.unstrained[1:], dtype=float)
         big_l = x[self.pieces.states.index("cable_length")]
         return np.concatenate([[big_l - below.sum()], below])
 
-    def _positions(self, x: FloatArray) -> FloatArray:
-        """``(tip_behind, tip_below, cable_length, tip_lateral)`` at the state."""
+    def positions(self, x: FloatArray, omega: float) -> FloatArray:
+        """``(tip_behind, tip_below, cable_length, tip_lateral)`` at ``x`` and ``omega``."""
         if self.pendulum is None:
             return np.asarray(self.pieces.positions(x))
-        turn = self.turn_rate(float(x[self.speed_index])) - self.orbit.turn_rate
-        return np.asarray(self.pieces.positions(x, turn))
+        return np.asarray(self.pieces.positions(x, omega - self.orbit.turn_rate))
 
-    def _link_length(self, x: FloatArray) -> float:
-        p = self._positions(x)
-        return math.sqrt(p[0] ** 2 + p[1] ** 2 + p[3] ** 2)
-
-    def cable_force(self, x: FloatArray, acceleration: float, reel: float) -> FloatArray:
+    def cable_force(self, x: FloatArray, acceleration: float, reel: float, omega: float,
+                    tip: FloatArray | None = None) -> FloatArray:
         """The cable's force on the aircraft, heading frame (forward, left, up) [N], the
-        riding mass's weight in it (module docstring), at ``dV/dt = acceleration``."""
+        riding mass's weight in it (module docstring), at ``dV/dt = acceleration`` and
+        the turn rate ``omega`` (a link's tension does not read the turn's rate of
+        change: its Euler force is normal to the link); ``tip``: a pendulum's
+        (:meth:`tip`), if at hand."""
         c = self.case
         speed = float(x[self.speed_index])
-        omega = self.turn_rate(speed)
         g = c.environment.gravity
         if self.pendulum is None:
             k = CableConstants.from_params(c)
@@ -175,51 +193,65 @@ class AircraftTurn(SystemBase):
                 k.mass_per_length, k.axial_stiffness, k.damping, k.air_density, k.diameter,
                 k.cn, k.ct, g, k.evaluation, k.magnitude)
             return np.array([-behind, -right, -down])
-        v = np.array([acceleration, reel, omega - self.orbit.turn_rate,
-                      acceleration / self.radius])
+        if tip is None:
+            tip = self.tip(x, omega)
+        v = np.array([acceleration, reel, omega - self.orbit.turn_rate, 0.0])
         tension = float(self.pieces.tension(x, v, None))
-        p = self._positions(x)
-        tip = np.array([-p[0], -p[3], -p[1]])
         force = tension * tip / float(np.linalg.norm(tip))
-        force[2] -= self.riding_mass(x) * g
+        force[2] -= self.riding_mass(x, omega, tip) * g
         return force
 
-    def forces(self, x: FloatArray, reel: float, omega: float, thrust: float = 0.0,
-               at_rest: bool = False) -> Forces:
-        """The aircraft's :class:`Forces` at the state ``x`` with ``thrust`` [N] (with
-        ``at_rest``: at ``dV/dt = 0``, whatever the thrust)."""
+    def balance(self, y: FloatArray, reel: float, guess: float | None = None) -> Forces:
+        """The aircraft's :class:`Forces` at the plant's state ``y``: ``dV/dt`` and the
+        turn rate from the momentum balance along the track and across it at the state's
+        bank and thrust (module docstring).  The pull reads the turn rate weakly, so the
+        turn rate is the fixed point of the lateral balance, found by the secant method
+        from ``guess`` (default: the orbit's, scaled by the speed) to round-off."""
         a = self.case.aircraft
         assert a is not None
         env = self.case.environment
+        x = y[:-EXTRA_STATES]
+        thrust, slope = float(y[THRUST]), math.tan(float(y[BANK]))
         speed = float(x[self.speed_index])
-        mass = a.mass + self.riding_mass(x)
-        f0 = self.cable_force(x, 0.0, reel)
-        rate = (np.zeros(3) if self.pendulum is None or at_rest
-                else self.cable_force(x, 1.0, reel) - f0)
         weight = a.mass * env.gravity
-        side0 = mass * speed * omega - f0[1]
-        if at_rest:
-            u1 = 0.0
-        else:
-            u1 = float(pulled_acceleration(mass, weight, env.air_density, a.wing_area,
-                                           a.zero_lift_drag_coefficient,
-                                           a.induced_drag_factor, speed, thrust, -f0[2],
-                                           -rate[2], -f0[0], -rate[0], side0, -rate[1]))
-        f = f0 + u1 * rate
-        vertical, side = weight - f[2], mass * speed * omega - f[1]
-        lift = math.hypot(vertical, side)
+
+        def turned(omega: float) -> tuple[float, float, FloatArray, float]:
+            tip = None if self.pendulum is None else self.tip(x, omega)
+            mass = a.mass + self.riding_mass(x, omega, tip)
+            f0 = self.cable_force(x, 0.0, reel, omega, tip)
+            rate = (np.zeros(3) if self.pendulum is None
+                    else self.cable_force(x, 1.0, reel, omega, tip) - f0)
+            u1 = float(pulled_acceleration(
+                mass, weight, env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
+                a.induced_drag_factor, speed, thrust, -f0[2], -rate[2], -f0[0], -rate[0],
+                (weight - f0[2]) * slope, -rate[2] * slope))
+            f = f0 + u1 * rate
+            return ((weight - f[2]) * slope + f[1]) / (mass * speed), u1, f, mass
+
+        w0 = guess if guess is not None else self.orbit.turn_rate * speed / self.orbit.speed
+        image, u1, f, mass = turned(w0)
+        g0, w1 = image - w0, image  # G(w) = T(w) - w, its root the turn rate
+        for _ in range(BALANCE_ITERATIONS):
+            image, u1, f, mass = turned(w1)
+            g1 = image - w1
+            if abs(g1) <= 1e-12 * max(abs(image), 1e-4):
+                break
+            w0, w1, g0 = w1, (w1 - g1 * (w1 - w0) / (g1 - g0) if g1 != g0 else image), g1
+        omega = image
+        vertical = weight - f[2]
+        lift = math.hypot(vertical, vertical * slope)
         drag = float(polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
                                 a.induced_drag_factor, speed, lift))
-        sign = math.copysign(1.0, omega)
-        outward = sign * (-f[1]) + (mass - a.mass) * speed * abs(omega)
-        return Forces(u1, drag, -f[0], -f[2], outward, lift, math.atan2(side, vertical))
+        outward = math.copysign(1.0, omega) * (-f[1]) + (mass - a.mass) * speed * abs(omega)
+        return Forces(u1, drag, -f[0], -f[2], outward, lift, float(y[BANK]), omega, f)
 
     def initial_state(self) -> FloatArray:
         """The steady orbit, trimmed, heading east from the origin."""
-        return np.concatenate([self.pieces.x0, [self.trim, 0.0, 0.0, 0.0, 0.0]])
+        return np.concatenate([self.pieces.x0, [self.trim, 0.0, self.trim_bank, 0.0, 0.0,
+                                                0.0]])
 
     def max_step(self) -> float:
-        """No limit: the command is smooth between breakpoints, where the runs are cut."""
+        """No limit: the commands are smooth between breakpoints, where runs are cut."""
         return math.inf
 
     def breakpoints(self) -> FloatArray:
@@ -227,45 +259,101 @@ class AircraftTurn(SystemBase):
         return np.union1d(np.asarray(self.profile.breakpoints(), dtype=float),
                           self.thrust_schedule.x)
 
-    def command(self, t: float, y: FloatArray) -> tuple[float, float]:
-        """``(unclipped, clipped)`` thrust command [N] at ``t``."""
+    def commands(self, t: float, y: FloatArray, forces: Forces
+                 ) -> tuple[float, float, float]:
+        """``(unclipped thrust, thrust, bank)`` commands [N, N, rad] at ``t``: the speed
+        hold (or schedule), and the bank that turns the aircraft at the circle's ``V / R``
+        against the present pull (the lateral balance solved for the bank)."""
         a = self.case.aircraft
         assert a is not None
-        x = y[:-EXTRA_STATES]
-        return thrust_command(self.case, self.profile, self.thrust_schedule, self.trim,
-                              a.mass + self.riding_mass(x), t, float(x[self.speed_index]),
-                              float(y[-EXTRA_STATES + 1]))
-
-    def rhs(self, t: float, y: FloatArray) -> FloatArray:
-        """``dy/dt``: the model driven by the aircraft's acceleration and turn, the
-        engine's lag, the speed hold's integral and the ground track."""
-        a = self.case.aircraft
-        assert a is not None
-        raw, cmd = self.command(t, y)
         x = y[:-EXTRA_STATES]
         speed = float(x[self.speed_index])
-        held = a.autopilot == "none" or raw != cmd
-        integral = 0.0 if held else float(self.profile.speed(t)) - speed
-        reel = float(self.profile.reel_acceleration(t))
-        thrust, heading = float(y[-EXTRA_STATES]), float(y[-EXTRA_STATES + 2])
-        omega = self.turn_rate(speed)
-        u1 = self.forces(x, reel, omega, thrust=thrust).acceleration
-        rates = self.model_rates(x, u1, reel, omega)
-        return np.concatenate([rates, [(cmd - thrust) / a.thrust_time_constant, integral,
-                                       omega, speed * math.cos(heading),
-                                       speed * math.sin(heading)]])
+        mass = a.mass + self.riding_mass(x, forces.turn_rate)
+        raw, thrust = thrust_command(self.case, self.profile, self.thrust_schedule,
+                                     self.trim, mass, t, speed, float(y[INTEGRAL]))
+        f = forces.force
+        vertical = a.mass * self.case.environment.gravity - f[2]
+        turn = self.circle_turn_rate(y)
+        bank = math.atan2(mass * speed * turn - f[1], vertical)
+        return raw, thrust, bank
 
-    def model_rates(self, x: FloatArray, u1: float, reel: float, omega: float) -> FloatArray:
-        """The model's own ``dx/dt`` at the aircraft's ``dV/dt = u1``, the reel and the
-        turn rate ``omega`` (its rate ``u1 / R``)."""
+    def circle_turn_rate(self, y: FloatArray) -> float:
+        """The turn rate [rad/s] the circle hold asks for: ``V / R`` plus a critically
+        damped correction, at :data:`CIRCLE_HOLD_BANDWIDTH`, of the track's distance
+        ``e`` outside the circle and its rate ``V (r_hat . heading)``."""
+        x = y[:-EXTRA_STATES]
+        speed, heading = float(x[self.speed_index]), float(y[HEADING])
+        radius = abs(self.radius)
+        sign = math.copysign(1.0, self.radius)
+        out = np.array([float(y[EAST]), float(y[NORTH]) - self.radius])
+        distance = float(np.linalg.norm(out))
+        error = distance - radius
+        rate = speed * float(out @ np.array([math.cos(heading), math.sin(heading)])) / distance
+        w = CIRCLE_HOLD_BANDWIDTH
+        return sign * (speed / radius + (w * w * error + 2.0 * w * rate) / speed)
+
+    def rhs(self, t: float, y: FloatArray) -> FloatArray:
+        """``dy/dt`` under the autopilot's commands (:meth:`commands`)."""
+        a = self.case.aircraft
+        assert a is not None
+        reel = float(self.profile.reel_acceleration(t))
+        forces = self.balance(y, reel)
+        raw, thrust, bank = self.commands(t, y, forces)
+        held = a.autopilot == "none" or raw != thrust
+        speed = float(y[self.speed_index])
+        integral = 0.0 if held else float(self.profile.speed(t)) - speed
+        return self.rates(y, thrust, reel, bank, integral, forces)
+
+    def rates(self, y: FloatArray, thrust_command: float, reel_acceleration: float,
+              bank_command: float, integral_rate: float = 0.0,
+              forces: Forces | None = None) -> FloatArray:
+        """``dy/dt`` under held commands [N, m/s^2, rad].  The turn's rate of change
+        turns the model's frame (its Euler term), and it is the rate of the turn rate the
+        balance gives: ``domega/dt = grad(omega) . dy/dt``, with ``dy/dt`` affine in it
+        (the Euler term), solved exactly (central differences along ``dy/dt``).  A link's
+        pull is affine in ``dV/dt`` (the payload's radial equation), so ``dV/dt`` is the
+        closed form of :func:`~towcable.kernels.aircraft.pulled_acceleration` with the
+        sideways force."""
+        a = self.case.aircraft
+        assert a is not None
+        f = forces if forces is not None else self.balance(y, reel_acceleration)
+        x = y[:-EXTRA_STATES]
+        speed, heading = float(x[self.speed_index]), float(y[HEADING])
+        still = self.model_rates(x, f.acceleration, reel_acceleration, f.turn_rate, 0.0)
+        euler = self.model_rates(x, f.acceleration, reel_acceleration, f.turn_rate,
+                                 1.0) - still
+        extra = [(thrust_command - float(y[THRUST])) / a.thrust_time_constant,
+                 integral_rate, (bank_command - float(y[BANK])) / a.roll_time_constant,
+                 f.turn_rate, speed * math.cos(heading), speed * math.sin(heading)]
+        base = np.concatenate([still, extra])
+        shift = np.concatenate([euler, np.zeros(EXTRA_STATES)])
+        along = self._turn_slope(y, base, reel_acceleration, f.turn_rate)
+        across = self._turn_slope(y, shift, reel_acceleration, f.turn_rate)
+        turn_acceleration = along / (1.0 - across)
+        return base + turn_acceleration * shift
+
+    def _turn_slope(self, y: FloatArray, direction: FloatArray, reel: float,
+                    at: float | None = None) -> float:
+        """The turn rate's derivative along ``direction`` (central differences over
+        :data:`SLOPE_STEP` seconds of it)."""
+        h = SLOPE_STEP
+        guess = self.balance(y, reel).turn_rate if at is None else at
+        ahead = self.balance(y + h * direction, reel, guess).turn_rate
+        behind = self.balance(y - h * direction, reel, guess).turn_rate
+        return (ahead - behind) / (2.0 * h)
+
+    def model_rates(self, x: FloatArray, u1: float, reel: float, omega: float,
+                    turn_acceleration: float) -> FloatArray:
+        """The model's own ``dx/dt`` at the aircraft's ``dV/dt = u1``, the reel, the turn
+        rate ``omega`` and its rate [rad/s^2]."""
         if self.pendulum is not None:
-            v = np.array([u1, reel, omega - self.orbit.turn_rate, u1 / self.radius])
+            v = np.array([u1, reel, omega - self.orbit.turn_rate, turn_acceleration])
             return np.asarray(self.pieces.field(x, v), dtype=float)
         k = CableConstants.from_params(self.case)
         n = self.case.cable.elements
         speed, reel_rate = float(x[6 * n]), float(x[6 * n + 2])
         nodes = ml3.rhs_3d(x[:6 * n], self._unstrained(x), reel_rate, speed, u1, omega,
-                           u1 / self.radius, 0.0, 0.0, 0.0, *k.kernel_args())
+                           turn_acceleration, 0.0, 0.0, 0.0, *k.kernel_args())
         return np.concatenate([nodes, [u1, reel_rate, reel]])
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
@@ -276,40 +364,36 @@ class AircraftTurn(SystemBase):
     def sample(self, t: float, y: FloatArray) -> dict[str, float]:
         """One sample of :data:`TURN_OUTPUTS` at ``y``."""
         x = y[:-EXTRA_STATES]
-        thrust, _, heading, east, north = (float(v) for v in y[-EXTRA_STATES:])
         speed = float(x[self.speed_index])
-        omega = self.turn_rate(speed)
         reel = float(self.profile.reel_acceleration(t))
-        f = self.forces(x, reel, omega, thrust=thrust)
-        behind, below, length, lateral = (float(v) for v in self._positions(x))
-        v = np.array([f.acceleration, reel, omega - self.orbit.turn_rate,
-                      f.acceleration / self.radius])
+        f = self.balance(y, reel)
+        _, thrust_command, bank_command = self.commands(t, y, f)
+        behind, below, length, lateral = (float(v) for v in self.positions(x, f.turn_rate))
+        v = np.array([f.acceleration, reel, f.turn_rate - self.orbit.turn_rate, 0.0])
         tension = float(self.pieces.tension(x, v, None))
         values = (behind, below, lateral, length, math.sqrt(behind**2 + below**2 + lateral**2),
-                  math.atan2(behind, below), speed, f.acceleration, reel, thrust,
-                  self.command(t, y)[1], f.drag, f.behind, f.down, f.outward, f.bank,
-                  tension, float(x[self.pieces.states.index("reel_rate")]), omega, heading,
-                  east, north)
+                  math.atan2(behind, below), speed, f.acceleration, reel, float(y[THRUST]),
+                  thrust_command, f.drag, f.behind, f.down, f.outward, f.bank, bank_command,
+                  tension, float(x[self.pieces.states.index("reel_rate")]), f.turn_rate,
+                  float(y[HEADING]), float(y[EAST]), float(y[NORTH]))
         return dict(zip(TURN_OUTPUTS, values, strict=True))
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
-        """The wing stalled (:func:`~towcable.control.aircraft_tow.stall_problem`, on the
-        whole lift) or the turn needed more bank than ``aircraft.bank_limit``, or ``""``."""
+        """The wing stalled (on the whole lift) or the circle needed more bank than
+        ``aircraft.bank_limit``, or ``""``."""
         a = self.case.aircraft
         assert a is not None
         env = self.case.environment
-        # the pull outward carries the riding mass's inertia (module docstring)
-        side = (a.mass * outputs["speed"] * np.abs(outputs["turn_rate"])
-                + outputs["cable_pull_outward"])
-        lift = np.hypot(a.mass * env.gravity + outputs["cable_pull_down"], side)
+        vertical = a.mass * env.gravity + outputs["cable_pull_down"]
+        lift = vertical / np.cos(outputs["bank"])
         stall = stall_problem(self.case, t, outputs["speed"], lift)
         if stall:
             return stall
-        banked = np.degrees(np.abs(outputs["bank"])) > a.bank_limit
+        banked = np.degrees(np.abs(outputs["bank_command"])) > a.bank_limit
         if np.any(banked):
             k = int(np.argmax(banked))
-            return (f"the turn needs a bank of {math.degrees(abs(outputs['bank'][k])):.2f} "
-                    f"deg at t = {t[k]:.4g} s, beyond aircraft.bank_limit = "
-                    f"{a.bank_limit:g} deg: the aircraft cannot fly this circle")
+            needed = math.degrees(abs(outputs["bank_command"][k]))
+            return (f"the circle needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, "
+                    f"beyond aircraft.bank_limit = {a.bank_limit:g} deg: the aircraft "
+                    "cannot fly this circle")
         return ""
-
