@@ -302,13 +302,14 @@ def test_the_speed_mode_is_the_slope_of_the_thrust_curve():
 
 @pytest.mark.parametrize(("text", "args", "words"), [
     ("", ["--aircraft"], "needs an [aircraft] section"),
-    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n', ["--aircraft"],
-     "straight tows only"),
+    ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n',
+     ["--aircraft", "--cable-length", "1200"], "the case's own orbit"),
     ("[aircraft]\n", ["--aircraft", "--model", "multi", "--reduce", "12"],
-     "not with --reduce"),
+     "with --reduce"),
 ])
 def test_linearize_aircraft_refuses_in_one_line(tmp_path, text, args, words):
-    """`linearize --aircraft` without [aircraft], on a circle, or with --reduce."""
+    """`linearize --aircraft` without [aircraft], on a circle off the case's orbit, or
+    with --reduce."""
     case = tmp_path / "case.toml"
     case.write_text(text)
     done = CliRunner().invoke(app, ["linearize", str(case), *args])

@@ -192,9 +192,10 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
     integrated here: ``M dV/dt = T - D(V, L) - k_p V^2`` with the lift ``L = M g /
     cos(phi)``, the turn rate ``g tan(phi) / V``, the engine's and the bank's lags.  The
     plant's speed follows it within 0.1 % of the speed change (single and improved;
-    measured 3.8e-4 and 4.8e-4: the payload's swing off the aircraft's path).  Its turn rate follows the point mass's within 1e-3 until
-    the bank step (1.5e-4), and within 5e-3 after it (2.5e-3: the payload swings on its
-    0.5 m link, a lightly damped 1.4 s pendulum, and pulls the aircraft sideways)."""
+    measured 3.8e-4 and 4.8e-4: the payload's swing off the aircraft's path).  Its turn
+    rate follows the point mass's within 1e-3 until the bank step (1.5e-4), and within
+    5e-3 after it (2.5e-3: the payload swings on its 0.5 m link, a lightly damped 1.4 s
+    pendulum, and pulls the aircraft sideways)."""
     radius = 500.0
     case = case_with(tow={"path": "circle", "turn_radius": radius}, aircraft={},
                      cable={"length": 0.5, "diameter": 0.0005, "elements": 2})

@@ -199,9 +199,20 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     the steady orbit in the turning frame (:func:`towcable.control.turning
     .linearize_orbit`; ``branch`` picks the cable's orbit; ``improved`` with a turn
     calibration: its scheduled pendulum, named ``calibrated``)."""
-    if aircraft and case.tow.circling:
-        raise InputError("the aircraft in the loop is linearised on straight tows only")
     model = _resolve(model, calibration)
+    if aircraft and case.tow.circling:
+        from towcable.control.aircraft_orbit import linearize_aircraft_orbit
+
+        if speed is not None or cable_length is not None or branch:
+            raise InputError("the aircraft in the loop on a circle is linearised about the "
+                             "case's own orbit (no speed, cable length or branch)")
+        if calibration is not None and not is_turn_calibration(calibration):
+            raise InputError("a plane calibration flies straight tows; on a circle use a "
+                             "turn calibration")
+        parameters = (None if calibration is None
+                      else _turn_parameters(case, model, calibration))
+        return linearize_aircraft_orbit(case, model, parameters,
+                                        "calibrated" if calibration is not None else model)
     if model == "exact":
         raise InputError("model = 'exact' has no linearisation (it replays a recorded "
                          "multi-link run): linearise single, improved, calibrated or multi")

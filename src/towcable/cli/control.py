@@ -67,9 +67,9 @@ def linearize(
         if reduce is not None and name != "multi":
             raise CaseFileError(f"--reduce truncates the cable: use --model multi, not "
                                 f"--model {name}")
-        if aircraft and (case.tow.circling or reduce is not None):
-            raise CaseFileError("--aircraft: straight tows only, and not with --reduce "
-                                "(the aircraft in the loop is linearised on the plane)")
+        if aircraft and reduce is not None:
+            raise CaseFileError("--aircraft with --reduce: the reduced cable has no aircraft "
+                                "in its loop")
         lm = linear_model(case, name, cable_length=cable_length, calibration=cal,
                           branch=branch, aircraft=aircraft)
         if reduce is not None:
