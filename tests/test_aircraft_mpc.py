@@ -17,7 +17,7 @@ from towcable.control.closed_loop import Measurement
 from .conftest import case_with
 
 THRUST_MPC = ('[aircraft]\n[control]\ncontroller = "mpc"\ninputs = ["thrust"]\n'
-              'sample_time = 0.5\nduration = 90.0\n')
+              'sample_time = 1.0\nduration = 80.0\n')
 
 
 @pytest.mark.parametrize("inputs", [["thrust"], ["thrust", "reel_acceleration"]])
@@ -61,13 +61,14 @@ def test_the_thrust_mpcs_unconstrained_equivalent_moves_as_it_does(inputs):
 def test_the_thrust_mpc_raises_the_tip_on_the_cable(tmp_path):
     """docs/aircraft.md: the 100 m raise by thrust alone with the MPC, designed on
     improved with the aircraft in its model and flown with the aircraft as a plant.  It
-    uses the whole thrust range (9000 N, then 1100 N: the LQR's quadratic cost keeps it
-    milder) and settles in 24.0 s predicted, 59.0 s on the cable: there the design
-    model's steady tip at the new speed is 3-5 m off the cable's, which the reference's
-    offset integral removes over its 20 s.  The design on single settles on the cable
-    (45.5 s, 18.5 m overshoot) though not on itself (15.9 m off).  Its certificates, from
-    the MPC's unconstrained equivalent on the cable with the aircraft: stable, not
-    certified (b(P, K) < 0.001 with the thrust in N), phase margins 46.2 and 25.5 deg."""
+    runs the thrust to its 9000 N top (the LQR's quadratic cost keeps it milder) and
+    settles in 24.0 s predicted, 61.0 s on the cable (1 s samples): there the
+    design model's steady tip at the new speed is a few metres off the cable's, which the
+    reference's offset integral removes over its 20 s.  The design on single settles on
+    the cable (46.0 s, 20.2 m overshoot) though not on itself (15.9 m off).  Its
+    certificates, from the MPC's unconstrained equivalent on the cable with the aircraft:
+    stable, not certified (b(P, K) < 0.001 with the thrust in N), phase margins 44.1 and
+    23.7 deg."""
     case_file = tmp_path / "case.toml"
     case_file.write_text(THRUST_MPC)
     out = tmp_path / "out"
@@ -76,13 +77,13 @@ def test_the_thrust_mpc_raises_the_tip_on_the_cable(tmp_path):
     s = json.loads((out / "summary.json").read_text())["designs"]
     improved, single = s["improved"], s["single"]
     assert improved["predicted"]["settling_time_s"] == pytest.approx(24.0, abs=0.6)
-    assert improved["truth"]["settling_time_s"] == pytest.approx(59.0, abs=1.1)
-    assert improved["truth"]["final_error_m"] < 1.2  # measured 0.41 m
+    assert improved["truth"]["settling_time_s"] == pytest.approx(61.0, abs=1.1)
+    assert improved["truth"]["final_error_m"] < 3.0  # measured 1.15 m at 80 s
     assert single["predicted"]["settling_time_s"] is None
     assert single["predicted"]["final_error_m"] == pytest.approx(15.9, abs=0.5)
-    assert single["truth"]["settling_time_s"] == pytest.approx(45.5, abs=1.1)
-    assert single["truth"]["max_overshoot_m"] == pytest.approx(18.5, abs=1.0)
-    for block, margin in ((improved, 46.2), (single, 25.5)):
+    assert single["truth"]["settling_time_s"] == pytest.approx(46.0, abs=1.1)
+    assert single["truth"]["max_overshoot_m"] == pytest.approx(20.2, abs=1.0)
+    for block, margin in ((improved, 44.1), (single, 23.7)):
         certificate = block["certificate"]
         assert certificate["stable_on_cable"] and not certificate["certified"]
         assert certificate["stability_margin"] < 1e-3

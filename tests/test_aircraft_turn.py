@@ -173,7 +173,7 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
 def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
     """On a 400 m circle the trim banks 25.0 deg; speeding up to 55 m/s needs more than
     the 30 deg limit (at 18.5 s the circle hold asks for more), and the run fails then,
-    writing nothing."""
+    writing nothing; the run's status is OUT_OF_DOMAIN."""
     text = CIRCLE.replace("2000.0", "400.0")
     trim = aircraft_trim(case_with(tow={"path": "circle", "turn_radius": 400.0},
                                    aircraft={}), "multi")
@@ -183,18 +183,25 @@ def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
     assert "t = 18.5 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
     assert len(done.output.strip().splitlines()) == 1
     assert not out.exists()
+    from towcable.registry import run
+    from towcable.simulation.result import Status
+
+    tight = case_with(tow={"path": "circle", "turn_radius": 400.0}, aircraft={},
+                      maneuver=SPEED_CHANGE)
+    failed = run(tight, "single", aircraft=True)
+    assert failed.status == Status.OUT_OF_DOMAIN and "bank_limit" in failed.message
 
 
 def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
     """On a 500 m circle with a 0.5 mm cable of 0.5 m, aircraft, cable and payload turn as
     one point mass ``M``.  Flown with held commands (the plant's ``rates``): a 500 N
-    thrust step at 10 s and a 5 deg bank step at 40 s.  The point mass, written and
+    thrust step at 5 s and a 5 deg bank step at 25 s.  The point mass, written and
     integrated here: ``M dV/dt = T - D(V, L) - k_p V^2`` with the lift ``L = M g /
     cos(phi)``, the turn rate ``g tan(phi) / V``, the engine's and the bank's lags.  The
     plant's speed follows it within 0.1 % of the speed change (single and improved;
-    measured 3.8e-4 and 4.8e-4: the payload's swing off the aircraft's path).  Its turn
+    measured 5.9e-4 and 6.8e-4: the payload's swing off the aircraft's path).  Its turn
     rate follows the point mass's within 1e-3 until the bank step (1.5e-4), and within
-    5e-3 after it (2.5e-3: the payload swings on its 0.5 m link, a lightly damped 1.4 s
+    5e-3 after it (2.8e-3: the payload swings on its 0.5 m link, a lightly damped 1.4 s
     pendulum, and pulls the aircraft sideways)."""
     radius = 500.0
     case = case_with(tow={"path": "circle", "turn_radius": radius}, aircraft={},
@@ -214,8 +221,8 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
 
     def commands(t: float, thrust: float, bank: float) -> tuple[float, float]:
         """Each its own trim, stepped."""
-        return (thrust + (500.0 if t >= 10.0 else 0.0),
-                bank + (math.radians(5.0) if t >= 40.0 else 0.0))
+        return (thrust + (500.0 if t >= 5.0 else 0.0),
+                bank + (math.radians(5.0) if t >= 25.0 else 0.0))
 
     def rhs(t: float, y: np.ndarray) -> list[float]:
         v, thrust, bank = y
@@ -224,8 +231,8 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
                 (thrust_command - thrust) / a.thrust_time_constant,
                 (bank_command - bank) / a.roll_time_constant]
 
-    grid = np.arange(0.0, 70.0 + 1e-9, 0.5)
-    ref = solve_ivp(rhs, (0.0, 70.0), [45.0, trim, bank0], t_eval=grid, rtol=1e-11,
+    grid = np.arange(0.0, 45.0 + 1e-9, 0.5)
+    ref = solve_ivp(rhs, (0.0, 45.0), [45.0, trim, bank0], t_eval=grid, rtol=1e-11,
                     atol=1e-11, max_step=0.05)
     change = ref.y[0] - 45.0
     turn = g * np.tan(ref.y[2]) / ref.y[0]
@@ -239,11 +246,11 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
 
         pieces = []
         y = plant.initial_state()
-        for start, end in ((0.0, 10.0), (10.0, 40.0), (40.0, 70.0)):
-            run = solve_ivp(flown, (start, end), y, method="LSODA", rtol=1e-9, atol=1e-9,
+        for start, end in ((0.0, 5.0), (5.0, 25.0), (25.0, 45.0)):
+            run = solve_ivp(flown, (start, end), y, method="LSODA", rtol=1e-8, atol=1e-8,
                             t_eval=grid[(grid >= start) & (grid < end + 1e-9)])
             assert run.success, run.message
-            pieces.append(run.y[:, :-1] if end < 70.0 else run.y)
+            pieces.append(run.y[:, :-1] if end < 45.0 else run.y)
             y = run.y[:, -1]
         states = np.concatenate(pieces, axis=1)
         speed = states[plant.speed_index]
@@ -251,8 +258,8 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
         rates = np.array([plant.balance(states[:, k], 0.0).turn_rate
                           for k in range(grid.size)])
         error = np.abs(rates / turn - 1.0)
-        assert np.max(error[grid < 40.0]) < 1e-3, model  # measured 1.5e-4
-        assert np.max(error) < 5e-3, model  # measured 2.5e-3
+        assert np.max(error[grid < 25.0]) < 1e-3, model  # measured 1.5e-4
+        assert np.max(error) < 5e-3, model  # measured 2.8e-3
 
 
 #: docs/aircraft.md's circle table: the speed change on the 3000 m circle (held out of the

@@ -106,7 +106,7 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
         samples.append(tow.sample(t0, y, thrust, reel))
         stall = _stalled(tow, t0, samples[-1])
         if stall:
-            return finish(Status.SLACK, stall)
+            return finish(Status.OUT_OF_DOMAIN, stall)
         budget = _Budget(SAMPLE_EVALUATIONS)
         try:
             run = solve_ivp(lambda _t, z, held=(thrust, reel), count=budget:
@@ -130,7 +130,7 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
                           f"the state became non-finite before t = {t1:.6g} s")
         problem = tow.domain_problem(y)
         if problem:
-            return finish(Status.INTEGRATOR_FAILED, f"{problem} (at t = {t1:.6g} s)")
+            return finish(Status.OUT_OF_DOMAIN, f"{problem} (at t = {t1:.6g} s)")
         speed = float(y[tow.dynamics.speed_index])
         if not speed < 10.0 * tow.case.tow.speed:
             return finish(Status.NON_FINITE, f"the aircraft's speed passed 10 x the tow's "
@@ -139,7 +139,7 @@ def fly_aircraft(tow: AircraftTow, controller: Callable[[Measurement], Any],
     samples.append(tow.sample(times[-1], y, samples[-1]["thrust_command"], 0.0))
     stall = _stalled(tow, times[-1], samples[-1])
     if stall:
-        return finish(Status.SLACK, stall)
+        return finish(Status.OUT_OF_DOMAIN, stall)
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +51,8 @@ OUTPUTS = ("tip_behind", "tip_below", "cable_length", "chord_length", "theta", "
 class AircraftTow(SystemBase):
     """A plane model with the case's aircraft in the loop (module docstring); its state
     is the model's, then the thrust [N] and the speed hold's error integral [m]."""
+
+    check_status: ClassVar[str] = "OUT_OF_DOMAIN"  # a stalled wing
 
     case: Case
     model: str

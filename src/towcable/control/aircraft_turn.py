@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -73,7 +73,6 @@ class Forces:
     behind: float  # the cable's pull behind [N]
     down: float  # [N]
     outward: float  # away from the turn's centre, the riding mass's inertia in it [N]
-    lift: float  # [N]
     bank: float  # [rad], positive into a left turn
     turn_rate: float  # [rad/s], positive left
     force: FloatArray  # the cable's force on the aircraft (forward, left, up) [N]
@@ -83,6 +82,8 @@ class Forces:
 class AircraftTurn(SystemBase):
     """A 3-D model on the case's circle with the case's aircraft in the loop (module
     docstring); ``parameters``: a turn calibration's pendulum (``calibrated``)."""
+
+    check_status: ClassVar[str] = "OUT_OF_DOMAIN"  # a stalled wing, a bank past its limit
 
     case: Case
     model: str
@@ -239,11 +240,11 @@ class AircraftTurn(SystemBase):
             w0, w1, g0 = w1, (w1 - g1 * (w1 - w0) / (g1 - g0) if g1 != g0 else image), g1
         omega = image
         vertical = weight - f[2]
-        lift = math.hypot(vertical, vertical * slope)
         drag = float(polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
-                                a.induced_drag_factor, speed, lift))
+                                a.induced_drag_factor, speed, math.hypot(vertical,
+                                                                         vertical * slope)))
         outward = math.copysign(1.0, omega) * (-f[1]) + (mass - a.mass) * speed * abs(omega)
-        return Forces(u1, drag, -f[0], -f[2], outward, lift, float(y[BANK]), omega, f)
+        return Forces(u1, drag, -f[0], -f[2], outward, float(y[BANK]), omega, f)
 
     def initial_state(self) -> FloatArray:
         """The steady orbit, trimmed, heading east from the origin."""
@@ -262,8 +263,8 @@ class AircraftTurn(SystemBase):
     def commands(self, t: float, y: FloatArray, forces: Forces
                  ) -> tuple[float, float, float]:
         """``(unclipped thrust, thrust, bank)`` commands [N, N, rad] at ``t``: the speed
-        hold (or schedule), and the bank that turns the aircraft at the circle's ``V / R``
-        against the present pull (the lateral balance solved for the bank)."""
+        hold (or schedule), and the bank that turns the aircraft at the circle hold's rate
+        (:meth:`circle_turn_rate`) against the present pull."""
         a = self.case.aircraft
         assert a is not None
         x = y[:-EXTRA_STATES]
@@ -307,7 +308,8 @@ class AircraftTurn(SystemBase):
     def rates(self, y: FloatArray, thrust_command: float, reel_acceleration: float,
               bank_command: float, integral_rate: float = 0.0,
               forces: Forces | None = None) -> FloatArray:
-        """``dy/dt`` under held commands [N, m/s^2, rad].  The turn's rate of change
+        """``dy/dt`` under held commands [N, m/s^2, rad] (the bank's clipped to
+        ``aircraft.bank_limit``).  The turn's rate of change
         turns the model's frame (its Euler term), and it is the rate of the turn rate the
         balance gives: ``domega/dt = grad(omega) . dy/dt``, with ``dy/dt`` affine in it
         (the Euler term), solved exactly (central differences along ``dy/dt``).  A link's
@@ -317,13 +319,14 @@ class AircraftTurn(SystemBase):
         a = self.case.aircraft
         assert a is not None
         f = forces if forces is not None else self.balance(y, reel_acceleration)
-        x = y[:-EXTRA_STATES]
+        x, limit = y[:-EXTRA_STATES], math.radians(a.bank_limit)  # the bank is clipped
         speed, heading = float(x[self.speed_index]), float(y[HEADING])
         still = self.model_rates(x, f.acceleration, reel_acceleration, f.turn_rate, 0.0)
         euler = self.model_rates(x, f.acceleration, reel_acceleration, f.turn_rate,
                                  1.0) - still
         extra = [(thrust_command - float(y[THRUST])) / a.thrust_time_constant,
-                 integral_rate, (bank_command - float(y[BANK])) / a.roll_time_constant,
+                 integral_rate, (float(np.clip(bank_command, -limit, limit)) - float(y[BANK]))
+                 / a.roll_time_constant,
                  f.turn_rate, speed * math.cos(heading), speed * math.sin(heading)]
         base = np.concatenate([still, extra])
         shift = np.concatenate([euler, np.zeros(EXTRA_STATES)])
@@ -383,17 +386,14 @@ class AircraftTurn(SystemBase):
         ``aircraft.bank_limit``, or ``""``."""
         a = self.case.aircraft
         assert a is not None
-        env = self.case.environment
-        vertical = a.mass * env.gravity + outputs["cable_pull_down"]
-        lift = vertical / np.cos(outputs["bank"])
-        stall = stall_problem(self.case, t, outputs["speed"], lift)
+        vertical = a.mass * self.case.environment.gravity + outputs["cable_pull_down"]
+        stall = stall_problem(self.case, t, outputs["speed"], vertical / np.cos(outputs["bank"]))
         if stall:
             return stall
         banked = np.degrees(np.abs(outputs["bank_command"])) > a.bank_limit
         if np.any(banked):
             k = int(np.argmax(banked))
             needed = math.degrees(abs(outputs["bank_command"][k]))
-            return (f"the circle needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, "
-                    f"beyond aircraft.bank_limit = {a.bank_limit:g} deg: the aircraft "
-                    "cannot fly this circle")
+            return (f"the circle needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, beyond "
+                    f"aircraft.bank_limit = {a.bank_limit:g} deg: the aircraft cannot fly it")
         return ""

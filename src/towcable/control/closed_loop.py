@@ -289,7 +289,7 @@ def simulate_closed_loop(system: Any, controller: Controller | Callable[..., Any
         outputs = current.outputs(np.array([t1]), y[:, None])
         problem = current.check(np.array([t1]), outputs)
         if problem:
-            return finish(Status.SLACK, problem)
+            return finish(Status[current.check_status], problem)
     times.append(min(steps * sample_time, duration))
     chunks.append(_record(outputs, 0.0, 0.0, reel_rate))
     return finish(Status.SUCCESS, "The closed-loop run reached its end.")

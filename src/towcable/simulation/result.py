@@ -38,6 +38,9 @@ class Status(IntEnum):
     NO_OPERATING_POINT = -4
     CONTROLLER_FAILED = -5
     MPC_FAILED = -6  # more of the MPC's solves failed than its budget allows
+    #: the state left what the model or plant can fly (a pendulum's singular angles, a
+    #: wing that stalls, a bank past its limit, a cable reeled in past its top element)
+    OUT_OF_DOMAIN = -7
 
 
 #: CSV column of each output, with its unit in the name.

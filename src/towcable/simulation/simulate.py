@@ -131,7 +131,7 @@ def simulate(
 
     problem = record(system, np.array([0.0]), y[:, None])
     if problem:
-        return finish(Status.SLACK, problem)
+        return finish(Status[system.check_status], problem)
     t0 = 0.0
     while t0 < end:
         if (estimates_restart and t0 > 0.0
@@ -165,7 +165,7 @@ def simulate(
             if samples.size:
                 problem = record(system, sol_t, sol_y)
                 if problem:
-                    return finish(Status.SLACK, problem)
+                    return finish(Status[system.check_status], problem)
             t0 = t1
         if t0 < end and t_cut == rebuild_at:
             system, y = system.rebuild(t0, y)

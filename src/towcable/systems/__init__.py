@@ -76,6 +76,9 @@ class System(Protocol):
     estimates_restart_step: ClassVar[bool]
     #: whether the system turns (3-D): then it is also a :class:`TurningSystem`
     turns: ClassVar[bool]
+    #: the :class:`~towcable.simulation.result.Status` name a failure :meth:`check` finds
+    #: ends the run with (``"SLACK"``, or ``"OUT_OF_DOMAIN"``)
+    check_status: ClassVar[str]
 
     @property
     def name(self) -> str:
@@ -197,6 +200,7 @@ class SystemBase:
     compiled_methods: ClassVar[tuple[str, ...]] = ()
     estimates_restart_step: ClassVar[bool] = False
     turns: ClassVar[bool] = False
+    check_status: ClassVar[str] = "SLACK"
     case: Any
     profile: Any
 

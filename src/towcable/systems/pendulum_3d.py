@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -101,6 +101,7 @@ def kernel_constants(case: Case, parameters: PendulumParameters) -> tuple[Any, .
 class SphericalPendulumSystem(HeldInputs, SystemBase):
     """The 3-D simple model of one case (see the module docstring)."""
 
+    check_status: ClassVar[str] = "OUT_OF_DOMAIN"  # its singular angles
     case: Case
     parameters: PendulumParameters = PendulumParameters()
     name: str = "single"
