@@ -171,26 +171,23 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
 
 
 def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
-    """On a 400 m circle the trim banks 25.0 deg; speeding up to 55 m/s needs more than
-    the 30 deg limit (at 18.5 s the circle hold asks for more), and the run fails then,
-    writing nothing; the run's status is OUT_OF_DOMAIN."""
-    text = CIRCLE.replace("2000.0", "400.0")
-    trim = aircraft_trim(case_with(tow={"path": "circle", "turn_radius": 400.0},
-                                   aircraft={}), "multi")
-    assert trim.bank_deg == pytest.approx(25.0, abs=0.05)
-    done, out = _run(tmp_path, text, "multi")
-    assert done.exit_code != 0
-    assert "t = 18.5 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
-    assert len(done.output.strip().splitlines()) == 1
-    assert not out.exists()
+    """On a 400 m circle the trim banks 24.7 deg (`single`); speeding up to 55 m/s needs
+    more than the 30 deg limit (at 19 s the circle hold asks for more), and the run fails
+    then, writing nothing; the run's status is OUT_OF_DOMAIN."""
     from towcable.registry import run
     from towcable.simulation.result import Status
 
+    text = CIRCLE.replace("2000.0", "400.0")
     tight = case_with(tow={"path": "circle", "turn_radius": 400.0}, aircraft={},
                       maneuver=SPEED_CHANGE)
+    assert aircraft_trim(tight, "single").bank_deg == pytest.approx(24.7, abs=0.05)
+    done, out = _run(tmp_path, text, "single")
+    assert done.exit_code != 0
+    assert "t = 19 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
+    assert len(done.output.strip().splitlines()) == 1
+    assert not out.exists()
     failed = run(tight, "single", aircraft=True)
     assert failed.status == Status.OUT_OF_DOMAIN and "bank_limit" in failed.message
-
 
 def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
     """On a 500 m circle with a 0.5 mm cable of 0.5 m, aircraft, cable and payload turn as
