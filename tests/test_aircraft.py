@@ -449,14 +449,14 @@ def test_a_thrust_step_on_a_short_light_cable_is_the_point_mass(tmp_path):
     ('[aircraft]\n[maneuver]\nthrust = [[1.0, 2.0, 100.0]]\n', [], 'autopilot = "none"'),
     ("[aircraft]\n", ["--controller", "lqr"], "not built yet"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n[environment]\n'
-     'wind = [5.0, 0.0, 0.0]\n', [], "circles in still air"),
-    ('[aircraft]\n[maneuver]\nturn_rate = [[5.0, 10.0, 1.0]]\n', [], "circles in still air"),
+     'wind = [5.0, 0.0, 0.0]\n', [], "flown in still air"),
+    ('[aircraft]\n[environment]\nwind = [5.0, 0.0, 0.0]\n', [], "flown in still air"),
     ("[aircraft]\n", ["--model", "exact"], "the aircraft flies single"),
     ("[aircraft]\n", ["--model", "multi", "--nodes"], "no node histories"),
 ])
 def test_bad_plant_input_is_one_line(tmp_path, text, args, words):
-    """A thrust schedule under the speed hold, a controller, wind on a circle, a scheduled
-    turn, `exact`, and
+    """A thrust schedule under the speed hold, a controller, wind (on a circle and on a
+    straight tow), `exact`, and
     --nodes (the plant keeps no node histories), with the aircraft flown as a plant."""
     case = tmp_path / "case.toml"
     case.write_text(text)

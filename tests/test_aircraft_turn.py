@@ -5,6 +5,7 @@ that needs more bank than the limit fails."""
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 
 import numpy as np
@@ -88,19 +89,12 @@ def _energy(case, turn_rate, t, y):
     return kinetic + potential + strain, dissipated
 
 
-def test_the_whole_tows_energy_balance_closes_on_a_circle():
-    """The case study's speed change (45 -> 55 m/s over 10-30 s) flown by the speed hold on
-    the 2000 m circle, on the cable, to 40 s: int (T - D) V dt = Delta E + int
-    dissipation within 1e-4 of the thrust's work (measured 4e-6; without the turn's rate
-    of change in the frame, 1e-3).  Of 11.26 MJ thrust work the energy grows by 2.05 MJ
-    and the cable and payload dissipate 3.61 MJ; the bank grows from 4.96 to 7.69 deg."""
-    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={},
-                     maneuver=SPEED_CHANGE)
-    assert case.multilink.drag_evaluation == "midpoint"
-    assert case.multilink.drag_magnitude == "normal"
+def _balance(case, cuts):
+    """(energy change less net work, thrust work, stored, dissipated, outputs) of the
+    cable's plant flown by its autopilots, integrated between the inputs' ``cuts``."""
     plant = AircraftTurn(case, "multi")
     times, states, y = [], [], plant.initial_state()
-    for start, end in ((0.0, 10.0), (10.0, 30.0), (30.0, 40.0)):
+    for start, end in itertools.pairwise(cuts):
         run = solve_ivp(plant.rhs, (start, end), y, method="LSODA", rtol=1e-7, atol=1e-7,
                         dense_output=True)
         assert run.success, run.message
@@ -114,12 +108,40 @@ def test_the_whole_tows_energy_balance_closes_on_a_circle():
     thrust_power = out["thrust"] * out["speed"]
     net = cumulative_trapezoid(thrust_power - out["aircraft_drag"] * out["speed"]
                                - dissipated, t, initial=0.0)
-    thrust_work = np.trapezoid(thrust_power, t)
-    assert np.max(np.abs((energy - energy[0]) - net)) < 1e-4 * thrust_work
+    return (np.max(np.abs((energy - energy[0]) - net)), np.trapezoid(thrust_power, t),
+            energy[-1] - energy[0], np.trapezoid(dissipated, t), out)
+
+
+def test_the_whole_tows_energy_balance_closes_on_a_circle():
+    """The case study's speed change (45 -> 55 m/s over 10-30 s) flown by the speed hold on
+    the 2000 m circle, on the cable, to 40 s: int (T - D) V dt = Delta E + int
+    dissipation within 1e-4 of the thrust's work (measured 4e-6; without the turn's rate
+    of change in the frame, 1e-3).  Of 11.26 MJ thrust work the energy grows by 2.05 MJ
+    and the cable and payload dissipate 3.61 MJ; the bank grows from 4.96 to 7.69 deg."""
+    case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={},
+                     maneuver=SPEED_CHANGE)
+    assert case.multilink.drag_evaluation == "midpoint"
+    assert case.multilink.drag_magnitude == "normal"
+    error, thrust_work, stored, dissipated, out = _balance(case, (0.0, 10.0, 30.0, 40.0))
+    assert error < 1e-4 * thrust_work
     assert out["speed"][-1] - out["speed"][0] > 9.5
     assert thrust_work == pytest.approx(11.26e6, rel=0.03)
-    assert energy[-1] - energy[0] == pytest.approx(2.05e6, rel=0.03)
-    assert np.trapezoid(dissipated, t) == pytest.approx(3.61e6, rel=0.03)
+    assert stored == pytest.approx(2.05e6, rel=0.03)
+    assert dissipated == pytest.approx(3.61e6, rel=0.03)
+
+
+def test_the_whole_tows_energy_balance_closes_through_a_scheduled_turn():
+    """A 2 deg/s turn over 5-20 s from the straight tow (`maneuver.turn_rate`), flown by
+    the heading hold and the speed hold on the cable, to 30 s: the energy balance closes
+    within 1e-4 of the thrust's work (measured 7e-7 of 6.36 MJ) while the bank rolls in to
+    9.7 deg and out (the turn's rate of change is large here), and the heading ends within
+    1 deg of the schedule's 30 deg (30.24 deg)."""
+    case = case_with(aircraft={}, maneuver={"duration": 30.0, "aircraft_acceleration": [],
+                                            "turn_rate": [[5.0, 20.0, 2.0]]})
+    error, thrust_work, _, _, out = _balance(case, (0.0, 5.0, 20.0, 30.0))
+    assert error < 1e-4 * thrust_work, error / thrust_work
+    assert np.degrees(out["heading"][-1]) == pytest.approx(30.0, abs=1.0)
+    assert np.degrees(np.max(np.abs(out["bank"]))) > 5.0
 
 
 def _run(tmp_path, text, model, *args):

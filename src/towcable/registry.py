@@ -286,7 +286,7 @@ def _aircraft_plant(case: Case, model: ModelName, calibration: AnyCalibration | 
     (:class:`~towcable.control.aircraft_turn.AircraftTurn`) or a straight tow
     (:class:`~towcable.control.aircraft_tow.AircraftTow`)."""
     name = "calibrated" if calibration is not None else model
-    if case.tow.circling:
+    if case.tow.circling or case.maneuver.turns:
         from towcable.control.aircraft_turn import AircraftTurn
 
         parameters = None

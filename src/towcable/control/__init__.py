@@ -6,8 +6,8 @@ Plane and turning side by side:
   delays), shared by ``linearize`` (exact complex-step models at the steady tow, plane;
   ``scheduled``: the calibrated model's pieces; ``aircraft_plant``: the tow aircraft in
   the loop, ``aircraft_tow`` flies it) and ``turning`` (about the steady orbit in
-  the turning frame; ``aircraft_turn`` flies the aircraft on the circle,
-  ``aircraft_orbit`` linearises it there);
+  the turning frame; ``aircraft_turn`` flies the aircraft in a turn, ``aircraft_orbit``
+  linearises it on a circle; ``autopilot``: its speed, circle and heading holds);
   ``state_space``: the calibrated model as a vector field;
   ``stability`` (an orbit's verdict) and ``modes`` (the cable's modes);
 * ``frequency``: channel responses (control and gust inputs); ``gap``: Vinnicombe's

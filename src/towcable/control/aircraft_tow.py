@@ -34,6 +34,7 @@ from towcable.case.maneuver import as_ppoly
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.control.aircraft_plant import AircraftDynamics
+from towcable.control.autopilot import thrust_command
 from towcable.matching.pull import pull_correction
 from towcable.systems import SystemBase
 
@@ -71,10 +72,10 @@ class AircraftTow(SystemBase):
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
         if c.spatial or c.environment.turbulence is not None:
-            raise InputError("[aircraft] is flown on straight tows and circles in still air:"
-                             " wind, [environment.turbulence] and maneuver.turn_rate fly the "
-                             "aircraft's motion as given (remove [aircraft]; a circle flies "
-                             "on the circle's plant)")
+            raise InputError("[aircraft] is flown in still air, straight, on a circle or on "
+                             "a scheduled turn: wind and [environment.turbulence] fly the "
+                             "aircraft's motion as given (remove [aircraft]; a turn flies "
+                             "on the turn's plant)")
         if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
             raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
                              "speed hold sets the thrust; set autopilot = \"none\" to "
@@ -206,25 +207,6 @@ class AircraftTow(SystemBase):
                   float(np.real(tension)), rates["reel_rate"], rates["tip_behind_rate"],
                   rates["tip_below_rate"])
         return dict(zip(OUTPUTS, values, strict=True))
-
-
-def thrust_command(case: Case, profile: InputProfile, schedule: Piecewise, trim: float,
-                   mass: float, t: float, speed: float, integral: float
-                   ) -> tuple[float, float]:
-    """``(unclipped, clipped)`` thrust command [N] at ``t`` (module docstring): the speed
-    hold on ``profile``'s speed and acceleration, or the ``trim`` plus the ``schedule``
-    (``autopilot = "none"``); ``mass`` [kg] is what the thrust accelerates, ``integral``
-    [m] the speed hold's error integral."""
-    a = case.aircraft
-    assert a is not None
-    if a.autopilot == "none":
-        raw = trim + float(schedule(t))
-    else:
-        omega = a.speed_hold_bandwidth
-        error = float(profile.speed(t)) - speed
-        raw = (trim + mass * float(profile.aircraft_acceleration(t))
-               + 2.0 * omega * mass * error + omega * omega * mass * integral)
-    return raw, min(max(raw, a.thrust[0]), a.thrust[1])
 
 
 def stall_problem(case: Case, t: FloatArray, speed: FloatArray, lift: FloatArray) -> str:

@@ -1,5 +1,5 @@
-"""The tow aircraft flown as a plant on a circle (``towcable simulate`` with ``[aircraft]``
-and ``tow.path = "circle"``, docs/aircraft.md).
+"""The tow aircraft flown as a plant in a turn (``towcable simulate`` with ``[aircraft]``
+on a circle or a scheduled turn, docs/aircraft.md).
 
 The turning-frame models of :mod:`towcable.control.turning` (the 3-D cable, the
 spherical pendulums) with the aircraft a point mass in level flight
@@ -16,10 +16,11 @@ weight and the pull down; its horizontal part turns it:
 The turn rate is the lateral balance's at the bank (:meth:`AircraftTurn.balance`), the
 induced drag follows the whole lift, and the turn's rate of change turns the model's
 frame (:meth:`AircraftTurn.rates`).  The thrust command is the plane's
-(:func:`~towcable.control.aircraft_tow.thrust_command`), the bank's the circle hold's
+(:mod:`towcable.control.autopilot`), the bank's the circle or heading hold's
 (:meth:`AircraftTurn.commands`); held commands fly through :meth:`AircraftTurn.rates`.
-A run whose circle needs more bank than ``aircraft.bank_limit`` fails at that moment, as
-does a wing that stalls.  Still air; integrated by scipy (LSODA).
+A run whose turn needs more bank than ``aircraft.bank_limit`` fails at that moment, as
+does a wing that stalls.  A scheduled turn starts from the straight tow.  Still air;
+integrated by scipy (LSODA).
 """
 
 from __future__ import annotations
@@ -36,9 +37,16 @@ from towcable.case.case import Case
 from towcable.case.constants import CableConstants
 from towcable.case.errors import InputError
 from towcable.case.maneuver import as_ppoly
+from towcable.case.path import SpatialProfile, flight_profile
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
-from towcable.control.aircraft_tow import stall_problem, thrust_command
+from towcable.control.aircraft_tow import stall_problem
+from towcable.control.autopilot import (
+    bank_for,
+    circle_turn_rate,
+    heading_turn_rate,
+    thrust_command,
+)
 from towcable.control.turning import OrbitPieces, orbit_pieces
 from towcable.kernels import multi_link_3d as ml3
 from towcable.kernels.aircraft import polar_drag, pulled_acceleration
@@ -58,8 +66,6 @@ EXTRA_STATES = 6
 THRUST, INTEGRAL, BANK, HEADING, EAST, NORTH = range(-EXTRA_STATES, 0)
 #: The turn rate's balance: at most this many secant steps.
 BALANCE_ITERATIONS = 20
-#: The circle hold's bandwidth [rad/s] (:meth:`AircraftTurn.circle_turn_rate`).
-CIRCLE_HOLD_BANDWIDTH = 0.1
 #: The time step [s] of the turn rate's central differences along the state's rate.
 SLOPE_STEP = 1e-3
 
@@ -80,8 +86,8 @@ class Forces:
 
 @dataclass(frozen=True)
 class AircraftTurn(SystemBase):
-    """A 3-D model on the case's circle with the case's aircraft in the loop (module
-    docstring); ``parameters``: a turn calibration's pendulum (``calibrated``)."""
+    """A 3-D model on the case's circle or scheduled turn with the case's aircraft in the
+    loop (module docstring); ``parameters``: a turn calibration's pendulum."""
 
     check_status: ClassVar[str] = "OUT_OF_DOMAIN"  # a stalled wing, a bank past its limit
 
@@ -91,6 +97,7 @@ class AircraftTurn(SystemBase):
     name: str = "multi"
     default_method: str = "LSODA"
     profile: InputProfile = field(init=False, repr=False, compare=False)
+    path: SpatialProfile = field(init=False, repr=False, compare=False)  # the references
     pieces: OrbitPieces = field(init=False, repr=False, compare=False)
     orbit: OrbitEquilibrium = field(init=False, repr=False, compare=False)
     pendulum: Any = field(init=False, repr=False, compare=False)
@@ -102,16 +109,17 @@ class AircraftTurn(SystemBase):
         c = self.case
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
-        if (not c.tow.circling or c.maneuver.turns or c.environment.has_wind
+        if (c.tow.circling == c.maneuver.turns or c.environment.has_wind
                 or c.environment.turbulence is not None):
-            raise InputError("[aircraft] is flown on straight tows and circles in still air:"
-                             " wind, [environment.turbulence] and maneuver.turn_rate fly the "
-                             "aircraft's motion as given (remove [aircraft])")
+            raise InputError("[aircraft] is flown in still air, straight, on a circle or on "
+                             "a scheduled turn (not both): wind and [environment.turbulence] "
+                             "fly the aircraft's motion as given (remove [aircraft])")
         if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
             raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
                              "speed hold sets the thrust; set autopilot = \"none\" to "
                              "schedule it")
         object.__setattr__(self, "profile", c.profile())
+        object.__setattr__(self, "path", flight_profile(c))
         if self.model == "multi" and self.profile.minimum("length")[0] < c.cable.length:
             raise InputError("maneuver.reel_acceleration reels in: the aircraft plant in a "
                              "turn does not re-mesh the reeled cable yet (reel out only)")
@@ -142,12 +150,6 @@ class AircraftTurn(SystemBase):
     def speed_index(self) -> int:
         """Where the airspeed is in the state."""
         return self.pieces.states.index("speed")
-
-    @property
-    def radius(self) -> float:
-        """The circle's radius [m] (negative: a right turn)."""
-        assert self.case.tow.turn_radius is not None
-        return float(self.case.tow.turn_radius)
 
     def riding_mass(self, x: FloatArray, omega: float,
                     tip: FloatArray | None = None) -> float:
@@ -256,42 +258,31 @@ class AircraftTurn(SystemBase):
         return math.inf
 
     def breakpoints(self) -> FloatArray:
-        """The inputs' breakpoints and the thrust schedule's edges [s]."""
-        return np.union1d(np.asarray(self.profile.breakpoints(), dtype=float),
+        """The inputs' and the path's breakpoints and the thrust schedule's edges [s]."""
+        return np.union1d(np.asarray(self.path.breakpoints(), dtype=float),
                           self.thrust_schedule.x)
 
     def commands(self, t: float, y: FloatArray, forces: Forces
                  ) -> tuple[float, float, float]:
         """``(unclipped thrust, thrust, bank)`` commands [N, N, rad] at ``t``: the speed
-        hold (or schedule), and the bank that turns the aircraft at the circle hold's rate
-        (:meth:`circle_turn_rate`) against the present pull."""
+        hold (or schedule), and the bank that flies the circle hold's or the heading
+        hold's turn rate against the present pull (:mod:`towcable.control.autopilot`)."""
         a = self.case.aircraft
         assert a is not None
         x = y[:-EXTRA_STATES]
-        speed = float(x[self.speed_index])
+        speed, heading = float(x[self.speed_index]), float(y[HEADING])
         mass = a.mass + self.riding_mass(x, forces.turn_rate)
         raw, thrust = thrust_command(self.case, self.profile, self.thrust_schedule,
                                      self.trim, mass, t, speed, float(y[INTEGRAL]))
-        f = forces.force
-        vertical = a.mass * self.case.environment.gravity - f[2]
-        turn = self.circle_turn_rate(y)
-        bank = math.atan2(mass * speed * turn - f[1], vertical)
-        return raw, thrust, bank
-
-    def circle_turn_rate(self, y: FloatArray) -> float:
-        """The turn rate [rad/s] the circle hold asks for: ``V / R`` plus a critically
-        damped correction, at :data:`CIRCLE_HOLD_BANDWIDTH`, of the track's distance
-        ``e`` outside the circle and its rate ``V (r_hat . heading)``."""
-        x = y[:-EXTRA_STATES]
-        speed, heading = float(x[self.speed_index]), float(y[HEADING])
-        radius = abs(self.radius)
-        sign = math.copysign(1.0, self.radius)
-        out = np.array([float(y[EAST]), float(y[NORTH]) - self.radius])
-        distance = float(np.linalg.norm(out))
-        error = distance - radius
-        rate = speed * float(out @ np.array([math.cos(heading), math.sin(heading)])) / distance
-        w = CIRCLE_HOLD_BANDWIDTH
-        return sign * (speed / radius + (w * w * error + 2.0 * w * rate) / speed)
+        if self.case.tow.circling:
+            assert self.case.tow.turn_radius is not None
+            turn = circle_turn_rate(float(self.case.tow.turn_radius), speed, heading,
+                                    float(y[EAST]), float(y[NORTH]))
+        else:
+            turn = heading_turn_rate(float(self.path.turn_rate(t)),
+                                     float(self.path.heading(t)), heading)
+        weight = a.mass * self.case.environment.gravity
+        return raw, thrust, bank_for(turn, mass, speed, weight, forces.force)
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         """``dy/dt`` under the autopilot's commands (:meth:`commands`)."""
@@ -394,6 +385,6 @@ class AircraftTurn(SystemBase):
         if np.any(banked):
             k = int(np.argmax(banked))
             needed = math.degrees(abs(outputs["bank_command"][k]))
-            return (f"the circle needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, beyond "
+            return (f"the turn needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, beyond "
                     f"aircraft.bank_limit = {a.bank_limit:g} deg: the aircraft cannot fly it")
         return ""

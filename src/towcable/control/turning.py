@@ -60,7 +60,7 @@ from towcable.control.linear_model import (
 )
 from towcable.kernels import multi_link_numpy
 from towcable.kernels import spherical_pendulum as sp
-from towcable.statics.orbit import OrbitEquilibrium, orbit_equilibrium
+from towcable.statics.orbit import OrbitEquilibrium, orbit_equilibrium, straight_orbit
 
 FloatArray = NDArray[np.float64]
 
@@ -177,8 +177,9 @@ def orbit_pieces(case: Case, model: str = "multi", branch: int = 0,
                  orbit: OrbitEquilibrium | None = None, parameters: Any = None
                  ) -> tuple[OrbitPieces, OrbitEquilibrium, Any]:
     """``(pieces, orbit, pendulum)``: what ``model``'s turning-frame model is made of about
-    the case's steady orbit (arguments as :func:`linearize_orbit`), its orbit, and its
-    spherical pendulum system (None for ``multi``).
+    the case's steady orbit (arguments as :func:`linearize_orbit`; off a circle, the
+    straight tow, an orbit of infinite radius), its orbit, and its spherical pendulum
+    system (None for ``multi``).
 
     Raises
     ------
@@ -188,7 +189,11 @@ def orbit_pieces(case: Case, model: str = "multi", branch: int = 0,
         No such orbit.
     """
     if model == "multi":
-        eq = orbit if orbit is not None else orbit_equilibrium(case, branch=branch)
+        if orbit is not None:
+            eq = orbit
+        else:
+            eq = (orbit_equilibrium(case, branch=branch) if case.tow.circling
+                  else straight_orbit(case))
         return _multi(case, eq), eq, None
     if model in ("single", "improved") or parameters is not None:
         from towcable.matching.orbit import simple_system

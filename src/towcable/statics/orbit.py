@@ -367,3 +367,17 @@ def orbit_result(case: Case, problem: OrbitProblem, x: FloatArray, target: float
                                       constants.damping)
     return OrbitEquilibrium(speed, radius, positions, tensions, problem.unstrained.copy(),
                             norm * problem.weight, branch, radii)
+
+
+def straight_orbit(case: Case, speed: float | None = None) -> OrbitEquilibrium:
+    """The straight steady tow as an orbit of infinite radius (turn rate 0), in the
+    heading frame: the plane statics (:func:`~towcable.statics.shape.static_shape`) laid
+    in the vertical plane of flight, at the case's airspeed (or ``speed``)."""
+    v = case.tow.speed if speed is None else float(speed)
+    n = case.cable.elements
+    unstrained = np.full(n, case.cable.length / n)
+    shape = static_shape(CableConstants.from_params(case), unstrained, v)
+    positions = np.zeros((n + 1, 3))
+    positions[:, 0], positions[:, 2] = shape.node_x, shape.node_z
+    return OrbitEquilibrium(v, math.inf, positions, np.asarray(shape.tensions, dtype=float),
+                            np.asarray(shape.unstrained, dtype=float), 0.0, 0)

@@ -285,7 +285,8 @@ def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, flo
 
 def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
                    ) -> OrbitEquilibrium:
-    """The pendulum's steady orbit on the case's circle, in the cable's terms
+    """The pendulum's steady orbit on the case's circle (off a circle, the straight tow:
+    an infinite radius), in the cable's terms
     (:class:`~towcable.statics.orbit.OrbitEquilibrium`, one element)."""
     from towcable.statics.orbit import OrbitEquilibrium
 
@@ -296,14 +297,14 @@ def pendulum_orbit(system: SphericalPendulumSystem, speed: float | None = None
         case = system.case
     theta, phi = steady_angles(system, 0.0)
     v = case.tow.speed
-    omega = v / float(case.tow.turn_radius)  # type: ignore[arg-type]
+    radius = float(case.tow.turn_radius) if case.tow.circling else math.inf  # type: ignore[arg-type]
+    omega = v / radius
     thdd, phdd, tension, length = steady_balance(case, system.parameters, theta, phi, v,
                                                  omega)
     ux, uy, uz = sp.direction(theta, phi)
     mass = case.payload.mass + case.lumped_mass_per_length * length
     positions = np.array([[0.0, 0.0, 0.0], [length * ux, length * uy, length * uz]])
-    return OrbitEquilibrium(v, float(case.tow.turn_radius),  # type: ignore[arg-type]
-                            positions, np.array([tension]), np.array([length]),
+    return OrbitEquilibrium(v, radius, positions, np.array([tension]), np.array([length]),
                             mass * length * max(abs(thdd), abs(phdd)), 0, (), system.name)
 
 
