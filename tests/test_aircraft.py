@@ -146,13 +146,13 @@ def test_equilibrium_json_gains_the_trim_only_with_an_aircraft(tmp_path):
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 250.0\n',
      "needs a bank of 37.5 deg"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n[environment]\n'
-     'wind = [5.0, 0.0, 0.0]\n', "steady orbit"),
+     'wind = [5.0, 0.0, 1.0]\n', "steady orbit"),
 ])
 def test_bad_aircraft_input_is_one_line(tmp_path, text, words):
     """A negative mass or area, a bank limit outside 0-80 deg, a thrust range upside
     down, a thrust limit below the trimmed thrust (the speeds it can hold named, to the
     m/s), an orbit that needs more bank than the limit, and an aircraft on a circle in
-    wind (no steady orbit to trim on): one line each."""
+    a vertical wind (no steady orbit to trim on): one line each."""
     case = tmp_path / "case.toml"
     case.write_text(text)
     done = CliRunner().invoke(app, ["equilibrium", str(case)])
@@ -449,14 +449,12 @@ def test_a_thrust_step_on_a_short_light_cable_is_the_point_mass(tmp_path):
     ('[aircraft]\n[maneuver]\nthrust = [[1.0, 2.0, 100.0]]\n', [], 'autopilot = "none"'),
     ("[aircraft]\n", ["--controller", "lqr"], "not built yet"),
     ('[aircraft]\n[tow]\npath = "circle"\nturn_radius = 2000.0\n[environment]\n'
-     'wind = [5.0, 0.0, 0.0]\n', [], "flown in still air"),
-    ('[aircraft]\n[environment]\nwind = [5.0, 0.0, 0.0]\n', [], "flown in still air"),
+     'wind = [5.0, 0.0, 1.0]\n', [], "a vertical wind"),
     ("[aircraft]\n", ["--model", "exact"], "the aircraft flies single"),
     ("[aircraft]\n", ["--model", "multi", "--nodes"], "no node histories"),
 ])
 def test_bad_plant_input_is_one_line(tmp_path, text, args, words):
-    """A thrust schedule under the speed hold, a controller, wind (on a circle and on a
-    straight tow), `exact`, and
+    """A thrust schedule under the speed hold, a controller, a vertical wind, `exact`, and
     --nodes (the plant keeps no node histories), with the aircraft flown as a plant."""
     case = tmp_path / "case.toml"
     case.write_text(text)

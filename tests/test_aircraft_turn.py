@@ -315,3 +315,32 @@ def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):
         assert got[:2] == pytest.approx(figures[:2], rel=0.01), name
         assert got[2:4] == pytest.approx(figures[2:4], abs=0.05), name
         assert got[4] == pytest.approx(figures[4], abs=0.01), name
+
+
+def test_a_steady_wind_only_drifts_the_tow(tmp_path):
+    """In a steady horizontal wind the tow flies in the air mass as in still air (the
+    holds fly the circle in it): every column of the circle's run equals the still-air
+    run's to 1e-9, but the aircraft's ground track, which drifts with the wind (10 m/s
+    north: ``north + 10 t``); its trim is still air's.  A wind table or a vertical wind is
+    refused in one line."""
+    def columns(text, name):
+        done, out = _run(tmp_path / name, text, "single")
+        assert done.exit_code == 0, done.output
+        with open(out / "timeseries.csv") as f:
+            rows = list(csv.DictReader(f))
+        return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+    (tmp_path / "still").mkdir()
+    (tmp_path / "windy").mkdir()
+    still = columns(CIRCLE, "still")
+    windy = columns(CIRCLE + "[environment]\nwind = [0.0, 10.0, 0.0]\n", "windy")
+    for name, values in still.items():
+        expected = values + (10.0 * still["t_s"] if name == "aircraft_north_m" else 0.0)
+        assert np.allclose(windy[name], expected, rtol=1e-9, atol=1e-9), name
+    drifting = case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={},
+                         environment={"wind": [0.0, 10.0, 0.0]})
+    assert aircraft_trim(drifting, "multi") == aircraft_trim(
+        case_with(tow={"path": "circle", "turn_radius": 2000.0}, aircraft={}), "multi")
+    done, _ = _run(tmp_path, CIRCLE + "[environment]\nwind = [0.0, 0.0, 1.0]\n", "single")
+    assert done.exit_code != 0 and "a vertical wind" in done.output
+    assert len(done.output.strip().splitlines()) == 1

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 from towcable.case.errors import InputError, OperatingPointError
 from towcable.case.names import MODEL_NAMES, ModelName
+from towcable.case.wind import WindTable
 from towcable.matching.calibrations import is_turn_calibration
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import ProgressCallback, SimulationOptions, simulate
@@ -286,7 +287,7 @@ def _aircraft_plant(case: Case, model: ModelName, calibration: AnyCalibration | 
     (:class:`~towcable.control.aircraft_turn.AircraftTurn`) or a straight tow
     (:class:`~towcable.control.aircraft_tow.AircraftTow`)."""
     name = "calibrated" if calibration is not None else model
-    if case.tow.circling or case.maneuver.turns:
+    if case.spatial:
         from towcable.control.aircraft_turn import AircraftTurn
 
         parameters = None
@@ -352,9 +353,11 @@ def aircraft_trim(case: Case, model: str = "multi",
 
     if case.aircraft is None:
         raise InputError("the aircraft's trim needs an [aircraft] section")
-    if case.tow.circling and any(case.environment.wind):
-        raise InputError("[aircraft] on a circle in wind: the trim needs a steady orbit "
-                         "(environment.wind = [0, 0, 0])")
+    wind = case.environment.wind
+    if case.tow.circling and (isinstance(wind, WindTable) or wind[2] != 0.0):
+        raise InputError("[aircraft] on a circle in a wind table or a vertical wind: the "
+                         "trim needs a steady orbit (a steady horizontal wind only drifts "
+                         "it)")
     eq = equilibrium(case, model, branch=branch, calibration=calibration)
 
     def at(speed: float) -> Any:

@@ -72,10 +72,9 @@ class AircraftTow(SystemBase):
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
         if c.spatial or c.environment.turbulence is not None:
-            raise InputError("[aircraft] is flown in still air, straight, on a circle or on "
-                             "a scheduled turn: wind and [environment.turbulence] fly the "
-                             "aircraft's motion as given (remove [aircraft]; a turn flies "
-                             "on the turn's plant)")
+            raise InputError("[aircraft] on this plant flies straight tows in still air: "
+                             "a turn or wind flies on the turn's plant, "
+                             "[environment.turbulence] the aircraft's motion as given")
         if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
             raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
                              "speed hold sets the thrust; set autopilot = \"none\" to "

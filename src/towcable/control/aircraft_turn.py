@@ -40,6 +40,7 @@ from towcable.case.maneuver import as_ppoly
 from towcable.case.path import SpatialProfile, flight_profile
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
+from towcable.case.wind import WindTable
 from towcable.control.aircraft_tow import stall_problem
 from towcable.control.autopilot import (
     bank_for,
@@ -109,11 +110,13 @@ class AircraftTurn(SystemBase):
         c = self.case
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
-        if (c.tow.circling == c.maneuver.turns or c.environment.has_wind
-                or c.environment.turbulence is not None):
-            raise InputError("[aircraft] is flown in still air, straight, on a circle or on "
-                             "a scheduled turn (not both): wind and [environment.turbulence] "
-                             "fly the aircraft's motion as given (remove [aircraft])")
+        steady = not isinstance(c.environment.wind, WindTable) and c.environment.wind[2] == 0
+        if (c.tow.circling and c.maneuver.turns) or not steady or (
+                c.environment.turbulence is not None):
+            raise InputError("[aircraft] is flown straight, on a circle or on a scheduled "
+                             "turn (not both), in still air or a steady horizontal wind: a "
+                             "wind table, a vertical wind and [environment.turbulence] fly "
+                             "the aircraft's motion as given (remove [aircraft])")
         if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
             raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
                              "speed hold sets the thrust; set autopilot = \"none\" to "
@@ -357,6 +360,8 @@ class AircraftTurn(SystemBase):
 
     def sample(self, t: float, y: FloatArray) -> dict[str, float]:
         """One sample of :data:`TURN_OUTPUTS` at ``y``."""
+        wind = self.case.environment.wind  # steady (checked): the air mass's drift
+        drift = (0.0, 0.0) if isinstance(wind, WindTable) else wind[:2]
         x = y[:-EXTRA_STATES]
         speed = float(x[self.speed_index])
         reel = float(self.profile.reel_acceleration(t))
@@ -369,7 +374,8 @@ class AircraftTurn(SystemBase):
                   math.atan2(behind, below), speed, f.acceleration, reel, float(y[THRUST]),
                   thrust_command, f.drag, f.behind, f.down, f.outward, f.bank, bank_command,
                   tension, float(x[self.pieces.states.index("reel_rate")]), f.turn_rate,
-                  float(y[HEADING]), float(y[EAST]), float(y[NORTH]))
+                  float(y[HEADING]), float(y[EAST]) + drift[0] * t,
+                  float(y[NORTH]) + drift[1] * t)
         return dict(zip(TURN_OUTPUTS, values, strict=True))
 
     def check(self, t: FloatArray, outputs: Mapping[str, FloatArray]) -> str:
