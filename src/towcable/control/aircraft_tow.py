@@ -34,7 +34,7 @@ from towcable.case.maneuver import as_ppoly
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.control.aircraft_plant import AircraftDynamics
-from towcable.control.autopilot import thrust_command
+from towcable.control.autopilot import check_thrust_schedule, thrust_command
 from towcable.matching.pull import pull_correction
 from towcable.systems import SystemBase
 
@@ -75,10 +75,7 @@ class AircraftTow(SystemBase):
             raise InputError("[aircraft] on this plant flies straight tows in still air: "
                              "a turn or wind flies on the turn's plant, "
                              "[environment.turbulence] the aircraft's motion as given")
-        if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
-            raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
-                             "speed hold sets the thrust; set autopilot = \"none\" to "
-                             "schedule it")
+        check_thrust_schedule(c)
         object.__setattr__(self, "profile", c.profile())
         shortest = c.cable.length - self.profile.minimum("length")[0]
         if self.model == "multi" and shortest > SHRINK * c.cable.length / c.cable.elements:

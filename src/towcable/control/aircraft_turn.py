@@ -44,6 +44,7 @@ from towcable.case.wind import WindTable
 from towcable.control.aircraft_tow import stall_problem
 from towcable.control.autopilot import (
     bank_for,
+    check_thrust_schedule,
     circle_turn_rate,
     heading_turn_rate,
     thrust_command,
@@ -117,10 +118,7 @@ class AircraftTurn(SystemBase):
                              "turn (not both), in still air or a steady horizontal wind: a "
                              "wind table, a vertical wind and [environment.turbulence] fly "
                              "the aircraft's motion as given (remove [aircraft])")
-        if c.aircraft.autopilot == "speed" and c.maneuver.thrust.segments:
-            raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the "
-                             "speed hold sets the thrust; set autopilot = \"none\" to "
-                             "schedule it")
+        check_thrust_schedule(c)
         object.__setattr__(self, "profile", c.profile())
         object.__setattr__(self, "path", flight_profile(c))
         if self.model == "multi" and self.profile.minimum("length")[0] < c.cable.length:

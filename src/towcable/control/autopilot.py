@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from towcable.case.case import Case
+from towcable.case.errors import InputError
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 
@@ -45,6 +46,15 @@ def thrust_command(case: Case, profile: InputProfile, schedule: Piecewise, trim:
         raw = (trim + mass * float(profile.aircraft_acceleration(t))
                + 2.0 * omega * mass * error + omega * omega * mass * integral)
     return raw, min(max(raw, a.thrust[0]), a.thrust[1])
+
+
+def check_thrust_schedule(case: Case) -> None:
+    """Refuse ``[maneuver] thrust`` under the speed hold (one line, :class:`InputError`):
+    the speed hold sets the thrust."""
+    a = case.aircraft
+    if a is not None and a.autopilot == "speed" and case.maneuver.thrust.segments:
+        raise InputError("maneuver.thrust: with aircraft.autopilot = \"speed\" the speed "
+                         "hold sets the thrust; set autopilot = \"none\" to schedule it")
 
 
 def circle_turn_rate(radius: float, speed: float, heading: float, east: float,
