@@ -216,15 +216,22 @@ def test_the_trim_in_a_turn_banks_the_lift():
     """docs/aircraft.md's orbit rows (Table 1 on the 2000 m circle at 45 m/s): the lift's
     vertical part holds the weight and the pull down, its horizontal part the turn's
     centripetal force and the pull outward (the cable pulls inward: the bank is below the
-    5.9 deg a free aircraft needs), the thrust is drag plus pull behind to 1e-9."""
+    5.9 deg a free aircraft needs), the thrust is drag plus pull behind to 1e-9.  With
+    the turn's matched pull every simple model trims as the cable does; its link alone
+    (the orbit's own pull) gives the second table."""
+    from towcable.statics.trim import orbit_pull
+
     case = case_with(tow={"path": "circle", "turn_radius": 2000.0}, **AIRCRAFT)
     a = case.aircraft
-    rows = {"multi": (1843.1, 979.0, -498.2, 4.96, 2816.1, 4659.2),
-            "improved": (1890.9, 2100.7, -634.8, 4.60, 2920.2, 4811.1),
-            "single": (526.4, 2100.7, 139.4, 5.78, 2926.9, 3453.3)}
+    cable = (1843.1, 979.0, -498.2, 4.96, 2816.1, 4659.2)
+    rows = {"multi": cable, "improved": cable, "single": cable}
+    alone = {"improved": (1890.9, 2100.7, -634.8), "single": (526.4, 2100.7, 139.4)}
     v, omega = case.tow.speed, case.tow.speed / 2000.0
     for model, figures in rows.items():
         trim = aircraft_trim(case, model)
+        if model in alone:
+            link = orbit_pull(case, equilibrium(case, model))
+            assert link == pytest.approx(alone[model], abs=0.06), model
         vertical = a.mass * case.environment.gravity + trim.cable_pull_down
         sideways = a.mass * v * omega + trim.cable_pull_outward
         assert trim.lift == pytest.approx(math.hypot(vertical, sideways), rel=1e-12)

@@ -193,7 +193,7 @@ def test_the_csv_holds_the_aircrafts_balance_and_its_circle(tmp_path, model):
 
 
 def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
-    """On a 400 m circle the trim banks 24.7 deg (`single`); speeding up to 55 m/s needs
+    """On a 400 m circle the trim banks 25.0 deg (`single`); speeding up to 55 m/s needs
     more than the 30 deg limit (at 19 s the circle hold asks for more), and the run fails
     then, writing nothing; the run's status is OUT_OF_DOMAIN."""
     from towcable.registry import run
@@ -202,7 +202,7 @@ def test_a_turn_past_the_bank_limit_fails_in_one_line(tmp_path):
     text = CIRCLE.replace("2000.0", "400.0")
     tight = case_with(tow={"path": "circle", "turn_radius": 400.0}, aircraft={},
                       maneuver=SPEED_CHANGE)
-    assert aircraft_trim(tight, "single").bank_deg == pytest.approx(24.7, abs=0.05)
+    assert aircraft_trim(tight, "single").bank_deg == pytest.approx(25.0, abs=0.05)
     done, out = _run(tmp_path, text, "single")
     assert done.exit_code != 0
     assert "t = 19 s, beyond aircraft.bank_limit = 30 deg" in done.output, done.output
@@ -285,9 +285,9 @@ def test_thrust_and_bank_steps_on_a_short_light_cable_are_the_point_mass():
 #: turn calibration), 60 s: trimmed thrust [N], thrust at 60 s [N], bank at the start
 #: and at 60 s [deg], speed at 60 s [m/s].
 CIRCLE_ROWS = {"multi": (4698.4, 4856.6, 3.294, 5.113, 54.988),
-               "calibrated": (4931.3, 5613.8, 3.034, 4.499, 54.955),
-               "improved": (4931.3, 5736.2, 3.034, 4.424, 54.947),
-               "single": (3392.1, 3636.6, 3.863, 5.665, 54.976)}
+               "calibrated": (4698.4, 4829.1, 3.294, 5.132, 54.961),
+               "improved": (4698.4, 4802.9, 3.294, 5.180, 54.954),
+               "single": (4698.4, 4878.1, 3.294, 5.059, 54.976)}
 
 
 def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):
@@ -295,12 +295,13 @@ def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):
     (`calibrated`: the turn calibration's scheduled pendulum) rests at its statics' trim
     at the start (thrust to 1e-9, bank to 1e-9 deg) and reaches 55 m/s within 0.1 m/s;
     docs/aircraft.md's table of thrust and bank (thrust within 1 %, bank within 0.05 deg,
-    speed within 0.01 m/s).  On a circle a simple model pulls with its link alone, so its
-    thrust is the link's: +5 % (calibrated) and -28 % (single) at the trim."""
+    speed within 0.01 m/s).  With the turn's matched pull each simple model trims as the
+    cable does (to 1e-9) and ends within 1.5 % of its thrust and 0.1 deg of its bank."""
     from towcable.registry import run
 
     case = case_with(tow={"path": "circle", "turn_radius": 3000.0}, aircraft={},
                      maneuver={**SPEED_CHANGE, "duration": 60.0})
+    flown = {}
     for name, figures in CIRCLE_ROWS.items():
         model, cal = ("improved", turn_calibration) if name == "calibrated" else (name, None)
         r = run(case, model, calibration=cal, aircraft=True)
@@ -315,6 +316,12 @@ def test_every_model_flies_the_aircraft_round_the_circle(turn_calibration):
         assert got[:2] == pytest.approx(figures[:2], rel=0.01), name
         assert got[2:4] == pytest.approx(figures[2:4], abs=0.05), name
         assert got[4] == pytest.approx(figures[4], abs=0.01), name
+        flown[name] = got
+    cable = flown["multi"]
+    for name, got in flown.items():
+        assert got[0] == pytest.approx(cable[0], rel=1e-9), name
+        assert got[1] == pytest.approx(cable[1], rel=0.015), name
+        assert got[3] == pytest.approx(cable[3], abs=0.1), name
 
 
 def test_a_steady_wind_only_drifts_the_tow(tmp_path):

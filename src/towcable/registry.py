@@ -369,9 +369,14 @@ def aircraft_trim(case: Case, model: str = "multi",
     if resolved in ("single", "improved") and not case.spatial:
         from towcable.matching.pull import pull_correction
 
-        correction = pull_correction(case, resolved, calibration)  # type: ignore[arg-type]
+        correction: Any = pull_correction(case, resolved, calibration)  # type: ignore[arg-type]
+    elif resolved in ("single", "improved"):  # in a turn: the pendulum's own
+        from towcable.matching.pull import turn_pull_correction
 
-        def matched(speed: float) -> tuple[float, float]:
-            return correction(speed, case.cable.length)
+        system = make_system(case, resolved, calibration=calibration)
+        correction = turn_pull_correction(case, system)
+    if resolved in ("single", "improved"):
+        def matched(speed: float) -> tuple[float, ...]:
+            return tuple(correction(speed, case.cable.length))
 
     return trim(case, eq, lambda: holdable_speeds(case, at, speeds, matched), matched)

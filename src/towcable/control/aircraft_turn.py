@@ -41,17 +41,12 @@ from towcable.case.path import SpatialProfile, flight_profile
 from towcable.case.piecewise import Piecewise
 from towcable.case.profile import InputProfile
 from towcable.case.wind import WindTable
+from towcable.control import autopilot
 from towcable.control.aircraft_tow import stall_problem
-from towcable.control.autopilot import (
-    bank_for,
-    check_thrust_schedule,
-    circle_turn_rate,
-    heading_turn_rate,
-    thrust_command,
-)
 from towcable.control.turning import OrbitPieces, orbit_pieces
 from towcable.kernels import multi_link_3d as ml3
 from towcable.kernels.aircraft import polar_drag, pulled_acceleration
+from towcable.matching.pull import TurnPullCorrection, turn_pull_correction
 from towcable.statics.orbit import OrbitEquilibrium
 from towcable.systems import SystemBase
 
@@ -106,6 +101,8 @@ class AircraftTurn(SystemBase):
     thrust_schedule: Piecewise = field(init=False, repr=False, compare=False)
     trim: float = field(init=False)  # the trimmed thrust on the orbit [N]
     trim_bank: float = field(init=False)  # its bank [rad], positive left
+    #: a pendulum's matched pull in the turn (:mod:`towcable.matching.pull`); None: multi
+    correction: TurnPullCorrection | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         c = self.case
@@ -118,7 +115,7 @@ class AircraftTurn(SystemBase):
                              "turn (not both), in still air or a steady horizontal wind: a "
                              "wind table, a vertical wind and [environment.turbulence] fly "
                              "the aircraft's motion as given (remove [aircraft])")
-        check_thrust_schedule(c)
+        autopilot.check_thrust_schedule(c)
         object.__setattr__(self, "profile", c.profile())
         object.__setattr__(self, "path", flight_profile(c))
         if self.model == "multi" and self.profile.minimum("length")[0] < c.cable.length:
@@ -127,7 +124,9 @@ class AircraftTurn(SystemBase):
         object.__setattr__(self, "thrust_schedule",
                            as_ppoly(c.maneuver.thrust, c.maneuver.duration))
         pieces, orbit, pendulum = orbit_pieces(c, self.model, parameters=self.parameters)
-        for name, value in (("pieces", pieces), ("orbit", orbit), ("pendulum", pendulum)):
+        correction = None if pendulum is None else turn_pull_correction(c, pendulum)
+        for name, value in (("pieces", pieces), ("orbit", orbit), ("pendulum", pendulum),
+                            ("correction", correction)):
             object.__setattr__(self, name, value)
         x0 = pieces.x0
         f = self.cable_force(x0, 0.0, 0.0, orbit.turn_rate)
@@ -203,6 +202,10 @@ class AircraftTurn(SystemBase):
         tension = float(self.pieces.tension(x, v, None))
         force = tension * tip / float(np.linalg.norm(tip))
         force[2] -= self.riding_mass(x, omega, tip) * g
+        if self.correction is not None:  # behind, down, outward: into the frame's axes
+            big_l = float(x[self.pieces.states.index("cable_length")])
+            b, d, o = self.correction(speed, big_l)
+            force -= np.array([b, np.sign(self.orbit.turn_rate) * o, d])
         return force
 
     def balance(self, y: FloatArray, reel: float, guess: float | None = None) -> Forces:
@@ -273,17 +276,17 @@ class AircraftTurn(SystemBase):
         x = y[:-EXTRA_STATES]
         speed, heading = float(x[self.speed_index]), float(y[HEADING])
         mass = a.mass + self.riding_mass(x, forces.turn_rate)
-        raw, thrust = thrust_command(self.case, self.profile, self.thrust_schedule,
-                                     self.trim, mass, t, speed, float(y[INTEGRAL]))
+        raw, thrust = autopilot.thrust_command(self.case, self.profile, self.thrust_schedule,
+                                               self.trim, mass, t, speed, float(y[INTEGRAL]))
         if self.case.tow.circling:
             assert self.case.tow.turn_radius is not None
-            turn = circle_turn_rate(float(self.case.tow.turn_radius), speed, heading,
-                                    float(y[EAST]), float(y[NORTH]))
+            turn = autopilot.circle_turn_rate(float(self.case.tow.turn_radius), speed,
+                                              heading, float(y[EAST]), float(y[NORTH]))
         else:
-            turn = heading_turn_rate(float(self.path.turn_rate(t)),
-                                     float(self.path.heading(t)), heading)
+            turn = autopilot.heading_turn_rate(float(self.path.turn_rate(t)),
+                                               float(self.path.heading(t)), heading)
         weight = a.mass * self.case.environment.gravity
-        return raw, thrust, bank_for(turn, mass, speed, weight, forces.force)
+        return raw, thrust, autopilot.bank_for(turn, mass, speed, weight, forces.force)
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         """``dy/dt`` under the autopilot's commands (:meth:`commands`)."""

@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.case.constants import CableConstants
-from towcable.case.errors import InputError
+from towcable.case.errors import InputError, OperatingPointError
 from towcable.kernels import single_link as sl
 from towcable.statics.equilibria import multi_link_equilibrium
 from towcable.statics.trim import cable_pull
@@ -189,3 +189,65 @@ def _fitted(case: Case, model: str, calibration: Calibration | None) -> PullCorr
                           (errors[0], errors[1]),
                           (float(np.max(np.abs(data[:, 2]))),
                            float(np.max(np.abs(data[:, 3])))))
+
+
+@dataclass(frozen=True)
+class TurnPullCorrection:
+    """A pendulum's matched pull in a turn: ``dP(V, L) = P_cable - P_link`` (behind, down,
+    outward) [N] at the steady orbits of the case's circle (on a scheduled turn, the
+    straight tow's), added to the link's whole tension (docs/aircraft.md); fitted as
+    :class:`PullCorrection` is, in speed and (when the maneuver pays out) length."""
+
+    model: str
+    speeds: tuple[float, float]
+    lengths: tuple[float, float]
+    coefficients: FloatArray  # (3, speed degree + 1, length degree + 1)
+    #: the fit's largest error on its grid [N], behind, down and outward
+    fit_error: tuple[float, float, float]
+
+    def __call__(self, speed: Any, length: Any) -> tuple[Any, Any, Any]:
+        """``(dP_behind, dP_down, dP_outward)`` [N] at ``speed`` [m/s] and ``length`` [m]."""
+        s = _scaled(speed, self.speeds)
+        q = _scaled(length, self.lengths) if self.lengths[1] > self.lengths[0] else 0.0
+        b, d, o = (_poly2(c, s, q) for c in self.coefficients)
+        return b, d, o
+
+
+def turn_pull_correction(case: Case, pendulum: Any) -> TurnPullCorrection:
+    """The matched pull of the spherical pendulum ``pendulum`` (its parameters on
+    ``case``) in the case's turn, over 0.6-1.5 x the tow speed and the lengths the
+    maneuver pays out to (module docstring of :class:`TurnPullCorrection`)."""
+    from towcable.statics.orbit import orbit_equilibrium, straight_orbit
+    from towcable.statics.trim import orbit_pull
+    from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
+
+    speeds = (0.6 * case.tow.speed, 1.5 * case.tow.speed)
+    longest = max(case.cable.length, case.profile().maximum("length")[0])
+    lengths = (case.cable.length, longest)
+    l_grid = np.linspace(*lengths, 5) if longest > case.cable.length else lengths[:1]
+    rows = []
+    for big_l, v in [(case.cable.length, case.tow.speed)] + [
+            (a, b) for a in l_grid for b in np.linspace(*speeds, SPEED_POINTS)]:
+        at = case.updated({"tow": {"speed": float(v)}, "cable": {"length": float(big_l)}})
+        try:
+            cable = orbit_equilibrium(at) if at.tow.circling else straight_orbit(at)
+            link = pendulum_orbit(SphericalPendulumSystem(at, pendulum.parameters,
+                                                          name=pendulum.name))
+        except (OperatingPointError, ValueError):
+            continue  # no steady orbit at this point of the grid
+        rows.append((v, big_l, *np.subtract(orbit_pull(at, cable), orbit_pull(at, link))))
+    data = np.array(rows)
+    s = _scaled(data[:, 0], speeds)
+    q = _scaled(data[:, 1], lengths) if len(l_grid) > 1 else np.zeros(len(rows))
+    ds, dl = min(DEGREE, SPEED_POINTS - 1), (3 if len(l_grid) > 1 else 0)
+    basis = np.stack([s ** i * q ** j for i in range(ds + 1) for j in range(dl + 1)], axis=1)
+    weight = np.ones(len(rows))
+    weight[0] = 1e4  # through the case's own steady orbit
+    fits, errors = [], []
+    for column in (2, 3, 4):
+        coeffs = np.linalg.lstsq(basis * weight[:, None], data[:, column] * weight,
+                                 rcond=None)[0]
+        fits.append(coeffs.reshape(ds + 1, dl + 1))
+        errors.append(float(np.max(np.abs(basis @ coeffs - data[:, column]))))
+    return TurnPullCorrection(pendulum.name, speeds, lengths, np.array(fits),
+                              (errors[0], errors[1], errors[2]))

@@ -116,21 +116,25 @@ def orbit_pull(case: Case, orbit: OrbitEquilibrium) -> tuple[float, float, float
         riding = 0.5 * w * orbit.unstrained[0]
         if c.evaluation == MIDPOINT:
             mid = 0.5 * top
-            vx, vy = -omega * (mid[1] - radius), omega * mid[0]
+            vx, vy = orbit.speed - omega * mid[1], omega * mid[0]  # omega R = V
             drag = cable_drag(vx, vy, 0.0, t[0], t[1], t[2], stretched, c.air_density,
                               c.diameter, c.cn, c.ct, c.magnitude)
             force = force + 0.5 * np.asarray(drag)
     else:
         riding = w * case.cable.length - case.lumped_mass_per_length * stretched
     # its weight, and the inward force that keeps it on the aircraft's circle, reversed
-    force = force + riding * np.array([0.0, -omega**2 * radius, -g])
+    # (a straight tow is an orbit of infinite radius: no centripetal force)
+    inward = omega * omega * radius if math.isfinite(radius) else 0.0
+    force = force + riding * np.array([0.0, -inward, -g])
     outward = -math.copysign(1.0, radius)
     return float(-force[0]), float(-force[2]), float(outward * force[1])
 
 
-#: A simple model's matched pull at a speed [m/s], ``(behind, down)`` [N], added to its
-#: payload's tension (:func:`payload_pull`).
-Matched = Callable[[float], tuple[float, float]]
+#: A simple model's matched pull at a speed [m/s], ``(behind, down)`` [N] added to its
+#: payload's tension (:func:`payload_pull`) on a straight tow, or ``(behind, down,
+#: outward)`` [N] added to its link's tension on an orbit
+#: (:class:`~towcable.matching.pull.TurnPullCorrection`).
+Matched = Callable[[float], tuple[float, ...]]
 
 
 def _pull_and_turn(case: Case, eq: Equilibrium | OrbitEquilibrium,
@@ -139,7 +143,11 @@ def _pull_and_turn(case: Case, eq: Equilibrium | OrbitEquilibrium,
     ``matched`` pull on a straight tow) and the turn the aircraft flies (0 outward and 0
     turn on a straight tow)."""
     if isinstance(eq, OrbitEquilibrium):
-        return (*orbit_pull(case, eq), eq.turn_rate)
+        behind, down, outward = orbit_pull(case, eq)
+        if matched is not None:
+            extra = matched(eq.speed)
+            behind, down, outward = behind + extra[0], down + extra[1], outward + extra[2]
+        return behind, down, outward, eq.turn_rate
     if matched is None:
         behind, down = cable_pull(case, eq)
         return behind, down, 0.0, 0.0
@@ -201,8 +209,7 @@ def trim(case: Case, eq: Equilibrium | OrbitEquilibrium,
                 f"with this cable it can hold {where[0]:.1f}-{where[1]:.1f} m/s")
         raise InputError(f"aircraft.thrust = [{low:g}, {high:g}] N: the steady tow at "
                          f"{eq.speed:g} m/s needs {thrust:.0f} N; {hold}")
-    extra = (matched(eq.speed) if matched is not None and not isinstance(eq, OrbitEquilibrium)
-             else (0.0, 0.0))
+    extra = matched(eq.speed) if matched is not None else (0.0, 0.0)
     return Trim(eq.speed, thrust, drag, lift, cl, behind, down, outward, math.degrees(bank),
                 extra[0], extra[1])
 
