@@ -5,7 +5,9 @@ Table 1 with the default ``[aircraft]`` on the speed hold through a +10 m/s step
 :mod:`towcable.control.aircraft_tow`) against the same maneuver flown kinematically by
 the compiled kernels (the baseline, in the same process), for ``single`` and ``multi``
 (the first run apart: a simple model fits its matched pull, once per case); and the trim
-(``equilibrium``'s thrust) for each model.
+(``equilibrium``'s thrust) for each model.  Then the same on the 2000 m circle: the
+turn's plant (:mod:`towcable.control.aircraft_turn`: the bank a state, the turn's rate of
+change solved into the cable's frame) against the kinematic 3-D run.
 
     python benchmarks/aircraft.py
 """
@@ -41,6 +43,18 @@ def main() -> None:
               f"{1e3 * trim_s:.3f} ms")
         out[model] = {"plant_s": flown, "first_plant_s": first, "kinematic_s": base,
                       "ratio": flown / base, "trim_s": trim_s}
+    circle = {"tow": {"path": "circle", "turn_radius": 2000.0}, "maneuver": maneuver}
+    turning, still = Case().updated({**circle, "aircraft": {}}), Case().updated(circle)
+    for model in ("single", "multi"):
+        run(still, model)  # compile
+        base, _ = median_time(lambda m=model: run(still, m), repeats=3)
+        plant = run(turning, model, aircraft=True)
+        assert plant.success, plant.message
+        flown, _ = median_time(lambda m=model: run(turning, m, aircraft=True), repeats=3)
+        print(f"{model} on the circle: the plant {flown:.2f} s for 120 s, the kinematic "
+              f"3-D run {1e3 * base:.1f} ms ({flown / base:.0f}x)")
+        out[f"{model}_circle"] = {"plant_s": flown, "kinematic_s": base,
+                                  "ratio": flown / base}
     write_json("aircraft", out)
 
 
