@@ -22,8 +22,10 @@ def main(part: str) -> None:
     circle = case.updated({"tow": {"path": "circle", "turn_radius": 2000.0}})
     for model in ("single", "multi"):
         run(circle, model)
-    gusty = case.updated({"environment": {"turbulence": {"intensity": "light"}},
-                          "maneuver": {"duration": 5.0}})
+    gusty = case.updated({"environment": {"turbulence": {"model": "dryden",
+                                                         "intensity": "light"}},
+                          "tow": {"altitude": 3000.0},
+                          "maneuver": {"duration": 5.0, "aircraft_acceleration": []}})
     for model in ("single", "multi"):
         run(gusty, model)
 
