@@ -63,8 +63,8 @@ EXTRA_STATES = 6
 THRUST, INTEGRAL, BANK, HEADING, EAST, NORTH = range(-EXTRA_STATES, 0)
 #: The turn rate's balance: at most this many secant steps.
 BALANCE_ITERATIONS = 20
-#: The time step [s] of the turn rate's central differences along the state's rate.
-SLOPE_STEP = 1e-3
+#: The time step [s] of the turn rate's difference along the state's rate.
+SLOPE_STEP = 1e-4
 
 
 @dataclass(frozen=True)
@@ -307,7 +307,7 @@ class AircraftTurn(SystemBase):
         ``aircraft.bank_limit``).  The turn's rate of change
         turns the model's frame (its Euler term), and it is the rate of the turn rate the
         balance gives: ``domega/dt = grad(omega) . dy/dt``, with ``dy/dt`` affine in it
-        (the Euler term), solved exactly (central differences along ``dy/dt``).  A link's
+        (the Euler term), solved exactly (its slope by a difference along ``dy/dt``).  A link's
         pull is affine in ``dV/dt`` (the payload's radial equation), so ``dV/dt`` is the
         closed form of :func:`~towcable.kernels.aircraft.pulled_acceleration` with the
         sideways force."""
@@ -332,13 +332,12 @@ class AircraftTurn(SystemBase):
 
     def _turn_slope(self, y: FloatArray, direction: FloatArray, reel: float,
                     at: float | None = None) -> float:
-        """The turn rate's derivative along ``direction`` (central differences over
-        :data:`SLOPE_STEP` seconds of it)."""
-        h = SLOPE_STEP
-        guess = self.balance(y, reel).turn_rate if at is None else at
-        ahead = self.balance(y + h * direction, reel, guess).turn_rate
-        behind = self.balance(y - h * direction, reel, guess).turn_rate
-        return (ahead - behind) / (2.0 * h)
+        """The turn rate's derivative along ``direction``, from ``at`` (the turn rate at
+        ``y``), by a forward difference over :data:`SLOPE_STEP` seconds of it (its error,
+        half the step times the turn rate's second derivative, is below 1e-4 of it)."""
+        base = self.balance(y, reel).turn_rate if at is None else at
+        return (self.balance(y + SLOPE_STEP * direction, reel, base).turn_rate
+                - base) / SLOPE_STEP
 
     def model_rates(self, x: FloatArray, u1: float, reel: float, omega: float,
                     turn_acceleration: float) -> FloatArray:
