@@ -84,19 +84,3 @@ def assert_certificate(cert: dict[str, Any], figures: tuple[float, ...]) -> None
     """A certificate's figures against a row of docs/control.md's certificate table."""
     for key, printed, tol in zip(CERTIFICATE_KEYS, figures, CERTIFICATE_DIGITS, strict=True):
         assert cert[key] == pytest.approx(printed, abs=tol), key
-
-
-#: The costliest test files first (their CPU seconds on two workers, measured with
-#: ``--durations=0``), so that the two workers do not end on one long test while the
-#: other idles; the rest keep their order.  Only the order changes: every test runs.
-HEAVY_FIRST = ("test_mpc.py", "test_gusts.py", "test_turn_plan.py", "test_aircraft_turn.py",
-               "test_control.py", "test_turbulence.py", "test_orbits.py",
-               "test_orbit_hold.py", "test_examples.py", "test_aircraft_mpc.py",
-               "test_aircraft_plan.py", "test_lost_worker.py", "test_solver.py",
-               "test_planning.py", "test_robust.py")
-
-
-def pytest_collection_modifyitems(config: Any, items: list[Any]) -> None:
-    """Run :data:`HEAVY_FIRST`'s files first, costliest first (a stable sort)."""
-    rank = {name: k for k, name in enumerate(HEAVY_FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(HEAVY_FIRST)))
