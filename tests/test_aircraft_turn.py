@@ -351,3 +351,15 @@ def test_a_steady_wind_only_drifts_the_tow(tmp_path):
     done, _ = _run(tmp_path, CIRCLE + "[environment]\nwind = [0.0, 0.0, 1.0]\n", "single")
     assert done.exit_code != 0 and "a vertical wind" in done.output
     assert len(done.output.strip().splitlines()) == 1
+
+
+def test_the_trim_on_a_scheduled_turn_is_the_plants_start():
+    """A scheduled turn starts from the straight tow: there every model's trim
+    (`equilibrium`: a pendulum's straight orbit with the turn's matched pull) is its
+    plant's start and the cable's, to 1e-9."""
+    case = case_with(aircraft={}, maneuver={"duration": 30.0, "aircraft_acceleration": [],
+                                            "turn_rate": [[5.0, 20.0, 2.0]]})
+    cable = aircraft_trim(case, "multi").thrust
+    for model in ("multi", "single", "improved"):
+        assert aircraft_trim(case, model).thrust == pytest.approx(cable, rel=1e-9), model
+        assert AircraftTurn(case, model, name=model).trim == pytest.approx(cable, rel=1e-9)

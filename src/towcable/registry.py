@@ -372,9 +372,15 @@ def aircraft_trim(case: Case, model: str = "multi",
         correction: Any = pull_correction(case, resolved, calibration)  # type: ignore[arg-type]
     elif resolved in ("single", "improved"):  # in a turn: the pendulum's own
         from towcable.matching.pull import turn_pull_correction
+        from towcable.systems.pendulum_3d import pendulum_orbit
 
-        system = make_system(case, resolved, calibration=calibration)
+        system: Any = make_system(case, resolved, calibration=calibration)
         correction = turn_pull_correction(case, system)
+        if not case.tow.circling:  # a scheduled turn or wind: its straight tow's orbit
+            eq = pendulum_orbit(system)
+
+            def at(speed: float) -> Any:
+                return pendulum_orbit(system, speed)
     if resolved in ("single", "improved"):
         def matched(speed: float) -> tuple[float, ...]:
             return tuple(correction(speed, case.cable.length))
