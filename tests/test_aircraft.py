@@ -225,13 +225,25 @@ def test_the_trim_in_a_turn_banks_the_lift():
     a = case.aircraft
     cable = (1843.1, 979.0, -498.2, 4.96, 2816.1, 4659.2)
     rows = {"multi": cable, "improved": cable, "single": cable}
-    alone = {"improved": (1890.9, 2100.7, -634.8), "single": (526.4, 2100.7, 139.4)}
+    alone = {"improved": (1890.9, 2100.7, -634.8, 4.60, 4811.1),
+             "single": (526.4, 2100.7, 139.4, 5.78, 3453.3)}
     v, omega = case.tow.speed, case.tow.speed / 2000.0
     for model, figures in rows.items():
         trim = aircraft_trim(case, model)
         if model in alone:
+            from towcable.kernels.aircraft import level_flight
+            from towcable.matching.orbit import simple_system
+            from towcable.matching.pull import turn_pull_correction
+
             link = orbit_pull(case, equilibrium(case, model))
-            assert link == pytest.approx(alone[model], abs=0.06), model
+            thrust, _, _, _, bank = level_flight(
+                a.mass, case.environment.gravity, case.environment.air_density,
+                a.wing_area, a.zero_lift_drag_coefficient, a.induced_drag_factor, v,
+                *link, omega)
+            assert (*link, math.degrees(bank), thrust) == pytest.approx(alone[model],
+                                                                      abs=0.06), model
+            fit = turn_pull_correction(case, simple_system(case, model)).fit_error
+            assert max(fit) < 1.0, model  # docs: under 1 N (measured 0.5 N)
         vertical = a.mass * case.environment.gravity + trim.cable_pull_down
         sideways = a.mass * v * omega + trim.cable_pull_outward
         assert trim.lift == pytest.approx(math.hypot(vertical, sideways), rel=1e-12)
