@@ -239,9 +239,10 @@ def run(case: Case, model: str = "single", options: SimulationOptions | None = N
         controller: Controller | None = None, aircraft: bool = False) -> Result:
     """Simulate ``model`` through the case's maneuver from its equilibrium.
 
-    With ``aircraft`` the case's ``[aircraft]`` flies as a plant
-    (:class:`~towcable.control.aircraft_tow.AircraftTow`: thrust, drag and the cable's
-    pull set its speed; straight tows in still air).
+    With ``aircraft`` the case's ``[aircraft]`` flies as a plant: thrust, drag and the
+    cable's pull set its speed (:class:`~towcable.control.aircraft_tow.AircraftTow` on
+    a straight tow in still air; in a turn or a steady wind
+    :class:`~towcable.control.aircraft_turn.AircraftTurn`, its bank turning it).
 
     With a ``controller`` (see :mod:`towcable.control.closed_loop`) the loop is closed
     instead: the controller commands both inputs every ``case.control.sample_time``
