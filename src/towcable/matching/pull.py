@@ -216,7 +216,14 @@ class TurnPullCorrection:
 def turn_pull_correction(case: Case, pendulum: Any) -> TurnPullCorrection:
     """The matched pull of the spherical pendulum ``pendulum`` (its parameters on
     ``case``) in the case's turn, over 0.6-1.5 x the tow speed and the lengths the
-    maneuver pays out to (module docstring of :class:`TurnPullCorrection`)."""
+    maneuver pays out to (module docstring of :class:`TurnPullCorrection`; cached per
+    case and parameters)."""
+    return _turn_fit(case, pendulum.parameters, pendulum.name)
+
+
+@functools.lru_cache(maxsize=32)
+def _turn_fit(case: Case, parameters: Any, name: str) -> TurnPullCorrection:
+    """:func:`turn_pull_correction`'s fit (the costly part: two orbits a grid point)."""
     from towcable.statics.orbit import orbit_equilibrium, straight_orbit
     from towcable.statics.trim import orbit_pull
     from towcable.systems.pendulum_3d import SphericalPendulumSystem, pendulum_orbit
@@ -231,8 +238,7 @@ def turn_pull_correction(case: Case, pendulum: Any) -> TurnPullCorrection:
         at = case.updated({"tow": {"speed": float(v)}, "cable": {"length": float(big_l)}})
         try:
             cable = orbit_equilibrium(at) if at.tow.circling else straight_orbit(at)
-            link = pendulum_orbit(SphericalPendulumSystem(at, pendulum.parameters,
-                                                          name=pendulum.name))
+            link = pendulum_orbit(SphericalPendulumSystem(at, parameters, name=name))
         except (OperatingPointError, ValueError):
             continue  # no steady orbit at this point of the grid
         rows.append((v, big_l, *np.subtract(orbit_pull(at, cable), orbit_pull(at, link))))
@@ -249,5 +255,5 @@ def turn_pull_correction(case: Case, pendulum: Any) -> TurnPullCorrection:
                                  rcond=None)[0]
         fits.append(coeffs.reshape(ds + 1, dl + 1))
         errors.append(float(np.max(np.abs(basis @ coeffs - data[:, column]))))
-    return TurnPullCorrection(pendulum.name, speeds, lengths, np.array(fits),
+    return TurnPullCorrection(name, speeds, lengths, np.array(fits),
                               (errors[0], errors[1], errors[2]))
