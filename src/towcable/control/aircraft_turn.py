@@ -45,7 +45,7 @@ from towcable.control import autopilot
 from towcable.control.aircraft_tow import stall_problem
 from towcable.control.turning import OrbitPieces, orbit_pieces
 from towcable.kernels import multi_link_3d as ml3
-from towcable.kernels.aircraft import polar_drag, pulled_acceleration
+from towcable.kernels.aircraft import level_flight, polar_drag, pulled_acceleration, pulls
 from towcable.matching.pull import TurnPullCorrection, turn_pull_correction
 from towcable.statics.orbit import OrbitEquilibrium
 from towcable.systems import SystemBase
@@ -103,6 +103,12 @@ class AircraftTurn(SystemBase):
     trim_bank: float = field(init=False)  # its bank [rad], positive left
     #: a pendulum's matched pull in the turn (:mod:`towcable.matching.pull`); None: multi
     correction: TurnPullCorrection | None = field(init=False, repr=False, compare=False)
+    #: the kernels' cable constants, and where the speed, deployed length and reel speed
+    #: are in the state (set once: the right-hand side reads them at every call)
+    constants: CableConstants = field(init=False, repr=False, compare=False)
+    speed_index: int = field(init=False, repr=False, compare=False)
+    length_index: int = field(init=False, repr=False, compare=False)
+    reel_index: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         c = self.case
@@ -125,31 +131,28 @@ class AircraftTurn(SystemBase):
                            as_ppoly(c.maneuver.thrust, c.maneuver.duration))
         pieces, orbit, pendulum = orbit_pieces(c, self.model, parameters=self.parameters)
         correction = None if pendulum is None else turn_pull_correction(c, pendulum)
+        states = pieces.states
         for name, value in (("pieces", pieces), ("orbit", orbit), ("pendulum", pendulum),
-                            ("correction", correction)):
+                            ("correction", correction),
+                            ("constants", CableConstants.from_params(c)),
+                            ("speed_index", states.index("speed")),
+                            ("length_index", states.index("cable_length")),
+                            ("reel_index", states.index("reel_rate"))):
             object.__setattr__(self, name, value)
-        x0 = pieces.x0
-        f = self.cable_force(x0, 0.0, 0.0, orbit.turn_rate)
-        a = c.aircraft
-        speed = float(x0[self.speed_index])
-        mass = a.mass + self.riding_mass(x0, orbit.turn_rate)
-        vertical = a.mass * c.environment.gravity - f[2]
-        side = mass * speed * orbit.turn_rate - f[1]
-        lift = math.hypot(vertical, side)
-        drag = float(polar_drag(c.environment.air_density, a.wing_area,
-                                a.zero_lift_drag_coefficient, a.induced_drag_factor, speed,
-                                lift))
-        object.__setattr__(self, "trim", drag - f[0])
-        object.__setattr__(self, "trim_bank", math.atan2(side, vertical))
+        # the trim: the level flight at the orbit's pull, as the statics' trim
+        omega = orbit.turn_rate
+        pull = pulls(self.cable_force(pieces.x0, 0.0, 0.0, omega),
+                     self.riding_mass(pieces.x0, omega), orbit.speed, omega)
+        env, a = c.environment, c.aircraft
+        thrust, _, _, _, bank = level_flight(
+            a.mass, env.gravity, env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
+            a.induced_drag_factor, orbit.speed, *pull, omega)
+        object.__setattr__(self, "trim", thrust)
+        object.__setattr__(self, "trim_bank", bank)
 
     def driven(self, profile: InputProfile) -> AircraftTurn:
         """A closed loop cannot drive it: the aircraft flies its own autopilot."""
         raise InputError("the aircraft plant flies its own thrust and bank")
-
-    @property
-    def speed_index(self) -> int:
-        """Where the airspeed is in the state."""
-        return self.pieces.states.index("speed")
 
     def riding_mass(self, x: FloatArray, omega: float,
                     tip: FloatArray | None = None) -> float:
@@ -169,8 +172,7 @@ class AircraftTurn(SystemBase):
 
     def _unstrained(self, x: FloatArray) -> FloatArray:
         below = np.asarray(self.orbit.unstrained[1:], dtype=float)
-        big_l = x[self.pieces.states.index("cable_length")]
-        return np.concatenate([[big_l - below.sum()], below])
+        return np.concatenate([[x[self.length_index] - below.sum()], below])
 
     def positions(self, x: FloatArray, omega: float) -> FloatArray:
         """``(tip_behind, tip_below, cable_length, tip_lateral)`` at ``x`` and ``omega``."""
@@ -189,7 +191,7 @@ class AircraftTurn(SystemBase):
         speed = float(x[self.speed_index])
         g = c.environment.gravity
         if self.pendulum is None:
-            k = CableConstants.from_params(c)
+            k = self.constants
             n = c.cable.elements
             behind, right, down = ml3.aircraft_pull_3d(
                 x[:6 * n], self._unstrained(x), float(x[6 * n + 2]), speed, omega,
@@ -203,8 +205,7 @@ class AircraftTurn(SystemBase):
         force = tension * tip / float(np.linalg.norm(tip))
         force[2] -= self.riding_mass(x, omega, tip) * g
         if self.correction is not None:  # behind, down, outward: into the frame's axes
-            big_l = float(x[self.pieces.states.index("cable_length")])
-            b, d, o = self.correction(speed, big_l)
+            b, d, o = self.correction(speed, float(x[self.length_index]))
             force -= np.array([b, np.sign(self.orbit.turn_rate) * o, d])
         return force
 
@@ -249,8 +250,8 @@ class AircraftTurn(SystemBase):
         drag = float(polar_drag(env.air_density, a.wing_area, a.zero_lift_drag_coefficient,
                                 a.induced_drag_factor, speed, math.hypot(vertical,
                                                                          vertical * slope)))
-        outward = math.copysign(1.0, omega) * (-f[1]) + (mass - a.mass) * speed * abs(omega)
-        return Forces(u1, drag, -f[0], -f[2], outward, float(y[BANK]), omega, f)
+        behind, down, outward = pulls(f, mass - a.mass, speed, omega)
+        return Forces(u1, drag, behind, down, outward, float(y[BANK]), omega, f)
 
     def initial_state(self) -> FloatArray:
         """The steady orbit, trimmed, heading east from the origin."""
@@ -304,13 +305,12 @@ class AircraftTurn(SystemBase):
               bank_command: float, integral_rate: float = 0.0,
               forces: Forces | None = None) -> FloatArray:
         """``dy/dt`` under held commands [N, m/s^2, rad] (the bank's clipped to
-        ``aircraft.bank_limit``).  The turn's rate of change
-        turns the model's frame (its Euler term), and it is the rate of the turn rate the
-        balance gives: ``domega/dt = grad(omega) . dy/dt``, with ``dy/dt`` affine in it
-        (the Euler term), solved exactly (its slope by a difference along ``dy/dt``).  A link's
-        pull is affine in ``dV/dt`` (the payload's radial equation), so ``dV/dt`` is the
-        closed form of :func:`~towcable.kernels.aircraft.pulled_acceleration` with the
-        sideways force."""
+        ``aircraft.bank_limit``).  The turn's rate of change turns the model's frame (its
+        Euler term), and it is the rate of the turn rate the balance gives: ``domega/dt =
+        grad(omega) . dy/dt``, with ``dy/dt`` affine in it (the Euler term), solved exactly
+        (its slope by a difference along ``dy/dt``).  A link's pull is affine in ``dV/dt``
+        (the payload's radial equation), so ``dV/dt`` is the closed form of
+        :func:`~towcable.kernels.aircraft.pulled_acceleration` with the sideways force."""
         a = self.case.aircraft
         assert a is not None
         f = forces if forces is not None else self.balance(y, reel_acceleration)
@@ -346,11 +346,10 @@ class AircraftTurn(SystemBase):
         if self.pendulum is not None:
             v = np.array([u1, reel, omega - self.orbit.turn_rate, turn_acceleration])
             return np.asarray(self.pieces.field(x, v), dtype=float)
-        k = CableConstants.from_params(self.case)
         n = self.case.cable.elements
         speed, reel_rate = float(x[6 * n]), float(x[6 * n + 2])
         nodes = ml3.rhs_3d(x[:6 * n], self._unstrained(x), reel_rate, speed, u1, omega,
-                           turn_acceleration, 0.0, 0.0, 0.0, *k.kernel_args())
+                           turn_acceleration, 0.0, 0.0, 0.0, *self.constants.kernel_args())
         return np.concatenate([nodes, [u1, reel_rate, reel]])
 
     def outputs(self, t: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
@@ -373,7 +372,7 @@ class AircraftTurn(SystemBase):
         values = (behind, below, lateral, length, math.sqrt(behind**2 + below**2 + lateral**2),
                   math.atan2(behind, below), speed, f.acceleration, reel, float(y[THRUST]),
                   thrust_command, f.drag, f.behind, f.down, f.outward, f.bank, bank_command,
-                  tension, float(x[self.pieces.states.index("reel_rate")]), f.turn_rate,
+                  tension, float(x[self.reel_index]), f.turn_rate,
                   float(y[HEADING]), float(y[EAST]) + drift[0] * t,
                   float(y[NORTH]) + drift[1] * t)
         return dict(zip(TURN_OUTPUTS, values, strict=True))
@@ -394,3 +393,4 @@ class AircraftTurn(SystemBase):
             return (f"the turn needs a bank of {needed:.2f} deg at t = {t[k]:.4g} s, beyond "
                     f"aircraft.bank_limit = {a.bank_limit:g} deg: the aircraft cannot fly it")
         return ""
+

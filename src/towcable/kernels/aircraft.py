@@ -74,3 +74,13 @@ def pulled_acceleration(mass: Any, weight: Any, air_density: Any, wing_area: Any
              + 2.0 * induced * (down_rate * lift + side_rate * side) / qs)
     big_c = qs * cd0 + induced * (lift * lift + side * side) / qs + behind - thrust
     return -2.0 * big_c / (big_b + np.sqrt(big_b * big_b - 4.0 * big_a * big_c))
+
+
+def pulls(force: Any, riding: float, speed: float, omega: float
+          ) -> tuple[float, float, float]:
+    """``(behind, down, outward)`` [N]: the pull of the cable's ``force`` on the aircraft
+    (heading frame: forward, left, up), outward away from the turn's centre with the
+    centripetal force of the ``riding`` mass [kg] that turns with it, as the statics'
+    trim reports it (:func:`~towcable.statics.trim.orbit_pull`)."""
+    outward = math.copysign(1.0, omega) * -float(force[1]) + riding * speed * abs(omega)
+    return -float(force[0]), -float(force[2]), outward
