@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING, Any, cast
 
 from towcable.case.errors import InputError, OperatingPointError
 from towcable.case.names import MODEL_NAMES, ModelName
-from towcable.case.wind import WindTable
 from towcable.matching.calibrations import is_turn_calibration
 from towcable.simulation.result import Result, Status
 from towcable.simulation.simulate import ProgressCallback, SimulationOptions, simulate
@@ -207,12 +206,8 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
         if speed is not None or cable_length is not None or branch:
             raise InputError("the aircraft in the loop on a circle is linearised about the "
                              "case's own orbit (no speed, cable length or branch)")
-        if calibration is not None and not is_turn_calibration(calibration):
-            raise InputError("a plane calibration flies straight tows; on a circle use a "
-                             "turn calibration")
-        parameters = (None if calibration is None
-                      else _turn_parameters(case, model, calibration))
-        return linearize_aircraft_orbit(case, model, parameters,
+        return linearize_aircraft_orbit(case, model,
+                                        _pendulum_parameters(case, model, calibration),
                                         "calibrated" if calibration is not None else model)
     if model == "exact":
         raise InputError("model = 'exact' has no linearisation (it replays a recorded "
@@ -282,22 +277,29 @@ def run(case: Case, model: str = "single", options: SimulationOptions | None = N
         return Result.failure(name, Status.NO_OPERATING_POINT, str(exc))
 
 
+def _pendulum_parameters(case: Case, model: ModelName,
+                         calibration: AnyCalibration | None) -> Any:
+    """A turn calibration's pendulum parameters for a 3-D model with the aircraft, or None
+    without a calibration (a plane calibration is refused: it flies straight tows)."""
+    if calibration is None:
+        return None
+    if not is_turn_calibration(calibration):
+        raise InputError("a plane calibration flies straight tows; in a turn use a turn "
+                         "calibration")
+    return _turn_parameters(case, model, calibration)
+
+
 def _aircraft_plant(case: Case, model: ModelName, calibration: AnyCalibration | None
                     ) -> System:
-    """The case's aircraft flown as a plant on ``model``: on its circle
-    (:class:`~towcable.control.aircraft_turn.AircraftTurn`) or a straight tow
-    (:class:`~towcable.control.aircraft_tow.AircraftTow`)."""
+    """The case's aircraft flown as a plant on ``model``: in a turn or a steady wind
+    (:class:`~towcable.control.aircraft_turn.AircraftTurn`) or on a straight tow in still
+    air (:class:`~towcable.control.aircraft_tow.AircraftTow`)."""
     name = "calibrated" if calibration is not None else model
     if case.spatial:
         from towcable.control.aircraft_turn import AircraftTurn
 
-        parameters = None
-        if calibration is not None:
-            if not is_turn_calibration(calibration):
-                raise InputError("a plane calibration flies straight tows; on a circle use "
-                                 "a turn calibration")
-            parameters = _turn_parameters(case, model, calibration)
-        return AircraftTurn(case, model, parameters, name=name)
+        return AircraftTurn(case, model, _pendulum_parameters(case, model, calibration),
+                            name=name)
     from towcable.control.aircraft_tow import AircraftTow
 
     return AircraftTow(case, model, calibration, name=name)
@@ -354,8 +356,7 @@ def aircraft_trim(case: Case, model: str = "multi",
 
     if case.aircraft is None:
         raise InputError("the aircraft's trim needs an [aircraft] section")
-    wind = case.environment.wind
-    if case.tow.circling and (isinstance(wind, WindTable) or wind[2] != 0.0):
+    if case.tow.circling and not case.environment.steady_horizontal_wind:
         raise InputError("[aircraft] on a circle in a wind table or a vertical wind: the "
                          "trim needs a steady orbit (a steady horizontal wind only drifts "
                          "it)")

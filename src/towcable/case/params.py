@@ -166,6 +166,12 @@ class Environment(_Frozen):
                                                           self.wind.up))
         return any(v != 0.0 for v in self.wind)
 
+    @property
+    def steady_horizontal_wind(self) -> bool:
+        """True if the wind is the same at all times and horizontal (still air too): the
+        air mass only drifts, so a tow flies in it as in still air."""
+        return not isinstance(self.wind, WindTable) and self.wind[2] == 0.0
+
 
 class Tow(_Frozen):
     """The towing aircraft: initial airspeed and its path (constant altitude).

@@ -114,9 +114,8 @@ class AircraftTurn(SystemBase):
         c = self.case
         if c.aircraft is None:
             raise InputError("the aircraft plant needs an [aircraft] section")
-        steady = not isinstance(c.environment.wind, WindTable) and c.environment.wind[2] == 0
-        if (c.tow.circling and c.maneuver.turns) or not steady or (
-                c.environment.turbulence is not None):
+        if ((c.tow.circling and c.maneuver.turns) or not c.environment.steady_horizontal_wind
+                or c.environment.turbulence is not None):
             raise InputError("[aircraft] is flown straight, on a circle or on a scheduled "
                              "turn (not both), in still air or a steady horizontal wind: a "
                              "wind table, a vertical wind and [environment.turbulence] fly "
