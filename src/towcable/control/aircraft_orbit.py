@@ -9,7 +9,8 @@ trim [N, rad] and the reel acceleration [m/s^2]; the turn rate is no longer an i
 the lateral balance's at the bank.  The outputs are the orbit's (the tip behind, below
 and to the right, the deployed length, the top tension) and the airspeed and turn rate.
 The heading and the ground track, which feed nothing back, are left out.  Derivatives by
-central differences of the plant's right-hand side (steps of 1e-6 of each state's scale).
+central differences of the plant's right-hand side
+(:func:`~towcable.control.linear_model.central_jacobian`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from numpy.typing import NDArray
 
 from towcable.case.case import Case
 from towcable.control.aircraft_turn import BANK, EXTRA_STATES, THRUST, AircraftTurn
-from towcable.control.linear_model import LinearModel, OperatingPoint
+from towcable.control.linear_model import LinearModel, OperatingPoint, central_jacobian
 
 FloatArray = NDArray[np.float64]
 
@@ -31,7 +32,6 @@ ORBIT_AIRCRAFT_INPUTS = ("thrust", "reel_acceleration", "bank")
 #: Its outputs.
 ORBIT_AIRCRAFT_OUTPUTS = ("tip_behind", "tip_below", "cable_length", "tip_lateral",
                           "top_tension", "speed", "turn_rate")
-STEP = 1e-6
 
 
 def linearize_aircraft_orbit(case: Case, model: str = "multi", parameters: Any = None,
@@ -70,15 +70,11 @@ def linearize_aircraft_orbit(case: Case, model: str = "multi", parameters: Any =
         return np.array([behind, below, length, lateral, float(tension),
                          state[plant.speed_index], forces.turn_rate])
 
-    x0 = y0[kept]
-    scale = np.maximum(np.abs(x0), 1.0)
-    scale[-1] = 1.0  # the bank [rad]
-    u0 = np.zeros(3)
-    u_scale = np.array([max(plant.trim, 1.0), 1.0, 1.0])
-    a = _jacobian(lambda x: field(x, u0), x0, scale)
-    b = _jacobian(lambda v: field(x0, v), u0, u_scale)
-    c = _jacobian(lambda x: outputs(x, u0), x0, scale)
-    d = _jacobian(lambda v: outputs(x0, v), u0, u_scale)
+    x0, u0 = y0[kept], np.zeros(3)
+    a = central_jacobian(lambda x: field(x, u0), x0)
+    b = central_jacobian(lambda v: field(x0, v), u0)
+    c = central_jacobian(lambda x: outputs(x, u0), x0)
+    d = central_jacobian(lambda v: outputs(x0, v), u0)
     states = (*plant.pieces.states, "thrust", "bank")
     eq = plant.orbit
     p = eq.payload
@@ -89,14 +85,3 @@ def linearize_aircraft_orbit(case: Case, model: str = "multi", parameters: Any =
                        ORBIT_AIRCRAFT_OUTPUTS, point, field, lambda x: outputs(x)[:4],
                        frame="turning", turn_radius=eq.turn_radius, orbit=eq)
 
-
-def _jacobian(f: Any, x0: FloatArray, scale: FloatArray) -> FloatArray:
-    """Central differences of ``f`` at ``x0``, steps :data:`STEP` of ``scale``."""
-    columns = []
-    for k in range(x0.size):
-        h = STEP * scale[k]
-        up, down = x0.copy(), x0.copy()
-        up[k] += h
-        down[k] -= h
-        columns.append((np.asarray(f(up)) - np.asarray(f(down))) / (2.0 * h))
-    return np.stack(columns, axis=1)
