@@ -173,17 +173,8 @@ def _fitted(case: Case, model: str, calibration: Calibration | None) -> PullCorr
             p1e, p2 = fixed
         link = payload_pull(case, v, big_l, p1e, p2)
         row[2:] -= link
-    s, q = _scaled(data[:, 0], speeds), _scaled(data[:, 1], lengths)
-    basis = np.stack([s ** i * q ** j for i in range(DEGREE + 1)
-                      for j in range(DEGREE + 1)], axis=1)
-    weight = np.ones(data.shape[0])
-    weight[0] = 1e4  # through the case's own steady tow
-    fits, errors = [], []
-    for column in (2, 3):
-        coeffs = np.linalg.lstsq(basis * weight[:, None], data[:, column] * weight,
-                                 rcond=None)[0]
-        fits.append(np.asarray(coeffs.reshape(DEGREE + 1, DEGREE + 1), dtype=np.float64))
-        errors.append(float(np.max(np.abs(basis @ coeffs - data[:, column]))))
+    fits, errors = _fit(_scaled(data[:, 0], speeds), _scaled(data[:, 1], lengths), DEGREE,
+                        DEGREE, data[:, 2:])
     name = "calibrated" if calibration is not None else model
     return PullCorrection(name, speeds, lengths, fits[0], fits[1],
                           (errors[0], errors[1]),
@@ -243,17 +234,25 @@ def _turn_fit(case: Case, parameters: Any, name: str) -> TurnPullCorrection:
             continue  # no steady orbit at this point of the grid
         rows.append((v, big_l, *np.subtract(orbit_pull(at, cable), orbit_pull(at, link))))
     data = np.array(rows)
-    s = _scaled(data[:, 0], speeds)
     q = _scaled(data[:, 1], lengths) if len(l_grid) > 1 else np.zeros(len(rows))
-    ds, dl = min(DEGREE, SPEED_POINTS - 1), (3 if len(l_grid) > 1 else 0)
-    basis = np.stack([s ** i * q ** j for i in range(ds + 1) for j in range(dl + 1)], axis=1)
-    weight = np.ones(len(rows))
-    weight[0] = 1e4  # through the case's own steady orbit
-    fits, errors = [], []
-    for column in (2, 3, 4):
-        coeffs = np.linalg.lstsq(basis * weight[:, None], data[:, column] * weight,
-                                 rcond=None)[0]
-        fits.append(coeffs.reshape(ds + 1, dl + 1))
-        errors.append(float(np.max(np.abs(basis @ coeffs - data[:, column]))))
+    fits, errors = _fit(_scaled(data[:, 0], speeds), q, min(DEGREE, SPEED_POINTS - 1),
+                        3 if len(l_grid) > 1 else 0, data[:, 2:])
     return TurnPullCorrection(name, speeds, lengths, np.array(fits),
                               (errors[0], errors[1], errors[2]))
+
+
+def _fit(s: FloatArray, q: FloatArray, degree_s: int, degree_q: int, values: FloatArray
+         ) -> tuple[list[FloatArray], list[float]]:
+    """Least-squares polynomials of ``degree_s`` in the scaled speed ``s`` and ``degree_q``
+    in the scaled length ``q``, one per column of ``values``, through the first row
+    (the case's own steady state, weighted 1e4); their coefficients and largest errors."""
+    basis = np.stack([s ** i * q ** j for i in range(degree_s + 1)
+                      for j in range(degree_q + 1)], axis=1)
+    weight = np.ones(s.size)
+    weight[0] = 1e4
+    fits, errors = [], []
+    for column in values.T:
+        coeffs = np.linalg.lstsq(basis * weight[:, None], column * weight, rcond=None)[0]
+        fits.append(np.asarray(coeffs.reshape(degree_s + 1, degree_q + 1), dtype=np.float64))
+        errors.append(float(np.max(np.abs(basis @ coeffs - column))))
+    return fits, errors
