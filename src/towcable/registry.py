@@ -192,13 +192,16 @@ def _calibrated_equilibrium(case: Case, speed: float | None,
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
               cable_length: float | None = None, calibration: AnyCalibration | None = None,
-              branch: int = 0, aircraft: bool = False) -> LinearModel:
+              branch: int = 0, aircraft: bool = False, gust_states: bool = False
+              ) -> LinearModel:
     """The linear model of ``model`` at the case's steady state: about the straight tow
     (:func:`towcable.control.linearize.linearize`; with ``aircraft`` the case's tow
     aircraft in the loop, :mod:`towcable.control.aircraft_plant`), or on a circle about
     the steady orbit in the turning frame (:func:`towcable.control.turning
     .linearize_orbit`; ``branch`` picks the cable's orbit; ``improved`` with a turn
-    calibration: its scheduled pendulum, named ``calibrated``)."""
+    calibration: its scheduled pendulum, named ``calibrated``).  ``gust_states`` keeps a
+    plane calibration's breathing states (the gust response; control designs leave them
+    out, as no command reaches them)."""
     model = _resolve(model, calibration)
     if aircraft and case.tow.circling:
         from towcable.control.aircraft_orbit import linearize_aircraft_orbit
@@ -226,7 +229,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
         return linearize_orbit(case, model, speed, cable_length, branch)
     from towcable.control.linearize import linearize as plane
 
-    return plane(case, model, speed, cable_length, calibration, aircraft)
+    return plane(case, model, speed, cable_length, calibration, aircraft, gust_states)
 
 
 def run(case: Case, model: str = "single", options: SimulationOptions | None = None,

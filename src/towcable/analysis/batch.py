@@ -133,10 +133,10 @@ def run_batch(case: Case, model: Literal["single", "improved"] = "single",
                 else 2 * np.pi * np.sqrt(length0 / np.maximum(g, 1e-9)) / 20.0)
     params = np.column_stack([g, drag, mass, mu, k1, k2, scale, max_step])
     grid, edges = _grid(case, opts)
-    u1x, u1c, u2x, u2c, p1x, _, lx, lc, field = polys
+    u1x, u1c, u2x, u2c, p1x, _, lx, lc, gx, gc, field = polys
     samples, status, nfev = solver.integrate_parameter_sets(
         y0, params, p1e, gain_on, edges, grid, 1e-2, opts.rtol, opts.atol,
-        u1x, u1c, u2x, u2c, p1x, lx, lc, field)
+        u1x, u1c, u2x, u2c, p1x, lx, lc, gx, gc, field)
     return _result(grid, samples, status, nfev)
 
 

@@ -192,7 +192,8 @@ def linear_models(case: Case, calibration: Any = None, reduce: int | None = None
             unavailable[name] = str(exc)
     if calibration is not None:
         try:
-            models["calibrated"] = linearize(case, "calibrated", calibration=calibration)
+            models["calibrated"] = linearize(case, "calibrated", calibration=calibration,
+                                             gust_states=True)
         except CalibrationError as exc:  # its schedule does not reach this point
             unavailable["calibrated"] = str(exc)
     if reduce is not None:

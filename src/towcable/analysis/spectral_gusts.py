@@ -252,6 +252,7 @@ def spectral_study(case: Case, calibration: Any = None) -> dict[str, GustSpectru
     out: dict[str, GustSpectrum] = {}
     for model in study_models(calibration is not None):
         lm = linearize(case, "improved" if model == "calibrated" else model,
-                       calibration=calibration if model == "calibrated" else None)
+                       calibration=calibration if model == "calibrated" else None,
+                     gust_states=True)
         out[model] = spectral_response(case, lm, record=record)
     return out

@@ -100,7 +100,7 @@ class ModelPieces:
 
 def linearize(case: Case, model: str = "improved", speed: float | None = None,
               cable_length: float | None = None, calibration: Calibration | None = None,
-              aircraft: bool = False) -> LinearModel:
+              aircraft: bool = False, gust_states: bool = False) -> LinearModel:
     """The linear model of ``model`` at the steady tow (see the module docstring).
 
     Plane cases only; a circle case's orbit linearises in the turning frame
@@ -121,7 +121,7 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
     if calibration is not None and model != "improved":
         raise InputError(f"a calibration applies to model 'improved', not {model!r}")
     at = case if cable_length is None else case.updated({"cable": {"length": length}})
-    pieces = model_pieces(at, model, u, calibration)
+    pieces = model_pieces(at, model, u, calibration, gust_states)
     name = model if calibration is None else "calibrated"
     if aircraft:  # the tow aircraft in the loop: thrust in place of its acceleration
         from towcable.control.aircraft_plant import AIRCRAFT_INPUTS, with_aircraft
@@ -133,9 +133,11 @@ def linearize(case: Case, model: str = "improved", speed: float | None = None,
 
 
 def model_pieces(case: Case, model: str, speed: float,
-                 calibration: Calibration | None = None) -> ModelPieces:
+                 calibration: Calibration | None = None,
+                 gust_states: bool = False) -> ModelPieces:
     """The :class:`ModelPieces` of ``model`` (``single``, ``improved``, ``multi``; the
-    calibrated model with ``calibration``) at its steady tow at ``speed`` [m/s].
+    calibrated model with ``calibration``, and with ``gust_states`` its breathing's states
+    if it has gust terms) at its steady tow at ``speed`` [m/s].
 
     Raises
     ------
@@ -147,7 +149,7 @@ def model_pieces(case: Case, model: str, speed: float,
     if model == "improved" and calibration is not None:
         from towcable.control.scheduled import scheduled_pieces
 
-        return scheduled_pieces(case, speed, calibration)
+        return scheduled_pieces(case, speed, calibration, gust_states)
     if model in ("single", "improved"):
         return _single(case, speed, model)
     raise InputError(f"model = {model!r}: must be one of single, improved, multi")

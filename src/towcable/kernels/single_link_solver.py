@@ -5,10 +5,17 @@ prescribed maneuver both are known functions of time.  So every variant reaches 
 kernel as piecewise polynomials in time (arrays ``x``, ``c`` laid out as in
 :class:`towcable.case.piecewise.Piecewise`):
 
-* ``p1(t, q) = p1_base(t) + gain_on * l / (K1 + K2 / l) * thetadot`` (eq. 21 when
-  ``gain_on``; the exact replay's p1(t) or a constant otherwise);
+* ``p1(t, q) = p1_base(t) + gain_on * s(t) * l / (K1 + K2 / l) * thetadot`` (eq. 21
+  when ``gain_on``, with the calibrated model's swing-damping schedule ``s(t)``, else 1;
+  the exact replay's p1(t) or a constant otherwise);
 * the length either follows the reel (``length_mode = 0``: ``lddot = (1 + p2) u2(t)``,
-  a state) or is imposed (``length_mode = 1``: ``l(t)`` with its derivatives).
+  a state), is imposed (``length_mode = 1``: ``l(t)`` with its derivatives), or is imposed
+  and breathes in gusts (``length_mode = 2``: ``l = l_s(t) (1 + eta)``, where the states
+  4 and 5 are ``eta`` and its rate, a critically damped second-order filter of the
+  payload's gust, docs/calibration.md).
+
+The payload's drag meets its gust times the admittances ``(a_u, a_w)`` (1 but for the
+calibrated model's gust terms).
 
 Dormand and Prince (1980) coefficients, as in scipy's RK45; error control on the embedded
 4th-order solution; samples by cubic Hermite interpolation between steps (FSAL gives
@@ -72,32 +79,48 @@ def ppoly(x: FloatArray, c: FloatArray, t: float, t_end: float, nu: int) -> floa
 
 
 @njit(cache=True)
+def link_length(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple,
+                eta_acceleration: float) -> tuple[float, float, float]:
+    """``(l, ldot, lddot)`` of the link at ``t`` in the imposed modes (1, 2); in mode 2
+    ``eta_acceleration`` is the breathing's ``eta''``."""
+    lx, lc = polys[6], polys[7]
+    length = ppoly(lx, lc, t, t_end, 0)
+    rate = ppoly(lx, lc, t, t_end, 1)
+    accel = ppoly(lx, lc, t, t_end, 2)
+    if consts[7] != 2:
+        return length, rate, accel
+    eta, eta_rate = q[4], q[5]
+    return (length * (1.0 + eta), rate * (1.0 + eta) + length * eta_rate,
+            accel * (1.0 + eta) + 2.0 * rate * eta_rate + length * eta_acceleration)
+
+
+@njit(cache=True)
 def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
              ) -> tuple[FloatArray, float]:
     """``(dq/dt, p1)`` at ``t``; ``polys`` and ``consts`` as :func:`integrate` packs them.
 
-    ``polys[8]`` is the gust field (:mod:`towcable.kernels.gust_field`): the payload, where
-    the model's drag acts, samples it at its own position (``x - l sin theta`` along the
-    track, ``l cos theta`` below the aircraft)."""
-    u1x, u1c, u2x, u2c, p1x, p1c, lx, lc, field = polys
+    ``polys[10]`` is the gust field (:mod:`towcable.kernels.gust_field`): the payload,
+    where the model's drag acts, samples it at its own position (``x - l sin theta``
+    along the track, ``l cos theta`` below the aircraft)."""
+    u1x, u1c, u2x, u2c, p1x, p1c, lx, lc, gx, gc, field = polys
     (gravity, base_drag, payload_mass, lumped_mass_per_length, gain_on, k1, k2, length_mode,
-     length_scale) = consts
+     length_scale, admit_u, admit_w, breathe_u, breathe_w, breathe_omega) = consts
     u1 = ppoly(u1x, u1c, t, t_end, 0)
     y = q.copy()
-    if length_mode == 1:
-        y[4] = ppoly(lx, lc, t, t_end, 0)
-        y[5] = ppoly(lx, lc, t, t_end, 1)
-        u2 = ppoly(lx, lc, t, t_end, 2)
-    else:
+    if length_mode == 0:
         u2 = length_scale * ppoly(u2x, u2c, t, t_end, 0)
+    else:
+        y[4], y[5], u2 = link_length(t, q, t_end, polys, consts, 0.0)
     p1 = ppoly(p1x, p1c, t, t_end, 0)
     if gain_on:
-        p1 = matched_p1(p1, y[4], y[3], k1, k2)
+        p1 += ppoly(gx, gc, t, t_end, 0) * matched_p1(0.0, y[4], y[3], k1, k2)
     mass = payload_mass + lumped_mass_per_length * y[4]
     out = np.empty(6)
     out[0] = y[1]
     out[1] = u1
     out[2] = y[3]
+    gu = 0.0
+    gw = 0.0
     if field[1].shape[0] == 0:
         out[3] = theta_acceleration(y[1], y[2], y[3], y[4], y[5], u1, gravity,
                                     base_drag * (1.0 + p1), mass)
@@ -106,9 +129,15 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
         gu, _, gw = gust_at(field, y[0] - y[4] * math.sin(y[2]), 0.0,
                             field[0][6] - y[4] * math.cos(y[2]))
         out[3] = theta_acceleration_in_gust(y[1], y[2], y[3], y[4], y[5], u1, gravity,
-                                            base_drag * (1.0 + p1), mass, gu, gw)
-    out[4] = y[5]
-    out[5] = u2
+                                            base_drag * (1.0 + p1), mass, admit_u * gu,
+                                            admit_w * gw)
+    if length_mode == 2:  # the breathing: eta'' = w^2 (b_u g_u + b_w g_w - eta) - 2 w eta'
+        out[4] = q[5]
+        out[5] = (breathe_omega**2 * (breathe_u * gu + breathe_w * gw - q[4])
+                  - 2.0 * breathe_omega * q[5])
+    else:
+        out[4] = y[5]
+        out[5] = u2
     return out, p1
 
 
@@ -190,14 +219,12 @@ def sample_outputs(t: FloatArray, samples: FloatArray, t_end: float, polys: tupl
     for i in range(t.shape[0]):
         dq, p1 = evaluate(t[i], samples[i], t_end, polys, consts)
         y = samples[i]
-        if consts[7] == 1:
-            lx, lc = polys[6], polys[7]
-            length = ppoly(lx, lc, t[i], t_end, 0)
-            ldot = ppoly(lx, lc, t[i], t_end, 1)
+        if consts[7] == 0:
+            length, ldot, lddot = y[4], y[5], dq[5]
         else:
-            length = y[4]
-            ldot = y[5]
-        theta, thetadot, thetadd, lddot = y[2], y[3], dq[3], dq[5]
+            length, ldot, lddot = link_length(t[i], y, t_end, polys, consts,
+                                              dq[5] if consts[7] == 2 else 0.0)
+        theta, thetadot, thetadd = y[2], y[3], dq[3]
         sn, cs = math.sin(theta), math.cos(theta)
         out[0, i] = length
         out[1, i] = ldot
@@ -278,7 +305,8 @@ def integrate_parameter_sets(y0: FloatArray, parameters: FloatArray, p1e: FloatA
                              gain_on: bool, edges: FloatArray, grid: FloatArray, h0: float,
                              rtol: float, atol: float, u1x: FloatArray,
                              u1c: FloatArray, u2x: FloatArray, u2c: FloatArray,
-                             p1x: FloatArray, lx: FloatArray, lc: FloatArray, field: tuple
+                             p1x: FloatArray, lx: FloatArray, lc: FloatArray,
+                             gx: FloatArray, gc: FloatArray, field: tuple
                              ) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.int64]]:
     """Many runs of one maneuver, one row of ``parameters`` each: gravity, base drag
     factor, payload mass, lumped mass per length, K1, K2, length scale ``1 + p2`` and the
@@ -290,9 +318,10 @@ def integrate_parameter_sets(y0: FloatArray, parameters: FloatArray, p1e: FloatA
     nfev = np.empty(runs, dtype=np.int64)
     for r in range(runs):
         p1c = np.full((1, 1), p1e[r])
-        polys = (u1x, u1c, u2x, u2c, p1x, p1c, lx, lc, field)
+        polys = (u1x, u1c, u2x, u2c, p1x, p1c, lx, lc, gx, gc, field)
         q = parameters[r]
-        consts = (q[0], q[1], q[2], q[3], gain_on, q[4], q[5], 0, q[6])
+        consts = (q[0], q[1], q[2], q[3], gain_on, q[4], q[5], 0, q[6], 1.0, 1.0, 0.0, 0.0,
+                  0.0)
         out[r], status[r], nfev[r] = integrate_grid(y0[r], edges, grid, h0, rtol, atol,
                                                     q[7], polys, consts)
     return out, status, nfev

@@ -18,7 +18,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,12 +30,17 @@ from towcable.case.config import read_text
 from towcable.case.errors import CalibrationError, RunError
 from towcable.case.maneuver import Maneuver, Segments
 from towcable.matching import plane as matching
-from towcable.matching.schedule import EquilibriumSchedule, scheduled_system, tabulate
+from towcable.matching.schedule import (
+    EquilibriumSchedule,
+    SwingDamping,
+    scheduled_system,
+    tabulate,
+)
 from towcable.simulation.result import Result, json_text
 from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems import System
 from towcable.systems.multi import MultiLinkSystem
-from towcable.systems.single import SingleLinkSystem
+from towcable.systems.single import GustTerms, SingleLinkSystem
 
 FloatArray = NDArray[np.float64]
 PAPER_GAINS = (29.0, 3.0e4)
@@ -68,6 +73,9 @@ VALIDATION_MANEUVERS: dict[str, Maneuver] = {
                                                                        (30.0, 50.0, -0.25)))),
 }
 DEFAULT_LENGTH_FACTORS = (2 / 3, 5 / 6, 1.0, 7 / 6, 4 / 3)
+#: The weight [m] of a unit log error of the slowest swing mode beside the tips' metres:
+#: a 1 % error counts as a 2 m tip error at one sample.
+SWING_WEIGHT = 200.0
 
 
 @dataclass(frozen=True)
@@ -89,46 +97,61 @@ class GainFit:
     evaluations: int
     lengths: tuple[float, ...]
     paper: tuple[float, float] = PAPER_GAINS
+    #: further parameters fitted with the gains (the swing-damping exponent)
+    extra: tuple[float, ...] = ()
 
 
-Builder = Callable[[float, float, float], System]
+#: ``build(k1, k2, lag, *extra)``: the simple model of one training run.
+Builder = Callable[..., System]
 
 
 def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
               chord_lengths: Sequence[float], cable_lengths: Sequence[float] | None = None,
               start: tuple[float, float] = PAPER_GAINS, fit_lag: bool = False,
               lag_start: float = 10.0,
-              options: SimulationOptions = FIT_INNER_OPTIONS) -> GainFit:
+              options: SimulationOptions = FIT_INNER_OPTIONS,
+              extra_start: tuple[float, ...] = (),
+              extra_residuals: Callable[..., FloatArray] | None = None) -> GainFit:
     """Fit K1, K2 (and optionally the schedule lag) so the models' tips follow the targets.
 
-    ``models[i](k1, k2, lag)`` builds the simple model for training run ``i``;
+    ``models[i](k1, k2, lag, *extra)`` builds the simple model for training run ``i``;
+    ``extra_start`` starts further parameters (with ``fit_lag``), whose own residuals
+    ``extra_residuals(k1, k2, lag, *extra)`` join the tips' [m];
     ``targets[i]`` is its multi-link run, sampled as ``options`` samples.
     ``chord_lengths`` are the l_E the runs sit at (to state the identifiable combination
     when there is one); ``cable_lengths`` the deployed lengths, for the message.
     """
     scale = np.array([max(abs(start[0]), 1.0), max(abs(start[1]), 1.0), max(lag_start, 1.0)])
-    n_par = 3 if fit_lag else 2
+    n_extra = len(extra_start) if fit_lag else 0
+    scale = np.concatenate([scale, np.ones(n_extra)])
+    n_par = (3 if fit_lag else 2) + n_extra
 
-    def unpack(x: FloatArray) -> tuple[float, float, float]:
+    def unpack(x: FloatArray) -> tuple[float, ...]:
         v = x * scale[:n_par]
-        return float(v[0]), float(v[1]), float(v[2]) if fit_lag else 0.0
+        return (float(v[0]), float(v[1]), float(v[2]) if fit_lag else 0.0,
+                *(float(e) for e in v[3:]))
 
     def residuals(x: FloatArray) -> FloatArray:
         parts = []
         for build, target in zip(models, targets, strict=True):
             run = simulate(build(*unpack(x)), options=options)
             if not run.success:
-                return np.full(sum(2 * t.t.size for t in targets), 1e6)
+                return np.full(n_tips + n_extra_residuals, 1e6)
             parts += [run.tip_behind - target.tip_behind, run.tip_below - target.tip_below]
+        if n_extra and extra_residuals is not None:
+            parts.append(extra_residuals(*unpack(x)))
         return np.concatenate(parts)
 
-    x0 = np.array([*start, lag_start][:n_par]) / scale[:n_par]
-    lower = np.array([-np.inf, -np.inf, 0.0][:n_par])
-    upper = np.array([np.inf, np.inf, 300.0 / scale[2]][:n_par])
+    x0 = np.array([*start, lag_start, *extra_start][:n_par]) / scale[:n_par]
+    n_tips = sum(2 * t.t.size for t in targets)
+    n_extra_residuals = (len(extra_residuals(*unpack(x0)))
+                         if n_extra and extra_residuals is not None else 0)
+    lower = np.array([-np.inf, -np.inf, 0.0, *(-np.inf,) * n_extra][:n_par])
+    upper = np.array([np.inf, np.inf, 300.0 / scale[2], *(np.inf,) * n_extra][:n_par])
     sol = least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac", method="trf",
                         diff_step=FIT_DIFF_STEP, xtol=1e-10, ftol=1e-10, gtol=1e-10,
                         max_nfev=300)
-    k1, k2, lag = unpack(sol.x)
+    k1, k2, lag, *extra = unpack(sol.x)
     jac = sol.jac / scale[:n_par]  # d r / d parameter
     m = sol.fun.size
     shown = sorted({round(v) for v in (cable_lengths or chord_lengths)})
@@ -137,14 +160,14 @@ def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
     gains = jac[:, :2] * np.array([max(abs(k1), 1e-6), max(abs(k2), 1e-6)])
     sv = np.linalg.svd(gains, compute_uv=False)
     identifiable = bool(sv[-1] > IDENTIFIABILITY_THRESHOLD * sv[0])
-    rms = float(np.sqrt(np.mean(sol.fun**2)))
+    rms = float(np.sqrt(np.mean(sol.fun[:n_tips] ** 2)))
     intervals: list[tuple[float, float] | None] = [None, None, None]
     if identifiable:
         s2 = 2 * sol.cost / max(m - n_par, 1)
         cov = s2 * np.linalg.pinv(jac.T @ jac)
         half = 1.96 * np.sqrt(np.abs(np.diag(cov)))
         values = (k1, k2, lag)
-        for i in range(n_par):
+        for i in range(min(n_par, 3)):
             intervals[i] = (values[i] - half[i], values[i] + half[i])
         message = (f"K1 = {k1:.4g} +- {half[0]:.2g}, K2 = {k2:.4g} +- {half[1]:.2g}"
                    + (f", lag = {lag:.3g} +- {half[2]:.2g} s" if fit_lag else "")
@@ -157,8 +180,11 @@ def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
                    f"{k1 + k2 / l_ref:.4g}; train at two or more lengths to separate them")
     return GainFit(k1, k2, lag, intervals[0], intervals[1], intervals[2], identifiable,
                    message, float(sol.cost), rms, m, int(sol.nfev),
-                   tuple(float(v) for v in shown))
+                   tuple(float(v) for v in shown), extra=tuple(extra))
 
+
+#: The fit report of a trial calibration inside a fit (not written anywhere).
+_NO_FIT = GainFit(0.0, 0.0, 0.0, None, None, None, False, "", 0.0, 0.0, 0, 0, ())
 
 #: Parameters a calibration belongs to; the cable length may vary within the table.
 FINGERPRINT_KEYS = {
@@ -169,10 +195,12 @@ FINGERPRINT_KEYS = {
     "singlelink": ("cable_mass",),
     "multilink": ("drag_evaluation", "tangential_area", "drag_magnitude"),
 }
-#: Version 2: the simple model lumps half the cable mass (eq. 4 as printed) and the
-#: fingerprint names the simple model's mass and the drag magnitude law.  Version 1 files
-#: were made with the whole cable mass and are refused.
-CALIBRATION_VERSION = 2
+#: Version 3 adds the swing-damping schedule and the gust terms; version 2 files (the
+#: simple model lumps half the cable mass, eq. 4 as printed) are read with neither, which
+#: is the model they were made with.  Version 1 files were made with the whole cable mass
+#: and are refused.
+CALIBRATION_VERSION = 3
+READABLE_VERSIONS = (2, 3)
 
 
 def fingerprint(case: Case) -> dict[str, dict[str, Any]]:
@@ -208,6 +236,9 @@ class _CalibrationFile(BaseModel):
     fit: dict[str, Any]
     training: list[dict[str, Any]]
     validation: list[dict[str, Any]]
+    swing_damping: dict[str, float] | None = None
+    gust: dict[str, float] | None = None
+    gust_fit: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -222,20 +253,30 @@ class Calibration:
     fingerprint: dict[str, dict[str, Any]]
     training: tuple[dict[str, Any], ...]
     validation: tuple[dict[str, Any], ...] = ()
+    #: the swing-damping schedule on eq. 21's gain (exponent 0: none)
+    damping: SwingDamping = SwingDamping()
+    #: how the link meets gusts (None: as the step fit left it, admittance 1, no
+    #: breathing), and the fit's report (:mod:`towcable.matching.gust_calibration`)
+    gust: GustTerms | None = None
+    gust_fit: dict[str, Any] | None = None
 
     def check(self, case: Case) -> None:
         """Refuse a case whose cable, payload, air or drag law differ from the calibration's,
         or whose cable length or speeds leave the calibrated table."""
         check_fingerprint(self.fingerprint, case)
         try:
-            scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
+            self.system(case, checked=False)
         except ValueError as exc:
             raise CalibrationError(f"this case: {exc}") from None
 
-    def system(self, case: Case) -> SingleLinkSystem:
-        """The speed-scheduled improved model with the fitted gains, for ``case``."""
-        self.check(case)
-        return scheduled_system(case, self.schedule, self.k1, self.k2, self.lag)
+    def system(self, case: Case, checked: bool = True) -> SingleLinkSystem:
+        """The speed-scheduled improved model with the fitted gains, its swing-damping
+        schedule and gust terms, for ``case`` (``checked``: refuse a case it does not
+        cover)."""
+        if checked:
+            self.check(case)
+        return scheduled_system(case, self.schedule, self.k1, self.k2, self.lag,
+                                self.damping, self.gust)
 
     def to_json(self) -> str:
         """The calibration as the JSON file ``towcable calibrate`` writes."""
@@ -248,6 +289,10 @@ class Calibration:
             "k1": self.k1, "k2": self.k2, "lag_s": self.lag,
             "fit": {k: v for k, v in asdict(self.fit).items()},
             "training": list(self.training), "validation": list(self.validation),
+            "swing_damping": {"exponent": self.damping.exponent,
+                              "reference_speed_m_s": self.damping.reference_speed},
+            "gust": self.gust.as_dict() if self.gust is not None else None,
+            "gust_fit": self.gust_fit,
         })
 
 
@@ -269,7 +314,7 @@ def calibration_from_json(text: str, source: str = "calibration") -> Calibration
         err = exc.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
         raise CalibrationError(f"{path}: {key}: {err['msg']}") from None
-    if data.format != "towcable-calibration" or data.version != CALIBRATION_VERSION:
+    if data.format != "towcable-calibration" or data.version not in READABLE_VERSIONS:
         raise CalibrationError(
             f"{path}: format {data.format!r} version {data.version} is not a towcable "
             f"calibration of version {CALIBRATION_VERSION}; recalibrate (towcable calibrate)")
@@ -284,12 +329,19 @@ def calibration_from_json(text: str, source: str = "calibration") -> Calibration
         fit["lengths"] = tuple(fit["lengths"])
         fit["paper"] = tuple(fit["paper"])
         gain_fit = GainFit(**fit)
+        swing = data.swing_damping or {}
+        damping = SwingDamping(float(swing.get("exponent", 0.0)),
+                               float(swing.get("reference_speed_m_s", 1.0)))
+        gust = None if data.gust is None else GustTerms(
+            data.gust["admittance_u"], data.gust["admittance_w"],
+            data.gust["breathing_u_s_m"], data.gust["breathing_w_s_m"],
+            data.gust["breathing_frequency_rad_s"])
     except (KeyError, TypeError, ValueError) as exc:
         raise CalibrationError(f"{path}: damaged schedule or fit ({exc})") from None
     validation = tuple({RENAMED_MODELS.get(k, k): v for k, v in row.items()}
                        for row in data.validation)
     return Calibration(schedule, data.k1, data.k2, data.lag_s, gain_fit, data.fingerprint,
-                       tuple(data.training), validation)
+                       tuple(data.training), validation, damping, gust, data.gust_fit)
 
 
 #: The 0.2 names of the validation rows' models, read from older calibration files.
@@ -303,11 +355,35 @@ def _multi(case: Case) -> Result:
     return run
 
 
+class SwingFit(Protocol):
+    """The cable's slowest modes as a fit's target (the swing-damping exponent's):
+    :class:`towcable.analysis.gust_calibration.CableSwing`."""
+
+    def start(self, calibration: Calibration) -> float:
+        """A starting exponent for the step-fitted ``calibration``."""
+        ...
+
+    def residuals(self, calibration: Calibration) -> FloatArray:
+        """``log(lambda_link / lambda_cable)`` at the target's speeds."""
+        ...
+
+
+#: The gust terms and their report fitted on a calibration
+#: (:func:`towcable.analysis.gust_calibration.fit_gust_terms`).
+GustFit = Callable[["Calibration"], tuple[GustTerms, dict[str, Any]]]
+
+
 def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTORS,
               training_lengths: Sequence[float] | None = None,
               maneuvers: dict[str, Maneuver] | None = None,
-              progress: Callable[[str], None] | None = None) -> Calibration:
-    """Tabulate, train across lengths, fit K1 and K2, validate on held-out maneuvers."""
+              progress: Callable[[str], None] | None = None,
+              swing_fit: SwingFit | None = None, gust_fit: GustFit | None = None
+              ) -> Calibration:
+    """Tabulate, train across lengths, fit K1 and K2, validate on held-out maneuvers.
+
+    With ``swing_fit`` the swing-damping schedule is fitted on the step-fitted model and
+    the steps refitted with it; with ``gust_fit`` the gust terms are fitted last (they
+    leave still air unchanged, so the steps stand)."""
     case.require_plane("the calibration")
     say = progress or (lambda _: None)
     base = case.cable.length
@@ -322,16 +398,34 @@ def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTO
             train = case.updated({"cable": {"length": length}, "maneuver": maneuver})
             say(f"multi-link training run: {name} at L = {length:.0f} m")
             runs.append((name, train, _multi(train)))
-    builders = [lambda k1, k2, lag, c=c: scheduled_system(c, schedule, k1, k2, lag)
-                for _, c, _ in runs]
     chords = [float(np.mean(r["chord_length"])) for _, _, r in runs]
-    say("fitting K1, K2 and the schedule lag")
-    fit = fit_gains(builders, [r for _, _, r in runs], chords,
-                    [c.cable.length for _, c, _ in runs], fit_lag=True)
     training = tuple({"name": n, "cable_length_m": c.cable.length,
                       "maneuver": c.maneuver.model_dump(mode="json")} for n, c, _ in runs)
-    calibration = Calibration(schedule, fit.k1, fit.k2, fit.lag, fit, fingerprint(case),
-                              training)
+
+    def trial(k1: float, k2: float, lag: float, *extra: float) -> Calibration:
+        damping = SwingDamping(extra[0], case.tow.speed) if extra else SwingDamping()
+        return Calibration(schedule, k1, k2, lag, _NO_FIT, {}, (), damping=damping)
+
+    builders = [lambda *x, c=c: trial(*x).system(c, checked=False) for _, c, _ in runs]
+    targets = [r for _, _, r in runs]
+    lengths_ = [c.cable.length for _, c, _ in runs]
+    say("fitting K1, K2 and the schedule lag")
+    fit = fit_gains(builders, targets, chords, lengths_, fit_lag=True)
+    if swing_fit is not None:
+        # the gains and the swing-damping exponent together: the steps' tips [m] and the
+        # slowest swing modes' log errors, weighted by SWING_WEIGHT [m]
+        say("fitting the swing damping to the cable's slowest mode with the gains")
+        start = swing_fit.start(trial(fit.k1, fit.k2, fit.lag))
+        fit = fit_gains(builders, targets, chords, lengths_, (fit.k1, fit.k2), True,
+                        fit.lag, extra_start=(start,),
+                        extra_residuals=lambda *x: SWING_WEIGHT * swing_fit.residuals(
+                            trial(*x)))
+    calibration = replace(trial(fit.k1, fit.k2, fit.lag, *fit.extra), fit=fit,
+                          fingerprint=fingerprint(case), training=training)
+    if gust_fit is not None:
+        say("fitting the gust terms to the cable's gust response")
+        terms, report = gust_fit(calibration)
+        calibration = replace(calibration, gust=terms, gust_fit=report)
     say("validating on held-out maneuvers")
     return replace(calibration, validation=tuple(validate(calibration, case)))
 

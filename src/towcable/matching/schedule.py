@@ -28,7 +28,7 @@ from towcable.case.piecewise import Piecewise, concatenate, hermite
 from towcable.case.profile import InputProfile
 from towcable.kernels.single_link import matched_p1
 from towcable.matching.plane import match_equilibrium
-from towcable.systems.single import SingleLinkSystem, TimeForm, hermite_in_time
+from towcable.systems.single import GustTerms, SingleLinkSystem, TimeForm, hermite_in_time
 
 FloatArray = NDArray[np.float64]
 
@@ -145,6 +145,23 @@ class LaggedSpeed:
 
 
 @dataclass(frozen=True)
+class SwingDamping:
+    """The swing-damping schedule ``s(U_f) = (U_ref / U_f)^n`` on eq. 21's gain: the
+    cable's slowest mode decays faster with speed than a link with a fixed gain does
+    (docs/calibration.md); ``n = 0`` is eq. 21 as printed."""
+
+    exponent: float = 0.0
+    reference_speed: float = 1.0  # U_ref [m/s]
+
+    def __call__(self, speed: Any) -> Any:
+        return (self.reference_speed / speed) ** self.exponent
+
+    def rate(self, speed: Any, speed_rate: Any) -> Any:
+        """``ds/dt`` along a lagged speed changing at ``speed_rate`` [m/s^2]."""
+        return -self.exponent * self(speed) / speed * speed_rate
+
+
+@dataclass(frozen=True)
 class ScheduledP1:
     """Eq. 21 with p1E read from the schedule at the model's airspeed ``q[1]``."""
 
@@ -153,11 +170,13 @@ class ScheduledP1:
     k1: float
     k2: float
     speed: LaggedSpeed
+    damping: SwingDamping = SwingDamping()
 
     def __call__(self, t: float, q: FloatArray) -> float:
-        length = q[4]
+        """p1 at ``t`` with the link's length ``q[4]`` and swing rate ``q[3]``."""
         base = float(self.schedule.p1e_at(self.speed(t), float(self.profile.length(t))))
-        return matched_p1(base, length, q[3], self.k1, self.k2)
+        return base + float(self.damping(self.speed(t))) * matched_p1(
+            0.0, q[4], q[3], self.k1, self.k2)
 
     def time_form(self, profile: InputProfile) -> TimeForm:
         """The law in the compiled kernel's form along ``profile``."""
@@ -169,7 +188,13 @@ class ScheduledP1:
             rate = s.p1e_at(u, big_l, du=1) * u_rate + s.p1e_at(u, big_l, dl=1) * x["reel_rate"]
             return s.p1e_at(u, big_l), rate
 
-        return TimeForm(hermite_in_time(profile, values), True, self.k1, self.k2)
+        def scale(x: dict[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+            u = self.speed(x["t"])
+            u_rate = self.speed(x["t"], 1) if self.speed.lag > 0 else x["u1"]
+            return self.damping(u), self.damping.rate(u, u_rate)
+
+        gain = None if self.damping.exponent == 0.0 else hermite_in_time(profile, scale)
+        return TimeForm(hermite_in_time(profile, values), True, self.k1, self.k2, gain)
 
 
 @dataclass(frozen=True)
@@ -220,8 +245,11 @@ class ScheduledLength:
 
 
 def scheduled_system(case: Case, schedule: EquilibriumSchedule, k1: float | None = None,
-                     k2: float | None = None, lag: float = 0.0) -> SingleLinkSystem:
-    """The speed-scheduled improved simple model of ``case`` (``lag`` in seconds).
+                     k2: float | None = None, lag: float = 0.0,
+                     damping: SwingDamping = SwingDamping(),
+                     gust_terms: GustTerms | None = None) -> SingleLinkSystem:
+    """The speed-scheduled improved simple model of ``case`` (``lag`` in seconds), with
+    the swing-damping schedule and, in turbulence, the gust terms.
 
     Raises ``ValueError`` if the maneuver's speeds or deployed lengths leave the table
     (a spline is not extrapolated silently).
@@ -235,6 +263,7 @@ def scheduled_system(case: Case, schedule: EquilibriumSchedule, k1: float | None
         raise InputError(f"the maneuver's {problem}; tabulate a wider range")
     speed = LaggedSpeed(profile, lag)
     law = ScheduledP1(schedule, profile, case.matching.k1 if k1 is None else k1,
-                      case.matching.k2 if k2 is None else k2, speed)
+                      case.matching.k2 if k2 is None else k2, speed, damping)
     return SingleLinkSystem(case, p1=law, name="calibrated",
-                            length_law=ScheduledLength(schedule, profile, speed))
+                            length_law=ScheduledLength(schedule, profile, speed),
+                            gust_terms=gust_terms)

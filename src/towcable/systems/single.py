@@ -46,12 +46,42 @@ TIME_POLY_SPACING = 0.25
 
 @dataclass(frozen=True)
 class TimeForm:
-    """A p1 law for the compiled kernel: ``p1_base(t) + gain_on * l/(K1 + K2/l) thetadot``."""
+    """A p1 law for the compiled kernel: ``p1_base(t) + gain_on * s(t) l/(K1 + K2/l)
+    thetadot``, with ``s`` the swing-damping schedule (``None``: 1)."""
 
     base: Piecewise
     gain_on: bool = False
     k1: float = 1.0
     k2: float = 0.0
+    gain_scale: Piecewise | None = None
+
+
+@dataclass(frozen=True)
+class GustTerms:
+    """How the calibrated link meets a gust (docs/calibration.md, "True to gusts").
+
+    The payload's drag sees its gust times the admittances ``(a_u, a_w)``, and the link
+    breathes: ``l = l_s (1 + eta)`` with ``eta'' = w^2 (b_u g_u + b_w g_w - eta) - 2 w
+    eta'``, ``(g_u, g_w)`` the gust at the payload (forward, up) [m/s].  In still air
+    ``eta`` stays 0 and the model is the step-fitted one.
+    """
+
+    admittance_u: float = 1.0
+    admittance_w: float = 1.0
+    breathing_u: float = 0.0  # b_u [s/m]
+    breathing_w: float = 0.0  # b_w [s/m]
+    breathing_frequency: float = 1.0  # w [rad/s]
+
+    def constants(self) -> tuple[float, float, float, float, float]:
+        """The kernel's constants ``(a_u, a_w, b_u, b_w, w)``."""
+        return (self.admittance_u, self.admittance_w, self.breathing_u, self.breathing_w,
+                self.breathing_frequency)
+
+    def as_dict(self) -> dict[str, float]:
+        """The terms under their JSON names."""
+        return {"admittance_u": self.admittance_u, "admittance_w": self.admittance_w,
+                "breathing_u_s_m": self.breathing_u, "breathing_w_s_m": self.breathing_w,
+                "breathing_frequency_rad_s": self.breathing_frequency}
 
 
 class P1Law(Protocol):
@@ -173,6 +203,8 @@ class SingleLinkSystem(SystemBase):
     default_method: str = "DOPRI5"
     compiled_methods: ClassVar[tuple[str, ...]] = ("DOPRI5",)
     length_law: LengthLaw | None = None  # overrides L (1 + p2) and the reel
+    #: the calibrated model's gust terms (with a length law: states 4, 5 breathe)
+    gust_terms: GustTerms | None = None
     theta0: float | None = None  # start here instead of at the equilibrium [rad]
     thetadot0: float = 0.0  # [rad/s]
 
@@ -203,15 +235,22 @@ class SingleLinkSystem(SystemBase):
         if self.length_law is not None:
             q[4], q[5], _ = (float(v) for v in self.length_law(0.0, c.tow.speed))
         q[3] = self.thetadot0
-        if self.theta0 is not None:
+        if self.theta0 is None:
+            p1 = self.p1(0.0, q)
+            q[2] = sl.equilibrium_angle(  # at the model's own length (a length law sets it)
+                c.tow.speed, q[4], c.environment.gravity, self._base_drag * (1.0 + p1),
+                c.payload.mass, c.lumped_mass_per_length,
+            )
+        else:
             q[2] = self.theta0
-            return q
-        p1 = self.p1(0.0, q)
-        q[2] = sl.equilibrium_angle(  # at the model's own length (a length law may set it)
-            c.tow.speed, q[4], c.environment.gravity, self._base_drag * (1.0 + p1),
-            c.payload.mass, c.lumped_mass_per_length,
-        )
+        if self.breathes:
+            q[4] = q[5] = 0.0  # eta and its rate
         return q
+
+    @property
+    def breathes(self) -> bool:
+        """Whether states 4 and 5 are the breathing's ``eta`` and its rate (kernel mode 2)."""
+        return self.gust_terms is not None and self.length_law is not None
 
     def max_step(self) -> float:
         # An explicit method stepping past its stability bound on the swing mode lets
@@ -230,7 +269,7 @@ class SingleLinkSystem(SystemBase):
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
         """``dy/dt`` of eq. 4 at ``t``."""
-        if self.gust_field is not None:  # the compiled right-hand side samples the field
+        if self.gust_field is not None or self.breathes:  # the compiled one samples a field
             polys, consts = self.compiled_inputs()
             return solver.evaluate(t, np.ascontiguousarray(y, dtype=float),
                                    self.profile.duration, polys, consts)[0]
@@ -259,10 +298,16 @@ class SingleLinkSystem(SystemBase):
             p.aircraft_acceleration.x, p.aircraft_acceleration.c,
             p.reel_acceleration.x, p.reel_acceleration.c,
             form.base.x, form.base.c, length.x, length.c))
-        polys = (*arrays, self.gust_kernel)
+        scale = form.gain_scale if form.gain_scale is not None else constant(1.0, 0.0,
+                                                                              p.duration)
+        polys = (*arrays, *(np.ascontiguousarray(a, dtype=float) for a in (scale.x, scale.c)),
+                 self.gust_kernel)
+        mode = 0 if self.length_law is None else 2 if self.breathes else 1
+        terms = self.gust_terms.constants() if self.gust_terms is not None else (
+            GustTerms().constants())
         consts = (c.environment.gravity, self._base_drag, c.payload.mass,
-                  c.lumped_mass_per_length, form.gain_on, form.k1, form.k2,
-                  0 if self.length_law is None else 1, self.length_scale)
+                  c.lumped_mass_per_length, form.gain_on, form.k1, form.k2, mode,
+                  self.length_scale, *terms)
         object.__setattr__(self, "_compiled", (polys, consts))
         return polys, consts
 
