@@ -8,5 +8,7 @@
 * ``fidelity``: every model's frequency response against the cable's, relative errors and
   nu-gaps (plane and orbit); ``envelope``: the nu-gaps over speed x length (x radius);
   ``certificate_envelope``: each fixed tip-height design's certificate over speed x length;
+* ``gust_calibration``: the calibration's fits to the cable's slowest modes and gust
+  response (the swing-damping schedule, the gust terms);
 * ``batch``: many plane single-link runs in one compiled call.
 """

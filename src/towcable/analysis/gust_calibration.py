@@ -64,11 +64,12 @@ def slowest_mode(lm: LinearModel, states: tuple[str, ...] | None = None) -> comp
     """The eigenvalue with the largest real part among those off the origin [1/s];
     ``states`` restricts it to the block of those states (a block that nothing else
     drives, as the link's swing is)."""
+    values: NDArray[np.complex128]
     if states is None:
         values = lm.eigenvalues()
     else:
         idx = [lm.states.index(s) for s in states]
-        values = np.linalg.eigvals(lm.A[np.ix_(idx, idx)])
+        values = np.linalg.eigvals(lm.A[np.ix_(idx, idx)]).astype(complex)
     values = values[np.abs(values) > 1e-9]
     return complex(values[np.argmax(values.real)])
 

@@ -134,10 +134,40 @@ def _gust_filters(sigma: FloatArray, scale: FloatArray, speed: float
     return af, bf, cf
 
 
+def _linear_gusts(case: Case, model: str, calibration: Calibration | None
+                  ) -> tuple[FloatArray, FloatArray, FloatArray, float, float]:
+    """``(A, B, C, length, theta)`` of the model's gust response at its steady tow: the
+    swing (and a calibration's breathing) driven by the payload's gust (u, w), with the
+    outputs tip behind, tip below and theta."""
+    if model == "calibrated" and calibration is not None and calibration.gust is not None:
+        from towcable.registry import linearize
+
+        still = case.updated({"environment": {"turbulence": None}})
+        lm = linearize(still, "improved", calibration=calibration, gust_states=True)
+        idx = [lm.states.index(k) for k in ("theta", "theta_rate", "breathing",
+                                             "breathing_rate")]
+        dist = lm.disturbance
+        assert dist is not None
+        b = np.column_stack([dist.B[dist.inputs.index(g)][idx, -1] for g in ("gust_u",
+                                                                            "gust_w")])
+        rows = [lm.outputs.index(o) for o in ("tip_behind", "tip_below")]
+        theta_row = np.zeros((1, len(idx)))
+        theta_row[0, 0] = 1.0
+        c = np.vstack([lm.C[np.ix_(rows, idx)], theta_row])
+        point = lm.operating_point
+        return (lm.A[np.ix_(idx, idx)], b, c, math.hypot(point.tip_behind, point.tip_below),
+                point.theta)
+    a, b, length, theta = _linear_swing(case, model, calibration)
+    c = np.array([[length * math.cos(theta), 0.0], [-length * math.sin(theta), 0.0],
+                  [1.0, 0.0]])
+    return a, b, c, length, theta
+
+
 def predict(case: Case, model: str = "improved", calibration: Calibration | None = None
             ) -> GustPrediction:
     """The linear prediction of ``model`` (single, improved, or calibrated with
-    ``calibration``) in the case's turbulence."""
+    ``calibration``: with its gust terms, the swing and the breathing) in the case's
+    turbulence."""
     from scipy.linalg import solve_continuous_lyapunov
 
     from towcable.case.turbulence import standard_forms, unit_spectrum
@@ -149,34 +179,39 @@ def predict(case: Case, model: str = "improved", calibration: Calibration | None
         raise InputError(f"model = {model!r}: the prediction is on a simple model "
                          "(single, improved or calibrated)")
     assert case.tow.altitude is not None
-    a, b, length, theta = _linear_swing(case, model, calibration)
+    a, b, c, length, theta = _linear_gusts(case, model, calibration)
+    n = a.shape[0]
     height = case.tow.altitude - length * math.cos(theta)
     sigma, scale = (v[0] for v in standard_forms(settings, np.array([height])))
     speed = case.tow.speed
-    behind_gain, below_gain = length * math.cos(theta), -length * math.sin(theta)
     frequency = np.linspace(1e-4, 0.5, 2000)  # [Hz]
     omega = 2 * math.pi * frequency
-    # the swing's response to each gust, and the gusts' temporal one-sided spectra
-    response = np.array([np.linalg.solve(1j * w * np.eye(2) - a, b)[0] for w in omega])
-    spectra = [unit_spectrum(settings.model, comp, scale[comp], omega / speed) / speed
-               * sigma[comp] ** 2 for comp in (0, 2)]
-    theta_psd = sum(np.abs(response[:, j]) ** 2 * spectra[j] for j in range(2))
+
+    def outputs_psd(w: FloatArray) -> FloatArray:
+        """The outputs' one-sided PSDs [per rad/s] at ``w`` [rad/s]."""
+        response = np.array([c @ np.linalg.solve(1j * x * np.eye(n) - a, b) for x in w])
+        psd = np.zeros((w.size, c.shape[0]))
+        for j, comp in enumerate((0, 2)):
+            psd += np.abs(response[:, :, j]) ** 2 * (
+                unit_spectrum(settings.model, comp, scale[comp], w / speed) / speed
+                * sigma[comp] ** 2)[:, None]
+        return psd
+
     if settings.model == "dryden":
         af, bf, cf = _gust_filters(sigma, scale, speed)
-        big_a = np.block([[a, b @ cf], [np.zeros((3, 2)), af]])
-        big_b = np.vstack([np.zeros((2, 2)), bf])
-        cov = solve_continuous_lyapunov(big_a, -big_b @ big_b.T)
-        variance, method = float(cov[0, 0]), "lyapunov"
+        big_a = np.block([[a, b @ cf], [np.zeros((3, n)), af]])
+        big_b = np.vstack([np.zeros((n, 2)), bf])
+        cov = solve_continuous_lyapunov(big_a, -big_b @ big_b.T)[:n, :n]
+        variance: FloatArray = np.diag(c @ cov @ c.T)
+        method = "lyapunov"
     else:
         dense = np.geomspace(1e-6, 10.0, 20001) * 2 * math.pi  # [rad/s]
-        res = np.array([np.linalg.solve(1j * w * np.eye(2) - a, b)[0] for w in dense])
-        psd = sum(np.abs(res[:, j]) ** 2 * sigma[comp] ** 2
-                  * unit_spectrum(settings.model, comp, scale[comp], dense / speed) / speed
-                  for j, comp in enumerate((0, 2)))
-        variance, method = float(np.trapezoid(psd, dense)), "frequency integral"
-    rms = math.sqrt(variance)
-    return GustPrediction(model, abs(behind_gain) * rms, abs(below_gain) * rms, rms,
-                          method, frequency, below_gain**2 * theta_psd * 2 * math.pi)
+        variance = np.asarray(np.trapezoid(outputs_psd(dense), dense, axis=0))
+        method = "frequency integral"
+    rms = np.sqrt(np.maximum(variance, 0.0))
+    below_psd = outputs_psd(omega)[:, 1] * 2 * math.pi
+    return GustPrediction(model, float(rms[0]), float(rms[1]), float(rms[2]), method,
+                          frequency, below_psd)
 
 
 def gust_sample(case: Case, settle: float, calibration: Calibration | None = None

@@ -3,8 +3,8 @@
 States speed, theta, theta_rate, deployed length ``L``, its rate, with a lag the lagged
 airspeed ``U_f`` and, with gust terms, the breathing ``eta`` and its rate; the link
 ``l = L (1 + p2(U_f, L)) (1 + eta)`` is algebraic and p1 comes from eq. 21 about the
-schedule's ``p1E(U_f, L)`` with the swing-damping schedule on its gain.  Complex-safe: the schedule's splines
-enter through their analytic partial derivatives, so
+schedule's ``p1E(U_f, L)`` with the swing-damping schedule on its gain.  Complex-safe:
+the schedule's splines enter through their analytic partial derivatives, so
 :func:`~towcable.control.linearize.assemble` differentiates it by complex step.
 """
 

@@ -102,7 +102,7 @@ def evaluate(t: float, q: FloatArray, t_end: float, polys: tuple, consts: tuple
     ``polys[10]`` is the gust field (:mod:`towcable.kernels.gust_field`): the payload,
     where the model's drag acts, samples it at its own position (``x - l sin theta``
     along the track, ``l cos theta`` below the aircraft)."""
-    u1x, u1c, u2x, u2c, p1x, p1c, lx, lc, gx, gc, field = polys
+    u1x, u1c, u2x, u2c, p1x, p1c, _, _, gx, gc, field = polys
     (gravity, base_drag, payload_mass, lumped_mass_per_length, gain_on, k1, k2, length_mode,
      length_scale, admit_u, admit_w, breathe_u, breathe_w, breathe_omega) = consts
     u1 = ppoly(u1x, u1c, t, t_end, 0)

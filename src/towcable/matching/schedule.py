@@ -161,6 +161,10 @@ class SwingDamping:
         return -self.exponent * self(speed) / speed * speed_rate
 
 
+#: Eq. 21's gain as printed.
+NO_DAMPING = SwingDamping()
+
+
 @dataclass(frozen=True)
 class ScheduledP1:
     """Eq. 21 with p1E read from the schedule at the model's airspeed ``q[1]``."""
@@ -170,7 +174,7 @@ class ScheduledP1:
     k1: float
     k2: float
     speed: LaggedSpeed
-    damping: SwingDamping = SwingDamping()
+    damping: SwingDamping = NO_DAMPING
 
     def __call__(self, t: float, q: FloatArray) -> float:
         """p1 at ``t`` with the link's length ``q[4]`` and swing rate ``q[3]``."""
@@ -246,7 +250,7 @@ class ScheduledLength:
 
 def scheduled_system(case: Case, schedule: EquilibriumSchedule, k1: float | None = None,
                      k2: float | None = None, lag: float = 0.0,
-                     damping: SwingDamping = SwingDamping(),
+                     damping: SwingDamping = NO_DAMPING,
                      gust_terms: GustTerms | None = None) -> SingleLinkSystem:
     """The speed-scheduled improved simple model of ``case`` (``lag`` in seconds), with
     the swing-damping schedule and, in turbulence, the gust terms.

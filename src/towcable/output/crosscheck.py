@@ -156,7 +156,8 @@ def run_moordyn(case: Case, time_step: float = 2e-3, output_interval: float = 0.
                                   (north[k + 1] - north[k]) / dt, 0.0], t, dt)
                     if (k + 1) % per_output:
                         continue
-                    samples.append((t_next, *moordyn.GetPointPos(payload)))
+                    px, py, pz = moordyn.GetPointPos(payload)
+                    samples.append((t_next, float(px), float(py), float(pz)))
                 wall = time.perf_counter() - started
             for t_next, px, py, pz in samples:
                 k = round(t_next / dt) - 1

@@ -254,7 +254,7 @@ def steady_angles(system: SphericalPendulumSystem, t: float) -> tuple[float, flo
     from scipy.optimize import fsolve
 
     coef, lefts = system.profile.pieces(t, t)
-    constants = (*system.kernel_constants()[:-1], still_air())  # the mean flow only
+    constants: tuple[Any, ...] = (*system.kernel_constants()[:-1], still_air())  # mean flow
     omega = float(np.polyval(coef[4], t - lefts[4]))
     guess = np.array([0.0, 0.0])
     q = np.zeros(4)
