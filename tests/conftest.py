@@ -42,11 +42,20 @@ settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))
 
 @pytest.fixture(scope="session")
 def full_calibration():
-    """``towcable calibrate`` of Table 1 with its defaults (about 4 s): the calibration
+    """``towcable calibrate`` of Table 1 with its defaults (about 9 s): the calibration
     the docs quote (docs/calibration.md, control.md, planning.md)."""
-    from towcable.matching import calibration as cb
+    from towcable.analysis.gust_calibration import calibrate
 
-    return cb.calibrate(builtin_case())
+    return calibrate(builtin_case())
+
+
+@pytest.fixture(scope="session")
+def gust_table_calibration():
+    """``towcable calibrate`` of Table 1 with n = 10 (about 10 s): the cable of the gust
+    table (docs/turbulence.md, docs/calibration.md's "True to gusts")."""
+    from towcable.analysis.gust_calibration import calibrate
+
+    return calibrate(builtin_case().updated({"cable": {"elements": 10}}))
 
 
 @pytest.fixture(scope="session")

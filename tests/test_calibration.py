@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from towcable.cli import app
 from towcable.matching import calibration as cb
+from towcable.matching import gain_fit
 from towcable.matching import plane as matching
 from towcable.matching.schedule import scheduled_system, tabulate
 from towcable.simulation.simulate import SimulationOptions, simulate
@@ -27,7 +28,7 @@ def _synthetic(lengths):
         case = case_with(cable={"length": length})
         point = matching.match_equilibrium(case)
         targets.append(simulate(matching.improved_system(case, point, *TRUE_GAINS),
-                                options=cb.FIT_INNER_OPTIONS))
+                                options=gain_fit.FIT_INNER_OPTIONS))
         models.append(lambda k1, k2, lag, c=case, p=point: matching.improved_system(c, p, k1,
                                                                                     k2))
         chords.append(point.chord_length)
@@ -36,7 +37,7 @@ def _synthetic(lengths):
 
 def test_fit_recovers_known_gains_across_lengths():
     models, targets, chords = _synthetic((1000.0, 2000.0))
-    fit = cb.fit_gains(models, targets, chords, (1000.0, 2000.0))
+    fit = gain_fit.fit_gains(models, targets, chords, (1000.0, 2000.0))
     assert fit.identifiable
     # measured 6.2e-13 and 4.8e-13 (the fit's own tolerance on noise-free data)
     assert fit.k1 == pytest.approx(TRUE_GAINS[0], rel=5e-12)
@@ -46,7 +47,7 @@ def test_fit_recovers_known_gains_across_lengths():
 
 def test_fit_reports_non_identifiability_at_one_length():
     models, targets, chords = _synthetic((1500.0,))
-    fit = cb.fit_gains(models, targets, chords, (1500.0,))
+    fit = gain_fit.fit_gains(models, targets, chords, (1500.0,))
     assert not fit.identifiable
     assert "not separately identifiable" in fit.message
     assert fit.k1_interval is None
@@ -163,7 +164,9 @@ def test_calibration_under_the_full_speed_drag_law():
 
 
 def test_cli_calibrate_and_simulate(calibration, tmp_path, monkeypatch):
-    monkeypatch.setattr(cb, "calibrate", lambda case, progress=None: calibration)
+    from towcable.analysis import gust_calibration
+
+    monkeypatch.setattr(gust_calibration, "calibrate", lambda case, progress=None: calibration)
     runner = CliRunner()
     path = tmp_path / "cal.json"
     result = runner.invoke(app, ["calibrate", "--out", str(path), "--report"])

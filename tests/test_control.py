@@ -203,15 +203,15 @@ def test_improved_design_predicts_its_truth_better_than_the_unadjusted_one():
 
 @pytest.mark.slow
 def test_the_calibrated_design_of_docs_control_md(full_calibration):
-    """docs/control.md's calibrated rows: 64.9 s predicted, 44.8 s on the cable,
-    overshoot 28.4 m against 19.0 m; and the calibrated designs' certificates."""
+    """docs/control.md's calibrated rows: 46.0 s predicted, 44.9 s on the cable,
+    overshoot 28.2 m against 19.1 m; and the calibrated designs' certificates."""
     summary = run_study(tc.builtin_case(), calibration=full_calibration).summary()
     block = summary["designs"]["calibrated"]
-    assert block["predicted"]["settling_time_s"] == pytest.approx(64.9, abs=0.15)
-    assert block["truth"]["settling_time_s"] == pytest.approx(44.8, abs=0.15)
-    assert block["predicted"]["max_overshoot_m"] == pytest.approx(28.4, abs=0.051)
-    assert block["truth"]["max_overshoot_m"] == pytest.approx(19.0, abs=0.051)
-    assert block["predicted"]["final_error_m"] == pytest.approx(0.15, abs=0.006)
+    assert block["predicted"]["settling_time_s"] == pytest.approx(46.0, abs=0.15)
+    assert block["truth"]["settling_time_s"] == pytest.approx(44.9, abs=0.15)
+    assert block["predicted"]["max_overshoot_m"] == pytest.approx(28.2, abs=0.051)
+    assert block["truth"]["max_overshoot_m"] == pytest.approx(19.1, abs=0.051)
+    assert block["predicted"]["final_error_m"] == pytest.approx(0.16, abs=0.006)
     assert block["truth"]["final_error_m"] == pytest.approx(0.09, abs=0.006)
     # docs/control.md's certificate table: the LQR on calibrated, and the robust design
     # on calibrated (its certificate alone)

@@ -56,7 +56,10 @@ def test_method_is_a_and_l_stable():
     rng = np.random.default_rng(0)
     for z in -np.abs(rng.normal(scale=20, size=300)) + 1j * rng.normal(scale=20, size=300):
         assert abs(_stability(z, B)) <= 1.0 + 1e-12
-    assert abs(_stability(-1e9, B)) < 1e-7
+    # R(z) ~ 2.2 / |z| as z -> -inf (measured 2.2e-6 at -1e6, 2.2e-7 at -1e7); further
+    # out the sum 1 + z b (I - z A)^-1 1 cancels to round-off (1e-7 at -1e9)
+    for z in (-1e5, -1e6, -1e7):
+        assert abs(_stability(z, B)) < 3.0 / abs(z)
     # The embedded solution (stage 4) is A-stable but not L-stable, |R(-inf)| = 0.55;
     # the integrator filters the estimate through the Newton matrix for that reason.
     for y in np.linspace(-50, 50, 501):

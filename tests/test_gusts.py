@@ -140,11 +140,27 @@ GUST_ROWS = [
 ]
 
 
+#: docs/calibration.md's "True to gusts" table: the calibrated model (n = 10) on the gust
+#: table's seeds, Monte Carlo tip RMS behind and below [m], then its stationary spectral
+#: RMS behind and below [m] (the cable's are the table's).
+CALIBRATED_ROWS = {
+    (45.0, "light"): (19.14, 18.29, 23.65, 23.55),
+    (45.0, "moderate"): (28.71, 27.29, 35.17, 35.01),
+    (45.0, "severe"): (66.78, 62.58, 80.60, 80.24),
+    (60.0, "light"): (12.60, 17.90, 15.45, 21.48),
+    (60.0, "moderate"): (18.94, 26.92, 23.24, 32.31),
+    (60.0, "severe"): (44.96, 63.78, 54.17, 75.31),
+}
+
+
 @pytest.mark.parametrize(("speed", "intensity", "row"), GUST_ROWS)
-def test_the_gust_table_rows(tmp_path, speed, intensity, row):
+def test_the_gust_table_rows(tmp_path, speed, intensity, row, gust_table_calibration):
     """docs/turbulence.md's table (Table 1, n = 10, 3000 m, Dryden, 3 seeds x 600 s
     through the study engine): tip RMS below and behind, the predictions, the tension
-    RMS and peak, to the table's digits, every row."""
+    RMS and peak, to the table's digits, every row; and docs/calibration.md's: the
+    calibrated model on the same seeds within 8 % of the cable's Monte Carlo (measured
+    -3.6 to +7.6 %) and its stationary spectral answer within 5 % of the cable's
+    (measured -2.0 to +1.7 %)."""
     from towcable.sweeps.gust_study import run_gust_study
 
     case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 10},
@@ -174,3 +190,27 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row):
     for model, figures_ in row.items():
         expected = figures_[-1] if model != "multi" else figures_[4]
         assert spectral[model].record_rms["tip_below"] == pytest.approx(expected, abs=0.006)
+    # the calibrated model on the study's seeds (0-2, after its settling), and in closed
+    # form, against the cable's
+    from towcable.analysis.gusts import gust_settle
+    from towcable.analysis.spectral_gusts import spectral_response
+    from towcable.registry import linearize
+
+    cal = gust_table_calibration
+    variances: dict[str, list[float]] = {"tip_behind": [], "tip_below": []}
+    for seed in range(3):
+        run = tc.run(case.updated({"environment": {"turbulence": {"seed": seed}}}),
+                     "improved", calibration=cal)
+        assert run.success, run.message
+        keep = run.t >= gust_settle(case.maneuver.duration)
+        for output, values in variances.items():
+            values.append(float(np.var(run.outputs[output][keep])))
+    closed = spectral_response(case, linearize(case, "improved", calibration=cal,
+                                               gust_states=True))
+    printed = CALIBRATED_ROWS[(speed, intensity)]
+    for k, output in enumerate(("tip_behind", "tip_below")):
+        rms = math.sqrt(np.mean(variances[output]))
+        assert rms == pytest.approx(printed[k], abs=0.006)
+        assert abs(rms / study.statistics["multi"][f"{output}_rms_m"] - 1.0) < 0.08
+        assert closed.rms[output] == pytest.approx(printed[2 + k], abs=0.006)
+        assert abs(closed.rms[output] / cable.rms[output] - 1.0) < 0.05

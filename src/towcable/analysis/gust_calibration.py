@@ -49,8 +49,10 @@ SWING_EXPONENTS = (-1.0, 3.0)
 GUST_SPEED_FACTORS = (1.0, 4.0 / 3.0)
 #: The reference field's height [m] when the case gives no ``tow.altitude``.
 REFERENCE_ALTITUDE = 3000.0
-#: Weight of each output's log RMS ratio beside the band's residuals.
-RMS_WEIGHT = 3.0
+#: Weight of each output's log RMS ratio beside the band's residuals: at 10 the RMS is
+#: met within 0.5 % at the fit's speeds on Table 1 (at 3, 2 %), the band's error moving by
+#: a tenth.
+RMS_WEIGHT = 10.0
 #: Frequencies whose share of the cable's variance is below this are left out of the band.
 BAND_SHARE = 1e-4
 TIP_OUTPUTS = ("tip_behind", "tip_below")

@@ -134,7 +134,7 @@ def calibrate(
     the turn-drag fraction scheduled over speed, length and turn radius with a fitted
     gain factor and swing-drag fraction, validated on held-out turns."""
     with guard():
-        from towcable.matching import calibration as calib
+        from towcable.analysis import gust_calibration as calib
         from towcable.simulation.result import write_file
 
         case = load_case_arg(case_file)
@@ -152,9 +152,28 @@ def calibrate(
         out.print(f"{fit.message}", highlight=False)
         out.print(f"paper: K1 = {fit.paper[0]:g}, K2 = {fit.paper[1]:g}; fit rms tip residual "
                   f"{fit.rms_m:.3g} m over {fit.residuals} residuals", highlight=False)
+        _print_dynamics(result)
         if report:
             _print_validation(result.validation)
         out.print(f"wrote {out_file}")
+
+
+def _print_dynamics(result: Any) -> None:
+    """The swing-damping schedule and the gust terms, with the gust fit's RMS errors."""
+    d, g = result.damping, result.gust
+    out.print(f"swing damping: (U_ref / U_f)^n on eq. 21's gain, n = {d.exponent:.3g}, "
+              f"U_ref = {d.reference_speed:g} m/s", highlight=False)
+    if g is None or result.gust_fit is None:
+        return
+    out.print(f"gust terms: admittance u {g.admittance_u:.3g}, w {g.admittance_w:.3g}; "
+              f"breathing {g.breathing_u:.3g} s/m (u), {g.breathing_w:.3g} s/m (w) at "
+              f"{g.breathing_frequency:.3g} rad/s", highlight=False)
+    for speed, row in result.gust_fit["speeds_m_s"].items():
+        errors = ", ".join(
+            f"{o.replace('tip_', '')} "
+            f"{100 * (row[f'{o}_rms_m'] / row[f'cable_{o}_rms_m'] - 1):+.1f} %"
+            for o in ("tip_behind", "tip_below"))
+        out.print(f"gust RMS against the cable at {speed} m/s: {errors}", highlight=False)
 
 
 def _print_validation(rows: Any) -> None:

@@ -33,7 +33,7 @@ from towcable.case.config import read_text
 from towcable.case.errors import CalibrationError, RunError
 from towcable.case.maneuver import Maneuver, Segments
 from towcable.matching import plane as matching
-from towcable.matching.gain_fit import (  # re-exported: the fit's names
+from towcable.matching.gain_fit import (
     NO_FIT,
     PAPER_GAINS,
     GainFit,
@@ -311,7 +311,7 @@ def calibrate(case: Case, length_factors: Sequence[float] = DEFAULT_LENGTH_FACTO
         say("fitting the swing damping to the cable's slowest mode with the gains")
         start = swing_fit.start(trial(fit.k1, fit.k2, fit.lag))
         fit = fit_gains(builders, targets, chords, lengths_, (fit.k1, fit.k2), True,
-                        fit.lag, extra_start=(start,),
+                        fit.lag, extra_start=(start,), extra_names=("swing exponent n",),
                         extra_residuals=lambda *x: SWING_WEIGHT * swing_fit.residuals(
                             trial(*x)))
     calibration = replace(trial(fit.k1, fit.k2, fit.lag, *fit.extra), fit=fit,

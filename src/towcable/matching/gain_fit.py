@@ -60,12 +60,14 @@ def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
               lag_start: float = 10.0,
               options: SimulationOptions = FIT_INNER_OPTIONS,
               extra_start: tuple[float, ...] = (),
-              extra_residuals: Callable[..., FloatArray] | None = None) -> GainFit:
+              extra_residuals: Callable[..., FloatArray] | None = None,
+              extra_names: tuple[str, ...] = ()) -> GainFit:
     """Fit K1, K2 (and optionally the schedule lag) so the models' tips follow the targets.
 
     ``models[i](k1, k2, lag, *extra)`` builds the simple model for training run ``i``;
     ``extra_start`` starts further parameters (with ``fit_lag``), whose own residuals
-    ``extra_residuals(k1, k2, lag, *extra)`` join the tips' [m];
+    ``extra_residuals(k1, k2, lag, *extra)`` join the tips' [m] (``extra_names`` name
+    them in the message);
     ``targets[i]`` is its multi-link run, sampled as ``options`` samples.
     ``chord_lengths`` are the l_E the runs sit at (to state the identifiable combination
     when there is one); ``cable_lengths`` the deployed lengths, for the message.
@@ -120,6 +122,9 @@ def fit_gains(models: Sequence[Builder], targets: Sequence[Result],
             intervals[i] = (values[i] - half[i], values[i] + half[i])
         message = (f"K1 = {k1:.4g} +- {half[0]:.2g}, K2 = {k2:.4g} +- {half[1]:.2g}"
                    + (f", lag = {lag:.3g} +- {half[2]:.2g} s" if fit_lag else "")
+                   + "".join(f", {name} = {value:.3g} +- {half[3 + i]:.2g}"
+                             for i, (name, value) in enumerate(zip(extra_names, extra,
+                                                                   strict=False)))
                    + f" (95 %), from {len(targets)} runs at cable lengths "
                    + ", ".join(f"{v:g}" for v in shown) + " m")
     else:

@@ -185,7 +185,9 @@ def model_expressions(x: Any, u: Any, values: Any, design_model: str = "improved
         p2_dot = p2_grad(ca.vertcat(uf, big_l)) @ ca.vertcat(uf_rate, big_ld)
         length = big_l * (1 + p2)
         ldot = big_ld * (1 + p2) + big_l * p2_dot
-        p1 = matched_p1(p1e_fn(ca.vertcat(uf, big_l)), length, rate, v["K1"], v["K2"])
+        # eq. 21 with the swing-damping schedule on its gain (docs/calibration.md)
+        p1 = p1e_fn(ca.vertcat(uf, big_l)) + calibration.damping(uf) * matched_p1(
+            0.0, length, rate, v["K1"], v["K2"])
         extra = [uf_rate] if lag > 0 else []
     elif design_model == "improved":
         length, ldot = (1 + v["p2"]) * big_l, (1 + v["p2"]) * big_ld
