@@ -129,3 +129,32 @@ def test_the_calibrate_command_reports_the_dynamics(full_calibration, tmp_path,
     assert result.exit_code == 0, result.stderr
     assert "n = 0.548" in result.stdout
     assert "gust RMS against the cable at 60 m/s" in result.stdout
+
+
+def test_the_kernels_breathing_is_its_filter_of_the_payloads_gust(full_calibration):
+    """The compiled run's chord ``l = l_s (1 + eta)`` in severe Dryden turbulence against
+    ``eta`` integrated here by scipy from the run's own payload gusts (the filter of
+    docs/calibration.md): within 1e-4 of the largest eta (measured 4e-5; eta reaches
+    0.032, 48 m of chord)."""
+    from scipy.integrate import solve_ivp
+
+    case = case_with(tow={"altitude": 3000.0},
+                     maneuver={"duration": 300.0, "aircraft_acceleration": []},
+                     environment={"turbulence": {"model": "dryden", "intensity": "severe"}})
+    run = tc.run(case, "improved", calibration=full_calibration,
+                 options=tc.SimulationOptions(output_interval=0.1))
+    assert run.success, run.message
+    out, g = run.outputs, full_calibration.gust
+    assert g is not None
+    eta = out["chord_length"] / out["chord_length"][0] - 1.0
+    w = g.breathing_frequency
+
+    def rates(t: float, y: np.ndarray) -> list[float]:
+        gust = g.breathing_u * np.interp(t, run.t, out["payload_gust_u"]) \
+            + g.breathing_w * np.interp(t, run.t, out["payload_gust_w"])
+        return [y[1], w * w * (gust - y[0]) - 2.0 * w * y[1]]
+
+    ref = solve_ivp(rates, (0.0, run.t[-1]), [0.0, 0.0], t_eval=run.t, rtol=1e-10,
+                    atol=1e-12, max_step=0.05).y[0]
+    assert np.max(np.abs(eta)) > 0.02
+    assert np.max(np.abs(ref - eta)) < 1e-4 * np.max(np.abs(eta))

@@ -30,8 +30,8 @@ def _steady(model: str = "dryden", **turbulence) -> tc.Case:
 def test_the_prediction_equals_the_models_own_monte_carlo(model, request):
     """24 seeds x 1100 s of light Dryden turbulence: the pooled tip-below RMS of the
     nonlinear model is the Lyapunov prediction within 3 standard errors of the Monte
-    Carlo (measured at 25 m planes: single 0.2 %, improved 0.7 % and calibrated 0.5 %
-    below it, 0.07, 0.2 and 0.2 errors)."""
+    Carlo (measured at 25 m planes: single 0.2 %, improved 0.7 % and calibrated 0.3 %
+    below it, 0.07, 0.2 and 0.09 errors)."""
     case = _steady()
     cal = request.getfixturevalue("full_calibration") if model == "calibrated" else None
     prediction = predict(case, model, cal)
