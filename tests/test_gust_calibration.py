@@ -158,3 +158,22 @@ def test_the_kernels_breathing_is_its_filter_of_the_payloads_gust(full_calibrati
                     atol=1e-12, max_step=0.05).y[0]
     assert np.max(np.abs(eta)) > 0.02
     assert np.max(np.abs(ref - eta)) < 1e-4 * np.max(np.abs(eta))
+
+
+def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
+        turn_calibration):
+    """docs/calibration.md: the turn calibration (no gust terms, no swing-damping schedule)
+    against the cable's slowest orbit mode, decay rates: +9.7, -11.2, -4.7 and -4.1 % on
+    the 1000, 2000, 3000 and 4000 m circles; the cable's is a pair on the two tighter
+    ones, the pendulum's real on 2000 m."""
+    from towcable.registry import linearize as any_linearize
+
+    measured = []
+    for radius in (1000.0, 2000.0, 3000.0, 4000.0):
+        case = tc.builtin_case().updated({"tow": {"path": "circle", "turn_radius": radius}})
+        cable = gc.slowest_mode(any_linearize(case, "multi"))
+        link = gc.slowest_mode(any_linearize(case, "improved", calibration=turn_calibration))
+        measured.append(link.real / cable.real - 1.0)
+        if radius <= 2000.0:
+            assert abs(cable.imag) > 1e-3
+    np.testing.assert_allclose(measured, [0.097, -0.112, -0.047, -0.041], atol=0.003)
