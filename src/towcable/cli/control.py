@@ -70,8 +70,10 @@ def linearize(
         if aircraft and reduce is not None:
             raise CaseFileError("--aircraft with --reduce: the reduced cable has no aircraft "
                                 "in its loop")
+        # a plane calibration's breathing answers gusts alone: kept, so that the JSON's
+        # gust entry is the calibrated model's own
         lm = linear_model(case, name, cable_length=cable_length, calibration=cal,
-                          branch=branch, aircraft=aircraft)
+                          branch=branch, aircraft=aircraft, gust_states=True)
         if reduce is not None:
             from towcable.control.reduction import reduce as truncate
 
