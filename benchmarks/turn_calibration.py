@@ -18,10 +18,10 @@ import time
 import numpy as np
 from _common import median_time, write_json
 
+from towcable.analysis.gust_calibration import calibrate_turns
 from towcable.case.case import builtin_case
 from towcable.kernels import spherical_pendulum as sp
 from towcable.matching.orbit import orbit_match
-from towcable.matching.turn_calibration import calibrate_turns
 from towcable.matching.turn_study import turn_case
 from towcable.simulation.simulate import SimulationOptions, simulate
 from towcable.systems.multi_3d import SpatialMultiLinkSystem

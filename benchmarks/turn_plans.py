@@ -18,7 +18,7 @@ from __future__ import annotations
 from _common import write_json
 
 import towcable as tc
-from towcable.matching.turn_calibration import calibrate_turns
+from towcable.analysis.gust_calibration import calibrate_turns
 from towcable.studies.turn_plan import run_turn_plan_study
 
 SCENARIOS = (("straight -> 2000 m", None, 2000.0), ("straight -> 1000 m", None, 1000.0),

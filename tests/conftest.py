@@ -62,7 +62,7 @@ def gust_table_calibration():
 def turn_calibration():
     """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about 6 s):
     the one docs/calibration.md, orbits.md and planning.md quote."""
-    from towcable.matching.turn_calibration import calibrate_turns
+    from towcable.analysis.gust_calibration import calibrate_turns
 
     return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))
 

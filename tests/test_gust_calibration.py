@@ -162,10 +162,11 @@ def test_the_kernels_breathing_is_its_filter_of_the_payloads_gust(full_calibrati
 
 def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
         turn_calibration):
-    """docs/calibration.md: the turn calibration (no gust terms, no swing-damping schedule)
-    against the cable's slowest orbit mode, decay rates: +9.7, -11.2, -4.7 and -4.1 % on
-    the 1000, 2000, 3000 and 4000 m circles; the cable's is a pair on the two tighter
-    ones, the pendulum's real on 2000 m."""
+    """docs/calibration.md: the turn calibration (fitted to the tips and to the cable's
+    slowest orbit modes on 1000, 2000 and 4000 m) against the cable's slowest orbit mode,
+    decay rates: +8.4, -5.9, -2.3 and -1.9 % on the 1000, 2000, 3000 and 4000 m circles,
+    within 10 % (the tips-only fit: +9.7, -11.2, -4.7, -4.1 %); the cable's is a pair on
+    the two tighter ones, the pendulum's on 1000 m (its frequency 6 % above the cable's)."""
     from towcable.registry import linearize as any_linearize
 
     measured = []
@@ -176,4 +177,7 @@ def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
         measured.append(link.real / cable.real - 1.0)
         if radius <= 2000.0:
             assert abs(cable.imag) > 1e-3
-    np.testing.assert_allclose(measured, [0.097, -0.112, -0.047, -0.041], atol=0.003)
+        if radius == 1000.0:
+            assert link.imag / cable.imag - 1.0 == pytest.approx(0.059, abs=0.005)
+    np.testing.assert_allclose(measured, [0.084, -0.059, -0.023, -0.019], atol=0.003)
+    assert max(abs(m) for m in measured) < 0.10

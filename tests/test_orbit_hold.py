@@ -69,17 +69,17 @@ def test_the_orbit_holding_lqr_of_docs_orbits_md(air):
 
 def test_the_orbit_holding_lqr_on_the_calibrated_turn_model(turn_calibration):
     """docs/orbits.md: designed on the turn calibration's model through the crosswind
-    gust, the LQR's predicted largest radius and depth errors (16.87, 5.47 m) are within
-    0.8 m of the cable's (17.26, 6.21 m); the turn-matched design's prediction
+    gust, the LQR's predicted largest radius and depth errors (16.88, 5.50 m) are within
+    0.8 m of the cable's (17.26, 6.18 m); the turn-matched design's prediction
     (14.54, 5.85 m) is 1.7 m short of its cable's 16.24 m.  Open loop the calibrated
-    model predicts 26.97, 16.77 m for the cable's 33.54, 16.36 m."""
+    model predicts 26.32, 16.89 m for the cable's 33.54, 16.36 m."""
     study = run_orbit_hold_study(_circle(environment={"wind": CROSSWIND}),
                                  calibration=turn_calibration)
     summary = study.summary()
     assert study.design.model == "calibrated" and summary["runs"]["predicted"]["model"] \
         == "calibrated"
-    expected = {"predicted": {"open_loop": (26.97, 16.77), "lqr": (16.87, 5.47)},
-                "truth": {"open_loop": (33.54, 16.36), "lqr": (17.26, 6.21)}}
+    expected = {"predicted": {"open_loop": (26.32, 16.89), "lqr": (16.88, 5.50)},
+                "truth": {"open_loop": (33.54, 16.36), "lqr": (17.26, 6.18)}}
     for kind, pair in expected.items():
         for name, (radius, depth) in pair.items():
             block = summary["runs"][kind][name]

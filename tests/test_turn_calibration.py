@@ -29,28 +29,31 @@ def turns(turn_calibration):
 
 def test_the_calibrated_turn_model_beats_the_turn_matched_one_on_held_out_turns(turns):
     """docs/calibration.md: into and out of a turn, the largest tip error against the 3-D
-    cable; held out: 3000 m at the case's 45 m/s and 1500 m, calibrated 2.25 m against
+    cable; held out: 3000 m at the case's 45 m/s and 1500 m, calibrated 4.87 m against
     23.98 m for the pendulum turn-matched to that very orbit, and 3000 m at 49.5 m/s and
-    1312.5 m (off the schedule's grid) 2.14 m against 19.36 m; the calibrated model's
+    1312.5 m (off the schedule's grid) 3.78 m against 19.36 m; the calibrated model's
     steady orbit there is 0.19 m from the cable's.  Training turns (1000, 2000, 4000 m):
-    16.98, 4.92, 1.28 m against 78.56, 36.28, 17.93 m.  Fitted: the gain 0.665 times
-    eq. 21's, the swing-drag fraction 0.816."""
+    21.57, 7.40, 3.65 m against 78.56, 36.28, 17.93 m, the slowest mode's decay rate +8.4,
+    -5.9 and -1.9 % from the cable's.  Fitted: the gain 1.076 times eq. 21's, the
+    swing-drag fraction 0.841."""
     rows = [(r["calibrated_max_tip_error_m"], r["turn_matched_max_tip_error_m"],
              r["calibrated_orbit_tip_error_m"]) for r in turns.validation]
-    for got, want in zip(rows, [(2.25, 23.98, 0.02), (2.14, 19.36, 0.19)], strict=True):
+    for got, want in zip(rows, [(4.87, 23.98, 0.02), (3.78, 19.36, 0.19)], strict=True):
         assert got == pytest.approx(want, abs=0.01)
-        assert got[0] < 0.15 * got[1]
+        assert got[0] < 0.25 * got[1]
     np.testing.assert_allclose([(r["speed_m_s"], r["cable_length_m"], r["turn_radius_m"])
                                 for r in turns.validation],
                                [(45.0, 1500.0, 3000.0), (49.5, 1312.5, 3000.0)], rtol=1e-12)
-    for row, want in zip(turns.training, ((16.98, 78.56), (4.92, 36.28), (1.28, 17.93)),
+    for row, want in zip(turns.training, ((21.57, 78.56), (7.40, 36.28), (3.65, 17.93)),
                          strict=True):
         assert (row["calibrated_max_tip_error_m"], row["turn_matched_max_tip_error_m"]) \
             == pytest.approx(want, abs=0.01)
     assert [round(r["calibrated_orbit_tip_error_m"], 2) for r in turns.training] \
         == [0.0, 0.0, 0.01]
-    assert turns.gain_factor == pytest.approx(0.665, abs=0.002)
-    assert turns.parameters.swing_drag_fraction == pytest.approx(0.816, abs=0.002)
+    np.testing.assert_allclose([r["swing_decay_rate_error"] for r in turns.training],
+                               [0.084, -0.059, -0.019], atol=0.002)
+    assert turns.gain_factor == pytest.approx(1.076, abs=0.002)
+    assert turns.parameters.swing_drag_fraction == pytest.approx(0.841, abs=0.002)
 
 
 def test_the_scheduled_link_rate_is_the_time_derivative_of_its_length(turns):
@@ -117,6 +120,13 @@ def test_calibrate_on_a_circle_writes_the_turn_calibration(tmp_path):
     data = json.loads(out.read_text())
     assert data["format"] == "towcable-turn-calibration"
     assert np.array(data["parameters"]["schedule"]["coefficients"]).shape == (4, 3, 3, 3)
+    # the swing's figures per training circle, in the file and on the screen
+    assert [set(row) >= {"swing_decay_rate_error"} for row in data["training"]] == [True] * 3
+    printed = " ".join(result.output.split())
+    assert "slowest mode's decay rate against the cable's:" in printed
+    for row in data["training"]:
+        assert f"{100 * row['swing_decay_rate_error']:+.1f} % on " \
+            f"{row['turn_radius_m']:g} m" in printed
     for args, message in ((["--turn-radii", "1000,x"], "must be radii"),
                           (["--turn-radii", "1000,2000"], "at least three"),
                           (["--turn-radii", "1000,2000,3000", "--held-out", "3000"],

@@ -194,13 +194,13 @@ def test_a_payload_orbit_target_plans_into_its_designed_turn_radius():
 def test_a_turn_plan_on_the_calibrated_turn_model(turn_calibration):
     """``plan --calibration turns.json`` with a turn target plans on the turn
     calibration's scheduled model (``calibrated``): into R = 2000 m in minimum time
-    (21.36 s) open loop the cable ends 10.34 m from the orbit (the turn-matched model's
-    plan: 66.24 m); the tracking LQR ends 2.31 m off and stays within 2.96 m (the
+    (21.26 s) open loop the cable ends 15.76 m from the orbit (the turn-matched model's
+    plan: 66.24 m); the tracking LQR ends 2.69 m off and stays within 2.95 m (the
     turn-matched model's: 1.83 m and 2.03 m)."""
     summary = run_turn_plan_study(_turn_case(), turn_calibration).summary()
     assert summary["design_model"] == "calibrated"
-    assert summary["duration_s"] == pytest.approx(21.36, abs=0.01)
-    assert summary["truth_open_loop_final_tip_error_m"] == pytest.approx(10.34, abs=0.01)
-    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(2.31, abs=0.01)
-    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(2.96,
+    assert summary["duration_s"] == pytest.approx(21.26, abs=0.01)
+    assert summary["truth_open_loop_final_tip_error_m"] == pytest.approx(15.76, abs=0.01)
+    assert summary["truth_closed_loop_final_tip_error_m"] == pytest.approx(2.69, abs=0.01)
+    assert summary["truth_closed_loop_settle_max_tip_error_m"] == pytest.approx(2.95,
                                                                                 abs=0.01)

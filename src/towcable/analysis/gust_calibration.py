@@ -15,13 +15,15 @@ schedule's lag.  Two further fits, on the cable's linearisation, complete it:
   speed; the band residuals are weighted by the cable's spectral share, and the RMS of
   each output enters with weight :data:`RMS_WEIGHT`.
 
-:func:`calibrate` runs the step fit with both.
+:func:`calibrate` runs the step fit with both.  A turn calibration
+(:func:`calibrate_turns`) fits its gain factor and swing-drag fraction to the tips and to
+the cable's slowest orbit modes (:class:`CableOrbitSwing`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -35,8 +37,11 @@ from towcable.case.errors import CalibrationError
 from towcable.control.linear_model import LinearModel
 from towcable.control.linearize import linearize
 from towcable.matching import calibration as steps
+from towcable.matching import turn_calibration as turns
 from towcable.matching.calibration import Calibration
 from towcable.matching.schedule import SwingDamping
+from towcable.matching.turn_calibration import TurnCalibration
+from towcable.registry import linearize as any_linearize
 from towcable.systems.single import GustTerms
 
 FloatArray = NDArray[np.float64]
@@ -116,6 +121,28 @@ class CableSwing:
         return float(grid[int(np.argmin(costs))])
 
 
+class CableOrbitSwing:
+    """The cable's slowest modes on circles of ``radii`` [m] as the turn calibration's
+    target (a :class:`~towcable.matching.turn_calibration.TurnSwingFit`): on tight circles
+    a pair, on wide ones real, compared by decay rate."""
+
+    def __init__(self, case: Case, radii: Sequence[float]):
+        self.circles = tuple(case.updated({"tow": {"path": "circle", "turn_radius": float(r)},
+                                           "maneuver": {"aircraft_acceleration": [],
+                                                        "reel_acceleration": [],
+                                                        "turn_rate": []}})
+                             for r in radii)
+        self.target = np.array([slowest_mode(any_linearize(c, "multi")).real
+                                for c in self.circles])
+
+    def residuals(self, calibration: TurnCalibration) -> FloatArray:
+        """``log(lambda_link / lambda_cable)`` on each circle (decay rates)."""
+        link = np.array([slowest_mode(any_linearize(c, "improved",
+                                                    calibration=calibration)).real
+                         for c in self.circles])
+        return np.log(link / self.target)
+
+
 def reference_case(case: Case) -> Case:
     """The case whose field the gust terms are fitted in: the case's turbulence at its
     altitude, else moderate Dryden at :data:`REFERENCE_ALTITUDE` (steady, still start)."""
@@ -188,3 +215,14 @@ def calibrate(case: Case, progress: Callable[[str], None] | None = None,
     return steps.calibrate(case, progress=progress,
                            swing_fit=CableSwing(case),
                            gust_fit=lambda cal: fit_gust_terms(case, cal), **options)
+
+
+def calibrate_turns(case: Case, training: Sequence[float] = turns.TRAINING_RADII,
+                    validation: Sequence[float] = turns.VALIDATION_RADII,
+                    speeds: Sequence[float] | None = None,
+                    lengths: Sequence[float] | None = None) -> TurnCalibration:
+    """``towcable calibrate`` on a circle: the turn calibration
+    (:func:`towcable.matching.turn_calibration.calibrate_turns`) with its slowest mode held
+    to the cable's on the ``training`` circles (:class:`CableOrbitSwing`)."""
+    return turns.calibrate_turns(case, training, validation, speeds, lengths,
+                                 swing_fit=CableOrbitSwing(case, training))

@@ -211,11 +211,8 @@ def _radii(text: str | None, option: str, default: tuple[float, ...] | None,
 def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
                       held_out: str | None, turn_speeds: str | None,
                       turn_lengths: str | None) -> None:
-    from towcable.matching.turn_calibration import (
-        TRAINING_RADII,
-        VALIDATION_RADII,
-        calibrate_turns,
-    )
+    from towcable.analysis.gust_calibration import calibrate_turns
+    from towcable.matching.turn_calibration import TRAINING_RADII, VALIDATION_RADII
     from towcable.simulation.result import write_file
 
     training = _radii(turn_radii, "--turn-radii", None) or TRAINING_RADII
@@ -236,6 +233,9 @@ def _turn_calibration(case: Any, out_file: Path, turn_radii: str | None,
                           f"{row['calibrated_max_tip_error_m']:.2f}",
                           f"{row['calibrated_orbit_tip_error_m']:.2f}")
     out.print(table)
+    swing = ", ".join(f"{100 * row['swing_decay_rate_error']:+.1f} % on {row['turn_radius_m']:g} m"
+                      for row in result.training)
+    out.print(f"slowest mode's decay rate against the cable's: {swing}")
     out.print(f"gain x {result.gain_factor:.3f} of eq. 21's, swing-drag fraction "
               f"{result.parameters.swing_drag_fraction:.3f}; 'orbit': the calibrated "
               f"steady orbit's tip from the cable's; wrote {out_file}")

@@ -18,7 +18,11 @@ the one orbit it was matched to.  The calibrated turn model instead carries a sc
   (the share of the tip's swing velocity that the lumped drag sees) are fitted together
   (bounded Nelder-Mead) to the tip's mean squared error against the 3-D cable into and
   out of a turn of each training radius (:func:`towcable.matching.turn_study.turn_case`) at the
-  case's speed and length.  ``s_v`` leaves every steady state alone.
+  case's speed and length, and, given a target
+  (:class:`~towcable.analysis.gust_calibration.CableOrbitSwing`, as ``towcable calibrate``
+  gives), to the cable's slowest orbit modes: the squared log ratio of the decay rates on
+  each training circle, weighted :data:`SWING_WEIGHT`.  ``s_v`` leaves every steady state
+  alone.
 
 Validation, as the plane calibration's: turns not used in the fit (held-out radii at the
 case's speed and length, and one at a speed and length off the grid), the calibrated
@@ -34,7 +38,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,6 +70,9 @@ FORMAT = TURN_FORMAT
 VERSION = 2
 KEYS = ("tip_behind", "tip_lateral", "tip_below")
 MU_DEGREE = 2  # in mu^2
+#: Weight [m^2] of the swing's squared log decay-rate ratios beside the tips' mean squared
+#: errors [m^2] summed over the training turns.
+SWING_WEIGHT = 3000.0
 
 
 @dataclass(frozen=True)
@@ -116,6 +123,16 @@ class TurnCalibration:
                            "training_radii_m": list(self.training_radii),
                            "training": list(self.training),
                            "validation": list(self.validation)}, indent=1) + "\n"
+
+
+class TurnSwingFit(Protocol):
+    """The cable's slowest orbit modes as the dynamic fit's target:
+    :class:`towcable.analysis.gust_calibration.CableOrbitSwing`."""
+
+    def residuals(self, calibration: TurnCalibration) -> FloatArray:
+        """``log(lambda_link / lambda_cable)`` of the slowest modes' decay rates on the
+        target's circles."""
+        ...
 
 
 def _pendulum(case: Case, parameters: PendulumParameters) -> Result:
@@ -181,12 +198,16 @@ def _at(plain: Case, speed: float, length: float) -> Case:
 def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
                     validation: Sequence[float] = VALIDATION_RADII,
                     speeds: Sequence[float] | None = None,
-                    lengths: Sequence[float] | None = None) -> TurnCalibration:
+                    lengths: Sequence[float] | None = None,
+                    swing_fit: TurnSwingFit | None = None) -> TurnCalibration:
     """Fit the calibrated turn model (module docstring) on ``training`` radii [m] over a
     grid of ``speeds`` [m/s] x ``lengths`` [m] (default: :data:`SPEED_FACTORS` and
     :data:`LENGTH_FACTORS` of the case's), and validate it on ``validation`` radii and one
-    turn off the grid."""
+    turn off the grid.  With ``swing_fit`` the cost also holds the pendulum's slowest mode
+    to the cable's (:data:`SWING_WEIGHT`)."""
     from scipy.optimize import minimize
+
+    from towcable.matching.calibration import fingerprint
 
     if len(training) < 3:
         raise InputError(f"{len(training)} training radii: a schedule of three "
@@ -218,6 +239,12 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
     flights = {t: turn_case(_at(plain, t[0], t[1]), t[2]) for t in (*turns, *held)}
     truth = {t: simulate(SpatialMultiLinkSystem.from_case(c)) for t, c in flights.items()}
 
+    prints = fingerprint(plain)
+
+    def provisional(p: FloatArray) -> TurnCalibration:
+        return TurnCalibration(parameters(float(p[0]), float(p[1])), float(p[0]), grid_v,
+                               grid_l, tuple(float(r) for r in training), (), (), prints)
+
     def cost(p: FloatArray) -> float:
         total = 0.0
         for t in turns:
@@ -225,6 +252,11 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
             if not run.success:
                 return 1e12
             total += float(sum(np.mean((run[k] - truth[t][k]) ** 2) for k in KEYS))
+        if swing_fit is not None:
+            swing = swing_fit.residuals(provisional(p))
+            if not np.all(np.isfinite(swing)):
+                return 1e12
+            total += SWING_WEIGHT * float(np.sum(swing**2))
         return total
 
     best = minimize(cost, np.array([1.0, 1.0]), method="Nelder-Mead",
@@ -247,11 +279,14 @@ def calibrate_turns(case: Case, training: Sequence[float] = TRAINING_RADII,
                 "calibrated_orbit_tip_error_m": float(np.linalg.norm(
                     own.payload - matched.orbit.payload))}
 
-    from towcable.matching.calibration import fingerprint
-
+    rows = [row(t) for t in turns]
+    if swing_fit is not None:
+        # the swing's figures beside each training turn's tips
+        for entry, error in zip(rows, np.expm1(swing_fit.residuals(provisional(best.x))),
+                                strict=True):
+            entry["swing_decay_rate_error"] = float(error)
     return TurnCalibration(fitted, factor, grid_v, grid_l, tuple(float(r) for r in training),
-                           tuple(row(t) for t in turns), tuple(row(t) for t in held),
-                           fingerprint(plain))
+                           tuple(rows), tuple(row(t) for t in held), prints)
 
 
 def load_turn_calibration(path: str | Path) -> TurnCalibration:
