@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import time
+from collections.abc import Callable
 from typing import Any
 
 # Two xdist workers share the machine's cores: a BLAS that threads inside each of them
@@ -40,31 +42,66 @@ settings.register_profile("thorough", max_examples=400, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("TOWCABLE_HYPOTHESIS", "ci"))
 
+def _shared(tmp_path_factory: pytest.TempPathFactory, name: str,
+            make: Callable[[], Any]) -> Any:
+    """A calibration made once per test session and read back from its file by every
+    xdist worker (each would otherwise make its own); the maker reads its own file back
+    too, so that every worker holds the same object."""
+    from towcable.matching.calibrations import read_calibration
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the session's folder, shared by the workers
+    path = root / f"{name}.json"
+    try:
+        os.close(os.open(root / f"{name}.lock", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:  # another worker makes it: wait for its file
+        deadline = time.monotonic() + 600.0
+        while not path.exists():
+            if (root / f"{name}.failed").exists():
+                raise RuntimeError(f"{name}: the worker that made it failed") from None
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"no {path} after 600 s") from None
+            time.sleep(0.2)
+    else:
+        written = root / f"{name}.json.part"
+        try:
+            written.write_text(make().to_json())
+        except BaseException:
+            (root / f"{name}.failed").touch()
+            raise
+        written.replace(path)  # whole or not at all: the others wait for this name
+    return read_calibration(path)
+
+
 @pytest.fixture(scope="session")
-def full_calibration():
-    """``towcable calibrate`` of Table 1 with its defaults (about 9 s): the calibration
+def full_calibration(tmp_path_factory):
+    """``towcable calibrate`` of Table 1 with its defaults (about 12 s): the calibration
     the docs quote (docs/calibration.md, control.md, planning.md)."""
     from towcable.analysis.gust_calibration import calibrate
 
-    return calibrate(builtin_case())
+    return _shared(tmp_path_factory, "full_calibration", lambda: calibrate(builtin_case()))
 
 
 @pytest.fixture(scope="session")
-def gust_table_calibration():
+def gust_table_calibration(tmp_path_factory):
     """``towcable calibrate`` of Table 1 with n = 10 (about 10 s): the cable of the gust
     table (docs/turbulence.md, docs/calibration.md's "True to gusts")."""
     from towcable.analysis.gust_calibration import calibrate
 
-    return calibrate(builtin_case().updated({"cable": {"elements": 10}}))
+    return _shared(tmp_path_factory, "gust_table_calibration",
+                   lambda: calibrate(builtin_case().updated({"cable": {"elements": 10}})))
 
 
 @pytest.fixture(scope="session")
-def turn_calibration():
-    """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about 6 s):
-    the one docs/calibration.md, orbits.md and planning.md quote."""
+def turn_calibration(tmp_path_factory):
+    """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about
+    11 s): the one docs/calibration.md, orbits.md and planning.md quote."""
     from towcable.analysis.gust_calibration import calibrate_turns
 
-    return calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0), (3000.0,))
+    return _shared(tmp_path_factory, "turn_calibration",
+                   lambda: calibrate_turns(builtin_case(), (1000.0, 2000.0, 4000.0),
+                                           (3000.0,)))
 
 
 def assert_within_three_errors(study, spectral, seeds):
