@@ -181,3 +181,44 @@ def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
             assert link.imag / cable.imag - 1.0 == pytest.approx(0.059, abs=0.005)
     np.testing.assert_allclose(measured, [0.084, -0.059, -0.023, -0.019], atol=0.003)
     assert max(abs(m) for m in measured) < 0.10
+
+
+def test_the_state_space_forms_meet_the_case_gusts(full_calibration):
+    """docs/control.md: in turbulence the closed loop's state-space forms meet the case's
+    field through their linearisation's gust entry.  Moderate Dryden at 3000 m, 200 s
+    with no command (the last 150 s), against the nonlinear runs in the same air
+    (independent: the compiled kernels sample the field at the moving payload and nodes):
+    the calibrated form against the calibrated model's own run, tip RMS within 4 %
+    (measured -0.7 % below, -1.4 % behind), correlation above 0.99 (0.997); the 12-state
+    reduced cable against the cable, within 15 % (+6.2 %, -4.5 %), correlation above 0.97
+    (0.990, 0.983).  Still air: no field, no breathing states."""
+    from towcable.control.closed_loop import simulate_closed_loop
+    from towcable.control.linearize import linearize
+    from towcable.control.reduction import reduce as truncate
+    from towcable.control.state_space import in_the_air, scheduled_state_space
+
+    duration = 200.0
+    case = tc.builtin_case().updated({
+        "tow": {"altitude": 3000.0},
+        "maneuver": {"duration": duration, "aircraft_acceleration": []},
+        "environment": {"turbulence": {"model": "dryden", "intensity": "moderate",
+                                       "seed": 1}}})
+    c = case.control
+    pairs = [(tc.run(case, "improved", calibration=full_calibration),
+              scheduled_state_space(case, full_calibration), 0.04, 0.99),
+             (tc.run(case, "multi"), in_the_air(case, truncate(linearize(case, "multi"), 12),
+                                                "reduced"), 0.15, 0.97)]
+    for nonlinear, form, rms_bound, correlation in pairs:
+        assert nonlinear.success, nonlinear.message
+        flown = simulate_closed_loop(form, lambda m: (0.0, 0.0), duration, c.sample_time,
+                                     c.limits)
+        assert flown.success, flown.message
+        keep = flown.t > 50.0
+        for output in ("tip_below", "tip_behind"):
+            a = np.interp(flown.t, nonlinear.t, nonlinear[output])[keep]
+            b = flown[output][keep]
+            a, b = a - a.mean(), b - b.mean()
+            assert abs(np.std(b) / np.std(a) - 1.0) < rms_bound, (form.name, output)
+            assert np.corrcoef(a, b)[0, 1] > correlation, (form.name, output)
+    still = scheduled_state_space(tc.builtin_case(), full_calibration)
+    assert still.gust_field is None and "breathing" not in still.linear.states

@@ -8,10 +8,17 @@ state-space form from :func:`~towcable.control.linearize.linearize` (speed, thet
 theta_rate, deployed length and rate, lagged speed) is an ordinary ODE in the inputs,
 and :class:`VectorFieldSystem` integrates it over each held sample with scipy's DOP853.
 It offers what :func:`~towcable.control.closed_loop.simulate_closed_loop` uses.
+
+In turbulence (a straight tow) the gusts enter through the linearisation's gust entry:
+``dx/dt = f(x, u) + sum_p B_p g(t, p)``, with ``g(t, p)`` the case's frozen field sampled
+where each point of the steady state is (its forward and up offsets from the aircraft,
+which has flown the profile's distance through the air mass), the field the case's
+nonlinear models fly.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -21,6 +28,7 @@ from numpy.typing import NDArray
 
 from towcable.case.errors import InputError
 from towcable.case.profile import InputProfile
+from towcable.case.turbulence import GustField, case_field
 from towcable.control.linear_model import LinearModel
 from towcable.systems import CompiledSolution, SystemBase
 
@@ -34,6 +42,9 @@ class VectorFieldSystem(SystemBase):
     linear: LinearModel
     profile: InputProfile
     name: str = "calibrated"
+    #: the field its gusts come from (``None``: still air); the linearisation's gust
+    #: entry carries them (module docstring)
+    gust_field: GustField | None = None
     default_method: str = "DOP853"
     #: its own DOP853 piece (with the closed loop's first step), not scipy's default
     compiled_methods: ClassVar[tuple[str, ...]] = ("DOP853",)
@@ -41,10 +52,34 @@ class VectorFieldSystem(SystemBase):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_index", {s: i for i, s in enumerate(self.linear.states)})
+        if self.gust_field is not None and (self.linear.disturbance is None
+                                            or self.linear.frame != "plane"):
+            raise InputError("a state-space model meets gusts through its linearisation's "
+                             "gust entry, on a straight tow")
 
     def driven(self, profile: InputProfile) -> VectorFieldSystem:
-        """The same model under other inputs."""
-        return VectorFieldSystem(self.linear, profile, self.name)
+        """The same model under other inputs (and in the same air)."""
+        return VectorFieldSystem(self.linear, profile, self.name, gust_field=self.gust_field)
+
+    @functools.cached_property
+    def _sampling(self) -> tuple[Any, ...]:
+        # what every sample of the field shares: its kernel tuple, the points, the columns
+        d = self.linear.disturbance
+        assert self.gust_field is not None and d is not None
+        zero = np.zeros(d.forward.size)
+        return (self.gust_field.kernel(), zero, np.ascontiguousarray(d.forward, dtype=float),
+                np.ascontiguousarray(d.lateral, dtype=float),
+                np.ascontiguousarray(d.up, dtype=float),
+                [GUST_COLUMNS[name] for name in d.inputs])
+
+    def gusts(self, t: float) -> FloatArray:
+        """The gusts at the linearisation's points at ``t`` [m/s]: ``(inputs, points)``."""
+        from towcable.kernels.gust_field import heading_gusts_at
+
+        kernel, zero, forward, lateral, up, columns = self._sampling
+        east = zero + float(self.profile.distance(t))
+        sampled = heading_gusts_at(kernel, east, zero, zero, forward, lateral, up)
+        return np.asarray(sampled[:, columns].T, dtype=float)
 
     def initial_state(self) -> FloatArray:
         """The operating point's state."""
@@ -64,9 +99,14 @@ class VectorFieldSystem(SystemBase):
                          float(self.profile.reel_acceleration(t))])
 
     def rhs(self, t: float, y: FloatArray) -> FloatArray:
-        """``dx/dt = f(x, u)`` with the inputs at ``t``."""
-        return np.real(np.asarray(self.linear.nonlinear(y.astype(complex),
+        """``dx/dt = f(x, u)`` with the inputs at ``t`` (and the gusts' entry)."""
+        rate = np.real(np.asarray(self.linear.nonlinear(y.astype(complex),
                                                         self._inputs(t).astype(complex))))
+        if self.gust_field is None:
+            return rate
+        d = self.linear.disturbance
+        assert d is not None
+        return np.asarray(rate + np.einsum("isp,ip->s", d.B, self.gusts(t)), dtype=float)
 
     def integrate_compiled(self, t0: float, t1: float, y0: FloatArray, t_eval: FloatArray,
                            rtol: float, atol: float, max_step: float, h0: float,
@@ -112,9 +152,22 @@ class VectorFieldSystem(SystemBase):
         return {k: np.asarray(v, dtype=float) for k, v in out.items()}
 
 
+#: The gust inputs' columns in the field's heading frame (forward, right, up).
+GUST_COLUMNS = {"gust_u": 0, "gust_v": 1, "gust_w": 2}
+
+
 def scheduled_state_space(case: Any, calibration: Any) -> VectorFieldSystem:
-    """The calibrated, speed-scheduled improved model of ``case`` as a closed-loop system."""
+    """The calibrated, speed-scheduled improved model of ``case`` as a closed-loop system;
+    in turbulence with its breathing states (when it has gust terms) and the case's field."""
     from towcable.control.linearize import linearize
 
-    linear = linearize(case, "improved", calibration=calibration)
-    return VectorFieldSystem(linear, case.profile())
+    field_ = case_field(case, case.profile())
+    linear = linearize(case, "improved", calibration=calibration,
+                       gust_states=field_ is not None)
+    return VectorFieldSystem(linear, case.profile(), gust_field=field_)
+
+
+def in_the_air(case: Any, linear: LinearModel, name: str) -> VectorFieldSystem:
+    """``linear``'s model (the reduced cable, say) flown in ``case``'s air."""
+    return VectorFieldSystem(linear, case.profile(), name, gust_field=case_field(
+        case, case.profile()))

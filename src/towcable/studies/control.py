@@ -118,7 +118,7 @@ def run_study(case: Case, calibration: Calibration | None = None,
     certificate is mapped over that grid
     (:func:`~towcable.analysis.certificate_envelope.certificate_envelope`)."""
     case.require_plane("the control study")
-    from towcable.control.state_space import VectorFieldSystem, scheduled_state_space
+    from towcable.control.state_space import in_the_air, scheduled_state_space
     from towcable.registry import make_system
 
     c = case.control
@@ -145,7 +145,7 @@ def run_study(case: Case, calibration: Calibration | None = None,
         own: Any
         if reduced is not None and name == "reduced":
             designs[name] = observed_design(case, reduced)
-            own = VectorFieldSystem(reduced, case.profile(), name="reduced")
+            own = in_the_air(case, reduced, "reduced")
         else:
             designs[name] = design_for(case, base, used)
             own = (scheduled_state_space(case, calibration) if name == "calibrated"
