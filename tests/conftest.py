@@ -96,7 +96,7 @@ def gust_table_calibration(tmp_path_factory):
 @pytest.fixture(scope="session")
 def turn_calibration(tmp_path_factory):
     """The turn calibration of Table 1 on 1000, 2000, 4000 m, held out 3000 m (about
-    11 s): the one docs/calibration.md, orbits.md and planning.md quote."""
+    7 s): the one docs/calibration.md, orbits.md and planning.md quote."""
     from towcable.analysis.gust_calibration import calibrate_turns
 
     return _shared(tmp_path_factory, "turn_calibration",
