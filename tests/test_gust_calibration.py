@@ -190,7 +190,7 @@ def test_the_state_space_forms_meet_the_case_gusts(full_calibration):
     (independent: the compiled kernels sample the field at the moving payload and nodes):
     the calibrated form against the calibrated model's own run, tip RMS within 4 %
     (measured -0.7 % below, -1.4 % behind), correlation above 0.99 (0.997); the 12-state
-    reduced cable against the cable, within 15 % (+6.2 %, -4.5 %), correlation above 0.97
+    reduced cable against the cable, within 15 % (+6.3 %, -4.5 %), correlation above 0.97
     (0.990, 0.983).  Still air: no field, no breathing states."""
     from towcable.control.closed_loop import simulate_closed_loop
     from towcable.control.linearize import linearize
@@ -210,7 +210,8 @@ def test_the_state_space_forms_meet_the_case_gusts(full_calibration):
                                                 "reduced"), 0.15, 0.97)]
     for nonlinear, form, rms_bound, correlation in pairs:
         assert nonlinear.success, nonlinear.message
-        flown = simulate_closed_loop(form, lambda m: (0.0, 0.0), duration, c.sample_time,
+        # no command: held for 0.5 s at a time (the field is met at every step all the same)
+        flown = simulate_closed_loop(form, lambda m: (0.0, 0.0), duration, 0.5,
                                      c.limits)
         assert flown.success, flown.message
         keep = flown.t > 50.0
