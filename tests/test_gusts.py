@@ -214,3 +214,35 @@ def test_the_gust_table_rows(tmp_path, speed, intensity, row, gust_table_calibra
         assert abs(rms / study.statistics["multi"][f"{output}_rms_m"] - 1.0) < 0.08
         assert closed.rms[output] == pytest.approx(printed[2 + k], abs=0.006)
         assert abs(closed.rms[output] / cable.rms[output] - 1.0) < 0.05
+
+
+@pytest.mark.parametrize("speed", [45.0, 60.0])
+def test_the_calibrated_gust_response_over_twelve_seeds(speed, gust_table_calibration):
+    """docs/calibration.md: the gust table's moderate rows (n = 10, 3000 m, Dryden) over
+    12 seeds x 600 s (seeds 0-11, after the study's settling), the calibrated model
+    against the cable's Monte Carlo, pooled tip RMS behind and below within 5 % (measured
+    +1.1 % / +3.2 % at 45 m/s, +2.9 % / +1.6 % at 60 m/s)."""
+    from towcable.analysis.gusts import gust_settle
+
+    case = case_with(tow={"altitude": 3000.0, "speed": speed}, cable={"elements": 10},
+                     maneuver={"duration": 600.0, "aircraft_acceleration": []},
+                     environment={"turbulence": {"model": "dryden",
+                                                 "intensity": "moderate"}})
+    variances = {(m, o): [] for m in ("calibrated", "multi")
+                 for o in ("tip_behind", "tip_below")}
+    for seed in range(12):
+        seeded = case.updated({"environment": {"turbulence": {"seed": seed}}})
+        for name, run in (("calibrated", tc.run(seeded, "improved",
+                                                 calibration=gust_table_calibration)),
+                          ("multi", tc.run(seeded, "multi"))):
+            assert run.success, run.message
+            keep = run.t >= gust_settle(case.maneuver.duration)
+            for output in ("tip_behind", "tip_below"):
+                variances[(name, output)].append(float(np.var(run.outputs[output][keep])))
+    measured = {"tip_behind": {45.0: 0.011, 60.0: 0.029}[speed],
+                "tip_below": {45.0: 0.032, 60.0: 0.016}[speed]}
+    for output, expected in measured.items():
+        ratio = math.sqrt(np.mean(variances[("calibrated", output)])
+                          / np.mean(variances[("multi", output)])) - 1.0
+        assert abs(ratio) < 0.05, (output, ratio)
+        assert ratio == pytest.approx(expected, abs=0.002)
