@@ -223,3 +223,29 @@ def test_the_state_space_forms_meet_the_case_gusts(full_calibration):
             assert np.corrcoef(a, b)[0, 1] > correlation, (form.name, output)
     still = scheduled_state_space(tc.builtin_case(), full_calibration)
     assert still.gust_field is None and "breathing" not in still.linear.states
+
+
+def test_the_admittances_hold_with_or_without_the_breathing_states(full_calibration):
+    """A calibrated linearisation meets gusts through its admittances whether or not it
+    keeps the breathing's states: the swing's gust entry is the same in both (to
+    round-off), the admittance-free link's times ``a_u`` and ``a_w``."""
+    from towcable.control.linearize import linearize
+    from towcable.systems.single import GustTerms
+
+    case = tc.builtin_case()
+    swing = ("theta", "theta_rate")
+
+    def entry(lm):
+        d = lm.disturbance
+        return np.array([d.B[d.inputs.index(g)][[lm.states.index(s) for s in swing], -1]
+                         for g in ("gust_u", "gust_w")])
+
+    kept = entry(linearize(case, "improved", calibration=full_calibration, gust_states=True))
+    left = entry(linearize(case, "improved", calibration=full_calibration))
+    np.testing.assert_allclose(left, kept, rtol=1e-9, atol=1e-15)
+    unit = entry(linearize(case, "improved", calibration=replace(full_calibration,
+                                                                 gust=GustTerms())))
+    # the drag's gust entry scales with the admittance (a_u, a_w) of each component
+    terms = full_calibration.gust
+    np.testing.assert_allclose(left[0], terms.admittance_u * unit[0], rtol=1e-6, atol=1e-15)
+    np.testing.assert_allclose(left[1], terms.admittance_w * unit[1], rtol=1e-6, atol=1e-15)

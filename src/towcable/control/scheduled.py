@@ -77,8 +77,9 @@ def scheduled_pieces(case: Case, speed: float, calibration: Calibration,
     g, mp, mu = case.environment.gravity, case.payload.mass, case.lumped_mass_per_length
     drag, k1, k2, lag = payload_drag_factor(case), calibration.k1, calibration.k2, \
         calibration.lag
-    damping, terms = calibration.damping, calibration.gust if breathing else None
-    breathing = terms is not None
+    damping, terms = calibration.damping, calibration.gust
+    # the admittances hold in every linearisation; the breathing's states on request
+    breathing = breathing and terms is not None
     eta_at = 6 if lag > 0 else 5  # the breathing's states follow the lagged speed
     a_u, a_w, b_u, b_w, w_b = (terms if terms is not None else GustTerms()).constants()
 
