@@ -166,7 +166,7 @@ def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
     slowest orbit modes on 1000, 2000 and 4000 m) against the cable's slowest orbit mode,
     decay rates: +8.4, -5.9, -2.3 and -1.9 % on the 1000, 2000, 3000 and 4000 m circles,
     within 10 % (the tips-only fit: +9.7, -11.2, -4.7, -4.1 %); the cable's is a pair on
-    the two tighter ones, the pendulum's on 1000 m (its frequency 6 % above the cable's)."""
+    the two tighter ones, the pendulum's on 1000 m only."""
     from towcable.registry import linearize as any_linearize
 
     measured = []
@@ -177,8 +177,12 @@ def test_the_turn_calibrations_swing_against_the_cables_slowest_orbit_mode(
         measured.append(link.real / cable.real - 1.0)
         if radius <= 2000.0:
             assert abs(cable.imag) > 1e-3
-        if radius == 1000.0:
-            assert link.imag / cable.imag - 1.0 == pytest.approx(0.059, abs=0.005)
+        if radius == 1000.0:  # both pairs: -0.060 +- 0.039i and -0.065 +- 0.042i 1/s
+            assert (cable.real, abs(cable.imag)) == pytest.approx((-0.060, 0.039), abs=6e-4)
+            assert (link.real, abs(link.imag)) == pytest.approx((-0.065, 0.042), abs=6e-4)
+        if radius == 2000.0:  # the cable's a pair (-0.065 +- 0.009i), the pendulum's real
+            assert (cable.real, abs(cable.imag)) == pytest.approx((-0.065, 0.009), abs=6e-4)
+            assert link.imag == 0.0
     np.testing.assert_allclose(measured, [0.084, -0.059, -0.023, -0.019], atol=0.003)
     assert max(abs(m) for m in measured) < 0.10
 
